@@ -1,0 +1,19 @@
+# lode::calibration — dataset I/O and validation, Ceres residuals, NLopt starts, fits,
+# reports, model selection. Depends on lode::constitutive (never on dem).
+find_package(Ceres 2 REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+file(GLOB LODE_CALIBRATION_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+add_library(lode_calibration ${LODE_CALIBRATION_SOURCES})
+add_library(lode::calibration ALIAS lode_calibration)
+set_target_properties(lode_calibration PROPERTIES EXPORT_NAME calibration OUTPUT_NAME lode_calibration LINKER_LANGUAGE CXX)
+target_include_directories(lode_calibration PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lode_calibration
+  PUBLIC lode::constitutive
+  PRIVATE Ceres::ceres NLopt::nlopt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+lode_set_warnings(lode_calibration)
+lode_install_target(lode_calibration)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,2 @@
+// Placeholder so the target has a source until the first real file lands; delete it then.
+namespace lode::calibration {}

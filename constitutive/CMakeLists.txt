@@ -1,0 +1,19 @@
+# lode::constitutive — invariants, Lode angle, envelope models, rate law, tensorial law,
+# model file. Depends on Eigen only (what FEM/MPM codes link). nlohmann-json is used
+# privately, header-only, for the model file; it is not part of the link interface.
+find_package(nlohmann_json 3 REQUIRED)
+
+configure_file(src/version.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/version.cpp" @ONLY)
+file(GLOB LODE_CONSTITUTIVE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+
+add_library(lode_constitutive ${LODE_CONSTITUTIVE_SOURCES} "${CMAKE_CURRENT_BINARY_DIR}/version.cpp")
+add_library(lode::constitutive ALIAS lode_constitutive)
+set_target_properties(lode_constitutive PROPERTIES EXPORT_NAME constitutive OUTPUT_NAME lode_constitutive)
+target_include_directories(lode_constitutive PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lode_constitutive PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_compile_features(lode_constitutive PUBLIC cxx_std_20)
+lode_set_warnings(lode_constitutive)
+lode_install_target(lode_constitutive)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,14 @@
+#pragma once
+// Code version and the conventions every lode output records (SPEC §2).
+
+#include <string_view>
+
+namespace lode {
+
+// Project version plus `git describe` of the source tree at configure time.
+std::string_view version();
+
+// One-paragraph statement of lode's sign and angle conventions, for output headers.
+std::string_view conventions();
+
+}  // namespace lode

@@ -1,0 +1,80 @@
+// lode — DEM-calibrated mu(I, theta) rheology: one command, many subcommands.
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "command.hpp"
+#include "lode/constitutive/version.hpp"
+
+namespace lode::tools {
+
+namespace {
+std::string g_invocation;
+}
+
+const std::string& invocation() { return g_invocation; }
+
+}  // namespace lode::tools
+
+namespace {
+
+std::string quote_arg(const std::string& arg) {
+  if (!arg.empty() && arg.find_first_of(" \t\n'\"\\$`*?[]{}();&|<>!#") == std::string::npos) {
+    return arg;
+  }
+  std::string out = "'";
+  for (char c : arg) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 0; i < argc; ++i) {
+    if (i > 0) lode::tools::g_invocation += ' ';
+    lode::tools::g_invocation += quote_arg(i == 0 ? std::string("lode") : std::string(argv[i]));
+  }
+
+  CLI::App app{"lode: discrete-element simulations of granular flow turned into calibrated, "
+               "Lode-angle-dependent mu(I, theta) constitutive models.\n"
+               "Conventions: " +
+               std::string(lode::conventions())};
+  app.name("lode");
+  app.set_version_flag("--version", std::string("lode ") + std::string(lode::version()));
+  app.require_subcommand(1);
+  app.fallthrough(false);
+
+  auto& registry = lode::tools::command_registry();
+  std::stable_sort(registry.begin(), registry.end(),
+                   [](const auto& a, const auto& b) { return a.order < b.order; });
+  for (const auto& entry : registry) entry.setup(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string msg = e.what();
+    std::replace(msg.begin(), msg.end(), '\n', ' ');
+    std::fprintf(stderr, "lode: %s (see lode --help)\n", msg.c_str());
+    return 2;
+  } catch (const lode::tools::UsageError& e) {
+    std::fprintf(stderr, "lode: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lode: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
