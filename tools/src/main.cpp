@@ -48,7 +48,9 @@ int main(int argc, char** argv) {
                std::string(lode::conventions())};
   app.name("lode");
   app.set_version_flag("--version", std::string("lode ") + std::string(lode::version()));
-  app.require_subcommand(1);
+  // The subcommand requirement is checked after parsing, so an unknown option is reported
+  // by name rather than as a missing subcommand.
+  app.require_subcommand(0, 1);
   app.fallthrough(false);
 
   auto& registry = lode::tools::command_registry();
@@ -58,6 +60,9 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+    if (app.get_subcommands().empty()) {
+      throw lode::tools::UsageError("a subcommand is required (see lode --help)");
+    }
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

@@ -1,0 +1,131 @@
+#!/usr/bin/python3
+"""Draws the figures that `lode plot` describes.
+
+`lode plot` does all the physics (reading the dataset, evaluating fitted models, the
+three-fold symmetry of the deviatoric plane) and writes a figure specification as JSON;
+this script only draws it, with Debian's matplotlib:
+
+    /usr/bin/python3 tools/plot.py SPEC.json
+
+Specification: {"out_dir": DIR, "format": "png"|"svg"|"pdf", "figures": [FIGURE, ...]}
+FIGURE: {"name", "kind": "xy"|"polar", "title", "xlabel", "ylabel", "xscale", "note",
+         "series": [{"label", "x", "y", "yerr"?, "style": "points"|"line"|"band",
+                     "y2"? (band upper edge), "group"?}]}
+For "polar", x is the polar angle in radians and y the radius.
+Exit codes: 0 ok, 3 matplotlib/numpy missing (message says how to install), 1 other error.
+"""
+
+import json
+import os
+import sys
+
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError:  # pragma: no cover - depends on the machine
+    sys.stderr.write(
+        "lode plot: matplotlib is not available to %s.\n"
+        "Install Debian's package and use Debian's interpreter:\n"
+        "  apt-get install -y python3-matplotlib python3-numpy\n" % sys.executable
+    )
+    sys.exit(3)
+
+# Single-column figure width of a physics journal (3.4 in), readable fonts.
+COLUMN_WIDTH_IN = 3.4
+plt.rcParams.update(
+    {
+        "font.size": 8,
+        "axes.labelsize": 8,
+        "legend.fontsize": 6.5,
+        "xtick.labelsize": 7,
+        "ytick.labelsize": 7,
+        "lines.linewidth": 1.2,
+        "lines.markersize": 3.5,
+        "savefig.dpi": 300,
+    }
+)
+
+MARKERS = ["o", "s", "^", "v", "D", "P", "X", "<", ">"]
+
+
+def draw_xy(ax, fig_spec):
+    colors = {}
+    for i, s in enumerate(fig_spec["series"]):
+        group = s.get("group", s.get("label", str(i)))
+        if group not in colors:
+            colors[group] = "C%d" % (len(colors) % 10)
+        color = s.get("color", colors[group])
+        style = s.get("style", "points")
+        x, y = s["x"], s["y"]
+        if style == "line":
+            ax.plot(x, y, "-", color=color, label=s.get("label"), lw=s.get("lw", 1.2),
+                    ls=s.get("ls", "-"))
+        elif style == "band":
+            ax.fill_between(x, y, s["y2"], color=color, alpha=0.2, lw=0,
+                            label=s.get("label"))
+        else:
+            marker = MARKERS[i % len(MARKERS)] if "marker" not in s else s["marker"]
+            yerr = s.get("yerr")
+            ax.errorbar(x, y, yerr=yerr, fmt=marker, color=color, label=s.get("label"),
+                        capsize=1.5, elinewidth=0.7, mfc="white" if s.get("open") else color)
+    if fig_spec.get("xscale"):
+        ax.set_xscale(fig_spec["xscale"])
+    if fig_spec.get("xlim"):
+        ax.set_xlim(*fig_spec["xlim"])
+    if fig_spec.get("ylim"):
+        ax.set_ylim(*fig_spec["ylim"])
+    if fig_spec.get("hline") is not None:
+        ax.axhline(fig_spec["hline"], color="0.6", lw=0.6, ls=":")
+    ax.set_xlabel(fig_spec.get("xlabel", ""))
+    ax.set_ylabel(fig_spec.get("ylabel", ""))
+    ax.grid(True, lw=0.3, alpha=0.5)
+
+
+def draw_polar(ax, fig_spec):
+    draw_xy(ax, dict(fig_spec, xlabel="", ylabel="", xscale=None))
+    ax.set_theta_zero_location("N")
+    ax.set_theta_direction(-1)
+    # Label the meridians: TXC at the top and every 120 degrees, TXE opposite.
+    ticks = [0, 60, 120, 180, 240, 300]
+    labels = ["TXC", "TXE", "TXC", "TXE", "TXC", "TXE"]
+    ax.set_xticks([t * 3.141592653589793 / 180 for t in ticks])
+    ax.set_xticklabels(labels)
+    ax.set_rlabel_position(30)
+    if fig_spec.get("ylabel"):
+        ax.set_title(fig_spec["ylabel"], fontsize=7, loc="left")
+
+
+def main(argv):
+    if len(argv) != 2:
+        sys.stderr.write("usage: plot.py SPEC.json\n")
+        return 2
+    with open(argv[1], encoding="utf-8") as f:
+        spec = json.load(f)
+    out_dir = spec["out_dir"]
+    fmt = spec.get("format", "png")
+    os.makedirs(out_dir, exist_ok=True)
+    for fig_spec in spec["figures"]:
+        polar = fig_spec.get("kind") == "polar"
+        height = COLUMN_WIDTH_IN * (1.0 if polar else 0.78)
+        fig = plt.figure(figsize=(COLUMN_WIDTH_IN, height))
+        ax = fig.add_subplot(111, projection="polar" if polar else None)
+        (draw_polar if polar else draw_xy)(ax, fig_spec)
+        if fig_spec.get("title"):
+            fig.suptitle(fig_spec["title"], fontsize=7.5)
+        if any(s.get("label") for s in fig_spec["series"]):
+            ax.legend(loc=fig_spec.get("legend", "best"), frameon=False,
+                      ncol=fig_spec.get("legend_ncol", 1))
+        if fig_spec.get("note"):
+            fig.text(0.01, 0.005, fig_spec["note"], fontsize=5, color="0.35", va="bottom")
+        fig.tight_layout()
+        path = os.path.join(out_dir, "%s.%s" % (fig_spec["name"], fmt))
+        fig.savefig(path, format=fmt)
+        plt.close(fig)
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
