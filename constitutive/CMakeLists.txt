@@ -17,3 +17,7 @@ target_compile_features(lode_constitutive PUBLIC cxx_std_20)
 lode_set_warnings(lode_constitutive)
 lode_install_target(lode_constitutive)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# Linking kit (C ABI, UMAT adapter): shared libraries over the core, owned by the linking kit.
+add_subdirectory(capi)
+add_subdirectory(umat)

@@ -18,3 +18,12 @@ if(TARGET lode_calibration)
 endif()
 lode_set_warnings(lode)
 install(TARGETS lode RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# MPI for `lode sweep --mpi` (ranks share the grid; rank 0 writes the dataset). Without
+# Open MPI the option is still parsed and says that this build lacks it.
+if(LODE_ENABLE_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    target_link_libraries(lode PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(lode PRIVATE LODE_HAVE_MPI=1)
+  endif()
+endif()

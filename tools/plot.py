@@ -9,8 +9,11 @@ this script only draws it, with Debian's matplotlib:
 
 Specification: {"out_dir": DIR, "format": "png"|"svg"|"pdf", "figures": [FIGURE, ...]}
 FIGURE: {"name", "kind": "xy"|"polar", "title", "xlabel", "ylabel", "xscale", "note",
+         "legend" (matplotlib loc), "legend_ncol", "xlim"?, "ylim"?, "hline"?,
          "series": [{"label", "x", "y", "yerr"?, "style": "points"|"line"|"band",
-                     "y2"? (band upper edge), "group"?}]}
+                     "y2"? (band upper edge), "group"?, "color"?, "marker"?, "ls"?, "lw"?,
+                     "open"? (hollow markers), "connect"? (thin line through points)}]}
+An empty label means no legend entry.
 For "polar", x is the polar angle in radians and y the radius.
 Exit codes: 0 ok, 3 matplotlib/numpy missing (message says how to install), 1 other error.
 """
@@ -60,16 +63,22 @@ def draw_xy(ax, fig_spec):
         style = s.get("style", "points")
         x, y = s["x"], s["y"]
         if style == "line":
-            ax.plot(x, y, "-", color=color, label=s.get("label"), lw=s.get("lw", 1.2),
+            ax.plot(x, y, color=color, label=s.get("label") or None, lw=s.get("lw", 1.2),
                     ls=s.get("ls", "-"))
         elif style == "band":
             ax.fill_between(x, y, s["y2"], color=color, alpha=0.2, lw=0,
-                            label=s.get("label"))
+                            label=s.get("label") or None)
         else:
             marker = MARKERS[i % len(MARKERS)] if "marker" not in s else s["marker"]
             yerr = s.get("yerr")
-            ax.errorbar(x, y, yerr=yerr, fmt=marker, color=color, label=s.get("label"),
-                        capsize=1.5, elinewidth=0.7, mfc="white" if s.get("open") else color)
+            # Hide error bars smaller than the marker would only clutter; matplotlib draws
+            # zero-length bars as caps on the marker, so drop an all-zero yerr.
+            if yerr is not None and not any(e > 0 for e in yerr):
+                yerr = None
+            fmt = marker + ("-" if s.get("connect") else "")
+            ax.errorbar(x, y, yerr=yerr, fmt=fmt, color=color, label=s.get("label") or None,
+                        capsize=1.5, elinewidth=0.7, lw=0.6,
+                        mfc="white" if s.get("open") else color, zorder=3)
     if fig_spec.get("xscale"):
         ax.set_xscale(fig_spec["xscale"])
     if fig_spec.get("xlim"):

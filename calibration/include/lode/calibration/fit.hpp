@@ -1,0 +1,277 @@
+#pragma once
+// Calibration of the rate law and the five stress-envelope models against a DEM dataset
+// (SPEC §5, issue 6, reference note yield_models.md §2.2, §6, §8).
+//
+// What is fitted (all weighted by the dataset's standard errors, residual r = (μ_model − μ)/se):
+//   1. Rate law μ = μ_c + A I^α per flow type (simple shear is its own flow type), and jointly
+//      over the irrotational flow types with a θ-dependent A (and μ_c) and one shared α.
+//      α is the hard parameter (the source says so): for fixed α the problem is linear in
+//      (μ_c, A), so NLopt searches the profiled cost over α globally (DIRECT-L on log α, then a
+//      local polish), and Ceres refines all parameters and gives their covariance.
+//   2. Each envelope model at each I bin (rows grouped by inertial_number_target):
+//        paper protocol: DP = μ_TXC; MC/MN/LD through s = sin φ from μ_TXC; WW from μ_TXC and
+//        Ψ = μ_TXE/μ_TXC (the measured values of the TXC and TXE flows, θ_D = ∓30°);
+//        least squares over all θ: Ceres with bounds (0 ≤ s ≤ 0.999, μ_TXC > 0, ½ ≤ Ψ ≤ 1).
+//   3. The joint μ(I, θ) surface per model: the envelope's parameters as functions of I
+//      (RheologyModel::Separable: μ_TXC(I) power law; WW: μ_TXC(I) and μ_TXE(I)). The paper
+//      protocol fits the power laws to the TXC (and TXE) flow-type rows (note §8 step 3); least
+//      squares fits all parameters to every row at once.
+//
+// Which Lode angle: every envelope/surface residual uses the *measured stress* Lode angle θ_σ
+// (lode_angle_stress_deg), never θ_D. Simple-shear rows (θ_D = 0 by definition) enter envelope
+// and surface fits by their measured θ_σ; for the rate law they are a separate flow type. The
+// paper protocol reads μ_TXC (μ_TXE) from the rows of the θ_D = −30° (+30°) flow, whose θ_σ is
+// close to (not exactly) ∓30°; the fitted envelope then has exactly that μ at θ = ∓π/6.
+//
+// Uncertainty: Ceres covariance of the parameters (unscaled: the weights are taken as true
+// standard errors; reduced χ² is reported so that a misfit shows), correlations, and the
+// standard error of a predicted μ(I, θ) by linear propagation (SurfaceFit::Predict).
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "lode/calibration/dataset.hpp"
+#include "lode/constitutive/envelope.hpp"
+#include "lode/constitutive/rate_law.hpp"
+
+namespace lode::calibration {
+
+using constitutive::EnvelopeKind;
+
+enum class FitProtocol { paper, least_squares };
+std::string_view to_string(FitProtocol protocol);             // "paper" | "least-squares"
+FitProtocol fit_protocol_from_string(std::string_view name);  // throws std::invalid_argument
+
+enum class RobustLoss { none, huber, cauchy };
+
+struct FitOptions {
+  std::vector<EnvelopeKind> models{EnvelopeKind::dp, EnvelopeKind::mc, EnvelopeKind::ww,
+                                   EnvelopeKind::mn, EnvelopeKind::ld};
+  // Protocol of the joint surfaces (the model files). Per-I envelope fits report both.
+  FitProtocol protocol = FitProtocol::least_squares;
+
+  // Ceres stopping rules. Defaults are tight enough to recover noise-free parameters to 1e-8
+  // relative (Ceres' own defaults stop near 1e-6).
+  double function_tolerance = 1e-15;
+  double gradient_tolerance = 1e-15;
+  double parameter_tolerance = 1e-14;
+  int max_iterations = 500;
+
+  RobustLoss robust_loss = RobustLoss::none;
+  double robust_scale = 3.0;  // in standard errors
+
+  // Weights: se = max(mu_stderr, min_relative_stderr · μ) so a zero error cannot blow up.
+  double min_relative_stderr = 1e-6;
+
+  // Power-law search range for α and the number of NLopt global evaluations.
+  double alpha_min = 0.02;
+  double alpha_max = 4.0;
+  int alpha_global_evaluations = 200;
+
+  // Rows whose inertial_number_target agree to this relative tolerance form one I bin.
+  double inertial_bin_tolerance = 1e-6;
+
+  bool compute_covariance = true;
+  // Evaluations used to time each model (cost per evaluation); 0 skips the timing.
+  int cost_evaluations = 20000;
+
+  bool IsValid(std::string* error) const;
+};
+
+// Thrown for input that cannot be fitted (a single I, a single θ, no TXC run, ...). The message
+// names the data (file:line of a row where it helps) and what is missing.
+class FitError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct FittedParameter {
+  std::string name;
+  double value = 0.0;
+  double stderr_ = std::numeric_limits<double>::quiet_NaN();  // NaN when not computed
+};
+
+struct ParameterEstimate {
+  std::vector<FittedParameter> parameters;
+  std::vector<std::vector<double>> covariance;   // empty when not computed
+  std::vector<std::vector<double>> correlation;  // empty when not computed
+  double chi2 = 0.0;                             // Σ r², r = (μ_model − μ)/se
+  int dof = 0;                                   // rows − parameters
+  double reduced_chi2() const {
+    return dof > 0 ? chi2 / dof : std::numeric_limits<double>::quiet_NaN();
+  }
+  bool converged = false;
+  int iterations = 0;
+  const FittedParameter& operator[](const std::string& name) const;  // throws if absent
+  double value(const std::string& name) const { return (*this)[name].value; }
+};
+
+// Misfit over a set of rows (μ units; pct values are relative to the measured μ_TXC, which for
+// equal P is the same as relative to σ_TXC = μ_TXC P).
+struct Misfit {
+  int rows = 0;
+  double rms_error = 0.0;  // sqrt(mean (μ_model − μ)²)
+  double max_error = 0.0;  // max |μ_model − μ|
+  double rms_error_pct_txc = std::numeric_limits<double>::quiet_NaN();  // 100 rms/μ_TXC
+  double max_error_pct_txc = std::numeric_limits<double>::quiet_NaN();
+  double max_relative_error_pct = 0.0;  // max 100 |μ_model − μ|/μ over the rows
+};
+
+// ---- 1. rate law ---------------------------------------------------------------------------
+
+struct RateLawFit {
+  std::string flow_type;  // DatasetRow::FlowTypeKey()
+  bool simple_shear = false;
+  double lode_angle_rate_deg = 0.0;         // θ_D
+  double lode_angle_stress_deg_mean = 0.0;  // mean measured θ_σ of the rows
+  int distinct_inertial_numbers = 0;
+  constitutive::PowerLaw law;
+  ParameterEstimate estimate;  // mu_c, A, alpha
+  Misfit misfit;
+};
+
+// μ = μ_c(θ_k) + A(θ_k) I^α with one α over the irrotational flow types k.
+struct JointRateLawFit {
+  double alpha = 0.0;
+  double alpha_stderr = std::numeric_limits<double>::quiet_NaN();
+  std::vector<RateLawFit> flow_types;  // law.alpha == alpha; estimate holds mu_c, A of each
+  ParameterEstimate estimate;          // alpha, then mu_c[k], A[k]
+  Misfit misfit;
+  // The per-flow-type model (nodes at the mean measured θ_σ of each flow type).
+  constitutive::RheologyModel Model() const;
+};
+
+// Fits μ = μ_c + A I^α to (I, μ, se) points. Throws FitError with fewer than 3 distinct I.
+RateLawFit FitPowerLaw(const std::vector<double>& inertial_numbers, const std::vector<double>& mu,
+                       const std::vector<double>& stderrs, const FitOptions& options);
+
+// ---- 2. envelope at one I ------------------------------------------------------------------
+
+struct EnvelopeFitAtI {
+  EnvelopeKind kind = EnvelopeKind::dp;
+  FitProtocol protocol = FitProtocol::paper;
+  double inertial_number_target = 0.0;
+  double inertial_number = 0.0;  // mean measured I of the bin
+  int rows = 0;
+  bool ok = false;
+  std::string error;  // why the fit is missing (ok == false), e.g. "no TXC run"
+  // Valid when ok:
+  double mu_txc = 0.0;
+  double psi = 1.0;
+  double sin_phi = std::numeric_limits<double>::quiet_NaN();  // MC/MN/LD
+  ParameterEstimate estimate;  // DP: mu_txc; MC/MN/LD: sin_phi; WW: mu_txc, psi
+  Misfit misfit;
+  double mu_txc_measured = std::numeric_limits<double>::quiet_NaN();
+  double mu_txe_measured = std::numeric_limits<double>::quiet_NaN();
+  double mu_txe_predicted = std::numeric_limits<double>::quiet_NaN();
+  double psi_measured = std::numeric_limits<double>::quiet_NaN();
+  double psi_predicted = std::numeric_limits<double>::quiet_NaN();
+  constitutive::Envelope Envelope() const;  // throws std::logic_error if !ok
+};
+
+// ---- 3. joint surface ----------------------------------------------------------------------
+
+struct Prediction {
+  double mu = 0.0;
+  double stderr_ = 0.0;  // linear propagation of the parameter covariance
+};
+
+struct SurfaceFit {
+  EnvelopeKind kind = EnvelopeKind::dp;
+  FitProtocol protocol = FitProtocol::least_squares;
+  bool ok = false;
+  std::string error;
+  // DP/MC/MN/LD: mu_c, A, alpha of μ_TXC(I). WW: + mu_c_txe, A_txe, alpha_txe of μ_TXE(I).
+  ParameterEstimate estimate;
+  Misfit misfit;                 // over every row of the dataset
+  std::vector<double> model_mu;  // μ_model at each dataset row (same order as the rows)
+  double cost_ns_per_evaluation = std::numeric_limits<double>::quiet_NaN();
+  constitutive::RheologyModel Model() const;  // throws std::logic_error if !ok
+  // μ(I, θ) with a 1-σ band from the parameter covariance (θ in radians).
+  Prediction Predict(double inertial_number, double lode_angle) const;
+};
+
+// ---- report --------------------------------------------------------------------------------
+
+// A scene's range: which inertial numbers and stress Lode angles a simulation will see.
+struct SceneRange {
+  double inertial_number_min = 0.0;
+  double inertial_number_max = std::numeric_limits<double>::infinity();
+  double lode_angle_min_deg = -30.0;
+  double lode_angle_max_deg = 30.0;
+  bool IsValid(std::string* error) const;
+};
+
+struct ModelSelection {
+  bool ok = false;
+  std::string reason;  // why this model, or why none qualifies
+  EnvelopeKind kind = EnvelopeKind::dp;
+  double tolerance_pct = 0.0;
+  SceneRange range;
+  int rows_in_range = 0;
+  SurfaceFit surface;  // refitted on the rows in range
+  // Per candidate (in options.models order): max relative error in range and cost.
+  struct Candidate {
+    EnvelopeKind kind;
+    bool fitted = false;
+    double max_relative_error_pct = 0.0;
+    double rms_error_pct_txc = 0.0;
+    double cost_ns_per_evaluation = 0.0;
+    bool meets_tolerance = false;
+  };
+  std::vector<Candidate> candidates;
+};
+
+struct FitReport {
+  std::string dataset_path;
+  double mu_s = 0.0;            // the (single) interparticle friction of the fitted rows
+  std::string dataset_command;  // the sidecar's command
+  FitOptions options;
+  int rows = 0;
+  int failed_rows = 0;
+  std::vector<double> inertial_bins;  // targets
+  std::vector<RateLawFit> rate_laws;  // per flow type (failures skipped, see warnings)
+  JointRateLawFit joint_rate_law;
+  bool joint_rate_law_ok = false;
+  std::vector<EnvelopeFitAtI> envelopes;  // per model × I bin × protocol
+  std::vector<SurfaceFit> surfaces;       // per model (options.protocol)
+  std::vector<EnvelopeKind> ranking;      // fitted surfaces by RMS error, best first
+  std::vector<std::string> warnings;
+  double fit_seconds = 0.0;
+  // Set by the caller (e.g. `lode fit --tolerance`) to include a model selection in reports.
+  bool has_selection = false;
+  ModelSelection selection;
+
+  const SurfaceFit* Surface(EnvelopeKind kind) const;  // nullptr if absent
+  std::string BriefReport() const;                     // the table `lode fit` prints
+  std::string FullReport() const;                      // Markdown, every number
+  std::string ToJson() const;  // machine-readable, same content as FullReport
+};
+
+// Distinct mu_s values of the dataset's ok rows (ascending), and a copy holding only the rows
+// (ok and failed) with mu_s equal to `mu_s` (relative tolerance 1e-9).
+std::vector<double> DistinctMuS(const Dataset& dataset);
+Dataset FilterByMuS(const Dataset& dataset, double mu_s);
+
+// Fits everything to the dataset's ok rows. Throws FitError when the dataset cannot support
+// any surface (fewer than 3 distinct I, a single θ_σ, no rows) or mixes several mu_s (one
+// material per fit: use FilterByMuS).
+FitReport Fit(const Dataset& dataset, const FitOptions& options = {});
+
+// Surface fit of one model to a subset of rows (used by Fit and SelectModel).
+SurfaceFit FitSurface(EnvelopeKind kind, const std::vector<DatasetRow>& rows,
+                      const FitOptions& options);
+
+// The cheapest model (measured cost per evaluation) whose surface, refitted on the rows within
+// `range`, has max relative error ≤ tolerance_pct on those rows. ok == false (with a reason) if
+// none does; then `kind`/`surface` hold the most accurate candidate.
+ModelSelection SelectModel(const Dataset& dataset, const FitOptions& options, double tolerance_pct,
+                           const SceneRange& range = {});
+
+// Model file text (constitutive model JSON, `lode eval --model` reads it) for a surface, with
+// provenance (dataset, its command, protocol, version, misfit).
+std::string ModelFileJson(const SurfaceFit& surface, const FitReport& report,
+                          const std::string& fit_command);
+
+}  // namespace lode::calibration

@@ -1,0 +1,982 @@
+// Dataset CSV + sidecar I/O and validation (format described in dataset.hpp).
+#include "lode/calibration/dataset.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/utsname.h>
+#include <unistd.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "lode/constitutive/version.hpp"
+
+namespace lode::calibration {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr const char* kStressSuffix[6] = {"xx", "yy", "zz", "yz", "xz", "xy"};
+
+// ---------------------------------------------------------------------------------------------
+// Column table: one entry per scalar column, with accessors into DatasetRow.
+enum class Kind { kString, kReal, kInteger };
+enum class Need { kRequired, kOptional };
+
+struct Column {
+  std::string name;
+  Kind kind;
+  Need need;
+  bool input;  // must hold a value in failed rows too
+  std::function<std::string*(DatasetRow&)> str;
+  std::function<double*(DatasetRow&)> real;
+  std::function<std::int64_t*(DatasetRow&)> integer;
+};
+
+const std::vector<Column>& Columns() {
+  static const std::vector<Column> columns = [] {
+    std::vector<Column> c;
+    auto s = [&](const char* name, Need need, bool input, std::string DatasetRow::*m) {
+      c.push_back({name, Kind::kString, need, input, [m](DatasetRow& r) { return &(r.*m); },
+                   nullptr, nullptr});
+    };
+    auto d = [&](const char* name, Need need, bool input, double DatasetRow::*m) {
+      c.push_back({name, Kind::kReal, need, input, nullptr, [m](DatasetRow& r) { return &(r.*m); },
+                   nullptr});
+    };
+    auto n = [&](const char* name, Need need, bool input, std::int64_t DatasetRow::*m) {
+      c.push_back({name, Kind::kInteger, need, input, nullptr, nullptr,
+                   [m](DatasetRow& r) { return &(r.*m); }});
+    };
+    const Need R = Need::kRequired;
+    const Need O = Need::kOptional;
+    s("flow", R, true, &DatasetRow::flow);
+    d("mu_s", R, true, &DatasetRow::mu_s);
+    d("inertial_number_target", R, true, &DatasetRow::inertial_number_target);
+    d("strain_rate", R, true, &DatasetRow::strain_rate);
+    d("target_pressure", R, true, &DatasetRow::target_pressure);
+    d("lode_angle_rate_deg", R, true, &DatasetRow::lode_angle_rate_deg);
+    d("mu", R, false, &DatasetRow::mu);
+    d("mu_stderr", R, false, &DatasetRow::mu_stderr);
+    d("pressure", R, false, &DatasetRow::pressure);
+    d("pressure_stderr", R, false, &DatasetRow::pressure_stderr);
+    d("inertial_number", R, false, &DatasetRow::inertial_number);
+    d("inertial_number_gamma", O, false, &DatasetRow::inertial_number_gamma);
+    d("lode_angle_stress_deg", R, false, &DatasetRow::lode_angle_stress_deg);
+    d("lode_angle_stress_stderr_deg", R, false, &DatasetRow::lode_angle_stress_stderr_deg);
+    d("misalignment_deg", R, false, &DatasetRow::misalignment_deg);
+    d("volume_fraction", R, false, &DatasetRow::volume_fraction);
+    d("coordination", R, false, &DatasetRow::coordination);
+    for (int k = 0; k < 6; ++k) {
+      c.push_back({std::string("stress_") + kStressSuffix[k], Kind::kReal, R, false, nullptr,
+                   [k](DatasetRow& r) { return &r.stress[k]; }, nullptr});
+    }
+    for (int k = 0; k < 6; ++k) {
+      c.push_back({std::string("stress_") + kStressSuffix[k] + "_stderr", Kind::kReal, R, false,
+                   nullptr, [k](DatasetRow& r) { return &r.stress_stderr[k]; }, nullptr});
+    }
+    n("particles", R, false, &DatasetRow::particles);
+    n("steps", R, false, &DatasetRow::steps);
+    d("strain_window", R, false, &DatasetRow::strain_window);
+    d("wall_seconds", R, false, &DatasetRow::wall_seconds);
+    d("particle_steps_per_second", R, false, &DatasetRow::particle_steps_per_second);
+    n("seed", R, true, &DatasetRow::seed);
+    s("fidelity", R, true, &DatasetRow::fidelity);
+    s("status", O, true, &DatasetRow::status);
+    s("error", O, false, &DatasetRow::error);
+    s("point_id", O, false, &DatasetRow::point_id);
+    return c;
+  }();
+  return columns;
+}
+
+const Column* FindColumn(std::string_view name) {
+  for (const auto& c : Columns()) {
+    if (c.name == name) return &c;
+  }
+  return nullptr;
+}
+
+std::string FormatDouble(double v) {
+  if (std::isnan(v)) return "";
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, res.ptr);
+}
+
+std::string QuoteCsv(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char ch : s) {
+    if (ch == '"') out += '"';
+    out += ch;
+  }
+  return out + "\"";
+}
+
+std::string Trim(std::string_view v) {
+  size_t b = 0, e = v.size();
+  while (b < e && (v[b] == ' ' || v[b] == '\t')) ++b;
+  while (e > b && (v[e - 1] == ' ' || v[e - 1] == '\t')) --e;
+  return std::string(v.substr(b, e - b));
+}
+
+// One CSV field with the position where it starts (for messages).
+struct Field {
+  std::string text;
+  int line = 0;
+  int column = 0;
+};
+struct Record {
+  std::vector<Field> fields;
+  int line = 0;
+};
+
+// RFC 4180 reader: quoted fields may hold commas, "" and line breaks. '\r' before '\n' dropped.
+std::vector<Record> SplitCsv(std::string_view text, const std::string& file) {
+  std::vector<Record> records;
+  size_t i = 0;
+  int line = 1;
+  size_t line_start = 0;
+  while (i < text.size()) {
+    Record rec;
+    rec.line = line;
+    // Skip completely blank lines.
+    if (text[i] == '\n' || (text[i] == '\r' && i + 1 < text.size() && text[i + 1] == '\n')) {
+      i += text[i] == '\r' ? 2 : 1;
+      ++line;
+      line_start = i;
+      continue;
+    }
+    bool end_of_record = false;
+    while (!end_of_record) {
+      Field f;
+      f.line = line;
+      f.column = static_cast<int>(i - line_start) + 1;
+      if (i < text.size() && text[i] == '"') {
+        ++i;
+        bool closed = false;
+        while (i < text.size()) {
+          char ch = text[i];
+          if (ch == '"') {
+            if (i + 1 < text.size() && text[i + 1] == '"') {
+              f.text += '"';
+              i += 2;
+              continue;
+            }
+            ++i;
+            closed = true;
+            break;
+          }
+          if (ch == '\n') {
+            ++line;
+            line_start = i + 1;
+          }
+          f.text += ch;
+          ++i;
+        }
+        if (!closed) {
+          throw DatasetError(file, f.line, f.column, "", "unterminated quoted field");
+        }
+        if (i < text.size() && text[i] != ',' && text[i] != '\n' && text[i] != '\r') {
+          throw DatasetError(file, line, static_cast<int>(i - line_start) + 1, "",
+                             "unexpected character after closing quote");
+        }
+      } else {
+        while (i < text.size() && text[i] != ',' && text[i] != '\n' && text[i] != '\r') {
+          f.text += text[i];
+          ++i;
+        }
+      }
+      rec.fields.push_back(std::move(f));
+      if (i >= text.size()) {
+        end_of_record = true;
+      } else if (text[i] == ',') {
+        ++i;
+      } else {
+        if (text[i] == '\r') ++i;
+        if (i < text.size() && text[i] == '\n') ++i;
+        ++line;
+        line_start = i;
+        end_of_record = true;
+      }
+    }
+    records.push_back(std::move(rec));
+  }
+  return records;
+}
+
+bool ParseReal(const std::string& raw, double* out) {
+  std::string t = Trim(raw);
+  if (t.empty()) return false;
+  const char* b = t.data();
+  const char* e = t.data() + t.size();
+  if (*b == '+') ++b;
+  auto res = std::from_chars(b, e, *out);
+  return res.ec == std::errc() && res.ptr == e;
+}
+
+bool ParseInteger(const std::string& raw, std::int64_t* out) {
+  std::string t = Trim(raw);
+  if (t.empty()) return false;
+  const char* b = t.data();
+  const char* e = t.data() + t.size();
+  auto res = std::from_chars(b, e, *out);
+  if (res.ec == std::errc() && res.ptr == e) return true;
+  // Accept integral values written in floating form (e.g. 1e6), exactly representable.
+  double v = 0;
+  if (!ParseReal(t, &v) || !std::isfinite(v) || v != std::floor(v) || std::fabs(v) > 9.0e15) {
+    return false;
+  }
+  *out = static_cast<std::int64_t>(v);
+  return true;
+}
+
+std::string Shorten(const std::string& s) {
+  return s.size() > 40 ? s.substr(0, 37) + "..." : s;
+}
+
+int LineColumnOfOffset(std::string_view text, size_t offset, int* column) {
+  int line = 1;
+  size_t line_start = 0;
+  for (size_t i = 0; i < offset && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  }
+  *column = static_cast<int>(offset - line_start) + 1;
+  return line;
+}
+
+std::string ReadWholeFile(const std::string& path, bool* exists) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (exists) *exists = false;
+    return {};
+  }
+  if (exists) *exists = true;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string DirectoryOf(const std::string& path) {
+  auto slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+// Writes `content` to `path` atomically: temporary file in the same folder, fsync, rename,
+// fsync of the folder (so the rename itself survives a crash).
+void AtomicWrite(const std::string& path, const std::string& content) {
+  static std::atomic<unsigned> counter{0};
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." +
+                          std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id())) +
+                          "." + std::to_string(counter++);
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw DatasetError(path, 0, 0, "", "cannot create temporary file " + tmp);
+  size_t done = 0;
+  while (done < content.size()) {
+    ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw DatasetError(path, 0, 0, "", "write failed for temporary file " + tmp);
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    throw DatasetError(path, 0, 0, "", "fsync/close failed for temporary file " + tmp);
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    ::unlink(tmp.c_str());
+    throw DatasetError(path, 0, 0, "", "cannot rename " + tmp + " over the dataset");
+  }
+  int dfd = ::open(DirectoryOf(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+// Exclusive advisory lock on "<path>.lock" for the lifetime of the object.
+class FileLock {
+ public:
+  explicit FileLock(const std::string& path) {
+    const std::string lock = path + ".lock";
+    fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw DatasetError(path, 0, 0, "", "cannot open lock file " + lock);
+    while (::flock(fd_, LOCK_EX) != 0) {
+      if (errno != EINTR) {
+        ::close(fd_);
+        throw DatasetError(path, 0, 0, "", "cannot lock " + lock);
+      }
+    }
+  }
+  ~FileLock() {
+    ::flock(fd_, LOCK_UN);
+    ::close(fd_);
+  }
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+std::string ColumnValueText(const Column& c, DatasetRow& row) {
+  switch (c.kind) {
+    case Kind::kString:
+      return QuoteCsv(*c.str(row));
+    case Kind::kReal:
+      return FormatDouble(*c.real(row));
+    case Kind::kInteger:
+      return std::to_string(*c.integer(row));
+  }
+  return {};
+}
+
+std::string FormatRowInOrder(const DatasetRow& input, const std::vector<std::string>& header) {
+  DatasetRow row = input;
+  std::string out;
+  for (size_t k = 0; k < header.size(); ++k) {
+    if (k) out += ',';
+    if (const Column* c = FindColumn(header[k])) {
+      out += ColumnValueText(*c, row);
+    } else {
+      auto it = row.extra.find(header[k]);
+      if (it != row.extra.end()) out += QuoteCsv(it->second);
+    }
+  }
+  out += '\n';
+  return out;
+}
+
+std::vector<std::string> DefaultHeader(const std::vector<std::string>& extra_columns) {
+  std::vector<std::string> h;
+  for (const auto& c : Columns()) h.push_back(c.name);
+  for (const auto& e : extra_columns) h.push_back(e);
+  return h;
+}
+
+std::string JoinHeader(const std::vector<std::string>& h) {
+  std::string out;
+  for (size_t k = 0; k < h.size(); ++k) {
+    if (k) out += ',';
+    out += QuoteCsv(h[k]);
+  }
+  return out + "\n";
+}
+
+bool Fail(std::string* column_name, std::string* error, const std::string& col,
+          const std::string& message) {
+  if (column_name) *column_name = col;
+  if (error) *error = message;
+  return false;
+}
+
+std::string Num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.9g", v);
+  return buf;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+std::string DatasetRow::FlowTypeKey() const {
+  if (IsSimpleShear()) return std::string(kSimpleShearFlow);
+  double t = std::round(lode_angle_rate_deg * 1e6) / 1e6;
+  if (t == 0.0) t = 0.0;  // no "-0.000000"
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "theta_D=%.6f", t);
+  return buf;
+}
+
+const std::vector<std::string>& DatasetRequiredColumns() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& c : Columns()) {
+      if (c.need == Need::kRequired) v.push_back(c.name);
+    }
+    return v;
+  }();
+  return names;
+}
+
+const std::vector<std::string>& DatasetOptionalColumns() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& c : Columns()) {
+      if (c.need == Need::kOptional) v.push_back(c.name);
+    }
+    return v;
+  }();
+  return names;
+}
+
+DatasetError::DatasetError(std::string file, int line, int column, std::string column_name,
+                           const std::string& message)
+    : std::runtime_error([&] {
+        std::string w = file;
+        if (line > 0) {
+          w += ":" + std::to_string(line);
+          if (column > 0) w += ":" + std::to_string(column);
+        }
+        w += ": ";
+        if (!column_name.empty()) w += "column '" + column_name + "': ";
+        return w + message;
+      }()),
+      file_(std::move(file)),
+      line_(line),
+      column_(column),
+      column_name_(std::move(column_name)),
+      message_(message) {}
+
+bool DatasetLoadOptions::IsValid(std::string* error) const {
+  if (std::isnan(stress_relative_tolerance) || std::isnan(lode_angle_tolerance_deg)) {
+    if (error) *error = "tolerances must not be NaN";
+    return false;
+  }
+  return true;
+}
+
+std::string SidecarPath(const std::string& csv_path) {
+  return csv_path + ".json";
+}
+
+StressInvariants InvariantsOfStress(const std::array<double, 6>& t) {
+  StressInvariants out;
+  Eigen::Matrix3d T;
+  T << t[kXX], t[kXY], t[kXZ], t[kXY], t[kYY], t[kYZ], t[kXZ], t[kYZ], t[kZZ];
+  out.pressure = -T.trace() / 3.0;
+  Eigen::Matrix3d s = T + out.pressure * Eigen::Matrix3d::Identity();
+  const double j2 = 0.5 * (s.array() * s.array()).sum();
+  out.mu = std::sqrt(j2) / out.pressure;
+  // Eigenvalue route (yield_models.md §2.1): θ = atan2(−√3 s2, s1 − s3), clamped.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(s, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+  const double s1 = ev(2), s2 = ev(1), s3 = ev(0);
+  if (j2 <= 1e-30 * out.pressure * out.pressure) {
+    out.lode_angle = 0.0;
+  } else {
+    out.lode_angle = std::clamp(std::atan2(-std::sqrt(3.0) * s2, s1 - s3), -kPi / 6, kPi / 6);
+  }
+  return out;
+}
+
+bool ValidateDatasetRow(const DatasetRow& row, const DatasetLoadOptions& options,
+                        std::string* column_name, std::string* error) {
+  auto finite = [&](const char* col, double v) {
+    if (std::isnan(v)) return Fail(column_name, error, col, "value is NaN or missing");
+    if (!std::isfinite(v)) return Fail(column_name, error, col, "value is infinite");
+    return true;
+  };
+  auto positive = [&](const char* col, double v, const char* what) {
+    if (!finite(col, v)) return false;
+    if (!(v > 0))
+      return Fail(column_name, error, col, std::string(what) + " must be > 0, got " + Num(v));
+    return true;
+  };
+  auto nonneg = [&](const char* col, double v, const char* what) {
+    if (!finite(col, v)) return false;
+    if (v < 0)
+      return Fail(column_name, error, col, std::string(what) + " must be >= 0, got " + Num(v));
+    return true;
+  };
+  auto angle = [&](const char* col, double v) {
+    if (!finite(col, v)) return false;
+    if (std::fabs(v) > 30.0 + 1e-6) {
+      return Fail(column_name, error, col,
+                  "Lode angle must lie in [-30, 30] deg (SPEC §2), got " + Num(v));
+    }
+    return true;
+  };
+
+  if (row.status != "ok" && row.status != "failed") {
+    return Fail(column_name, error, "status", "must be 'ok' or 'failed', got '" + row.status + "'");
+  }
+  if (row.flow.empty()) return Fail(column_name, error, "flow", "flow name is empty");
+  if (!nonneg("mu_s", row.mu_s, "interparticle friction mu_s")) return false;
+  if (!positive("inertial_number_target", row.inertial_number_target, "target inertial number"))
+    return false;
+  if (!positive("strain_rate", row.strain_rate, "strain rate")) return false;
+  if (!positive("target_pressure", row.target_pressure, "target pressure")) return false;
+  if (!angle("lode_angle_rate_deg", row.lode_angle_rate_deg)) return false;
+  if (row.IsSimpleShear() && std::fabs(row.lode_angle_rate_deg) > 1e-9) {
+    return Fail(column_name, error, "lode_angle_rate_deg",
+                "simple shear has theta_D = 0 by definition, got " + Num(row.lode_angle_rate_deg));
+  }
+  if (row.IsFailed()) return true;
+
+  if (!nonneg("mu", row.mu, "stress ratio mu")) return false;
+  if (!nonneg("mu_stderr", row.mu_stderr, "standard error")) return false;
+  if (!positive("pressure", row.pressure, "pressure")) return false;
+  if (!nonneg("pressure_stderr", row.pressure_stderr, "standard error")) return false;
+  if (!positive("inertial_number", row.inertial_number, "inertial number")) return false;
+  if (row.IsSimpleShear() || !std::isnan(row.inertial_number_gamma)) {
+    if (!positive("inertial_number_gamma", row.inertial_number_gamma, "inertial number I_gamma"))
+      return false;
+  }
+  if (!angle("lode_angle_stress_deg", row.lode_angle_stress_deg)) return false;
+  if (!nonneg("lode_angle_stress_stderr_deg", row.lode_angle_stress_stderr_deg, "standard error"))
+    return false;
+  if (!finite("misalignment_deg", row.misalignment_deg)) return false;
+  if (!finite("volume_fraction", row.volume_fraction)) return false;
+  if (!(row.volume_fraction > 0 && row.volume_fraction < 1)) {
+    return Fail(column_name, error, "volume_fraction",
+                "volume fraction must lie in (0, 1), got " + Num(row.volume_fraction));
+  }
+  if (!nonneg("coordination", row.coordination, "coordination number")) return false;
+  for (int k = 0; k < 6; ++k) {
+    const std::string c = std::string("stress_") + kStressSuffix[k];
+    if (!finite(c.c_str(), row.stress[k])) return false;
+    if (!nonneg((c + "_stderr").c_str(), row.stress_stderr[k], "standard error")) return false;
+  }
+  if (row.particles <= 0) {
+    return Fail(column_name, error, "particles",
+                "particle count must be > 0, got " + std::to_string(row.particles));
+  }
+  if (row.steps < 0) {
+    return Fail(column_name, error, "steps",
+                "step count must be >= 0, got " + std::to_string(row.steps));
+  }
+  if (!positive("strain_window", row.strain_window, "strain window")) return false;
+  if (!nonneg("wall_seconds", row.wall_seconds, "wall time")) return false;
+  if (!nonneg("particle_steps_per_second", row.particle_steps_per_second, "throughput"))
+    return false;
+
+  // Consistency of the tensor with the scalars: catches compression-positive or mirrored
+  // tensors (SPEC §2: "getting this sign wrong mirrors every Lode angle").
+  const StressInvariants inv = InvariantsOfStress(row.stress);
+  const double rtol = options.stress_relative_tolerance;
+  if (rtol >= 0) {
+    if (!(std::fabs(inv.pressure - row.pressure) <= rtol * std::fabs(row.pressure))) {
+      return Fail(column_name, error, "stress_xx",
+                  "-tr(stress)/3 = " + Num(inv.pressure) + " disagrees with pressure = " +
+                      Num(row.pressure) + " (stress must be Cauchy, tension positive, SPEC §2)");
+    }
+    if (!(std::fabs(inv.mu - row.mu) <= rtol * std::max(std::fabs(row.mu), 1e-12) + 1e-12)) {
+      return Fail(column_name, error, "mu",
+                  "mu = " + Num(row.mu) + " disagrees with sqrt(J2)/P = " + Num(inv.mu) +
+                      " of the stress columns");
+    }
+  }
+  const double atol = options.lode_angle_tolerance_deg;
+  // θ_σ is meaningless for an isotropic stress; skip the check when μ is tiny.
+  if (atol >= 0 && inv.mu > 1e-6) {
+    const double theta_deg = inv.lode_angle * 180.0 / kPi;
+    if (!(std::fabs(theta_deg - row.lode_angle_stress_deg) <= atol)) {
+      return Fail(column_name, error, "lode_angle_stress_deg",
+                  "lode_angle_stress_deg = " + Num(row.lode_angle_stress_deg) +
+                      " disagrees with the Lode angle of the stress columns, " + Num(theta_deg) +
+                      " deg (tension-positive stress, TXC = -30 deg, SPEC §2)");
+    }
+  }
+  return true;
+}
+
+Dataset ParseDatasetCsv(std::string_view text, const std::string& file,
+                        const DatasetLoadOptions& options) {
+  std::string opt_error;
+  if (!options.IsValid(&opt_error)) throw DatasetError(file, 0, 0, "", opt_error);
+  Dataset ds;
+  ds.path = file;
+  auto records = SplitCsv(text, file);
+  if (records.empty()) throw DatasetError(file, 1, 0, "", "empty file: no header row");
+  const Record& head = records.front();
+  std::set<std::string> seen;
+  for (const auto& f : head.fields) {
+    std::string name = Trim(f.text);
+    if (name.empty()) throw DatasetError(file, f.line, f.column, "", "empty column name in header");
+    if (!seen.insert(name).second) {
+      throw DatasetError(file, f.line, f.column, name, "duplicate column in header");
+    }
+    ds.header.push_back(name);
+  }
+  for (const auto& req : DatasetRequiredColumns()) {
+    if (!seen.count(req)) {
+      throw DatasetError(file, head.line, 0, req,
+                         "required column missing from the header (schema version " +
+                             std::to_string(kDatasetSchemaVersion) + ")");
+    }
+  }
+  std::vector<const Column*> cols;
+  int status_index = -1;
+  for (size_t k = 0; k < ds.header.size(); ++k) {
+    cols.push_back(FindColumn(ds.header[k]));
+    if (ds.header[k] == "status") status_index = static_cast<int>(k);
+  }
+
+  for (size_t r = 1; r < records.size(); ++r) {
+    const Record& rec = records[r];
+    if (rec.fields.size() != ds.header.size()) {
+      const Field& last = rec.fields.back();
+      throw DatasetError(file, rec.line, last.column, "",
+                         "row has " + std::to_string(rec.fields.size()) + " fields, header has " +
+                             std::to_string(ds.header.size()));
+    }
+    DatasetRow row;
+    row.source_line = rec.line;
+    if (status_index >= 0) {
+      std::string st = Trim(rec.fields[status_index].text);
+      row.status = st.empty() ? "ok" : st;
+    }
+    const bool failed = row.IsFailed();
+    for (size_t k = 0; k < ds.header.size(); ++k) {
+      const Field& f = rec.fields[k];
+      const Column* c = cols[k];
+      auto err = [&](const std::string& msg) {
+        return DatasetError(file, f.line, f.column, ds.header[k],
+                            "(field " + std::to_string(k + 1) + ") " + msg);
+      };
+      if (!c) {
+        row.extra[ds.header[k]] = f.text;
+        continue;
+      }
+      const std::string t = Trim(f.text);
+      const bool may_be_empty = c->need == Need::kOptional || (failed && !c->input);
+      if (c->kind == Kind::kString) {
+        *c->str(row) = c->name == "status" ? row.status : (c->name == "error" ? f.text : t);
+        continue;
+      }
+      if (t.empty()) {
+        if (may_be_empty) continue;  // stays NaN / 0
+        throw err("missing value");
+      }
+      if (c->kind == Kind::kReal) {
+        double v = 0;
+        if (!ParseReal(t, &v)) throw err("'" + Shorten(t) + "' is not a number");
+        if (std::isnan(v)) throw err("NaN is not allowed");
+        if (!std::isfinite(v)) throw err("infinite value is not allowed");
+        *c->real(row) = v;
+      } else {
+        std::int64_t v = 0;
+        if (!ParseInteger(t, &v)) throw err("'" + Shorten(t) + "' is not an integer");
+        *c->integer(row) = v;
+      }
+    }
+    std::string bad_column, message;
+    if (!ValidateDatasetRow(row, options, &bad_column, &message)) {
+      int column = 0;
+      for (size_t k = 0; k < ds.header.size(); ++k) {
+        if (ds.header[k] == bad_column) column = rec.fields[k].column;
+      }
+      throw DatasetError(file, rec.line, column, bad_column, message);
+    }
+    (failed ? ds.failed : ds.rows).push_back(std::move(row));
+  }
+  return ds;
+}
+
+Dataset LoadDataset(const std::string& csv_path, const DatasetLoadOptions& options) {
+  bool exists = false;
+  std::string text = ReadWholeFile(csv_path, &exists);
+  if (!exists) throw DatasetError(csv_path, 0, 0, "", "cannot open dataset file");
+  std::optional<DatasetSidecar> sidecar;
+  const std::string sc = SidecarPath(csv_path);
+  struct stat st {};
+  if (::stat(sc.c_str(), &st) == 0) {
+    sidecar = ReadDatasetSidecar(sc);
+  } else if (options.require_sidecar) {
+    throw DatasetError(sc, 0, 0, "",
+                       "metadata sidecar missing (every dataset needs its sidecar, SPEC §6)");
+  }
+  Dataset ds = ParseDatasetCsv(text, csv_path, options);
+  ds.sidecar = std::move(sidecar);
+  return ds;
+}
+
+DatasetSidecar ReadDatasetSidecar(const std::string& path) {
+  bool exists = false;
+  const std::string text = ReadWholeFile(path, &exists);
+  if (!exists) throw DatasetError(path, 0, 0, "", "cannot open sidecar file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    int col = 0;
+    const int line = LineColumnOfOffset(text, e.byte > 0 ? e.byte - 1 : 0, &col);
+    throw DatasetError(path, line, col, "", std::string("invalid JSON: ") + e.what());
+  }
+  // Position of a key in the text, for messages about its value.
+  auto where = [&](const std::string& key, int* col) {
+    size_t off = text.find("\"" + key + "\"");
+    if (off == std::string::npos) {
+      *col = 0;
+      return 0;
+    }
+    return LineColumnOfOffset(text, off, col);
+  };
+  auto fail = [&](const std::string& key, const std::string& msg) {
+    int col = 0;
+    int line = where(key, &col);
+    return DatasetError(path, line, col, key, msg);
+  };
+  if (!j.is_object()) throw DatasetError(path, 1, 1, "", "sidecar must be a JSON object");
+  DatasetSidecar s;
+  auto get_string = [&](const char* key, bool required, std::string* out) {
+    if (!j.contains(key)) {
+      if (required) throw DatasetError(path, 0, 0, key, "required key missing from sidecar");
+      return;
+    }
+    if (!j[key].is_string()) throw fail(key, "must be a string");
+    *out = j[key].get<std::string>();
+  };
+  get_string("schema", true, &s.schema);
+  if (s.schema != kDatasetSchemaName) {
+    throw fail("schema",
+               "expected \"" + std::string(kDatasetSchemaName) + "\", got \"" + s.schema + "\"");
+  }
+  if (!j.contains("schema_version")) {
+    throw DatasetError(path, 0, 0, "schema_version", "required key missing from sidecar");
+  }
+  if (!j["schema_version"].is_number_integer()) throw fail("schema_version", "must be an integer");
+  s.schema_version = j["schema_version"].get<int>();
+  if (s.schema_version != kDatasetSchemaVersion) {
+    throw fail("schema_version", "unsupported dataset schema version " +
+                                     std::to_string(s.schema_version) + " (this lode reads " +
+                                     std::to_string(kDatasetSchemaVersion) + ")");
+  }
+  get_string("conventions", true, &s.conventions);
+  get_string("angle_unit", false, &s.angle_unit);
+  if (s.angle_unit != "deg") throw fail("angle_unit", "dataset angles must be in degrees");
+  get_string("code_version", true, &s.code_version);
+  get_string("command", true, &s.command);
+  get_string("fidelity", false, &s.fidelity);
+  get_string("created_utc", false, &s.created_utc);
+  if (j.contains("machine")) {
+    const auto& m = j["machine"];
+    if (!m.is_object()) throw fail("machine", "must be an object");
+    if (m.contains("hostname") && m["hostname"].is_string()) s.machine_hostname = m["hostname"];
+    if (m.contains("cpu") && m["cpu"].is_string()) s.machine_cpu = m["cpu"];
+    if (m.contains("cores") && m["cores"].is_number_integer()) s.machine_cores = m["cores"];
+    if (m.contains("os") && m["os"].is_string()) s.machine_os = m["os"];
+  }
+  s.fidelity_knobs_json = j.contains("fidelity_knobs") ? j["fidelity_knobs"].dump() : "{}";
+  s.config_json = j.contains("config") && !j["config"].is_null() ? j["config"].dump() : "";
+  if (j.contains("columns")) {
+    if (!j["columns"].is_array()) throw fail("columns", "must be an array of strings");
+    for (const auto& c : j["columns"]) {
+      if (!c.is_string()) throw fail("columns", "must be an array of strings");
+      s.columns.push_back(c.get<std::string>());
+    }
+  }
+  return s;
+}
+
+void WriteDatasetSidecar(const std::string& path, const DatasetSidecar& s) {
+  nlohmann::json j;
+  j["schema"] = s.schema;
+  j["schema_version"] = s.schema_version;
+  j["conventions"] = s.conventions.empty() ? std::string(lode::conventions()) : s.conventions;
+  j["angle_unit"] = s.angle_unit;
+  j["code_version"] = s.code_version.empty() ? std::string(lode::version()) : s.code_version;
+  j["machine"] = {{"hostname", s.machine_hostname},
+                  {"cpu", s.machine_cpu},
+                  {"cores", s.machine_cores},
+                  {"os", s.machine_os}};
+  j["fidelity"] = s.fidelity;
+  auto parse_obj = [&](const std::string& txt, const char* key) {
+    if (txt.empty()) return nlohmann::json();
+    try {
+      return nlohmann::json::parse(txt);
+    } catch (const std::exception& e) {
+      throw DatasetError(path, 0, 0, key, std::string("not valid JSON text: ") + e.what());
+    }
+  };
+  j["fidelity_knobs"] = s.fidelity_knobs_json.empty()
+                            ? nlohmann::json::object()
+                            : parse_obj(s.fidelity_knobs_json, "fidelity_knobs");
+  j["config"] = parse_obj(s.config_json, "config");
+  j["command"] = s.command;
+  j["created_utc"] = s.created_utc;
+  j["columns"] = s.columns.empty() ? DefaultHeader({}) : s.columns;
+  AtomicWrite(path, j.dump(2) + "\n");
+}
+
+void DatasetSidecar::FillMachineInfo() {
+  struct utsname u {};
+  if (::uname(&u) == 0) {
+    machine_hostname = u.nodename;
+    machine_os = std::string(u.sysname) + " " + u.release + " " + u.machine;
+  }
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpu, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      auto colon = line.find(':');
+      if (colon != std::string::npos) machine_cpu = Trim(line.substr(colon + 1));
+      break;
+    }
+  }
+  machine_cores = static_cast<int>(std::thread::hardware_concurrency());
+  if (conventions.empty()) conventions = std::string(lode::conventions());
+  if (code_version.empty()) code_version = std::string(lode::version());
+  if (created_utc.empty()) {
+    std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&now, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
+    created_utc = buf;
+  }
+}
+
+std::string FormatDatasetHeader(const std::vector<std::string>& extra_columns) {
+  return JoinHeader(DefaultHeader(extra_columns));
+}
+
+std::string FormatDatasetRow(const DatasetRow& row, const std::vector<std::string>& extra_columns) {
+  return FormatRowInOrder(row, DefaultHeader(extra_columns));
+}
+
+void AppendDatasetRow(const std::string& csv_path, const DatasetRow& row) {
+  std::string column, message;
+  if (!ValidateDatasetRow(row, DatasetLoadOptions{}, &column, &message)) {
+    throw DatasetError(csv_path, 0, 0, column, "refusing to append an invalid row: " + message);
+  }
+  FileLock lock(csv_path);
+  bool exists = false;
+  std::string content = ReadWholeFile(csv_path, &exists);
+  std::vector<std::string> header;
+  if (exists && !content.empty()) {
+    // Keep the file's own header (column order, extras).
+    const size_t nl = content.find('\n');
+    auto records = SplitCsv(
+        std::string_view(content).substr(0, nl == std::string::npos ? content.size() : nl + 1),
+        csv_path);
+    if (records.empty()) throw DatasetError(csv_path, 1, 0, "", "existing dataset has no header");
+    for (const auto& f : records.front().fields) header.push_back(Trim(f.text));
+    for (const auto& req : DatasetRequiredColumns()) {
+      if (std::find(header.begin(), header.end(), req) == header.end()) {
+        throw DatasetError(csv_path, 1, 0, req, "existing dataset header lacks a required column");
+      }
+    }
+    for (const auto& e : row.extra) {
+      if (std::find(header.begin(), header.end(), e.first) == header.end()) {
+        throw DatasetError(csv_path, 1, 0, e.first,
+                           "row has an extra column the existing header does not have");
+      }
+    }
+    if (content.back() != '\n') content += '\n';
+  } else {
+    std::vector<std::string> extras;
+    for (const auto& e : row.extra) extras.push_back(e.first);
+    header = DefaultHeader(extras);
+    content = JoinHeader(header);
+  }
+  content += FormatRowInOrder(row, header);
+  AtomicWrite(csv_path, content);
+}
+
+void WriteDatasetCsv(const std::string& csv_path, const std::vector<DatasetRow>& rows) {
+  std::set<std::string> extras_set;
+  for (const auto& r : rows) {
+    for (const auto& e : r.extra) extras_set.insert(e.first);
+  }
+  std::vector<std::string> extras(extras_set.begin(), extras_set.end());
+  const auto header = DefaultHeader(extras);
+  std::string content = JoinHeader(header);
+  for (const auto& r : rows) {
+    std::string column, message;
+    if (!ValidateDatasetRow(r, DatasetLoadOptions{}, &column, &message)) {
+      throw DatasetError(csv_path, 0, 0, column, "refusing to write an invalid row: " + message);
+    }
+    content += FormatRowInOrder(r, header);
+  }
+  AtomicWrite(csv_path, content);
+}
+
+}  // namespace lode::calibration
+
+namespace lode::calibration {
+
+DatasetRow DatasetRowFromRunRecord(std::string_view record_json, const std::string& source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(record_json);
+  } catch (const nlohmann::json::parse_error& e) {
+    int col = 0;
+    const int line = LineColumnOfOffset(record_json, e.byte > 0 ? e.byte - 1 : 0, &col);
+    throw DatasetError(source, line, col, "", std::string("invalid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw DatasetError(source, 0, 0, "", "run record must be a JSON object");
+  DatasetRow row;
+  auto tensor = [&](const char* key, std::array<double, 6>* out) {
+    if (!j.contains(key)) throw DatasetError(source, 0, 0, key, "required key missing");
+    const auto& v = j[key];
+    std::vector<double> flat;
+    try {
+      if (v.is_array() && v.size() == 3 && v[0].is_array()) {
+        for (const auto& r : v) {
+          for (const auto& x : r) flat.push_back(x.is_null() ? kNotAvailable : x.get<double>());
+        }
+      } else if (v.is_array()) {
+        for (const auto& x : v) flat.push_back(x.is_null() ? kNotAvailable : x.get<double>());
+      }
+    } catch (const std::exception&) {
+      throw DatasetError(source, 0, 0, key, "must hold numbers");
+    }
+    if (flat.size() == 9) {
+      auto a = [&](int r, int c) { return flat[3 * r + c]; };
+      *out = {a(0, 0),
+              a(1, 1),
+              a(2, 2),
+              0.5 * (a(1, 2) + a(2, 1)),
+              0.5 * (a(0, 2) + a(2, 0)),
+              0.5 * (a(0, 1) + a(1, 0))};
+    } else if (flat.size() == 6) {
+      std::copy(flat.begin(), flat.end(), out->begin());
+    } else {
+      throw DatasetError(source, 0, 0, key, "must be 9 numbers, a 3x3 array or 6 numbers");
+    }
+  };
+  for (const auto& c : Columns()) {
+    if (c.name.rfind("stress_", 0) == 0) continue;
+    if (!j.contains(c.name)) {
+      if (c.need == Need::kRequired) {
+        throw DatasetError(source, 0, 0, c.name, "required key missing from run record");
+      }
+      continue;
+    }
+    const auto& v = j[c.name];
+    try {
+      switch (c.kind) {
+        case Kind::kString:
+          *c.str(row) = v.is_string() ? v.get<std::string>() : v.dump();
+          break;
+        case Kind::kReal:
+          *c.real(row) = v.is_null() ? kNotAvailable : v.get<double>();
+          break;
+        case Kind::kInteger:
+          *c.integer(row) = v.get<std::int64_t>();
+          break;
+      }
+    } catch (const std::exception&) {
+      throw DatasetError(source, 0, 0, c.name, "has the wrong type: " + Shorten(v.dump()));
+    }
+  }
+  tensor("stress", &row.stress);
+  tensor("stress_stderr", &row.stress_stderr);
+  return row;
+}
+
+}  // namespace lode::calibration

@@ -1,0 +1,250 @@
+// Envelope fits at each I (paper protocol and least squares) and the joint μ(I, θ) surfaces
+// (yield_models.md §2.2, §6a/b, §8).
+#include <ceres/jet.h>
+
+#include <chrono>
+#include <set>
+
+#include "fit_internal.hpp"
+
+namespace lode::calibration {
+
+using internal::Point;
+namespace k = constitutive::kernels;
+
+namespace {
+
+constexpr double kMinPositive = 1e-12;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool IsTxcFlow(const DatasetRow& r) {
+  return !r.IsSimpleShear() && std::fabs(r.lode_angle_rate_deg + 30.0) < 1e-6;
+}
+bool IsTxeFlow(const DatasetRow& r) {
+  return !r.IsSimpleShear() && std::fabs(r.lode_angle_rate_deg - 30.0) < 1e-6;
+}
+
+std::vector<Point> Select(const std::vector<Point>& pts, const std::vector<DatasetRow>& rows,
+                          bool (*pred)(const DatasetRow&)) {
+  std::vector<Point> out;
+  for (const auto& p : pts) {
+    if (pred(rows[p.row])) out.push_back(p);
+  }
+  return out;
+}
+
+int DistinctFlowTypes(const std::vector<DatasetRow>& rows) {
+  std::set<std::string> s;
+  for (const auto& r : rows) s.insert(r.FlowTypeKey());
+  return static_cast<int>(s.size());
+}
+
+std::string IText(double I) {
+  return internal::Fmt(I, 4);
+}
+
+std::vector<double> ModelValues(const internal::ModelFunction& m, const std::vector<double>& p,
+                                const std::vector<Point>& pts) {
+  std::vector<double> v;
+  v.reserve(pts.size());
+  for (const auto& pt : pts) v.push_back(m.value(p.data(), pt));
+  return v;
+}
+
+std::vector<double> Values(const ParameterEstimate& e) {
+  std::vector<double> v;
+  for (const auto& p : e.parameters) v.push_back(p.value);
+  return v;
+}
+
+std::vector<std::string> EnvelopeNames(EnvelopeKind kind) {
+  switch (kind) {
+    case EnvelopeKind::dp:
+      return {"mu_txc"};
+    case EnvelopeKind::ww:
+      return {"mu_txc", "psi"};
+    default:
+      return {"sin_phi"};
+  }
+}
+
+}  // namespace
+
+std::string_view to_string(FitProtocol p) {
+  return p == FitProtocol::paper ? "paper" : "least-squares";
+}
+
+FitProtocol fit_protocol_from_string(std::string_view name) {
+  if (name == "paper") return FitProtocol::paper;
+  if (name == "least-squares" || name == "least_squares") return FitProtocol::least_squares;
+  throw std::invalid_argument("unknown fit protocol '" + std::string(name) +
+                              "' (valid: paper, least-squares)");
+}
+
+bool FitOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (models.empty()) return fail("models: at least one model is needed");
+  if (!(function_tolerance > 0 && gradient_tolerance > 0 && parameter_tolerance > 0)) {
+    return fail("tolerances must be > 0");
+  }
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(robust_scale > 0)) return fail("robust_scale must be > 0");
+  if (!(min_relative_stderr > 0)) return fail("min_relative_stderr must be > 0");
+  if (!(alpha_min > 0 && alpha_max > alpha_min)) return fail("need 0 < alpha_min < alpha_max");
+  if (alpha_global_evaluations < 10) return fail("alpha_global_evaluations must be >= 10");
+  if (!(inertial_bin_tolerance >= 0)) return fail("inertial_bin_tolerance must be >= 0");
+  if (cost_evaluations < 0) return fail("cost_evaluations must be >= 0");
+  return true;
+}
+
+const FittedParameter& ParameterEstimate::operator[](const std::string& name) const {
+  for (const auto& p : parameters) {
+    if (p.name == name) return p;
+  }
+  throw std::out_of_range("no fitted parameter named '" + name + "'");
+}
+
+constitutive::Envelope EnvelopeFitAtI::Envelope() const {
+  if (!ok) throw std::logic_error("EnvelopeFitAtI::Envelope: fit failed: " + error);
+  using E = constitutive::Envelope;
+  switch (kind) {
+    case EnvelopeKind::dp:
+      return E::DruckerPrager(mu_txc);
+    case EnvelopeKind::mc:
+      return E::MohrCoulomb(sin_phi);
+    case EnvelopeKind::mn:
+      return E::MatsuokaNakai(sin_phi);
+    case EnvelopeKind::ld:
+      return E::LadeDuncan(sin_phi);
+    case EnvelopeKind::ww:
+      return E::WillamWarnke(mu_txc, psi);
+  }
+  throw std::logic_error("unknown envelope kind");
+}
+
+namespace internal {
+
+// One model, one I bin, one protocol. `rows` are the bin's rows, `pts` their points.
+EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
+                              const std::vector<DatasetRow>& rows, double I_target,
+                              const FitOptions& o) {
+  EnvelopeFitAtI f;
+  f.kind = kind;
+  f.protocol = protocol;
+  f.inertial_number_target = I_target;
+  f.rows = static_cast<int>(rows.size());
+  const auto pts = PointsOf(rows, o);
+  double Isum = 0;
+  for (const auto& p : pts) Isum += p.I;
+  f.inertial_number = pts.empty() ? I_target : Isum / static_cast<double>(pts.size());
+  const auto txc = Select(pts, rows, IsTxcFlow);
+  const auto txe = Select(pts, rows, IsTxeFlow);
+  WeightedMean M, E;
+  if (!txc.empty()) {
+    M = MeanOf(txc);
+    f.mu_txc_measured = M.value;
+  }
+  if (!txe.empty()) {
+    E = MeanOf(txe);
+    f.mu_txe_measured = E.value;
+  }
+  if (!txc.empty() && !txe.empty()) f.psi_measured = E.value / M.value;
+  const auto names = EnvelopeNames(kind);
+  const auto model = EnvelopeModelFunction(kind);
+  const std::string at = " at I = " + IText(I_target);
+
+  if (protocol == FitProtocol::paper) {
+    if (txc.empty()) {
+      f.error = "no TXC run (theta_D = -30 deg)" + at + ": the paper protocol fits through mu_TXC";
+      return f;
+    }
+    std::vector<double> p;
+    std::vector<double> se;
+    if (kind == EnvelopeKind::dp) {
+      p = {M.value};
+      se = {M.se};
+    } else if (kind == EnvelopeKind::ww) {
+      if (txe.empty()) {
+        f.error = "no TXE run (theta_D = +30 deg)" + at + ": the WW paper protocol needs Psi";
+        return f;
+      }
+      const double psi = E.value / M.value;
+      if (!(psi >= 0.5 && psi < 2.0)) {
+        f.error = "measured Psi = " + Fmt(psi) + at + " outside the WW range [1/2, 2)";
+        return f;
+      }
+      p = {M.value, psi};
+      se = {M.se, std::hypot(E.se / M.value, E.value * M.se / (M.value * M.value))};
+    } else {
+      if (!(M.value < k::kSqrt3)) {
+        f.error = "mu_TXC = " + Fmt(M.value) + at + " >= sqrt(3): no friction angle (note §2.2)";
+        return f;
+      }
+      const double s = k::sin_phi_from_mu_txc(M.value);
+      const double ds = 6.0 * k::kSqrt3 / std::pow(2.0 * k::kSqrt3 + M.value, 2);
+      p = {s};
+      se = {ds * M.se};
+    }
+    for (size_t i = 0; i < p.size(); ++i) f.estimate.parameters.push_back({names[i], p[i], se[i]});
+    f.estimate.chi2 = Chi2(model, p, pts);
+    f.estimate.dof = static_cast<int>(pts.size() - p.size());
+    f.estimate.converged = true;
+  } else {
+    if (DistinctFlowTypes(rows) < 2) {
+      f.error = "a single flow type (Lode angle)" + at +
+                ": an envelope's shape needs >= 2 distinct Lode angles";
+      return f;
+    }
+    const WeightedMean all = MeanOf(pts);
+    std::vector<double> init, lo, hi;
+    if (kind == EnvelopeKind::dp) {
+      init = {all.value};
+      lo = {kMinPositive};
+      hi = {kInf};
+    } else if (kind == EnvelopeKind::ww) {
+      double m0 = !txc.empty() ? M.value : all.value;
+      double psi0 =
+          (!txc.empty() && !txe.empty()) ? std::clamp(E.value / M.value, 0.55, 0.99) : 0.8;
+      init = {m0, psi0};
+      lo = {kMinPositive, 0.5};
+      hi = {kInf, 1.0};
+    } else {
+      const double m0 = std::min(!txc.empty() ? M.value : all.value, 1.7);
+      init = {k::sin_phi_from_mu_txc(m0)};
+      lo = {0.0};
+      hi = {constitutive::kMaxSinPhi};
+    }
+    f.estimate = CeresFit(model, pts, init, lo, hi, names, o);
+  }
+  const auto p = Values(f.estimate);
+  if (kind == EnvelopeKind::dp) {
+    f.mu_txc = p[0];
+  } else if (kind == EnvelopeKind::ww) {
+    f.mu_txc = p[0];
+    f.psi = p[1];
+  } else {
+    f.sin_phi = p[0];
+    f.mu_txc = k::mu_txc_from_sin_phi(p[0]);
+  }
+  f.ok = true;
+  try {
+    const auto env = f.Envelope();
+    f.psi = env.psi();
+    f.mu_txe_predicted = env.mu_txe();
+    f.psi_predicted = env.psi();
+  } catch (const std::invalid_argument& e) {
+    f.ok = false;
+    f.error = std::string("fitted parameters rejected by the envelope") + at + ": " + e.what();
+    return f;
+  }
+  const double ref = !txc.empty() ? M.value : f.mu_txc;
+  f.misfit = MisfitOf(ModelValues(model, p, pts), pts, ref);
+  return f;
+}
+
+}  // namespace internal
+
+}  // namespace lode::calibration

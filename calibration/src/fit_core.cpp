@@ -1,0 +1,252 @@
+// Generic pieces of the fits: points, residual functors, bounded Ceres solve with covariance.
+#include <cstdio>
+#include <stdexcept>
+
+#include "fit_internal.hpp"
+
+namespace lode::calibration::internal {
+
+std::vector<Point> PointsOf(const std::vector<DatasetRow>& rows, const FitOptions& options) {
+  std::vector<Point> pts;
+  pts.reserve(rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    Point p;
+    p.I = r.inertial_number;
+    p.theta = std::clamp(r.lode_angle_stress_deg * kDeg, -kPi / 6, kPi / 6);
+    p.x = std::clamp(std::sin(3.0 * p.theta), -1.0, 1.0);
+    p.mu = r.mu;
+    p.se = std::max(r.mu_stderr, options.min_relative_stderr * std::fabs(r.mu));
+    if (!(p.se > 0)) p.se = options.min_relative_stderr;
+    p.row = static_cast<int>(i);
+    pts.push_back(p);
+  }
+  return pts;
+}
+
+namespace {
+
+template <int N>
+struct EnvelopeResidual {
+  EnvelopeKind kind;
+  Point pt;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    r[0] = (EnvelopeMu(kind, p, pt.theta, pt.x) - T(pt.mu)) / T(pt.se);
+    return true;
+  }
+};
+
+template <int N>
+struct SurfaceResidual {
+  EnvelopeKind kind;
+  Point pt;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    r[0] = (SurfaceMu(kind, p, pt.I, pt.theta, pt.x) - T(pt.mu)) / T(pt.se);
+    return true;
+  }
+};
+
+struct PowerLawResidual {
+  Point pt;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    r[0] = (k::power_law_mu(p[0], p[1], p[2], pt.I) - T(pt.mu)) / T(pt.se);
+    return true;
+  }
+};
+
+}  // namespace
+
+ModelFunction EnvelopeModelFunction(EnvelopeKind kind) {
+  ModelFunction m;
+  m.parameters = EnvelopeParameterCount(kind);
+  m.value = [kind](const double* p, const Point& pt) {
+    return EnvelopeMu(kind, p, pt.theta, pt.x);
+  };
+  if (kind == EnvelopeKind::ww) {
+    m.cost = [kind](const Point& pt) -> ceres::CostFunction* {
+      return new ceres::AutoDiffCostFunction<EnvelopeResidual<2>, 1, 2>(
+          new EnvelopeResidual<2>{kind, pt});
+    };
+  } else {
+    m.cost = [kind](const Point& pt) -> ceres::CostFunction* {
+      return new ceres::AutoDiffCostFunction<EnvelopeResidual<1>, 1, 1>(
+          new EnvelopeResidual<1>{kind, pt});
+    };
+  }
+  return m;
+}
+
+ModelFunction SurfaceModelFunction(EnvelopeKind kind) {
+  ModelFunction m;
+  m.parameters = SurfaceParameterCount(kind);
+  m.value = [kind](const double* p, const Point& pt) {
+    return SurfaceMu(kind, p, pt.I, pt.theta, pt.x);
+  };
+  if (kind == EnvelopeKind::ww) {
+    m.cost = [kind](const Point& pt) -> ceres::CostFunction* {
+      return new ceres::AutoDiffCostFunction<SurfaceResidual<6>, 1, 6>(
+          new SurfaceResidual<6>{kind, pt});
+    };
+  } else {
+    m.cost = [kind](const Point& pt) -> ceres::CostFunction* {
+      return new ceres::AutoDiffCostFunction<SurfaceResidual<3>, 1, 3>(
+          new SurfaceResidual<3>{kind, pt});
+    };
+  }
+  return m;
+}
+
+ModelFunction PowerLawModelFunction() {
+  ModelFunction m;
+  m.parameters = 3;
+  m.value = [](const double* p, const Point& pt) {
+    return k::power_law_mu(p[0], p[1], p[2], pt.I);
+  };
+  m.cost = [](const Point& pt) -> ceres::CostFunction* {
+    return new ceres::AutoDiffCostFunction<PowerLawResidual, 1, 3>(new PowerLawResidual{pt});
+  };
+  return m;
+}
+
+double Chi2(const ModelFunction& model, const std::vector<double>& p,
+            const std::vector<Point>& points) {
+  double c = 0;
+  for (const auto& pt : points) {
+    const double r = (model.value(p.data(), pt) - pt.mu) / pt.se;
+    c += r * r;
+  }
+  return c;
+}
+
+ParameterEstimate CeresFit(const ModelFunction& model, const std::vector<Point>& points,
+                           std::vector<double> p, const std::vector<double>& lower,
+                           const std::vector<double>& upper, const std::vector<std::string>& names,
+                           const FitOptions& options) {
+  const int n = model.parameters;
+  if (static_cast<int>(p.size()) != n) throw std::logic_error("CeresFit: parameter count");
+  for (int i = 0; i < n; ++i) p[i] = std::clamp(p[i], lower[i], upper[i]);
+  ceres::Problem problem;
+  ceres::LossFunction* loss = nullptr;
+  if (options.robust_loss == RobustLoss::huber) loss = new ceres::HuberLoss(options.robust_scale);
+  if (options.robust_loss == RobustLoss::cauchy) loss = new ceres::CauchyLoss(options.robust_scale);
+  for (const auto& pt : points) problem.AddResidualBlock(model.cost(pt), loss, p.data());
+  for (int i = 0; i < n; ++i) {
+    if (std::isfinite(lower[i])) problem.SetParameterLowerBound(p.data(), i, lower[i]);
+    if (std::isfinite(upper[i])) problem.SetParameterUpperBound(p.data(), i, upper[i]);
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.function_tolerance = options.function_tolerance;
+  so.gradient_tolerance = options.gradient_tolerance;
+  so.parameter_tolerance = options.parameter_tolerance;
+  so.max_num_iterations = options.max_iterations;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  ParameterEstimate est;
+  est.converged = summary.termination_type == ceres::CONVERGENCE;
+  est.iterations = static_cast<int>(summary.iterations.size());
+  for (int i = 0; i < n; ++i) est.parameters.push_back({names[i], p[i], kNotAvailable});
+  est.chi2 = Chi2(model, p, points);
+  est.dof = static_cast<int>(points.size()) - n;
+  if (options.compute_covariance && est.dof >= 0) {
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.num_threads = 1;
+    ceres::Covariance cov(co);
+    std::vector<std::pair<const double*, const double*>> blocks{{p.data(), p.data()}};
+    if (cov.Compute(blocks, &problem)) {
+      std::vector<double> c(static_cast<size_t>(n * n));
+      cov.GetCovarianceBlock(p.data(), p.data(), c.data());
+      est.covariance.assign(n, std::vector<double>(n));
+      est.correlation.assign(n, std::vector<double>(n));
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) est.covariance[i][j] = c[i * n + j];
+      }
+      for (int i = 0; i < n; ++i) {
+        est.parameters[i].stderr_ = std::sqrt(std::max(0.0, c[i * n + i]));
+        for (int j = 0; j < n; ++j) {
+          const double d = std::sqrt(c[i * n + i] * c[j * n + j]);
+          est.correlation[i][j] = d > 0 ? c[i * n + j] / d : (i == j ? 1.0 : 0.0);
+        }
+      }
+    }
+  }
+  return est;
+}
+
+Misfit MisfitOf(const std::vector<double>& model_mu, const std::vector<Point>& points,
+                double mu_txc_ref) {
+  Misfit m;
+  m.rows = static_cast<int>(points.size());
+  if (points.empty()) return m;
+  double ss = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double e = model_mu[i] - points[i].mu;
+    ss += e * e;
+    m.max_error = std::max(m.max_error, std::fabs(e));
+    if (points[i].mu > 0) {
+      m.max_relative_error_pct =
+          std::max(m.max_relative_error_pct, 100.0 * std::fabs(e) / points[i].mu);
+    }
+  }
+  m.rms_error = std::sqrt(ss / static_cast<double>(points.size()));
+  if (mu_txc_ref > 0) {
+    m.rms_error_pct_txc = 100.0 * m.rms_error / mu_txc_ref;
+    m.max_error_pct_txc = 100.0 * m.max_error / mu_txc_ref;
+  }
+  return m;
+}
+
+Misfit MisfitOf(const std::vector<double>& model_mu, const std::vector<Point>& points,
+                const std::vector<double>& mu_txc_ref) {
+  Misfit m = MisfitOf(model_mu, points, 0.0);
+  if (points.empty() || mu_txc_ref.size() != points.size()) return m;
+  double ss = 0, mx = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double e = std::fabs(model_mu[i] - points[i].mu) / mu_txc_ref[i];
+    ss += e * e;
+    mx = std::max(mx, e);
+  }
+  m.rms_error_pct_txc = 100.0 * std::sqrt(ss / static_cast<double>(points.size()));
+  m.max_error_pct_txc = 100.0 * mx;
+  return m;
+}
+
+WeightedMean MeanOf(const std::vector<Point>& points) {
+  WeightedMean w;
+  double sw = 0, swx = 0;
+  for (const auto& p : points) {
+    const double wt = 1.0 / (p.se * p.se);
+    sw += wt;
+    swx += wt * p.mu;
+  }
+  w.n = static_cast<int>(points.size());
+  if (sw > 0) {
+    w.value = swx / sw;
+    w.se = 1.0 / std::sqrt(sw);
+  }
+  return w;
+}
+
+std::string Fmt(double v, int significant) {
+  if (std::isnan(v)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*g", significant, v);
+  return buf;
+}
+
+std::string FmtFixed(double v, int decimals) {
+  if (std::isnan(v)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+  return buf;
+}
+
+}  // namespace lode::calibration::internal

@@ -1,0 +1,636 @@
+// Fit driver, model selection, reports (brief table, full Markdown, JSON) and the model file.
+#include <chrono>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "fit_internal.hpp"
+#include "lode/constitutive/model_file.hpp"
+#include "lode/constitutive/version.hpp"
+
+namespace lode::calibration {
+
+namespace internal {
+EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
+                              const std::vector<DatasetRow>& rows, double I_target,
+                              const FitOptions& o);
+std::vector<std::pair<double, std::vector<int>>> BinByI(const std::vector<DatasetRow>& rows,
+                                                        double tolerance);
+}  // namespace internal
+
+using internal::Fmt;
+using internal::FmtFixed;
+
+namespace {
+
+std::string KindName(EnvelopeKind k) {
+  return std::string(constitutive::to_string(k));
+}
+
+std::string Pad(const std::string& s, size_t w) {
+  return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' ');
+}
+
+std::string PlusMinus(const FittedParameter& p, int sig = 5) {
+  return Fmt(p.value, sig) + " ± " + Fmt(p.stderr_, 2);
+}
+
+std::string ParamList(const ParameterEstimate& e, int sig = 5) {
+  std::string s;
+  for (size_t i = 0; i < e.parameters.size(); ++i) {
+    if (i) s += ", ";
+    s += e.parameters[i].name + " = " + PlusMinus(e.parameters[i], sig);
+  }
+  return s;
+}
+
+std::string LineRange(const std::vector<DatasetRow>& rows, const std::vector<int>& idx) {
+  int lo = 1 << 30, hi = 0;
+  for (int i : idx) {
+    lo = std::min(lo, rows[i].source_line);
+    hi = std::max(hi, rows[i].source_line);
+  }
+  if (hi == 0) return "";
+  return lo == hi ? "line " + std::to_string(lo)
+                  : "lines " + std::to_string(lo) + "-" + std::to_string(hi);
+}
+
+nlohmann::json ToJ(const ParameterEstimate& e) {
+  nlohmann::json j;
+  j["parameters"] = nlohmann::json::array();
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  for (const auto& p : e.parameters) {
+    j["parameters"].push_back(
+        {{"name", p.name}, {"value", num(p.value)}, {"stderr", num(p.stderr_)}});
+  }
+  j["correlation"] = e.correlation;
+  j["chi2"] = num(e.chi2);
+  j["dof"] = e.dof;
+  j["reduced_chi2"] = num(e.reduced_chi2());
+  j["converged"] = e.converged;
+  return j;
+}
+
+nlohmann::json ToJ(const Misfit& m) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  return {{"rows", m.rows},
+          {"rms_error", num(m.rms_error)},
+          {"max_error", num(m.max_error)},
+          {"rms_error_pct_txc", num(m.rms_error_pct_txc)},
+          {"max_error_pct_txc", num(m.max_error_pct_txc)},
+          {"max_relative_error_pct", num(m.max_relative_error_pct)}};
+}
+
+std::vector<DatasetRow> RowsInRange(const std::vector<DatasetRow>& rows, const SceneRange& r) {
+  std::vector<DatasetRow> out;
+  for (const auto& row : rows) {
+    if (row.inertial_number >= r.inertial_number_min * (1 - 1e-12) &&
+        row.inertial_number <= r.inertial_number_max * (1 + 1e-12) &&
+        row.lode_angle_stress_deg >= r.lode_angle_min_deg - 1e-9 &&
+        row.lode_angle_stress_deg <= r.lode_angle_max_deg + 1e-9) {
+      out.push_back(row);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+bool SceneRange::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(inertial_number_min >= 0) || !(inertial_number_max >= inertial_number_min)) {
+    return fail("need 0 <= inertial_number_min <= inertial_number_max");
+  }
+  if (!(lode_angle_min_deg >= -30.0 - 1e-9 && lode_angle_max_deg <= 30.0 + 1e-9 &&
+        lode_angle_min_deg <= lode_angle_max_deg)) {
+    return fail("need -30 <= lode_angle_min_deg <= lode_angle_max_deg <= 30");
+  }
+  return true;
+}
+
+const SurfaceFit* FitReport::Surface(EnvelopeKind kind) const {
+  for (const auto& s : surfaces) {
+    if (s.kind == kind) return &s;
+  }
+  return nullptr;
+}
+
+std::vector<double> DistinctMuS(const Dataset& dataset) {
+  std::vector<double> v;
+  for (const auto& r : dataset.rows) v.push_back(r.mu_s);
+  std::sort(v.begin(), v.end());
+  std::vector<double> out;
+  for (double x : v) {
+    if (out.empty() || std::fabs(x - out.back()) > 1e-9 * std::max(1.0, std::fabs(x)))
+      out.push_back(x);
+  }
+  return out;
+}
+
+Dataset FilterByMuS(const Dataset& dataset, double mu_s) {
+  Dataset d = dataset;
+  auto keep = [&](const DatasetRow& r) {
+    return std::fabs(r.mu_s - mu_s) <= 1e-9 * std::max(1.0, std::fabs(mu_s));
+  };
+  d.rows.clear();
+  d.failed.clear();
+  for (const auto& r : dataset.rows) {
+    if (keep(r)) d.rows.push_back(r);
+  }
+  for (const auto& r : dataset.failed) {
+    if (keep(r)) d.failed.push_back(r);
+  }
+  return d;
+}
+
+FitReport Fit(const Dataset& dataset, const FitOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string err;
+  if (!o.IsValid(&err)) throw std::invalid_argument("FitOptions: " + err);
+  FitReport rep;
+  rep.dataset_path = dataset.path;
+  if (dataset.sidecar) rep.dataset_command = dataset.sidecar->command;
+  rep.options = o;
+  const auto& rows = dataset.rows;
+  rep.rows = static_cast<int>(rows.size());
+  rep.failed_rows = static_cast<int>(dataset.failed.size());
+  if (rows.empty()) {
+    throw FitError(dataset.path + ": no usable rows (" + std::to_string(rep.failed_rows) +
+                   " failed runs): nothing to fit");
+  }
+  const auto mus = DistinctMuS(dataset);
+  if (mus.size() > 1) {
+    std::string list;
+    for (double m : mus) list += (list.empty() ? "" : ", ") + Fmt(m, 6);
+    throw FitError(dataset.path + ": column 'mu_s': the dataset mixes " +
+                   std::to_string(mus.size()) + " interparticle frictions (mu_s = " + list +
+                   "); a fit is for one material: select one (lode fit --mu-s)");
+  }
+  rep.mu_s = mus.front();
+  const auto bins = internal::BinByI(rows, o.inertial_bin_tolerance);
+  if (bins.size() < 3) {
+    std::string list;
+    for (const auto& [t, idx] : bins) {
+      list += (list.empty() ? "" : "; ") + std::string("I = ") + Fmt(t, 4) + " at " +
+              LineRange(rows, idx);
+    }
+    throw FitError(dataset.path + ": column 'inertial_number_target': the runs cover only " +
+                   std::to_string(bins.size()) + " distinct inertial number(s) (" + list +
+                   "); the rate law mu_c + A I^alpha needs >= 3");
+  }
+  {
+    std::set<std::string> types;
+    double tmin = 1e9, tmax = -1e9;
+    for (const auto& r : rows) {
+      types.insert(r.FlowTypeKey());
+      tmin = std::min(tmin, r.lode_angle_stress_deg);
+      tmax = std::max(tmax, r.lode_angle_stress_deg);
+    }
+    if (types.size() < 2 || tmax - tmin < 1.0) {
+      std::vector<int> all(rows.size());
+      for (size_t i = 0; i < rows.size(); ++i) all[i] = static_cast<int>(i);
+      throw FitError(dataset.path + ": column 'lode_angle_stress_deg': all runs (" +
+                     LineRange(rows, all) + ") are at a single Lode angle (theta_sigma in [" +
+                     Fmt(tmin, 4) + ", " + Fmt(tmax, 4) + "] deg, " + std::to_string(types.size()) +
+                     " flow type(s)); an envelope's shape needs >= 2 distinct Lode angles");
+    }
+  }
+  for (const auto& b : bins) rep.inertial_bins.push_back(b.first);
+  internal::FitRateLaws(rows, o, &rep.rate_laws, &rep.joint_rate_law, &rep.joint_rate_law_ok,
+                        &rep.warnings);
+  for (const auto& [target, idx] : bins) {
+    std::vector<DatasetRow> bin_rows;
+    for (int i : idx) bin_rows.push_back(rows[i]);
+    for (auto kind : o.models) {
+      for (auto protocol : {FitProtocol::paper, FitProtocol::least_squares}) {
+        rep.envelopes.push_back(internal::FitEnvelopeAtI(kind, protocol, bin_rows, target, o));
+        const auto& f = rep.envelopes.back();
+        if (!f.ok) {
+          rep.warnings.push_back(KindName(kind) + " " + std::string(to_string(protocol)) +
+                                 " envelope (" + LineRange(rows, idx) + "): " + f.error);
+        }
+      }
+    }
+  }
+  for (auto kind : o.models) {
+    rep.surfaces.push_back(FitSurface(kind, rows, o));
+    if (!rep.surfaces.back().ok) {
+      rep.warnings.push_back(KindName(kind) + " surface: " + rep.surfaces.back().error);
+    }
+  }
+  for (const auto& s : rep.surfaces) {
+    if (s.ok) rep.ranking.push_back(s.kind);
+  }
+  std::stable_sort(rep.ranking.begin(), rep.ranking.end(), [&](EnvelopeKind a, EnvelopeKind b) {
+    return rep.Surface(a)->misfit.rms_error < rep.Surface(b)->misfit.rms_error;
+  });
+  rep.fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
+ModelSelection SelectModel(const Dataset& dataset, const FitOptions& options, double tolerance_pct,
+                           const SceneRange& range) {
+  std::string err;
+  if (!range.IsValid(&err)) throw std::invalid_argument("SceneRange: " + err);
+  if (!(tolerance_pct > 0)) throw std::invalid_argument("tolerance must be > 0 %");
+  ModelSelection sel;
+  sel.tolerance_pct = tolerance_pct;
+  sel.range = range;
+  const auto rows = RowsInRange(dataset.rows, range);
+  sel.rows_in_range = static_cast<int>(rows.size());
+  // The scene's fit is least squares over the rows it will see (the paper protocol needs TXC
+  // and TXE runs, which a restricted range may not contain).
+  FitOptions o = options;
+  o.protocol = FitProtocol::least_squares;
+  if (rows.empty()) {
+    sel.reason = "no dataset rows inside the scene's range";
+    return sel;
+  }
+  std::vector<SurfaceFit> fits;
+  for (auto kind : o.models) {
+    fits.push_back(FitSurface(kind, rows, o));
+    ModelSelection::Candidate c;
+    c.kind = kind;
+    c.fitted = fits.back().ok;
+    if (c.fitted) {
+      c.max_relative_error_pct = fits.back().misfit.max_relative_error_pct;
+      c.rms_error_pct_txc = fits.back().misfit.rms_error_pct_txc;
+      c.cost_ns_per_evaluation = fits.back().cost_ns_per_evaluation;
+      c.meets_tolerance = c.max_relative_error_pct <= tolerance_pct;
+    }
+    sel.candidates.push_back(c);
+  }
+  // Cheapest qualifying model. Timings are noisy: costs within 15 % count as equal and the
+  // fewer parameters, then the smaller error, wins.
+  int best = -1;
+  for (size_t i = 0; i < sel.candidates.size(); ++i) {
+    const auto& c = sel.candidates[i];
+    if (!c.meets_tolerance) continue;
+    if (best < 0) {
+      best = static_cast<int>(i);
+      continue;
+    }
+    const auto& b = sel.candidates[best];
+    const double cb = std::isfinite(b.cost_ns_per_evaluation) ? b.cost_ns_per_evaluation : 0;
+    const double cc = std::isfinite(c.cost_ns_per_evaluation) ? c.cost_ns_per_evaluation : 0;
+    const int pb = internal::SurfaceParameterCount(b.kind);
+    const int pc = internal::SurfaceParameterCount(c.kind);
+    bool better;
+    if (cc < 0.85 * cb) {
+      better = true;
+    } else if (cb < 0.85 * cc) {
+      better = false;
+    } else if (pc != pb) {
+      better = pc < pb;
+    } else {
+      better = c.max_relative_error_pct < b.max_relative_error_pct;
+    }
+    if (better) best = static_cast<int>(i);
+  }
+  if (best >= 0) {
+    sel.ok = true;
+    sel.kind = sel.candidates[best].kind;
+    sel.surface = fits[best];
+    sel.reason = KindName(sel.kind) + " is the cheapest model (" +
+                 Fmt(sel.candidates[best].cost_ns_per_evaluation, 3) +
+                 " ns/evaluation) whose max error over the " + std::to_string(rows.size()) +
+                 " runs in range is within " + Fmt(tolerance_pct, 3) + " % (" +
+                 Fmt(sel.candidates[best].max_relative_error_pct, 3) + " %)";
+  } else {
+    int acc = -1;
+    for (size_t i = 0; i < sel.candidates.size(); ++i) {
+      if (!sel.candidates[i].fitted) continue;
+      if (acc < 0 ||
+          sel.candidates[i].max_relative_error_pct < sel.candidates[acc].max_relative_error_pct) {
+        acc = static_cast<int>(i);
+      }
+    }
+    if (acc >= 0) {
+      sel.kind = sel.candidates[acc].kind;
+      sel.surface = fits[acc];
+      sel.reason = "no model meets " + Fmt(tolerance_pct, 3) + " % over the " +
+                   std::to_string(rows.size()) + " runs in range; the most accurate is " +
+                   KindName(sel.kind) + " (max error " +
+                   Fmt(sel.candidates[acc].max_relative_error_pct, 3) + " %)";
+    } else {
+      sel.reason = "no model could be fitted to the runs in range";
+    }
+  }
+  return sel;
+}
+
+std::string FitReport::BriefReport() const {
+  std::ostringstream o;
+  std::set<std::string> types;
+  o << "lode fit: " << dataset_path << ", mu_s = " << Fmt(mu_s, 4) << " (" << rows << " runs, "
+    << failed_rows << " failed, " << inertial_bins.size() << " inertial numbers); surfaces by "
+    << to_string(options.protocol) << "\n";
+  o << "mu(I, theta_sigma) surfaces, errors over all runs (mu units; % of the model's "
+       "mu_TXC(I)):\n";
+  o << "  rank model  RMS err    RMS %   max err    max %   red.chi2   ns/eval  parameters\n";
+  int rank = 0;
+  std::vector<const SurfaceFit*> order;
+  for (auto k : ranking) order.push_back(Surface(k));
+  for (const auto& s : surfaces) {
+    if (!s.ok) order.push_back(&s);
+  }
+  for (const SurfaceFit* s : order) {
+    if (s->ok) {
+      o << "  " << Pad(std::to_string(++rank), 5) << Pad(KindName(s->kind), 7)
+        << Pad(Fmt(s->misfit.rms_error, 3), 11) << Pad(FmtFixed(s->misfit.rms_error_pct_txc, 2), 8)
+        << Pad(Fmt(s->misfit.max_error, 3), 11) << Pad(FmtFixed(s->misfit.max_error_pct_txc, 2), 8)
+        << Pad(Fmt(s->estimate.reduced_chi2(), 3), 11)
+        << Pad(FmtFixed(s->cost_ns_per_evaluation, 1), 10) << ParamList(s->estimate, 4) << "\n";
+    } else {
+      o << "  -    " << Pad(KindName(s->kind), 7) << "not fitted: " << s->error << "\n";
+    }
+  }
+  // TXE and Psi at each I from the least-squares envelopes.
+  o << "Envelope at each I (least squares over theta): RMS % of mu_TXC | mu_TXE pred | Psi pred "
+       "(measured in brackets)\n";
+  o << "  I          ";
+  for (auto k : options.models) o << Pad(KindName(k), 26);
+  o << "\n";
+  for (double t : inertial_bins) {
+    o << "  " << Pad(Fmt(t, 4), 11);
+    std::string meas;
+    for (auto k : options.models) {
+      const EnvelopeFitAtI* f = nullptr;
+      for (const auto& e : envelopes) {
+        if (e.kind == k && e.protocol == FitProtocol::least_squares &&
+            e.inertial_number_target == t)
+          f = &e;
+      }
+      if (!f || !f->ok) {
+        o << Pad("-", 26);
+        continue;
+      }
+      meas = "[mu_TXE " + Fmt(f->mu_txe_measured, 4) + ", Psi " + Fmt(f->psi_measured, 4) + "]";
+      o << Pad(FmtFixed(f->misfit.rms_error_pct_txc, 2) + " | " + Fmt(f->mu_txe_predicted, 4) +
+                   " | " + Fmt(f->psi_predicted, 4),
+               26);
+    }
+    o << meas << "\n";
+  }
+  o << "Rate law mu = mu_c + A I^alpha per flow type (theta_sigma = mean measured stress Lode "
+       "angle, deg):\n";
+  for (const auto& r : rate_laws) {
+    o << "  " << Pad(r.flow_type, 22) << "theta_sigma "
+      << Pad(FmtFixed(r.lode_angle_stress_deg_mean, 2), 8) << ParamList(r.estimate, 4) << "\n";
+  }
+  if (joint_rate_law_ok) {
+    o << "  joint (shared alpha over " << joint_rate_law.flow_types.size()
+      << " irrotational flow types): alpha = " << Fmt(joint_rate_law.alpha, 5) << " ± "
+      << Fmt(joint_rate_law.alpha_stderr, 2) << ", red.chi2 "
+      << Fmt(joint_rate_law.estimate.reduced_chi2(), 3) << "\n";
+  }
+  if (has_selection) o << "Model selection: " << selection.reason << "\n";
+  if (!warnings.empty()) o << warnings.size() << " warning(s); see the full report\n";
+  o << "fit time " << FmtFixed(fit_seconds * 1e3, 1) << " ms\n";
+  return o.str();
+}
+
+std::string FitReport::FullReport() const {
+  std::ostringstream o;
+  o << "# lode fit report\n\n";
+  o << "- dataset: `" << dataset_path << "` (" << rows << " runs used, " << failed_rows
+    << " failed runs ignored), mu_s = " << Fmt(mu_s, 6) << "\n";
+  if (!dataset_command.empty()) o << "- dataset command: `" << dataset_command << "`\n";
+  o << "- surface protocol: " << to_string(options.protocol) << "; lode " << lode::version()
+    << "\n";
+  o << "- conventions: " << lode::conventions() << "\n";
+  o << "- Lode angle used in every envelope/surface fit: the measured stress Lode angle "
+       "theta_sigma "
+       "(simple-shear runs enter by their theta_sigma; they are a separate flow type for the rate "
+       "law).\n";
+  o << "- errors: |mu_model - mu|; % values relative to mu_TXC (= relative to sigma_TXC at equal "
+       "P); "
+       "standard errors from the Ceres covariance, unscaled (reduced chi2 shows the misfit).\n";
+  o << "- fit time: " << FmtFixed(fit_seconds * 1e3, 2) << " ms\n\n";
+
+  o << "## Ranking of the mu(I, theta) surfaces (by RMS error)\n\n";
+  o << "| rank | model | RMS err | RMS % TXC | max err | max % TXC | max rel % | chi2/dof | "
+       "ns/eval |\n";
+  o << "|---|---|---|---|---|---|---|---|---|\n";
+  int rank = 0;
+  for (auto k : ranking) {
+    const SurfaceFit* s = Surface(k);
+    o << "| " << ++rank << " | " << KindName(k) << " | " << Fmt(s->misfit.rms_error, 4) << " | "
+      << FmtFixed(s->misfit.rms_error_pct_txc, 3) << " | " << Fmt(s->misfit.max_error, 4) << " | "
+      << FmtFixed(s->misfit.max_error_pct_txc, 3) << " | "
+      << FmtFixed(s->misfit.max_relative_error_pct, 3) << " | " << Fmt(s->estimate.chi2, 4) << "/"
+      << s->estimate.dof << " | " << FmtFixed(s->cost_ns_per_evaluation, 1) << " |\n";
+  }
+  o << "\n## Surfaces: parameters\n\n";
+  for (const auto& s : surfaces) {
+    o << "### " << KindName(s.kind) << "\n\n";
+    if (!s.ok) {
+      o << "Not fitted: " << s.error << "\n\n";
+      continue;
+    }
+    for (const auto& p : s.estimate.parameters)
+      o << "- " << p.name << " = " << PlusMinus(p, 8) << "\n";
+    o << "- converged: " << (s.estimate.converged ? "yes" : "no") << ", iterations "
+      << s.estimate.iterations << "\n";
+    if (!s.estimate.correlation.empty()) {
+      o << "\nCorrelation matrix:\n\n|   |";
+      for (const auto& p : s.estimate.parameters) o << " " << p.name << " |";
+      o << "\n|---|";
+      for (size_t i = 0; i < s.estimate.parameters.size(); ++i) o << "---|";
+      o << "\n";
+      for (size_t i = 0; i < s.estimate.parameters.size(); ++i) {
+        o << "| " << s.estimate.parameters[i].name << " |";
+        for (size_t j = 0; j < s.estimate.parameters.size(); ++j) {
+          o << " " << FmtFixed(s.estimate.correlation[i][j], 3) << " |";
+        }
+        o << "\n";
+      }
+    }
+    o << "\nPredicted mu with 1-sigma band (propagated covariance):\n\n| I | TXC | pure shear | "
+         "TXE |\n|---|---|---|---|\n";
+    for (double t : inertial_bins) {
+      o << "| " << Fmt(t, 4) << " |";
+      for (double th : {-internal::kPi / 6, 0.0, internal::kPi / 6}) {
+        const auto p = s.Predict(t, th);
+        o << " " << Fmt(p.mu, 5) << " ± " << Fmt(p.stderr_, 2) << " |";
+      }
+      o << "\n";
+    }
+    o << "\n";
+  }
+  o << "## Envelopes at each I\n\n";
+  o << "| I | model | protocol | parameters | RMS err | RMS % TXC | max err | max % TXC | mu_TXE "
+       "pred | mu_TXE meas | Psi pred | Psi meas |\n";
+  o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& e : envelopes) {
+    o << "| " << Fmt(e.inertial_number_target, 4) << " | " << KindName(e.kind) << " | "
+      << to_string(e.protocol) << " | ";
+    if (!e.ok) {
+      o << "not fitted: " << e.error << " | | | | | | | | |\n";
+      continue;
+    }
+    o << ParamList(e.estimate, 6) << " | " << Fmt(e.misfit.rms_error, 4) << " | "
+      << FmtFixed(e.misfit.rms_error_pct_txc, 3) << " | " << Fmt(e.misfit.max_error, 4) << " | "
+      << FmtFixed(e.misfit.max_error_pct_txc, 3) << " | " << Fmt(e.mu_txe_predicted, 5) << " | "
+      << Fmt(e.mu_txe_measured, 5) << " | " << Fmt(e.psi_predicted, 5) << " | "
+      << Fmt(e.psi_measured, 5) << " |\n";
+  }
+  o << "\n## Rate law per flow type\n\n| flow type | mean theta_sigma [deg] | mu_c | A | alpha | "
+       "chi2/dof | max rel err % |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rate_laws) {
+    o << "| " << r.flow_type << " | " << FmtFixed(r.lode_angle_stress_deg_mean, 3) << " | "
+      << PlusMinus(r.estimate["mu_c"], 6) << " | " << PlusMinus(r.estimate["A"], 6) << " | "
+      << PlusMinus(r.estimate["alpha"], 6) << " | " << Fmt(r.estimate.chi2, 4) << "/"
+      << r.estimate.dof << " | " << FmtFixed(r.misfit.max_relative_error_pct, 3) << " |\n";
+  }
+  if (joint_rate_law_ok) {
+    const auto& J = joint_rate_law;
+    o << "\nJoint fit with a theta-dependent mu_c, A and one shared alpha = " << Fmt(J.alpha, 6)
+      << " ± " << Fmt(J.alpha_stderr, 2) << " (chi2/dof " << Fmt(J.estimate.chi2, 4) << "/"
+      << J.estimate.dof
+      << "):\n\n| flow type | theta_sigma [deg] | mu_c | A |\n|---|---|---|---|\n";
+    for (const auto& f : J.flow_types) {
+      o << "| " << f.flow_type << " | " << FmtFixed(f.lode_angle_stress_deg_mean, 3) << " | "
+        << PlusMinus(f.estimate["mu_c"], 6) << " | " << PlusMinus(f.estimate["A"], 6) << " |\n";
+    }
+  }
+  if (has_selection) {
+    o << "\n## Model selection\n\n"
+      << selection.reason << "\n\nScene range: I in ["
+      << Fmt(selection.range.inertial_number_min, 4) << ", "
+      << Fmt(selection.range.inertial_number_max, 4) << "], theta_sigma in ["
+      << Fmt(selection.range.lode_angle_min_deg, 4) << ", "
+      << Fmt(selection.range.lode_angle_max_deg, 4) << "] deg, " << selection.rows_in_range
+      << " runs; tolerance " << Fmt(selection.tolerance_pct, 3)
+      << " % (max relative error of mu).\n\n| model | max rel err % | RMS % TXC | ns/eval | meets "
+         "|\n|---|---|---|---|---|\n";
+    for (const auto& c : selection.candidates) {
+      o << "| " << KindName(c.kind) << " | "
+        << (c.fitted ? FmtFixed(c.max_relative_error_pct, 3) : std::string("not fitted")) << " | "
+        << FmtFixed(c.rms_error_pct_txc, 3) << " | " << FmtFixed(c.cost_ns_per_evaluation, 1)
+        << " | " << (c.meets_tolerance ? "yes" : "no") << " |\n";
+    }
+  }
+  if (!warnings.empty()) {
+    o << "\n## Warnings\n\n";
+    for (const auto& w : warnings) o << "- " << w << "\n";
+  }
+  return o.str();
+}
+
+std::string FitReport::ToJson() const {
+  nlohmann::json j;
+  j["schema"] = "lode.fit_report";
+  j["schema_version"] = 1;
+  j["lode_version"] = std::string(lode::version());
+  j["conventions"] = std::string(lode::conventions());
+  j["dataset"] = dataset_path;
+  j["dataset_command"] = dataset_command;
+  j["protocol"] = std::string(to_string(options.protocol));
+  j["mu_s"] = mu_s;
+  j["rows"] = rows;
+  j["failed_rows"] = failed_rows;
+  j["inertial_bins"] = inertial_bins;
+  j["fit_seconds"] = fit_seconds;
+  j["lode_angle_used"] = "lode_angle_stress (measured theta_sigma)";
+  j["surfaces"] = nlohmann::json::array();
+  for (const auto& s : surfaces) {
+    nlohmann::json x{{"model", KindName(s.kind)}, {"ok", s.ok}, {"error", s.error}};
+    if (s.ok) {
+      x["estimate"] = ToJ(s.estimate);
+      x["misfit"] = ToJ(s.misfit);
+      x["cost_ns_per_evaluation"] = s.cost_ns_per_evaluation;
+    }
+    j["surfaces"].push_back(x);
+  }
+  j["ranking"] = nlohmann::json::array();
+  for (auto k : ranking) j["ranking"].push_back(KindName(k));
+  j["envelopes"] = nlohmann::json::array();
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  for (const auto& e : envelopes) {
+    nlohmann::json x{{"model", KindName(e.kind)},
+                     {"protocol", std::string(to_string(e.protocol))},
+                     {"inertial_number_target", e.inertial_number_target},
+                     {"inertial_number", e.inertial_number},
+                     {"rows", e.rows},
+                     {"ok", e.ok},
+                     {"error", e.error}};
+    if (e.ok) {
+      x["estimate"] = ToJ(e.estimate);
+      x["misfit"] = ToJ(e.misfit);
+      x["mu_txc"] = e.mu_txc;
+      x["psi"] = e.psi;
+      x["mu_txc_measured"] = num(e.mu_txc_measured);
+      x["mu_txe_measured"] = num(e.mu_txe_measured);
+      x["mu_txe_predicted"] = num(e.mu_txe_predicted);
+      x["psi_measured"] = num(e.psi_measured);
+      x["psi_predicted"] = num(e.psi_predicted);
+    }
+    j["envelopes"].push_back(x);
+  }
+  j["rate_laws"] = nlohmann::json::array();
+  for (const auto& r : rate_laws) {
+    j["rate_laws"].push_back({{"flow_type", r.flow_type},
+                              {"simple_shear", r.simple_shear},
+                              {"lode_angle_rate_deg", r.lode_angle_rate_deg},
+                              {"lode_angle_stress_deg_mean", r.lode_angle_stress_deg_mean},
+                              {"estimate", ToJ(r.estimate)},
+                              {"misfit", ToJ(r.misfit)}});
+  }
+  if (joint_rate_law_ok) {
+    j["joint_rate_law"] = {{"alpha", joint_rate_law.alpha},
+                           {"alpha_stderr", num(joint_rate_law.alpha_stderr)},
+                           {"estimate", ToJ(joint_rate_law.estimate)},
+                           {"misfit", ToJ(joint_rate_law.misfit)}};
+  }
+  if (has_selection) {
+    nlohmann::json c = nlohmann::json::array();
+    for (const auto& x : selection.candidates) {
+      c.push_back({{"model", KindName(x.kind)},
+                   {"fitted", x.fitted},
+                   {"max_relative_error_pct", num(x.max_relative_error_pct)},
+                   {"rms_error_pct_txc", num(x.rms_error_pct_txc)},
+                   {"cost_ns_per_evaluation", num(x.cost_ns_per_evaluation)},
+                   {"meets_tolerance", x.meets_tolerance}});
+    }
+    j["selection"] = {{"ok", selection.ok},
+                      {"model", KindName(selection.kind)},
+                      {"reason", selection.reason},
+                      {"tolerance_pct", selection.tolerance_pct},
+                      {"rows_in_range", selection.rows_in_range},
+                      {"inertial_number_min", selection.range.inertial_number_min},
+                      {"inertial_number_max", num(selection.range.inertial_number_max)},
+                      {"lode_angle_min_deg", selection.range.lode_angle_min_deg},
+                      {"lode_angle_max_deg", selection.range.lode_angle_max_deg},
+                      {"candidates", c}};
+  }
+  j["warnings"] = warnings;
+  return j.dump(2) + "\n";
+}
+
+std::string ModelFileJson(const SurfaceFit& surface, const FitReport& report,
+                          const std::string& fit_command) {
+  constitutive::MaterialModel m(surface.Model());
+  m.name =
+      "lode fit " + KindName(surface.kind) + " (" + std::string(to_string(surface.protocol)) + ")";
+  nlohmann::json prov;
+  prov["generator"] = "lode fit";
+  prov["lode_version"] = std::string(lode::version());
+  prov["fit_command"] = fit_command;
+  prov["fit_protocol"] = std::string(to_string(surface.protocol));
+  prov["dataset"] = report.dataset_path;
+  prov["dataset_command"] = report.dataset_command;
+  prov["dataset_rows"] = report.rows;
+  prov["mu_s"] = report.mu_s;
+  prov["lode_angle_used"] = "measured stress Lode angle theta_sigma";
+  prov["envelope"] = KindName(surface.kind);
+  prov["estimate"] = ToJ(surface.estimate);
+  prov["misfit"] = ToJ(surface.misfit);
+  return constitutive::to_json(m, prov.dump());
+}
+
+}  // namespace lode::calibration

@@ -1,0 +1,281 @@
+// Joint μ(I, θ) surfaces: the envelope's parameters as power laws of I (RheologyModel
+// separable form, yield_models.md §6a/b), fitted by the paper protocol (power laws through the
+// TXC and TXE flow types, note §8 step 3) or by least squares over every row.
+#include <ceres/jet.h>
+
+#include <chrono>
+#include <map>
+
+#include "fit_internal.hpp"
+
+namespace lode::calibration {
+
+using internal::Point;
+namespace k = constitutive::kernels;
+
+namespace internal {
+
+EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
+                              const std::vector<DatasetRow>& rows, double I_target,
+                              const FitOptions& o);
+
+// Rows grouped by inertial_number_target (relative tolerance), ascending.
+std::vector<std::pair<double, std::vector<int>>> BinByI(const std::vector<DatasetRow>& rows,
+                                                        double tolerance) {
+  std::vector<std::pair<double, std::vector<int>>> bins;
+  std::vector<int> order(rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return rows[a].inertial_number_target < rows[b].inertial_number_target;
+  });
+  for (int i : order) {
+    const double t = rows[i].inertial_number_target;
+    if (bins.empty() ||
+        std::fabs(t - bins.back().first) > tolerance * std::fabs(bins.back().first)) {
+      bins.push_back({t, {}});
+    }
+    bins.back().second.push_back(i);
+  }
+  return bins;
+}
+
+constitutive::RheologyModel SurfaceModelOf(const SurfaceFit& s);
+
+}  // namespace internal
+
+namespace {
+
+constexpr double kMinPositive = 1e-12;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::vector<std::string> SurfaceNames(EnvelopeKind kind) {
+  if (kind == EnvelopeKind::ww) return {"mu_c", "A", "alpha", "mu_c_txe", "A_txe", "alpha_txe"};
+  return {"mu_c", "A", "alpha"};
+}
+
+template <int N>
+Prediction PredictN(EnvelopeKind kind, const ParameterEstimate& e, double I, double theta) {
+  using J = ceres::Jet<double, N>;
+  J p[N];
+  for (int i = 0; i < N; ++i) p[i] = J(e.parameters[i].value, i);
+  const double x = std::clamp(std::sin(3.0 * theta), -1.0, 1.0);
+  const J mu = internal::SurfaceMu(kind, p, I, theta, x);
+  Prediction out;
+  out.mu = mu.a;
+  if (e.covariance.size() != static_cast<size_t>(N)) {
+    out.stderr_ = kNotAvailable;
+    return out;
+  }
+  double var = 0;
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j < N; ++j) var += mu.v[i] * e.covariance[i][j] * mu.v[j];
+  }
+  out.stderr_ = std::sqrt(std::max(0.0, var));
+  return out;
+}
+
+double TimeModel(const constitutive::RheologyModel& m, const std::vector<Point>& pts, int n) {
+  if (n <= 0 || pts.empty()) return kNotAvailable;
+  // Best of 3 blocks: the machine may be shared, the minimum is the least disturbed estimate.
+  const int block = std::max(1, n / 3);
+  double best = kInf;
+  volatile double sink = 0;
+  for (int rep = 0; rep < 3; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < block; ++i) {
+      const auto& p = pts[static_cast<size_t>(i) % pts.size()];
+      sink = sink + m.mu(p.I, p.theta);
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    best = std::min(best, std::chrono::duration<double, std::nano>(t1 - t0).count() / block);
+  }
+  (void)sink;
+  return best;
+}
+
+// Block-diagonal combination of two 3-parameter estimates (independent TXC and TXE fits).
+ParameterEstimate Combine(const ParameterEstimate& a, const ParameterEstimate& b,
+                          const std::vector<std::string>& names) {
+  ParameterEstimate e;
+  for (size_t i = 0; i < 3; ++i)
+    e.parameters.push_back({names[i], a.parameters[i].value, a.parameters[i].stderr_});
+  for (size_t i = 0; i < 3; ++i)
+    e.parameters.push_back({names[i + 3], b.parameters[i].value, b.parameters[i].stderr_});
+  if (a.covariance.size() == 3 && b.covariance.size() == 3) {
+    e.covariance.assign(6, std::vector<double>(6, 0.0));
+    e.correlation.assign(6, std::vector<double>(6, 0.0));
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        e.covariance[i][j] = a.covariance[i][j];
+        e.covariance[i + 3][j + 3] = b.covariance[i][j];
+        e.correlation[i][j] = a.correlation[i][j];
+        e.correlation[i + 3][j + 3] = b.correlation[i][j];
+      }
+    }
+  }
+  e.converged = a.converged && b.converged;
+  e.iterations = a.iterations + b.iterations;
+  return e;
+}
+
+}  // namespace
+
+SurfaceFit FitSurface(EnvelopeKind kind, const std::vector<DatasetRow>& rows, const FitOptions& o) {
+  SurfaceFit s;
+  s.kind = kind;
+  s.protocol = o.protocol;
+  const auto pts = internal::PointsOf(rows, o);
+  const auto names = SurfaceNames(kind);
+  const auto model = internal::SurfaceModelFunction(kind);
+  const auto bins = internal::BinByI(rows, o.inertial_bin_tolerance);
+  if (bins.size() < 3) {
+    s.error = "needs runs at >= 3 distinct inertial numbers (power law mu_c + A I^alpha), got " +
+              std::to_string(bins.size());
+    return s;
+  }
+  try {
+    if (o.protocol == FitProtocol::paper) {
+      auto law_of = [&](double theta_d, const char* name) {
+        std::vector<double> I, mu, se;
+        for (const auto& p : pts) {
+          const auto& r = rows[p.row];
+          if (!r.IsSimpleShear() && std::fabs(r.lode_angle_rate_deg - theta_d) < 1e-6) {
+            I.push_back(p.I);
+            mu.push_back(p.mu);
+            se.push_back(p.se);
+          }
+        }
+        if (I.empty()) throw FitError(std::string("no ") + name + " runs for the paper protocol");
+        return FitPowerLaw(I, mu, se, o);
+      };
+      const RateLawFit txc = law_of(-30.0, "TXC (theta_D = -30 deg)");
+      if (kind == EnvelopeKind::ww) {
+        const RateLawFit txe = law_of(30.0, "TXE (theta_D = +30 deg)");
+        s.estimate = Combine(txc.estimate, txe.estimate, names);
+      } else {
+        s.estimate = txc.estimate;
+      }
+      s.estimate.chi2 = internal::Chi2(
+          model,
+          [&] {
+            std::vector<double> v;
+            for (const auto& p : s.estimate.parameters) v.push_back(p.value);
+            return v;
+          }(),
+          pts);
+      s.estimate.dof = static_cast<int>(pts.size()) - model.parameters;
+    } else {
+      // Starting points: (a) per-I least-squares envelopes chained through a power law,
+      // (b) one power law through every row. Ceres from each; the lower χ² wins.
+      std::vector<std::vector<double>> starts;
+      {
+        std::vector<double> I, m, se, e, se_e;
+        for (const auto& [target, idx] : bins) {
+          std::vector<DatasetRow> bin_rows;
+          for (int i : idx) bin_rows.push_back(rows[i]);
+          const auto f =
+              internal::FitEnvelopeAtI(kind, FitProtocol::least_squares, bin_rows, target, o);
+          if (!f.ok) continue;
+          I.push_back(f.inertial_number);
+          m.push_back(f.mu_txc);
+          double se_m = 0.01 * f.mu_txc;
+          const double se0 = f.estimate.parameters[0].stderr_;
+          if (kind == EnvelopeKind::dp || kind == EnvelopeKind::ww) {
+            if (se0 > 0) se_m = se0;
+          } else if (se0 > 0) {
+            se_m = se0 * 6.0 * k::kSqrt3 / std::pow(3.0 - f.sin_phi, 2);
+          }
+          se.push_back(se_m);
+          e.push_back(f.mu_txc * f.psi);
+          se_e.push_back(se_m);
+        }
+        try {
+          if (I.size() >= 3) {
+            const auto lt = FitPowerLaw(I, m, se, o);
+            std::vector<double> st{lt.law.mu_c, lt.law.A, lt.law.alpha};
+            if (kind == EnvelopeKind::ww) {
+              const auto le = FitPowerLaw(I, e, se_e, o);
+              st.insert(st.end(), {le.law.mu_c, le.law.A, le.law.alpha});
+            }
+            starts.push_back(st);
+          }
+        } catch (const FitError&) {
+          // fall through to start (b)
+        }
+      }
+      {
+        std::vector<double> I, m, se;
+        for (const auto& p : pts) {
+          I.push_back(p.I);
+          m.push_back(p.mu);
+          se.push_back(p.se);
+        }
+        const auto l = FitPowerLaw(I, m, se, o);
+        std::vector<double> st{l.law.mu_c * 1.1, l.law.A * 1.1, l.law.alpha};
+        if (kind == EnvelopeKind::ww)
+          st.insert(st.end(), {l.law.mu_c * 0.9, l.law.A * 0.9, l.law.alpha});
+        starts.push_back(st);
+      }
+      std::vector<double> lo, hi;
+      for (int j = 0; j < model.parameters; j += 3) {
+        lo.insert(lo.end(), {kMinPositive, 0.0, o.alpha_min});
+        hi.insert(hi.end(), {kInf, kInf, o.alpha_max});
+      }
+      bool have = false;
+      for (const auto& st : starts) {
+        auto est = internal::CeresFit(model, pts, st, lo, hi, names, o);
+        if (!have || est.chi2 < s.estimate.chi2) {
+          s.estimate = est;
+          have = true;
+        }
+      }
+    }
+  } catch (const FitError& e) {
+    s.error = e.what();
+    return s;
+  }
+  std::vector<double> p;
+  for (const auto& q : s.estimate.parameters) p.push_back(q.value);
+  s.model_mu.clear();
+  std::vector<double> refs;
+  for (const auto& pt : pts) {
+    s.model_mu.push_back(model.value(p.data(), pt));
+    refs.push_back(k::power_law_mu(p[0], p[1], p[2], pt.I));
+  }
+  s.misfit = internal::MisfitOf(s.model_mu, pts, refs);
+  try {
+    const auto m = internal::SurfaceModelOf(s);
+    s.ok = true;
+    s.cost_ns_per_evaluation = TimeModel(m, pts, o.cost_evaluations);
+  } catch (const std::exception& e) {
+    s.ok = false;
+    s.error = std::string("fitted parameters rejected by the rate law: ") + e.what();
+  }
+  return s;
+}
+
+namespace internal {
+constitutive::RheologyModel SurfaceModelOf(const SurfaceFit& s) {
+  const auto& e = s.estimate.parameters;
+  const EnvelopeKind kind = s.kind;
+  const constitutive::PowerLaw txc{e.at(0).value, e.at(1).value, e.at(2).value};
+  if (kind == EnvelopeKind::ww) {
+    const constitutive::PowerLaw txe{e.at(3).value, e.at(4).value, e.at(5).value};
+    return constitutive::RheologyModel::SeparableWillamWarnke(txc, txe);
+  }
+  return constitutive::RheologyModel::Separable(kind, txc);
+}
+}  // namespace internal
+
+constitutive::RheologyModel SurfaceFit::Model() const {
+  if (!ok) throw std::logic_error("SurfaceFit::Model: fit failed: " + error);
+  return internal::SurfaceModelOf(*this);
+}
+
+Prediction SurfaceFit::Predict(double inertial_number, double lode_angle) const {
+  if (!ok) throw std::logic_error("SurfaceFit::Predict: fit failed: " + error);
+  if (kind == EnvelopeKind::ww) return PredictN<6>(kind, estimate, inertial_number, lode_angle);
+  return PredictN<3>(kind, estimate, inertial_number, lode_angle);
+}
+
+}  // namespace lode::calibration

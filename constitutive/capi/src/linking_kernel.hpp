@@ -1,0 +1,248 @@
+#pragma once
+// Internal, header-only (not installed): the one material-point update behind the C ABI
+// (lode/lode.h), the UMAT adapter (constitutive/umat) and `lode drive`. Each of them only
+// converts layouts and reports; the pressure treatment and the tension cut-off live here once
+// (ecosystem.md §1.8). Header-only so that the `lode` program can use it without linking the
+// shared ABI libraries.
+//
+// Update over a step dt with strain rate D, bulk modulus K >= 0 and start pressure P_n:
+//   P_{n+1} = P_n - K tr(D) dt                 (K = 0: P_{n+1} = P_n, the host owns P)
+//   T_{n+1} = T(D, P_{n+1})                    (TensorialLaw, yield_models.md §7)
+//   dT/dD   = dT/dD|_P - K dt (dT/dP) (x) 1    (total derivative, Mandel 6x6)
+// P_{n+1} <= 0 is a tension cut-off: T = 0, tangent 0, status `separated` (a granular medium
+// carries no tension; Dunatunga & Kamrin's MPM does the same, ecosystem.md §1.7). The
+// unclamped P_{n+1} is returned, so with K > 0 a separated point must be re-compressed by
+// -P/K of volumetric strain before it carries stress again.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "lode/constitutive/invariants.hpp"
+#include "lode/constitutive/model_file.hpp"
+#include "lode/constitutive/tensorial.hpp"
+#include "lode/constitutive/version.hpp"
+
+namespace lode::linking {
+
+using Mat3 = constitutive::Mat3;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+inline constexpr double kSqrt2 = 1.41421356237309504880;
+// 1 - |sin 3 theta| below this counts as sitting on a Mohr-Coulomb corner (TXC/TXE meridian).
+inline constexpr double kCornerBand = 1e-6;
+// eps_S below this multiple of the regularisation rate counts as "at rest": the regularised
+// stress is then visibly below the rate law's (sqrt_sum: 0.5 % at 10 eps_r).
+inline constexpr double kRestRateFactor = 10.0;
+
+// Mandel 6-vector of a symmetric tensor: xx, yy, zz, sqrt2 xy, sqrt2 xz, sqrt2 yz.
+inline Vec6 to_mandel(const Mat3& A) {
+  Vec6 v;
+  v << A(0, 0), A(1, 1), A(2, 2), kSqrt2 * 0.5 * (A(0, 1) + A(1, 0)),
+      kSqrt2 * 0.5 * (A(0, 2) + A(2, 0)), kSqrt2 * 0.5 * (A(1, 2) + A(2, 1));
+  return v;
+}
+
+inline Mat3 from_mandel(const Vec6& v) {
+  Mat3 A;
+  const double s = 1.0 / kSqrt2;
+  A << v(0), s * v(3), s * v(4), s * v(3), v(1), s * v(5), s * v(4), s * v(5), v(2);
+  return A;
+}
+
+// Same values as lode_point_status in lode/lode.h.
+enum class PointStatus : int { ok = 0, at_rest = 1, separated = 2, failed = -1 };
+
+inline const char* to_string(PointStatus s) {
+  switch (s) {
+    case PointStatus::ok:
+      return "ok";
+    case PointStatus::at_rest:
+      return "at_rest";
+    case PointStatus::separated:
+      return "separated";
+    case PointStatus::failed:
+      return "failed";
+  }
+  return "failed";
+}
+
+// What the law reports at one point, beside the stress.
+struct LawDiagnostics {
+  double shear_rate = 0.0;       // eps_S = sqrt(J2(d))
+  double theta_d = 0.0;          // Lode angle of D (rad); 0 when undefined
+  double theta_sigma = 0.0;      // Lode angle the law gives the stress (rad)
+  double inertial_number = 0.0;  // I = eps_S d sqrt(rho/P)
+  double mu = 0.0;               // mu(I, theta_sigma) of the rate law and envelope
+  double mu_delivered = 0.0;     // sqrt(J2(sigma))/P actually returned (regularisation included)
+  bool at_rest = false;          // eps_S below kRestRateFactor * regularisation rate
+  bool at_corner = false;        // Mohr-Coulomb envelope on a corner (theta_sigma = +-pi/6)
+};
+
+struct PointUpdate {
+  Mat3 stress = Mat3::Zero();   // T_{n+1}, tension positive
+  Mat6 tangent = Mat6::Zero();  // dT/dD total (Mandel), when asked for
+  double pressure = 0.0;        // P_{n+1} (unclamped; <= 0 means separated)
+  PointStatus status = PointStatus::failed;
+  double dt_factor = 0.5;
+  LawDiagnostics diagnostics;
+  std::string error;  // set when status == failed
+};
+
+// The model a host links: the tensorial law built from a model JSON file. Immutable after
+// construction, so const methods are safe from many threads at once.
+class LinkedModel {
+ public:
+  explicit LinkedModel(constitutive::MaterialModel model)
+      : model_(std::move(model)), law_(constitutive::make_tensorial_law(model_)) {
+    std::ostringstream d;
+    const auto& r = law_.rheology();
+    const auto& o = law_.options();
+    d << "lode model '" << (model_.name.empty() ? std::string("unnamed") : model_.name)
+      << "': rate law " << constitutive::to_string(r.form());
+    if (r.form() != constitutive::RateLawForm::per_flow_type) {
+      d << ", envelope " << constitutive::to_string(r.envelope_kind());
+    }
+    d << ", regularisation " << constitutive::to_string(o.regularisation)
+      << " (eps_r = " << o.reference_rate << "), grain diameter " << o.grain_diameter
+      << ", grain density " << o.grain_density << "; lode " << lode::version();
+    description_ = d.str();
+  }
+
+  // Throws std::runtime_error starting with "cannot read" for an unreadable file, and
+  // constitutive::ModelFileError (naming the field) for bad content.
+  static std::unique_ptr<LinkedModel> FromFile(const std::string& path) {
+    return std::make_unique<LinkedModel>(load_material_model(path));
+  }
+  static std::unique_ptr<LinkedModel> FromJson(const std::string& json) {
+    return std::make_unique<LinkedModel>(constitutive::parse_model_json(json));
+  }
+  static constitutive::MaterialModel load_material_model(const std::string& path) {
+    std::ifstream probe(path);
+    if (!probe) throw std::runtime_error("cannot read model file '" + path + "'");
+    return constitutive::load_model_file(path);
+  }
+
+  const std::string& description() const { return description_; }
+  const constitutive::MaterialModel& material() const { return model_; }
+  const constitutive::TensorialLaw& law() const { return law_; }
+
+  // Never throws (allocation of the error text aside): failures come back as
+  // status == failed with `error` set and dt_factor 0.5.
+  PointUpdate Update(const Mat3& D, double dt, double bulk_modulus, double pressure_start,
+                     bool want_tangent) const noexcept {
+    PointUpdate u;
+    try {
+      Update(D, dt, bulk_modulus, pressure_start, want_tangent, &u);
+    } catch (const std::exception& e) {
+      u = PointUpdate{};
+      u.error = e.what();
+    } catch (...) {
+      u = PointUpdate{};
+      u.error = "unknown exception";
+    }
+    return u;
+  }
+
+  // Effective viscosity eta = sqrt(J2(sigma)) / (2 eps_S), so dev(T) = 2 eta d for the
+  // codirectional law. At eps_S = 0 the regularised limit mu(0, 0) P / (2 eps_r); without
+  // regularisation +infinity (rigid at rest). Throws std::invalid_argument on bad input.
+  double EffectiveViscosity(const Mat3& D, double pressure) const {
+    if (!D.allFinite()) throw std::invalid_argument("strain rate has NaN or Inf entries");
+    if (!std::isfinite(pressure) || pressure <= 0.0) {
+      throw std::invalid_argument("pressure must be finite and > 0, got " +
+                                  std::to_string(pressure));
+    }
+    const constitutive::PointResult r = law_.evaluate(0.5 * (D + D.transpose()), pressure);
+    if (constitutive::is_error(r.status)) {
+      throw std::invalid_argument(std::string("law failed: ") +
+                                  std::string(constitutive::to_string(r.status)));
+    }
+    const double sigma_s = constitutive::shear_magnitude(r.stress);
+    if (r.shear_rate > 0.0 && sigma_s > 0.0) return sigma_s / (2.0 * r.shear_rate);
+    const auto& o = law_.options();
+    if (o.regularisation == constitutive::Regularisation::none) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return law_.rheology().mu(0.0, 0.0) * pressure / (2.0 * o.reference_rate);
+  }
+
+ private:
+  void Update(const Mat3& D_in, double dt, double K, double p_start, bool want_tangent,
+              PointUpdate* u) const {
+    if (!D_in.allFinite()) throw std::invalid_argument("strain rate has NaN or Inf entries");
+    if (!std::isfinite(p_start)) throw std::invalid_argument("pressure is NaN or Inf");
+    if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("dt must be > 0");
+    if (!(K >= 0.0) || !std::isfinite(K)) throw std::invalid_argument("bulk modulus must be >= 0");
+    const Mat3 D = 0.5 * (D_in + D_in.transpose());
+    const double p = K > 0.0 ? p_start - K * D.trace() * dt : p_start;
+    if (!std::isfinite(p)) throw std::invalid_argument("pressure update overflowed");
+    u->pressure = p;
+    u->dt_factor = 1.0;
+    u->error.clear();
+    if (p <= 0.0) {
+      // Tension cut-off (see the header comment): no stress, no stiffness.
+      u->stress.setZero();
+      u->tangent.setZero();
+      u->status = PointStatus::separated;
+      u->diagnostics = LawDiagnostics{};
+      return;
+    }
+    constitutive::Tangent9 c9;
+    Mat3 dT_dp = Mat3::Zero();
+    const bool want_dp = want_tangent && K > 0.0;
+    const constitutive::PointResult r =
+        law_.evaluate(D, p, want_tangent ? &c9 : nullptr, want_dp ? &dT_dp : nullptr);
+    if (constitutive::is_error(r.status)) {
+      u->status = PointStatus::failed;
+      u->dt_factor = 0.5;
+      u->error = std::string("tensorial law: ") + std::string(constitutive::to_string(r.status)) +
+                 " at P = " + std::to_string(p);
+      return;
+    }
+    u->stress = r.stress;
+    if (want_tangent) {
+      u->tangent = constitutive::tangent_to_mandel(c9);
+      if (want_dp) {
+        Vec6 one;
+        one << 1.0, 1.0, 1.0, 0.0, 0.0, 0.0;
+        u->tangent -= (K * dt) * to_mandel(dT_dp) * one.transpose();
+      }
+    }
+    LawDiagnostics& g = u->diagnostics;
+    g.shear_rate = r.shear_rate;
+    g.theta_d = r.lode_angle_rate;
+    g.theta_sigma = r.lode_angle_stress;
+    g.inertial_number = r.inertial_number;
+    g.mu = r.mu;
+    g.mu_delivered = constitutive::shear_magnitude(r.stress) / p;
+    const auto& o = law_.options();
+    g.at_rest = r.status == constitutive::PointStatus::rest ||
+                (o.regularisation != constitutive::Regularisation::none &&
+                 r.shear_rate < kRestRateFactor * o.reference_rate);
+    const auto& rh = law_.rheology();
+    const bool mc = rh.form() != constitutive::RateLawForm::per_flow_type &&
+                    rh.envelope_kind() == constitutive::EnvelopeKind::mc;
+    g.at_corner =
+        mc && !g.at_rest && 1.0 - std::abs(std::sin(3.0 * r.lode_angle_stress)) < kCornerBand;
+    if (r.status == constitutive::PointStatus::tension_cutoff ||
+        r.status == constitutive::PointStatus::zero_pressure) {
+      u->status = PointStatus::separated;
+    } else {
+      u->status = g.at_rest ? PointStatus::at_rest : PointStatus::ok;
+    }
+  }
+
+  constitutive::MaterialModel model_;
+  constitutive::TensorialLaw law_;
+  std::string description_;
+};
+
+}  // namespace lode::linking

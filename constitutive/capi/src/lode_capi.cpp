@@ -1,0 +1,214 @@
+// C ABI of lode (lode/lode.h): thin layout conversion around linking::LinkedModel. Every entry
+// point is noexcept and catches everything: no C++ exception crosses into C or Fortran
+// (ecosystem.md §1.3, MGIS's status struct with a per-thread message).
+#include "lode/lode.h"
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <memory>
+#include <new>
+#include <string>
+
+#include "linking_kernel.hpp"
+#include "lode/constitutive/version.hpp"
+
+struct lode_model {
+  std::unique_ptr<lode::linking::LinkedModel> model;
+};
+
+namespace {
+
+using lode::linking::LinkedModel;
+using lode::linking::Mat3;
+using lode::linking::PointStatus;
+using lode::linking::Vec6;
+
+// The per-thread message buffer of lode_status.message.
+std::string& thread_message() {
+  thread_local std::string message;
+  return message;
+}
+
+lode_status make_status(int code, std::string message) {
+  std::string& buffer = thread_message();
+  buffer = std::move(message);
+  return lode_status{code, buffer.c_str()};
+}
+
+lode_status ok_status() {
+  return make_status(LODE_OK, "ok");
+}
+
+template <typename F>
+lode_status guarded(F&& body) noexcept {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    return make_status(LODE_ERROR_INTERNAL, "out of memory");
+  } catch (const std::exception& e) {
+    return make_status(LODE_ERROR_INTERNAL, std::string("internal error: ") + e.what());
+  } catch (...) {
+    return make_status(LODE_ERROR_INTERNAL, "internal error: unknown exception");
+  }
+}
+
+lode_status create(lode_model** out, bool from_file, const char* text) {
+  if (out == nullptr)
+    return make_status(LODE_ERROR_INVALID_ARGUMENT, "model output pointer is NULL");
+  *out = nullptr;
+  if (text == nullptr) {
+    return make_status(LODE_ERROR_INVALID_ARGUMENT,
+                       from_file ? "model file path is NULL" : "model JSON text is NULL");
+  }
+  std::unique_ptr<LinkedModel> model;
+  try {
+    model = from_file ? LinkedModel::FromFile(text) : LinkedModel::FromJson(text);
+  } catch (const std::bad_alloc&) {
+    return make_status(LODE_ERROR_INTERNAL, "out of memory");
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    // FromFile reports unreadable files with this prefix; everything else is the content.
+    const bool io = from_file && what.rfind("cannot read", 0) == 0;
+    return make_status(io ? LODE_ERROR_IO : LODE_ERROR_MODEL, what);
+  }
+  auto* handle = new lode_model{std::move(model)};
+  *out = handle;
+  return ok_status();
+}
+
+// Shared body of the rate and increment forms. `scale` converts the kinematic input into D
+// (1 for L, 1/dt for a strain increment) and the tangent back (dT/dX = scale dT/dD).
+lode_status update(const lode_model* model, size_t n, double dt, const double* input,
+                   bool input_is_gradient, double bulk_modulus, double* pressure, double* stress,
+                   double* tangent, int* point_status, double* dt_factor) {
+  if (dt_factor != nullptr) *dt_factor = 1.0;
+  if (model == nullptr || model->model == nullptr) {
+    return make_status(LODE_ERROR_INVALID_ARGUMENT, "model handle is NULL");
+  }
+  if (n > 0 && (input == nullptr || pressure == nullptr || stress == nullptr)) {
+    return make_status(LODE_ERROR_INVALID_ARGUMENT,
+                       "kinematics, pressure and stress arrays must not be NULL");
+  }
+  if (!(dt > 0.0) || !std::isfinite(dt)) {
+    return make_status(LODE_ERROR_INVALID_ARGUMENT,
+                       "dt must be finite and > 0, got " + std::to_string(dt));
+  }
+  if (!(bulk_modulus >= 0.0) || !std::isfinite(bulk_modulus)) {
+    return make_status(LODE_ERROR_INVALID_ARGUMENT,
+                       "bulk_modulus must be finite and >= 0, got " + std::to_string(bulk_modulus));
+  }
+  const double scale = input_is_gradient ? 1.0 : 1.0 / dt;
+  size_t failed = 0;
+  std::string first_error;
+  for (size_t i = 0; i < n; ++i) {
+    Mat3 D;
+    if (input_is_gradient) {
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> L(input + 9 * i);
+      D = 0.5 * (L + L.transpose());
+    } else {
+      D = lode::linking::from_mandel(Eigen::Map<const Vec6>(input + 6 * i)) * scale;
+    }
+    const lode::linking::PointUpdate r =
+        model->model->Update(D, dt, bulk_modulus, pressure[i], tangent != nullptr);
+    if (point_status != nullptr) point_status[i] = static_cast<int>(r.status);
+    if (r.status == PointStatus::failed) {
+      if (failed++ == 0) first_error = "point " + std::to_string(i) + ": " + r.error;
+      if (dt_factor != nullptr && r.dt_factor < *dt_factor) *dt_factor = r.dt_factor;
+      continue;
+    }
+    pressure[i] = r.pressure;
+    Eigen::Map<Vec6>(stress + 6 * i) = lode::linking::to_mandel(r.stress);
+    if (tangent != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(tangent + 36 * i) =
+          r.tangent * scale;
+    }
+  }
+  if (failed > 0) {
+    return make_status(LODE_ERROR_POINT, std::to_string(failed) + " of " + std::to_string(n) +
+                                             " points failed; first: " + first_error);
+  }
+  return ok_status();
+}
+
+}  // namespace
+
+extern "C" {
+
+int lode_abi_version(void) {
+  return LODE_ABI_VERSION;
+}
+
+const char* lode_version(void) {
+  // version() views a string literal: NUL-terminated static storage.
+  return lode::version().data();
+}
+
+lode_status lode_model_create_from_file(const char* path, lode_model** model) {
+  return guarded([&] { return create(model, true, path); });
+}
+
+lode_status lode_model_create_from_string(const char* json, lode_model** model) {
+  return guarded([&] { return create(model, false, json); });
+}
+
+void lode_model_destroy(lode_model* model) {
+  delete model;
+}
+
+const char* lode_model_description(const lode_model* model) {
+  if (model == nullptr || model->model == nullptr) return "(null lode_model)";
+  return model->model->description().c_str();
+}
+
+lode_status lode_update_rate(const lode_model* model, size_t n, double dt,
+                             const double* velocity_gradient, double bulk_modulus, double* pressure,
+                             double* stress, double* tangent, int* point_status,
+                             double* dt_factor) {
+  return guarded([&] {
+    return update(model, n, dt, velocity_gradient, true, bulk_modulus, pressure, stress, tangent,
+                  point_status, dt_factor);
+  });
+}
+
+lode_status lode_update_increment(const lode_model* model, size_t n, double dt,
+                                  const double* strain_increment, double bulk_modulus,
+                                  double* pressure, double* stress, double* tangent,
+                                  int* point_status, double* dt_factor) {
+  return guarded([&] {
+    return update(model, n, dt, strain_increment, false, bulk_modulus, pressure, stress, tangent,
+                  point_status, dt_factor);
+  });
+}
+
+lode_status lode_effective_viscosity(const lode_model* model, size_t n, const double* strain_rate,
+                                     const double* pressure, double* viscosity, int* point_status) {
+  return guarded([&] {
+    if (model == nullptr || model->model == nullptr) {
+      return make_status(LODE_ERROR_INVALID_ARGUMENT, "model handle is NULL");
+    }
+    if (n > 0 && (strain_rate == nullptr || pressure == nullptr || viscosity == nullptr)) {
+      return make_status(LODE_ERROR_INVALID_ARGUMENT,
+                         "strain_rate, pressure and viscosity arrays must not be NULL");
+    }
+    size_t failed = 0;
+    std::string first_error;
+    for (size_t i = 0; i < n; ++i) {
+      const Mat3 D = lode::linking::from_mandel(Eigen::Map<const Vec6>(strain_rate + 6 * i));
+      try {
+        viscosity[i] = model->model->EffectiveViscosity(D, pressure[i]);
+        if (point_status != nullptr) point_status[i] = LODE_POINT_OK;
+      } catch (const std::exception& e) {
+        if (point_status != nullptr) point_status[i] = LODE_POINT_FAILED;
+        if (failed++ == 0) first_error = "point " + std::to_string(i) + ": " + e.what();
+      }
+    }
+    if (failed > 0) {
+      return make_status(LODE_ERROR_POINT, std::to_string(failed) + " of " + std::to_string(n) +
+                                               " points failed; first: " + first_error);
+    }
+    return ok_status();
+  });
+}
+
+}  // extern "C"

@@ -1,0 +1,102 @@
+#pragma once
+// Stress-envelope models mu(theta) at fixed inertial number (SPEC §4, reference note
+// yield_models.md §0-§5): Drucker-Prager, Mohr-Coulomb, Willam-Warnke (Fossum-Brannon form),
+// Matsuoka-Nakai, Lade-Duncan.
+//
+// API summary (namespace lode::constitutive):
+//   enum class EnvelopeKind {dp, mc, ww, mn, ld}; to_string(kind) -> "dp" | "mc" | ...;
+//   envelope_kind_from_string("mn") (throws std::invalid_argument naming the valid values).
+//   class Envelope: a small value type (kind + precomputed constants, switch on kind, no
+//   virtual calls), immutable after construction and thread-safe.
+//     Factories from natural parameters:  DruckerPrager(mu_txc), MohrCoulomb(sin_phi),
+//       MatsuokaNakai(sin_phi), LadeDuncan(sin_phi), WillamWarnke(mu_txc, psi).
+//     Factory from the source's fit protocol: FromMuTxc(kind, mu_txc, psi) — MC/MN/LD via
+//       s = 3 mu_TXC/(2 sqrt3 + mu_TXC) (psi ignored), WW from (mu_TXC, psi), DP = mu_TXC.
+//     All factories throw std::invalid_argument with a message naming the parameter and its
+//     valid range: mu_txc > 0 (and < sqrt3 for MC/MN/LD), 0 <= sin_phi < 1,
+//     1/2 <= psi < 2 for WW (the granular range is [1/2, 1]; 1 < psi < 2 uses the conjugate
+//     form and stays convex, note §3.6). s = 0 (phi = 0) is allowed and gives mu = 0.
+//   mu(theta), mu_x(x = sin 3 theta), dmu_dx(x), dmu_dtheta(theta), mu_txc(), mu_txe(), psi(),
+//   plane_strain_mu(), sin_phi() (NaN for DP and WW), yield_function(T), yield_gradient(T).
+//
+// Derivatives:
+//   dmu_dx: DP 0; MN, LD closed form (finite for s < 1); WW closed form with the end limits
+//   of note §3.6 where 1 - |x| < 1e-8 (-inf at Psi = 1/2 at TXC, the triangle's corner);
+//   MC: dmu/dtheta / (3 cos 3 theta), which is +-infinite at the corners x = +-1 (returned as
+//   such; use dmu_dtheta, which is finite and one-sided there).
+//
+// Yield function and gradient of F(T) = sigma_S - mu(theta) P (note §4), T tension positive
+// (MC takes theta from the eigenvalue route here, exact at its corners; the others use x):
+//   dF/dT = sigma/(2 sigma_S) - P mu'(x) dx/dT + (mu/3) 1.
+//   Subgradients (documented choices):
+//     * apex (sigma_S counts as zero, see invariants.hpp): dF/dT = (mu(0)/3) 1 (the
+//       deviatoric part of the subdifferential is a whole disc; we pick its centre);
+//     * MC corners (1 - |x| < kCornerBand), WW with Psi = 1/2 at TXC, and any point where
+//       mu'(x) is not finite: the Lode term is dropped, i.e. dF/dT = sigma/(2 sigma_S) +
+//       (mu/3) 1. By the mirror symmetry of the section about each meridian this is the mean
+//       of the two adjacent face normals, a valid subgradient of the convex envelope.
+
+#include <limits>
+#include <string_view>
+
+#include "lode/constitutive/invariants.hpp"
+
+namespace lode::constitutive {
+
+enum class EnvelopeKind { dp, mc, ww, mn, ld };
+
+std::string_view to_string(EnvelopeKind kind);
+// Accepts exactly "dp", "mc", "ww", "mn", "ld"; throws std::invalid_argument otherwise.
+EnvelopeKind envelope_kind_from_string(std::string_view name);
+
+// 1 - |x| below this counts as a corner for the MC subgradient.
+inline constexpr double kCornerBand = 1e-8;
+
+struct YieldGradient {
+  double value = 0.0;        // F(T) = sigma_S - mu(theta) P
+  Mat3 gradient;             // dF/dT (symmetric)
+  bool subgradient = false;  // true where a documented subgradient was returned
+};
+
+class Envelope {
+ public:
+  static Envelope DruckerPrager(double mu_txc);
+  static Envelope MohrCoulomb(double sin_phi);
+  static Envelope MatsuokaNakai(double sin_phi);
+  static Envelope LadeDuncan(double sin_phi);
+  static Envelope WillamWarnke(double mu_txc, double psi);
+  // The source's fit protocol (note §2.2); psi is read only for WW (required there).
+  static Envelope FromMuTxc(EnvelopeKind kind, double mu_txc,
+                            double psi = std::numeric_limits<double>::quiet_NaN());
+
+  EnvelopeKind kind() const { return kind_; }
+
+  double mu(double theta) const;  // theta in radians, clamped to [-pi/6, pi/6]
+  double mu_x(double x) const;    // x = sin 3 theta, clamped to [-1, 1]
+  double dmu_dx(double x) const;
+  double dmu_dtheta(double theta) const;
+
+  double mu_txc() const { return mu_txc_; }
+  double mu_txe() const { return mu_txe_; }
+  // mu_TXE/mu_TXC (exactly the parameter for WW; 1 when mu_TXC = 0, i.e. phi = 0)
+  double psi() const;
+  double plane_strain_mu() const { return mu_x(0.0); }
+  double sin_phi() const { return s_; }  // NaN for DP and WW
+
+  double yield_function(const Mat3& T) const;
+  YieldGradient yield_gradient(const Mat3& T) const;
+
+ private:
+  Envelope() = default;
+  void finish();  // computes mu_txe_
+
+  EnvelopeKind kind_ = EnvelopeKind::dp;
+  double mu_txc_ = 0.0;
+  double mu_txe_ = 0.0;
+  double s_ = std::numeric_limits<double>::quiet_NaN();
+  double psi_ww_ = 1.0;  // WW parameter
+  double beta_ = 0.0;    // MN / LD
+  double k_ = 0.0;       // MN / LD prefactor: mu = k_ / cos(omega)
+};
+
+}  // namespace lode::constitutive

@@ -1,0 +1,89 @@
+#pragma once
+// Invariants, Lode angle and principal decomposition of symmetric 3x3 tensors (SPEC §2,
+// reference note yield_models.md §1-§2).
+//
+// API summary (namespace lode::constitutive):
+//   Mat3, Vec3                      Eigen::Matrix3d / Eigen::Vector3d
+//   pressure(T)                     P = -tr(T)/3 (positive in compression for a stress)
+//   deviator(A)                     A - tr(A)/3 * 1
+//   j2(A), j3(A)                    J2 = s:s/2, J3 = det s of s = dev(A) (scale-robust)
+//   shear_magnitude(A)              sqrt(J2(dev A)): sigma_S for a stress, eps_S for a rate
+//   sin3theta(A)                    (3 sqrt3/2) J3/J2^{3/2} clamped to [-1, 1]; 0 when J2 tiny
+//   lode_angle(A)                   invariant route: asin(sin3theta)/3 in [-pi/6, pi/6]
+//   lode_angle_eigen(A)             eigenvalue route: atan2(-sqrt3 s2, s1 - s3), clamped
+//   principal(A)                    eigenvalues sorted descending + matching unit axes
+//   principal_deviatoric_rates(eS, theta)  (d1, d2, d3) of SPEC §2 (also the deviatoric
+//                                   principal values of any tensor with sqrt(J2) = eS)
+//   deviator_from_lode(magnitude, theta)   diag(d1, d2, d3) as a Mat3
+//   principal_axes_angle(A, B)      misalignment angle of the principal frames, see below
+//
+// All functions accept any symmetric tensor (only the symmetric part is meaningful; the
+// upper triangle is what the eigen solver reads). Degenerate (isotropic) deviators: a
+// deviator is treated as zero when sqrt(J2) <= kIsotropicTolerance * max|A_ij| (so round-off
+// on an isotropic tensor does not produce a random Lode angle, §2.1 of the note) or when
+// J2 is exactly zero; the Lode angle is then reported as 0 (its value is irrelevant because
+// it multiplies a zero deviator).
+
+#include <Eigen/Core>
+
+namespace lode::constitutive {
+
+using Mat3 = Eigen::Matrix3d;
+using Vec3 = Eigen::Vector3d;
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kPiOver6 = kPi / 6.0;
+inline constexpr double kSqrt3 = 1.73205080756887729353;
+// sqrt(J2(dev A)) below this fraction of max|A_ij| counts as an isotropic tensor.
+inline constexpr double kIsotropicTolerance = 1e-13;
+
+double pressure(const Mat3& T);
+Mat3 deviator(const Mat3& A);
+double j2(const Mat3& A);
+double j3(const Mat3& A);
+double shear_magnitude(const Mat3& A);
+
+// Lode invariants of dev(A) computed together (one pass, scale-normalised so that tensors
+// with entries near 1e-200 or 1e+200 give the same x as at unit scale).
+struct LodeInvariants {
+  double magnitude = 0.0;  // sqrt(J2(dev A))
+  double x = 0.0;          // sin 3 theta, clamped to [-1, 1]; 0 when isotropic
+  bool isotropic = true;   // true when the deviator counts as zero (see the header note)
+};
+LodeInvariants lode_invariants(const Mat3& A);
+
+double sin3theta(const Mat3& A);
+double lode_angle(const Mat3& A);        // invariant route (~1e-8 rad accurate at the ends)
+double lode_angle_eigen(const Mat3& A);  // eigenvalue route (~1e-15 rad everywhere)
+// theta = asin(x)/3 with x clamped first: never NaN for finite x.
+double lode_angle_from_x(double x);
+
+struct PrincipalDecomposition {
+  Vec3 values;  // sorted descending: values(0) >= values(1) >= values(2)
+  Mat3 axes;    // column k is the unit axis of values(k); a right-handed frame (det = +1)
+};
+PrincipalDecomposition principal(const Mat3& A);
+
+// Principal deviatoric values for Lode angle theta and magnitude sqrt(J2) = magnitude:
+//   d1 = (2/sqrt3) m cos(theta - pi/6), d2 = -(2/sqrt3) m sin(theta), d3 = -(2/sqrt3) m cos(theta +
+//   pi/6)
+// For theta in [-pi/6, pi/6] they are sorted d1 >= d2 >= d3. theta = -pi/6 gives
+// m (1, 1, -2)/sqrt3 (TXC: the third axis shortens fastest).
+Vec3 principal_deviatoric_rates(double magnitude, double theta);
+Mat3 deviator_from_lode(double magnitude, double theta);
+
+// Angle (radians) between the principal frames of two symmetric tensors,
+// matching axes by sorted eigenvalue order. Degenerate eigenvalues (relative gap below
+// `tolerance` of the tensor's deviatoric magnitude) are handled as follows:
+//   * either tensor isotropic                 -> 0 (every frame is principal);
+//   * both non-degenerate                     -> the rotation angle of the smallest proper
+//                                                rotation taking the frame of A onto that of
+//                                                B (minimum over the axis sign choices;
+//                                                in [0, 2 pi/3]);
+//   * one axisymmetric, the other not         -> the angle between the unique axis u of the
+//                                                axisymmetric one (sorted index k) and the
+//                                                other's axis with index k (in [0, pi/2]);
+//   * both axisymmetric                       -> the angle between the two unique axes.
+double principal_axes_angle(const Mat3& A, const Mat3& B, double tolerance = 1e-9);
+
+}  // namespace lode::constitutive

@@ -1,0 +1,129 @@
+#pragma once
+// Rate dependence mu - mu_c = A I^alpha and its combination with a Lode-angle envelope into
+// mu(I, theta) (SPEC §4, reference note yield_models.md §6).
+//
+// API summary (namespace lode::constitutive):
+//   struct PowerLaw {mu_c, A, alpha}: mu(I), dmu_dI(I), I_dmu_dI(I), inertial_number(mu).
+//   enum class RateLawForm {separable, per_flow_type, lode_dependent_a}
+//     strings "separable", "per_flow_type", "lode_dependent_A" (to_string / ..._from_string).
+//   class RheologyModel: value type, immutable, thread-safe; evaluate(I, x) returns mu and its
+//   partials. Three forms:
+//   (a) separable: the envelope's parameters are functions of I.
+//       DP/MC/MN/LD: mu_TXC(I) = power law, then s(I) = 3 mu_TXC/(2 sqrt3 + mu_TXC) (DP:
+//       mu = mu_TXC(I)). For the phi-based models s is capped at kMaxSinPhi (documented
+//       cut-off: mu_TXC(I) saturates at about 1.729 < sqrt3; beyond it dmu/dI = 0).
+//       WW: mu_TXC(I) and mu_TXE(I) two power laws, Psi(I) = mu_TXE/mu_TXC clamped to
+//       [1/2, 1] (dPsi/dI = 0 where clamped).
+//   (b) per_flow_type: power laws mu_k(I) at Lode angles theta_k (e.g. TXC, pure shear, TXE),
+//       interpolated between the nodes by a monotone piecewise-cubic Hermite interpolant
+//       (Fritsch-Carlson/PCHIP, shape preserving: no overshoot between nodes) in the variable
+//       x = sin 3 theta, not theta: then mu(x) has finite dmu/dx everywhere, so dmu/dtheta = 0
+//       at TXC/TXE (a smooth section at the meridians, like MN/LD) and no asin is needed.
+//       Outside [x_first, x_last] the end value is held constant. Convexity of the section is
+//       not guaranteed (it depends on the data).
+//   (c) lode_dependent_a: mu = mu_c(theta) + A(theta) I^alpha with one alpha;
+//       mu_c(theta) = mu_c_envelope.mu(theta) (an Envelope of any kind) and
+//       A(theta) = a_txc * a_shape.mu(theta) / a_shape.mu_txc() (an envelope shape
+//       normalised to 1 at TXC, so A(TXC) = a_txc).
+//   Factories throw std::invalid_argument naming the bad parameter.
+//
+// x is sin 3 theta throughout (clamped to [-1, 1]); theta in radians.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lode/constitutive/envelope.hpp"
+
+namespace lode::constitutive {
+
+struct PowerLaw {
+  double mu_c = 0.0;
+  double A = 0.0;
+  double alpha = 1.0;
+
+  double mu(double inertial_number) const;  // mu_c + A I^alpha; mu_c for I <= 0
+  // +infinity at I = 0 when alpha < 1 (prefer I_dmu_dI in products with I).
+  double dmu_dI(double inertial_number) const;
+  // I dmu/dI = alpha A I^alpha: finite, 0 at I = 0.
+  double I_dmu_dI(double inertial_number) const;
+  // Inverse for stress-controlled use: ((mu - mu_c)/A)^(1/alpha); 0 (no flow) for mu <= mu_c
+  // or A == 0.
+  double inertial_number(double mu) const;
+  // mu_c >= 0, A >= 0, alpha > 0, all finite.
+  bool IsValid(std::string* error) const;
+};
+
+enum class RateLawForm { separable, per_flow_type, lode_dependent_a };
+std::string_view to_string(RateLawForm form);
+RateLawForm rate_law_form_from_string(std::string_view name);  // throws std::invalid_argument
+
+// Cap on sin(phi) for the separable phi-based models (phi ~ 87.4 deg, mu_TXC ~ 1.7291).
+inline constexpr double kMaxSinPhi = 0.999;
+
+struct FlowTypeLaw {
+  double theta = 0.0;  // Lode angle of the flow, radians in [-pi/6, pi/6]
+  PowerLaw law;
+};
+
+// mu and its partial derivatives at (I, x).
+struct RheologyPoint {
+  double mu = 0.0;
+  double dmu_dI = 0.0;    // may be +inf at I = 0 (alpha < 1)
+  double I_dmu_dI = 0.0;  // I dmu/dI, always finite
+  double dmu_dx = 0.0;    // partial at fixed I; +-inf only at MC corners / WW Psi = 1/2 at TXC
+};
+
+class RheologyModel {
+ public:
+  // (a) DP, MC, MN, LD with mu_TXC(I) (throws for kind == ww: use SeparableWillamWarnke).
+  static RheologyModel Separable(EnvelopeKind kind, const PowerLaw& mu_txc);
+  // (a) WW with mu_TXC(I), mu_TXE(I); mu_txc.mu_c must be > 0.
+  static RheologyModel SeparableWillamWarnke(const PowerLaw& mu_txc, const PowerLaw& mu_txe);
+  // (b) at least two laws with distinct theta in [-pi/6, pi/6] (sorted on construction).
+  static RheologyModel PerFlowType(std::vector<FlowTypeLaw> laws);
+  // (c) a_txc >= 0, alpha > 0.
+  static RheologyModel LodeDependentA(const Envelope& mu_c, double a_txc, const Envelope& a_shape,
+                                      double alpha);
+
+  RateLawForm form() const { return form_; }
+  // separable: the envelope kind; lode_dependent_a: the kind of mu_c_envelope();
+  // per_flow_type: not meaningful (returns dp).
+  EnvelopeKind envelope_kind() const { return kind_; }
+
+  // Accessors for the parameters of each form (valid for the form that has them).
+  const PowerLaw& txc_law() const { return txc_; }  // separable
+  const PowerLaw& txe_law() const { return txe_; }  // separable WW
+  const std::vector<FlowTypeLaw>& flow_type_laws() const { return nodes_; }
+  const Envelope& mu_c_envelope() const { return mu_c_env_; }  // lode_dependent_a
+  const Envelope& a_shape() const { return a_shape_; }         // lode_dependent_a
+  double a_txc() const { return a_txc_; }                      // lode_dependent_a
+  double alpha() const { return txc_.alpha; }                  // lode_dependent_a
+
+  double mu(double inertial_number, double theta) const;
+  double mu_x(double inertial_number, double x) const;
+  RheologyPoint evaluate(double inertial_number, double x) const;
+
+  // separable only: the fixed-I envelope (throws std::logic_error for other forms).
+  Envelope envelope_at(double inertial_number) const;
+
+  // Inverse for stress-controlled use: the I >= 0 with mu(I, x) = mu (0 if mu <= mu(0, x),
+  // i.e. no flow). Safeguarded Newton/bisection in log I up to i_max; returns i_max if mu
+  // is above mu(i_max, x).
+  double inertial_number(double mu, double x, double i_max = 1e6) const;
+
+ private:
+  RheologyModel() = default;
+
+  RateLawForm form_ = RateLawForm::separable;
+  EnvelopeKind kind_ = EnvelopeKind::dp;
+  PowerLaw txc_;
+  PowerLaw txe_;
+  std::vector<FlowTypeLaw> nodes_;
+  std::vector<double> node_x_;  // sin 3 theta_k, ascending
+  Envelope mu_c_env_ = Envelope::DruckerPrager(1.0);
+  Envelope a_shape_ = Envelope::DruckerPrager(1.0);
+  double a_txc_ = 0.0;
+};
+
+}  // namespace lode::constitutive

@@ -1,0 +1,149 @@
+#pragma once
+// Tensorial mu(I, theta) law and its consistent tangent (SPEC §4, reference note
+// yield_models.md §7):
+//
+//   d = dev(sym D), eps_S = sqrt(J2(d)), x_D = sin 3 theta_D of d, I = eps_S d_g sqrt(rho/P),
+//   T = -P 1 + mu(I, theta_sigma) P n_sigma / f_reg(eps_S)
+//
+// with n_sigma = d for the identity Lode map (codirectional: theta_sigma = theta_D), see
+// LodeMap for the other choice, and f_reg the regularisation below.
+//
+// API summary (namespace lode::constitutive):
+//   enum class Regularisation {none, sqrt_sum, papanastasiou} ("none", "sqrt_sum", "papanastasiou")
+//     none          sigma = mu P d / eps_S; at eps_S = 0 (d counts as zero) the deviatoric
+//                   stress is set to 0 and the status is `rest` (the true law is set-valued
+//                   there: any stress inside the envelope); the tangent there is 0 + the
+//                   pressure part.
+//     sqrt_sum      (default) eps_S -> sqrt(eps_S^2 + eps_r^2) in the denominator: the stress
+//                   fades smoothly below eps_r (creep instead of locking, note §7.1, T4).
+//     papanastasiou sigma = mu P d (1 - exp(-eps_S/eps_r)) / eps_S.
+//     I always uses the true eps_S. With either smooth regulariser the law is continuous at
+//     D = 0 and the status there is `rest` too (informational; stress and tangent are valid).
+//   enum class LodeMap {identity, quadratic} ("identity", "quadratic")
+//     identity      theta_sigma = theta_D.
+//     quadratic     x_sigma = x_D + kappa (1 - x_D^2), |kappa| <= 1/2: keeps TXC and TXE fixed
+//                   (axisymmetric flows give axisymmetric stress), monotone, and shifts pure
+//                   shear to x_sigma = kappa (theta_sigma = asin(kappa)/3). The deviatoric
+//                   stress is then the unit-J2 tensor coaxial with d whose Lode angle is
+//                   theta_sigma, built as a d + b dev(d^2) (exact at the meridians). The
+//                   tangent for this map is a central finite difference of the stress
+//                   (documented: relative accuracy ~1e-7), the identity map's is analytic.
+//   struct TensorialOptions {grain_diameter = 1, grain_density = 1 (SPEC §2 units),
+//     regularisation = sqrt_sum, reference_rate eps_r = 1e-9, lode_map = identity,
+//     lode_map_kappa = 0, max_inertial_number = 1e6 (I is capped there: documented cut-off
+//     for P -> 0), tension_cutoff = false}; IsValid(&error).
+//   enum class PointStatus: ok = 0, rest = 1, tension_cutoff = 2, zero_pressure = 3 (P == 0:
+//     T = 0, a stress-free granular state), and errors (negative values):
+//     negative_pressure = -1 (P < 0 without tension_cutoff), nonfinite_pressure = -2,
+//     nonfinite_rate = -3, overflow = -4 (finite inputs whose stress or tangent would not be
+//     representable, e.g. P = 1e300 with eps_S ~ eps_r). On an error status the stress and tangent
+//     are set to 0 (never NaN); the status is the only signal, so callers must check it
+//     (is_error(status)). tension_cutoff (P < 0 with the option on): T = 0 and tangent = 0.
+//   class TensorialLaw(RheologyModel, TensorialOptions) (throws std::invalid_argument if the
+//     options are invalid). Immutable, thread-safe:
+//     PointResult evaluate(D, P, Tangent9* tangent = nullptr, Mat3* dstress_dpressure = nullptr)
+//     std::size_t evaluate_batch(n, rate, pressure, BatchOutput) -> number of error points.
+//
+// Tangent layout: Tangent9 is 9x9 row-major over index pairs, row 3*i + j for T_ij and column
+// 3*k + l for D_kl: C(3i+j, 3k+l) = dT_ij/dD_kl of the map D -> T(sym D). Hence the tangent
+// has minor symmetry C_ijkl = C_ijlk and contracting it with a symmetric increment dD gives
+// dT. To convert to a 6x6 Mandel matrix (xx, yy, zz, sqrt2 xy, sqrt2 xz, sqrt2 yz) use
+// tangent_to_mandel: C_M(a, b) = w_a w_b C(ij(a), kl(b)), w = 1 for normal, sqrt2 for shear.
+// dstress_dpressure is dT/dP at fixed D (for solvers that treat P as an unknown).
+//
+// Batched input layout: point p uses rate[9p .. 9p+8] (row-major 3x3; only the symmetric part
+// is used, so a velocity gradient L may be passed directly) and pressure[p]. Outputs are
+// written for every requested (non-null) pointer: stress 9 per point (row-major), tangent 81
+// per point (row-major as above), the others 1 per point. No allocation per point.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+#include "lode/constitutive/invariants.hpp"
+#include "lode/constitutive/rate_law.hpp"
+
+namespace lode::constitutive {
+
+using Tangent9 = Eigen::Matrix<double, 9, 9, Eigen::RowMajor>;
+using Mandel6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
+
+enum class Regularisation { none, sqrt_sum, papanastasiou };
+std::string_view to_string(Regularisation r);
+Regularisation regularisation_from_string(std::string_view name);  // throws std::invalid_argument
+
+enum class LodeMap { identity, quadratic };
+std::string_view to_string(LodeMap m);
+LodeMap lode_map_from_string(std::string_view name);  // throws std::invalid_argument
+
+struct TensorialOptions {
+  double grain_diameter = 1.0;  // d_g (SPEC units: mean diameter a = 1)
+  double grain_density = 1.0;   // rho (SPEC units)
+  Regularisation regularisation = Regularisation::sqrt_sum;
+  double reference_rate = 1e-9;  // eps_r (same time unit as D); > 0 unless regularisation none
+  LodeMap lode_map = LodeMap::identity;
+  double lode_map_kappa = 0.0;  // quadratic map parameter, |kappa| <= 1/2
+  double max_inertial_number = 1e6;
+  bool tension_cutoff = false;
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class PointStatus : int {
+  ok = 0,
+  rest = 1,
+  tension_cutoff = 2,
+  zero_pressure = 3,
+  negative_pressure = -1,
+  nonfinite_pressure = -2,
+  nonfinite_rate = -3,
+  overflow = -4,  // finite inputs but the result is not representable (e.g. P ~ 1e300)
+};
+std::string_view to_string(PointStatus s);
+inline bool is_error(PointStatus s) {
+  return static_cast<int>(s) < 0;
+}
+
+struct PointResult {
+  Mat3 stress = Mat3::Zero();      // Cauchy, tension positive
+  double inertial_number = 0.0;    // I (capped at max_inertial_number)
+  double lode_angle_rate = 0.0;    // theta_D, radians (0 when d counts as zero)
+  double lode_angle_stress = 0.0;  // theta_sigma = g(theta_D), radians
+  double mu = 0.0;                 // mu(I, theta_sigma)
+  double shear_rate = 0.0;         // eps_S = sqrt(J2(d))
+  PointStatus status = PointStatus::ok;
+};
+
+struct BatchOutput {
+  double* stress = nullptr;             // 9 n (required)
+  double* tangent = nullptr;            // 81 n or null
+  double* dstress_dpressure = nullptr;  // 9 n or null
+  double* inertial_number = nullptr;    // n or null
+  double* mu = nullptr;                 // n or null
+  double* lode_angle_rate = nullptr;    // n or null
+  PointStatus* status = nullptr;        // n or null
+};
+
+class TensorialLaw {
+ public:
+  TensorialLaw(RheologyModel rheology, TensorialOptions options = {});
+
+  const RheologyModel& rheology() const { return rheology_; }
+  const TensorialOptions& options() const { return options_; }
+
+  PointResult evaluate(const Mat3& rate, double pressure, Tangent9* tangent = nullptr,
+                       Mat3* dstress_dpressure = nullptr) const;
+
+  std::size_t evaluate_batch(std::size_t n, const double* rate, const double* pressure,
+                             const BatchOutput& out) const;
+
+ private:
+  RheologyModel rheology_;
+  TensorialOptions options_;
+};
+
+// 9x9 (minor-symmetric, as above) -> 6x6 Mandel.
+Mandel6 tangent_to_mandel(const Tangent9& c);
+
+}  // namespace lode::constitutive

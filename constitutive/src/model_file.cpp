@@ -1,0 +1,387 @@
+// Versioned JSON model file (schema "lode.model" v1; layout documented in model_file.hpp).
+#include "lode/constitutive/model_file.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "lode/constitutive/version.hpp"
+
+namespace lode::constitutive {
+
+using json = nlohmann::ordered_json;
+
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& reason) {
+  throw ModelFileError(field, reason);
+}
+
+std::string join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+void check_keys(const json& obj, const std::string& path, std::set<std::string> allowed) {
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    if (!allowed.count(it.key())) fail(join(path, it.key()), "unknown field");
+  }
+}
+
+const json& require(const json& obj, const std::string& path, const std::string& key) {
+  auto it = obj.find(key);
+  if (it == obj.end()) fail(join(path, key), "missing (required)");
+  return *it;
+}
+
+const json& require_object(const json& obj, const std::string& path, const std::string& key) {
+  const json& v = require(obj, path, key);
+  if (!v.is_object()) fail(join(path, key), "must be an object");
+  return v;
+}
+
+double number(const json& v, const std::string& field) {
+  if (!v.is_number()) fail(field, "must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) fail(field, "must be finite");
+  return d;
+}
+
+double require_number(const json& obj, const std::string& path, const std::string& key) {
+  return number(require(obj, path, key), join(path, key));
+}
+
+std::string require_string(const json& obj, const std::string& path, const std::string& key) {
+  const json& v = require(obj, path, key);
+  if (!v.is_string()) fail(join(path, key), "must be a string");
+  return v.get<std::string>();
+}
+
+PowerLaw parse_power_law(const json& obj, const std::string& path) {
+  if (!obj.is_object()) fail(path, "must be an object {mu_c, A, alpha}");
+  check_keys(obj, path, {"mu_c", "A", "alpha"});
+  PowerLaw law;
+  law.mu_c = require_number(obj, path, "mu_c");
+  law.A = require_number(obj, path, "A");
+  law.alpha = require_number(obj, path, "alpha");
+  if (law.mu_c < 0.0) fail(join(path, "mu_c"), "must be >= 0");
+  if (law.A < 0.0) fail(join(path, "A"), "must be >= 0");
+  if (!(law.alpha > 0.0)) fail(join(path, "alpha"), "must be > 0");
+  return law;
+}
+
+EnvelopeKind parse_kind(const json& obj, const std::string& path, const std::string& key) {
+  const std::string name = require_string(obj, path, key);
+  try {
+    return envelope_kind_from_string(name);
+  } catch (const std::invalid_argument& e) {
+    fail(join(path, key), e.what());
+  }
+}
+
+// ENVELOPE = {"kind", "mu_txc" | "sin_phi", "psi" (ww)}; dp shapes may omit mu_txc.
+Envelope parse_envelope(const json& obj, const std::string& path, bool shape) {
+  if (!obj.is_object()) fail(path, "must be an object {kind, mu_txc, ...}");
+  const EnvelopeKind kind = parse_kind(obj, path, "kind");
+  try {
+    switch (kind) {
+      case EnvelopeKind::dp: {
+        check_keys(obj, path, {"kind", "mu_txc"});
+        if (shape && !obj.contains("mu_txc")) return Envelope::DruckerPrager(1.0);
+        return Envelope::DruckerPrager(require_number(obj, path, "mu_txc"));
+      }
+      case EnvelopeKind::ww: {
+        check_keys(obj, path, {"kind", "mu_txc", "psi"});
+        const double m =
+            shape && !obj.contains("mu_txc") ? 1.0 : require_number(obj, path, "mu_txc");
+        const double psi = require_number(obj, path, "psi");
+        if (!(psi >= 0.5 && psi < 2.0)) fail(join(path, "psi"), "must be in [0.5, 2)");
+        if (!(m > 0.0)) fail(join(path, "mu_txc"), "must be > 0");
+        return Envelope::WillamWarnke(m, psi);
+      }
+      default: {
+        check_keys(obj, path, {"kind", "mu_txc", "sin_phi"});
+        if (obj.contains("mu_txc") == obj.contains("sin_phi")) {
+          fail(join(path, "mu_txc"), "give exactly one of mu_txc and sin_phi");
+        }
+        if (obj.contains("sin_phi")) {
+          const double s = require_number(obj, path, "sin_phi");
+          if (!(s >= 0.0 && s < 1.0)) fail(join(path, "sin_phi"), "must be in [0, 1)");
+          if (kind == EnvelopeKind::mc) return Envelope::MohrCoulomb(s);
+          if (kind == EnvelopeKind::mn) return Envelope::MatsuokaNakai(s);
+          return Envelope::LadeDuncan(s);
+        }
+        const double m = require_number(obj, path, "mu_txc");
+        if (!(m >= 0.0 && m < kSqrt3)) fail(join(path, "mu_txc"), "must be in [0, sqrt(3))");
+        return Envelope::FromMuTxc(kind, m);
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    fail(path, e.what());
+  }
+  return Envelope::DruckerPrager(1.0);
+}
+
+json envelope_to_json(const Envelope& e) {
+  json j;
+  j["kind"] = std::string(to_string(e.kind()));
+  switch (e.kind()) {
+    case EnvelopeKind::dp:
+      j["mu_txc"] = e.mu_txc();
+      break;
+    case EnvelopeKind::ww:
+      j["mu_txc"] = e.mu_txc();
+      j["psi"] = e.psi();
+      break;
+    default:
+      j["sin_phi"] = e.sin_phi();
+      break;  // exact round trip of the natural parameter
+  }
+  return j;
+}
+
+json law_to_json(const PowerLaw& l) {
+  return json{{"mu_c", l.mu_c}, {"A", l.A}, {"alpha", l.alpha}};
+}
+
+RheologyModel parse_rheology(const json& root) {
+  const json& rl = require_object(root, "", "rate_law");
+  const std::string path = "rate_law";
+  const std::string form_name = require_string(rl, path, "form");
+  RateLawForm form;
+  try {
+    form = rate_law_form_from_string(form_name);
+  } catch (const std::invalid_argument& e) {
+    fail("rate_law.form", e.what());
+  }
+  const bool has_env = root.contains("envelope");
+  if (form != RateLawForm::separable && has_env) {
+    fail("envelope", "only used with rate_law.form separable (remove it)");
+  }
+  try {
+    switch (form) {
+      case RateLawForm::separable: {
+        const EnvelopeKind kind = parse_kind(root, "", "envelope");
+        if (kind == EnvelopeKind::ww) {
+          check_keys(rl, path, {"form", "mu_txc", "mu_txe"});
+          const PowerLaw c = parse_power_law(require(rl, path, "mu_txc"), "rate_law.mu_txc");
+          const PowerLaw e = parse_power_law(require(rl, path, "mu_txe"), "rate_law.mu_txe");
+          if (!(c.mu_c > 0.0)) fail("rate_law.mu_txc.mu_c", "must be > 0 for ww");
+          return RheologyModel::SeparableWillamWarnke(c, e);
+        }
+        check_keys(rl, path, {"form", "mu_txc"});
+        const PowerLaw c = parse_power_law(require(rl, path, "mu_txc"), "rate_law.mu_txc");
+        if (kind == EnvelopeKind::dp && !(c.mu_c > 0.0)) {
+          fail("rate_law.mu_txc.mu_c", "must be > 0 for dp");
+        }
+        return RheologyModel::Separable(kind, c);
+      }
+      case RateLawForm::per_flow_type: {
+        check_keys(rl, path, {"form", "laws"});
+        const json& laws = require(rl, path, "laws");
+        if (!laws.is_array()) fail("rate_law.laws", "must be an array");
+        if (laws.size() < 2) fail("rate_law.laws", "needs at least two flow types");
+        std::vector<FlowTypeLaw> v;
+        for (std::size_t i = 0; i < laws.size(); ++i) {
+          const std::string p = "rate_law.laws[" + std::to_string(i) + "]";
+          const json& o = laws[i];
+          if (!o.is_object()) fail(p, "must be an object {theta, mu_c, A, alpha}");
+          check_keys(o, p, {"theta", "mu_c", "A", "alpha"});
+          FlowTypeLaw f;
+          f.theta = require_number(o, p, "theta");
+          if (!(std::abs(f.theta) <= kPiOver6 + 1e-12)) {
+            fail(join(p, "theta"), "must be in [-pi/6, pi/6] (radians)");
+          }
+          json lj = o;
+          lj.erase("theta");
+          f.law = parse_power_law(lj, p);
+          v.push_back(f);
+        }
+        return RheologyModel::PerFlowType(std::move(v));
+      }
+      case RateLawForm::lode_dependent_a: {
+        check_keys(rl, path, {"form", "alpha", "mu_c", "A"});
+        const double alpha = require_number(rl, path, "alpha");
+        if (!(alpha > 0.0)) fail("rate_law.alpha", "must be > 0");
+        const Envelope mu_c = parse_envelope(require(rl, path, "mu_c"), "rate_law.mu_c", false);
+        const json& a = require_object(rl, path, "A");
+        check_keys(a, "rate_law.A", {"txc", "shape"});
+        const double a_txc = require_number(a, "rate_law.A", "txc");
+        if (a_txc < 0.0) fail("rate_law.A.txc", "must be >= 0");
+        const Envelope shape =
+            parse_envelope(require(a, "rate_law.A", "shape"), "rate_law.A.shape", true);
+        if (!(shape.mu_txc() > 0.0)) fail("rate_law.A.shape", "needs mu_txc > 0 (sin_phi > 0)");
+        return RheologyModel::LodeDependentA(mu_c, a_txc, shape, alpha);
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    fail(path, e.what());
+  }
+  fail(path, "unreachable");
+}
+
+TensorialOptions parse_tensorial(const json& root) {
+  TensorialOptions o;
+  auto it = root.find("tensorial");
+  if (it == root.end()) return o;
+  const json& t = *it;
+  const std::string path = "tensorial";
+  if (!t.is_object()) fail(path, "must be an object");
+  check_keys(t, path,
+             {"grain_diameter", "grain_density", "regularisation", "reference_rate", "lode_map",
+              "lode_map_kappa", "max_inertial_number", "tension_cutoff"});
+  auto num = [&](const char* key, double* dst) {
+    if (t.contains(key)) *dst = require_number(t, path, key);
+  };
+  num("grain_diameter", &o.grain_diameter);
+  num("grain_density", &o.grain_density);
+  num("reference_rate", &o.reference_rate);
+  num("lode_map_kappa", &o.lode_map_kappa);
+  num("max_inertial_number", &o.max_inertial_number);
+  if (t.contains("regularisation")) {
+    try {
+      o.regularisation = regularisation_from_string(require_string(t, path, "regularisation"));
+    } catch (const std::invalid_argument& e) {
+      fail("tensorial.regularisation", e.what());
+    }
+  }
+  if (t.contains("lode_map")) {
+    try {
+      o.lode_map = lode_map_from_string(require_string(t, path, "lode_map"));
+    } catch (const std::invalid_argument& e) {
+      fail("tensorial.lode_map", e.what());
+    }
+  }
+  if (t.contains("tension_cutoff")) {
+    if (!t["tension_cutoff"].is_boolean())
+      fail("tensorial.tension_cutoff", "must be true or false");
+    o.tension_cutoff = t["tension_cutoff"].get<bool>();
+  }
+  std::string err;
+  if (!o.IsValid(&err)) {
+    const auto colon = err.find(':');
+    fail("tensorial." + err.substr(0, colon), err.substr(colon + 2));
+  }
+  return o;
+}
+
+}  // namespace
+
+MaterialModel parse_model_json(std::string_view text) {
+  json root;
+  try {
+    root = json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    fail("", std::string("JSON syntax error: ") + e.what());
+  }
+  if (!root.is_object()) fail("", "the model file must be a JSON object");
+  check_keys(root, "",
+             {"schema", "schema_version", "conventions", "code_version", "name", "units",
+              "envelope", "rate_law", "tensorial", "provenance"});
+  if (require_string(root, "", "schema") != kModelSchemaName) {
+    fail("schema", "must be \"" + std::string(kModelSchemaName) + "\"");
+  }
+  const json& ver = require(root, "", "schema_version");
+  if (!ver.is_number_integer()) fail("schema_version", "must be an integer");
+  if (ver.get<int>() != kModelSchemaVersion) {
+    fail("schema_version", "unsupported version " + std::to_string(ver.get<int>()) +
+                               " (this build reads " + std::to_string(kModelSchemaVersion) + ")");
+  }
+  require_string(root, "", "conventions");
+  MaterialModel model(parse_rheology(root));
+  model.tensorial = parse_tensorial(root);
+  if (root.contains("name")) model.name = require_string(root, "", "name");
+  const json& units = require_object(root, "", "units");
+  model.units.clear();
+  for (auto it = units.begin(); it != units.end(); ++it) {
+    if (!it.value().is_string()) fail("units." + it.key(), "must be a string");
+    model.units.emplace_back(it.key(), it.value().get<std::string>());
+  }
+  if (root.contains("provenance")) {
+    if (!root["provenance"].is_object()) fail("provenance", "must be an object");
+    model.provenance_json = root["provenance"].dump();
+  }
+  return model;
+}
+
+MaterialModel load_model_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("", path + ": cannot open model file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  try {
+    return parse_model_json(ss.str());
+  } catch (const ModelFileError& e) {
+    throw ModelFileError(
+        e.field(), path + ": " +
+                       (e.field().empty() ? std::string(e.what())
+                                          : std::string(e.what()).substr(e.field().size() + 2)));
+  }
+}
+
+std::string to_json(const MaterialModel& model, std::string_view provenance_json) {
+  json j = json::object();
+  j["schema"] = std::string(kModelSchemaName);
+  j["schema_version"] = kModelSchemaVersion;
+  j["conventions"] = std::string(lode::conventions());
+  j["code_version"] = std::string(lode::version());
+  if (!model.name.empty()) j["name"] = model.name;
+  json units = json::object();
+  for (const auto& [k, v] : model.units) units[k] = v;
+  j["units"] = units;
+  const RheologyModel& r = model.rheology;
+  json rl = json::object();
+  rl["form"] = std::string(to_string(r.form()));
+  switch (r.form()) {
+    case RateLawForm::separable:
+      j["envelope"] = std::string(to_string(r.envelope_kind()));
+      rl["mu_txc"] = law_to_json(r.txc_law());
+      if (r.envelope_kind() == EnvelopeKind::ww) rl["mu_txe"] = law_to_json(r.txe_law());
+      break;
+    case RateLawForm::per_flow_type: {
+      json laws = json::array();
+      for (const auto& f : r.flow_type_laws()) {
+        json o = law_to_json(f.law);
+        o["theta"] = f.theta;
+        laws.push_back(o);
+      }
+      rl["laws"] = laws;
+      break;
+    }
+    case RateLawForm::lode_dependent_a:
+      rl["alpha"] = r.alpha();
+      rl["mu_c"] = envelope_to_json(r.mu_c_envelope());
+      rl["A"] = json{{"txc", r.a_txc()}, {"shape", envelope_to_json(r.a_shape())}};
+      break;
+  }
+  j["rate_law"] = rl;
+  const TensorialOptions& o = model.tensorial;
+  j["tensorial"] = json{{"grain_diameter", o.grain_diameter},
+                        {"grain_density", o.grain_density},
+                        {"regularisation", std::string(to_string(o.regularisation))},
+                        {"reference_rate", o.reference_rate},
+                        {"lode_map", std::string(to_string(o.lode_map))},
+                        {"lode_map_kappa", o.lode_map_kappa},
+                        {"max_inertial_number", o.max_inertial_number},
+                        {"tension_cutoff", o.tension_cutoff}};
+  const std::string_view prov =
+      provenance_json.empty() ? std::string_view(model.provenance_json) : provenance_json;
+  if (!prov.empty()) {
+    json p;
+    try {
+      p = json::parse(prov.begin(), prov.end());
+    } catch (const json::parse_error& e) {
+      fail("provenance", std::string("JSON syntax error: ") + e.what());
+    }
+    if (!p.is_object()) fail("provenance", "must be an object");
+    j["provenance"] = p;
+  }
+  return j.dump(2) + "\n";
+}
+
+TensorialLaw make_tensorial_law(const MaterialModel& model) {
+  return TensorialLaw(model.rheology, model.tensorial);
+}
+
+}  // namespace lode::constitutive

@@ -1,0 +1,440 @@
+// Rate law mu = mu_c + A I^alpha and mu(I, theta) (reference note yield_models.md §6).
+#include "lode/constitutive/rate_law.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "dual.hpp"
+#include "lode/constitutive/envelope_kernels.hpp"
+
+namespace lode::constitutive {
+
+namespace k = kernels;
+using detail::Dual;
+
+namespace {
+
+constexpr std::size_t kMaxFlowTypeLaws = 32;
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+// ---- PowerLaw -------------------------------------------------------------------------
+
+double PowerLaw::mu(double inertial_number) const {
+  return k::power_law_mu(mu_c, A, alpha, inertial_number);
+}
+
+double PowerLaw::dmu_dI(double inertial_number) const {
+  if (!(inertial_number > 0.0)) {
+    if (A == 0.0 || alpha > 1.0) return 0.0;
+    if (alpha == 1.0) return A;
+    return std::numeric_limits<double>::infinity();
+  }
+  return alpha * A * std::pow(inertial_number, alpha - 1.0);
+}
+
+double PowerLaw::I_dmu_dI(double inertial_number) const {
+  if (!(inertial_number > 0.0)) return 0.0;
+  return alpha * A * std::pow(inertial_number, alpha);
+}
+
+double PowerLaw::inertial_number(double mu_value) const {
+  if (!(mu_value > mu_c) || !(A > 0.0)) return 0.0;
+  return std::pow((mu_value - mu_c) / A, 1.0 / alpha);
+}
+
+bool PowerLaw::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(std::isfinite(mu_c) && mu_c >= 0.0)) return fail("mu_c: must be finite and >= 0");
+  if (!(std::isfinite(A) && A >= 0.0)) return fail("A: must be finite and >= 0");
+  if (!(std::isfinite(alpha) && alpha > 0.0)) return fail("alpha: must be finite and > 0");
+  return true;
+}
+
+// ---- forms ----------------------------------------------------------------------------
+
+std::string_view to_string(RateLawForm form) {
+  switch (form) {
+    case RateLawForm::separable:
+      return "separable";
+    case RateLawForm::per_flow_type:
+      return "per_flow_type";
+    case RateLawForm::lode_dependent_a:
+      return "lode_dependent_A";
+  }
+  return "?";
+}
+
+RateLawForm rate_law_form_from_string(std::string_view name) {
+  for (RateLawForm f :
+       {RateLawForm::separable, RateLawForm::per_flow_type, RateLawForm::lode_dependent_a}) {
+    if (name == to_string(f)) return f;
+  }
+  throw std::invalid_argument("unknown rate-law form '" + std::string(name) +
+                              "' (expected separable, per_flow_type or lode_dependent_A)");
+}
+
+namespace {
+
+void check_law(const char* where, const PowerLaw& law) {
+  std::string err;
+  if (!law.IsValid(&err)) throw std::invalid_argument(std::string(where) + "." + err);
+}
+
+// ---- monotone piecewise-cubic Hermite interpolation (Fritsch-Carlson / PCHIP) ----------
+// Slopes: weighted harmonic mean of the adjacent secants inside (0 at a local extremum), the
+// shape-preserving three-point formula at the ends. Templated so that node values may carry a
+// derivative (Dual) with respect to I.
+
+template <typename T>
+T pchip_interior_slope(double h0, double h1, const T& d0, const T& d1) {
+  if (!(d0 * d1 > T(0.0))) return T(0.0);
+  const double w1 = 2.0 * h1 + h0;
+  const double w2 = h1 + 2.0 * h0;
+  return T(w1 + w2) / (T(w1) / d0 + T(w2) / d1);
+}
+
+template <typename T>
+T pchip_end_slope(double h0, double h1, const T& d0, const T& d1) {
+  T m = (T(2.0 * h0 + h1) * d0 - T(h0) * d1) / T(h0 + h1);
+  if (m * d0 <= T(0.0)) return T(0.0);
+  if (d0 * d1 <= T(0.0) && ((m > T(0.0) ? m : -m) > T(3.0) * (d0 > T(0.0) ? d0 : -d0))) {
+    return T(3.0) * d0;
+  }
+  return m;
+}
+
+// Slope at node i of n (x ascending).
+template <typename T>
+T pchip_slope(const double* x, const T* y, std::size_t n, std::size_t i) {
+  if (n == 2) return (y[1] - y[0]) / T(x[1] - x[0]);
+  auto secant = [&](std::size_t j) { return (y[j + 1] - y[j]) / T(x[j + 1] - x[j]); };
+  if (i == 0) return pchip_end_slope(x[1] - x[0], x[2] - x[1], secant(0), secant(1));
+  if (i == n - 1) {
+    return pchip_end_slope(x[n - 1] - x[n - 2], x[n - 2] - x[n - 3], secant(n - 2), secant(n - 3));
+  }
+  return pchip_interior_slope(x[i] - x[i - 1], x[i + 1] - x[i], secant(i - 1), secant(i));
+}
+
+template <typename T>
+void pchip_eval(const double* x, const T* y, std::size_t n, double xq, T* value, T* dvalue) {
+  if (xq <= x[0]) {
+    *value = y[0];
+    *dvalue = T(0.0);
+    return;
+  }
+  if (xq >= x[n - 1]) {
+    *value = y[n - 1];
+    *dvalue = T(0.0);
+    return;
+  }
+  std::size_t i = 0;
+  while (i + 2 < n && xq > x[i + 1]) ++i;
+  const double h = x[i + 1] - x[i];
+  const double t = (xq - x[i]) / h;
+  const T m0 = pchip_slope(x, y, n, i);
+  const T m1 = pchip_slope(x, y, n, i + 1);
+  const double t2 = t * t, t3 = t2 * t;
+  *value = T(2 * t3 - 3 * t2 + 1) * y[i] + T((t3 - 2 * t2 + t) * h) * m0 +
+           T(-2 * t3 + 3 * t2) * y[i + 1] + T((t3 - t2) * h) * m1;
+  *dvalue = (T(6 * t2 - 6 * t) * y[i] + T((3 * t2 - 4 * t + 1) * h) * m0 +
+             T(-6 * t2 + 6 * t) * y[i + 1] + T((3 * t2 - 2 * t) * h) * m1) /
+            T(h);
+}
+
+// mu of a phi-based or DP envelope with parameter p (mu_TXC for dp, s otherwise) at x.
+template <typename T>
+T envelope_mu(EnvelopeKind kind, const T& p, double x) {
+  switch (kind) {
+    case EnvelopeKind::dp:
+      return p;
+    case EnvelopeKind::mc:
+      return k::mc_mu(p, lode_angle_from_x(x));
+    case EnvelopeKind::mn:
+      return k::mn_mu(p, x);
+    case EnvelopeKind::ld:
+      return k::ld_mu(p, x);
+    case EnvelopeKind::ww:
+      break;
+  }
+  return p;
+}
+
+double envelope_dmu_dx(EnvelopeKind kind, double p, double x) {
+  switch (kind) {
+    case EnvelopeKind::dp:
+      return 0.0;
+    case EnvelopeKind::mc:
+      if (p == 0.0) return 0.0;
+      return k::mc_dmu_dtheta(p, lode_angle_from_x(x)) / (3.0 * std::sqrt(1.0 - x * x));
+    case EnvelopeKind::mn:
+      return k::mn_dmu_dx(p, x);
+    case EnvelopeKind::ld:
+      return k::ld_dmu_dx(p, x);
+    case EnvelopeKind::ww:
+      break;
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+RheologyModel RheologyModel::Separable(EnvelopeKind kind, const PowerLaw& mu_txc) {
+  if (kind == EnvelopeKind::ww) {
+    throw std::invalid_argument("Separable: ww needs two power laws (SeparableWillamWarnke)");
+  }
+  check_law("mu_txc", mu_txc);
+  if (kind == EnvelopeKind::dp && !(mu_txc.mu_c > 0.0)) {
+    throw std::invalid_argument("mu_txc.mu_c: must be > 0 for dp");
+  }
+  RheologyModel m;
+  m.form_ = RateLawForm::separable;
+  m.kind_ = kind;
+  m.txc_ = mu_txc;
+  return m;
+}
+
+RheologyModel RheologyModel::SeparableWillamWarnke(const PowerLaw& mu_txc, const PowerLaw& mu_txe) {
+  check_law("mu_txc", mu_txc);
+  check_law("mu_txe", mu_txe);
+  if (!(mu_txc.mu_c > 0.0)) throw std::invalid_argument("mu_txc.mu_c: must be > 0 for ww");
+  RheologyModel m;
+  m.form_ = RateLawForm::separable;
+  m.kind_ = EnvelopeKind::ww;
+  m.txc_ = mu_txc;
+  m.txe_ = mu_txe;
+  return m;
+}
+
+RheologyModel RheologyModel::PerFlowType(std::vector<FlowTypeLaw> laws) {
+  if (laws.size() < 2 || laws.size() > kMaxFlowTypeLaws) {
+    throw std::invalid_argument("laws: need between 2 and " + std::to_string(kMaxFlowTypeLaws) +
+                                " flow types (got " + std::to_string(laws.size()) + ")");
+  }
+  for (std::size_t i = 0; i < laws.size(); ++i) {
+    const std::string where = "laws[" + std::to_string(i) + "]";
+    const double th = laws[i].theta;
+    if (!(std::isfinite(th) && th >= -kPiOver6 - 1e-12 && th <= kPiOver6 + 1e-12)) {
+      throw std::invalid_argument(where + ".theta: must be in [-pi/6, pi/6] (got " + fmt(th) + ")");
+    }
+    laws[i].theta = std::clamp(th, -kPiOver6, kPiOver6);
+    check_law(where.c_str(), laws[i].law);
+  }
+  std::sort(laws.begin(), laws.end(),
+            [](const FlowTypeLaw& a, const FlowTypeLaw& b) { return a.theta < b.theta; });
+  RheologyModel m;
+  m.form_ = RateLawForm::per_flow_type;
+  for (const auto& l : laws) m.node_x_.push_back(std::sin(3.0 * l.theta));
+  for (std::size_t i = 1; i < laws.size(); ++i) {
+    if (!(m.node_x_[i] > m.node_x_[i - 1])) {
+      throw std::invalid_argument("laws: two flow types have the same theta (" +
+                                  fmt(laws[i].theta) + ")");
+    }
+  }
+  m.nodes_ = std::move(laws);
+  return m;
+}
+
+RheologyModel RheologyModel::LodeDependentA(const Envelope& mu_c, double a_txc,
+                                            const Envelope& a_shape, double alpha) {
+  if (!(std::isfinite(a_txc) && a_txc >= 0.0)) {
+    throw std::invalid_argument("A.txc: must be finite and >= 0 (got " + fmt(a_txc) + ")");
+  }
+  if (!(std::isfinite(alpha) && alpha > 0.0)) {
+    throw std::invalid_argument("alpha: must be finite and > 0 (got " + fmt(alpha) + ")");
+  }
+  if (!(a_shape.mu_txc() > 0.0)) {
+    throw std::invalid_argument("A.shape: the shape envelope needs mu_txc > 0");
+  }
+  RheologyModel m;
+  m.form_ = RateLawForm::lode_dependent_a;
+  m.kind_ = mu_c.kind();
+  m.mu_c_env_ = mu_c;
+  m.a_shape_ = a_shape;
+  m.a_txc_ = a_txc;
+  m.txc_ = PowerLaw{mu_c.mu_txc(), a_txc, alpha};
+  return m;
+}
+
+RheologyPoint RheologyModel::evaluate(double inertial_number, double x) const {
+  x = k::clamp_unit_x(x);
+  const double I = inertial_number > 0.0 ? inertial_number : 0.0;
+  RheologyPoint out;
+  // `seed_log` propagates I d/dI (always finite); `seed_lin` propagates d/dI at I = 0.
+  auto finish_dI = [&](double i_dmu, double dmu_at_zero) {
+    out.I_dmu_dI = i_dmu;
+    out.dmu_dI = I > 0.0 ? i_dmu / I : dmu_at_zero;
+  };
+  switch (form_) {
+    case RateLawForm::separable: {
+      if (kind_ == EnvelopeKind::dp) {
+        out.mu = txc_.mu(I);
+        out.I_dmu_dI = txc_.I_dmu_dI(I);
+        out.dmu_dI = txc_.dmu_dI(I);
+        return out;
+      }
+      if (kind_ == EnvelopeKind::ww) {
+        const double mc = txc_.mu(I), me = txe_.mu(I);
+        const double nc = txc_.I_dmu_dI(I), ne = txe_.I_dmu_dI(I);
+        double psi = me / mc;
+        double npsi = (ne * mc - me * nc) / (mc * mc);
+        if (psi <= 0.5 || psi >= 1.0) {
+          psi = std::clamp(psi, 0.5, 1.0);
+          npsi = 0.0;
+        }
+        const Dual mu = k::ww_mu(Dual(mc, nc), Dual(psi, npsi), x);
+        out.mu = mu.v;
+        out.dmu_dx = k::ww_dmu_dx(mc, psi, x);
+        double at_zero = 0.0;
+        if (!(I > 0.0)) {
+          const double dc = txc_.dmu_dI(0.0), de = txe_.dmu_dI(0.0);
+          if (std::isfinite(dc) && std::isfinite(de)) {
+            const double dpsi = (psi <= 0.5 || psi >= 1.0) ? 0.0 : (de * mc - me * dc) / (mc * mc);
+            at_zero = k::ww_mu(Dual(mc, dc), Dual(psi, dpsi), x).d;
+          } else {
+            at_zero = std::numeric_limits<double>::infinity();
+          }
+        }
+        finish_dI(mu.d, at_zero);
+        return out;
+      }
+      // MC, MN, LD through s(I) = 3 M / (2 sqrt3 + M), capped at kMaxSinPhi.
+      const double M = txc_.mu(I);
+      double s = k::sin_phi_from_mu_txc(M);
+      double ds_dM = 6.0 * kSqrt3 / ((2.0 * kSqrt3 + M) * (2.0 * kSqrt3 + M));
+      if (s > kMaxSinPhi) {
+        s = kMaxSinPhi;
+        ds_dM = 0.0;
+      }
+      const Dual mu = envelope_mu(kind_, Dual(s, ds_dM * txc_.I_dmu_dI(I)), x);
+      out.mu = mu.v;
+      out.dmu_dx = envelope_dmu_dx(kind_, s, x);
+      double at_zero = 0.0;
+      if (!(I > 0.0)) {
+        const double d0 = txc_.dmu_dI(0.0);
+        at_zero =
+            std::isfinite(d0)
+                ? envelope_mu(kind_, Dual(s, ds_dM * d0), x).d
+                : (ds_dM > 0.0 && txc_.A > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+      }
+      finish_dI(mu.d, at_zero);
+      return out;
+    }
+    case RateLawForm::per_flow_type: {
+      const std::size_t n = nodes_.size();
+      std::array<Dual, kMaxFlowTypeLaws> y;
+      bool inf_at_zero = false;
+      std::array<Dual, kMaxFlowTypeLaws> y0;
+      for (std::size_t i = 0; i < n; ++i) {
+        y[i] = Dual(nodes_[i].law.mu(I), nodes_[i].law.I_dmu_dI(I));
+        if (!(I > 0.0)) {
+          const double d0 = nodes_[i].law.dmu_dI(0.0);
+          if (!std::isfinite(d0)) inf_at_zero = true;
+          y0[i] = Dual(y[i].v, std::isfinite(d0) ? d0 : 0.0);
+        }
+      }
+      Dual v, dv;
+      pchip_eval(node_x_.data(), y.data(), n, x, &v, &dv);
+      out.mu = v.v;
+      out.dmu_dx = dv.v;
+      double at_zero = 0.0;
+      if (!(I > 0.0)) {
+        Dual v0, dv0;
+        pchip_eval(node_x_.data(), y0.data(), n, x, &v0, &dv0);
+        at_zero = inf_at_zero ? std::numeric_limits<double>::infinity() : v0.d;
+      }
+      finish_dI(v.d, at_zero);
+      return out;
+    }
+    case RateLawForm::lode_dependent_a: {
+      const double shape = a_shape_.mu_x(x) / a_shape_.mu_txc();
+      const double a = a_txc_ * shape;
+      const double alpha = txc_.alpha;
+      const double ia = I > 0.0 ? std::pow(I, alpha) : 0.0;
+      out.mu = mu_c_env_.mu_x(x) + a * ia;
+      out.I_dmu_dI = alpha * a * ia;
+      if (I > 0.0) {
+        out.dmu_dI = alpha * a * std::pow(I, alpha - 1.0);
+      } else {
+        out.dmu_dI = (a == 0.0 || alpha > 1.0) ? 0.0
+                     : alpha == 1.0            ? a
+                                               : std::numeric_limits<double>::infinity();
+      }
+      out.dmu_dx = mu_c_env_.dmu_dx(x);
+      if (ia > 0.0 && a_txc_ > 0.0) {
+        out.dmu_dx += a_txc_ * ia * a_shape_.dmu_dx(x) / a_shape_.mu_txc();
+      }
+      return out;
+    }
+  }
+  return out;
+}
+
+double RheologyModel::mu_x(double inertial_number, double x) const {
+  return evaluate(inertial_number, x).mu;
+}
+
+double RheologyModel::mu(double inertial_number, double theta) const {
+  theta = std::clamp(theta, -kPiOver6, kPiOver6);
+  if (form_ == RateLawForm::separable && kind_ == EnvelopeKind::mc) {
+    // MC needs theta itself: avoid the asin round trip (note §2.1).
+    const double M = txc_.mu(inertial_number);
+    const double s = std::min(k::sin_phi_from_mu_txc(M), kMaxSinPhi);
+    return k::mc_mu(s, theta);
+  }
+  return mu_x(inertial_number, std::sin(3.0 * theta));
+}
+
+Envelope RheologyModel::envelope_at(double inertial_number) const {
+  if (form_ != RateLawForm::separable) {
+    throw std::logic_error("envelope_at: only the separable form has a fixed-I envelope");
+  }
+  const double M = txc_.mu(inertial_number);
+  switch (kind_) {
+    case EnvelopeKind::dp:
+      return Envelope::DruckerPrager(M);
+    case EnvelopeKind::ww: {
+      const double psi = std::clamp(txe_.mu(inertial_number) / M, 0.5, 1.0);
+      return Envelope::WillamWarnke(M, psi);
+    }
+    default: {
+      const double s = std::min(k::sin_phi_from_mu_txc(M), kMaxSinPhi);
+      if (kind_ == EnvelopeKind::mc) return Envelope::MohrCoulomb(s);
+      if (kind_ == EnvelopeKind::mn) return Envelope::MatsuokaNakai(s);
+      return Envelope::LadeDuncan(s);
+    }
+  }
+}
+
+double RheologyModel::inertial_number(double mu_target, double x, double i_max) const {
+  if (!(mu_target > mu_x(0.0, x))) return 0.0;
+  if (mu_target >= mu_x(i_max, x)) return i_max;
+  // Bisection in log I (mu is increasing in I for A >= 0 in every form except possibly
+  // separable WW with crossing laws; then this returns one root).
+  double lo = std::log(1e-300), hi = std::log(i_max);
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * std::max(1.0, std::abs(hi)); ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (mu_x(std::exp(mid), x) < mu_target) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return std::exp(0.5 * (lo + hi));
+}
+
+}  // namespace lode::constitutive

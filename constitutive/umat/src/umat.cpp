@@ -1,0 +1,233 @@
+// Abaqus/Standard-style UMAT entry point for lode's tensorial mu(I, theta) law
+// (ecosystem.md §1.1, §1.8; the full contract is in docs/linking.md "Implicit FEM").
+//
+// Conventions at this boundary (Abaqus):
+//   * components 11, 22, 33, 12, 13, 23 (NTENS = 6) or 11, 22, 33, 12 (NTENS = 4, plane strain
+//     and axisymmetric); DSTRAN shears are engineering (gamma = 2 eps);
+//   * DDSDDE(NTENS, NTENS) column-major, DDSDDE(i, j) = d STRESS(i) / d DSTRAN(j); it is not
+//     symmetric in general (declare *USER MATERIAL, UNSYMM);
+//   * failures are reported through PNEWDT (< 1: cut the increment), never by stopping.
+//
+// PROPS layout 1 (NPROPS >= 3):
+//   PROPS(1) layout version, must be 1 (the model id/version slot)
+//   PROPS(2) model slot k >= 0: the model JSON file is $LODE_UMAT_MODEL (k = 0) or
+//            $LODE_UMAT_MODEL_<k> (k >= 1), loaded once per process and shared by all threads
+//   PROPS(3) bulk modulus K >= 0 [stress]: P_{n+1} = P_n - K tr(DSTRAN), P_n = -tr(STRESS)/3
+//   PROPS(4) optional grain diameter overriding the model file's (> 0; 0 = the file's)
+//   PROPS(5) optional grain density overriding the model file's (> 0; 0 = the file's)
+// STATEV (optional, the first min(NSTATV, 6) are written): I, mu = sqrt(J2(sigma))/P,
+//   theta_D [rad], eps_S, point status (0 ok, 1 at rest, 2 separated), P.
+//
+// Why a bulk modulus: the law is T(D, P) with P given; an FEM code needs a volumetric
+// response, or its tangent is singular. A linear K gives P from the volumetric strain and
+// the volumetric row of DDSDDE (-K dT/dP (x) 1); the deviatoric part is (dT/dD)/DTIME with
+// D = DSTRAN/DTIME. The deviatoric stress depends only on D and P, so no STATEV is needed.
+#include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <tuple>
+
+#include "linking_kernel.hpp"
+
+namespace {
+
+using lode::linking::LinkedModel;
+using lode::linking::Mat3;
+using lode::linking::Mat6;
+using lode::linking::PointStatus;
+
+constexpr int kPropsLayout = 1;
+
+// Prints each distinct problem once per process: a solver calls the UMAT millions of times.
+void report_once(const std::string& message) {
+  static std::mutex mutex;
+  static std::set<std::string> seen;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (seen.size() > 64 || !seen.insert(message).second) return;
+  std::fprintf(stderr, "lode umat: %s\n", message.c_str());
+  std::fflush(stderr);
+}
+
+struct CachedModel {
+  std::shared_ptr<const LinkedModel> model;
+  std::string error;
+};
+
+// One LinkedModel per (slot, grain diameter, grain density), loaded on first use. Lookups
+// take a mutex; the model itself is immutable and used without locking.
+CachedModel find_model(int slot, double grain_diameter, double grain_density) {
+  static std::mutex mutex;
+  static std::map<std::tuple<int, double, double>, CachedModel> cache;
+  const auto key = std::make_tuple(slot, grain_diameter, grain_density);
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  CachedModel entry;
+  const std::string var =
+      slot == 0 ? std::string("LODE_UMAT_MODEL") : "LODE_UMAT_MODEL_" + std::to_string(slot);
+  const char* path = std::getenv(var.c_str());
+  if (path == nullptr || *path == '\0') {
+    entry.error = "environment variable " + var +
+                  " (model file of PROPS(2) = " + std::to_string(slot) + ") is not set";
+  } else {
+    try {
+      lode::constitutive::MaterialModel material = LinkedModel::load_material_model(path);
+      if (grain_diameter > 0.0) material.tensorial.grain_diameter = grain_diameter;
+      if (grain_density > 0.0) material.tensorial.grain_density = grain_density;
+      entry.model = std::make_shared<const LinkedModel>(std::move(material));
+    } catch (const std::exception& e) {
+      entry.error = std::string("model file ") + path + ": " + e.what();
+    }
+  }
+  cache.emplace(key, entry);
+  return entry;
+}
+
+// Volumetric-only stiffness K 1(x)1 on the direct block: what DDSDDE holds when the law gives
+// none (failure, separation), so the host's Newton matrix stays regular.
+void volumetric_ddsdde(double* ddsdde, int ntens, double bulk) {
+  for (int j = 0; j < ntens; ++j) {
+    for (int i = 0; i < ntens; ++i) ddsdde[i + ntens * j] = (i < 3 && j < 3) ? bulk : 0.0;
+  }
+}
+
+void fail(const std::string& message, double* pnewdt, double* ddsdde, int ntens, double bulk) {
+  report_once(message);
+  if (ntens > 0 && ntens <= 6) volumetric_ddsdde(ddsdde, ntens, bulk);
+  if (*pnewdt > 0.5) *pnewdt = 0.5;
+}
+
+void umat_impl(double* stress, double* statev, double* ddsdde, double* sse, double* spd,
+               const double* dstran, double dtime, int ndi, int nshr, int ntens, int nstatv,
+               const double* props, int nprops, double* pnewdt) {
+  if (ntens != 6 && ntens != 4) {
+    fail("NTENS = " + std::to_string(ntens) + " is not supported (6: 3D, 4: plane strain or " +
+             "axisymmetric; plane stress needs NTENS = 3 and is not supported)",
+         pnewdt, ddsdde, 0, 0.0);
+    return;
+  }
+  const double bulk = nprops >= 3 ? props[2] : 0.0;
+  if (ndi != 3 || nshr != ntens - 3) {
+    fail("NDI = " + std::to_string(ndi) + ", NSHR = " + std::to_string(nshr) +
+             ": only NDI = 3 (3D, plane strain, axisymmetric) is supported",
+         pnewdt, ddsdde, ntens, bulk);
+    return;
+  }
+  if (nprops < 3 || props[0] != kPropsLayout) {
+    fail(
+        "PROPS(1) must be the layout version 1 and NPROPS >= 3 (layout, model slot, bulk "
+        "modulus), got NPROPS = " +
+            std::to_string(nprops) +
+            (nprops >= 1 ? ", PROPS(1) = " + std::to_string(props[0]) : std::string()),
+        pnewdt, ddsdde, ntens, 0.0);
+    return;
+  }
+  const double slot_value = props[1];
+  if (!(slot_value >= 0.0) || slot_value > 1e6 || slot_value != std::floor(slot_value)) {
+    fail("PROPS(2) (model slot) must be an integer >= 0", pnewdt, ddsdde, ntens, 0.0);
+    return;
+  }
+  if (!(bulk >= 0.0) || !std::isfinite(bulk)) {
+    fail("PROPS(3) (bulk modulus) must be finite and >= 0", pnewdt, ddsdde, ntens, 0.0);
+    return;
+  }
+  const double grain_diameter = nprops >= 4 ? props[3] : 0.0;
+  const double grain_density = nprops >= 5 ? props[4] : 0.0;
+  const CachedModel cached =
+      find_model(static_cast<int>(slot_value), grain_diameter, grain_density);
+  if (!cached.model) {
+    fail(cached.error, pnewdt, ddsdde, ntens, bulk);
+    return;
+  }
+  if (!(dtime > 0.0)) {
+    // Zero time increment (e.g. an initial equilibrium call): D is undefined, so the stress
+    // is returned unchanged with the volumetric stiffness only.
+    volumetric_ddsdde(ddsdde, ntens, bulk);
+    return;
+  }
+
+  // Strain increment, tensor form (engineering shears halved).
+  Mat3 deps = Mat3::Zero();
+  deps(0, 0) = dstran[0];
+  deps(1, 1) = dstran[1];
+  deps(2, 2) = dstran[2];
+  deps(0, 1) = deps(1, 0) = 0.5 * dstran[3];
+  if (ntens == 6) {
+    deps(0, 2) = deps(2, 0) = 0.5 * dstran[4];
+    deps(1, 2) = deps(2, 1) = 0.5 * dstran[5];
+  }
+  const double p_start = -(stress[0] + stress[1] + stress[2]) / 3.0;
+  const lode::linking::PointUpdate u =
+      cached.model->Update(deps / dtime, dtime, bulk, p_start, true);
+  if (u.status == PointStatus::failed) {
+    fail(u.error, pnewdt, ddsdde, ntens, bulk);
+    return;
+  }
+
+  // Abaqus index -> (i, j) of the tensor; identical order for the Mandel index.
+  static constexpr int kI[6] = {0, 1, 2, 0, 0, 1};
+  static constexpr int kJ[6] = {0, 1, 2, 1, 2, 2};
+  const Mat3& T = u.stress;
+  // Deviatoric dissipation of the step (everything deviatoric is viscous) and the stored
+  // volumetric energy; both per unit volume.
+  const Mat3 sigma = lode::constitutive::deviator(T);
+  *spd += (sigma.array() * deps.array()).sum();
+  *sse = bulk > 0.0 && u.pressure > 0.0 ? u.pressure * u.pressure / (2.0 * bulk) : 0.0;
+  for (int a = 0; a < ntens; ++a) stress[a] = T(kI[a], kJ[a]);
+
+  if (u.status == PointStatus::separated) {
+    volumetric_ddsdde(ddsdde, ntens, bulk);
+  } else {
+    // Mandel dT/dD -> engineering dSTRESS/dDSTRAN: a shear stress row carries 1/sqrt2 (Mandel
+    // stores sqrt2 sigma_12), a shear strain column 1/sqrt2 (Mandel sqrt2 eps_12 = gamma/sqrt2);
+    // 1/DTIME from D = DSTRAN/DTIME.
+    const Mat6& C = u.tangent;
+    for (int b = 0; b < ntens; ++b) {
+      const double wb = b < 3 ? 1.0 : 1.0 / lode::linking::kSqrt2;
+      for (int a = 0; a < ntens; ++a) {
+        const double wa = a < 3 ? 1.0 : 1.0 / lode::linking::kSqrt2;
+        ddsdde[a + ntens * b] = C(a, b) * wa * wb / dtime;
+      }
+    }
+  }
+
+  const double diagnostics[6] = {u.diagnostics.inertial_number,
+                                 u.diagnostics.mu_delivered,
+                                 u.diagnostics.theta_d,
+                                 u.diagnostics.shear_rate,
+                                 static_cast<double>(static_cast<int>(u.status)),
+                                 u.pressure};
+  for (int k = 0; k < nstatv && k < 6; ++k) statev[k] = diagnostics[k];
+}
+
+}  // namespace
+
+// Abaqus/Standard UMAT argument list; gfortran passes CMNAME's length as a trailing size_t.
+extern "C" __attribute__((visibility("default"))) void umat_(
+    double* stress, double* statev, double* ddsdde, double* sse, double* spd, double* /*scd*/,
+    double* /*rpl*/, double* /*ddsddt*/, double* /*drplde*/, double* /*drpldt*/,
+    const double* /*stran*/, const double* dstran, const double* /*time*/, const double* dtime,
+    const double* /*temp*/, const double* /*dtemp*/, const double* /*predef*/,
+    const double* /*dpred*/, const char* /*cmname*/, const int* ndi, const int* nshr,
+    const int* ntens, const int* nstatv, const double* props, const int* nprops,
+    const double* /*coords*/, const double* /*drot*/, double* pnewdt, const double* /*celent*/,
+    const double* /*dfgrd0*/, const double* /*dfgrd1*/, const int* /*noel*/, const int* /*npt*/,
+    const int* /*layer*/, const int* /*kspt*/, const int* /*jstep*/, const int* /*kinc*/,
+    std::size_t /*cmname_len*/) noexcept {
+  try {
+    umat_impl(stress, statev, ddsdde, sse, spd, dstran, *dtime, *ndi, *nshr, *ntens, *nstatv, props,
+              *nprops, pnewdt);
+  } catch (const std::exception& e) {
+    report_once(std::string("internal error: ") + e.what());
+    if (*pnewdt > 0.5) *pnewdt = 0.5;
+  } catch (...) {
+    report_once("internal error: unknown exception");
+    if (*pnewdt > 0.5) *pnewdt = 0.5;
+  }
+}

@@ -1,0 +1,53 @@
+#pragma once
+// Fidelity presets (SPEC §7): the costly knobs of one steady-state DEM run, bundled under a
+// name, each overridable from the command line (`lode dem run --<option> VALUE`).
+//
+//   knob                      option                   unit
+//   particles                 --particles              count
+//   target_pressure           --target-pressure        k/a (P_T; cost ∝ P_T^{-1/2} at fixed I)
+//   timestep                  --dt                     τ = sqrt(m/k)
+//   equilibration_strain      --equilibration-strain   ε_S (phase 2 ends after this strain …)
+//   equilibration_time        --equilibration-time     τ   (… and after this time, SPEC §3)
+//   window_start              --window-start           ε_S (averaging starts here …)
+//   window_end                --window-end             ε_S (… and ends here: the run's end)
+//   blocks                    --blocks                 count (block averages, standard errors)
+//   sample_interval           --sample-interval        steps between stress samples
+//
+// When the equilibration time floor ends phase 2 after window_start, the window is shifted
+// so that it starts (window_start − equilibration_strain) after the end of phase 2 and keeps
+// its length (see docs/flow_types.md); the record states the window actually used.
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lode::dem {
+
+struct Fidelity {
+  std::string name = "custom";
+  int particles = 1000;
+  double target_pressure = 1e-4;
+  double timestep = 0.02;
+  double equilibration_strain = 0.5;
+  double equilibration_time = 0.0;
+  double window_start = 1.0;
+  double window_end = 5.0;
+  int blocks = 10;
+  int sample_interval = 10;
+
+  bool IsValid(std::string* error) const;
+};
+
+// The named presets: "smoke" (seconds, used by the tests), "quick", "standard", "paper".
+std::optional<Fidelity> FidelityPreset(std::string_view name);
+std::vector<std::string> FidelityPresetNames();
+
+// Strain window actually averaged, given the strain at which phase 2 ended.
+struct StrainWindow {
+  double start = 0.0;
+  double end = 0.0;
+};
+StrainWindow EffectiveWindow(const Fidelity& f, double equilibration_end_strain);
+
+}  // namespace lode::dem

@@ -1,0 +1,122 @@
+#pragma once
+// One steady-state DEM run = one point of a stress envelope (SPEC §3 protocol):
+//   1. random initial state at φ ≈ 0.52, overlaps relaxed (engine, reference §8);
+//   2. flow at (ε̇_S, θ_D) with ε̇_S = I_target sqrt(P_T/ρ)/⟨d⟩ and the barostat at
+//      T_B = 0.2 τ until ε_S ≥ equilibration_strain and t ≥ equilibration_time;
+//   3. T_B = 0.1 T_c, T_c = 0.1 ε̇_S^{−3/2} (k/m)^{1/4};
+//   4. block averages over the strain window (fidelity.hpp), then the run ends.
+// Flows: simple shear (Lees–Edwards cell, u = γ̇ y x̂, γ̇ = 2 ε̇_S) or an irrotational flow of
+// any Lode angle θ_D ∈ [−30°, 30°] in a generalized Kraynik–Reinelt cell (gkr_cell.hpp).
+// ε_S = ε̇_S t is the strain measure of both (so simple shear at γ = 2 ε_S).
+//
+// Shaped like Ceres' Solver: RunOptions with defaults and IsValid(), RunSummary with
+// BriefReport()/FullReport(), progress through a callback.
+
+#include "lode/dem/barostat.hpp"
+#include "lode/dem/fidelity.hpp"
+#include "lode/dem/system.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace lode::dem {
+
+enum class FlowKind { kSimpleShear, kLode };
+
+struct RunOptions {
+  FlowKind flow = FlowKind::kSimpleShear;
+  double theta_deg = 0.0;          // θ_D of a Lode flow (degrees; −30 = TXC, +30 = TXE)
+  std::string flow_name = "simple-shear";  // "simple-shear", "lode", "txc", "pure-shear", "txe"
+  double inertial_number = 0.1;    // target I
+  double mu_s = 0.1;               // sliding friction
+  Fidelity fidelity = *FidelityPreset("smoke");
+  std::uint64_t seed = 1;
+  int threads = 1;
+  ContactVelocity contact_velocity = ContactVelocity::kPeculiar;
+  double skin = 0.25;
+  double max_overlap = 0.25;       // blow-up bound (fraction of the smaller diameter)
+  double barostat_max_rate = 1.0;  // cap: |d ln L/dt| ≤ this × ε̇_S (barostat.hpp)
+  double barostat_max_step = 1e-3; // cap: |s − 1| ≤ this per barostat application
+  BarostatSchedule schedule;
+  double gkr_hysteresis = 0.01;
+
+  // Checkpoints (checkpoint.hpp): every `checkpoint_every` steps to `checkpoint_path`
+  // (0: never); with `resume`, continue from `checkpoint_path` when it exists.
+  std::string checkpoint_path;
+  std::int64_t checkpoint_every = 0;
+  bool resume = false;
+  // Progress callback interval (wall seconds).
+  double progress_interval = 5.0;
+
+  bool IsValid(std::string* error) const;
+  // The strain rate ε̇_S implied by the target I: I sqrt(P_T/ρ)/⟨d⟩ with ρ = 1, ⟨d⟩ = 1.
+  double StrainRate() const;
+  // Canonical "key=value" lines of everything that determines the result (for checkpoints).
+  std::string Fingerprint() const;
+};
+
+struct RunProgress {
+  std::int64_t step = 0;
+  std::int64_t total_steps_estimate = 0;
+  double strain = 0.0;        // ε_S
+  bool equilibrated = false;  // phase 3 reached
+  double mu = 0.0;            // instantaneous (last sample)
+  double pressure = 0.0;      // instantaneous (last sample)
+  double wall_seconds = 0.0;
+  double eta_seconds = 0.0;
+};
+
+// A steady-state point. Angles: radians unless the name ends in _deg. Stress tension positive.
+struct RunSummary {
+  // Inputs echoed
+  double strain_rate = 0.0;          // ε̇_S
+  double shear_rate = 0.0;           // γ̇ (simple shear), 0 otherwise
+  double target_pressure = 0.0;
+  double mean_diameter = 1.0;
+  int particles = 0;
+  // Means and block standard errors over the window
+  Eigen::Matrix3d stress = Eigen::Matrix3d::Zero();          // symmetric part of mean T
+  Eigen::Matrix3d stress_stderr = Eigen::Matrix3d::Zero();   // per component
+  double stress_antisymmetric_ratio = 0.0;  // |skew(T)|_F / |dev sym(T)|_F
+  double pressure = 0.0, pressure_stderr = 0.0;
+  double mu = 0.0, mu_stderr = 0.0;
+  double inertial_number = 0.0, inertial_number_stderr = 0.0;
+  double lode_angle_stress = 0.0, lode_angle_stress_stderr = 0.0;
+  double lode_angle_rate = 0.0;
+  double lode_angle_difference_stderr = 0.0;  // of θ_σ − θ_D (= that of θ_σ)
+  double misalignment = 0.0, misalignment_stderr = 0.0;  // angle of principal frames σ vs d
+  Eigen::Vector3d stress_principal_values = Eigen::Vector3d::Zero();  // descending
+  Eigen::Matrix3d stress_principal_axes = Eigen::Matrix3d::Identity();  // columns
+  Eigen::Vector3d rate_principal_values = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rate_principal_axes = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d rate = Eigen::Matrix3d::Zero();  // D = sym(L)
+  double kinetic_share = 0.0;  // P_kin / P
+  double volume_fraction = 0.0, coordination = 0.0;
+  double max_overlap_seen = 0.0;
+  // Run bookkeeping
+  double window_start = 0.0, window_end = 0.0;  // ε_S averaged
+  double equilibration_end_strain = 0.0;
+  long samples = 0;
+  std::int64_t steps = 0;
+  double wall_seconds = 0.0;
+  double particle_steps_per_second = 0.0;
+  double cell_min_width_ratio = 1.0;  // min over the run of w_min / V^{1/3}
+  std::int64_t cell_reductions = 0;   // GKR reductions or Lees–Edwards flips
+  std::int64_t list_builds = 0;
+  bool resumed = false;
+  std::int64_t resumed_from_step = 0;
+
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+using ProgressCallback = std::function<void(const RunProgress&)>;
+
+// Runs the protocol. Throws std::invalid_argument for invalid options and
+// std::runtime_error for failures (a blow-up names the step and the checkpoint kept).
+RunSummary RunSteadyState(const RunOptions& options, const ProgressCallback& progress = {});
+
+}  // namespace lode::dem

@@ -1,2 +1,0 @@
-// Placeholder so the target has a source until the first real file lands; delete it then.
-namespace lode::dem {}

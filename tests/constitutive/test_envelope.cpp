@@ -1,0 +1,444 @@
+// The five stress-envelope models (note §0-§5, verification tables T1, T2).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <array>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "helpers.hpp"
+#include "lode/constitutive/envelope.hpp"
+#include "lode/constitutive/envelope_kernels.hpp"
+
+namespace lc = lode::constitutive;
+namespace kn = lode::constitutive::kernels;
+using lc::Envelope;
+using lc::EnvelopeKind;
+using lc::kPi;
+using lc::kPiOver6;
+using lc::kSqrt3;
+using lc::Mat3;
+using lc::Vec3;
+
+namespace {
+
+const std::array<EnvelopeKind, 5> kAll = {EnvelopeKind::dp, EnvelopeKind::mc, EnvelopeKind::ww,
+                                          EnvelopeKind::mn, EnvelopeKind::ld};
+
+double deg(double r) {
+  return r * 180.0 / kPi;
+}
+
+// Compression-positive principal invariants of S = -T for a stress of given (P, mu, theta).
+struct CompInv {
+  double i1, i2, i3;
+};
+CompInv comp_invariants(double p, double mu, double theta) {
+  const Vec3 s = lc::principal_deviatoric_rates(mu * p, theta);
+  const Vec3 c = Vec3::Constant(p) - s;  // sigma'_i = P - s_i
+  return {c.sum(), c(0) * c(1) + c(1) * c(2) + c(0) * c(2), c.prod()};
+}
+
+// Convexity of the full deviatoric section r(phi) = mu(direction phi), x = sin 3 phi.
+// Returns the most negative normalised turn (>= -tol means convex).
+template <typename F>
+double min_turn(F mu_of_phi, int n = 3600) {
+  std::vector<Eigen::Vector2d> pts(n);
+  for (int i = 0; i < n; ++i) {
+    const double phi = 2.0 * kPi * i / n;
+    const double r = mu_of_phi(phi);
+    pts[i] = r * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+  }
+  double worst = 1.0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d a = pts[(i + 1) % n] - pts[i];
+    const Eigen::Vector2d b = pts[(i + 2) % n] - pts[(i + 1) % n];
+    const double cross = a.x() * b.y() - a.y() * b.x();
+    worst = std::min(worst, cross / (a.norm() * b.norm()));
+  }
+  return worst;
+}
+
+double mu_of_direction(const Envelope& e, double phi) {
+  const double x = std::sin(3.0 * phi);
+  return e.mu(lc::lode_angle_from_x(x));
+}
+
+}  // namespace
+
+TEST(Envelope, KindStrings) {
+  for (EnvelopeKind k : kAll) EXPECT_EQ(lc::envelope_kind_from_string(lc::to_string(k)), k);
+  EXPECT_EQ(lc::to_string(EnvelopeKind::ww), "ww");
+  EXPECT_THROW(lc::envelope_kind_from_string("MN"), std::invalid_argument);
+  EXPECT_THROW(lc::envelope_kind_from_string("vm"), std::invalid_argument);
+}
+
+TEST(Envelope, EveryModelReturnsMuTxcAtTxc) {
+  for (double m : {0.01, 0.1, 0.3, 0.5, 0.8, 1.2, 1.6, 1.7}) {
+    for (EnvelopeKind k : kAll) {
+      for (double psi : {0.5, 0.7, 0.9, 1.0, 1.5}) {
+        const Envelope e = Envelope::FromMuTxc(k, m, psi);
+        EXPECT_NEAR(e.mu(-kPiOver6), m, 1e-14 * m) << lc::to_string(k) << " " << m;
+        EXPECT_NEAR(e.mu_x(-1.0), m, 1e-14 * m) << lc::to_string(k) << " " << m;
+        EXPECT_DOUBLE_EQ(e.mu_txc(), m);
+        if (k == EnvelopeKind::ww) {
+          EXPECT_NEAR(e.mu(kPiOver6), psi * m, 1e-14 * m);
+          EXPECT_DOUBLE_EQ(e.psi(), psi);
+        }
+        EXPECT_NEAR(e.mu_txe(), e.mu(kPiOver6), 1e-14 * m);
+      }
+    }
+  }
+}
+
+TEST(Envelope, PsiTableT1) {
+  // note §10 T1: mu_TXC, phi [deg], Psi_MC = Psi_MN, Psi_LD (4 decimals)
+  const double t1[6][4] = {{0.10, 4.83, 0.9454, 0.9629},  {0.30, 13.83, 0.8524, 0.8953},
+                           {0.50, 22.23, 0.7760, 0.8342}, {0.80, 34.25, 0.6841, 0.7498},
+                           {1.20, 50.52, 0.5907, 0.6440}, {1.60, 71.41, 0.5198, 0.5373}};
+  for (const auto& row : t1) {
+    const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::mc, row[0]);
+    const Envelope mn = Envelope::FromMuTxc(EnvelopeKind::mn, row[0]);
+    const Envelope ld = Envelope::FromMuTxc(EnvelopeKind::ld, row[0]);
+    EXPECT_NEAR(deg(std::asin(mc.sin_phi())), row[1], 0.006) << row[0];
+    EXPECT_NEAR(mc.psi(), row[2], 6e-5) << row[0];
+    EXPECT_NEAR(mn.psi(), row[2], 6e-5) << row[0];
+    EXPECT_NEAR(ld.psi(), row[3], 6e-5) << row[0];
+    const double s = mc.sin_phi();
+    EXPECT_NEAR(mc.psi(), (3 - s) / (3 + s), 1e-14);
+    EXPECT_NEAR(mn.psi(), mc.psi(), 1e-13);
+    EXPECT_GT(ld.psi(), mc.psi());
+    EXPECT_DOUBLE_EQ(Envelope::FromMuTxc(EnvelopeKind::dp, row[0]).psi(), 1.0);
+  }
+}
+
+TEST(Envelope, ClosedFormsSatisfyTheDefiningCriteria) {
+  // Independent of the closed forms: the yield criteria in compression-positive invariants.
+  for (double phi_deg : {3.0, 10.0, 20.0, 30.0, 45.0, 60.0, 80.0}) {
+    const double s = std::sin(phi_deg * kPi / 180.0);
+    const Envelope mc = Envelope::MohrCoulomb(s);
+    const Envelope mn = Envelope::MatsuokaNakai(s);
+    const Envelope ld = Envelope::LadeDuncan(s);
+    const double k_mn = (9 - s * s) / (1 - s * s);
+    const double k_ld = std::pow(3 - s, 3) / ((1 + s) * (1 - s) * (1 - s));
+    for (int i = 0; i <= 20; ++i) {
+      const double th = -kPiOver6 + i * (2 * kPiOver6) / 20;
+      const CompInv a = comp_invariants(1.0, mn.mu(th), th);
+      EXPECT_NEAR(a.i1 * a.i2 / a.i3 / k_mn, 1.0, 1e-12) << phi_deg << " " << th;
+      const CompInv b = comp_invariants(1.0, ld.mu(th), th);
+      EXPECT_NEAR(b.i1 * b.i1 * b.i1 / b.i3 / k_ld, 1.0, 1e-12) << phi_deg << " " << th;
+      // MC: sigma'_1 - sigma'_3 = (sigma'_1 + sigma'_3) sin(phi)
+      const Vec3 sd = lc::principal_deviatoric_rates(mc.mu(th), th);
+      const double c1 = 1.0 - sd(2), c3 = 1.0 - sd(0);
+      EXPECT_NEAR((c1 - c3) / (c1 + c3), s, 1e-14) << phi_deg << " " << th;
+    }
+  }
+}
+
+TEST(Envelope, OrderingMcMnLdDp) {
+  for (double m : {0.05, 0.3, 0.6, 1.0, 1.5, 1.7}) {
+    const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::mc, m);
+    const Envelope mn = Envelope::FromMuTxc(EnvelopeKind::mn, m);
+    const Envelope ld = Envelope::FromMuTxc(EnvelopeKind::ld, m);
+    const Envelope dp = Envelope::FromMuTxc(EnvelopeKind::dp, m);
+    const Envelope ww = Envelope::FromMuTxc(EnvelopeKind::ww, m, mc.psi());
+    for (int i = 0; i <= 60; ++i) {
+      const double th = -kPiOver6 + i * (2 * kPiOver6) / 60;
+      const double tol = 1e-14 * m;
+      EXPECT_LE(mc.mu(th), mn.mu(th) + tol) << m << " " << th;
+      EXPECT_LE(mn.mu(th), ld.mu(th) + tol) << m << " " << th;
+      EXPECT_LE(ld.mu(th), dp.mu(th) + tol) << m << " " << th;
+      EXPECT_LE(mc.mu(th), ww.mu(th) + tol) << m << " " << th;
+      EXPECT_LE(ww.mu(th), dp.mu(th) + tol) << m << " " << th;
+    }
+    // strictly inside at pure shear (the models differ)
+    EXPECT_LT(mc.mu(0), mn.mu(0));
+    EXPECT_LT(mn.mu(0), ld.mu(0));
+    EXPECT_LT(ld.mu(0), dp.mu(0));
+  }
+}
+
+TEST(Envelope, Convexity) {
+  for (double phi_deg = 5.0; phi_deg <= 85.0; phi_deg += 10.0) {
+    const double s = std::sin(phi_deg * kPi / 180.0);
+    for (const Envelope& e :
+         {Envelope::MohrCoulomb(s), Envelope::MatsuokaNakai(s), Envelope::LadeDuncan(s)}) {
+      EXPECT_GT(min_turn([&](double phi) { return mu_of_direction(e, phi); }), -1e-9)
+          << lc::to_string(e.kind()) << " phi=" << phi_deg;
+    }
+  }
+  for (double psi : {0.5, 0.55, 0.7, 0.8, 0.9, 1.0, 1.3, 1.9}) {
+    const Envelope e = Envelope::WillamWarnke(0.6, psi);
+    EXPECT_GT(min_turn([&](double phi) { return mu_of_direction(e, phi); }), -1e-9) << psi;
+  }
+  // Negative control (the test can fail): WW below Psi = 1/2 is not convex.
+  EXPECT_LT(min_turn([](double phi) { return kn::ww_mu(0.6, 0.4, std::sin(3 * phi)); }), -1e-6);
+}
+
+TEST(Envelope, DependsOnlyOnInvariants) {
+  std::mt19937_64 rng(5);
+  const Envelope ld = Envelope::FromMuTxc(EnvelopeKind::ld, 0.7);
+  const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::mc, 0.7);
+  std::uniform_real_distribution<double> u(-kPiOver6, kPiOver6);
+  for (int t = 0; t < 200; ++t) {
+    const double th = u(rng);
+    const Mat3 T0 = lc::testing::stress_from(2.0, 0.5, th, Mat3::Identity());
+    const Mat3 R = lc::testing::random_rotation(rng);
+    const Mat3 T1 = R * T0 * R.transpose();
+    EXPECT_NEAR(ld.yield_function(T0), ld.yield_function(T1), 1e-12);
+    EXPECT_NEAR(mc.yield_function(T0), mc.yield_function(T1), 1e-7);
+    // a permutation of principal values is the same state
+    const Vec3 s = lc::principal_deviatoric_rates(1.0, th);
+    const Mat3 Tp = -2.0 * Mat3::Identity() + Mat3(Vec3(s(2), s(0), s(1)).asDiagonal());
+    const Mat3 Tq = -2.0 * Mat3::Identity() + Mat3(s.asDiagonal());
+    EXPECT_NEAR(ld.yield_function(Tp), ld.yield_function(Tq), 1e-12);
+    // mu(theta) = mu_x(sin 3 theta)
+    EXPECT_NEAR(ld.mu(th), ld.mu_x(std::sin(3 * th)), 1e-14);
+  }
+  // F = sigma_S - mu P: zero on the envelope
+  const Mat3 on = lc::testing::stress_from(3.0, ld.mu(0.2), 0.2, Mat3::Identity());
+  EXPECT_NEAR(ld.yield_function(on), 0.0, 1e-13);
+}
+
+TEST(Envelope, PlaneStrainValues) {
+  for (double m : {0.2, 0.5, 1.0, 1.5}) {
+    const double s = kn::sin_phi_from_mu_txc(m);
+    EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::mc, m).plane_strain_mu(), s, 1e-14);
+    EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::mn, m).plane_strain_mu(),
+                2 * s / std::sqrt(3 + s * s), 1e-14);
+    EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::ld, m).plane_strain_mu(),
+                2 * s * std::sqrt(9 - 7 * s) / std::pow(3 - s, 1.5), 1e-14);
+    EXPECT_DOUBLE_EQ(Envelope::FromMuTxc(EnvelopeKind::dp, m).plane_strain_mu(), m);
+    for (double e : {0.55, 0.75, 0.95}) {
+      // Classical Willam-Warnke radius at alpha* = pi/6 (c = sqrt3/2), written out here.
+      const double c = kSqrt3 / 2;
+      const double r = (2 * (1 - e * e) * c +
+                        (2 * e - 1) * std::sqrt(4 * (1 - e * e) * c * c + 5 * e * e - 4 * e)) /
+                       (4 * (1 - e * e) * c * c + (2 * e - 1) * (2 * e - 1));
+      EXPECT_NEAR(Envelope::WillamWarnke(m, e).plane_strain_mu(), m * r, 1e-14);
+    }
+  }
+}
+
+TEST(Envelope, WillamWarnkeGeometryAndLimits) {
+  // Psi = 1: Drucker-Prager; Psi = 1/2: mu_TXC / (2 cos(pi/6 - theta)) (a triangle).
+  for (int i = 0; i <= 30; ++i) {
+    const double th = -kPiOver6 + i * (2 * kPiOver6) / 30;
+    EXPECT_NEAR(Envelope::WillamWarnke(0.8, 1.0).mu(th), 0.8, 1e-15);
+    EXPECT_NEAR(Envelope::WillamWarnke(0.8, 0.5).mu(th), 0.8 / (2 * std::cos(kPiOver6 - th)),
+                1e-14);
+  }
+  // For 1/2 < Psi < 1 the section points of one sector lie on one ellipse (note §3.6):
+  // fit a conic through five points, check the others.
+  for (double psi : {0.6, 0.8, 0.95}) {
+    const Envelope e = Envelope::WillamWarnke(1.0, psi);
+    auto point = [&](double th) {
+      const double r = e.mu(th);
+      return Eigen::Vector2d(r * std::cos(th), r * std::sin(th));
+    };
+    Eigen::Matrix<double, 5, 5> A;
+    Eigen::Matrix<double, 5, 1> b;
+    for (int i = 0; i < 5; ++i) {
+      const Eigen::Vector2d p = point(-kPiOver6 + (i + 0.5) * (2 * kPiOver6) / 5);
+      A.row(i) << p.x() * p.y(), p.y() * p.y(), p.x(), p.y(), 1.0;
+      b(i) = -p.x() * p.x();
+    }
+    const Eigen::Matrix<double, 5, 1> q = A.fullPivLu().solve(b);
+    for (int i = 0; i <= 12; ++i) {
+      const Eigen::Vector2d p = point(-kPiOver6 + i * (2 * kPiOver6) / 12);
+      const double res = p.x() * p.x() + q(0) * p.x() * p.y() + q(1) * p.y() * p.y() +
+                         q(2) * p.x() + q(3) * p.y() + q(4);
+      EXPECT_NEAR(res, 0.0, 1e-11) << psi;
+    }
+    // discriminant < 0: an ellipse
+    EXPECT_LT(q(0) * q(0) - 4 * q(1), 0.0);
+  }
+  // ratio and conjugate forms agree (away from Psi = 0.8 where the conjugate is 0/0)
+  for (double psi : {0.6, 0.9, 0.999}) {
+    for (double c : {0.5, 0.7, 0.9, 1.0}) {
+      const double a1 = 1 - psi * psi, a2 = 2 * psi - 1, a3 = 5 * psi * psi - 4 * psi;
+      const double conj = (a2 * std::sqrt(4 * a1 * c * c + a3) - 2 * a1 * c) / a3;
+      EXPECT_NEAR(kn::ww_gamma(c, psi), conj, 1e-12);
+    }
+  }
+  // note §3.6: the ratio form at Psi = 0.8 (A3 = 0) gives 0.866025403784 at theta = 0
+  EXPECT_NEAR(Envelope::WillamWarnke(1.0, 0.8).plane_strain_mu(), 0.866025403784, 1e-12);
+  // Psi in (1, 2): conjugate form, TXE stronger, still Gamma(1/2) = 1, Gamma(1) = 1/Psi
+  EXPECT_NEAR(kn::ww_gamma(0.5, 1.9), 1.0, 1e-14);
+  EXPECT_NEAR(kn::ww_gamma(1.0, 1.9), 1.0 / 1.9, 1e-14);
+  EXPECT_TRUE(std::isfinite(Envelope::WillamWarnke(1.0, 1.999).mu(0.0)));
+  // Psi = Psi_MC passes through the MC vertices, differs from MN in between
+  const Envelope mn = Envelope::FromMuTxc(EnvelopeKind::mn, 0.6);
+  const Envelope ww = Envelope::WillamWarnke(0.6, mn.psi());
+  EXPECT_NEAR(ww.mu_txe(), mn.mu_txe(), 1e-13);
+  EXPECT_GT(std::abs(ww.mu(0) - mn.mu(0)) / mn.mu(0), 1e-3);
+}
+
+TEST(Envelope, LagioiaPanteghiniUnifiedForm) {
+  for (double s : {0.1, 0.4, 0.8}) {
+    const double M = kn::mu_txc_from_sin_phi(s);
+    for (double x : {-1.0, -0.5, 0.0, 0.3, 1.0}) {
+      const double a_mn = 2 * std::sqrt(3 + s * s) / (3 - s);
+      EXPECT_NEAR(kn::lagioia_panteghini_mu(M, a_mn, kn::mn_beta(s), 0.0, x),
+                  Envelope::MatsuokaNakai(s).mu_x(x), 1e-13);
+      const double a_ld = 2 * std::sqrt((3 - s) / (9 - 7 * s));
+      EXPECT_NEAR(kn::lagioia_panteghini_mu(M, a_ld, kn::ld_beta(s), 0.0, x),
+                  Envelope::LadeDuncan(s).mu_x(x), 1e-13);
+      const double g_mc = 1 - (6 / kPi) * std::atan(s / kSqrt3);
+      EXPECT_NEAR(kn::lagioia_panteghini_mu(M, a_mn, 1.0, g_mc, x),
+                  Envelope::MohrCoulomb(s).mu_x(x), 1e-12);
+    }
+    EXPECT_NEAR(kn::mn_beta(s), std::sin(3 * std::atan(s / kSqrt3)), 1e-14);
+    const double k_ld = std::pow(3 - s, 3) / ((1 + s) * (1 - s) * (1 - s));
+    EXPECT_NEAR(kn::ld_beta(s), std::sqrt(1 - 27 / k_ld), 1e-14);
+  }
+}
+
+TEST(Envelope, DmuDxMatchesFiniteDifferences) {
+  std::vector<Envelope> es = {
+      Envelope::FromMuTxc(EnvelopeKind::mn, 0.6), Envelope::FromMuTxc(EnvelopeKind::ld, 0.6),
+      Envelope::FromMuTxc(EnvelopeKind::mc, 0.6), Envelope::WillamWarnke(0.6, 0.6),
+      Envelope::WillamWarnke(0.6, 0.85),          Envelope::WillamWarnke(0.6, 1.4)};
+  for (const Envelope& e : es) {
+    for (double x = -0.95; x <= 0.95; x += 0.1) {
+      const double h = 1e-6;
+      const double fd = (e.mu_x(x + h) - e.mu_x(x - h)) / (2 * h);
+      EXPECT_NEAR(e.dmu_dx(x), fd, 1e-7 * std::max(1.0, std::abs(fd)))
+          << lc::to_string(e.kind()) << " x=" << x;
+      const double th = lc::lode_angle_from_x(x);
+      const double fdt = (e.mu(th + h) - e.mu(th - h)) / (2 * h);
+      EXPECT_NEAR(e.dmu_dtheta(th), fdt, 1e-7) << lc::to_string(e.kind()) << " th=" << th;
+    }
+  }
+  EXPECT_EQ(Envelope::DruckerPrager(0.5).dmu_dx(0.3), 0.0);
+  // MN/LD: finite at both ends, matching one-sided differences
+  for (const Envelope& e : {es[0], es[1]}) {
+    for (double x : {-1.0, 1.0}) {
+      const double h = 1e-7 * (x > 0 ? -1 : 1);
+      const double fd = (e.mu_x(x + h) - e.mu_x(x)) / h;
+      EXPECT_TRUE(std::isfinite(e.dmu_dx(x)));
+      EXPECT_NEAR(e.dmu_dx(x), fd, 1e-5);
+    }
+  }
+}
+
+TEST(Envelope, WillamWarnkeEndLimits) {
+  for (double psi : {0.6, 0.75, 0.9}) {
+    const double m = 0.7;
+    const Envelope e = Envelope::WillamWarnke(m, psi);
+    const double txe = -2 * psi * (1 - psi * psi) / (9 * (2 - psi)) * m;
+    const double txc = -(1 - psi * psi) / (3 * (2 * psi - 1) * (2 * psi - 1)) * m;
+    EXPECT_NEAR(e.dmu_dx(1.0), txe, 1e-15);
+    EXPECT_NEAR(e.dmu_dx(-1.0), txc, 1e-15);
+    // the general formula just outside the end band approaches the limits
+    EXPECT_NEAR(e.dmu_dx(1.0 - 1e-7), txe, 1e-6 * std::abs(txe) + 1e-9);
+    // at TXC the approach is like sqrt(1 + x) (mu not C2 in x there)
+    EXPECT_NEAR(e.dmu_dx(-1.0 + 1e-7), txc, 2e-2 * std::abs(txc));
+    EXPECT_NEAR(e.dmu_dx(-1.0 + 1e-9), txc, 1e-15);  // inside the band: the closed form
+    // one-sided FD at TXE
+    EXPECT_NEAR((e.mu_x(1.0) - e.mu_x(1.0 - 1e-6)) / 1e-6, txe, 1e-5);
+  }
+  // Psi = 1/2: TXC corner, dmu/dx -> -inf there, finite dmu/dtheta = -sqrt3 mu_TXC (T2)
+  const Envelope tri = Envelope::WillamWarnke(0.7, 0.5);
+  EXPECT_TRUE(std::isinf(tri.dmu_dx(-1.0)));
+  EXPECT_NEAR(tri.dmu_dtheta(-kPiOver6) / tri.mu_txc(), -kSqrt3, 1e-12);
+}
+
+TEST(Envelope, EndSlopesTableT2) {
+  const double s20 = std::sin(20 * kPi / 180), s40 = std::sin(40 * kPi / 180);
+  const Envelope mc20 = Envelope::MohrCoulomb(s20), mc40 = Envelope::MohrCoulomb(s40);
+  EXPECT_NEAR(mc20.dmu_dtheta(-kPiOver6) / mc20.mu(-kPiOver6), -0.875, 5e-4);
+  EXPECT_NEAR(mc20.dmu_dtheta(kPiOver6) / mc20.mu(kPiOver6), 0.341, 5e-4);
+  EXPECT_NEAR(mc40.dmu_dtheta(-kPiOver6) / mc40.mu(-kPiOver6), -1.207, 5e-4);
+  EXPECT_NEAR(mc40.dmu_dtheta(kPiOver6) / mc40.mu(kPiOver6), 0.170, 5e-4);
+  // closed forms of §3.2
+  EXPECT_NEAR(mc20.dmu_dtheta(-kPiOver6) / mc20.mu(-kPiOver6), -kSqrt3 * (1 + s20) / (3 - s20),
+              1e-13);
+  EXPECT_NEAR(mc20.dmu_dtheta(kPiOver6) / mc20.mu(kPiOver6), kSqrt3 * (1 - s20) / (3 + s20), 1e-13);
+  for (const Envelope& e :
+       {Envelope::FromMuTxc(EnvelopeKind::mn, 0.9), Envelope::FromMuTxc(EnvelopeKind::ld, 0.9),
+        Envelope::WillamWarnke(0.9, 0.6), Envelope::WillamWarnke(0.9, 1.0)}) {
+    EXPECT_NEAR(e.dmu_dtheta(-kPiOver6), 0.0, 1e-12) << lc::to_string(e.kind());
+    EXPECT_NEAR(e.dmu_dtheta(kPiOver6), 0.0, 1e-12) << lc::to_string(e.kind());
+  }
+}
+
+TEST(Envelope, YieldGradientMatchesFiniteDifferences) {
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(-0.95 * kPiOver6, 0.95 * kPiOver6);
+  const std::vector<Envelope> es = {
+      Envelope::FromMuTxc(EnvelopeKind::dp, 0.6), Envelope::FromMuTxc(EnvelopeKind::mc, 0.6),
+      Envelope::FromMuTxc(EnvelopeKind::mn, 0.6), Envelope::FromMuTxc(EnvelopeKind::ld, 0.6),
+      Envelope::WillamWarnke(0.6, 0.7)};
+  double worst = 0.0;
+  for (const Envelope& e : es) {
+    for (int t = 0; t < 50; ++t) {
+      const Mat3 R = lc::testing::random_rotation(rng);
+      const Mat3 T = lc::testing::stress_from(1.5, 0.45, u(rng), R);
+      const lc::YieldGradient g = e.yield_gradient(T);
+      EXPECT_FALSE(g.subgradient);
+      EXPECT_NEAR(g.value, e.yield_function(T), 1e-14);
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          const double h = 1e-6;
+          Mat3 Tp = T, Tm = T;
+          Tp(i, j) += h;
+          Tm(i, j) -= h;
+          const double fd = (e.yield_function(Tp) - e.yield_function(Tm)) / (2 * h);
+          worst = std::max(worst, std::abs(fd - g.gradient(i, j)));
+          EXPECT_NEAR(g.gradient(i, j), fd, 1e-7) << lc::to_string(e.kind());
+        }
+      }
+    }
+  }
+  EXPECT_LT(worst, 1e-7);
+}
+
+TEST(Envelope, YieldGradientSubgradients) {
+  // MC corner: Lode term dropped: radial direction + pressure part.
+  const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::mc, 0.8);
+  const Mat3 T = lc::testing::stress_from(2.0, 0.5, -kPiOver6, Mat3::Identity());
+  const lc::YieldGradient g = mc.yield_gradient(T);
+  EXPECT_TRUE(g.subgradient);
+  const Mat3 n = lc::deviator(T) / lc::shear_magnitude(T);
+  EXPECT_NEAR((g.gradient - (0.5 * n + (0.8 / 3.0) * Mat3::Identity())).norm(), 0.0, 1e-12);
+  // it is the mean of the two one-sided face gradients: check against FD just off the corner
+  const double eps = 1e-4;
+  const Mat3 Ta = lc::testing::stress_from(2.0, 0.5, -kPiOver6 + eps, Mat3::Identity());
+  const lc::YieldGradient ga = mc.yield_gradient(Ta);
+  EXPECT_FALSE(ga.subgradient);
+  EXPECT_TRUE(ga.gradient.allFinite());
+  // apex
+  const lc::YieldGradient apex = mc.yield_gradient(-3.0 * Mat3::Identity());
+  EXPECT_TRUE(apex.subgradient);
+  EXPECT_NEAR((apex.gradient - (mc.plane_strain_mu() / 3.0) * Mat3::Identity()).norm(), 0.0, 1e-15);
+  // WW Psi = 1/2 at TXC: finite subgradient, no NaN
+  const lc::YieldGradient gw = Envelope::WillamWarnke(0.8, 0.5).yield_gradient(T);
+  EXPECT_TRUE(gw.gradient.allFinite());
+  EXPECT_TRUE(gw.subgradient);
+  // MN at exact TXC: smooth, no subgradient needed, finite
+  const lc::YieldGradient gm = Envelope::FromMuTxc(EnvelopeKind::mn, 0.8).yield_gradient(T);
+  EXPECT_FALSE(gm.subgradient);
+  EXPECT_TRUE(gm.gradient.allFinite());
+}
+
+TEST(Envelope, FactoriesValidate) {
+  EXPECT_THROW(Envelope::WillamWarnke(0.5, 0.49), std::invalid_argument);
+  EXPECT_THROW(Envelope::WillamWarnke(0.5, 2.0), std::invalid_argument);
+  EXPECT_THROW(Envelope::WillamWarnke(0.5, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(Envelope::WillamWarnke(0.0, 0.8), std::invalid_argument);
+  EXPECT_THROW(Envelope::FromMuTxc(EnvelopeKind::ww, 0.5), std::invalid_argument);
+  EXPECT_THROW(Envelope::FromMuTxc(EnvelopeKind::mn, kSqrt3), std::invalid_argument);
+  EXPECT_THROW(Envelope::FromMuTxc(EnvelopeKind::ld, -0.1), std::invalid_argument);
+  EXPECT_THROW(Envelope::MohrCoulomb(1.0), std::invalid_argument);
+  EXPECT_THROW(Envelope::DruckerPrager(-1.0), std::invalid_argument);
+  EXPECT_THROW(Envelope::DruckerPrager(INFINITY), std::invalid_argument);
+  try {
+    Envelope::WillamWarnke(0.5, 0.3);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("psi"), std::string::npos);
+  }
+}

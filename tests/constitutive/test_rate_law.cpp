@@ -1,0 +1,254 @@
+// Rate law mu = mu_c + A I^alpha and the three mu(I, theta) forms (note §6, table T3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "lode/constitutive/envelope_kernels.hpp"
+#include "lode/constitutive/rate_law.hpp"
+
+namespace lc = lode::constitutive;
+using lc::Envelope;
+using lc::EnvelopeKind;
+using lc::FlowTypeLaw;
+using lc::kPi;
+using lc::kPiOver6;
+using lc::PowerLaw;
+using lc::RheologyModel;
+
+namespace {
+
+std::vector<RheologyModel> all_models() {
+  const PowerLaw c{0.3, 0.6, 0.5};
+  const PowerLaw e{0.24, 0.35, 0.6};
+  std::vector<RheologyModel> v;
+  for (EnvelopeKind k : {EnvelopeKind::dp, EnvelopeKind::mc, EnvelopeKind::mn, EnvelopeKind::ld}) {
+    v.push_back(RheologyModel::Separable(k, c));
+  }
+  v.push_back(RheologyModel::SeparableWillamWarnke(c, e));
+  v.push_back(RheologyModel::PerFlowType({{-kPiOver6, {0.3, 0.6, 0.5}},
+                                          {-0.2, {0.28, 0.5, 0.5}},
+                                          {0.0, {0.26, 0.45, 0.55}},
+                                          {kPiOver6, {0.22, 0.3, 0.6}}}));
+  v.push_back(RheologyModel::LodeDependentA(Envelope::FromMuTxc(EnvelopeKind::mn, 0.3), 0.6,
+                                            Envelope::WillamWarnke(1.0, 0.7), 0.5));
+  return v;
+}
+
+}  // namespace
+
+TEST(PowerLaw, ValuesDerivativesInverse) {
+  const PowerLaw p{0.3, 0.6, 0.5};
+  EXPECT_DOUBLE_EQ(p.mu(0.0), 0.3);
+  EXPECT_DOUBLE_EQ(p.mu(-1.0), 0.3);
+  EXPECT_NEAR(p.mu(0.01), 0.3 + 0.6 * 0.1, 1e-15);
+  EXPECT_NEAR(p.mu(1e3), 0.3 + 0.6 * std::sqrt(1e3), 1e-12);
+  for (double I : {1e-6, 1e-3, 0.1, 1.0, 1e3}) {
+    const double h = 1e-6 * I;
+    const double fd = (p.mu(I + h) - p.mu(I - h)) / (2 * h);
+    EXPECT_NEAR(p.dmu_dI(I), fd, 1e-6 * std::abs(fd));
+    EXPECT_NEAR(p.I_dmu_dI(I), I * p.dmu_dI(I), 1e-14 * p.I_dmu_dI(I));
+    EXPECT_NEAR(p.inertial_number(p.mu(I)), I, 1e-10 * I);
+  }
+  EXPECT_TRUE(std::isinf(p.dmu_dI(0.0)));  // alpha < 1
+  EXPECT_EQ(p.I_dmu_dI(0.0), 0.0);
+  EXPECT_DOUBLE_EQ((PowerLaw{0.3, 0.6, 1.0}).dmu_dI(0.0), 0.6);
+  EXPECT_DOUBLE_EQ((PowerLaw{0.3, 0.6, 1.5}).dmu_dI(0.0), 0.0);
+  EXPECT_EQ(p.inertial_number(0.3), 0.0);  // no flow at or below mu_c
+  EXPECT_EQ(p.inertial_number(0.1), 0.0);
+  std::string err;
+  EXPECT_TRUE(p.IsValid(&err));
+  EXPECT_FALSE((PowerLaw{0.3, 0.6, 0.0}).IsValid(&err));
+  EXPECT_NE(err.find("alpha"), std::string::npos);
+  EXPECT_FALSE((PowerLaw{-0.1, 0.6, 0.5}).IsValid(&err));
+  EXPECT_NE(err.find("mu_c"), std::string::npos);
+  EXPECT_FALSE((PowerLaw{0.3, NAN, 0.5}).IsValid(&err));
+  EXPECT_NE(err.find("A"), std::string::npos);
+}
+
+TEST(PowerLaw, KernelMatches) {
+  EXPECT_DOUBLE_EQ(lc::kernels::power_law_mu(0.3, 0.6, 0.5, 0.04),
+                   PowerLaw({0.3, 0.6, 0.5}).mu(0.04));
+  EXPECT_DOUBLE_EQ(lc::kernels::power_law_mu(0.3, 0.6, 0.5, 0.0), 0.3);
+}
+
+TEST(RheologyModel, SeparableTableT3) {
+  // note §10 T3 (illustrative mu_c = 0.30, A = 0.60, alpha = 0.5)
+  const double t3[4][5] = {{1e-4, 0.306, 14.09, 0.850, 0.893},
+                           {1e-2, 0.360, 16.41, 0.828, 0.876},
+                           {1e-1, 0.490, 21.81, 0.780, 0.837},
+                           {3e-1, 0.629, 27.44, 0.734, 0.797}};
+  const PowerLaw law{0.3, 0.6, 0.5};
+  const RheologyModel mc = RheologyModel::Separable(EnvelopeKind::mc, law);
+  const RheologyModel mn = RheologyModel::Separable(EnvelopeKind::mn, law);
+  const RheologyModel ld = RheologyModel::Separable(EnvelopeKind::ld, law);
+  for (const auto& r : t3) {
+    const double I = r[0];
+    EXPECT_NEAR(mn.mu(I, -kPiOver6), r[1], 6e-4);
+    EXPECT_NEAR(std::asin(mc.envelope_at(I).sin_phi()) * 180 / kPi, r[2], 6e-3);
+    EXPECT_NEAR(mc.envelope_at(I).psi(), r[3], 6e-4);
+    EXPECT_NEAR(mn.mu(I, kPiOver6) / mn.mu(I, -kPiOver6), r[3], 6e-4);
+    EXPECT_NEAR(ld.mu(I, kPiOver6) / ld.mu(I, -kPiOver6), r[4], 6e-4);
+    // every form agrees with the fixed-I envelope
+    for (double th : {-kPiOver6, -0.3, 0.0, 0.2, kPiOver6}) {
+      EXPECT_NEAR(mn.mu(I, th), mn.envelope_at(I).mu(th), 1e-14);
+      EXPECT_NEAR(mc.mu(I, th), mc.envelope_at(I).mu(th), 1e-14);
+      EXPECT_NEAR(ld.mu(I, th), ld.envelope_at(I).mu(th), 1e-14);
+    }
+  }
+  // the phi-based models predict a Psi falling with I
+  EXPECT_LT(mn.envelope_at(0.3).psi(), mn.envelope_at(1e-4).psi());
+}
+
+TEST(RheologyModel, PartialsMatchFiniteDifferences) {
+  for (const RheologyModel& m : all_models()) {
+    for (double I : {1e-5, 1e-3, 0.05, 0.5}) {
+      for (double x : {-0.999, -0.6, 0.0, 0.4, 0.97}) {
+        const lc::RheologyPoint p = m.evaluate(I, x);
+        const double hI = 1e-5 * I;
+        const double fdI = (m.mu_x(I + hI, x) - m.mu_x(I - hI, x)) / (2 * hI);
+        EXPECT_NEAR(p.dmu_dI, fdI, 1e-5 * std::abs(fdI) + 1e-9)
+            << lc::to_string(m.form()) << " " << lc::to_string(m.envelope_kind()) << " I=" << I
+            << " x=" << x;
+        EXPECT_NEAR(p.I_dmu_dI, I * p.dmu_dI, 1e-12);
+        const double hx = 1e-7;
+        const double fdx = (m.mu_x(I, x + hx) - m.mu_x(I, x - hx)) / (2 * hx);
+        EXPECT_NEAR(p.dmu_dx, fdx, 1e-6 * std::max(1.0, std::abs(fdx)))
+            << lc::to_string(m.form()) << " " << lc::to_string(m.envelope_kind()) << " I=" << I
+            << " x=" << x;
+      }
+    }
+  }
+}
+
+TEST(RheologyModel, ExtremeInertialNumbers) {
+  for (const RheologyModel& m : all_models()) {
+    for (double I : {0.0, 1e-300, 1e-12, 1e3, 1e6}) {
+      for (double x : {-1.0, -0.5, 0.0, 1.0}) {
+        const lc::RheologyPoint p = m.evaluate(I, x);
+        EXPECT_TRUE(std::isfinite(p.mu)) << I;
+        EXPECT_GT(p.mu, 0.0);
+        EXPECT_TRUE(std::isfinite(p.I_dmu_dI)) << I;
+        EXPECT_FALSE(std::isnan(p.dmu_dI)) << lc::to_string(m.form()) << " I=" << I;
+        EXPECT_FALSE(std::isnan(p.dmu_dx)) << lc::to_string(m.form()) << " I=" << I;
+      }
+    }
+  }
+  // phi-based separable models saturate below sqrt3 (documented cut-off)
+  const RheologyModel mn = RheologyModel::Separable(EnvelopeKind::mn, {0.3, 0.6, 0.5});
+  EXPECT_NEAR(mn.mu(1e3, -kPiOver6), lc::kernels::mu_txc_from_sin_phi(lc::kMaxSinPhi), 1e-12);
+  EXPECT_EQ(mn.evaluate(1e3, -1.0).dmu_dI, 0.0);
+  EXPECT_LT(mn.mu(1e3, -kPiOver6), lc::kSqrt3);
+  // DP is not capped
+  EXPECT_NEAR(RheologyModel::Separable(EnvelopeKind::dp, {0.3, 0.6, 0.5}).mu(1e3, 0.0),
+              0.3 + 0.6 * std::sqrt(1e3), 1e-12);
+  // at I = 0 every model gives its quasi-static envelope
+  EXPECT_NEAR(mn.mu(0.0, 0.1), Envelope::FromMuTxc(EnvelopeKind::mn, 0.3).mu(0.1), 1e-15);
+}
+
+TEST(RheologyModel, SeparableWillamWarnkePsiClamped) {
+  const RheologyModel ww = RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.5}, {0.25, 0.3, 0.5});
+  const double I = 0.04;
+  const double mc = 0.3 + 0.6 * 0.2, me = 0.25 + 0.3 * 0.2;
+  EXPECT_NEAR(ww.mu(I, -kPiOver6), mc, 1e-14);
+  EXPECT_NEAR(ww.mu(I, kPiOver6), me, 1e-14);
+  EXPECT_NEAR(ww.envelope_at(I).psi(), me / mc, 1e-14);
+  // TXE law above TXC law: Psi clamped to 1 (DP), dPsi/dI = 0 there
+  const RheologyModel hi = RheologyModel::SeparableWillamWarnke({0.3, 0.1, 0.5}, {0.35, 0.6, 0.5});
+  EXPECT_NEAR(hi.mu(I, kPiOver6), hi.mu(I, -kPiOver6), 1e-14);
+  // TXE law far below: Psi clamped to 1/2 (triangle)
+  const RheologyModel lo = RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.5}, {0.05, 0.0, 0.5});
+  EXPECT_NEAR(lo.mu(I, kPiOver6) / lo.mu(I, -kPiOver6), 0.5, 1e-14);
+  EXPECT_THROW(RheologyModel::SeparableWillamWarnke({0.0, 0.6, 0.5}, {0.2, 0.3, 0.5}),
+               std::invalid_argument);
+  EXPECT_THROW(RheologyModel::Separable(EnvelopeKind::ww, {0.3, 0.6, 0.5}), std::invalid_argument);
+}
+
+TEST(RheologyModel, PerFlowTypeInterpolation) {
+  const std::vector<FlowTypeLaw> laws = {
+      {kPiOver6, {0.22, 0.3, 0.6}}, {-kPiOver6, {0.3, 0.6, 0.5}}, {0.0, {0.26, 0.45, 0.55}}};
+  const RheologyModel m = RheologyModel::PerFlowType(laws);  // unsorted on input
+  for (double I : {0.0, 1e-3, 0.1}) {
+    for (const auto& l : laws) EXPECT_NEAR(m.mu(I, l.theta), l.law.mu(I), 1e-14);
+    // monotone node values -> monotone interpolant, no overshoot
+    double prev = m.mu(I, -kPiOver6);
+    for (int i = 1; i <= 200; ++i) {
+      const double th = -kPiOver6 + i * (2 * kPiOver6) / 200;
+      const double v = m.mu(I, th);
+      EXPECT_LE(v, prev + 1e-15) << I << " " << th;
+      prev = v;
+    }
+    // dmu/dtheta = 3 cos(3 theta) dmu/dx vanishes at the meridians (smooth section)
+    const double h = 1e-6;
+    EXPECT_NEAR((m.mu(I, -kPiOver6 + h) - m.mu(I, -kPiOver6)) / h, 0.0, 1e-4);
+    EXPECT_NEAR((m.mu(I, kPiOver6) - m.mu(I, kPiOver6 - h)) / h, 0.0, 1e-4);
+  }
+  // a local extremum at the middle node is kept (slope 0 there, no overshoot above it)
+  const RheologyModel bump = RheologyModel::PerFlowType(
+      {{-kPiOver6, {0.3, 0.0, 1.0}}, {0.0, {0.5, 0.0, 1.0}}, {kPiOver6, {0.3, 0.0, 1.0}}});
+  for (int i = 0; i <= 100; ++i) {
+    const double th = -kPiOver6 + i * (2 * kPiOver6) / 100;
+    EXPECT_LE(bump.mu(0.0, th), 0.5 + 1e-15);
+    EXPECT_GE(bump.mu(0.0, th), 0.3 - 1e-15);
+  }
+  // two nodes: linear in x = sin 3 theta
+  const RheologyModel two =
+      RheologyModel::PerFlowType({{-kPiOver6, {0.4, 0.0, 1.0}}, {kPiOver6, {0.2, 0.0, 1.0}}});
+  EXPECT_NEAR(two.mu(0.0, 0.0), 0.3, 1e-15);
+  EXPECT_NEAR(two.mu_x(0.0, 0.5), 0.25, 1e-15);
+  // nodes not covering the range: constant beyond the end nodes
+  const RheologyModel part =
+      RheologyModel::PerFlowType({{-0.3, {0.4, 0.0, 1.0}}, {0.3, {0.2, 0.0, 1.0}}});
+  EXPECT_NEAR(part.mu(0.0, -kPiOver6), 0.4, 1e-15);
+  EXPECT_NEAR(part.mu(0.0, kPiOver6), 0.2, 1e-15);
+  // validation
+  EXPECT_THROW(RheologyModel::PerFlowType({{0.0, {0.3, 0.1, 0.5}}}), std::invalid_argument);
+  EXPECT_THROW(RheologyModel::PerFlowType({{0.0, {0.3, 0.1, 0.5}}, {0.0, {0.3, 0.1, 0.5}}}),
+               std::invalid_argument);
+  EXPECT_THROW(RheologyModel::PerFlowType({{0.0, {0.3, 0.1, 0.5}}, {0.6, {0.3, 0.1, 0.5}}}),
+               std::invalid_argument);
+  EXPECT_THROW(RheologyModel::PerFlowType({{0.0, {0.3, 0.1, 0.5}}, {0.2, {0.3, 0.1, -0.5}}}),
+               std::invalid_argument);
+}
+
+TEST(RheologyModel, LodeDependentA) {
+  const Envelope mu_c = Envelope::FromMuTxc(EnvelopeKind::mn, 0.3);
+  const Envelope shape = Envelope::WillamWarnke(1.0, 0.7);
+  const RheologyModel m = RheologyModel::LodeDependentA(mu_c, 0.6, shape, 0.5);
+  const double I = 0.09;
+  EXPECT_NEAR(m.mu(I, -kPiOver6), 0.3 + 0.6 * 0.3, 1e-14);
+  EXPECT_NEAR(m.mu(I, kPiOver6), mu_c.mu_txe() + 0.6 * 0.7 * 0.3, 1e-14);
+  EXPECT_NEAR(m.mu(I, 0.1), mu_c.mu(0.1) + 0.6 * shape.mu(0.1) * 0.3, 1e-14);
+  EXPECT_NEAR(m.mu(0.0, 0.1), mu_c.mu(0.1), 1e-15);
+  EXPECT_EQ(m.a_txc(), 0.6);
+  EXPECT_EQ(m.alpha(), 0.5);
+  EXPECT_THROW(RheologyModel::LodeDependentA(mu_c, -1.0, shape, 0.5), std::invalid_argument);
+  EXPECT_THROW(RheologyModel::LodeDependentA(mu_c, 0.6, shape, 0.0), std::invalid_argument);
+  EXPECT_THROW(RheologyModel::LodeDependentA(mu_c, 0.6, Envelope::MatsuokaNakai(0.0), 0.5),
+               std::invalid_argument);
+}
+
+TEST(RheologyModel, InverseForStressControl) {
+  for (const RheologyModel& m : all_models()) {
+    for (double I : {1e-6, 1e-3, 0.1, 2.0}) {
+      for (double x : {-1.0, 0.0, 0.7}) {
+        const double mu = m.mu_x(I, x);
+        EXPECT_NEAR(m.inertial_number(mu, x), I, 1e-9 * I) << lc::to_string(m.form());
+      }
+    }
+    EXPECT_EQ(m.inertial_number(0.01, 0.0), 0.0);  // below mu_c: no flow
+  }
+}
+
+TEST(RheologyModel, FormStrings) {
+  for (auto f : {lc::RateLawForm::separable, lc::RateLawForm::per_flow_type,
+                 lc::RateLawForm::lode_dependent_a}) {
+    EXPECT_EQ(lc::rate_law_form_from_string(lc::to_string(f)), f);
+  }
+  EXPECT_EQ(lc::to_string(lc::RateLawForm::lode_dependent_a), "lode_dependent_A");
+  EXPECT_THROW(lc::rate_law_form_from_string("powerlaw"), std::invalid_argument);
+  EXPECT_THROW(
+      RheologyModel::PerFlowType({{0.0, {0.3, 0.1, 0.5}}, {0.2, {0.3, 0.1, 0.5}}}).envelope_at(0.1),
+      std::logic_error);
+}

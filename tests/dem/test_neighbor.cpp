@@ -1,0 +1,154 @@
+// Neighbour list in a deforming cell (reference §5): minimum image and completeness in a
+// strongly tilted, non-triangular cell against brute force; history survives rebuilds.
+#include "lode/dem/cell.hpp"
+#include "lode/dem/rng.hpp"
+#include "lode/dem/system.hpp"
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace {
+
+using lode::dem::CounterRng;
+using lode::dem::Particles;
+using lode::dem::RngPurpose;
+using lode::dem::System;
+using lode::dem::SystemOptions;
+constexpr double kPi = 3.14159265358979323846;
+
+// Random overlapping spheres (no relaxation) in cell h.
+Particles RandomParticles(int n, const Eigen::Matrix3d& h, std::uint64_t seed) {
+  Particles p;
+  p.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double d = 0.9 + 0.2 * CounterRng::Uniform(seed, RngPurpose::kDiameter, i);
+    p.id[i] = 1000 + 7 * i;
+    p.radius[i] = d / 2;
+    p.mass[i] = kPi / 6 * d * d * d;
+    Eigen::Vector3d s;
+    for (int k = 0; k < 3; ++k) s[k] = CounterRng::Uniform(seed, RngPurpose::kPosition, i, k);
+    // Some particles far outside the cell: the list must wrap them.
+    Eigen::Vector3d img(static_cast<double>(i % 3) - 1.0, static_cast<double>(i % 5) - 2.0, 0.0);
+    p.position[i] = h * (s + img);
+  }
+  return p;
+}
+
+// Brute-force Hookean repulsion (zero velocities) over an explicit image search, no rounding.
+std::vector<Eigen::Vector3d> BruteForce(const Particles& p, const Eigen::Matrix3d& h) {
+  std::vector<Eigen::Vector3d> f(p.size(), Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      for (int a = -3; a <= 3; ++a)
+        for (int b = -3; b <= 3; ++b)
+          for (int c = -3; c <= 3; ++c) {
+            const Eigen::Vector3d r = p.position[i] - p.position[j] - h * Eigen::Vector3d(a, b, c);
+            const double rs = p.radius[i] + p.radius[j];
+            if (r.squaredNorm() >= rs * rs) continue;
+            const Eigen::Vector3d fij = (rs - r.norm()) * r.normalized();
+            f[i] += fij;
+            f[j] -= fij;
+          }
+  return f;
+}
+
+TEST(Neighbor, MinimumImageInStronglyTiltedGeneralCell) {
+  // Upper-triangular with large tilts, then rotated: a general (non-triangular) H.
+  Eigen::Matrix3d h;
+  h << 1.0, 0.5, -0.45, 0.0, 1.0, 0.5, 0.0, 0.0, 1.0;
+  const Eigen::Matrix3d rot =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  h = rot * h * 8.0;
+  ASSERT_GT(lode::dem::CellMinWidth(h), 2 * 1.35);
+  Particles p = RandomParticles(250, h, 5);
+  SystemOptions opt;
+  opt.contact.mu_s = 0.0;
+  System sys(opt, p, h);
+  // Reference forces with the particles as stored by the system (sorted, wrapped).
+  const auto ref = BruteForce(sys.particles(), h);
+  double scale = 0, err = 0;
+  for (int i = 0; i < sys.size(); ++i) {
+    scale = std::max(scale, ref[i].norm());
+    err = std::max(err, (sys.particles().force[i] - ref[i]).norm());
+  }
+  EXPECT_GT(scale, 0.01);
+  EXPECT_LT(err, 1e-13 * scale * 100);
+  // Same after a pure shear-free deformation of the same lattice (basis change).
+  Eigen::Matrix3i m;
+  m << 1, 1, 0, 0, 1, 0, 0, 0, 1;
+  sys.change_basis(m);
+  sys.setup_forces();
+  err = 0;
+  const auto ref2 = BruteForce(sys.particles(), sys.cell());
+  for (int i = 0; i < sys.size(); ++i)
+    err = std::max(err, (sys.particles().force[i] - ref2[i]).norm());
+  EXPECT_LT(err, 1e-13 * scale * 100);
+}
+
+TEST(Neighbor, CellTooThinIsAnError) {
+  Eigen::Matrix3d h = Eigen::Matrix3d::Identity() * 8.0;
+  Particles p = RandomParticles(50, h, 2);
+  h(2, 2) = 2.0;  // w_min = 2 < 2 r_list
+  SystemOptions opt;
+  EXPECT_THROW(System(opt, p, h), std::runtime_error);
+}
+
+System ShearedFrictional(bool sort) {
+  SystemOptions opt;
+  opt.particles = 400;
+  opt.seed = 21;
+  opt.volume_fraction = 0.6;
+  opt.contact.mu_s = 0.5;
+  opt.spatial_sort = sort;
+  System sys(opt);
+  Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
+  l(0, 1) = 5e-3;
+  sys.set_velocity_gradient(l);
+  sys.run(300);
+  return sys;
+}
+
+// A forced extra rebuild (re-sort, new pair slots) must not change the dynamics beyond
+// round-off: histories are carried by particle identity. Losing them would change forces at
+// the 1e-2 level within a few steps.
+TEST(Neighbor, HistorySurvivesRebuild) {
+  System a = ShearedFrictional(true);
+  System b = ShearedFrictional(true);
+  // Histories of all touching pairs before/after a forced rebuild.
+  std::vector<std::pair<std::int64_t, std::int64_t>> pairs;
+  const auto& p = b.particles();
+  for (int i = 0; i < b.size(); ++i)
+    for (int j = i + 1; j < b.size(); ++j)
+      if (b.history(p.id[i], p.id[j]).norm() > 0) pairs.emplace_back(p.id[i], p.id[j]);
+  ASSERT_GT(pairs.size(), 50u);
+  const std::int64_t builds = b.counters().list_builds;
+  b.set_cell(b.cell(), false);  // forces a rebuild with nothing else changed
+  b.setup_forces();             // rebuild happens here (setup: no history increment)
+  ASSERT_EQ(b.counters().list_builds, builds + 1);
+  // setup may apply the Coulomb reset with full-step velocities; compare to a, which gets the
+  // same setup pass without the rebuild.
+  a.setup_forces();
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const Eigen::Vector3d ha = a.history(pairs[k].first, pairs[k].second);
+    const Eigen::Vector3d hb = b.history(pairs[k].first, pairs[k].second);
+    EXPECT_GT(hb.norm(), 0.0) << k;
+    EXPECT_LT((ha - hb).norm(), 1e-15 + 1e-12 * ha.norm()) << k;
+  }
+  a.run(200, 0, true);
+  b.run(200, 0, true);
+  const double pa = a.last_stress().pressure(), pb = b.last_stress().pressure();
+  EXPECT_NEAR(pa, pb, 1e-8 * pa);
+}
+
+TEST(Neighbor, SortingDoesNotChangeThePhysics) {
+  System a = ShearedFrictional(true);
+  System b = ShearedFrictional(false);
+  a.run(100, 0, true);
+  b.run(100, 0, true);
+  EXPECT_NEAR(a.last_stress().pressure(), b.last_stress().pressure(),
+              1e-8 * a.last_stress().pressure());
+}
+
+}  // namespace

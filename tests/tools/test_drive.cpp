@@ -1,0 +1,211 @@
+// End-to-end tests of `lode drive` (tools/src/cmd_drive.cpp): TXC, TXE, simple-shear and rest
+// paths with no NaN, the extreme-state flags, the pressure update with a bulk modulus, the
+// stress against the law evaluated directly, and clear errors for bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "lode/constitutive/model_file.hpp"
+#include "lode/constitutive/tensorial.hpp"
+#include "run_command.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using lode::testing::lode_command;
+using lode::testing::run_command;
+
+const std::string kModelWW = std::string(LODE_SOURCE_DIR) + "/tests/capi/model_ww.json";
+const std::string kModelMC = std::string(LODE_SOURCE_DIR) + "/tests/capi/model_mc.json";
+
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int col(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+  double num(std::size_t r, const std::string& name) const {
+    return std::stod(rows.at(r).at(col(name)));
+  }
+  const std::string& str(std::size_t r, const std::string& name) const {
+    return rows.at(r).at(col(name));
+  }
+};
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+Table read_table(const fs::path& p) {
+  Table t;
+  std::ifstream in(p);
+  std::string line;
+  if (!std::getline(in, line)) return t;
+  t.header = split(line);
+  while (std::getline(in, line)) t.rows.push_back(split(line));
+  return t;
+}
+
+class DriveTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ =
+        fs::path(LODE_TEST_BINARY_DIR) /
+        ("drive_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  fs::path write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  lode::testing::CommandResult drive(const std::string& model, const fs::path& path,
+                                     const std::string& extra = "") {
+    out_ = dir_ / "out.csv";
+    return run_command(lode_command() + " drive --model '" + model + "' --path '" + path.string() +
+                       "' --out '" + out_.string() + "' " + extra);
+  }
+  fs::path dir_, out_;
+};
+
+// Every numeric column of every row is finite (tangent_cond may be inf only when flagged).
+void expect_finite(const Table& t) {
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    ASSERT_EQ(t.rows[r].size(), t.header.size()) << "row " << r;
+    for (std::size_t c = 0; c + 2 < t.header.size(); ++c) {
+      const std::string& v = t.rows[r][c];
+      if (t.header[c] == "tangent_cond") continue;
+      EXPECT_TRUE(std::isfinite(std::stod(v))) << t.header[c] << " row " << r << " = " << v;
+    }
+  }
+}
+
+TEST_F(DriveTest, TxcTxeShearAndRestPathsHaveNoNaN) {
+  const double a = 0.01 / std::sqrt(3.0);  // eps_S = 0.01
+  std::ostringstream path;
+  path.precision(17);
+  path << "# TXC, TXE, simple shear, rest\n"
+       << "dt,L11,L12,L13,L21,L22,L23,L31,L32,L33,steps\n"
+       << "0.01," << a << ",0,0,0," << a << ",0,0,0," << -2 * a << ",5\n"
+       << "0.01," << 2 * a << ",0,0,0," << -a << ",0,0,0," << -a << ",5\n"
+       << "0.01,0,0.02,0,0,0,0,0,0,0,5\n"
+       << "0.01,0,0,0,0,0,0,0,0,0,5\n";
+  const auto r = drive(kModelWW, write("path.csv", path.str()), "--pressure 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Table t = read_table(out_);
+  ASSERT_EQ(t.rows.size(), 20u);
+  expect_finite(t);
+  // Pressure held (K = 0); theta_D of the first three segments; TXC stronger than TXE.
+  for (std::size_t i = 0; i < 20; ++i) EXPECT_DOUBLE_EQ(t.num(i, "P"), 2.0);
+  EXPECT_NEAR(t.num(0, "theta_D_rad"), -M_PI / 6, 1e-7);
+  EXPECT_NEAR(t.num(5, "theta_D_rad"), M_PI / 6, 1e-7);
+  EXPECT_NEAR(t.num(10, "theta_D_rad"), 0.0, 1e-12);
+  EXPECT_NEAR(t.num(0, "eps_S"), 0.01, 1e-15);
+  EXPECT_NEAR(t.num(10, "eps_S"), 0.01, 1e-15);
+  EXPECT_GT(t.num(0, "mu"), t.num(5, "mu"));
+  EXPECT_NEAR(t.num(0, "I"), 0.01 * std::sqrt(1.0 / 2.0), 1e-15);
+  for (std::size_t i = 0; i < 15; ++i) {
+    EXPECT_EQ(t.str(i, "status"), "ok") << i;
+    EXPECT_TRUE(std::isfinite(t.num(i, "tangent_cond")) && t.num(i, "tangent_cond") >= 1.0);
+  }
+  for (std::size_t i = 15; i < 20; ++i) {
+    EXPECT_EQ(t.str(i, "status"), "at_rest") << i;
+    EXPECT_NE(t.str(i, "flags").find("rest"), std::string::npos) << i;
+    EXPECT_NEAR(t.num(i, "T11"), -2.0, 1e-12);
+    EXPECT_EQ(t.num(i, "T12"), 0.0);
+  }
+  // Simple shear carries T12 > 0 (tension positive, v_x = gamma y, gamma > 0).
+  EXPECT_GT(t.num(10, "T12"), 0.0);
+
+  // The sidecar records the command and the summary.
+  std::ifstream side(out_.string() + ".json");
+  std::stringstream ss;
+  ss << side.rdbuf();
+  EXPECT_NE(ss.str().find("\"rest\": 5"), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find(" drive --model"), std::string::npos);
+}
+
+TEST_F(DriveTest, StressEqualsTheLawAtEveryStep) {
+  // Strain-increment form with a bulk modulus: P evolves as P - K tr(de).
+  const auto path = write("path.csv",
+                          "dt,de11,de22,de33,de12,steps\n"
+                          "0.02,1e-4,2e-4,-6e-4,3e-4,4\n");
+  const auto r = drive(kModelWW, path, "--pressure 1 --bulk-modulus 50");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Table t = read_table(out_);
+  ASSERT_EQ(t.rows.size(), 4u);
+  const auto law =
+      lode::constitutive::make_tensorial_law(lode::constitutive::load_model_file(kModelWW));
+  lode::constitutive::Mat3 D;
+  D << 1e-4, 3e-4, 0, 3e-4, 2e-4, 0, 0, 0, -6e-4;
+  D /= 0.02;
+  double p = 1.0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    p -= 50.0 * (1e-4 + 2e-4 - 6e-4);
+    EXPECT_NEAR(t.num(i, "P"), p, 1e-13);
+    const auto e = law.evaluate(D, p);
+    EXPECT_NEAR(t.num(i, "T11"), e.stress(0, 0), 1e-13);
+    EXPECT_NEAR(t.num(i, "T33"), e.stress(2, 2), 1e-13);
+    EXPECT_NEAR(t.num(i, "T12"), e.stress(0, 1), 1e-13);
+    EXPECT_NEAR(t.num(i, "I"), e.inertial_number, 1e-13);
+  }
+}
+
+TEST_F(DriveTest, FlagsMohrCoulombCornersAndSeparation) {
+  const double a = 0.01 / std::sqrt(3.0);
+  std::ostringstream path;
+  path.precision(17);
+  path << "dt,L11,L22,L33,steps\n"
+       << "0.01," << a << "," << a << "," << -2 * a << ",2\n"  // TXC: on an MC corner
+       << "0.01,0.01,0,-0.01,2\n"                              // pure shear: a face
+       << "0.01,1,1,1,1\n";                                    // strong expansion
+  const auto r = drive(kModelMC, write("path.csv", path.str()), "--bulk-modulus 100");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Table t = read_table(out_);
+  ASSERT_EQ(t.rows.size(), 5u);
+  expect_finite(t);
+  EXPECT_NE(t.str(0, "flags").find("corner"), std::string::npos);
+  EXPECT_EQ(t.str(2, "flags").find("corner"), std::string::npos);
+  EXPECT_EQ(t.str(4, "status"), "separated");
+  EXPECT_LT(t.num(4, "P"), 0.0);
+  EXPECT_EQ(t.num(4, "T11"), 0.0);
+}
+
+TEST_F(DriveTest, BadInputGivesClearErrors) {
+  auto r = drive(kModelWW, write("p1.csv", "dt,L11,L22\n0.01,0.1\n"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("p1.csv:2"), std::string::npos) << r.err;
+  r = drive(kModelWW, write("p2.csv", "dt,L11,de11\n0.01,0.1,0\n"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("either"), std::string::npos) << r.err;
+  r = drive(kModelWW, write("p3.csv", "dt,L11,Lxx\n0.01,0.1,0\n"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("Lxx"), std::string::npos) << r.err;
+  r = drive(kModelWW, write("p4.csv", "dt,L11\n0.01,nan\n"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("column 2"), std::string::npos) << r.err;
+  r = drive("/nonexistent/model.json", write("p5.csv", "dt,L11\n0.01,0.1\n"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("/nonexistent/model.json"), std::string::npos) << r.err;
+  r = drive(kModelWW, write("p6.csv", "dt,L11\n0.01,0.1\n"), "--pressure -1");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = run_command(lode_command() + " drive --model '" + kModelWW + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}
+
+}  // namespace

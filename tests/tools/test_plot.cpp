@@ -1,0 +1,171 @@
+// `lode plot` end to end on a tiny synthetic dataset (issue 7): every figure file is written
+// and non-empty, and the figure specification carries the right physics (three-fold symmetry
+// of the envelope, TXC fit through the TXC data, the generator's non-codirectionality).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
+
+#include "test_plot_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using lode::testing::fresh_dir;
+using lode::testing::lode_command;
+using lode::testing::quoted;
+using lode::testing::read_text_file;
+using lode::testing::run_command;
+using nlohmann::json;
+
+// Two μ_s, three I, TXC/shear/TXE (+ simple shear): the smallest grid every figure needs.
+fs::path make_dataset(const fs::path& dir, const std::string& extra = "") {
+  const fs::path csv = dir / "data.csv";
+  const auto r = run_command(lode_command() + " synthetic-dataset --out " + quoted(csv) +
+                             " --mu-s 0.2,0.4 --inertial-numbers 0.004,0.02,0.1 "
+                             "--lode-angles -30,-15,0,15,30 --model-out " +
+                             quoted(dir / "model.json") + " " + extra);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return csv;
+}
+
+const json& figure(const json& spec, const std::string& name) {
+  for (const auto& f : spec["figures"])
+    if (f["name"] == name) return f;
+  throw std::runtime_error("no figure " + name);
+}
+
+TEST(Plot, WritesEveryFigureNonEmpty) {
+  if (!lode::testing::matplotlib_available()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
+  const auto dir = fresh_dir("plot_png");
+  const auto csv = make_dataset(dir);
+  const auto out = dir / "fig";
+  const auto r = run_command(lode_command() + " plot --data " + quoted(csv) + " --model " +
+                             quoted(dir / "model.json") + " --out-dir " + quoted(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const std::string stem :
+       {"envelope_polar_mus0.2", "mu_of_I_mus0.2", "mu_of_theta_mus0.2", "envelope_polar_mus0.4",
+        "mu_of_I_mus0.4", "mu_of_theta_mus0.4", "psi_of_I", "codirectionality"}) {
+    const auto png = out / (stem + ".png");
+    ASSERT_TRUE(fs::exists(png)) << png;
+    const std::string bytes = read_text_file(png);
+    EXPECT_GT(bytes.size(), 10000u) << png;  // a 3.4 in, 300 dpi figure, not an empty canvas
+    EXPECT_EQ(bytes.substr(1, 3), "PNG") << png;
+    EXPECT_NE(r.out.find(png.string()), std::string::npos) << "printed list: " << r.out;
+  }
+}
+
+TEST(Plot, SvgFormat) {
+  if (!lode::testing::matplotlib_available()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
+  const auto dir = fresh_dir("plot_svg");
+  const auto csv = make_dataset(dir);
+  const auto r = run_command(lode_command() + " plot --data " + quoted(csv) + " --out-dir " +
+                             quoted(dir / "fig") + " --format svg");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string svg = read_text_file(dir / "fig" / "psi_of_I.svg");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+}
+
+// The physics lives in the spec that lode writes next to the figures.
+TEST(Plot, SpecHasTheSymmetryAndPhysics) {
+  if (!lode::testing::matplotlib_available()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
+  const auto dir = fresh_dir("plot_spec");
+  const auto csv = make_dataset(dir);
+  const auto r = run_command(lode_command() + " plot --data " + quoted(csv) + " --out-dir " +
+                             quoted(dir / "fig"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json spec = json::parse(read_text_file(dir / "fig" / "figures_spec.json"));
+
+  // envelope_polar: the measured sector lies in [0, 60°] from TXC; each curve is symmetric
+  // under φ -> 120° - φ and φ -> φ + 120°; MC and DP fitted at TXC agree at TXC.
+  const json& polar = figure(spec, "envelope_polar_mus0.2");
+  EXPECT_EQ(polar["kind"], "polar");
+  const double third = 2 * std::numbers::pi / 3;
+  int curves = 0;
+  std::vector<double> at_txc;
+  for (const auto& s : polar["series"]) {
+    if (s["style"] == "points" && !s.contains("open")) {
+      for (double phi : s["x"]) {
+        EXPECT_GE(phi, -1e-12);
+        EXPECT_LE(phi, std::numbers::pi / 3 + 1e-12);
+      }
+    }
+    if (s["style"] != "line") continue;
+    ++curves;
+    const auto& x = s["x"];
+    const auto& y = s["y"];
+    ASSERT_EQ(x.size(), 721u);  // 0.5° steps over the full circle
+    for (std::size_t i = 0; i + 240 < x.size(); i += 7) {
+      EXPECT_NEAR(x[i + 240].get<double>() - x[i].get<double>(), third, 1e-12);
+      EXPECT_NEAR(y[i + 240].get<double>(), y[i].get<double>(), 1e-12);  // period 120°
+      if (i <= 240) EXPECT_NEAR(y[240 - i].get<double>(), y[i].get<double>(), 1e-12);  // mirror
+    }
+    at_txc.push_back(y[0].get<double>());
+    // Above the TXE radius at TXC: strength is largest in compression.
+    EXPECT_GT(y[0].get<double>(), y[120].get<double>());
+  }
+  EXPECT_EQ(curves, 4);  // MC and DP at the lowest and highest I
+  ASSERT_EQ(at_txc.size(), 4u);
+  EXPECT_NEAR(at_txc[0], at_txc[1], 1e-9);  // MC and DP through the same μ_TXC
+  EXPECT_NEAR(at_txc[2], at_txc[3], 1e-9);
+  EXPECT_GT(at_txc[2], at_txc[0]);  // rate strengthening: higher I, larger μ
+
+  // codirectionality: θ_D − θ_σ of the generator, (1 + 20 √I)° cos 3θ_D (cmd_synthetic.cpp).
+  const json& codir = figure(spec, "codirectionality");
+  int series = 0;
+  for (const auto& s : codir["series"]) {
+    ++series;
+    EXPECT_EQ(s["x"].size(), 5u);
+    for (std::size_t k = 0; k < s["x"].size(); ++k) {
+      const double theta_d = s["x"][k];
+      const double y = s["y"][k];
+      if (std::abs(std::abs(theta_d) - 30.0) < 1e-9) EXPECT_NEAR(y, 0.0, 1e-3);
+      if (std::abs(theta_d) < 1e-9) EXPECT_GT(y, 1.0);
+    }
+  }
+  EXPECT_EQ(series, 6);  // 2 μ_s × 3 I
+
+  // mu_of_theta: five model curves at each of the two I.
+  int lines = 0;
+  for (const auto& s : figure(spec, "mu_of_theta_mus0.4")["series"]) lines += s["style"] == "line";
+  EXPECT_EQ(lines, 10);
+}
+
+TEST(Plot, BadFormatIsAUsageError) {
+  const auto dir = fresh_dir("plot_bad");
+  const auto csv = make_dataset(dir);
+  const auto r = run_command(lode_command() + " plot --data " + quoted(csv) + " --out-dir " +
+                             quoted(dir / "fig") + " --format bmp");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--format"), std::string::npos) << r.err;
+}
+
+TEST(Plot, MissingDatasetIsARuntimeError) {
+  const auto dir = fresh_dir("plot_missing");
+  const auto r = run_command(lode_command() + " plot --data " + quoted(dir / "none.csv") +
+                             " --out-dir " + quoted(dir / "fig"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("none.csv"), std::string::npos) << r.err;
+}
+
+TEST(Plot, MissingMatplotlibSaysHowToInstall) {
+  // An interpreter without matplotlib: the message names the Debian packages.
+  const auto dir = fresh_dir("plot_nompl");
+  const auto csv = make_dataset(dir);
+  const fs::path fake = dir / "python-without-matplotlib";
+  {
+    std::ofstream f(fake);
+    f << "#!/bin/sh\nexit 1\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  const auto r = run_command(lode_command() + " plot --data " + quoted(csv) + " --out-dir " +
+                             quoted(dir / "fig") + " --python " + quoted(fake));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("python3-matplotlib"), std::string::npos) << r.err;
+}
+
+}  // namespace

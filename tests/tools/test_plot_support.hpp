@@ -1,0 +1,33 @@
+#pragma once
+// Shared by test_plot.cpp and test_report.cpp (named test_plot_* so it sits with its owner): a temporary folder, a synthetic dataset made by
+// `lode synthetic-dataset` (so no numbers are typed in), and the matplotlib check.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "run_command.hpp"
+
+namespace lode::testing {
+
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(LODE_TEST_BINARY_DIR) / ("figures_" + name);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir);
+  return dir;
+}
+
+inline std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+// Debian's interpreter is the one `lode plot` uses by default.
+inline bool matplotlib_available() {
+  return run_command("/usr/bin/python3 -c 'import matplotlib, numpy' >/dev/null").exit_code == 0;
+}
+
+inline constexpr const char* kNoMatplotlib =
+    "matplotlib is not importable by /usr/bin/python3, so `lode plot` cannot draw; install "
+    "Debian's python3-matplotlib python3-numpy (tools/setup-deps.sh) to run this test";
+
+}  // namespace lode::testing

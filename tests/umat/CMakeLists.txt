@@ -1,0 +1,50 @@
+# Tests of the UMAT shared library (label umat):
+#   umat.link_interface  liblode_umat.so needs no Ceres/NLopt/OpenMP and exports umat_
+#   umat.fortran_driver  gfortran program calling umat_ through triaxial and shear paths
+#   umat.vs_eval         the driver's stresses against `lode eval` at the same D and P
+# The Fortran tests are skipped cleanly when LODE_BUILD_FORTRAN_TESTS is OFF or no Fortran
+# compiler is found.
+if(NOT TARGET lode_umat)
+  return()
+endif()
+
+add_test(NAME umat.link_interface
+  COMMAND "${CMAKE_COMMAND}" -DLIBRARY=$<TARGET_FILE:lode_umat> -DOBJDUMP=${CMAKE_OBJDUMP}
+          -DNM=${CMAKE_NM} -P "${CMAKE_CURRENT_SOURCE_DIR}/check_link_interface.cmake")
+set_tests_properties(umat.link_interface PROPERTIES LABELS umat TIMEOUT 60)
+
+if(NOT LODE_BUILD_FORTRAN_TESTS)
+  message(STATUS "lode: gfortran UMAT tests off (LODE_BUILD_FORTRAN_TESTS=OFF)")
+  return()
+endif()
+include(CheckLanguage)
+check_language(Fortran)
+if(NOT CMAKE_Fortran_COMPILER)
+  message(STATUS "lode: no Fortran compiler found; the gfortran UMAT tests are skipped")
+  return()
+endif()
+enable_language(Fortran)
+
+add_executable(lode_umat_driver umat_driver.f90)
+target_link_libraries(lode_umat_driver PRIVATE lode::umat)
+target_compile_options(lode_umat_driver PRIVATE -Wall -Wextra -Wno-compare-reals -fimplicit-none
+                       $<$<BOOL:${LODE_WERROR}>:-Werror>)
+set(_lode_umat_csv "${CMAKE_CURRENT_BINARY_DIR}/umat_increments.csv")
+add_test(NAME umat.fortran_driver COMMAND lode_umat_driver "${_lode_umat_csv}")
+set_tests_properties(umat.fortran_driver PROPERTIES
+  LABELS umat TIMEOUT 120
+  ENVIRONMENT "LODE_UMAT_MODEL=${PROJECT_SOURCE_DIR}/tests/capi/model_ww.json"
+  FIXTURES_SETUP lode_umat_increments)
+
+if(TARGET lode)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_executable(lode_umat_vs_eval compare_with_eval.cpp)
+  target_include_directories(lode_umat_vs_eval PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
+  target_link_libraries(lode_umat_vs_eval PRIVATE nlohmann_json::nlohmann_json)
+  lode_set_warnings(lode_umat_vs_eval)
+  add_test(NAME umat.vs_eval
+    COMMAND lode_umat_vs_eval "${_lode_umat_csv}" $<TARGET_FILE:lode>
+            "${PROJECT_SOURCE_DIR}/tests/capi/model_ww.json")
+  set_tests_properties(umat.vs_eval PROPERTIES
+    LABELS umat TIMEOUT 120 FIXTURES_REQUIRED lode_umat_increments)
+endif()

@@ -1,0 +1,214 @@
+// `lode dem run`: one steady-state DEM point (SPEC §3) for simple shear or an irrotational
+// flow of any Lode angle (generalized Kraynik–Reinelt cell), written as a JSON run record.
+// Protocol and record keys: dem/include/lode/dem/protocol.hpp, run_record.hpp,
+// docs/flow_types.md.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "command.hpp"
+#include "lode/dem/checkpoint.hpp"
+#include "lode/dem/fidelity.hpp"
+#include "lode/dem/protocol.hpp"
+#include "lode/dem/run_record.hpp"
+
+namespace lode::tools {
+namespace {
+
+struct DemRunCli {
+  std::string flow = "simple-shear";
+  std::optional<double> theta_deg;
+  double inertial_number = 0.0;
+  double mu_s = 0.0;
+  std::string fidelity = "quick";
+  std::optional<int> particles;
+  std::optional<double> target_pressure, dt, equilibration_strain, equilibration_time,
+      window_start, window_end;
+  std::optional<int> blocks, sample_interval;
+  std::uint64_t seed = 1;
+  int threads = 1;
+  std::string contact_velocity = "peculiar";
+  double skin = 0.25;
+  double max_overlap = 0.25;
+  double barostat_max_rate = 1.0;
+  double barostat_max_step = 1e-3;
+  std::string checkpoint;
+  std::int64_t checkpoint_every = 0;
+  bool resume = false;
+  bool keep_checkpoint = false;
+  bool quiet = false;
+  double progress_interval = 5.0;
+  std::string out;
+};
+
+CLI::App* FindOrCreateDem(CLI::App& parent) {
+  CLI::App* dem = nullptr;
+  for (auto* s : parent.get_subcommands([](CLI::App* a) { return a->get_name() == "dem"; })) {
+    dem = s;
+  }
+  if (!dem) {
+    dem = parent.add_subcommand("dem", "Discrete-element simulations");
+    dem->require_subcommand(1);
+  }
+  return dem;
+}
+
+dem::RunOptions ToRunOptions(const DemRunCli& c) {
+  dem::RunOptions o;
+  if (c.flow == "simple-shear") {
+    if (c.theta_deg) throw UsageError("--theta-deg applies to --flow lode only");
+    o.flow = dem::FlowKind::kSimpleShear;
+  } else {
+    o.flow = dem::FlowKind::kLode;
+    double alias_theta = 0.0;
+    if (c.flow == "txc") alias_theta = -30.0;
+    if (c.flow == "txe") alias_theta = 30.0;
+    if (c.flow == "lode") {
+      if (!c.theta_deg) throw UsageError("--flow lode needs --theta-deg");
+      o.theta_deg = *c.theta_deg;
+    } else {
+      if (c.theta_deg && *c.theta_deg != alias_theta) {
+        throw UsageError("--theta-deg contradicts --flow " + c.flow);
+      }
+      o.theta_deg = alias_theta;
+    }
+  }
+  o.flow_name = c.flow;
+  o.inertial_number = c.inertial_number;
+  o.mu_s = c.mu_s;
+  const auto preset = dem::FidelityPreset(c.fidelity);
+  if (!preset) throw UsageError("--fidelity: unknown preset '" + c.fidelity + "'");
+  o.fidelity = *preset;
+  dem::Fidelity& f = o.fidelity;
+  bool overridden = false;
+  auto take = [&](const auto& opt, auto& field) {
+    if (opt) {
+      field = *opt;
+      overridden = true;
+    }
+  };
+  take(c.particles, f.particles);
+  take(c.target_pressure, f.target_pressure);
+  take(c.dt, f.timestep);
+  take(c.equilibration_strain, f.equilibration_strain);
+  take(c.equilibration_time, f.equilibration_time);
+  take(c.window_start, f.window_start);
+  take(c.window_end, f.window_end);
+  take(c.blocks, f.blocks);
+  take(c.sample_interval, f.sample_interval);
+  if (overridden) f.name = c.fidelity + "+overrides";
+  o.seed = c.seed;
+  o.threads = c.threads;
+  if (!dem::ParseContactVelocity(c.contact_velocity, &o.contact_velocity)) {
+    throw UsageError("--contact-velocity must be peculiar or full");
+  }
+  o.skin = c.skin;
+  o.max_overlap = c.max_overlap;
+  o.barostat_max_rate = c.barostat_max_rate;
+  o.barostat_max_step = c.barostat_max_step;
+  o.checkpoint_path = c.checkpoint.empty() ? c.out + ".ckpt" : c.checkpoint;
+  o.checkpoint_every = c.checkpoint_every;
+  o.resume = c.resume;
+  o.progress_interval = c.progress_interval;
+  std::string error;
+  if (!o.IsValid(&error)) throw UsageError(error);
+  return o;
+}
+
+void Run(const DemRunCli& c) {
+  const dem::RunOptions o = ToRunOptions(c);
+  {
+    // Fail early (exit 2) if the output folder does not exist.
+    const auto parent = std::filesystem::path(c.out).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+      throw UsageError("--out: folder " + parent.string() + " does not exist");
+    }
+  }
+  dem::ProgressCallback progress;
+  if (!c.quiet) {
+    progress = [](const dem::RunProgress& p) {
+      std::fprintf(stderr,
+                   "lode dem run: step %lld/%lld strain %.3f%s mu %.4f P %.3e wall %.0f s "
+                   "ETA %.0f s\n",
+                   static_cast<long long>(p.step), static_cast<long long>(p.total_steps_estimate),
+                   p.strain, p.equilibrated ? "" : " (equilibrating)", p.mu, p.pressure,
+                   p.wall_seconds, p.eta_seconds);
+    };
+  }
+  const dem::RunSummary s = dem::RunSteadyState(o, progress);
+  dem::WriteFileAtomic(c.out, dem::RunRecordJson(o, s, invocation()));
+  if (!c.keep_checkpoint && !o.checkpoint_path.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(o.checkpoint_path, ec);
+  }
+  if (!c.quiet) std::fprintf(stderr, "lode dem run: %s\n", s.BriefReport().c_str());
+}
+
+void Setup(CLI::App& parent) {
+  CLI::App* dem = FindOrCreateDem(parent);
+  auto c = std::make_shared<DemRunCli>();
+  CLI::App* run = dem->add_subcommand(
+      "run",
+      "Run one steady-state DEM point (SPEC §3) and write its JSON run record.\n"
+      "Flows: simple-shear (Lees-Edwards), lode --theta-deg T (T in [-30, 30]; -30 = TXC), "
+      "txc, pure-shear, txe (generalized Kraynik-Reinelt cell). Presets: smoke, quick, "
+      "standard, paper; every knob can be overridden.");
+  run->add_option("--flow", c->flow, "simple-shear | lode | txc | pure-shear | txe")
+      ->check(CLI::IsMember({"simple-shear", "lode", "txc", "pure-shear", "txe"}))
+      ->capture_default_str();
+  run->add_option("--theta-deg", c->theta_deg, "Lode angle of the flow, degrees (-30 = TXC)");
+  run->add_option("--inertial-number", c->inertial_number, "target inertial number I")
+      ->required();
+  run->add_option("--mu-s", c->mu_s, "sliding friction coefficient")->required();
+  run->add_option("--fidelity", c->fidelity, "preset: smoke | quick | standard | paper")
+      ->capture_default_str();
+  run->add_option("--particles", c->particles, "override: number of particles N");
+  run->add_option("--target-pressure", c->target_pressure, "override: P_T (k/a)");
+  run->add_option("--dt", c->dt, "override: time step (tau)");
+  run->add_option("--equilibration-strain", c->equilibration_strain,
+                  "override: strain eps_S of phase 2 (T_B = 0.2 tau)");
+  run->add_option("--equilibration-time", c->equilibration_time,
+                  "override: minimum time of phase 2 (tau)");
+  run->add_option("--window-start", c->window_start, "override: averaging starts (eps_S)");
+  run->add_option("--window-end", c->window_end, "override: averaging and run end (eps_S)");
+  run->add_option("--blocks", c->blocks, "override: number of averaging blocks");
+  run->add_option("--sample-interval", c->sample_interval,
+                  "override: steps between stress samples / barostat updates");
+  run->add_option("--seed", c->seed, "random seed of the initial state")->capture_default_str();
+  run->add_option("--threads", c->threads, "OpenMP threads")->capture_default_str();
+  run->add_option("--contact-velocity", c->contact_velocity,
+                  "peculiar (paper, LAMMPS remap x) | full (adds L r_ij, remap v)")
+      ->capture_default_str();
+  run->add_option("--skin", c->skin, "neighbour-list skin (a)")->capture_default_str();
+  run->add_option("--max-overlap", c->max_overlap,
+                  "blow-up bound: overlap / smaller diameter")
+      ->capture_default_str();
+  run->add_option("--barostat-max-rate", c->barostat_max_rate,
+                  "barostat cap: linear rate <= this x eps_dot_S")
+      ->capture_default_str();
+  run->add_option("--barostat-max-step", c->barostat_max_step,
+                  "barostat cap: |s - 1| per update")
+      ->capture_default_str();
+  run->add_option("--checkpoint", c->checkpoint, "checkpoint file (default: OUT.ckpt)");
+  run->add_option("--checkpoint-every", c->checkpoint_every,
+                  "write a checkpoint every N steps (0: never)")
+      ->capture_default_str();
+  run->add_flag("--resume", c->resume,
+                "continue from the checkpoint if it exists (else start fresh)");
+  run->add_flag("--keep-checkpoint", c->keep_checkpoint,
+                "keep the checkpoint after a successful run");
+  run->add_option("--progress-interval", c->progress_interval, "seconds between progress lines")
+      ->capture_default_str();
+  run->add_flag("--quiet", c->quiet, "no progress or summary on stderr");
+  run->add_option("--out", c->out, "run record (JSON), written atomically")->required();
+  run->callback([c] { Run(*c); });
+}
+
+}  // namespace
+
+LODE_REGISTER_COMMAND(Setup, 20);
+
+}  // namespace lode::tools

@@ -1,0 +1,162 @@
+// `lode fit`: calibrate the rate law and the five envelope models against a dataset, print the
+// brief report table, write the model file (constitutive library format, `lode eval --model`
+// reads it) and optionally the full report (Markdown) and a JSON report.
+//
+// Which model goes into --out: with --tolerance, the cheapest model that meets it over the
+// scene's (I, θ_σ) range (refitted on the runs in that range, least squares); if none meets it,
+// the most accurate one, with a warning on stderr. Without --tolerance, the best-ranked surface.
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "lode/calibration/dataset.hpp"
+#include "lode/calibration/fit.hpp"
+#include "lode/constitutive/envelope.hpp"
+
+namespace {
+
+using lode::tools::UsageError;
+namespace cal = lode::calibration;
+namespace con = lode::constitutive;
+
+struct FitCliOptions {
+  std::string data;
+  std::string models = "dp,mc,ww,mn,ld";
+  std::string protocol = "least-squares";
+  double tolerance_pct = 0.0;
+  double i_min = 0.0;
+  double i_max = 1e300;
+  double theta_min_deg = -30.0;
+  double theta_max_deg = 30.0;
+  double mu_s = -1.0;
+  std::string robust = "none";
+  bool allow_missing_sidecar = false;
+  std::string out;
+  std::string report;
+  std::string json;
+};
+
+void WriteFile(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw std::runtime_error("cannot write " + path);
+    out << text;
+    if (!out.flush()) throw std::runtime_error("write failed: " + path);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  }
+}
+
+void RunFit(const FitCliOptions& c) {
+  cal::FitOptions o;
+  o.models.clear();
+  std::stringstream ss(c.models);
+  for (std::string m; std::getline(ss, m, ',');) {
+    try {
+      o.models.push_back(con::envelope_kind_from_string(m));
+    } catch (const std::invalid_argument&) {
+      throw UsageError("--models: unknown model '" + m + "' (valid: dp, mc, ww, mn, ld)");
+    }
+  }
+  try {
+    o.protocol = cal::fit_protocol_from_string(c.protocol);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--protocol: ") + e.what());
+  }
+  if (c.robust == "huber") {
+    o.robust_loss = cal::RobustLoss::huber;
+  } else if (c.robust == "cauchy") {
+    o.robust_loss = cal::RobustLoss::cauchy;
+  } else if (c.robust != "none") {
+    throw UsageError("--robust-loss: must be none, huber or cauchy");
+  }
+  if (c.tolerance_pct < 0) throw UsageError("--tolerance: must be > 0 (percent)");
+  cal::SceneRange range;
+  range.inertial_number_min = c.i_min;
+  range.inertial_number_max = c.i_max;
+  range.lode_angle_min_deg = c.theta_min_deg;
+  range.lode_angle_max_deg = c.theta_max_deg;
+  std::string err;
+  if (!range.IsValid(&err)) throw UsageError("scene range: " + err);
+
+  cal::DatasetLoadOptions lo;
+  lo.require_sidecar = !c.allow_missing_sidecar;
+  cal::Dataset data = cal::LoadDataset(c.data, lo);
+  const auto mus = cal::DistinctMuS(data);
+  if (c.mu_s >= 0) {
+    data = cal::FilterByMuS(data, c.mu_s);
+    if (data.rows.empty()) throw UsageError("--mu-s: no runs with that mu_s in " + c.data);
+  } else if (mus.size() > 1) {
+    std::string list;
+    for (double m : mus) list += (list.empty() ? "" : ", ") + std::to_string(m);
+    throw UsageError(c.data + " holds several mu_s (" + list + "): choose one with --mu-s");
+  }
+  cal::FitReport rep = cal::Fit(data, o);
+  const cal::SurfaceFit* chosen = nullptr;
+  if (c.tolerance_pct > 0) {
+    rep.selection = cal::SelectModel(data, o, c.tolerance_pct, range);
+    rep.has_selection = true;
+    if (rep.selection.surface.ok) chosen = &rep.selection.surface;
+    if (!rep.selection.ok)
+      std::fprintf(stderr, "lode fit: warning: %s\n", rep.selection.reason.c_str());
+  } else if (!rep.ranking.empty()) {
+    chosen = rep.Surface(rep.ranking.front());
+  }
+  std::fputs(rep.BriefReport().c_str(), stdout);
+  if (!chosen) throw std::runtime_error("no model could be fitted; nothing written to " + c.out);
+  WriteFile(c.out, cal::ModelFileJson(*chosen, rep, lode::tools::invocation()));
+  std::printf("model file: %s (%s, %s)\n", c.out.c_str(),
+              std::string(con::to_string(chosen->kind)).c_str(),
+              std::string(cal::to_string(chosen->protocol)).c_str());
+  if (!c.report.empty()) {
+    WriteFile(c.report, rep.FullReport() + "\nCommand: `" + lode::tools::invocation() + "`\n");
+    std::printf("report: %s\n", c.report.c_str());
+  }
+  if (!c.json.empty()) {
+    WriteFile(c.json, rep.ToJson());
+    std::printf("json report: %s\n", c.json.c_str());
+  }
+}
+
+void Setup(CLI::App& parent) {
+  auto opts = std::make_shared<FitCliOptions>();
+  CLI::App* cmd = parent.add_subcommand(
+      "fit",
+      "Calibrate the rate law and the DP, MC, WW, MN, LD envelope models against a dataset; "
+      "print the report table and write a model file");
+  cmd->add_option("--data", opts->data, "dataset CSV (with its .json sidecar)")->required();
+  cmd->add_option("--models", opts->models, "comma-separated models to fit (dp,mc,ww,mn,ld)")
+      ->capture_default_str();
+  cmd->add_option("--protocol", opts->protocol,
+                  "surface protocol: paper (through mu_TXC [and Psi for WW]) or least-squares")
+      ->capture_default_str();
+  cmd->add_option("--tolerance", opts->tolerance_pct,
+                  "model selection: max relative error of mu in percent; --out gets the cheapest "
+                  "model meeting it over the scene range");
+  cmd->add_option("--i-min", opts->i_min, "scene range: smallest inertial number");
+  cmd->add_option("--i-max", opts->i_max, "scene range: largest inertial number");
+  cmd->add_option("--theta-min-deg", opts->theta_min_deg,
+                  "scene range: smallest stress Lode angle [deg] (-30 = TXC)")
+      ->capture_default_str();
+  cmd->add_option("--theta-max-deg", opts->theta_max_deg,
+                  "scene range: largest stress Lode angle [deg] (+30 = TXE)")
+      ->capture_default_str();
+  cmd->add_option("--mu-s", opts->mu_s, "fit only the runs with this interparticle friction");
+  cmd->add_option("--robust-loss", opts->robust, "none, huber or cauchy (scale 3 standard errors)")
+      ->capture_default_str();
+  cmd->add_flag("--allow-missing-sidecar", opts->allow_missing_sidecar,
+                "accept a dataset without its metadata sidecar");
+  cmd->add_option("--out", opts->out, "model file to write (lode.model JSON)")->required();
+  cmd->add_option("--report", opts->report, "full report (Markdown) to write");
+  cmd->add_option("--json", opts->json, "machine-readable report (JSON) to write");
+  cmd->callback([opts] { RunFit(*opts); });
+}
+
+LODE_REGISTER_COMMAND(Setup, 40);
+
+}  // namespace

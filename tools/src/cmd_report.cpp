@@ -1,0 +1,56 @@
+// `lode report`: the reproduction report (Markdown) with the figures, the fit tables, the
+// conventions and the dataset's provenance (issue 7 item 2, docs/figures.md).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "command.hpp"
+#include "figures_report.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using lode::tools::FigureJobOptions;
+
+void setup(CLI::App& parent) {
+  auto opts = std::make_shared<FigureJobOptions>();
+  auto out_dir = std::make_shared<std::string>();
+  auto protocol = std::make_shared<std::string>("paper");
+  auto model_mu_s = std::make_shared<double>(-1.0);
+  auto no_figures = std::make_shared<bool>(false);
+  auto* cmd = parent.add_subcommand(
+      "report",
+      "Write a Markdown report (REPORT_DIR/README.md, figures in REPORT_DIR/figures/): fit "
+      "tables, Psi(I), the five figures, conventions and the dataset's provenance");
+  lode::tools::AddFigureCliOptions(cmd, opts, protocol, model_mu_s);
+  cmd->add_option("--out", *out_dir, "Report folder (created)")->required();
+  cmd->add_flag("--no-figures", *no_figures, "Tables only (no matplotlib needed)");
+  cmd->callback([opts, out_dir, protocol, model_mu_s, no_figures]() {
+    lode::tools::FinishFigureCliOptions(*opts, *protocol, *model_mu_s);
+    const auto job = lode::tools::PrepareFigures(*opts);
+    fs::create_directories(*out_dir);
+    lode::tools::ReportInputs in;
+    in.job = &job;
+    in.data_path = opts->data_path;
+    in.model_path = opts->model_path;
+    in.command = lode::tools::invocation();
+    if (*no_figures) {
+      in.figures_missing_reason = "the report was written with --no-figures.";
+    } else {
+      const auto files =
+          lode::tools::DrawFigures(job, *opts, (fs::path(*out_dir) / "figures").string());
+      for (const auto& f : files) in.figure_files.push_back(fs::relative(f, *out_dir).string());
+    }
+    const auto path = fs::path(*out_dir) / "README.md";
+    std::ofstream out(path);
+    out << lode::tools::ReportMarkdown(in);
+    if (!out) throw std::runtime_error("cannot write " + path.string());
+    std::printf("%s\n", path.string().c_str());
+  });
+}
+
+}  // namespace
+
+LODE_REGISTER_COMMAND(setup, 85);

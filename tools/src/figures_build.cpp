@@ -1,0 +1,606 @@
+#include "figures_build.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <stdexcept>
+
+namespace lode::tools {
+namespace {
+
+using calibration::DatasetRow;
+using calibration::EnvelopeFitAtI;
+using calibration::FitProtocol;
+using calibration::FitReport;
+using calibration::RateLawFit;
+using constitutive::EnvelopeKind;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kAngleTolDeg = 1e-6;
+constexpr double kBinRelTol = 1e-6;
+
+bool SameBin(double a, double b) {
+  return std::abs(a - b) <= kBinRelTol * std::max(std::abs(a), std::abs(b));
+}
+
+bool IsIrrotationalAt(const DatasetRow& r, double theta_deg) {
+  return !r.IsSimpleShear() && std::abs(r.lode_angle_rate_deg - theta_deg) < kAngleTolDeg;
+}
+
+std::vector<double> LogGrid(double lo, double hi, int n) {
+  std::vector<double> g(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    g[static_cast<std::size_t>(i)] = lo * std::pow(hi / lo, double(i) / (n - 1));
+  return g;
+}
+
+struct Weighted {
+  double mean = 0.0, stderr_ = 0.0, inertial_number = 0.0;
+  int rows = 0;
+};
+
+// Inverse-variance weighted mean of μ over rows (plain mean if an error is zero or missing).
+Weighted MeanMu(const std::vector<const DatasetRow*>& rows) {
+  Weighted w;
+  w.rows = static_cast<int>(rows.size());
+  if (rows.empty()) return w;
+  bool weighted = true;
+  for (const auto* r : rows) weighted = weighted && std::isfinite(r->mu_stderr) && r->mu_stderr > 0;
+  double sw = 0, swm = 0, si = 0;
+  for (const auto* r : rows) {
+    const double wt = weighted ? 1.0 / (r->mu_stderr * r->mu_stderr) : 1.0;
+    sw += wt;
+    swm += wt * r->mu;
+    si += r->inertial_number;
+  }
+  w.mean = swm / sw;
+  w.inertial_number = si / static_cast<double>(rows.size());
+  if (weighted) {
+    w.stderr_ = 1.0 / std::sqrt(sw);
+  } else {  // scatter of the replicas (0 for a single row without error)
+    double ss = 0;
+    for (const auto* r : rows) ss += (r->mu - w.mean) * (r->mu - w.mean);
+    w.stderr_ =
+        rows.size() > 1 ? std::sqrt(ss / double(rows.size() - 1) / double(rows.size())) : 0.0;
+  }
+  return w;
+}
+
+const EnvelopeFitAtI* FindEnvelope(const FitReport& fit, EnvelopeKind kind, FitProtocol protocol,
+                                   double inertial_target) {
+  for (const auto& e : fit.envelopes) {
+    if (e.kind == kind && e.protocol == protocol && e.ok &&
+        SameBin(e.inertial_number_target, inertial_target))
+      return &e;
+  }
+  return nullptr;
+}
+
+const RateLawFit* FindRateLaw(const FitReport& fit, const std::string& flow_type_key) {
+  for (const auto& r : fit.rate_laws)
+    if (r.flow_type == flow_type_key) return &r;
+  return nullptr;
+}
+
+// Rows of one I bin.
+std::vector<const DatasetRow*> RowsInBin(const MuSGroup& g, double target) {
+  std::vector<const DatasetRow*> out;
+  for (const auto& r : g.data.rows)
+    if (SameBin(r.inertial_number_target, target)) out.push_back(&r);
+  return out;
+}
+
+// Polar angle (radians, measured from the TXC meridian; plot.py puts it at the top) of a stress
+// Lode angle θ in [−30°, 30°] (φ = θ + 30°), and its images under the symmetry of an isotropic
+// envelope in the deviatoric plane: mirror at every meridian, period 120° (yield_models.md §1).
+std::vector<double> PolarImages(double theta_deg) {
+  const double phi0 = std::clamp(theta_deg, -30.0, 30.0) + 30.0;
+  std::vector<double> out;
+  for (int k = 0; k < 3; ++k) {
+    for (double phi : {120.0 * k + phi0, 120.0 * k - phi0}) {
+      phi = std::fmod(phi + 360.0, 360.0);
+      bool dup = false;
+      for (double o : out)
+        dup = dup || std::abs(o - phi * kDeg) < 1e-9 ||
+              std::abs(std::abs(o - phi * kDeg) - 2 * std::numbers::pi) < 1e-9;
+      if (!dup) out.push_back(phi * kDeg);
+    }
+  }
+  return out;
+}
+
+// Stress Lode angle (degrees) seen at polar angle φ (degrees from TXC) by the symmetry above.
+double LodeAngleAtPolar(double phi_deg) {
+  double r = std::fmod(phi_deg, 120.0);
+  if (r < 0) r += 120.0;
+  if (r > 60.0) r = 120.0 - r;
+  return r - 30.0;
+}
+
+std::string Fmt(double v, int significant = 3) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
+  return buf;
+}
+
+const char* kModelColor(EnvelopeKind k) {
+  switch (k) {
+    case EnvelopeKind::dp:
+      return "C0";
+    case EnvelopeKind::mc:
+      return "C1";
+    case EnvelopeKind::ww:
+      return "C2";
+    case EnvelopeKind::mn:
+      return "C3";
+    case EnvelopeKind::ld:
+      return "C4";
+  }
+  return "k";
+}
+const char* kModelLineStyle(EnvelopeKind k) {
+  switch (k) {
+    case EnvelopeKind::dp:
+      return ":";
+    case EnvelopeKind::mc:
+      return "-";
+    case EnvelopeKind::ww:
+      return "--";
+    case EnvelopeKind::mn:
+      return "-.";
+    case EnvelopeKind::ld:
+      return "-";
+  }
+  return "-";
+}
+std::string ModelName(EnvelopeKind k) {
+  switch (k) {
+    case EnvelopeKind::dp:
+      return "DP";
+    case EnvelopeKind::mc:
+      return "MC";
+    case EnvelopeKind::ww:
+      return "WW";
+    case EnvelopeKind::mn:
+      return "MN";
+    case EnvelopeKind::ld:
+      return "LD";
+  }
+  return "?";
+}
+
+const std::string kThetaSigmaLabel = "stress Lode angle θ_σ (deg; −30 = TXC, 0 = shear, +30 = TXE)";
+const std::string kInertialLabel = "inertial number I = ε̇_S⟨d⟩√(ρ/P)";
+
+// The two I bins drawn in envelope_polar and mu_of_theta: lowest and highest.
+std::vector<double> EndBins(const MuSGroup& g) {
+  if (g.inertial_bins.empty()) return {};
+  if (g.inertial_bins.size() == 1) return {g.inertial_bins.front()};
+  return {g.inertial_bins.front(), g.inertial_bins.back()};
+}
+
+double MeanMeasuredI(const std::vector<const DatasetRow*>& rows) {
+  double s = 0;
+  for (const auto* r : rows) s += r->inertial_number;
+  return rows.empty() ? 0.0 : s / double(rows.size());
+}
+
+FigureSpec EnvelopePolar(const MuSGroup& g, const std::string& note) {
+  FigureSpec f;
+  f.name = "envelope_polar_" + MuSTag(g.mu_s);
+  f.kind = "polar";
+  f.title = "Stress envelope in the deviatoric plane, μ_s = " + ShortNumber(g.mu_s);
+  f.ylabel = "radius μ = √J2(σ)/P";
+  f.note = note;
+  f.legend = "lower right";
+  double rmax = 0;
+  const std::vector<double> bins = EndBins(g);
+  const char* markers[] = {"o", "s"};
+  for (std::size_t b = 0; b < bins.size(); ++b) {
+    const auto rows = RowsInBin(g, bins[b]);
+    const std::string color = "C" + std::to_string(b == 0 ? 0 : 3);
+    const std::string itag = "I = " + Fmt(MeanMeasuredI(rows), 2);
+    FigureSeries measured, images;
+    measured.label = itag + " (DEM)";
+    measured.color = images.color = color;
+    measured.marker = images.marker = markers[b % 2];
+    images.open = true;
+    for (const auto* r : rows) {
+      const auto phis = PolarImages(r->lode_angle_stress_deg);
+      rmax = std::max(rmax, r->mu);
+      measured.x.push_back(phis.front());
+      measured.y.push_back(r->mu);
+      for (std::size_t k = 1; k < phis.size(); ++k) {
+        images.x.push_back(phis[k]);
+        images.y.push_back(r->mu);
+      }
+    }
+    f.series.push_back(measured);
+    f.series.push_back(images);
+    if (!g.fit) continue;
+    for (EnvelopeKind kind : {EnvelopeKind::mc, EnvelopeKind::dp}) {
+      const auto* e = FindEnvelope(*g.fit, kind, FitProtocol::paper, bins[b]);
+      if (e == nullptr) continue;
+      const auto env = e->Envelope();
+      FigureSeries line;
+      line.style = "line";
+      line.color = color;
+      line.linestyle = kind == EnvelopeKind::dp ? "--" : "-";
+      line.linewidth = 0.9;
+      line.label = ModelName(kind) + " at TXC, " + itag;
+      for (int i = 0; i <= 720; ++i) {
+        const double phi = 0.5 * i;
+        line.x.push_back(phi * kDeg);
+        line.y.push_back(env.mu(LodeAngleAtPolar(phi) * kDeg));
+        rmax = std::max(rmax, line.y.back());
+      }
+      f.series.push_back(line);
+    }
+  }
+  f.ylim = std::make_pair(0.0, rmax > 0 ? 1.12 * rmax : 1.0);
+  return f;
+}
+
+// Flow types drawn in mu_of_I, in legend order, with their style.
+struct FlowStyle {
+  const char* label;
+  const char* color;
+  const char* marker;
+  bool open;
+};
+const FlowStyle kFlowStyles[] = {{"TXE", "C0", "v", false},
+                                 {"pure shear", "C2", "s", false},
+                                 {"simple shear", "C1", "D", true},
+                                 {"TXC", "C3", "^", false}};
+
+FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::string& note) {
+  FigureSpec f;
+  f.name = "mu_of_I_" + MuSTag(g.mu_s);
+  f.title = "Rate dependence per flow type, μ_s = " + ShortNumber(g.mu_s);
+  f.xlabel = kInertialLabel;
+  f.ylabel = "stress ratio μ = √J2(σ)/P";
+  f.xscale = "log";
+  f.note = note;
+  f.legend = "upper left";
+  double imin = INFINITY, imax = 0;
+  for (const auto& r : g.data.rows) {
+    imin = std::min(imin, r.inertial_number);
+    imax = std::max(imax, r.inertial_number);
+  }
+  if (!(imax > 0)) return f;
+  const auto grid = LogGrid(imin / 1.5, imax * 1.5, 80);
+  for (const auto& style : kFlowStyles) {
+    FigureSeries pts;
+    pts.label = style.label;
+    pts.color = style.color;
+    pts.marker = style.marker;
+    pts.open = style.open;
+    std::string key;
+    double theta_sum = 0;
+    for (const auto& r : g.data.rows) {
+      if (FlowLabel(r) != style.label) continue;
+      pts.x.push_back(r.inertial_number);
+      pts.y.push_back(r.mu);
+      pts.yerr.push_back(r.mu_stderr);
+      key = r.FlowTypeKey();
+      theta_sum += r.lode_angle_stress_deg;
+    }
+    if (pts.x.empty()) continue;
+    f.series.push_back(pts);
+    if (g.fit) {
+      if (const auto* law = FindRateLaw(*g.fit, key)) {
+        FigureSeries line;
+        line.style = "line";
+        line.color = style.color;
+        line.linewidth = 0.9;
+        for (double i : grid) {
+          line.x.push_back(i);
+          line.y.push_back(law->law.mu(i));
+        }
+        f.series.push_back(line);
+      }
+    }
+    if (overlay != nullptr && overlay->mu_s == g.mu_s) {
+      const double theta = theta_sum / double(pts.x.size()) * kDeg;
+      FigureSeries line;
+      line.style = "line";
+      line.color = "0.2";
+      line.linestyle = ":";
+      line.linewidth = 0.8;
+      if (std::string(style.label) == "TXC") line.label = overlay->label;
+      for (double i : grid) {
+        line.x.push_back(i);
+        line.y.push_back(overlay->model.rheology.mu(i, theta));
+      }
+      f.series.push_back(line);
+    }
+  }
+  // One legend entry says what the lines are.
+  if (g.fit) {
+    FigureSeries key;
+    key.style = "line";
+    key.color = "0.5";
+    key.linewidth = 0.9;
+    key.label = "fit μ_c + A I^α";
+    f.series.push_back(key);
+  }
+  return f;
+}
+
+FigureSpec PsiOfI(const std::vector<MuSGroup>& groups, const std::string& note) {
+  FigureSpec f;
+  f.name = "psi_of_I";
+  f.title = "Strength ratio Ψ(I)";
+  f.xlabel = kInertialLabel;
+  f.ylabel = "Ψ = μ_TXE / μ_TXC";
+  f.xscale = "log";
+  f.note = note;
+  f.hline = 1.0;
+  const char* markers[] = {"o", "s", "^", "v", "D", "P", "X"};
+  double lo = 1.0, hi = 0.5;
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const auto& g = groups[k];
+    if (g.psi.empty()) continue;
+    const std::string color = "C" + std::to_string(k % 10);
+    FigureSeries pts;
+    pts.label = "μ_s = " + ShortNumber(g.mu_s);
+    pts.color = color;
+    pts.marker = markers[k % 7];
+    double imin = INFINITY, imax = 0;
+    for (const auto& p : g.psi) {
+      pts.x.push_back(p.inertial_number);
+      pts.y.push_back(p.psi);
+      pts.yerr.push_back(p.psi_stderr);
+      lo = std::min(lo, p.psi - p.psi_stderr);
+      hi = std::max(hi, p.psi + p.psi_stderr);
+      imin = std::min(imin, p.inertial_number);
+      imax = std::max(imax, p.inertial_number);
+    }
+    f.series.push_back(pts);
+    // Ratio of the fitted TXE and TXC power laws.
+    if (g.fit) {
+      const RateLawFit *txc = nullptr, *txe = nullptr;
+      for (const auto& r : g.fit->rate_laws) {
+        if (r.simple_shear) continue;
+        if (std::abs(r.lode_angle_rate_deg + 30.0) < kAngleTolDeg) txc = &r;
+        if (std::abs(r.lode_angle_rate_deg - 30.0) < kAngleTolDeg) txe = &r;
+      }
+      if (txc != nullptr && txe != nullptr && imax > 0) {
+        FigureSeries line;
+        line.style = "line";
+        line.color = color;
+        line.linewidth = 0.9;
+        for (double i : LogGrid(imin / 1.5, imax * 1.5, 60)) {
+          line.x.push_back(i);
+          line.y.push_back(txe->law.mu(i) / txc->law.mu(i));
+          lo = std::min(lo, line.y.back());
+          hi = std::max(hi, line.y.back());
+        }
+        f.series.push_back(line);
+      }
+    }
+  }
+  if (!f.series.empty()) {
+    FigureSeries key;
+    key.style = "line";
+    key.color = "0.5";
+    key.linewidth = 0.9;
+    key.label = "ratio of fitted power laws";
+    f.series.push_back(key);
+  }
+  const double pad = 0.08 * std::max(hi - lo, 0.05);
+  f.ylim = std::make_pair(std::max(0.0, lo - pad), std::max(1.0, hi) + pad);
+  return f;
+}
+
+FigureSpec Codirectionality(const std::vector<MuSGroup>& groups, const std::string& note) {
+  FigureSpec f;
+  f.name = "codirectionality";
+  f.title = "Non-codirectionality of stress and strain rate";
+  f.xlabel = "strain-rate Lode angle θ_D (deg; −30 = TXC, +30 = TXE)";
+  f.ylabel = "θ_D − θ_σ (deg)";
+  f.note = note + (note.empty() ? "" : "; ") + "irrotational flows only";
+  f.hline = 0.0;
+  f.xlim = std::make_pair(-33.0, 33.0);
+  // Colour by I bin (union over μ_s), marker by μ_s.
+  std::vector<double> all_bins;
+  for (const auto& g : groups)
+    for (double b : g.inertial_bins)
+      if (std::none_of(all_bins.begin(), all_bins.end(), [&](double a) { return SameBin(a, b); }))
+        all_bins.push_back(b);
+  std::sort(all_bins.begin(), all_bins.end());
+  const char* markers[] = {"o", "s", "^", "v", "D", "P", "X"};
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const auto& g = groups[k];
+    for (double b : g.inertial_bins) {
+      std::vector<const DatasetRow*> rows;
+      for (const auto* r : RowsInBin(g, b))
+        if (!r->IsSimpleShear()) rows.push_back(r);
+      if (rows.empty()) continue;
+      std::sort(rows.begin(), rows.end(), [](const DatasetRow* a, const DatasetRow* c) {
+        return a->lode_angle_rate_deg < c->lode_angle_rate_deg;
+      });
+      const auto idx = static_cast<std::size_t>(
+          std::find_if(all_bins.begin(), all_bins.end(), [&](double a) { return SameBin(a, b); }) -
+          all_bins.begin());
+      FigureSeries s;
+      s.label = (groups.size() > 1 ? "μ_s = " + ShortNumber(g.mu_s) + ", " : std::string()) +
+                "I = " + Fmt(MeanMeasuredI(rows), 2);
+      s.color = "C" + std::to_string(idx % 10);
+      s.marker = markers[k % 7];
+      s.connect = true;
+      for (const auto* r : rows) {
+        s.x.push_back(r->lode_angle_rate_deg);
+        s.y.push_back(r->lode_angle_rate_deg - r->lode_angle_stress_deg);
+        s.yerr.push_back(r->lode_angle_stress_stderr_deg);
+      }
+      f.series.push_back(s);
+    }
+  }
+  if (f.series.size() > 6) f.legend_ncol = 2;
+  return f;
+}
+
+FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const FigureOptions& options,
+                     const std::string& note) {
+  FigureSpec f;
+  f.name = "mu_of_theta_" + MuSTag(g.mu_s);
+  f.title = "Envelope models fitted at fixed I (" +
+            std::string(calibration::to_string(options.protocol)) +
+            "), μ_s = " + ShortNumber(g.mu_s);
+  f.xlabel = kThetaSigmaLabel;
+  f.ylabel = "stress ratio μ = √J2(σ)/P";
+  f.note = note;
+  f.xlim = std::make_pair(-32.0, 32.0);
+  f.legend_ncol = 2;
+  const std::vector<double> bins = EndBins(g);
+  const char* markers[] = {"o", "s"};
+  for (std::size_t b = 0; b < bins.size(); ++b) {
+    const auto rows = RowsInBin(g, bins[b]);
+    const double i_mean = MeanMeasuredI(rows);
+    FigureSeries pts, ss;
+    pts.label = "DEM, I = " + Fmt(i_mean, 2);
+    pts.color = ss.color = "k";
+    pts.marker = ss.marker = markers[b % 2];
+    ss.open = true;
+    ss.label = b == 0 ? "simple shear (open)" : "";
+    for (const auto* r : rows) {
+      auto& s = r->IsSimpleShear() ? ss : pts;
+      s.x.push_back(r->lode_angle_stress_deg);
+      s.y.push_back(r->mu);
+      s.yerr.push_back(r->mu_stderr);
+    }
+    f.series.push_back(pts);
+    if (!ss.x.empty()) f.series.push_back(ss);
+    if (g.fit) {
+      for (EnvelopeKind kind : g.fit->options.models) {
+        const auto* e = FindEnvelope(*g.fit, kind, options.protocol, bins[b]);
+        if (e == nullptr) continue;
+        const auto env = e->Envelope();
+        FigureSeries line;
+        line.style = "line";
+        line.color = kModelColor(kind);
+        line.linestyle = kModelLineStyle(kind);
+        line.linewidth = kind == EnvelopeKind::ld ? 0.7 : 1.0;
+        if (b == 0) line.label = ModelName(kind);
+        for (int i = 0; i <= 120; ++i) {
+          const double th = -30.0 + 0.5 * i;
+          line.x.push_back(th);
+          line.y.push_back(env.mu(th * kDeg));
+        }
+        f.series.push_back(line);
+      }
+    }
+    if (overlay != nullptr && overlay->mu_s == g.mu_s) {
+      FigureSeries line;
+      line.style = "line";
+      line.color = "0.2";
+      line.linestyle = ":";
+      line.linewidth = 0.8;
+      if (b == 0) line.label = overlay->label;
+      for (int i = 0; i <= 120; ++i) {
+        const double th = -30.0 + 0.5 * i;
+        line.x.push_back(th);
+        line.y.push_back(overlay->model.rheology.mu(i_mean, th * kDeg));
+      }
+      f.series.push_back(line);
+    }
+  }
+  return f;
+}
+
+}  // namespace
+
+std::string ShortNumber(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string MuSTag(double mu_s) {
+  return "mus" + ShortNumber(mu_s);
+}
+
+std::string FlowLabel(const DatasetRow& row) {
+  if (row.IsSimpleShear()) return "simple shear";
+  if (IsIrrotationalAt(row, -30.0)) return "TXC";
+  if (IsIrrotationalAt(row, 30.0)) return "TXE";
+  if (IsIrrotationalAt(row, 0.0)) return "pure shear";
+  return "";
+}
+
+bool FigureOptions::IsValid(std::string* /*error*/) const {
+  return true;
+}
+
+std::vector<MuSGroup> AnalyseDataset(const calibration::Dataset& dataset,
+                                     const calibration::FitOptions& fit_options, bool fit) {
+  std::map<double, MuSGroup> by_mu_s;
+  for (const auto& r : dataset.rows) {
+    auto& g = by_mu_s[r.mu_s];
+    g.data.rows.push_back(r);
+  }
+  for (const auto& r : dataset.failed) by_mu_s[r.mu_s].data.failed.push_back(r);
+  std::vector<MuSGroup> groups;
+  for (auto& [mu_s, g] : by_mu_s) {
+    if (g.data.rows.empty()) continue;  // only failed runs: nothing to draw
+    g.mu_s = mu_s;
+    g.data.path = dataset.path;
+    g.data.sidecar = dataset.sidecar;
+    g.data.header = dataset.header;
+    for (const auto& r : g.data.rows) {
+      if (std::none_of(g.inertial_bins.begin(), g.inertial_bins.end(),
+                       [&](double b) { return SameBin(b, r.inertial_number_target); }))
+        g.inertial_bins.push_back(r.inertial_number_target);
+    }
+    std::sort(g.inertial_bins.begin(), g.inertial_bins.end());
+    for (double b : g.inertial_bins) {
+      std::vector<const DatasetRow*> txc, txe;
+      for (const auto* r : RowsInBin(g, b)) {
+        if (IsIrrotationalAt(*r, -30.0)) txc.push_back(r);
+        if (IsIrrotationalAt(*r, 30.0)) txe.push_back(r);
+      }
+      if (txc.empty() || txe.empty()) continue;
+      const auto c = MeanMu(txc), e = MeanMu(txe);
+      PsiPoint p;
+      p.inertial_number_target = b;
+      p.inertial_number = 0.5 * (c.inertial_number + e.inertial_number);
+      p.mu_txc = c.mean;
+      p.mu_txc_stderr = c.stderr_;
+      p.mu_txe = e.mean;
+      p.mu_txe_stderr = e.stderr_;
+      p.txc_rows = c.rows;
+      p.txe_rows = e.rows;
+      p.psi = e.mean / c.mean;
+      p.psi_stderr = p.psi * std::hypot(c.stderr_ / c.mean, e.stderr_ / e.mean);
+      g.psi.push_back(p);
+    }
+    if (fit) {
+      try {
+        g.fit = calibration::Fit(g.data, fit_options);
+      } catch (const calibration::FitError& e) {
+        g.fit_error = e.what();
+      }
+    }
+    groups.push_back(std::move(g));
+  }
+  return groups;
+}
+
+std::vector<FigureSpec> BuildFigures(const std::vector<MuSGroup>& groups,
+                                     const ModelOverlay* overlay, const FigureOptions& options,
+                                     const std::string& provenance_note) {
+  std::vector<FigureSpec> figures;
+  for (const auto& g : groups) {
+    figures.push_back(EnvelopePolar(g, provenance_note));
+    figures.push_back(MuOfI(g, overlay, provenance_note));
+    figures.push_back(MuOfTheta(g, overlay, options, provenance_note));
+  }
+  figures.push_back(PsiOfI(groups, provenance_note));
+  figures.push_back(Codirectionality(groups, provenance_note));
+  return figures;
+}
+
+}  // namespace lode::tools

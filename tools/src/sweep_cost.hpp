@@ -1,0 +1,55 @@
+#pragma once
+// Cost model of a sweep (SPEC §7, PERFORMANCE.md "How the cost of a study grows"): the steps of
+// one point follow from its fidelity knobs and target I exactly as the run protocol schedules
+// them; seconds follow from a particle-steps/s rate that is measured, not assumed (earlier rows
+// of the dataset, records of earlier runs, or a short calibration run), and a sweep's wall time
+// from scheduling its points on the job slots (longest first, as the sweep runs them).
+
+#include <string>
+#include <vector>
+
+#include "lode/dem/fidelity.hpp"
+#include "sweep_config.hpp"
+
+namespace lode::tools::sweep {
+
+// The preset of the config with its overrides applied (knobs by their `lode dem run` option
+// names: particles, target-pressure, dt, equilibration-strain, equilibration-time,
+// window-start, window-end, blocks, sample-interval). Throws std::invalid_argument for an
+// unknown preset or an invalid knob value.
+dem::Fidelity resolve_fidelity(const SweepConfig& config);
+
+// The resolved knobs as a JSON object text (dataset sidecar "fidelity_knobs").
+std::string fidelity_knobs_json(const dem::Fidelity& f);
+
+struct PointCost {
+  double strain_rate = 0.0;  // eps_S = I sqrt(P_T / rho) / <d>, rho = <d> = 1 (SPEC §3)
+  double end_strain = 0.0;   // eps_S at the end of the run (end of the averaging window)
+  double steps = 0.0;
+  double particle_steps = 0.0;
+};
+
+// Steps of one run: phase 2 lasts until eps_S reaches equilibration_strain and t reaches
+// equilibration_time, whichever is later; the averaging window (dem::EffectiveWindow) then runs
+// to its end. Simple shear counts strain the same way (eps_S = gamma/2).
+PointCost estimate_point_cost(const dem::Fidelity& f, double inertial_number);
+
+// Throughput of one run, particle-steps per second per run, and where it came from.
+struct ThroughputModel {
+  double particle_steps_per_second = 0.0;
+  std::string source;  // e.g. "median of 12 rows of data/x.csv", "calibration run", "--rate"
+  bool measured = false;
+
+  double Seconds(double particle_steps) const {
+    return particle_steps / particle_steps_per_second;
+  }
+};
+
+// Wall time of running jobs with these durations on `slots` parallel slots, longest first
+// (list scheduling, the order the sweep uses).
+double makespan_seconds(std::vector<double> durations, int slots);
+
+// "1h02m", "4m10s", "12s".
+std::string format_duration(double seconds);
+
+}  // namespace lode::tools::sweep
