@@ -27,6 +27,7 @@ try:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 except ImportError:  # pragma: no cover - depends on the machine
     sys.stderr.write(
         "lode plot: matplotlib is not available to %s.\n"
@@ -87,6 +88,9 @@ def draw_xy(ax, fig_spec):
         ax.set_ylim(*fig_spec["ylim"])
     if fig_spec.get("hline") is not None:
         ax.axhline(fig_spec["hline"], color="0.6", lw=0.6, ls=":")
+    if fig_spec.get("xticks"):
+        ax.set_xticks([t[0] for t in fig_spec["xticks"]])
+        ax.set_xticklabels([t[1] for t in fig_spec["xticks"]])
     ax.set_xlabel(fig_spec.get("xlabel", ""))
     ax.set_ylabel(fig_spec.get("ylabel", ""))
     ax.grid(True, lw=0.3, alpha=0.5)
@@ -101,7 +105,10 @@ def draw_polar(ax, fig_spec):
     labels = ["TXC", "TXE", "TXC", "TXE", "TXC", "TXE"]
     ax.set_xticks([t * 3.141592653589793 / 180 for t in ticks])
     ax.set_xticklabels(labels)
-    ax.set_rlabel_position(30)
+    # Few radial labels, small and grey, along the pure-shear direction between TXE and TXC.
+    ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
+    ax.set_rlabel_position(90)
+    ax.tick_params(axis="y", labelsize=5.5, labelcolor="0.35")
     if fig_spec.get("ylabel"):
         ax.set_title(fig_spec["ylabel"], fontsize=7, loc="left")
 
@@ -118,17 +125,32 @@ def main(argv):
     for fig_spec in spec["figures"]:
         polar = fig_spec.get("kind") == "polar"
         height = COLUMN_WIDTH_IN * (1.0 if polar else 0.78)
+        labelled = sum(1 for s in fig_spec["series"] if s.get("label"))
+        below = fig_spec.get("legend") == "below" and labelled > 0
+        ncol = fig_spec.get("legend_ncol", 1)
+        note_in = 0.12 if fig_spec.get("note") else 0.0
+        # A legend under the axes gets its own strip so that it never hides data.
+        legend_in = (0.125 * -(-labelled // ncol) + 0.06) if below else 0.0
+        if below and polar:  # tight_layout ignores the angle labels outside a polar axes
+            legend_in += 0.12
+        height += legend_in
         fig = plt.figure(figsize=(COLUMN_WIDTH_IN, height))
         ax = fig.add_subplot(111, projection="polar" if polar else None)
         (draw_polar if polar else draw_xy)(ax, fig_spec)
         if fig_spec.get("title"):
             fig.suptitle(fig_spec["title"], fontsize=7.5)
-        if any(s.get("label") for s in fig_spec["series"]):
-            ax.legend(loc=fig_spec.get("legend", "best"), frameon=False,
-                      ncol=fig_spec.get("legend_ncol", 1))
+        if below:
+            fig.tight_layout(rect=[0, (legend_in + note_in) / height, 1, 1])
+            handles, labels = ax.get_legend_handles_labels()
+            fig.legend(handles, labels, loc="lower center", ncol=ncol, frameon=False,
+                       bbox_to_anchor=(0.5, note_in / height), columnspacing=1.0,
+                       handlelength=1.8)
+        else:
+            if labelled:
+                ax.legend(loc=fig_spec.get("legend", "best"), frameon=False, ncol=ncol)
+            fig.tight_layout(rect=[0, note_in / height, 1, 1])
         if fig_spec.get("note"):
             fig.text(0.01, 0.005, fig_spec["note"], fontsize=5, color="0.35", va="bottom")
-        fig.tight_layout()
         path = os.path.join(out_dir, "%s.%s" % (fig_spec["name"], fmt))
         fig.savefig(path, format=fmt)
         plt.close(fig)

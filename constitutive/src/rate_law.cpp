@@ -156,39 +156,73 @@ void pchip_eval(const double* x, const T* y, std::size_t n, double xq, T* value,
             T(h);
 }
 
-// mu of a phi-based or DP envelope with parameter p (mu_TXC for dp, s otherwise) at x.
-template <typename T>
-T envelope_mu(EnvelopeKind kind, const T& p, double x) {
-  switch (kind) {
-    case EnvelopeKind::dp:
-      return p;
-    case EnvelopeKind::mc:
-      return k::mc_mu(p, lode_angle_from_x(x));
-    case EnvelopeKind::mn:
-      return k::mn_mu(p, x);
-    case EnvelopeKind::ld:
-      return k::ld_mu(p, x);
-    case EnvelopeKind::ww:
-      break;
+// ---- fast paths for the separable forms (one pow, one acos, one cos per point) ---------
+
+// mu and I dmu/dI of a power law, computing I^alpha once.
+inline void power_eval(const PowerLaw& l, double I, double* mu, double* nu) {
+  if (I > 0.0 && l.A != 0.0) {
+    const double t = l.A * std::pow(I, l.alpha);
+    *mu = l.mu_c + t;
+    *nu = l.alpha * t;
+  } else {
+    *mu = l.mu_c;
+    *nu = 0.0;
   }
-  return p;
 }
 
-double envelope_dmu_dx(EnvelopeKind kind, double p, double x) {
-  switch (kind) {
-    case EnvelopeKind::dp:
-      return 0.0;
-    case EnvelopeKind::mc:
-      if (p == 0.0) return 0.0;
-      return k::mc_dmu_dtheta(p, lode_angle_from_x(x)) / (3.0 * std::sqrt(1.0 - x * x));
-    case EnvelopeKind::mn:
-      return k::mn_dmu_dx(p, x);
-    case EnvelopeKind::ld:
-      return k::ld_dmu_dx(p, x);
-    case EnvelopeKind::ww:
-      break;
+struct EnvelopeValue {
+  double mu = 0.0;
+  double dmu_ds = 0.0;  // partial w.r.t. the envelope parameter s = sin(phi)
+  double dmu_dx = 0.0;
+};
+
+// MC, MN, LD at (s, x) with the derivative in s in closed form (checked against FD in the
+// tests). MN/LD: mu = K(s)/c, c = cos(acos(beta(s) x)/3):
+//   dmu/ds = K'/c - K beta' x / (3 c^2 (4c^2 - 1)),  dmu/dx = -(beta mu/3) / (c (4c^2 - 1)).
+inline EnvelopeValue phi_envelope(EnvelopeKind kind, double s, double x) {
+  EnvelopeValue v;
+  if (kind == EnvelopeKind::mc) {
+    const double th = lode_angle_from_x(x);
+    const double ct = std::cos(th), st = std::sin(th);
+    const double den = ct + s * st / kSqrt3;
+    v.mu = s / den;
+    v.dmu_ds = ct / (den * den);
+    v.dmu_dx = s == 0.0 ? 0.0
+                        : (s * (st - s * ct / kSqrt3) / (den * den)) /
+                              (3.0 * std::sqrt(std::max(0.0, 1.0 - x * x)));
+    return v;
   }
-  return 0.0;
+  double K, dK, beta, dbeta;
+  if (kind == EnvelopeKind::mn) {
+    const double q = 3.0 + s * s;
+    const double rq = std::sqrt(q);
+    const double q15 = q * rq;
+    K = kSqrt3 * s / rq;
+    dK = 3.0 * kSqrt3 / q15;
+    beta = s * (9.0 - s * s) / q15;
+    dbeta = 27.0 * (1.0 - s * s) / (q15 * q);
+  } else {  // ld
+    const double r = std::sqrt(9.0 - 7.0 * s);
+    const double q = 3.0 - s;
+    const double q15 = q * std::sqrt(q);
+    beta = 2.0 * s * r / q15;
+    dbeta = 2.0 * r / q15 + 2.0 * s * (-3.5 / (r * q15) + 1.5 * r / (q15 * q));
+    K = 0.5 * kSqrt3 * beta;
+    dK = 0.5 * kSqrt3 * dbeta;
+  }
+  const double c = std::cos(std::acos(k::clamp_unit_x(beta * x)) / 3.0);
+  const double w = c * (4.0 * c * c - 1.0);
+  v.mu = K / c;
+  v.dmu_dx = -(beta * v.mu / 3.0) / w;
+  v.dmu_ds = dK / c - K * dbeta * x / (3.0 * c * w);
+  return v;
+}
+
+// WW dmu/dx given c = cos(acos(x)/3) (note §3.6, end limits within kWwEndBand).
+inline double ww_dmu_dx_at(double mu_txc, double psi, double x, double c, double gamma) {
+  if (1.0 - x < k::kWwEndBand) return k::ww_dmu_dx_txe(mu_txc, psi);
+  if (1.0 + x < k::kWwEndBand) return k::ww_dmu_dx_txc(mu_txc, psi);
+  return -(mu_txc / (gamma * gamma)) * k::ww_dgamma_dc(c, psi) / (3.0 * (4.0 * c * c - 1.0));
 }
 
 }  // namespace
@@ -282,23 +316,25 @@ RheologyPoint RheologyModel::evaluate(double inertial_number, double x) const {
   switch (form_) {
     case RateLawForm::separable: {
       if (kind_ == EnvelopeKind::dp) {
-        out.mu = txc_.mu(I);
-        out.I_dmu_dI = txc_.I_dmu_dI(I);
-        out.dmu_dI = txc_.dmu_dI(I);
+        power_eval(txc_, I, &out.mu, &out.I_dmu_dI);
+        out.dmu_dI = I > 0.0 ? out.I_dmu_dI / I : txc_.dmu_dI(0.0);
         return out;
       }
       if (kind_ == EnvelopeKind::ww) {
-        const double mc = txc_.mu(I), me = txe_.mu(I);
-        const double nc = txc_.I_dmu_dI(I), ne = txe_.I_dmu_dI(I);
+        double mc, me, nc, ne;
+        power_eval(txc_, I, &mc, &nc);
+        power_eval(txe_, I, &me, &ne);
         double psi = me / mc;
         double npsi = (ne * mc - me * nc) / (mc * mc);
         if (psi <= 0.5 || psi >= 1.0) {
           psi = std::clamp(psi, 0.5, 1.0);
           npsi = 0.0;
         }
-        const Dual mu = k::ww_mu(Dual(mc, nc), Dual(psi, npsi), x);
+        const double c = k::ww_c_from_x(x);
+        const Dual gamma = k::ww_gamma(c, Dual(psi, npsi));
+        const Dual mu = Dual(mc, nc) / gamma;
         out.mu = mu.v;
-        out.dmu_dx = k::ww_dmu_dx(mc, psi, x);
+        out.dmu_dx = ww_dmu_dx_at(mc, psi, x, c, gamma.v);
         double at_zero = 0.0;
         if (!(I > 0.0)) {
           const double dc = txc_.dmu_dI(0.0), de = txe_.dmu_dI(0.0);
@@ -313,22 +349,24 @@ RheologyPoint RheologyModel::evaluate(double inertial_number, double x) const {
         return out;
       }
       // MC, MN, LD through s(I) = 3 M / (2 sqrt3 + M), capped at kMaxSinPhi.
-      const double M = txc_.mu(I);
+      double M, nM;
+      power_eval(txc_, I, &M, &nM);
       double s = k::sin_phi_from_mu_txc(M);
       double ds_dM = 6.0 * kSqrt3 / ((2.0 * kSqrt3 + M) * (2.0 * kSqrt3 + M));
       if (s > kMaxSinPhi) {
         s = kMaxSinPhi;
         ds_dM = 0.0;
       }
-      const Dual mu = envelope_mu(kind_, Dual(s, ds_dM * txc_.I_dmu_dI(I)), x);
+      const EnvelopeValue ev = phi_envelope(kind_, s, x);
+      const Dual mu(ev.mu, ev.dmu_ds * ds_dM * nM);
       out.mu = mu.v;
-      out.dmu_dx = envelope_dmu_dx(kind_, s, x);
+      out.dmu_dx = ev.dmu_dx;
       double at_zero = 0.0;
       if (!(I > 0.0)) {
         const double d0 = txc_.dmu_dI(0.0);
         at_zero =
             std::isfinite(d0)
-                ? envelope_mu(kind_, Dual(s, ds_dM * d0), x).d
+                ? ev.dmu_ds * ds_dM * d0
                 : (ds_dM > 0.0 && txc_.A > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
       }
       finish_dI(mu.d, at_zero);

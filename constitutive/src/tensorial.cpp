@@ -63,6 +63,8 @@ std::string_view to_string(PointStatus s) {
       return "nonfinite_pressure";
     case PointStatus::nonfinite_rate:
       return "nonfinite_rate";
+    case PointStatus::overflow:
+      return "overflow";
   }
   return "?";
 }
@@ -114,7 +116,8 @@ void regularisation_factor(const TensorialOptions& o, double e, double* f, doubl
       *ef_over_f = -1.0;
       return;
     case Regularisation::sqrt_sum: {
-      const double h = std::hypot(e, er);  // no overflow for huge rates
+      // sqrt(e^2 + er^2) without overflow for huge rates (hypot is slow)
+      const double h = (e < 1e150 && er < 1e150) ? std::sqrt(e * e + er * er) : std::hypot(e, er);
       *f = 1.0 / h;
       *ef_over_f = -(e / h) * (e / h);
       return;
@@ -153,15 +156,47 @@ inline void write_zero(double* p, int n) {
   for (int i = 0; i < n; ++i) p[i] = 0.0;
 }
 
+// Symmetric tensors as 6 components (00, 11, 22, 01, 02, 12); kIdx maps (i, j) to them.
+constexpr int kIdx[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
+
+void write_sym(const double* s6, double diag_shift, double scale, double* out9) {
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      out9[3 * i + j] = scale * s6[kIdx[i][j]] + (i == j ? diag_shift : 0.0);
+  }
+}
+
+// C = a (x) b + c I_dev for symmetric a, b given as 6 components (9x9 row-major, see header).
+void write_tangent(const double* a6, const double* b6, double c, double* Cp) {
+  double b9[9];
+  for (int k = 0; k < 3; ++k)
+    for (int l = 0; l < 3; ++l) b9[3 * k + l] = b6[kIdx[k][l]];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const double a = a6[kIdx[i][j]];
+      double* row = Cp + (3 * i + j) * 9;
+      for (int q = 0; q < 9; ++q) row[q] = a * b9[q];
+      // c I_dev: 1/2 (d_ik d_jl + d_il d_jk) - 1/3 d_ij d_kl
+      row[3 * i + j] += 0.5 * c;
+      row[3 * j + i] += 0.5 * c;
+      if (i == j) {
+        row[0] -= c / 3.0;
+        row[4] -= c / 3.0;
+        row[8] -= c / 3.0;
+      }
+    }
+  }
+}
+
 void fd_tangent(const RheologyModel& rh, const TensorialOptions& o, const double* Dp, double P,
                 double* Cp);
 
-// The law at one point. D: 9 row-major. Outputs (T: 9, C: 81 or null, dTdP: 9 or null).
-PointStatus evaluate_unchecked(const RheologyModel& rh, const TensorialOptions& o, const double* Dp,
-                               double P, double* Tp, double* Cp, double* dTdPp, Extra* ex) {
+// The law at one point. D: 9 row-major (symmetric part used). Outputs: T 9, C 81 or null,
+// dTdP 9 or null. Scalar code on the six independent components (this is the hot path of the
+// batched API; see bench/bench_constitutive.cpp).
+PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, const double* Dp,
+                          double P, double* Tp, double* Cp, double* dTdPp, Extra* ex) {
   *ex = Extra{};
-  using Map3 = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
-  using MapOut3 = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
   bool finite = true;
   for (int i = 0; i < 9; ++i) finite = finite && std::isfinite(Dp[i]);
   auto fail = [&](PointStatus s) {
@@ -177,51 +212,67 @@ PointStatus evaluate_unchecked(const RheologyModel& rh, const TensorialOptions& 
   }
   if (P == 0.0) return fail(PointStatus::zero_pressure);  // stress-free granular state
 
-  const Mat3 D = Map3(Dp);
-  const Mat3 sym = 0.5 * (D + D.transpose());
-  const LodeInvariants inv = lode_invariants(sym);
-  const double e = inv.magnitude;
+  // sym(D), scaled by its largest entry so that J2^{3/2} cannot under/overflow (as in
+  // lode_invariants, invariants.hpp: same isotropic criterion).
+  const double a[6] = {
+      Dp[0], Dp[4], Dp[8], 0.5 * (Dp[1] + Dp[3]), 0.5 * (Dp[2] + Dp[6]), 0.5 * (Dp[5] + Dp[7])};
+  double m = 0.0;
+  for (double v : a) m = std::max(m, std::abs(v));
+  double n[6] = {0, 0, 0, 0, 0, 0};  // unit-J2 deviator of the rate
+  double e = 0.0, x = 0.0, j3n = 0.0;
+  bool isotropic = true;
+  if (m > 0.0) {
+    double s[6];
+    if (m > 1e-290) {  // multiply by the reciprocal unless it would overflow
+      const double im = 1.0 / m;
+      for (int k = 0; k < 6; ++k) s[k] = a[k] * im;
+    } else {
+      for (int k = 0; k < 6; ++k) s[k] = a[k] / m;
+    }
+    const double t3 = (s[0] + s[1] + s[2]) / 3.0;
+    s[0] -= t3;
+    s[1] -= t3;
+    s[2] -= t3;
+    const double j2n =
+        0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
+    const double rn = std::sqrt(j2n);
+    e = m * rn;
+    if (rn > kIsotropicTolerance) {
+      isotropic = false;
+      const double det = s[0] * (s[1] * s[2] - s[5] * s[5]) - s[3] * (s[3] * s[2] - s[5] * s[4]) +
+                         s[4] * (s[3] * s[5] - s[1] * s[4]);
+      j3n = det / (j2n * rn);
+      x = std::clamp(1.5 * kSqrt3 * j3n, -1.0, 1.0);
+      const double irn = 1.0 / rn;  // rn > kIsotropicTolerance here
+      for (int k = 0; k < 6; ++k) n[k] = s[k] * irn;
+    }
+  }
   ex->shear_rate = e;
   double I = e * o.grain_diameter * std::sqrt(o.grain_density / P);
   const bool capped = !(I <= o.max_inertial_number);
   if (capped) I = o.max_inertial_number;  // documented cut-off (P -> 0)
   ex->inertial_number = I;
 
-  MapOut3 T(Tp);
-  const Mat3 dev = deviator(sym);
-  PointStatus status = PointStatus::ok;
-
-  if (inv.isotropic) {
-    // d counts as zero: theta := 0; the stress direction is undefined, the regularised
-    // stress is (almost) zero.
-    status = PointStatus::rest;
+  if (isotropic) {
+    // d counts as zero: theta := 0; the stress direction is undefined and the regularised
+    // stress is (almost) zero; regularisation none: deviatoric stress 0, tangent 0.
     const RheologyPoint rp = rh.evaluate(I, 0.0);
-    ex->x_rate = ex->x_stress = 0.0;
     ex->mu = rp.mu;
     double f = 0.0, eff = 0.0;
     if (o.regularisation != Regularisation::none) regularisation_factor(o, e, &f, &eff);
-    T = -P * Mat3::Identity() + (rp.mu * P) * (f * dev);
+    const double g = P * f * rp.mu;
+    if (!std::isfinite(2.0 * (P + g))) return fail(PointStatus::overflow);
+    double d6[6];
+    for (int k = 0; k < 6; ++k) d6[k] = (k < 3 ? a[k] - (a[0] + a[1] + a[2]) / 3.0 : a[k]);
+    write_sym(d6, -P, (rp.mu * P) * f, Tp);
     if (Cp) {
-      write_zero(Cp, 81);
-      const double g = P * f * rp.mu;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-          for (int k = 0; k < 3; ++k)
-            for (int l = 0; l < 3; ++l) {
-              Cp[(3 * i + j) * 9 + 3 * k + l] =
-                  g *
-                  (0.5 * ((i == k) * (j == l) + (i == l) * (j == k)) - (i == j) * (k == l) / 3.0);
-            }
+      const double zero[6] = {0, 0, 0, 0, 0, 0};
+      write_tangent(zero, zero, g, Cp);
     }
-    if (dTdPp) {
-      MapOut3 dTdP(dTdPp);
-      dTdP = -Mat3::Identity() + (f * rp.mu) * dev;
-    }
-    return status;
+    if (dTdPp) write_sym(d6, -1.0, f * rp.mu, dTdPp);
+    return PointStatus::rest;
   }
 
-  const Mat3 n = dev / e;  // unit-J2 deviator of the rate
-  const double x = inv.x;
   const bool mapped = o.lode_map == LodeMap::quadratic && o.lode_map_kappa != 0.0;
   const double xs = mapped ? std::clamp(x + o.lode_map_kappa * (1.0 - x * x), -1.0, 1.0) : x;
   ex->x_rate = x;
@@ -230,70 +281,63 @@ PointStatus evaluate_unchecked(const RheologyModel& rh, const TensorialOptions& 
   ex->mu = rp.mu;
   double f = 0.0, eff = 0.0;
   regularisation_factor(o, e, &f, &eff);
-  if (e <= o.reference_rate) status = PointStatus::rest;  // regularised regime
+  const PointStatus status = e <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
   const double nu = capped ? 0.0 : rp.I_dmu_dI;
   const double s_mag = rp.mu * P * (f * e);  // sqrt(J2(sigma)); f e <= 1
-  const Mat3 dir = mapped ? mapped_direction(n, x, xs) : n;
-  T = -P * Mat3::Identity() + s_mag * dir;
+  if (!std::isfinite(2.0 * (P + s_mag))) return fail(PointStatus::overflow);
 
-  if (dTdPp) {
-    MapOut3 dTdP(dTdPp);
-    dTdP = -Mat3::Identity() + (e * f * (rp.mu - 0.5 * nu)) * dir;
+  double dir[6];
+  if (mapped) {
+    Mat3 nm;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) nm(i, j) = n[kIdx[i][j]];
+    const Mat3 t = mapped_direction(nm, x, xs);
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) dir[kIdx[i][j]] = t(i, j);
+  } else {
+    for (int k = 0; k < 6; ++k) dir[k] = n[k];
   }
+  write_sym(dir, -P, s_mag, Tp);
+  if (dTdPp) write_sym(dir, -1.0, e * f * (rp.mu - 0.5 * nu), dTdPp);
   if (!Cp) return status;
   if (mapped) {  // documented: FD tangent for the quadratic Lode map
     fd_tangent(rh, o, Dp, P, Cp);
+    for (int k = 0; k < 81; ++k) {
+      if (!std::isfinite(Cp[k])) return fail(PointStatus::overflow);
+    }
     return status;
   }
 
-  // C = P f [ n (x) (nu/2 n + (3 sqrt3/2) mu_x q) + mu (e f'/(2 f)) n (x) n + mu I_dev ],
-  // q = dev(n^2) - (3/2) det(n) n  (e dx/dD, note §4 with J2(n) = 1).
-  Mat3 g = (0.5 * nu + 0.5 * rp.mu * eff) * n;
+  // C = P f [ n (x) g + mu I_dev ],
+  // g = (nu/2 + mu e f'/(2 f)) n + (3 sqrt3/2) mu_x q,  q = dev(n^2) - (3/2) det(n) n
+  // (e dx/dD, note §4 with J2(n) = 1).
+  double g[6];
+  const double cn = 0.5 * nu + 0.5 * rp.mu * eff;
+  for (int k = 0; k < 6; ++k) g[k] = cn * n[k];
   if (std::isfinite(rp.dmu_dx) && rp.dmu_dx != 0.0) {
-    const Mat3 q = deviator(n * n) - (1.5 * n.determinant()) * n;
-    g += (1.5 * kSqrt3 * rp.dmu_dx) * q;
+    // n^2 (symmetric), then its deviator
+    double n2[6];
+    n2[0] = n[0] * n[0] + n[3] * n[3] + n[4] * n[4];
+    n2[1] = n[3] * n[3] + n[1] * n[1] + n[5] * n[5];
+    n2[2] = n[4] * n[4] + n[5] * n[5] + n[2] * n[2];
+    n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
+    n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
+    n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
+    const double t3 = (n2[0] + n2[1] + n2[2]) / 3.0;
+    const double cq = 1.5 * kSqrt3 * rp.dmu_dx;
+    for (int k = 0; k < 6; ++k) {
+      const double q = (k < 3 ? n2[k] - t3 : n2[k]) - 1.5 * j3n * n[k];
+      g[k] += cq * q;
+    }
   }  // non-finite dmu/dx (MC corner, WW Psi = 1/2 at TXC): subgradient, Lode term dropped
   const double pf = P * f;
-  const double pfm = pf * rp.mu;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      const double nij = pf * n(i, j);
-      double* row = Cp + (3 * i + j) * 9;
-      for (int k = 0; k < 3; ++k) {
-        for (int l = 0; l < 3; ++l) row[3 * k + l] = nij * g(k, l);
-      }
-      // mu I_dev: 1/2 (d_ik d_jl + d_il d_jk) - 1/3 d_ij d_kl
-      row[3 * i + j] += 0.5 * pfm;
-      row[3 * j + i] += 0.5 * pfm;
-      if (i == j) {
-        row[0] -= pfm / 3.0;
-        row[4] -= pfm / 3.0;
-        row[8] -= pfm / 3.0;
-      }
-    }
-  }
+  double gmax = 0.0;
+  for (double v : g) gmax = std::max(gmax, std::abs(v));
+  if (!std::isfinite(4.0 * pf * (gmax + rp.mu))) return fail(PointStatus::overflow);
+  double pn[6];
+  for (int k = 0; k < 6; ++k) pn[k] = pf * n[k];
+  write_tangent(pn, g, pf * rp.mu, Cp);
   return status;
-}
-
-// evaluate_unchecked + overflow guard: finite inputs whose result is not representable (e.g.
-// P = 1e300 with a regularised viscosity P/eps_r) give PointStatus::overflow, never inf/NaN.
-PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, const double* Dp,
-                          double P, double* Tp, double* Cp, double* dTdPp, Extra* ex) {
-  const PointStatus s = evaluate_unchecked(rh, o, Dp, P, Tp, Cp, dTdPp, ex);
-  if (is_error(s)) return s;
-  double sum = ex->mu + ex->inertial_number;
-  for (int i = 0; i < 9; ++i) sum += Tp[i];
-  if (Cp) {
-    for (int i = 0; i < 81; ++i) sum += Cp[i];
-  }
-  if (dTdPp) {
-    for (int i = 0; i < 9; ++i) sum += dTdPp[i];
-  }
-  if (std::isfinite(sum)) return s;
-  write_zero(Tp, 9);
-  if (Cp) write_zero(Cp, 81);
-  if (dTdPp) write_zero(dTdPp, 9);
-  return PointStatus::overflow;
 }
 
 // Central-difference tangent over the six symmetric directions (quadratic Lode map).
@@ -342,7 +386,8 @@ PointResult TensorialLaw::evaluate(const Mat3& rate, double pressure_value, Tang
   if (dstress_dpressure) *dstress_dpressure = dtdp_rm;
   r.inertial_number = ex.inertial_number;
   r.lode_angle_rate = lode_angle_from_x(ex.x_rate);
-  r.lode_angle_stress = lode_angle_from_x(ex.x_stress);
+  r.lode_angle_stress =
+      ex.x_stress == ex.x_rate ? r.lode_angle_rate : lode_angle_from_x(ex.x_stress);
   r.mu = ex.mu;
   r.shear_rate = ex.shear_rate;
   return r;

@@ -37,21 +37,25 @@ std::optional<Fidelity> FidelityPreset(std::string_view name) {
   Fidelity f;
   f.name = std::string(name);
   if (name == "smoke") {
-    // Seconds: small, stiff-pressure (P_T = 1e-3 → 10× fewer steps per strain than 1e-5).
-    f.particles = 200;
+    // Seconds: small, soft-pressure (P_T = 1e-3: 10× fewer steps per strain than 1e-5).
+    // N = 300 and a window of one strain unit: with fewer particles or a shorter window the
+    // TXE stress Lode angle is pulled several degrees inward by slow fluctuations of the
+    // lateral stresses (docs/flow_types.md).
+    f.particles = 300;
     f.target_pressure = 1e-3;
-    f.equilibration_strain = 0.2;
-    f.window_start = 0.3;
-    f.window_end = 0.8;
-    f.blocks = 5;
+    f.equilibration_strain = 0.3;
+    f.window_start = 0.5;
+    f.window_end = 1.5;
+    f.blocks = 8;
     return f;
   }
   if (name == "quick") {
+    // A few CPU minutes per point at I = 0.1 (docs/flow_types.md).
     f.particles = 1000;
     f.target_pressure = 1e-4;
     f.equilibration_strain = 0.5;
     f.window_start = 1.0;
-    f.window_end = 3.0;
+    f.window_end = 5.0;
     f.blocks = 10;
     return f;
   }

@@ -252,10 +252,12 @@ RunSummary RunSteadyState(const RunOptions& o, const ProgressCallback& progress)
     system->load_state(engine_bytes);
     if (lode) {
       GkrCell::State gs;
-      gs.rates = Eigen::Vector3d(r.GetDouble(), r.GetDouble(), r.GetDouble());
-      gs.strain = Eigen::Vector3d(r.GetDouble(), r.GetDouble(), r.GetDouble());
-      gs.theta = Eigen::Vector2d(r.GetDouble(), r.GetDouble());
-      gs.rounded = Eigen::Vector2i(static_cast<int>(r.GetI64()), static_cast<int>(r.GetI64()));
+      // (One read per statement: argument evaluation order is unspecified.)
+      r.GetDoubles(gs.rates.data(), 3);
+      r.GetDoubles(gs.strain.data(), 3);
+      r.GetDoubles(gs.theta.data(), 2);
+      gs.rounded[0] = static_cast<int>(r.GetI64());
+      gs.rounded[1] = static_cast<int>(r.GetI64());
       for (int k = 0; k < 9; ++k) gs.integer_basis.data()[k] = static_cast<int>(r.GetI64());
       gs.initial_scale = r.GetDouble();
       gs.log_scale = r.GetDouble();

@@ -113,7 +113,7 @@ std::string RunRecordJson(const RunOptions& o, const RunSummary& s, const std::s
   j["version"] = std::string(lode::version());
   j["conventions"] =
       std::string(lode::conventions()) +
-      " Record: angles in degrees where the key ends in _deg, otherwise radians; stress is "
+      ". Record: angles in degrees where the key ends in _deg, otherwise radians; stress is "
       "the symmetric part of the mean Cauchy stress (tension positive), row-major "
       "[xx,xy,xz,yx,yy,yz,zx,zy,zz] in the flow frame; strains are eps_S = eps_dot_S t "
       "(simple shear: gamma = 2 eps_S); I = eps_dot_S <d> sqrt(rho/P), inertial_number_gamma = "

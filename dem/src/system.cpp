@@ -358,6 +358,9 @@ System::System(const SystemOptions& options) : options_(options), impl_(std::mak
                                  static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(k));
     particles_.position[i] = h_ * s;
   }
+  // The relaxation runs on one thread, so the initial state does not depend on `threads`.
+  const int threads = options_.threads;
+  options_.threads = 1;
   initialize();
   // Relax the overlaps of the random placement (reference §8): overdamped frictionless
   // descent x += alpha F/kn with a per-iteration displacement cap, until max overlap < tol.
@@ -388,6 +391,8 @@ System::System(const SystemOptions& options) : options_(options), impl_(std::mak
     particles_.velocity[i].setZero();
     particles_.spin[i].setZero();
   }
+  options_.threads = threads;
+  initialize();
   std::fill(impl_->hist.begin(), impl_->hist.end(), 0.0);
   impl_->check_overlap = true;
   impl_->need_rebuild = true;
@@ -555,41 +560,15 @@ void System::step(bool sample_stress) {
   const double affine = (frel - Eigen::Matrix3d::Identity()).norm() * m.rlist;
   if (2.0 * std::sqrt(umax2) + affine > options_.skin) m.need_rebuild = true;
 
-  // 4: forces.
-  compute_forces(sample_stress, true);
+  // 4-6: forces, second half kick and the affine position remap, fused into one pass over
+  // the particles (and one parallel region with threads).
+  const bool remap = !full && !l_.isZero(0.0);
+  compute_forces(sample_stress, true, true, remap);
 
-  // 5: second half kick.
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (int i = 0; i < n; ++i) {
-    const double k = dtfm[i];
-    c[3 * i] += k * f[3 * i];
-    c[3 * i + 1] += k * f[3 * i + 1];
-    c[3 * i + 2] += k * f[3 * i + 2];
-    if (friction) {
-      const double kr = dtir[i];
-      w[3 * i] += kr * tq[3 * i];
-      w[3 * i + 1] += kr * tq[3 * i + 1];
-      w[3 * i + 2] += kr * tq[3 * i + 2];
-    }
-  }
-
-  // 6: cell update (fix deform end_of_step): H <- exp(L dt) H; affine remap of positions in
-  // the peculiar mode (remap x).
+  // 6: cell update (fix deform end_of_step): H <- exp(L dt) H (positions were remapped in the
+  // fused pass in the peculiar mode, LAMMPS remap x).
   if (!l_.isZero(0.0)) {
-    const Eigen::Matrix3d& e = m.exp_ldt;
-    h_ = e * h_;
-    if (!full) {
-      double em[9];
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) em[3 * a + b] = e(a, b);
-#pragma omp parallel for num_threads(nt) schedule(static)
-      for (int i = 0; i < n; ++i) {
-        const double px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
-        x[3 * i] = em[0] * px + em[1] * py + em[2] * pz;
-        x[3 * i + 1] = em[3] * px + em[4] * py + em[5] * pz;
-        x[3 * i + 2] = em[6] * px + em[7] * py + em[8] * pz;
-      }
-    }
+    h_ = m.exp_ldt * h_;
     if (options_.cell_policy == CellPolicy::kLeesEdwards) {
       const Eigen::Matrix3i flip = LeesEdwardsFlip(h_);
       if (flip != Eigen::Matrix3i::Identity()) change_basis(flip);
@@ -618,7 +597,7 @@ void System::run(std::int64_t n, std::int64_t sample_every, bool sample_last) {
 }
 
 void System::setup_forces(bool sample_stress) {
-  compute_forces(sample_stress, false);
+  compute_forces(sample_stress, false, false, false);
   if (sample_stress) fill_stress();
 }
 
@@ -646,7 +625,7 @@ void System::fill_stress() {
   ++counters_.stress_samples;
 }
 
-void System::compute_forces(bool sample, bool update) {
+void System::compute_forces(bool sample, bool update, bool kick, bool remap) {
   Impl& m = *impl_;
   if (m.need_rebuild) rebuild_list();
   const int n = size();
@@ -678,12 +657,44 @@ void System::compute_forces(bool sample, bool update) {
       SelectKernel(friction, options_.contact_velocity == ContactVelocity::kFull, sample, update);
   double* f = Raw(particles_.force);
   double* t = Raw(particles_.torque);
+  double* x = Raw(particles_.position);
+  double* c = Raw(particles_.velocity);
+  double* w = Raw(particles_.spin);
+  const double* dtfm = m.dtfm.data();
+  const double* dtir = m.dtir.data();
+  double em[9];
+  for (int r = 0; r < 3; ++r)
+    for (int q = 0; q < 3; ++q) em[3 * r + q] = m.exp_ldt(r, q);
+  // Second half kick (velocity Verlet) and, in the peculiar mode, the affine remap
+  // x <- exp(L dt) x of fix deform remap x, for particle i once its force is final.
+  auto finish = [&](int i) {
+    if (kick) {
+      const double k = dtfm[i];
+      c[3 * i] += k * f[3 * i];
+      c[3 * i + 1] += k * f[3 * i + 1];
+      c[3 * i + 2] += k * f[3 * i + 2];
+      if (friction) {
+        const double kr = dtir[i];
+        w[3 * i] += kr * t[3 * i];
+        w[3 * i + 1] += kr * t[3 * i + 1];
+        w[3 * i + 2] += kr * t[3 * i + 2];
+      }
+    }
+    if (remap) {
+      const double px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
+      x[3 * i] = em[0] * px + em[1] * py + em[2] * pz;
+      x[3 * i + 1] = em[3] * px + em[4] * py + em[5] * pz;
+      x[3 * i + 2] = em[6] * px + em[7] * py + em[8] * pz;
+    }
+  };
   const int nt = options_.threads;
   std::vector<KernelTally> tallies(static_cast<std::size_t>(nt));
   if (nt == 1) {
     std::memset(f, 0, sizeof(double) * 3 * n);
     if (friction) std::memset(t, 0, sizeof(double) * 3 * n);
     kernel(a, 0, n, f, t, tallies[0]);
+    if (kick || remap)
+      for (int i = 0; i < n; ++i) finish(i);
   } else {
 #pragma omp parallel num_threads(nt)
     {
@@ -694,21 +705,28 @@ void System::compute_forces(bool sample, bool update) {
       for (int k = tid; k < nt; k += nth)
         kernel(a, m.tbegin[k], m.tbegin[k + 1], m.fbuf[k].data(), m.tbuf[k].data(), tallies[k]);
 #pragma omp barrier
+      // Fixed-order reduction of the thread buffers (deterministic), fused with the kick.
 #pragma omp for schedule(static)
       for (int i = 0; i < n; ++i) {
         for (int q = 0; q < 3; ++q) {
-          double fs = 0.0, ts = 0.0;
+          double fs = 0.0;
           for (int k = 0; k < nt; ++k) {
             fs += m.fbuf[k][3 * i + q];
             m.fbuf[k][3 * i + q] = 0.0;
-            if (friction) {
+          }
+          f[3 * i + q] = fs;
+        }
+        if (friction) {
+          for (int q = 0; q < 3; ++q) {
+            double ts = 0.0;
+            for (int k = 0; k < nt; ++k) {
               ts += m.tbuf[k][3 * i + q];
               m.tbuf[k][3 * i + q] = 0.0;
             }
+            t[3 * i + q] = ts;
           }
-          f[3 * i + q] = fs;
-          if (friction) t[3 * i + q] = ts;
         }
+        finish(i);
       }
     }
   }

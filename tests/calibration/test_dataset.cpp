@@ -189,6 +189,20 @@ TEST(Dataset, ConcurrentAppendsAllLand) {
   }
 }
 
+TEST(Dataset, HeaderOnlyFileIsAValidEmptyDataset) {
+  // A sweep writes the header before its first point finishes.
+  const std::string dir = TempDir("header_only");
+  const std::string csv = dir + "/d.csv";
+  lc::WriteDatasetCsv(csv, {});
+  lc::WriteDatasetSidecar(lc::SidecarPath(csv), Sidecar());
+  const auto ds = lc::LoadDataset(csv);
+  EXPECT_TRUE(ds.rows.empty());
+  EXPECT_EQ(ds.header.size(),
+            lc::DatasetRequiredColumns().size() + lc::DatasetOptionalColumns().size());
+  lc::AppendDatasetRow(csv, SmallRows()[0]);
+  EXPECT_EQ(lc::LoadDataset(csv).rows.size(), 1u);
+}
+
 TEST(Dataset, RefusesToAppendInvalidRow) {
   const std::string dir = TempDir("refuse");
   auto r = SmallRows()[0];

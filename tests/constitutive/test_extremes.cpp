@@ -207,14 +207,24 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
                       << " T00=" << T[9 * p] << " C00=" << C[81 * p] << " dP00=" << dP[9 * p];
       }
       // overflow (a finite input whose result is not representable) is only allowed for
-      // absurd magnitudes (|D| or P >= 1e150)
-      const bool huge = P[p] >= 1e150 || std::abs(D[9 * p]) >= 1e150 ||
-                        std::abs(D[9 * p + 4]) >= 1e150 || std::abs(D[9 * p + 8]) >= 1e150;
+      // absurd magnitudes: |D| or P >= 1e150, or a viscosity P/max(|D|, eps_r) >= 1e250
+      double dmax = 0.0;
+      for (int k = 0; k < 9; ++k) dmax = std::max(dmax, std::abs(D[9 * p + k]));
+      const double visc =
+          P[p] /
+          std::max(dmax, o.regularisation == lc::Regularisation::none ? 0.0 : o.reference_rate);
+      const bool huge = P[p] >= 1e150 || dmax >= 1e150 || visc >= 1e250;
+      bool mismatch = false;
       if (st[p] == PointStatus::overflow) {
         ++overflows;
-        if (!huge || bad_input[p]) ++mismatched;
-      } else if (lc::is_error(st[p]) != bad_input[p]) {
-        ++mismatched;
+        mismatch = !huge || bad_input[p];
+      } else {
+        mismatch = lc::is_error(st[p]) != bad_input[p];
+      }
+      if (mismatch && mismatched++ < 3) {
+        ADD_FAILURE() << "status " << lc::to_string(st[p]) << " for P=" << P[p]
+                      << " D00=" << D[9 * p] << " D01=" << D[9 * p + 1]
+                      << " bad_input=" << bad_input[p];
       }
     }
   }

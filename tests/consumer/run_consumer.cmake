@@ -45,9 +45,18 @@ endif()
 if(LODE_C_COMPILER)
   list(APPEND _compilers "-DCMAKE_C_COMPILER=${LODE_C_COMPILER}")
 endif()
+# Ask for every component the tree was built with (a build without DEM or calibration, as
+# the sanitizer preset makes, still checks the constitutive path).
+set(_all OFF)
+file(GLOB _dem_libs "${_prefix}/lib*/liblode_dem.*")
+file(GLOB _cal_libs "${_prefix}/lib*/liblode_calibration.*")
+if(_dem_libs AND _cal_libs)
+  set(_all ON)
+endif()
 lode_consumer_stage(configure
   "${CMAKE_COMMAND}" -S "${LODE_CONSUMER_SOURCE}" -B "${_build}" -G "${LODE_GENERATOR}"
-  "-DCMAKE_BUILD_TYPE=${LODE_CONFIG}" "-DCMAKE_PREFIX_PATH=${_prefix}" ${_compilers})
+  "-DCMAKE_BUILD_TYPE=${LODE_CONFIG}" "-DCMAKE_PREFIX_PATH=${_prefix}"
+  "-DLODE_CONSUMER_ALL_COMPONENTS=${_all}" ${_compilers})
 lode_consumer_stage(build "${CMAKE_COMMAND}" --build "${_build}" --config ${LODE_CONFIG})
 
 # The executables run from the build tree of the consumer: they find the installed shared
@@ -56,4 +65,8 @@ lode_consumer_stage(run-cxx "${_build}/lode_consumer_cxx" "${LODE_MODEL_FILE}")
 message(STATUS "${LODE_STAGE_OUTPUT}")
 lode_consumer_stage(run-c "${_build}/lode_consumer_c" "${LODE_MODEL_FILE}")
 message(STATUS "${LODE_STAGE_OUTPUT}")
+if(_all)
+  lode_consumer_stage(run-all "${_build}/lode_consumer_all")
+  message(STATUS "${LODE_STAGE_OUTPUT}")
+endif()
 file(REMOVE_RECURSE "${LODE_CONSUMER_WORK}")

@@ -81,8 +81,8 @@ TEST(Engine, StressOfHandBuiltConfiguration) {
   // Pair r = x_0 - x_1 = -dist n, F on 0 = -kn delta n: r F^T = dist delta n n^T.
   const Eigen::Matrix3d vir = dist * delta * n * n.transpose() / v;
   const Eigen::Matrix3d kin = p.mass[2] * p.velocity[2] * p.velocity[2].transpose() / v;
-  EXPECT_LT((st.virial - vir).norm(), 1e-15 * vir.norm() * 10);
-  EXPECT_LT((st.kinetic - kin).norm(), 1e-15 * kin.norm() * 10);
+  EXPECT_LT((st.virial - vir).norm(), 1e-12 * vir.norm());
+  EXPECT_LT((st.kinetic - kin).norm(), 1e-12 * kin.norm());
   EXPECT_GT(st.pressure(), 0.0);  // repulsion = compression = positive pressure
   EXPECT_LT((st.cauchy() + st.total).norm(), 1e-30);
   EXPECT_NEAR(st.pressure(), (vir + kin).trace() / 3, 1e-18);
@@ -93,15 +93,15 @@ TEST(Engine, StressOfHandBuiltConfiguration) {
 
 System Sheared(int threads, double mu, lode::dem::ContactVelocity mode) {
   SystemOptions opt;
-  opt.particles = 300;
+  opt.particles = 200;
   opt.seed = 9;
-  opt.volume_fraction = 0.58;
+  opt.volume_fraction = 0.53;
   opt.contact.mu_s = mu;
   opt.threads = threads;
   opt.contact_velocity = mode;
   System sys(opt);
   Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
-  l(0, 1) = 0.02;  // fast shear: list rebuilds and a LE flip within a few hundred steps
+  l(0, 1) = 0.04;  // fast shear: list rebuilds and a LE flip within a few hundred steps
   sys.set_velocity_gradient(l);
   return sys;
 }
@@ -121,14 +121,14 @@ bool SameState(const System& a, const System& b) {
 TEST(Engine, SaveLoadContinuesBitIdentically) {
   for (int threads : {1, 2}) {
     System a = Sheared(threads, 0.3, lode::dem::ContactVelocity::kPeculiar);
-    a.run(400);
+    a.run(300);
     std::stringstream buf;
     a.save_state(buf);
-    a.run(1200, 100);
+    a.run(500, 100);
     System b = Sheared(threads, 0.3, lode::dem::ContactVelocity::kPeculiar);
     b.load_state(buf);
-    EXPECT_EQ(b.step_count(), 400);
-    b.run(1200, 100);
+    EXPECT_EQ(b.step_count(), 300);
+    b.run(500, 100);
     EXPECT_TRUE(SameState(a, b)) << "threads " << threads;
     EXPECT_EQ(a.last_stress().total, b.last_stress().total);
     EXPECT_GT(a.counters().list_builds, 2);

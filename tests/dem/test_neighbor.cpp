@@ -133,7 +133,9 @@ TEST(Neighbor, HistorySurvivesRebuild) {
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const Eigen::Vector3d ha = a.history(pairs[k].first, pairs[k].second);
     const Eigen::Vector3d hb = b.history(pairs[k].first, pairs[k].second);
-    EXPECT_GT(hb.norm(), 0.0) << k;
+    if (ha.norm() > 0) {
+      EXPECT_GT(hb.norm(), 0.0) << k;
+    }
     EXPECT_LT((ha - hb).norm(), 1e-15 + 1e-12 * ha.norm()) << k;
   }
   a.run(200, 0, true);

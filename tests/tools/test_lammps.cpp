@@ -177,7 +177,7 @@ TEST(Lammps, TriaxialDeckSaysItsStrainIsLimitedAndRuns) {
   EXPECT_NE(ex.err.find("no generalized Kraynik-Reinelt cell"), std::string::npos) << ex.err;
   const std::string text = read_text_file(deck);
   EXPECT_NE(text.find("# WARNING: LAMMPS has no generalized Kraynik-Reinelt cell"), std::string::npos);
-  EXPECT_NE(text.find("z trate -"), std::string::npos) << "TXC must shorten z";
+  EXPECT_NE(text.find("variable ez equal -"), std::string::npos) << "TXC must shorten z";
   const auto log = dir / "log.lammps";
   const auto run = run_command("cd '" + dir.string() + "' && lmp -in in.lode -log '" +
                                log.string() + "' -screen none");

@@ -102,7 +102,9 @@ TEST(Plot, SpecHasTheSymmetryAndPhysics) {
     for (std::size_t i = 0; i + 240 < x.size(); i += 7) {
       EXPECT_NEAR(x[i + 240].get<double>() - x[i].get<double>(), third, 1e-12);
       EXPECT_NEAR(y[i + 240].get<double>(), y[i].get<double>(), 1e-12);  // period 120°
-      if (i <= 240) EXPECT_NEAR(y[240 - i].get<double>(), y[i].get<double>(), 1e-12);  // mirror
+      if (i <= 240) {
+        EXPECT_NEAR(y[240 - i].get<double>(), y[i].get<double>(), 1e-12);  // mirror
+      }
     }
     at_txc.push_back(y[0].get<double>());
     // Above the TXE radius at TXC: strength is largest in compression.
@@ -123,8 +125,12 @@ TEST(Plot, SpecHasTheSymmetryAndPhysics) {
     for (std::size_t k = 0; k < s["x"].size(); ++k) {
       const double theta_d = s["x"][k];
       const double y = s["y"][k];
-      if (std::abs(std::abs(theta_d) - 30.0) < 1e-9) EXPECT_NEAR(y, 0.0, 1e-3);
-      if (std::abs(theta_d) < 1e-9) EXPECT_GT(y, 1.0);
+      if (std::abs(std::abs(theta_d) - 30.0) < 1e-9) {
+        EXPECT_NEAR(y, 0.0, 1e-3);
+      }
+      if (std::abs(theta_d) < 1e-9) {
+        EXPECT_GT(y, 1.0);
+      }
     }
   }
   EXPECT_EQ(series, 6);  // 2 μ_s × 3 I

@@ -1,6 +1,7 @@
 #pragma once
-// Shared by test_plot.cpp and test_report.cpp (named test_plot_* so it sits with its owner): a temporary folder, a synthetic dataset made by
-// `lode synthetic-dataset` (so no numbers are typed in), and the matplotlib check.
+// Shared by test_plot.cpp and test_report.cpp (named test_plot_* so it sits with its owner): a
+// temporary folder, a synthetic dataset made by `lode synthetic-dataset` (so no numbers are typed
+// in), and the matplotlib check.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -19,7 +20,9 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   return dir;
 }
 
-inline std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+inline std::string quoted(const std::filesystem::path& p) {
+  return "'" + p.string() + "'";
+}
 
 // Debian's interpreter is the one `lode plot` uses by default.
 inline bool matplotlib_available() {

@@ -30,14 +30,15 @@ using lode::testing::run_command;
 constexpr double kRelTol = 1e-4;
 constexpr double kAbsTol = 1e-7;
 
-const fs::path kGolden = fs::path(LODE_SOURCE_DIR) / "tests" / "tools" / "golden" / "report_tables.md";
+const fs::path kGolden =
+    fs::path(LODE_SOURCE_DIR) / "tests" / "tools" / "golden" / "report_tables.md";
 
 // One μ_s, four I, five θ_D + simple shear, noise N(0, se) with seed 7.
 fs::path make_dataset(const fs::path& dir) {
   const fs::path csv = dir / "data.csv";
-  const auto r = run_command(lode_command() + " synthetic-dataset --out " + quoted(csv) +
-                             " --mu-s 0.3 --noise --seed 7 --model-out " +
-                             quoted(dir / "model.json"));
+  const auto r =
+      run_command(lode_command() + " synthetic-dataset --out " + quoted(csv) +
+                  " --mu-s 0.3 --noise --seed 7 --model-out " + quoted(dir / "model.json"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return csv;
 }
@@ -60,7 +61,8 @@ Tokens tokenize(const std::string& s) {
   static const std::regex number(R"([-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?)");
   Tokens t;
   std::size_t last = 0;
-  for (auto it = std::sregex_iterator(s.begin(), s.end(), number); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(s.begin(), s.end(), number); it != std::sregex_iterator();
+       ++it) {
     t.text.push_back(s.substr(last, static_cast<std::size_t>(it->position()) - last));
     t.numbers.push_back(std::stod(it->str()));
     last = static_cast<std::size_t>(it->position() + it->length());
@@ -93,8 +95,8 @@ TEST(Report, TablesMatchGolden) {
   for (std::size_t i = 0; i < want.numbers.size(); ++i) {
     const double a = got.numbers[i], b = want.numbers[i];
     if (std::abs(a - b) > kAbsTol + kRelTol * std::abs(b)) {
-      ADD_FAILURE() << "number " << i << " after '" << want.text[i] << "': got " << a
-                    << ", golden " << b;
+      ADD_FAILURE() << "number " << i << " after '" << want.text[i] << "': got " << a << ", golden "
+                    << b;
       if (++bad > 10) break;
     }
   }

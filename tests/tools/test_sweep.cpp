@@ -133,7 +133,7 @@ void write_atomically(const fs::path& p, const std::string& text) {
 }
 
 // Before gtest's main: act as the runner when the sweep started us as one.
-const bool kIsFakeRunner = [] {
+[[maybe_unused]] const bool kIsFakeRunner = [] {
   const char* fake = std::getenv("LODE_SWEEP_FAKE");
   if (fake && std::string(fake) == "1") {
     const auto args = own_arguments();
@@ -301,7 +301,7 @@ TEST(Sweep, RunsEveryPointOnceIntoAValidSortedDataset) {
   const auto out = dir / "d.csv";
   const auto r = run_command(fake_env(dir) + sweep_cmd(cfg, out, "--jobs 2"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto st = status_of(out, cfg);
+  auto st = status_of(out, cfg);
   EXPECT_EQ(st["exit"], "0") << st["err"];
   EXPECT_EQ(st["rows"], "6");
   EXPECT_EQ(st["failed"], "0");
@@ -356,7 +356,7 @@ TEST(Sweep, AFailedPointIsRecordedAndTheSweepGoesOn) {
 pid_t start_background(const std::string& command, const fs::path& err) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const std::string full = "exec " + command + " 2>'" + err.string() + "' >/dev/null";
+    const std::string full = "exec env " + command + " 2>'" + err.string() + "' >/dev/null";
     ::execl("/bin/sh", "sh", "-c", full.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -402,8 +402,14 @@ TEST(Sweep, SigkillLeavesAValidDatasetAndResumeCompletesWithoutRecomputing) {
   for (std::string line; std::getline(in, line);) {
     const auto at = line.find(" pid ");
     if (at == std::string::npos) continue;
-    const pid_t child = std::stoi(line.substr(at + 5));
-    EXPECT_NE(::kill(child, 0), 0) << "runner " << child << " outlived the sweep";
+    const std::string child = line.substr(at + 5);
+    // Dead or a zombie (its new parent may not have reaped it yet), not running.
+    const fs::path stat = fs::path("/proc") / child / "stat";
+    if (!fs::exists(stat)) continue;
+    const std::string text = read_text_file(stat);
+    const auto close = text.rfind(')');
+    ASSERT_NE(close, std::string::npos);
+    EXPECT_EQ(text.substr(close + 2, 1), "Z") << "runner " << child << " outlived the sweep";
   }
 
   const auto r = run_command(fake_env(dir, 20, 40) + sweep_cmd(cfg, out, "--resume --jobs 2"));
@@ -426,11 +432,13 @@ TEST(Sweep, ShardsMergedEqualTheSerialSweep) {
   const auto dir = fresh_dir("shards");
   const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [1, 2]})");
   ASSERT_EQ(run_command(fake_env(dir) + sweep_cmd(cfg, dir / "serial.csv")).exit_code, 0);
-  for (int s = 0; s < 3; ++s) {
-    const auto r = run_command(fake_env(dir) + sweep_cmd(cfg, dir / ("s" + std::to_string(s) + ".csv"),
-                                                         "--shard " + std::to_string(s) + "/3"));
+  const std::vector<std::string> shards = {"0/3", "1/3", "2/3"};
+  const std::vector<std::string> files = {"s0.csv", "s1.csv", "s2.csv"};
+  for (std::size_t s = 0; s < shards.size(); ++s) {
+    const auto r =
+        run_command(fake_env(dir) + sweep_cmd(cfg, dir / files[s], "--shard " + shards[s]));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_EQ(read_csv(dir / ("s" + std::to_string(s) + ".csv")).size(), 4u);
+    EXPECT_EQ(read_csv(dir / files[s]).size(), 4u);
   }
   const auto m = run_command(lode_command() + " sweep merge --out '" + (dir / "m.csv").string() +
                              "' '" + (dir / "s2.csv").string() + "' '" + (dir / "s0.csv").string() +
@@ -459,7 +467,8 @@ TEST(Sweep, MpiSweepOnTwoRanksEqualsTheSerialOne) {
 
 // The real thing: a few `smoke` points through `lode dem run`.
 TEST(Sweep, RealSmokeSweepThroughLodeDemRun) {
-  if (run_command(lode_command() + " dem run --help").exit_code != 0) {
+  const auto help = run_command(lode_command() + " dem run --help");
+  if (help.exit_code != 0 || help.out.find("--inertial-number") == std::string::npos) {
     GTEST_SKIP() << "`lode dem run` is not in this build";
   }
   const auto dir = fresh_dir("real_smoke");
@@ -469,7 +478,7 @@ TEST(Sweep, RealSmokeSweepThroughLodeDemRun) {
   const auto r = run_command(lode_command() + " sweep --jobs 2 --config '" + cfg.string() +
                              "' --out '" + out.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto st = status_of(out, cfg);
+  auto st = status_of(out, cfg);
   EXPECT_EQ(st["exit"], "0") << st["err"];
   EXPECT_EQ(st["rows"], "2");
   const auto rows = read_csv(out);

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -58,8 +59,13 @@ void RunBench(const BenchArgs& a) {
   if (a.warmup > 0) sys.run(a.warmup, a.sample_every, false);
   const std::int64_t builds0 = sys.counters().list_builds;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   sys.run(a.steps, a.sample_every, true);
+  const std::clock_t c1 = std::clock();
   const auto t1 = std::chrono::steady_clock::now();
+  // Process CPU time (all threads): on a shared, oversubscribed machine the wall time mostly
+  // measures the load, CPU time the work.
+  const double cpu = static_cast<double>(c1 - c0) / CLOCKS_PER_SEC;
   const double wall = std::chrono::duration<double>(t1 - t0).count();
   const double setup = std::chrono::duration<double>(t0 - t_setup).count();
   const lode::dem::StressSample& st = sys.last_stress();
@@ -83,6 +89,8 @@ void RunBench(const BenchArgs& a) {
   j["wall_seconds"] = wall;
   j["setup_seconds"] = setup;
   j["particle_steps_per_second"] = static_cast<double>(sys.size()) * a.steps / wall;
+  j["cpu_seconds"] = cpu;
+  j["particle_steps_per_cpu_second"] = static_cast<double>(sys.size()) * a.steps / cpu;
   j["ns_per_particle_step"] = 1e9 * wall / (static_cast<double>(sys.size()) * a.steps);
   j["list_builds"] = sys.counters().list_builds - builds0;
   j["listed_pairs_per_particle"] =
@@ -91,7 +99,7 @@ void RunBench(const BenchArgs& a) {
   j["max_overlap"] = st.max_overlap;
   j["volume_fraction"] = sys.volume_fraction();
   j["pressure"] = st.pressure();
-  j["mu"] = -cauchy(0, 1) / st.pressure();  // sigma_xy / P with sigma_xy = -Pi_xy
+  j["mu"] = cauchy(0, 1) / st.pressure();  // sigma_xy / P = -Pi_xy / P (> 0 for u_x = g y)
   std::vector<double> stress, pt;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) {

@@ -171,8 +171,18 @@ std::string ModelName(EnvelopeKind k) {
   return "?";
 }
 
-const std::string kThetaSigmaLabel = "stress Lode angle θ_σ (deg; −30 = TXC, 0 = shear, +30 = TXE)";
-const std::string kInertialLabel = "inertial number I = ε̇_S⟨d⟩√(ρ/P)";
+// Ticks of a Lode-angle axis with the flow each end means (SPEC §2).
+std::vector<std::pair<double, std::string>> LodeTicks() {
+  return {{-30, "−30\nTXC"}, {-15, "−15"}, {0, "0\nshear"}, {15, "15"}, {30, "30\nTXE"}};
+}
+
+const std::string kThetaSigmaLabel = "stress Lode angle $\\theta_\\sigma$ (deg)";
+const std::string kInertialLabel =
+    "inertial number $I = \\dot\\varepsilon_S \\langle d\\rangle \\sqrt{\\rho/P}$";
+const std::string kMuLabel = "stress ratio $\\mu = \\sqrt{J_2(\\sigma)}\\,/P$";
+std::string MuS(double mu_s) {
+  return "$\\mu_s$ = " + ShortNumber(mu_s);
+}
 
 // The two I bins drawn in envelope_polar and mu_of_theta: lowest and highest.
 std::vector<double> EndBins(const MuSGroup& g) {
@@ -191,10 +201,11 @@ FigureSpec EnvelopePolar(const MuSGroup& g, const std::string& note) {
   FigureSpec f;
   f.name = "envelope_polar_" + MuSTag(g.mu_s);
   f.kind = "polar";
-  f.title = "Stress envelope in the deviatoric plane, μ_s = " + ShortNumber(g.mu_s);
-  f.ylabel = "radius μ = √J2(σ)/P";
+  f.title = "Deviatoric-plane envelope, " + MuS(g.mu_s);
+  f.ylabel = "radius " + kMuLabel.substr(kMuLabel.find('$'));
+  f.legend = "below";
+  f.legend_ncol = 2;
   f.note = note;
-  f.legend = "lower right";
   double rmax = 0;
   const std::vector<double> bins = EndBins(g);
   const char* markers[] = {"o", "s"};
@@ -203,7 +214,7 @@ FigureSpec EnvelopePolar(const MuSGroup& g, const std::string& note) {
     const std::string color = "C" + std::to_string(b == 0 ? 0 : 3);
     const std::string itag = "I = " + Fmt(MeanMeasuredI(rows), 2);
     FigureSeries measured, images;
-    measured.label = itag + " (DEM)";
+    measured.label = itag + " data";
     measured.color = images.color = color;
     measured.marker = images.marker = markers[b % 2];
     images.open = true;
@@ -258,9 +269,9 @@ const FlowStyle kFlowStyles[] = {{"TXE", "C0", "v", false},
 FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::string& note) {
   FigureSpec f;
   f.name = "mu_of_I_" + MuSTag(g.mu_s);
-  f.title = "Rate dependence per flow type, μ_s = " + ShortNumber(g.mu_s);
+  f.title = "Rate dependence per flow type, " + MuS(g.mu_s);
   f.xlabel = kInertialLabel;
-  f.ylabel = "stress ratio μ = √J2(σ)/P";
+  f.ylabel = kMuLabel;
   f.xscale = "log";
   f.note = note;
   f.legend = "upper left";
@@ -323,7 +334,7 @@ FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::stri
     key.style = "line";
     key.color = "0.5";
     key.linewidth = 0.9;
-    key.label = "fit μ_c + A I^α";
+    key.label = "fit $\\mu_c + A I^\\alpha$";
     f.series.push_back(key);
   }
   return f;
@@ -332,9 +343,9 @@ FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::stri
 FigureSpec PsiOfI(const std::vector<MuSGroup>& groups, const std::string& note) {
   FigureSpec f;
   f.name = "psi_of_I";
-  f.title = "Strength ratio Ψ(I)";
+  f.title = "Strength ratio $\\Psi(I)$";
   f.xlabel = kInertialLabel;
-  f.ylabel = "Ψ = μ_TXE / μ_TXC";
+  f.ylabel = "$\\Psi = \\mu_{TXE} / \\mu_{TXC}$";
   f.xscale = "log";
   f.note = note;
   f.hline = 1.0;
@@ -345,7 +356,7 @@ FigureSpec PsiOfI(const std::vector<MuSGroup>& groups, const std::string& note) 
     if (g.psi.empty()) continue;
     const std::string color = "C" + std::to_string(k % 10);
     FigureSeries pts;
-    pts.label = "μ_s = " + ShortNumber(g.mu_s);
+    pts.label = MuS(g.mu_s);
     pts.color = color;
     pts.marker = markers[k % 7];
     double imin = INFINITY, imax = 0;
@@ -399,8 +410,10 @@ FigureSpec Codirectionality(const std::vector<MuSGroup>& groups, const std::stri
   FigureSpec f;
   f.name = "codirectionality";
   f.title = "Non-codirectionality of stress and strain rate";
-  f.xlabel = "strain-rate Lode angle θ_D (deg; −30 = TXC, +30 = TXE)";
-  f.ylabel = "θ_D − θ_σ (deg)";
+  f.xlabel = "strain-rate Lode angle $\\theta_D$ (deg)";
+  f.xticks = LodeTicks();
+  f.legend = "below";
+  f.ylabel = "$\\theta_D - \\theta_\\sigma$ (deg)";
   f.note = note + (note.empty() ? "" : "; ") + "irrotational flows only";
   f.hline = 0.0;
   f.xlim = std::make_pair(-33.0, 33.0);
@@ -426,7 +439,7 @@ FigureSpec Codirectionality(const std::vector<MuSGroup>& groups, const std::stri
           std::find_if(all_bins.begin(), all_bins.end(), [&](double a) { return SameBin(a, b); }) -
           all_bins.begin());
       FigureSeries s;
-      s.label = (groups.size() > 1 ? "μ_s = " + ShortNumber(g.mu_s) + ", " : std::string()) +
+      s.label = (groups.size() > 1 ? MuS(g.mu_s) + ", " : std::string()) +
                 "I = " + Fmt(MeanMeasuredI(rows), 2);
       s.color = "C" + std::to_string(idx % 10);
       s.marker = markers[k % 7];
@@ -439,7 +452,7 @@ FigureSpec Codirectionality(const std::vector<MuSGroup>& groups, const std::stri
       f.series.push_back(s);
     }
   }
-  if (f.series.size() > 6) f.legend_ncol = 2;
+  f.legend_ncol = f.series.size() > 4 ? 2 : 1;
   return f;
 }
 
@@ -447,21 +460,22 @@ FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const Figur
                      const std::string& note) {
   FigureSpec f;
   f.name = "mu_of_theta_" + MuSTag(g.mu_s);
-  f.title = "Envelope models fitted at fixed I (" +
-            std::string(calibration::to_string(options.protocol)) +
-            "), μ_s = " + ShortNumber(g.mu_s);
+  f.title = "Envelope models at fixed $I$ (" +
+            std::string(calibration::to_string(options.protocol)) + " fit), " + MuS(g.mu_s);
   f.xlabel = kThetaSigmaLabel;
-  f.ylabel = "stress ratio μ = √J2(σ)/P";
+  f.ylabel = kMuLabel;
   f.note = note;
   f.xlim = std::make_pair(-32.0, 32.0);
-  f.legend_ncol = 2;
+  f.xticks = LodeTicks();
+  f.legend = "below";
+  f.legend_ncol = 3;
   const std::vector<double> bins = EndBins(g);
   const char* markers[] = {"o", "s"};
   for (std::size_t b = 0; b < bins.size(); ++b) {
     const auto rows = RowsInBin(g, bins[b]);
     const double i_mean = MeanMeasuredI(rows);
     FigureSeries pts, ss;
-    pts.label = "DEM, I = " + Fmt(i_mean, 2);
+    pts.label = "data, I = " + Fmt(i_mean, 2);
     pts.color = ss.color = "k";
     pts.marker = ss.marker = markers[b % 2];
     ss.open = true;

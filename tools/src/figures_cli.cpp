@@ -27,7 +27,9 @@ FigureJob PrepareFigures(const FigureJobOptions& options) {
   job.dataset = calibration::LoadDataset(options.data_path);
   if (job.dataset.rows.empty())
     throw std::runtime_error(options.data_path + ": no successful rows to plot");
-  job.groups = AnalyseDataset(job.dataset, calibration::FitOptions{}, true);
+  calibration::FitOptions fit_options;
+  fit_options.cost_evaluations = 0;  // figures and tables show no timings
+  job.groups = AnalyseDataset(job.dataset, fit_options, true);
 
   std::string fidelity = job.dataset.sidecar ? job.dataset.sidecar->fidelity : "";
   if (fidelity.empty() && !job.dataset.rows.empty()) fidelity = job.dataset.rows.front().fidelity;

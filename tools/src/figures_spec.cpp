@@ -102,6 +102,10 @@ std::string FigureSpecJson(const std::vector<FigureSpec>& figures, const std::st
     if (f.xlim) j["xlim"] = {f.xlim->first, f.xlim->second};
     if (f.ylim) j["ylim"] = {f.ylim->first, f.ylim->second};
     if (f.hline) j["hline"] = *f.hline;
+    if (!f.xticks.empty()) {
+      j["xticks"] = json::array();
+      for (const auto& [v, label] : f.xticks) j["xticks"].push_back({v, label});
+    }
     j["series"] = json::array();
     for (const auto& s : f.series) j["series"].push_back(SeriesJson(s));
     spec["figures"].push_back(std::move(j));

@@ -28,12 +28,13 @@ struct FigureSpec {
   std::string kind = "xy";  // "xy" | "polar" (x = polar angle in radians from TXC, y = radius)
   std::string title;
   std::string xlabel, ylabel;
-  std::string xscale;  // "" | "log"
-  std::string note;    // small grey text at the bottom (provenance, conventions)
-  std::string legend = "best";
+  std::string xscale;           // "" | "log"
+  std::string note;             // small grey text at the bottom (provenance, conventions)
+  std::string legend = "best";  // matplotlib loc, or "below" (under the axes, outside)
   int legend_ncol = 1;
   std::optional<std::pair<double, double>> xlim, ylim;
   std::optional<double> hline;
+  std::vector<std::pair<double, std::string>> xticks;  // explicit ticks with labels
   std::vector<FigureSeries> series;
 };
 

@@ -217,7 +217,10 @@ std::size_t merge_datasets(const std::vector<std::string>& inputs, const std::st
     const auto& sc = *ds.sidecar;
     if (!first) {
       first = sc;
-    } else if (sc.fidelity != first->fidelity || sc.fidelity_knobs_json != first->fidelity_knobs_json) {
+    } else if (sc.fidelity != first->fidelity ||
+               nlohmann::json::parse(sc.fidelity_knobs_json.empty() ? "{}" : sc.fidelity_knobs_json) !=
+                   nlohmann::json::parse(first->fidelity_knobs_json.empty() ? "{}"
+                                                                        : first->fidelity_knobs_json)) {
       throw std::runtime_error(in + ": fidelity '" + sc.fidelity + "' differs from '" +
                                first->fidelity + "' of " + inputs.front());
     }

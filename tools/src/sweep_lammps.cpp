@@ -162,7 +162,7 @@ LammpsDeck export_lammps_deck(const LammpsExportOptions& o) {
   d << "pair_style gran/hooke/history 1.0 1.0 0.5 0.25 ${mu} 1\npair_coeff * *\n"
     << "neighbor 0.25 bin\nneigh_modify delay 0 every 1 check yes\ntimestep ${dt}\n"
     << "fix integ all nve/sphere\n"
-    << "variable vatom atom 4.0/3.0*PI*radius^3\ncompute vsum all reduce sum v_vatom\n"
+    << "# grain volume = mass (density 1)\nvariable vatom atom mass\ncompute vsum all reduce sum v_vatom\n"
     << "variable phinow equal c_vsum/vol\n"
     << "compute cn all contact/atom\ncompute cnave all reduce ave c_cn\n"
     << "thermo 1000\nthermo_style custom step v_phinow ke press vol\nthermo_modify norm no\n";

@@ -78,7 +78,14 @@ std::string self_executable() {
   std::error_code ec;
   auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) throw std::runtime_error("cannot resolve /proc/self/exe: " + ec.message());
-  return p.string();
+  // Rebuilt while running: the kernel marks the old file; the new one at the path is the same
+  // program (or newer), which is what a resumed point should run anyway.
+  std::string s = p.string();
+  const std::string deleted = " (deleted)";
+  if (s.size() > deleted.size() && s.compare(s.size() - deleted.size(), deleted.size(), deleted) == 0) {
+    s.resize(s.size() - deleted.size());
+  }
+  return s;
 }
 
 std::string last_line_of(const std::filesystem::path& path, std::size_t max_chars) {

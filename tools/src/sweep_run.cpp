@@ -317,7 +317,16 @@ class SweepState {
     if (!fs::exists(options_.out)) return;
     const calibration::Dataset ds = calibration::LoadDataset(options_.out);
     const auto& sc = *ds.sidecar;
-    if (sc.fidelity != label_ || sc.fidelity_knobs_json != fidelity_knobs_json(fidelity_)) {
+    // Compared as JSON values: the sidecar writer may reorder the keys.
+    const auto same_knobs = [&] {
+      try {
+        return nlohmann::json::parse(sc.fidelity_knobs_json) ==
+               nlohmann::json::parse(fidelity_knobs_json(fidelity_));
+      } catch (const nlohmann::json::exception&) {
+        return false;
+      }
+    };
+    if (sc.fidelity != label_ || !same_knobs()) {
       throw UsageError(options_.out + " was made at fidelity '" + sc.fidelity + "' " +
                        sc.fidelity_knobs_json + ", the config asks for '" + label_ + "' " +
                        fidelity_knobs_json(fidelity_) + ": use another --out");

@@ -185,7 +185,7 @@ class System {
  private:
   struct Impl;
   void initialize();
-  void compute_forces(bool sample, bool update);
+  void compute_forces(bool sample, bool update, bool kick, bool remap);
   void rebuild_list();
   void fill_stress();
   SystemOptions options_;

@@ -1,0 +1,174 @@
+// ns per point of the constitutive library for each envelope model: mu(theta) only; stress;
+// stress + consistent tangent (single-point API); and the batched API over 1e6 points.
+// Run: build/<dir>/bench/bench_constitutive --benchmark_min_time=0.2
+// Results and machine caveats: docs/constitutive.md.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "lode/constitutive/envelope.hpp"
+#include "lode/constitutive/tensorial.hpp"
+
+namespace lc = lode::constitutive;
+
+namespace {
+
+constexpr int kModels = 5;
+const char* const kNames[kModels] = {"dp", "mc", "ww", "mn", "ld"};
+
+lc::Envelope envelope(int m) {
+  switch (m) {
+    case 0:
+      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::dp, 0.5);
+    case 1:
+      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::mc, 0.5);
+    case 2:
+      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::ww, 0.5, 0.8);
+    case 3:
+      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::mn, 0.5);
+    default:
+      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::ld, 0.5);
+  }
+}
+
+// Separable rate law with each envelope (illustrative parameters of the note, T3).
+lc::TensorialLaw law(int m) {
+  const lc::PowerLaw c{0.3, 0.6, 0.5};
+  switch (m) {
+    case 0:
+      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::dp, c));
+    case 1:
+      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::mc, c));
+    case 2:
+      return lc::TensorialLaw(lc::RheologyModel::SeparableWillamWarnke(c, {0.25, 0.4, 0.55}));
+    case 3:
+      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::mn, c));
+    default:
+      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::ld, c));
+  }
+}
+
+struct Inputs {
+  std::vector<double> theta, rate, pressure;
+};
+
+// n random states: Lode angle uniform, eps_S log-uniform in [1e-4, 1e-1], P in [0.5, 2],
+// random principal axes and a small volumetric part.
+const Inputs& inputs(std::size_t n) {
+  static std::vector<std::pair<std::size_t, Inputs>> cache;
+  for (const auto& c : cache)
+    if (c.first == n) return c.second;
+  Inputs in;
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  in.theta.resize(n);
+  in.rate.resize(9 * n);
+  in.pressure.resize(n);
+  for (std::size_t p = 0; p < n; ++p) {
+    const double th = (2 * u(rng) - 1) * lc::kPiOver6;
+    in.theta[p] = th;
+    const double e = std::pow(10.0, -4.0 + 3.0 * u(rng));
+    Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
+    q.normalize();
+    const lc::Mat3 R = q.toRotationMatrix();
+    const lc::Mat3 D = R * lc::deviator_from_lode(e, th) * R.transpose() +
+                       (0.1 * e * (u(rng) - 0.5)) * lc::Mat3::Identity();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) in.rate[9 * p + 3 * i + j] = D(i, j);
+    in.pressure[p] = 0.5 + 1.5 * u(rng);
+  }
+  cache.emplace_back(n, std::move(in));
+  return cache.back().second;
+}
+
+constexpr std::size_t kSmall = 4096;  // fits in cache: per-point cost without memory traffic
+
+void BM_MuTheta(benchmark::State& state) {
+  const lc::Envelope e = envelope(static_cast<int>(state.range(0)));
+  const Inputs& in = inputs(kSmall);
+  for (auto _ : state) {
+    double acc = 0.0;
+    for (std::size_t p = 0; p < kSmall; ++p) acc += e.mu(in.theta[p]);
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetLabel(kNames[state.range(0)]);
+  state.counters["ns_per_point"] = benchmark::Counter(
+      static_cast<double>(kSmall),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+template <bool kTangent>
+void BM_SinglePoint(benchmark::State& state) {
+  const lc::TensorialLaw l = law(static_cast<int>(state.range(0)));
+  const Inputs& in = inputs(kSmall);
+  lc::Tangent9 C;
+  for (auto _ : state) {
+    double acc = 0.0;
+    for (std::size_t p = 0; p < kSmall; ++p) {
+      const lc::Mat3 D =
+          Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&in.rate[9 * p]);
+      const lc::PointResult r = l.evaluate(D, in.pressure[p], kTangent ? &C : nullptr);
+      acc += r.stress(0, 0) + (kTangent ? C(0, 0) : 0.0);
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetLabel(kNames[state.range(0)]);
+  state.counters["ns_per_point"] = benchmark::Counter(
+      static_cast<double>(kSmall),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+// Batched API. range(1) = number of points; the tangent (81 doubles per point) is written in
+// chunks of 1024 points into one reused buffer so that 1e6 points need 152 MB, not 800 MB.
+template <bool kTangent>
+void BM_Batch(benchmark::State& state) {
+  const lc::TensorialLaw l = law(static_cast<int>(state.range(0)));
+  const std::size_t n = static_cast<std::size_t>(state.range(1));
+  const Inputs& in = inputs(n);
+  std::vector<double> stress(9 * n);
+  constexpr std::size_t kChunk = 1024;
+  std::vector<double> tangent(kTangent ? 81 * kChunk : 0);
+  for (auto _ : state) {
+    for (std::size_t start = 0; start < n; start += kChunk) {
+      const std::size_t m = std::min(kChunk, n - start);
+      lc::BatchOutput out;
+      out.stress = stress.data() + 9 * start;
+      out.tangent = kTangent ? tangent.data() : nullptr;
+      l.evaluate_batch(m, in.rate.data() + 9 * start, in.pressure.data() + start, out);
+    }
+    benchmark::DoNotOptimize(stress.data());
+    benchmark::DoNotOptimize(tangent.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(kNames[state.range(0)]);
+  state.counters["ns_per_point"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate |
+                                                     benchmark::Counter::kInvert);
+}
+
+void Models(benchmark::internal::Benchmark* b) {
+  for (int m = 0; m < kModels; ++m) b->Arg(m);
+}
+void ModelsBatch(benchmark::internal::Benchmark* b) {
+  for (int m = 0; m < kModels; ++m) b->Args({m, 1000000});
+}
+
+}  // namespace
+
+BENCHMARK(BM_MuTheta)->Apply(Models);
+BENCHMARK_TEMPLATE(BM_SinglePoint, false)->Name("BM_Stress")->Apply(Models);
+BENCHMARK_TEMPLATE(BM_SinglePoint, true)->Name("BM_StressTangent")->Apply(Models);
+BENCHMARK_TEMPLATE(BM_Batch, false)
+    ->Name("BM_BatchStress")
+    ->Apply(ModelsBatch)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_Batch, true)
+    ->Name("BM_BatchStressTangent")
+    ->Apply(ModelsBatch)
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();

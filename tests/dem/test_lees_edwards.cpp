@@ -1,0 +1,116 @@
+// Lees-Edwards simple shear as a tilted cell with flips (reference §3): flip matrices, tilt
+// growth, and that a flip (a basis change) changes nothing physical: histories survive and a
+// run with flips follows a run without flips to round-off.
+#include "lode/dem/cell.hpp"
+#include "lode/dem/system.hpp"
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+namespace {
+
+using lode::dem::CellPolicy;
+using lode::dem::System;
+using lode::dem::SystemOptions;
+
+TEST(LeesEdwards, FlipMatrices) {
+  Eigen::Matrix3d h = Eigen::Matrix3d::Identity() * 10.0;
+  EXPECT_EQ(lode::dem::LeesEdwardsFlip(h), Eigen::Matrix3i::Identity());
+  h(0, 1) = 5.01;  // xy just beyond +Lx/2
+  const Eigen::Matrix3i m = lode::dem::LeesEdwardsFlip(h);
+  EXPECT_TRUE(lode::dem::IsUnimodular(m));
+  const Eigen::Matrix3d hm = h * m.cast<double>();
+  EXPECT_NEAR(hm(0, 1), 5.01 - 10.0, 1e-14);
+  h(0, 1) = -5.01;
+  EXPECT_NEAR((h * lode::dem::LeesEdwardsFlip(h).cast<double>())(0, 1), 4.99, 1e-14);
+  // yz first (it changes xz).
+  Eigen::Matrix3d g = Eigen::Matrix3d::Identity() * 10.0;
+  g(0, 1) = 2.0;
+  g(1, 2) = 6.0;
+  g(0, 2) = 1.0;
+  const Eigen::Matrix3d gm = g * lode::dem::LeesEdwardsFlip(g).cast<double>();
+  EXPECT_NEAR(gm(1, 2), -4.0, 1e-14);
+  EXPECT_NEAR(gm(0, 2), 1.0 - 2.0, 1e-14);
+  EXPECT_LE(std::abs(gm(0, 1)), 5.0);
+  // Simple-shear exponential is exactly I + L dt.
+  Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
+  l(0, 1) = 0.3;
+  EXPECT_EQ(lode::dem::MatrixExponential(l), Eigen::Matrix3d::Identity() + l);
+  const Eigen::Matrix3d d = Eigen::Vector3d(0.1, -0.04, -0.06).asDiagonal();
+  EXPECT_NEAR(lode::dem::MatrixExponential(d)(0, 0), std::exp(0.1), 1e-15);
+}
+
+System Shear(CellPolicy policy, double rate) {
+  SystemOptions opt;
+  opt.particles = 250;
+  opt.seed = 17;
+  opt.volume_fraction = 0.55;
+  opt.contact.mu_s = 0.5;
+  opt.cell_policy = policy;
+  System sys(opt);
+  Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
+  l(0, 1) = rate;
+  sys.set_velocity_gradient(l);
+  return sys;
+}
+
+std::map<std::int64_t, Eigen::Vector3d> ForcesById(const System& s) {
+  std::map<std::int64_t, Eigen::Vector3d> m;
+  for (int i = 0; i < s.size(); ++i) m[s.particles().id[i]] = s.particles().force[i];
+  return m;
+}
+
+TEST(LeesEdwards, FlipIsPhysicallyInvisible) {
+  const double rate = 0.05;
+  System a = Shear(CellPolicy::kLeesEdwards, rate);
+  System b = Shear(CellPolicy::kNone, rate);
+  // Tilt reaches Lx/2 after strain 0.5: 0.5 / (rate dt) = 500 steps. Run to strain 0.56.
+  const int steps = 560;
+  a.run(steps, 0, true);
+  b.run(steps, 0, true);
+  EXPECT_EQ(a.counters().basis_changes, 1);
+  EXPECT_EQ(b.counters().basis_changes, 0);
+  const double lx = a.cell()(0, 0);
+  EXPECT_LE(std::abs(a.cell()(0, 1)), 0.5 * lx);
+  EXPECT_NEAR(b.cell()(0, 1), rate * 0.02 * steps * b.cell()(1, 1), 1e-9);
+  EXPECT_NEAR(a.cell()(0, 1), b.cell()(0, 1) - lx, 1e-9);
+  // Same trajectory (only the summation order differs).
+  const auto fa = ForcesById(a), fb = ForcesById(b);
+  double err = 0, scale = 0;
+  for (const auto& [id, f] : fa) {
+    err = std::max(err, (f - fb.at(id)).norm());
+    scale = std::max(scale, f.norm());
+  }
+  EXPECT_LT(err, 1e-8 * scale);
+  EXPECT_NEAR(a.last_stress().total(0, 1), b.last_stress().total(0, 1),
+              1e-8 * std::abs(b.last_stress().pressure()));
+}
+
+TEST(LeesEdwards, HistorySurvivesFlip) {
+  System a = Shear(CellPolicy::kNone, 0.01);
+  a.run(400);
+  // Same state twice: setup pass before and after an explicit flip-like basis change.
+  a.setup_forces();
+  std::map<std::pair<std::int64_t, std::int64_t>, Eigen::Vector3d> before;
+  const auto& p = a.particles();
+  for (int i = 0; i < a.size(); ++i)
+    for (int j = i + 1; j < a.size(); ++j) {
+      const Eigen::Vector3d h = a.history(p.id[i], p.id[j]);
+      if (h.norm() > 0) before[{p.id[i], p.id[j]}] = h;
+    }
+  ASSERT_GT(before.size(), 30u);
+  const auto f0 = ForcesById(a);
+  Eigen::Matrix3i m = Eigen::Matrix3i::Identity();
+  m(0, 1) = -1;  // a2 <- a2 - a1: the Lees-Edwards flip
+  a.change_basis(m);
+  a.setup_forces();
+  for (const auto& [key, h] : before)
+    EXPECT_LT((a.history(key.first, key.second) - h).norm(), 1e-15 + 1e-12 * h.norm());
+  const auto f1 = ForcesById(a);
+  for (const auto& [id, f] : f0) EXPECT_LT((f - f1.at(id)).norm(), 1e-14 + 1e-12 * f.norm());
+}
+
+}  // namespace

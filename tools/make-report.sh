@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Regenerates the reproduction report (issue 7 item 3) from a dataset with one command:
+#
+#   tools/make-report.sh [DATASET.csv] [OUT_DIR] [BUILD_DIR]
+#
+# Defaults: data/envelope.csv, docs/report, build/release. It fits the dataset (`lode fit`),
+# writes the model file beside the report (OUT_DIR/model.json) and then runs `lode report`, so
+# the report's tables, figures and model come from the same data. The exact commands are
+# echoed and recorded in the report (its first line and the model's provenance).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+data="${1:-data/envelope.csv}"
+out="${2:-docs/report}"
+build="${3:-build/release}"
+lode="${LODE:-$build/tools/lode}"
+cd "$root"
+if [[ ! -x "$lode" ]]; then
+  echo "make-report: $lode not found; build it first (cmake --preset release && cmake --build --preset release) or set LODE=" >&2
+  exit 1
+fi
+if [[ ! -f "$data" ]]; then
+  echo "make-report: dataset $data not found (run the sweep first, see docs/sweeps.md)" >&2
+  exit 1
+fi
+mkdir -p "$out"
+model="$out/model.json"
+# One model file per mu_s would need one fit per mu_s; the report fits every mu_s itself and
+# overlays this model where its provenance says which mu_s it belongs to.
+set -x
+"$lode" fit --data "$data" --out "$model"
+"$lode" report --data "$data" --model "$model" --out "$out"

@@ -1,0 +1,96 @@
+// `lode envelope`: mu(theta) of one stress-envelope model at fixed I, fitted by the source's
+// protocol (MC/MN/LD through phi from mu_TXC; WW from mu_TXC and Psi; DP = mu_TXC), as CSV
+// `theta_deg,mu` on stdout (reference note yield_models.md §0, §2.2).
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "lode/constitutive/envelope.hpp"
+
+namespace lode::tools {
+namespace {
+
+namespace lc = lode::constitutive;
+
+struct EnvelopeArgs {
+  std::string model;
+  double mu_txc = 0.0;
+  double psi = std::nan("");
+  std::string theta_list;
+};
+
+std::vector<double> parse_degrees(const std::string& list) {
+  std::vector<double> out;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const std::size_t comma = list.find(',', start);
+    const std::string item =
+        list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (item.empty() || used != item.size() || !std::isfinite(v)) {
+      throw UsageError("--theta-deg: '" + item + "' is not a number (expected e.g. -30,0,30)");
+    }
+    if (v < -30.0 || v > 30.0) {
+      throw UsageError("--theta-deg: " + item + " is outside [-30, 30] degrees");
+    }
+    out.push_back(v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+void run(const EnvelopeArgs& a) {
+  lc::EnvelopeKind kind;
+  try {
+    kind = lc::envelope_kind_from_string(a.model);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--model: ") + e.what());
+  }
+  if (kind == lc::EnvelopeKind::ww && std::isnan(a.psi)) {
+    throw UsageError("--psi is required for --model ww");
+  }
+  const std::vector<double> thetas = parse_degrees(a.theta_list);
+  lc::Envelope env = lc::Envelope::DruckerPrager(1.0);
+  try {
+    env = lc::Envelope::FromMuTxc(kind, a.mu_txc, a.psi);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  std::printf("theta_deg,mu\n");
+  for (double t : thetas) std::printf("%.10g,%.12g\n", t, env.mu(t * lc::kPi / 180.0));
+}
+
+void setup(CLI::App& parent) {
+  auto args = std::make_shared<EnvelopeArgs>();
+  CLI::App* cmd = parent.add_subcommand(
+      "envelope",
+      "Print mu(theta) of one stress-envelope model as CSV theta_deg,mu (theta = -30 is TXC, "
+      "+30 TXE; MC/MN/LD fitted through phi from mu_TXC, WW from mu_TXC and Psi)");
+  cmd->add_option("--model", args->model, "Envelope model: dp, mc, ww, mn or ld")->required();
+  cmd->add_option("--mu-txc", args->mu_txc, "Stress ratio at triaxial compression, mu_TXC")
+      ->required();
+  cmd->add_option("--psi", args->psi,
+                  "Strength ratio Psi = mu_TXE/mu_TXC (required for ww, in [0.5, 2); ignored by "
+                  "the other models, which predict it)");
+  cmd->add_option("--theta-deg", args->theta_list,
+                  "Comma-separated Lode angles in degrees within [-30, 30] (use "
+                  "--theta-deg=-30,0,30 for a leading minus sign)")
+      ->required();
+  cmd->callback([args]() { run(*args); });
+}
+
+}  // namespace
+
+LODE_REGISTER_COMMAND(setup, 20);
+
+}  // namespace lode::tools

@@ -1,0 +1,139 @@
+// `lode eval`: evaluate a model file's tensorial law at one (D, P): stress, I, Lode angles,
+// mu and optionally the consistent tangent, as JSON on stdout (reference note §7).
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "lode/constitutive/model_file.hpp"
+#include "lode/constitutive/tensorial.hpp"
+#include "lode/constitutive/version.hpp"
+
+namespace lode::tools {
+namespace {
+
+namespace lc = lode::constitutive;
+
+struct EvalArgs {
+  std::string model_path;
+  std::string strain_rate;  // Dxx,Dyy,Dzz,Dxy,Dxz,Dyz
+  std::string rate;         // 9 components row-major (D or a velocity gradient L)
+  double pressure = std::nan("");
+  bool tangent = false;
+};
+
+std::vector<double> parse_numbers(const std::string& flag, const std::string& list,
+                                  std::size_t expected) {
+  std::vector<double> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = list.find(',', start);
+    const std::string item =
+        list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (item.empty() || used != item.size()) {
+      throw UsageError(flag + ": '" + item + "' is not a number");
+    }
+    out.push_back(v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (out.size() != expected) {
+    throw UsageError(flag + ": expected " + std::to_string(expected) +
+                     " comma-separated numbers, got " + std::to_string(out.size()));
+  }
+  return out;
+}
+
+void run(const EvalArgs& a) {
+  if (a.strain_rate.empty() == a.rate.empty()) {
+    throw UsageError("give exactly one of --strain-rate (6 components) and --rate (9 components)");
+  }
+  lc::Mat3 D;
+  if (!a.strain_rate.empty()) {
+    const auto v = parse_numbers("--strain-rate", a.strain_rate, 6);
+    D << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+  } else {
+    const auto v = parse_numbers("--rate", a.rate, 9);
+    D << v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8];
+  }
+  if (!D.allFinite()) throw UsageError("--strain-rate/--rate: components must be finite");
+  if (!std::isfinite(a.pressure)) throw UsageError("--pressure: must be a finite number");
+  if (a.pressure < 0.0) throw UsageError("--pressure: must be >= 0 (compression positive)");
+
+  const lc::MaterialModel model = lc::load_model_file(a.model_path);  // ModelFileError: exit 1
+  const lc::TensorialLaw law = lc::make_tensorial_law(model);
+  lc::Tangent9 C;
+  lc::Mat3 dTdP;
+  const lc::PointResult r = law.evaluate(D, a.pressure, a.tangent ? &C : nullptr, &dTdP);
+  if (lc::is_error(r.status)) {
+    throw std::runtime_error("evaluation failed: status " + std::string(lc::to_string(r.status)));
+  }
+  auto flat = [](const lc::Mat3& m) {
+    std::vector<double> v;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) v.push_back(m(i, j));
+    return v;
+  };
+  const double deg = 180.0 / lc::kPi;
+  nlohmann::ordered_json j;
+  j["command"] = invocation();
+  j["version"] = std::string(lode::version());
+  j["conventions"] = std::string(lode::conventions());
+  j["model"] = a.model_path;
+  j["strain_rate"] = flat(0.5 * (D + D.transpose()));
+  j["pressure"] = a.pressure;
+  j["status"] = std::string(lc::to_string(r.status));
+  j["stress"] = flat(r.stress);
+  j["inertial_number"] = r.inertial_number;
+  j["shear_rate"] = r.shear_rate;
+  j["lode_angle_rate"] = r.lode_angle_rate;
+  j["lode_angle_rate_deg"] = r.lode_angle_rate * deg;
+  j["lode_angle_stress"] = r.lode_angle_stress;
+  j["lode_angle_stress_deg"] = r.lode_angle_stress * deg;
+  j["mu"] = r.mu;
+  j["dstress_dpressure"] = flat(dTdP);
+  if (a.tangent) {
+    j["tangent_layout"] = "9x9 row-major: entry [9*(3i+j) + 3k+l] = dT_ij/dD_kl of T(sym D)";
+    j["tangent"] = std::vector<double>(C.data(), C.data() + 81);
+  }
+  std::printf("%s\n", j.dump(2).c_str());
+}
+
+void setup(CLI::App& parent) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* cmd = parent.add_subcommand(
+      "eval",
+      "Evaluate a model file's tensorial law T(D, P) at one point; JSON on stdout with stress "
+      "(9, row-major, tension positive), inertial_number, Lode angles, mu and the tangent");
+  cmd->add_option("--model", args->model_path, "Model file (JSON, schema lode.model)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--strain-rate", args->strain_rate,
+                  "Strain rate D (extension positive) as Dxx,Dyy,Dzz,Dxy,Dxz,Dyz (tensor "
+                  "components, not engineering shear)");
+  cmd->add_option("--rate", args->rate,
+                  "Alternative: 9 components D11,D12,D13,D21,...,D33 row-major (a velocity "
+                  "gradient L may be given; only its symmetric part is used)");
+  cmd->add_option("--pressure", args->pressure, "Pressure P >= 0 (compression positive)")
+      ->required();
+  cmd->add_flag("--tangent", args->tangent, "Also print the consistent tangent dT/dD (81 numbers)");
+  cmd->callback([args]() { run(*args); });
+}
+
+}  // namespace
+
+LODE_REGISTER_COMMAND(setup, 21);
+
+}  // namespace lode::tools
