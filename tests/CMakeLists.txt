@@ -23,7 +23,7 @@ function(lode_add_gtest_dir folder label)
     if(TARGET lode)
       add_dependencies(${_exe} lode)
     endif()
-    gtest_discover_tests(${_exe} TEST_PREFIX "${label}." PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${_exe} TEST_PREFIX "${label}." PROPERTIES LABELS ${label} ENVIRONMENT OMP_WAIT_POLICY=passive DISCOVERY_TIMEOUT 60)
   endforeach()
 endfunction()
 

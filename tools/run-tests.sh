@@ -17,7 +17,7 @@ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" --timeout 600
 if [[ "${LODE_SKIP_SANITIZERS:-0}" != 1 ]]; then
   SAN="${LODE_SAN_BUILD_DIR:-build/asan-ubsan}"
   cmake -S . -B "$SAN" -DCMAKE_BUILD_TYPE=Debug -DLODE_WERROR=ON -DLODE_SANITIZE=address,undefined \
-    -DLODE_BUILD_BENCH=OFF -DLODE_BUILD_TOOLS=OFF -DLODE_BUILD_FORTRAN_TESTS=OFF >/dev/null
+    -DLODE_BUILD_BENCH=OFF -DLODE_BUILD_TOOLS=OFF -DLODE_BUILD_DEM=OFF -DLODE_BUILD_FORTRAN_TESTS=OFF >/dev/null
   cmake --build "$SAN" -j "$JOBS"
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir "$SAN" --output-on-failure -j "$JOBS" --timeout 900 -L "${LODE_SAN_LABELS:-constitutive|calibration|capi}"

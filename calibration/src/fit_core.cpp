@@ -1,4 +1,5 @@
 // Generic pieces of the fits: points, residual functors, bounded Ceres solve with covariance.
+#include <Eigen/SVD>
 #include <cstdio>
 #include <stdexcept>
 
@@ -121,6 +122,26 @@ double Chi2(const ModelFunction& model, const std::vector<double>& p,
   return c;
 }
 
+bool JacobianWellConditioned(ceres::Problem* problem) {
+  // Ceres' covariance logs an error (through glog, on stderr) when J is rank deficient; check
+  // the condition number first so an unidentifiable fit just reports NaN standard errors.
+  ceres::CRSMatrix crs;
+  ceres::Problem::EvaluateOptions eo;
+  eo.apply_loss_function = true;
+  if (!problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return false;
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r) {
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
+  }
+  if (J.rows() < J.cols() || !J.allFinite()) return false;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
+  const auto& sv = svd.singularValues();
+  if (sv.size() == 0 || !(sv(0) > 0)) return false;
+  // Ceres' default min_reciprocal_condition_number (1e-14) applies to J^T J, i.e. to sv^2.
+  const double rc = sv(sv.size() - 1) / sv(0);
+  return rc * rc > 1e-13;
+}
+
 ParameterEstimate CeresFit(const ModelFunction& model, const std::vector<Point>& points,
                            std::vector<double> p, const std::vector<double>& lower,
                            const std::vector<double>& upper, const std::vector<std::string>& names,
@@ -155,7 +176,7 @@ ParameterEstimate CeresFit(const ModelFunction& model, const std::vector<Point>&
   for (int i = 0; i < n; ++i) est.parameters.push_back({names[i], p[i], kNotAvailable});
   est.chi2 = Chi2(model, p, points);
   est.dof = static_cast<int>(points.size()) - n;
-  if (options.compute_covariance && est.dof >= 0) {
+  if (options.compute_covariance && est.dof > 0 && JacobianWellConditioned(&problem)) {
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
     co.num_threads = 1;

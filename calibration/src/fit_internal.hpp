@@ -109,6 +109,9 @@ ParameterEstimate CeresFit(const ModelFunction& model, const std::vector<Point>&
                            const std::vector<double>& upper, const std::vector<std::string>& names,
                            const FitOptions& options);
 
+// False when the weighted Jacobian at the current parameters is (near) rank deficient.
+bool JacobianWellConditioned(ceres::Problem* problem);
+
 double Chi2(const ModelFunction& model, const std::vector<double>& p,
             const std::vector<Point>& points);
 

@@ -277,7 +277,7 @@ void FitRateLaws(const std::vector<DatasetRow>& rows, const FitOptions& o,
     sizes.push_back(2);
   }
   std::vector<double> full_cov;
-  if (o.compute_covariance) {
+  if (o.compute_covariance && npts > n && internal::JacobianWellConditioned(&problem)) {
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
     ceres::Covariance cov(co);

@@ -18,7 +18,10 @@ target_include_directories(lode_capi
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(lode_capi PRIVATE lode::constitutive)
-target_link_options(lode_capi PRIVATE "LINKER:--exclude-libs,ALL")
+# A version script hides even the C++ standard library's template instances.
+target_link_options(lode_capi PRIVATE "LINKER:--exclude-libs,ALL"
+                    "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/lode_capi.map")
+set_property(TARGET lode_capi APPEND PROPERTY LINK_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lode_capi.map")
 if(NOT LODE_SANITIZE)
   # Every symbol resolved at link time (sanitizer runtimes are resolved at load time instead).
   target_link_options(lode_capi PRIVATE "LINKER:--no-undefined")

@@ -14,7 +14,10 @@ set_target_properties(lode_umat PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(lode_umat PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/../capi/src")
 target_link_libraries(lode_umat PRIVATE lode::constitutive)
-target_link_options(lode_umat PRIVATE "LINKER:--exclude-libs,ALL")
+# A version script hides even the C++ standard library's template instances.
+target_link_options(lode_umat PRIVATE "LINKER:--exclude-libs,ALL"
+                    "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/lode_umat.map")
+set_property(TARGET lode_umat APPEND PROPERTY LINK_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lode_umat.map")
 if(NOT LODE_SANITIZE)
   # Every symbol resolved at link time (sanitizer runtimes are resolved at load time instead).
   target_link_options(lode_umat PRIVATE "LINKER:--no-undefined")

@@ -28,7 +28,8 @@ double BerendsenBarostat::LinearScale(double pressure, double dt, double time_co
   if (!std::isfinite(pressure)) return 1.0;
   const double p_t = options_.target_pressure;
   const double volume_factor = 1.0 + (pressure - p_t) / p_t * dt / time_constant;
-  const double cap = std::min(options_.max_linear_step, options_.max_rate_factor * strain_rate * dt);
+  const double cap =
+      std::min(options_.max_linear_step, options_.max_rate_factor * strain_rate * dt);
   // A raw volume factor ≤ 0 (pressure far below target with T_B < dt) means "compress as
   // fast as allowed"; the cube root of a positive factor otherwise.
   const double s = volume_factor > 0.0 ? std::cbrt(volume_factor) : 0.0;

@@ -42,7 +42,8 @@ Eigen::VectorXd BlockAverager::Mean() const {
   const long n = samples();
   if (n == 0) return mean;
   for (int b = 0; b < blocks_; ++b) {
-    for (int c = 0; c < components_; ++c) mean[c] += sums_[static_cast<size_t>(b) * components_ + c];
+    for (int c = 0; c < components_; ++c)
+      mean[c] += sums_[static_cast<size_t>(b) * components_ + c];
   }
   return mean / static_cast<double>(n);
 }
@@ -61,8 +62,7 @@ std::vector<Eigen::VectorXd> BlockAverager::BlockMeans() const {
   return out;
 }
 
-double BlockAverager::StandardError(
-    const std::function<double(const Eigen::VectorXd&)>& f) const {
+double BlockAverager::StandardError(const std::function<double(const Eigen::VectorXd&)>& f) const {
   std::vector<double> values;
   for (const auto& m : BlockMeans()) values.push_back(f(m));
   return StandardErrorOfMean(values);

@@ -11,7 +11,9 @@ Eigen::Vector3d CellWidths(const Eigen::Matrix3d& h) {
   return {1.0 / inv.row(0).norm(), 1.0 / inv.row(1).norm(), 1.0 / inv.row(2).norm()};
 }
 
-double CellMinWidth(const Eigen::Matrix3d& h) { return CellWidths(h).minCoeff(); }
+double CellMinWidth(const Eigen::Matrix3d& h) {
+  return CellWidths(h).minCoeff();
+}
 
 Eigen::Matrix3d MatrixExponential(const Eigen::Matrix3d& a) {
   const Eigen::Matrix3d a2 = a * a;

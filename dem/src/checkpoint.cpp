@@ -1,12 +1,12 @@
 // Checkpoint byte streams and atomic file writes (see checkpoint.hpp).
 #include "lode/dem/checkpoint.hpp"
 
+#include <unistd.h>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace lode::dem {
 

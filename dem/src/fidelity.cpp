@@ -83,7 +83,9 @@ std::optional<Fidelity> FidelityPreset(std::string_view name) {
   return std::nullopt;
 }
 
-std::vector<std::string> FidelityPresetNames() { return {"smoke", "quick", "standard", "paper"}; }
+std::vector<std::string> FidelityPresetNames() {
+  return {"smoke", "quick", "standard", "paper"};
+}
 
 StrainWindow EffectiveWindow(const Fidelity& f, double equilibration_end_strain) {
   const double length = f.window_end - f.window_start;

@@ -210,8 +210,7 @@ std::optional<Eigen::Matrix3i> GkrCell::Reduce() {
 
 Eigen::Matrix3d GkrCell::AffineBasis() const {
   const Eigen::Vector3d stretch = strain_.array().exp();
-  return (initial_scale_ * std::exp(log_scale_)) *
-         (stretch.asDiagonal() * GkrLattice::UnitCell());
+  return (initial_scale_ * std::exp(log_scale_)) * (stretch.asDiagonal() * GkrLattice::UnitCell());
 }
 
 GkrCell::State GkrCell::GetState() const {

@@ -137,14 +137,14 @@ LammpsData ReadLammpsData(const std::string& path) {
     section = next;
   }
   if (!have_atoms) Fail(path, lineno, "no Atoms section");
-  out.cell << hi[0] - lo[0], tilt[0], tilt[1], 0.0, hi[1] - lo[1], tilt[2], 0.0, 0.0,
-      hi[2] - lo[2];
+  out.cell << hi[0] - lo[0], tilt[0], tilt[1], 0.0, hi[1] - lo[1], tilt[2], 0.0, 0.0, hi[2] - lo[2];
   out.origin = Eigen::Vector3d(lo[0], lo[1], lo[2]);
   return out;
 }
 
 void WriteLammpsData(const std::string& path, const Particles& particles,
-                     const Eigen::Matrix3d& cell, const Eigen::Matrix3d& velocity_gradient, bool lab_velocities) {
+                     const Eigen::Matrix3d& cell, const Eigen::Matrix3d& velocity_gradient,
+                     bool lab_velocities) {
   if (!(cell.determinant() > 0.0))
     throw std::invalid_argument("WriteLammpsData: cell must be right-handed (det H > 0)");
   // H = Q R with R upper triangular, positive diagonal: R is LAMMPS's box.
@@ -177,8 +177,8 @@ void WriteLammpsData(const std::string& path, const Particles& particles,
     const Eigen::Vector3i img = particles.image[i] + fl.cast<int>();
     const double d = 2.0 * particles.radius[i];
     const double dens = particles.mass[i] / (kPi / 6.0 * d * d * d);
-    out << particles.id[i] << " 1 " << d << " " << dens << " " << x[0] << " " << x[1] << " "
-        << x[2] << " " << img[0] << " " << img[1] << " " << img[2] << "\n";
+    out << particles.id[i] << " 1 " << d << " " << dens << " " << x[0] << " " << x[1] << " " << x[2]
+        << " " << img[0] << " " << img[1] << " " << img[2] << "\n";
   }
   out << "\nVelocities\n\n";
   for (std::size_t i = 0; i < particles.size(); ++i) {

@@ -9,6 +9,7 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace lode::dem {
 namespace {
@@ -28,8 +30,8 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr const char* kCheckpointMagic = "lode-dem-run-checkpoint-v1";
 
 // Sample vector layout of the block accumulator.
-constexpr int kStress = 0;       // 9: Cauchy T (tension positive), row-major, full tensor
-constexpr int kKineticP = 9;     // kinetic pressure tr(Π_kin)/3
+constexpr int kStress = 0;    // 9: Cauchy T (tension positive), row-major, full tensor
+constexpr int kKineticP = 9;  // kinetic pressure tr(Π_kin)/3
 constexpr int kCoordination = 10;
 constexpr int kPhi = 11;
 constexpr int kComponents = 12;
@@ -41,14 +43,20 @@ Eigen::Matrix3d StressOf(const Eigen::VectorXd& v) {
   return t;
 }
 
-Eigen::Matrix3d Sym(const Eigen::Matrix3d& t) { return 0.5 * (t + t.transpose()); }
+Eigen::Matrix3d Sym(const Eigen::Matrix3d& t) {
+  return 0.5 * (t + t.transpose());
+}
 
-double PressureOf(const Eigen::VectorXd& v) { return -StressOf(v).trace() / 3.0; }
+double PressureOf(const Eigen::VectorXd& v) {
+  return -StressOf(v).trace() / 3.0;
+}
 double MuOf(const Eigen::VectorXd& v) {
   const Eigen::Matrix3d t = Sym(StressOf(v));
   return lc::shear_magnitude(t) / lc::pressure(t);
 }
-double LodeOf(const Eigen::VectorXd& v) { return lc::lode_angle_eigen(Sym(StressOf(v))); }
+double LodeOf(const Eigen::VectorXd& v) {
+  return lc::lode_angle_eigen(Sym(StressOf(v)));
+}
 
 std::string Num(double v) {
   std::ostringstream os;
@@ -67,7 +75,7 @@ struct ProtocolState {
   double last_mu = 0.0, last_pressure = 0.0;
   std::int64_t basis_changes = 0;  // Lees–Edwards flips (simple shear), accumulated
   std::int64_t list_builds = 0;    // accumulated over segments
-  double wall_before = 0.0;  // wall seconds of earlier segments (resumed runs)
+  double wall_before = 0.0;        // wall seconds of earlier segments (resumed runs)
   std::int64_t start_step = 0;
   bool resumed = false;
 };
@@ -147,13 +155,13 @@ std::string RunOptions::Fingerprint() const {
 // ------------------------------------------------------------------------------------------
 std::string RunSummary::BriefReport() const {
   std::ostringstream os;
-  os << std::setprecision(4) << "mu = " << mu << " ± " << mu_stderr << ", P = " << pressure
-     << " ± " << pressure_stderr << ", I = " << inertial_number << ", theta_sigma = "
-     << lode_angle_stress / kDeg << " ± " << lode_angle_stress_stderr / kDeg
-     << " deg, theta_D = " << lode_angle_rate / kDeg << " deg, misalignment = "
-     << misalignment / kDeg << " ± " << misalignment_stderr / kDeg << " deg, phi = "
-     << volume_fraction << ", Z = " << coordination << " (" << steps << " steps, " << wall_seconds
-     << " s)";
+  os << std::setprecision(4) << "mu = " << mu << " ± " << mu_stderr << ", P = " << pressure << " ± "
+     << pressure_stderr << ", I = " << inertial_number
+     << ", theta_sigma = " << lode_angle_stress / kDeg << " ± " << lode_angle_stress_stderr / kDeg
+     << " deg, theta_D = " << lode_angle_rate / kDeg
+     << " deg, misalignment = " << misalignment / kDeg << " ± " << misalignment_stderr / kDeg
+     << " deg, phi = " << volume_fraction << ", Z = " << coordination << " (" << steps << " steps, "
+     << wall_seconds << " s)";
   return os.str();
 }
 
@@ -240,9 +248,8 @@ RunSummary RunSteadyState(const RunOptions& o, const ProgressCallback& progress)
       std::string la, lb;
       while (std::getline(a, la) && std::getline(b, lb) && la == lb) {
       }
-      throw std::runtime_error("checkpoint " + o.checkpoint_path +
-                               " belongs to a different run (" + la + " there, " + lb +
-                               " now); remove it or use matching options");
+      throw std::runtime_error("checkpoint " + o.checkpoint_path + " belongs to a different run (" +
+                               la + " there, " + lb + " now); remove it or use matching options");
     }
     // A tiny throwaway system is not needed: load_state replaces particles and cell, but the
     // constructor builds a random state first. Build with the same options (cost: one
@@ -380,8 +387,12 @@ RunSummary RunSteadyState(const RunOptions& o, const ProgressCallback& progress)
   double next_progress = o.progress_interval;
 
   const auto v_mean_diameter = [&] {
+    // Summed in sorted order: the particle order changes with spatial sorting and a resumed
+    // run must give the same bits.
+    std::vector<double> radii = sys.particles().radius;
+    std::sort(radii.begin(), radii.end());
     double s = 0.0;
-    for (double r : sys.particles().radius) s += 2.0 * r;
+    for (double r : radii) s += 2.0 * r;
     return s / static_cast<double>(sys.size());
   };
   const double mean_diameter = v_mean_diameter();
@@ -403,8 +414,8 @@ RunSummary RunSteadyState(const RunOptions& o, const ProgressCallback& progress)
         const StressSample& st = sys.last_stress();
         const double p = st.pressure();
         if (!std::isfinite(p) || !std::isfinite(st.total.sum())) {
-          throw blow_up(step, "DEM blow-up at step " + std::to_string(step) +
-                                  ": non-finite stress");
+          throw blow_up(step,
+                        "DEM blow-up at step " + std::to_string(step) + ": non-finite stress");
         }
         ps.max_overlap_seen = std::max(ps.max_overlap_seen, st.max_overlap);
         const double tb = o.schedule.TimeConstant(ps.equilibrated, rate);
@@ -432,8 +443,7 @@ RunSummary RunSteadyState(const RunOptions& o, const ProgressCallback& progress)
           const double drift = (sys.cell() - before).norm() / before.norm();
           if (!(drift < 1e-8)) {
             throw std::runtime_error("GKR cell out of sync with the engine at step " +
-                                     std::to_string(step) + " (relative drift " + Num(drift) +
-                                     ")");
+                                     std::to_string(step) + " (relative drift " + Num(drift) + ")");
           }
           sys.change_basis(*m);
           sys.set_cell(gkr->Basis(), true);  // snap to the exact lattice
@@ -484,8 +494,9 @@ RunSummary RunSteadyState(const RunOptions& o, const ProgressCallback& progress)
   r.mean_diameter = mean_diameter;
   r.particles = sys.size();
   if (averager.samples() == 0 || averager.filled_blocks() < 2) {
-    throw std::runtime_error("the averaging window holds fewer than two filled blocks; "
-                             "increase --window-end or lower --sample-interval");
+    throw std::runtime_error(
+        "the averaging window holds fewer than two filled blocks; "
+        "increase --window-end or lower --sample-interval");
   }
   const Eigen::VectorXd mean = averager.Mean();
   const Eigen::Matrix3d t_full = StressOf(mean);
@@ -514,9 +525,8 @@ RunSummary RunSteadyState(const RunOptions& o, const ProgressCallback& progress)
   r.lode_angle_rate = lc::lode_angle_eigen(r.rate);
   r.lode_angle_difference_stderr = r.lode_angle_stress_stderr;
   r.misalignment = lc::principal_axes_angle(r.stress, r.rate);
-  r.misalignment_stderr = averager.StandardError([&](const Eigen::VectorXd& v) {
-    return lc::principal_axes_angle(Sym(StressOf(v)), r.rate);
-  });
+  r.misalignment_stderr = averager.StandardError(
+      [&](const Eigen::VectorXd& v) { return lc::principal_axes_angle(Sym(StressOf(v)), r.rate); });
   const lc::PrincipalDecomposition ps_stress = lc::principal(r.stress);
   r.stress_principal_values = ps_stress.values;
   r.stress_principal_axes = ps_stress.axes;

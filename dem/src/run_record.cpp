@@ -21,7 +21,9 @@ nlohmann::json Row9(const Eigen::Matrix3d& m) {
   return a;
 }
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
+nlohmann::json Vec(const Eigen::Vector3d& v) {
+  return {v[0], v[1], v[2]};
+}
 
 // Columns as a list of 3 vectors (axis k = entry k).
 nlohmann::json Axes(const Eigen::Matrix3d& m) {
@@ -29,7 +31,9 @@ nlohmann::json Axes(const Eigen::Matrix3d& m) {
 }
 
 // JSON has no NaN/Inf: write null for them.
-nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json Number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 }  // namespace
 

@@ -7,8 +7,8 @@
 #include "lode/dem/cell.hpp"
 #include "lode/dem/rng.hpp"
 
-#include <Eigen/LU>
 #include <omp.h>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
@@ -25,11 +25,17 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double* Raw(Vec3Array& v) { return v.empty() ? nullptr : v.data()->data(); }
+double* Raw(Vec3Array& v) {
+  return v.empty() ? nullptr : v.data()->data();
+}
 
 // Integer image shift n in {-1,0,1}^3 <-> index 0..26.
-inline int ShiftIndex(int nx, int ny, int nz) { return (nx + 1) + 3 * (ny + 1) + 9 * (nz + 1); }
-inline Eigen::Vector3i ShiftVector(int s) { return {s % 3 - 1, (s / 3) % 3 - 1, s / 9 - 1}; }
+inline int ShiftIndex(int nx, int ny, int nz) {
+  return (nx + 1) + 3 * (ny + 1) + 9 * (nz + 1);
+}
+inline Eigen::Vector3i ShiftVector(int s) {
+  return {s % 3 - 1, (s / 3) % 3 - 1, s / 9 - 1};
+}
 
 std::string StepMessage(std::int64_t step, const std::string& what) {
   std::ostringstream os;
@@ -44,6 +50,7 @@ struct KernelArgs {
   const double* w;
   const double* rad;
   const double* mass;
+  const double* meff;
   const int* first;
   const int* partner;
   const unsigned char* shift;
@@ -64,15 +71,14 @@ struct KernelTally {
 template <bool kFriction, bool kFull, bool kSample, bool kUpdate>
 void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double* __restrict t,
                KernelTally& tally) {
-  const double kn = a.kn, kt = a.kt, gamman = a.gamma_n, gammat = a.gamma_t, xmu = a.mu,
-               dt = a.dt;
+  const double kn = a.kn, kt = a.kt, gamman = a.gamma_n, gammat = a.gamma_t, xmu = a.mu, dt = a.dt;
   double vir[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   std::int64_t contacts = 0;
   double maxov = tally.max_overlap;
   for (int i = ib; i < ie; ++i) {
     const double xi = a.x[3 * i], yi = a.x[3 * i + 1], zi = a.x[3 * i + 2];
     const double cxi = a.c[3 * i], cyi = a.c[3 * i + 1], czi = a.c[3 * i + 2];
-    const double radi = a.rad[i], mi = a.mass[i];
+    const double radi = a.rad[i];
     double wxi = 0, wyi = 0, wzi = 0;
     if constexpr (kFriction) {
       wxi = a.w[3 * i];
@@ -101,7 +107,7 @@ void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double
       }
       const double r = std::sqrt(rsq);
       const double rinv = 1.0 / r;
-      const double rsqinv = 1.0 / rsq;
+      const double rsqinv = rinv * rinv;  // one division per contact (LAMMPS: two)
       if (radsum - r > maxov) maxov = radsum - r;
       ++contacts;
 
@@ -115,8 +121,7 @@ void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double
         vr3 += a.l[6] * delx + a.l[7] * dely + a.l[8] * delz;
       }
       const double vnnr = vr1 * delx + vr2 * dely + vr3 * delz;
-      const double mj = a.mass[j];
-      const double meff = mi * mj / (mi + mj);
+      const double meff = a.meff[p];  // m_i m_j / (m_i + m_j), stored per pair at the build
       const double damp = meff * gamman * vnnr * rsqinv;
       const double ccel = kn * (radsum - r) * rinv - damp;
 
@@ -140,8 +145,8 @@ void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double
           shear[1] += vtr2 * dt;
           shear[2] += vtr3 * dt;
         }
-        const double shrmag =
-            std::sqrt(shear[0] * shear[0] + shear[1] * shear[1] + shear[2] * shear[2]);
+        // Only "is the spring non-zero" matters (s0 != 0), so the squared norm suffices.
+        const double shrmag2 = shear[0] * shear[0] + shear[1] * shear[1] + shear[2] * shear[2];
         if constexpr (kUpdate) {
           // Projection onto the tangent plane, no rescale (§1.3 step 3).
           const double rsht = (shear[0] * delx + shear[1] * dely + shear[2] * delz) * rsqinv;
@@ -152,12 +157,12 @@ void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double
         double fs1 = -(kt * shear[0] + meff * gammat * vtr1);
         double fs2 = -(kt * shear[1] + meff * gammat * vtr2);
         double fs3 = -(kt * shear[2] + meff * gammat * vtr3);
-        const double fs = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
+        const double fs2sum = fs1 * fs1 + fs2 * fs2 + fs3 * fs3;
         const double fn = xmu * std::fabs(ccel * r);
-        if (fs > fn) {
-          if (shrmag != 0.0) {
+        if (fs2sum > fn * fn) {
+          if (shrmag2 != 0.0) {
             // Coulomb cap with spring reset; s0 = 0 quirk otherwise (§1.3 step 5).
-            const double ratio = fn / fs;
+            const double ratio = fn / std::sqrt(fs2sum);
             shear[0] = ratio * (shear[0] + meff * gammat * vtr1 / kt) - meff * gammat * vtr1 / kt;
             shear[1] = ratio * (shear[1] + meff * gammat * vtr2 / kt) - meff * gammat * vtr2 / kt;
             shear[2] = ratio * (shear[2] + meff * gammat * vtr3 / kt) - meff * gammat * vtr3 / kt;
@@ -245,7 +250,8 @@ template <class T>
 void PutVec(std::ostream& out, const std::vector<T>& v) {
   const std::uint64_t n = v.size();
   Put(out, n);
-  if (n) out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  if (n)
+    out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
 }
 template <class T>
 void GetVec(std::istream& in, std::vector<T>& v) {
@@ -309,6 +315,7 @@ struct System::Impl {
   std::vector<int> partner;
   std::vector<unsigned char> shift;
   std::vector<double> hist;  // 3 per pair
+  std::vector<double> meff;  // effective mass per pair
   // Build reference.
   std::vector<double> x0;
   Eigen::Matrix3d h0 = Eigen::Matrix3d::Identity();
@@ -339,8 +346,8 @@ System::System(const SystemOptions& options) : options_(options), impl_(std::mak
   particles_.resize(static_cast<std::size_t>(n));
   double vsum = 0.0;
   for (int i = 0; i < n; ++i) {
-    const double u = CounterRng::Uniform(options_.seed, RngPurpose::kDiameter,
-                                         static_cast<std::uint64_t>(i));
+    const double u =
+        CounterRng::Uniform(options_.seed, RngPurpose::kDiameter, static_cast<std::uint64_t>(i));
     const double d = options_.diameter_min + (options_.diameter_max - options_.diameter_min) * u;
     const double rr = 0.5 * d;
     particles_.id[i] = i;
@@ -372,9 +379,9 @@ System::System(const SystemOptions& options) : options_(options), impl_(std::mak
     // Static cell: rebuild when a particle moved more than skin/2 since the last build.
     double umax2 = 0.0;
     for (int i = 0; i < n; ++i)
-      umax2 = std::max(umax2, (particles_.position[i] -
-                               Eigen::Map<const Eigen::Vector3d>(&impl_->x0[3 * i]))
-                                  .squaredNorm());
+      umax2 = std::max(
+          umax2, (particles_.position[i] - Eigen::Map<const Eigen::Vector3d>(&impl_->x0[3 * i]))
+                     .squaredNorm());
     if (2.0 * std::sqrt(umax2) > options_.skin) impl_->need_rebuild = true;
     setup_forces(false);  // velocities are zero: pure Hookean repulsion
     if (impl_->max_overlap < options_.relax_max_overlap) break;
@@ -434,7 +441,9 @@ void System::initialize() {
   }
 }
 
-double System::volume() const { return std::abs(h_.determinant()); }
+double System::volume() const {
+  return std::abs(h_.determinant());
+}
 
 double System::volume_fraction() const {
   double v = 0.0;
@@ -442,7 +451,9 @@ double System::volume_fraction() const {
   return v / volume();
 }
 
-double System::cutoff() const { return impl_->rlist; }
+double System::cutoff() const {
+  return impl_->rlist;
+}
 
 void System::set_cell(const Eigen::Matrix3d& h, bool remap_positions) {
   if (remap_positions) {
@@ -554,8 +565,7 @@ void System::step(bool sample_stress) {
     if (!(u2 < 1e300)) u2 = std::numeric_limits<double>::infinity();  // NaN -> inf
     umax2 = std::max(umax2, u2);
   }
-  if (!(umax2 < 1e300))
-    throw BlowUpError(step_ + 1, "non-finite particle position or velocity");
+  if (!(umax2 < 1e300)) throw BlowUpError(step_ + 1, "non-finite particle position or velocity");
   // 3: rebuild trigger 2 max|u| + ||F_rel - I||_F r_list > skin.
   const double affine = (frel - Eigen::Matrix3d::Identity()).norm() * m.rlist;
   if (2.0 * std::sqrt(umax2) + affine > options_.skin) m.need_rebuild = true;
@@ -635,6 +645,7 @@ void System::compute_forces(bool sample, bool update, bool kick, bool remap) {
   a.w = Raw(particles_.spin);
   a.rad = particles_.radius.data();
   a.mass = particles_.mass.data();
+  a.meff = m.meff.data();
   a.first = m.first.data();
   a.partner = m.partner.data();
   a.shift = m.shift.data();
@@ -705,7 +716,7 @@ void System::compute_forces(bool sample, bool update, bool kick, bool remap) {
       for (int k = tid; k < nt; k += nth)
         kernel(a, m.tbegin[k], m.tbegin[k + 1], m.fbuf[k].data(), m.tbuf[k].data(), tallies[k]);
 #pragma omp barrier
-      // Fixed-order reduction of the thread buffers (deterministic), fused with the kick.
+        // Fixed-order reduction of the thread buffers (deterministic), fused with the kick.
 #pragma omp for schedule(static)
       for (int i = 0; i < n; ++i) {
         for (int q = 0; q < 3; ++q) {
@@ -891,6 +902,12 @@ void System::rebuild_list() {
   m.first[n] = static_cast<int>(m.partner.size());
   const std::size_t npairs = m.partner.size();
   m.hist.assign(3 * npairs, 0.0);
+  m.meff.resize(npairs);
+  for (int i = 0; i < n; ++i)
+    for (int p = m.first[i]; p < m.first[i + 1]; ++p) {
+      const double mi = particles_.mass[i], mj = particles_.mass[m.partner[p]];
+      m.meff[p] = mi * mj / (mi + mj);
+    }
   // History remap (reference §5.4): the same physical pair keeps its history whatever its
   // slot, orientation or image shift; s_ji = -s_ij.
   if (!old.empty()) {
@@ -964,7 +981,9 @@ double System::kinetic_energy() const {
   return ke;
 }
 
-double System::max_overlap() const { return impl_->max_overlap; }
+double System::max_overlap() const {
+  return impl_->max_overlap;
+}
 
 double System::coordination() const {
   return 2.0 * static_cast<double>(impl_->contacts) / std::max(1, size());
@@ -985,7 +1004,8 @@ Eigen::Vector3d System::history(std::int64_t id_a, std::int64_t id_b) const {
   }
   if (ia < 0 || ib < 0 || m.first.empty()) return Eigen::Vector3d::Zero();
   for (int p = m.first[ia]; p < m.first[ia + 1]; ++p)
-    if (m.partner[p] == ib) return Eigen::Vector3d(m.hist[3 * p], m.hist[3 * p + 1], m.hist[3 * p + 2]);
+    if (m.partner[p] == ib)
+      return Eigen::Vector3d(m.hist[3 * p], m.hist[3 * p + 1], m.hist[3 * p + 2]);
   for (int p = m.first[ib]; p < m.first[ib + 1]; ++p)
     if (m.partner[p] == ia)
       return -Eigen::Vector3d(m.hist[3 * p], m.hist[3 * p + 1], m.hist[3 * p + 2]);
@@ -1099,6 +1119,13 @@ void System::load_state(std::istream& in) {
     m.dtfm[i] = dtf / particles_.mass[i];
     m.dtir[i] = dtf / 0.4 / (particles_.radius[i] * particles_.radius[i] * particles_.mass[i]);
   }
+  m.meff.resize(m.partner.size());
+  if (static_cast<int>(m.first.size()) == n + 1)
+    for (int i = 0; i < n; ++i)
+      for (int p = m.first[i]; p < m.first[i + 1]; ++p) {
+        const double mi = particles_.mass[i], mj = particles_.mass[m.partner[p]];
+        m.meff[p] = mi * mj / (mi + mj);
+      }
 }
 
 void System::save_state(const std::string& path) const {

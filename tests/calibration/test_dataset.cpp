@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -175,7 +176,10 @@ TEST(Dataset, ConcurrentAppendsAllLand) {
     threads.emplace_back([&, t] {
       for (int i = 0; i < 5; ++i) {
         auto r = rows[(t * 5 + i) % rows.size()];
-        r.point_id = "t" + std::to_string(t) + "_" + std::to_string(i);
+        char id[32];
+        std::snprintf(id, sizeof(id), "t%d_%d", t,
+                      i);  // (GCC 12 -Wrestrict false positive on "t" + to_string)
+        r.point_id = id;
         lc::AppendDatasetRow(csv, r);
       }
     });

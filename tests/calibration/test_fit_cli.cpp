@@ -91,7 +91,7 @@ TEST_F(FitCli, FitsWritesLoadableModelAndReports) {
 TEST_F(FitCli, ToleranceSelectsAModelForTheScene) {
   const std::string model = dir_ + "/model_ps.json";
   const auto r = Lode("fit --data " + csv_ + " --out " + model +
-                      " --tolerance 3 --theta-min-deg -1 --theta-max-deg 1 --protocol paper");
+                      " --tolerance 3 --theta-min-deg -6 --theta-max-deg 0 --protocol paper");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("Model selection:"), std::string::npos) << r.output;
   EXPECT_NO_THROW(lode::constitutive::load_model_file(model));
@@ -122,9 +122,14 @@ TEST_F(FitCli, BadInputGivesClearErrors) {
     std::string f;
     while (std::getline(h, f, ',') && f != "pressure") ++col;
   }
-  std::istringstream rowin(lines[1]);
-  std::vector<std::string> fields;
-  for (std::string f; std::getline(rowin, f, ',');) fields.push_back(f);
+  std::vector<std::string> fields(1);
+  for (char ch : lines[1]) {
+    if (ch == ',') {
+      fields.emplace_back();
+    } else {
+      fields.back() += ch;
+    }
+  }
   fields[col] = "-" + fields[col];
   lines[1].clear();
   for (size_t i = 0; i < fields.size(); ++i) lines[1] += (i ? "," : "") + fields[i];

@@ -3,8 +3,8 @@
 // quirk.
 #include "lode/dem/system.hpp"
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include <cmath>
 
@@ -45,8 +45,8 @@ Collision Collide(double d1, double d2, double dt) {
   const double gap = 0.05;
   const double v = 1e-2;
   const double rs = 0.5 * (d1 + d2);
-  Particles p = Pair(d1, d2, {5.0, 10.0, 10.0}, {5.0 + rs + gap, 10.0, 10.0}, {v / 2, 0, 0},
-                     {-v / 2, 0, 0});
+  Particles p =
+      Pair(d1, d2, {5.0, 10.0, 10.0}, {5.0 + rs + gap, 10.0, 10.0}, {v / 2, 0, 0}, {-v / 2, 0, 0});
   System sys(opt, p, Eigen::Matrix3d::Identity() * 20.0);
   int in_contact = 0;
   bool touched = false;
@@ -75,7 +75,8 @@ Analytic DampedOscillator(double d1, double d2) {
   const double kn = 1.0, gn = 0.5;
   const double zeta = meff * gn / (2.0 * std::sqrt(kn * meff));
   const double w0 = std::sqrt(kn / meff);
-  return {std::exp(-kPi * zeta / std::sqrt(1 - zeta * zeta)), kPi / (w0 * std::sqrt(1 - zeta * zeta))};
+  return {std::exp(-kPi * zeta / std::sqrt(1 - zeta * zeta)),
+          kPi / (w0 * std::sqrt(1 - zeta * zeta))};
 }
 
 TEST(Contact, BinaryCollisionMatchesDampedOscillator) {
@@ -132,8 +133,7 @@ double ElasticEnergy(const System& sys) {
       for (int a = -1; a <= 1; ++a)
         for (int b = -1; b <= 1; ++b)
           for (int c = -1; c <= 1; ++c) {
-            const Eigen::Vector3d r =
-                p.position[i] - p.position[j] - h * Eigen::Vector3d(a, b, c);
+            const Eigen::Vector3d r = p.position[i] - p.position[j] - h * Eigen::Vector3d(a, b, c);
             const double delta = p.radius[i] + p.radius[j] - r.norm();
             if (delta > 0) e += 0.5 * delta * delta;
           }

@@ -4,8 +4,8 @@
 #include "lode/dem/rng.hpp"
 #include "lode/dem/system.hpp"
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include <cmath>
 #include <cstring>

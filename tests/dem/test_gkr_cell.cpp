@@ -97,7 +97,7 @@ TEST(GkrCell, LatticeIdentityAfterManyReductions) {
   std::uniform_real_distribution<double> noise(-1e-4, 1e-4);
   for (double deg : {-30.0, -15.0, 0.0, 7.0, 15.0, 30.0}) {
     GkrCell cell(PrincipalRates(1.0, deg * kDeg), 1234.0);
-    const double dt = 2e-3;  // strain per step (ε̇_S = 1)
+    const double dt = 2e-3;                    // strain per step (ε̇_S = 1)
     for (int step = 0; step < 4000; ++step) {  // strain 8
       cell.Advance(dt, 1.0 + noise(rng));
       if (cell.Reduce()) {

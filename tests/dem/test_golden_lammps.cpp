@@ -6,8 +6,8 @@
 #include "lode/dem/lammps_data.hpp"
 #include "lode/dem/system.hpp"
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include <cmath>
 #include <filesystem>
@@ -195,8 +195,8 @@ void RunGolden(ContactVelocity mode, const char* tag) {
   sys.run(9, 0, true);
   Diff d10 = Compare(sys, ReadDump(dump + "10"), lab);
   Report((std::string(tag) + " step 10").c_str(), d10);
-  std::cout << "[golden] " << tag << " step 10 virial rel diff "
-            << VirialDiff(sys, log_row(10, 0)) << "\n";
+  std::cout << "[golden] " << tag << " step 10 virial rel diff " << VirialDiff(sys, log_row(10, 0))
+            << "\n";
   EXPECT_LT(d10.force / d10.force_scale, 1e-10);
   EXPECT_LT(VirialDiff(sys, log_row(10, 0)), 1e-11);
   sys.setup_forces(false);
@@ -209,7 +209,11 @@ void RunGolden(ContactVelocity mode, const char* tag) {
   EXPECT_LT(VirialDiff(sys, log_row(100, 0)), 1e-11);
 }
 
-TEST(GoldenLammps, RemapXPeculiarContactVelocity) { RunGolden(ContactVelocity::kPeculiar, "x"); }
-TEST(GoldenLammps, RemapVFullContactVelocity) { RunGolden(ContactVelocity::kFull, "v"); }
+TEST(GoldenLammps, RemapXPeculiarContactVelocity) {
+  RunGolden(ContactVelocity::kPeculiar, "x");
+}
+TEST(GoldenLammps, RemapVFullContactVelocity) {
+  RunGolden(ContactVelocity::kFull, "v");
+}
 
 }  // namespace

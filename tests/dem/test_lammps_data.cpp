@@ -2,8 +2,8 @@
 // of a general (non-triangular) cell, malformed input names the line.
 #include "lode/dem/lammps_data.hpp"
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include <cmath>
 #include <filesystem>

@@ -80,8 +80,9 @@ std::pair<int, std::string> RunLode(const std::vector<std::string>& args) {
 
 TEST(DemRunCli, InvalidOptionsExitTwoNamingTheOption) {
   const std::string out = TempDir() + "/bad.json";
-  const std::vector<std::string> base = {"dem", "run", "--inertial-number", "0.1", "--mu-s",
-                                         "0.1", "--fidelity", "smoke", "--out", out};
+  const std::vector<std::string> base = {"dem",    "run", "--inertial-number", "0.1",
+                                         "--mu-s", "0.1", "--fidelity",        "smoke",
+                                         "--out",  out};
   struct Case {
     std::vector<std::string> extra;
     std::string name;
@@ -125,8 +126,9 @@ nlohmann::json Physics(const std::string& path) {
 TEST(DemRunCli, KilledAndResumedRunGivesTheSameRecord) {
   const std::string dir = TempDir();
   const std::vector<std::string> common = {
-      "dem",   "run",   "--flow", "txe", "--inertial-number", "0.1",        "--mu-s",
-      "0.2",   "--fidelity", "smoke", "--window-end", "0.6", "--seed", "9", "--quiet"};
+      "dem",          "run",    "--flow", "txe",        "--inertial-number",
+      "0.1",          "--mu-s", "0.2",    "--fidelity", "smoke",
+      "--window-end", "0.6",    "--seed", "9",          "--quiet"};
   // Uninterrupted reference.
   const std::string ref = dir + "/ref.json";
   fs::remove(ref);

@@ -29,7 +29,9 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-bool have_lmp() { return std::system("command -v lmp >/dev/null 2>&1") == 0; }
+bool have_lmp() {
+  return std::system("command -v lmp >/dev/null 2>&1") == 0;
+}
 
 // Header -> value of the first data row of a CSV without quoted fields in the used columns.
 std::map<std::string, std::string> first_row(const fs::path& csv) {
@@ -42,7 +44,8 @@ std::map<std::string, std::string> first_row(const fs::path& csv) {
     std::string f;
     bool q = false;
     for (char c : s) {
-      if (c == '"') q = !q;
+      if (c == '"')
+        q = !q;
       else if (c == ',' && !q) {
         v.push_back(f);
         f.clear();
@@ -136,9 +139,11 @@ TEST(Lammps, ExportedSimpleShearDeckRunsAndItsLogRoundTrips) {
   const auto dir = fresh_dir("shear");
   const auto deck = dir / "in.lode";
   const auto ex = run_command(
-      lode_command() + " lammps export --flow simple-shear --inertial-number 0.1 --mu-s 0.1 "
+      lode_command() +
+      " lammps export --flow simple-shear --inertial-number 0.1 --mu-s 0.1 "
       "--fidelity smoke --particles 64 --equilibration-strain 0.001 --window-start 0.002 "
-      "--window-end 0.006 --blocks 3 --setup-steps 200 --seed 5 --out '" + deck.string() + "'");
+      "--window-end 0.006 --blocks 3 --setup-steps 200 --seed 5 --out '" +
+      deck.string() + "'");
   ASSERT_EQ(ex.exit_code, 0) << ex.err;
   const std::string text = read_text_file(deck);
   EXPECT_NE(text.find("fix flow all deform 1 xy erate"), std::string::npos);
@@ -170,13 +175,16 @@ TEST(Lammps, TriaxialDeckSaysItsStrainIsLimitedAndRuns) {
   const auto dir = fresh_dir("txc");
   const auto deck = dir / "in.lode";
   const auto ex = run_command(
-      lode_command() + " lammps export --flow txc --inertial-number 0.1 --mu-s 0.1 "
+      lode_command() +
+      " lammps export --flow txc --inertial-number 0.1 --mu-s 0.1 "
       "--fidelity smoke --particles 125 --blocks 2 --setup-steps 100 --min-box-length 3.5 "
-      "--out '" + deck.string() + "'");
+      "--out '" +
+      deck.string() + "'");
   ASSERT_EQ(ex.exit_code, 0) << ex.err;
   EXPECT_NE(ex.err.find("no generalized Kraynik-Reinelt cell"), std::string::npos) << ex.err;
   const std::string text = read_text_file(deck);
-  EXPECT_NE(text.find("# WARNING: LAMMPS has no generalized Kraynik-Reinelt cell"), std::string::npos);
+  EXPECT_NE(text.find("# WARNING: LAMMPS has no generalized Kraynik-Reinelt cell"),
+            std::string::npos);
   EXPECT_NE(text.find("variable ez equal -"), std::string::npos) << "TXC must shorten z";
   const auto log = dir / "log.lammps";
   const auto run = run_command("cd '" + dir.string() + "' && lmp -in in.lode -log '" +

@@ -39,13 +39,29 @@ const json& figure(const json& spec, const std::string& name) {
   throw std::runtime_error("no figure " + name);
 }
 
+// One `lode plot` run shared by the PNG tests (drawing takes seconds).
+struct PngRun {
+  fs::path dir, out;
+  lode::testing::CommandResult result;
+};
+const PngRun& png_run() {
+  static const PngRun run = [] {
+    PngRun r;
+    r.dir = fresh_dir("plot_png");
+    const auto csv = make_dataset(r.dir);
+    r.out = r.dir / "fig";
+    r.result = run_command(lode_command() + " plot --data " + quoted(csv) + " --model " +
+                           quoted(r.dir / "model.json") + " --out-dir " + quoted(r.out));
+    return r;
+  }();
+  return run;
+}
+
 TEST(Plot, WritesEveryFigureNonEmpty) {
   if (!lode::testing::matplotlib_available()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
-  const auto dir = fresh_dir("plot_png");
-  const auto csv = make_dataset(dir);
-  const auto out = dir / "fig";
-  const auto r = run_command(lode_command() + " plot --data " + quoted(csv) + " --model " +
-                             quoted(dir / "model.json") + " --out-dir " + quoted(out));
+  const auto& run = png_run();
+  const auto& r = run.result;
+  const auto& out = run.out;
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const std::string stem :
        {"envelope_polar_mus0.2", "mu_of_I_mus0.2", "mu_of_theta_mus0.2", "envelope_polar_mus0.4",
@@ -73,12 +89,9 @@ TEST(Plot, SvgFormat) {
 // The physics lives in the spec that lode writes next to the figures.
 TEST(Plot, SpecHasTheSymmetryAndPhysics) {
   if (!lode::testing::matplotlib_available()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
-  const auto dir = fresh_dir("plot_spec");
-  const auto csv = make_dataset(dir);
-  const auto r = run_command(lode_command() + " plot --data " + quoted(csv) + " --out-dir " +
-                             quoted(dir / "fig"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const json spec = json::parse(read_text_file(dir / "fig" / "figures_spec.json"));
+  const auto& run = png_run();
+  ASSERT_EQ(run.result.exit_code, 0) << run.result.err;
+  const json spec = json::parse(read_text_file(run.out / "figures_spec.json"));
 
   // envelope_polar: the measured sector lies in [0, 60°] from TXC; each curve is symmetric
   // under φ -> 120° - φ and φ -> φ + 120°; MC and DP fitted at TXC agree at TXC.
@@ -107,8 +120,8 @@ TEST(Plot, SpecHasTheSymmetryAndPhysics) {
       }
     }
     at_txc.push_back(y[0].get<double>());
-    // Above the TXE radius at TXC: strength is largest in compression.
-    EXPECT_GT(y[0].get<double>(), y[120].get<double>());
+    // Not below the TXE radius at TXC: strength is largest in compression (DP: equal).
+    EXPECT_GE(y[0].get<double>(), y[120].get<double>() - 1e-12);
   }
   EXPECT_EQ(curves, 4);  // MC and DP at the lowest and highest I
   ASSERT_EQ(at_txc.size(), 4u);
@@ -139,6 +152,11 @@ TEST(Plot, SpecHasTheSymmetryAndPhysics) {
   int lines = 0;
   for (const auto& s : figure(spec, "mu_of_theta_mus0.4")["series"]) lines += s["style"] == "line";
   EXPECT_EQ(lines, 10);
+  // The model file (μ_s = 0.2, from its provenance) is overlaid on μ_s = 0.2 only.
+  int overlays = 0;
+  for (const auto& s : figure(spec, "mu_of_theta_mus0.2")["series"])
+    overlays += s.value("ls", "") == ":" && s.value("color", "") == "0.2";
+  EXPECT_EQ(overlays, 2);
 }
 
 TEST(Plot, BadFormatIsAUsageError) {

@@ -4,6 +4,8 @@
 // in), and the matplotlib check.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <string>
 
@@ -11,17 +13,24 @@
 
 namespace lode::testing {
 
+// ctest runs each test case as its own process, several at a time: the folder name carries the
+// process id so that concurrent cases never remove each other's files.
 inline std::filesystem::path fresh_dir(const std::string& name) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(LODE_TEST_BINARY_DIR) / ("figures_" + name);
+  const fs::path dir =
+      fs::path(LODE_TEST_BINARY_DIR) / ("figures_" + name + "_" + std::to_string(::getpid()));
   std::error_code ec;
   fs::remove_all(dir, ec);
   fs::create_directories(dir);
   return dir;
 }
 
+// Built by append: GCC 12's -Wrestrict misfires on "'" + std::string&& at -O3.
 inline std::string quoted(const std::filesystem::path& p) {
-  return "'" + p.string() + "'";
+  std::string q(1, '\'');
+  q.append(p.string());
+  q.push_back('\'');
+  return q;
 }
 
 // Debian's interpreter is the one `lode plot` uses by default.

@@ -97,35 +97,34 @@ void write_atomically(const fs::path& p, const std::string& text) {
   const double q = 2.0 / std::sqrt(3.0) * mu * p;
   const double s1 = q * std::cos(th - M_PI / 6), s2 = -q * std::sin(th),
                s3 = -q * std::cos(th + M_PI / 6);
-  nlohmann::json r = {
-      {"flow", ss ? "simple-shear" : "lode"},
-      {"mu_s", mu_s},
-      {"inertial_number_target", inertial},
-      {"strain_rate", inertial * std::sqrt(pt)},
-      {"target_pressure", pt},
-      {"lode_angle_rate_deg", theta},
-      {"seed", std::stoll(opt["--seed"])},
-      {"fidelity", opt["--fidelity"]},
-      {"mu", mu},
-      {"mu_stderr", 0.01},
-      {"pressure", p},
-      {"pressure_stderr", 1e-6},
-      {"inertial_number", inertial * std::sqrt(pt / p)},
-      {"lode_angle_stress_deg", th_sigma},
-      {"lode_angle_stress_stderr_deg", 0.5},
-      {"misalignment_deg", 0.1},
-      {"volume_fraction", 0.58},
-      {"coordination", 4.5},
-      {"stress", {-p + s1, 0, 0, 0, -p + s2, 0, 0, 0, -p + s3}},
-      {"stress_stderr", {1e-6, 1e-7, 1e-7, 1e-7, 1e-6, 1e-7, 1e-7, 1e-7, 1e-6}},
-      {"particles", 200},
-      {"steps", 1000 * chunks},
-      {"strain_window", {0.3, 0.8}},
-      {"wall_seconds", 1e-3 * chunk_ms * (chunks - start)},
-      {"particle_steps_per_second", 1e6},
-      {"version", "fake"},
-      {"command", "fake dem run"},
-      {"cell", {{"min_width_ratio", 0.8}, {"reductions", 3}}}};
+  nlohmann::json r = {{"flow", ss ? "simple-shear" : "lode"},
+                      {"mu_s", mu_s},
+                      {"inertial_number_target", inertial},
+                      {"strain_rate", inertial * std::sqrt(pt)},
+                      {"target_pressure", pt},
+                      {"lode_angle_rate_deg", theta},
+                      {"seed", std::stoll(opt["--seed"])},
+                      {"fidelity", opt["--fidelity"]},
+                      {"mu", mu},
+                      {"mu_stderr", 0.01},
+                      {"pressure", p},
+                      {"pressure_stderr", 1e-6},
+                      {"inertial_number", inertial * std::sqrt(pt / p)},
+                      {"lode_angle_stress_deg", th_sigma},
+                      {"lode_angle_stress_stderr_deg", 0.5},
+                      {"misalignment_deg", 0.1},
+                      {"volume_fraction", 0.58},
+                      {"coordination", 4.5},
+                      {"stress", {-p + s1, 0, 0, 0, -p + s2, 0, 0, 0, -p + s3}},
+                      {"stress_stderr", {1e-6, 1e-7, 1e-7, 1e-7, 1e-6, 1e-7, 1e-7, 1e-7, 1e-6}},
+                      {"particles", 200},
+                      {"steps", 1000 * chunks},
+                      {"strain_window", {0.3, 0.8}},
+                      {"wall_seconds", 1e-3 * chunk_ms * (chunks - start)},
+                      {"particle_steps_per_second", 1e6},
+                      {"version", "fake"},
+                      {"command", "fake dem run"},
+                      {"cell", {{"min_width_ratio", 0.8}, {"reductions", 3}}}};
   if (ss) r["inertial_number_gamma"] = 2.0 * r["inertial_number"].get<double>();
   write_atomically(opt["--out"], r.dump(2));
   log("finish");
@@ -147,7 +146,9 @@ using lode::testing::lode_command;
 using lode::testing::read_text_file;
 using lode::testing::run_command;
 
-std::string self_path() { return fs::read_symlink("/proc/self/exe").string(); }
+std::string self_path() {
+  return fs::read_symlink("/proc/self/exe").string();
+}
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::path(LODE_TEST_BINARY_DIR) / "sweep_tests" / name;
@@ -261,9 +262,10 @@ const char* kSixPoints = R"({"mu_s": [0.1], "inertial_number": [0.01, 0.1],
 
 TEST(Sweep, DryRunPrintsEveryPointWithItsCostAndTheTotal) {
   const auto dir = fresh_dir("dry_run");
-  const auto cfg = write_config(dir, std::string(R"({"mu_s": [0, 0.3], "inertial_number": [0.01, 0.1],
+  const auto cfg =
+      write_config(dir, std::string(R"({"mu_s": [0, 0.3], "inertial_number": [0.01, 0.1],
     "flows": {"theta_deg": [-30, 0, 30], "simple_shear": true}, "fidelity": "quick", )") +
-                                         kPinnedOverrides + "}");
+                            kPinnedOverrides + "}");
   const auto r = run_command(lode_command() + " sweep --dry-run --rate 1e6 --jobs 2 --config '" +
                              cfg.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -332,8 +334,8 @@ TEST(Sweep, AFailedPointIsRecordedAndTheSweepGoesOn) {
   const auto dir = fresh_dir("failed");
   const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [1]})");
   const auto out = dir / "d.csv";
-  const auto r = run_command("LODE_FAKE_FAIL_THETA=-30 " + fake_env(dir) +
-                             sweep_cmd(cfg, out, "--jobs 2"));
+  const auto r =
+      run_command("LODE_FAKE_FAIL_THETA=-30 " + fake_env(dir) + sweep_cmd(cfg, out, "--jobs 2"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("2 point(s) failed"), std::string::npos) << r.err;
   auto st = status_of(out, cfg);
@@ -369,8 +371,8 @@ TEST(Sweep, SigkillLeavesAValidDatasetAndResumeCompletesWithoutRecomputing) {
     "flows": ["txc", "txe"], "fidelity": "smoke", "checkpoint_every": 1000})");
   const auto out = dir / "d.csv";
   // 4 points, one at a time, each 20 chunks of 40 ms with a checkpoint after each chunk.
-  const pid_t pid = start_background(fake_env(dir, 20, 40) + sweep_cmd(cfg, out, "--jobs 1"),
-                                     dir / "err1.txt");
+  const pid_t pid =
+      start_background(fake_env(dir, 20, 40) + sweep_cmd(cfg, out, "--jobs 1"), dir / "err1.txt");
   ASSERT_GT(pid, 0);
   // Kill once the first point is in the dataset and the second is half-way.
   bool ready = false;
@@ -423,7 +425,8 @@ TEST(Sweep, SigkillLeavesAValidDatasetAndResumeCompletesWithoutRecomputing) {
   int resumed = 0;
   std::istringstream in2(runs);
   for (std::string line; std::getline(in2, line);) {
-    resumed += line.find(" start ") != std::string::npos && line.find(" start 0 ") == std::string::npos;
+    resumed +=
+        line.find(" start ") != std::string::npos && line.find(" start 0 ") == std::string::npos;
   }
   EXPECT_GE(resumed, 1) << runs;
 }
@@ -454,9 +457,11 @@ TEST(Sweep, MpiSweepOnTwoRanksEqualsTheSerialOne) {
   const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [3]})");
   ASSERT_EQ(run_command(fake_env(dir) + sweep_cmd(cfg, dir / "serial.csv")).exit_code, 0);
   const std::string mpirun =
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+      "OMPI_MCA_rmaps_base_oversubscribe=1 "
       "mpirun --allow-run-as-root --oversubscribe -np 2 ";
-  const auto r = run_command(fake_env(dir) + mpirun + sweep_cmd(cfg, dir / "mpi.csv", "--mpi --jobs 1"));
+  const auto r =
+      run_command(fake_env(dir) + mpirun + sweep_cmd(cfg, dir / "mpi.csv", "--mpi --jobs 1"));
   if (r.err.find("built without MPI") != std::string::npos) GTEST_SKIP() << r.err;
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_same_dataset(dir / "serial.csv", dir / "mpi.csv");

@@ -1,6 +1,6 @@
 # Script mode: the UMAT library must stay a thin adapter over the constitutive core.
 #   * no dependency on the calibrator's or the DEM's libraries (Ceres, NLopt, glog, OpenMP);
-#   * umat_ is exported; no lode:: or Eigen symbol leaks (hidden visibility, --exclude-libs).
+#   * umat_ is the only exported symbol (hidden visibility, --exclude-libs, version script).
 foreach(_v LIBRARY OBJDUMP NM)
   if(NOT ${_v})
     message(FATAL_ERROR "check_link_interface.cmake: -D${_v}=... is required")
@@ -25,8 +25,15 @@ endif()
 if(NOT _symbols MATCHES "[ \t]T[ \t]+umat_\n")
   message(FATAL_ERROR "umat_ is not exported by ${LIBRARY}:\n${_symbols}")
 endif()
-if(_symbols MATCHES "lode::|Eigen::")
-  string(REGEX MATCHALL "[^\n]*(lode::|Eigen::)[^\n]*" _leaks "${_symbols}")
-  message(FATAL_ERROR "internal symbols exported by ${LIBRARY}:\n${_leaks}")
-endif()
-message(STATUS "ok: umat_ exported, no calibration/DEM dependency, no internal symbol exported")
+# Every other defined dynamic symbol is hidden by the version script (lode_umat.map); "A"
+# lines are version-node definitions, not code.
+string(REPLACE "\n" ";" _lines "${_symbols}")
+foreach(_line IN LISTS _lines)
+  if(_line MATCHES "^[0-9a-fA-F]* *[A-Za-z] +(.+)$")
+    set(_name "${CMAKE_MATCH_1}")
+    if(NOT _name STREQUAL "umat_" AND NOT _line MATCHES "^[0-9a-fA-F]* +A ")
+      message(FATAL_ERROR "${LIBRARY} exports more than umat_: ${_line}")
+    endif()
+  endif()
+endforeach()
+message(STATUS "ok: umat_ is the only export, no calibration/DEM dependency")

@@ -93,21 +93,22 @@ void RunBench(const BenchArgs& a) {
   j["particle_steps_per_cpu_second"] = static_cast<double>(sys.size()) * a.steps / cpu;
   j["ns_per_particle_step"] = 1e9 * wall / (static_cast<double>(sys.size()) * a.steps);
   j["list_builds"] = sys.counters().list_builds - builds0;
-  j["listed_pairs_per_particle"] =
-      static_cast<double>(sys.counters().listed_pairs) / sys.size();
+  j["listed_pairs_per_particle"] = static_cast<double>(sys.counters().listed_pairs) / sys.size();
   j["coordination"] = st.coordination;
   j["max_overlap"] = st.max_overlap;
   j["volume_fraction"] = sys.volume_fraction();
   j["pressure"] = st.pressure();
   j["mu"] = cauchy(0, 1) / st.pressure();  // sigma_xy / P = -Pi_xy / P (> 0 for u_x = g y)
-  std::vector<double> stress, pt;
+  std::vector<double> stress, pt, vir;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) {
       stress.push_back(cauchy(r, c));
       pt.push_back(st.total(r, c));
+      vir.push_back(st.virial(r, c));
     }
   j["stress"] = stress;
   j["pressure_tensor"] = pt;
+  j["virial_pressure_tensor"] = vir;
   const std::string text = j.dump(2);
   if (!a.out.empty()) {
     std::ofstream f(a.out);

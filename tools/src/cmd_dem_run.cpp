@@ -25,8 +25,8 @@ struct DemRunCli {
   double mu_s = 0.0;
   std::string fidelity = "quick";
   std::optional<int> particles;
-  std::optional<double> target_pressure, dt, equilibration_strain, equilibration_time,
-      window_start, window_end;
+  std::optional<double> target_pressure, dt, equilibration_strain, equilibration_time, window_start,
+      window_end;
   std::optional<int> blocks, sample_interval;
   std::uint64_t seed = 1;
   int threads = 1;
@@ -160,8 +160,7 @@ void Setup(CLI::App& parent) {
       ->check(CLI::IsMember({"simple-shear", "lode", "txc", "pure-shear", "txe"}))
       ->capture_default_str();
   run->add_option("--theta-deg", c->theta_deg, "Lode angle of the flow, degrees (-30 = TXC)");
-  run->add_option("--inertial-number", c->inertial_number, "target inertial number I")
-      ->required();
+  run->add_option("--inertial-number", c->inertial_number, "target inertial number I")->required();
   run->add_option("--mu-s", c->mu_s, "sliding friction coefficient")->required();
   run->add_option("--fidelity", c->fidelity, "preset: smoke | quick | standard | paper")
       ->capture_default_str();
@@ -183,14 +182,12 @@ void Setup(CLI::App& parent) {
                   "peculiar (paper, LAMMPS remap x) | full (adds L r_ij, remap v)")
       ->capture_default_str();
   run->add_option("--skin", c->skin, "neighbour-list skin (a)")->capture_default_str();
-  run->add_option("--max-overlap", c->max_overlap,
-                  "blow-up bound: overlap / smaller diameter")
+  run->add_option("--max-overlap", c->max_overlap, "blow-up bound: overlap / smaller diameter")
       ->capture_default_str();
   run->add_option("--barostat-max-rate", c->barostat_max_rate,
                   "barostat cap: linear rate <= this x eps_dot_S")
       ->capture_default_str();
-  run->add_option("--barostat-max-step", c->barostat_max_step,
-                  "barostat cap: |s - 1| per update")
+  run->add_option("--barostat-max-step", c->barostat_max_step, "barostat cap: |s - 1| per update")
       ->capture_default_str();
   run->add_option("--checkpoint", c->checkpoint, "checkpoint file (default: OUT.ckpt)");
   run->add_option("--checkpoint-every", c->checkpoint_every,

@@ -54,10 +54,11 @@ void setup(CLI::App& parent) {
   ex->add_option("--mu-s", a->mu_s, "Sliding friction mu_s")->required();
   ex->add_option("--seed", a->seed, "Random seed");
   ex->add_option("--fidelity", a->fidelity, "Fidelity preset (smoke, quick, standard, paper)");
-  for (const char* k : {"particles", "target-pressure", "dt", "equilibration-strain",
-                        "equilibration-time", "window-start", "window-end", "blocks",
-                        "sample-interval"}) {
-    ex->add_option(std::string("--") + k, (*knob_values)[k], std::string("Override the preset's ") + k);
+  for (const char* k :
+       {"particles", "target-pressure", "dt", "equilibration-strain", "equilibration-time",
+        "window-start", "window-end", "blocks", "sample-interval"}) {
+    ex->add_option(std::string("--") + k, (*knob_values)[k],
+                   std::string("Override the preset's ") + k);
   }
   ex->add_option("--lammps-data", a->options.lammps_data,
                  "Start from this LAMMPS data file (atom style sphere) instead of a lattice");
@@ -81,8 +82,9 @@ void setup(CLI::App& parent) {
     } else if (a->flow == "lode") {
       a->options.point.flow = {sw::FlowKind::kLode, a->theta_deg};
     } else if (a->flow == "txc" || a->flow == "pure-shear" || a->flow == "txe") {
-      a->options.point.flow = {sw::FlowKind::kLode,
-                               a->flow == "txc" ? -30.0 : a->flow == "txe" ? 30.0 : 0.0};
+      a->options.point.flow = {sw::FlowKind::kLode, a->flow == "txc"   ? -30.0
+                                                    : a->flow == "txe" ? 30.0
+                                                                       : 0.0};
     } else {
       throw UsageError("--flow: unknown flow '" + a->flow + "'");
     }
@@ -119,7 +121,8 @@ void setup(CLI::App& parent) {
     if (!out) throw std::runtime_error("cannot write " + a->out);
     out << deck.text;
     out.close();
-    for (const auto& w : deck.warnings) std::fprintf(stderr, "lode lammps export: warning: %s\n", w.c_str());
+    for (const auto& w : deck.warnings)
+      std::fprintf(stderr, "lode lammps export: warning: %s\n", w.c_str());
     std::fprintf(stderr,
                  "lode lammps export: %s: %lld flow steps to eps_S = %.4g, averaging from %.4g; "
                  "run: lmp -in %s -log log.lammps\n",
@@ -129,11 +132,12 @@ void setup(CLI::App& parent) {
   auto logs = std::make_shared<std::vector<std::string>>();
   auto dataset = std::make_shared<std::string>();
   auto append = std::make_shared<bool>(false);
-  auto* im = lammps->add_subcommand(
-      "import", "Read logs of exported decks into a dataset (one row per log)");
+  auto* im = lammps->add_subcommand("import",
+                                    "Read logs of exported decks into a dataset (one row per log)");
   im->add_option("logs", *logs, "LAMMPS log files")->required();
   im->add_option("--out", *dataset, "Dataset CSV to write")->required();
-  im->add_flag("--append", *append, "Add to an existing dataset (rows of the same point are replaced)");
+  im->add_flag("--append", *append,
+               "Add to an existing dataset (rows of the same point are replaced)");
   im->callback([logs, dataset, append]() {
     std::vector<lode::calibration::DatasetRow> rows;
     std::optional<lode::calibration::DatasetSidecar> sidecar;
@@ -146,8 +150,8 @@ void setup(CLI::App& parent) {
     for (const auto& log : *logs) {
       auto row = sw::import_lammps_log(log);
       if (sidecar && sidecar->fidelity != row.fidelity) {
-        throw std::runtime_error(log + ": fidelity '" + row.fidelity + "' differs from the dataset's '" +
-                                 sidecar->fidelity + "'");
+        throw std::runtime_error(log + ": fidelity '" + row.fidelity +
+                                 "' differs from the dataset's '" + sidecar->fidelity + "'");
       }
       if (!sidecar) {
         lode::calibration::DatasetSidecar sc;
@@ -159,7 +163,8 @@ void setup(CLI::App& parent) {
       }
       std::erase_if(rows, [&](const auto& r) { return sw::key_of(r) == sw::key_of(row); });
       rows.push_back(row);
-      std::fprintf(stderr, "lode lammps import: %s: %s mu=%.4f +- %.4f P=%.4g theta_sigma=%.2f deg\n",
+      std::fprintf(stderr,
+                   "lode lammps import: %s: %s mu=%.4f +- %.4f P=%.4g theta_sigma=%.2f deg\n",
                    log.c_str(), row.point_id.c_str(), row.mu, row.mu_stderr, row.pressure,
                    row.lode_angle_stress_deg);
     }

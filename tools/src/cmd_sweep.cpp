@@ -55,10 +55,10 @@ void setup(CLI::App& parent) {
   merge->add_option("inputs", *merge_inputs, "Dataset CSVs to merge")->required();
   merge->add_option("--out", *merge_out, "Merged dataset CSV")->required();
   merge->callback([merge_inputs, merge_out]() {
-    const std::size_t n = lode::tools::sweep::merge_datasets(*merge_inputs, *merge_out,
-                                                             lode::tools::invocation());
-    std::fprintf(stderr, "sweep merge: %zu rows from %zu datasets -> %s\n", n,
-                 merge_inputs->size(), merge_out->c_str());
+    const std::size_t n =
+        lode::tools::sweep::merge_datasets(*merge_inputs, *merge_out, lode::tools::invocation());
+    std::fprintf(stderr, "sweep merge: %zu rows from %zu datasets -> %s\n", n, merge_inputs->size(),
+                 merge_out->c_str());
   });
 
   auto status_csv = std::make_shared<std::string>();
@@ -79,7 +79,8 @@ void setup(CLI::App& parent) {
     if (!shard->empty()) {
       static const std::regex re(R"(^(\d+)/(\d+)$)");
       std::smatch m;
-      if (!std::regex_match(*shard, m, re)) throw UsageError("--shard must look like i/n, e.g. 0/4");
+      if (!std::regex_match(*shard, m, re))
+        throw UsageError("--shard must look like i/n, e.g. 0/4");
       opts->shard = std::stoi(m[1]);
       opts->shards = std::stoi(m[2]);
     }

@@ -13,7 +13,9 @@ namespace {
 std::string g_invocation;
 }
 
-const std::string& invocation() { return g_invocation; }
+const std::string& invocation() {
+  return g_invocation;
+}
 
 }  // namespace lode::tools
 
@@ -42,10 +44,11 @@ int main(int argc, char** argv) {
     lode::tools::g_invocation += quote_arg(i == 0 ? std::string("lode") : std::string(argv[i]));
   }
 
-  CLI::App app{"lode: discrete-element simulations of granular flow turned into calibrated, "
-               "Lode-angle-dependent mu(I, theta) constitutive models.\n"
-               "Conventions: " +
-               std::string(lode::conventions())};
+  CLI::App app{
+      "lode: discrete-element simulations of granular flow turned into calibrated, "
+      "Lode-angle-dependent mu(I, theta) constitutive models.\n"
+      "Conventions: " +
+      std::string(lode::conventions())};
   app.name("lode");
   app.set_version_flag("--version", std::string("lode ") + std::string(lode::version()));
   // The subcommand requirement is checked after parsing, so an unknown option is reported

@@ -111,8 +111,8 @@ bool SweepConfig::IsValid(std::string* error) const {
 SweepConfig parse_sweep_config(const Json& j, const std::string& origin) {
   if (!j.is_object()) fail(origin, "the config must be a JSON object");
   static const std::set<std::string> known = {
-      "name",     "mu_s",      "inertial_number", "flows",           "theta_deg",
-      "seeds",    "fidelity",  "overrides",       "threads_per_run", "checkpoint_every",
+      "name",   "mu_s",     "inertial_number", "flows",           "theta_deg",
+      "seeds",  "fidelity", "overrides",       "threads_per_run", "checkpoint_every",
       "comment"};
   for (const auto& [k, v] : j.items()) {
     if (!known.count(k)) fail(origin, "unknown key \"" + k + "\"");
@@ -178,10 +178,9 @@ SweepConfig parse_sweep_config(const Json& j, const std::string& origin) {
       if (!(v.is_number() || v.is_string() || v.is_boolean())) {
         fail(origin, "override \"" + k + "\" must be a number, string or boolean");
       }
-      static const std::set<std::string> owned = {"flow",  "theta-deg", "inertial-number",
-                                                   "mu-s",  "seed",      "out",
-                                                   "resume", "fidelity", "threads",
-                                                   "checkpoint", "checkpoint-every"};
+      static const std::set<std::string> owned = {
+          "flow",    "theta-deg",  "inertial-number", "mu-s", "seed", "out", "resume", "fidelity",
+          "threads", "checkpoint", "checkpoint-every"};
       if (owned.count(k)) fail(origin, "override \"" + k + "\" is set by the sweep itself");
     }
   }
@@ -225,12 +224,13 @@ bool operator<(const PointKey& a, const PointKey& b) {
   return a.seed < b.seed;
 }
 
-bool operator==(const PointKey& a, const PointKey& b) { return !(a < b) && !(b < a); }
+bool operator==(const PointKey& a, const PointKey& b) {
+  return !(a < b) && !(b < a);
+}
 
 PointKey SweepPoint::Key() const {
   return {flow.kind == FlowKind::kSimpleShear,
-          flow.kind == FlowKind::kSimpleShear ? 0.0 : flow.theta_deg, inertial_number, mu_s,
-          seed};
+          flow.kind == FlowKind::kSimpleShear ? 0.0 : flow.theta_deg, inertial_number, mu_s, seed};
 }
 
 std::string SweepPoint::Describe() const {
@@ -257,11 +257,10 @@ std::vector<SweepPoint> expand_grid(const SweepConfig& config) {
   std::stable_sort(points.begin(), points.end(),
                    [](const SweepPoint& a, const SweepPoint& b) { return a.Key() < b.Key(); });
   // Duplicates (the same angle listed twice, "txc" and -30) would run the same point twice.
-  points.erase(std::unique(points.begin(), points.end(),
-                           [](const SweepPoint& a, const SweepPoint& b) {
-                             return a.Key() == b.Key();
-                           }),
-               points.end());
+  points.erase(
+      std::unique(points.begin(), points.end(),
+                  [](const SweepPoint& a, const SweepPoint& b) { return a.Key() == b.Key(); }),
+      points.end());
   for (std::size_t k = 0; k < points.size(); ++k) {
     SweepPoint& p = points[k];
     p.index = k;
@@ -274,8 +273,7 @@ std::vector<SweepPoint> expand_grid(const SweepConfig& config) {
   return points;
 }
 
-std::vector<SweepPoint> select_shard(const std::vector<SweepPoint>& points, int shard,
-                                     int shards) {
+std::vector<SweepPoint> select_shard(const std::vector<SweepPoint>& points, int shard, int shards) {
   std::vector<SweepPoint> out;
   for (const auto& p : points) {
     if (static_cast<int>(p.index % static_cast<std::size_t>(shards)) == shard) out.push_back(p);
@@ -293,17 +291,17 @@ std::vector<std::string> dem_run_arguments(const SweepPoint& point, const SweepC
   } else {
     a.insert(a.end(), {"--flow", "lode", "--theta-deg", format_number(point.flow.theta_deg)});
   }
-  a.insert(a.end(), {"--inertial-number", format_number(point.inertial_number), "--mu-s",
-                     format_number(point.mu_s), "--fidelity", config.fidelity, "--seed",
-                     std::to_string(point.seed), "--threads",
-                     std::to_string(config.threads_per_run)});
+  a.insert(a.end(),
+           {"--inertial-number", format_number(point.inertial_number), "--mu-s",
+            format_number(point.mu_s), "--fidelity", config.fidelity, "--seed",
+            std::to_string(point.seed), "--threads", std::to_string(config.threads_per_run)});
   for (const auto& [k, v] : config.overrides.items()) {
     if (v.is_boolean()) {
       if (v.get<bool>()) a.push_back("--" + k);
       continue;
     }
     a.push_back("--" + k);
-    a.push_back(v.is_string() ? v.get<std::string>()
+    a.push_back(v.is_string()         ? v.get<std::string>()
                 : v.is_number_float() ? format_number(v.get<double>())
                                       : v.dump());
   }

@@ -16,8 +16,8 @@ dem::Fidelity resolve_fidelity(const SweepConfig& config) {
   if (!preset) {
     std::string names;
     for (const auto& n : dem::FidelityPresetNames()) names += (names.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("unknown fidelity preset '" + config.fidelity + "' (known: " +
-                                names + ")");
+    throw std::invalid_argument("unknown fidelity preset '" + config.fidelity +
+                                "' (known: " + names + ")");
   }
   dem::Fidelity f = *preset;
   for (const auto& [k, v] : config.overrides.items()) {
@@ -26,15 +26,24 @@ dem::Fidelity resolve_fidelity(const SweepConfig& config) {
       if (v.is_string()) return std::stod(v.get<std::string>());
       throw std::invalid_argument("override '" + k + "' must be a number");
     };
-    if (k == "particles") f.particles = static_cast<int>(num());
-    else if (k == "target-pressure") f.target_pressure = num();
-    else if (k == "dt") f.timestep = num();
-    else if (k == "equilibration-strain") f.equilibration_strain = num();
-    else if (k == "equilibration-time") f.equilibration_time = num();
-    else if (k == "window-start") f.window_start = num();
-    else if (k == "window-end") f.window_end = num();
-    else if (k == "blocks") f.blocks = static_cast<int>(num());
-    else if (k == "sample-interval") f.sample_interval = static_cast<int>(num());
+    if (k == "particles")
+      f.particles = static_cast<int>(num());
+    else if (k == "target-pressure")
+      f.target_pressure = num();
+    else if (k == "dt")
+      f.timestep = num();
+    else if (k == "equilibration-strain")
+      f.equilibration_strain = num();
+    else if (k == "equilibration-time")
+      f.equilibration_time = num();
+    else if (k == "window-start")
+      f.window_start = num();
+    else if (k == "window-end")
+      f.window_end = num();
+    else if (k == "blocks")
+      f.blocks = static_cast<int>(num());
+    else if (k == "sample-interval")
+      f.sample_interval = static_cast<int>(num());
     // Other overrides (e.g. contact-velocity) do not change the step count.
   }
   std::string error;

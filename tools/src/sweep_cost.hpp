@@ -40,9 +40,7 @@ struct ThroughputModel {
   std::string source;  // e.g. "median of 12 rows of data/x.csv", "calibration run", "--rate"
   bool measured = false;
 
-  double Seconds(double particle_steps) const {
-    return particle_steps / particle_steps_per_second;
-  }
+  double Seconds(double particle_steps) const { return particle_steps / particle_steps_per_second; }
 };
 
 // Wall time of running jobs with these durations on `slots` parallel slots, longest first

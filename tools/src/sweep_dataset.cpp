@@ -18,7 +18,8 @@ double number_at(const Json& r, const char* key, bool required) {
     return calibration::kNotAvailable;
   }
   const Json& v = r.at(key);
-  if (!v.is_number()) throw std::runtime_error(std::string("run record: \"") + key + "\" is not a number");
+  if (!v.is_number())
+    throw std::runtime_error(std::string("run record: \"") + key + "\" is not a number");
   return v.get<double>();
 }
 
@@ -26,7 +27,8 @@ double number_at(const Json& r, const char* key, bool required) {
 std::array<double, 6> voigt_of(const Json& v, const char* key) {
   std::array<double, 6> out{};
   out.fill(calibration::kNotAvailable);
-  if (!v.is_array()) throw std::runtime_error(std::string("run record: \"") + key + "\" is not a list");
+  if (!v.is_array())
+    throw std::runtime_error(std::string("run record: \"") + key + "\" is not a list");
   std::vector<double> a;
   for (const auto& e : v) a.push_back(e.get<double>());
   if (a.size() == 6) {
@@ -45,18 +47,42 @@ std::array<double, 6> voigt_stderr_of(const Json& v) {
   std::vector<double> a;
   for (const auto& e : v) a.push_back(e.get<double>());
   if (a.size() == 6) return {a[0], a[1], a[2], a[3], a[4], a[5]};
-  if (a.size() != 9) throw std::runtime_error("run record: \"stress_stderr\" must hold 6 or 9 numbers");
+  if (a.size() != 9)
+    throw std::runtime_error("run record: \"stress_stderr\" must hold 6 or 9 numbers");
   return {a[0], a[4], a[8], std::max(a[5], a[7]), std::max(a[2], a[6]), std::max(a[1], a[3])};
 }
 
 const std::set<std::string>& mapped_keys() {
-  static const std::set<std::string> keys = {
-      "flow", "mu_s", "inertial_number_target", "strain_rate", "target_pressure",
-      "lode_angle_rate_deg", "seed", "fidelity", "mu", "mu_stderr", "pressure",
-      "pressure_stderr", "inertial_number", "inertial_number_gamma", "lode_angle_stress_deg",
-      "lode_angle_stress_stderr_deg", "misalignment_deg", "volume_fraction", "coordination",
-      "stress", "stress_stderr", "particles", "steps", "strain_window", "wall_seconds",
-      "particle_steps_per_second", "status", "error", "point_id", "command"};
+  static const std::set<std::string> keys = {"flow",
+                                             "mu_s",
+                                             "inertial_number_target",
+                                             "strain_rate",
+                                             "target_pressure",
+                                             "lode_angle_rate_deg",
+                                             "seed",
+                                             "fidelity",
+                                             "mu",
+                                             "mu_stderr",
+                                             "pressure",
+                                             "pressure_stderr",
+                                             "inertial_number",
+                                             "inertial_number_gamma",
+                                             "lode_angle_stress_deg",
+                                             "lode_angle_stress_stderr_deg",
+                                             "misalignment_deg",
+                                             "volume_fraction",
+                                             "coordination",
+                                             "stress",
+                                             "stress_stderr",
+                                             "particles",
+                                             "steps",
+                                             "strain_window",
+                                             "wall_seconds",
+                                             "particle_steps_per_second",
+                                             "status",
+                                             "error",
+                                             "point_id",
+                                             "command"};
   return keys;
 }
 
@@ -67,7 +93,9 @@ std::string scalar_text(const Json& v) {
   return v.dump();
 }
 
-bool is_scalar(const Json& v) { return v.is_number() || v.is_string() || v.is_boolean(); }
+bool is_scalar(const Json& v) {
+  return v.is_number() || v.is_string() || v.is_boolean();
+}
 
 }  // namespace
 
@@ -75,8 +103,8 @@ std::string fidelity_label(const SweepConfig& config) {
   std::string label = config.fidelity;
   for (const auto& [k, v] : config.overrides.items()) {
     label += "+" + k + "=" +
-             (v.is_string() ? v.get<std::string>()
-              : v.is_boolean() ? std::string(v.get<bool>() ? "true" : "false")
+             (v.is_string()         ? v.get<std::string>()
+              : v.is_boolean()      ? std::string(v.get<bool>() ? "true" : "false")
               : v.is_number_float() ? format_number(v.get<double>())
                                     : v.dump());
   }
@@ -89,7 +117,7 @@ DatasetRow row_from_record(const Json& r, const SweepPoint& point, const std::st
   row.flow = point.flow.kind == FlowKind::kSimpleShear
                  ? std::string(calibration::kSimpleShearFlow)
                  : (r.contains("flow") && r.at("flow").is_string() ? r.at("flow").get<std::string>()
-                                                                  : point.flow.Label());
+                                                                   : point.flow.Label());
   if (point.flow.kind != FlowKind::kSimpleShear && row.flow == calibration::kSimpleShearFlow) {
     throw std::runtime_error("run record says simple-shear for an irrotational point");
   }
@@ -97,8 +125,7 @@ DatasetRow row_from_record(const Json& r, const SweepPoint& point, const std::st
   row.mu_s = point.mu_s;
   row.inertial_number_target = point.inertial_number;
   row.seed = static_cast<std::int64_t>(point.seed);
-  row.lode_angle_rate_deg =
-      point.flow.kind == FlowKind::kSimpleShear ? 0.0 : point.flow.theta_deg;
+  row.lode_angle_rate_deg = point.flow.kind == FlowKind::kSimpleShear ? 0.0 : point.flow.theta_deg;
   const double rec_mu_s = number_at(r, "mu_s", false);
   const double rec_i = number_at(r, "inertial_number_target", false);
   if ((!std::isnan(rec_mu_s) && std::fabs(rec_mu_s - row.mu_s) > 1e-9 * (1 + row.mu_s)) ||
@@ -127,7 +154,8 @@ DatasetRow row_from_record(const Json& r, const SweepPoint& point, const std::st
   row.steps = static_cast<std::int64_t>(number_at(r, "steps", true));
   if (r.contains("strain_window") && r.at("strain_window").is_array()) {
     const auto& w = r.at("strain_window");
-    if (w.size() != 2) throw std::runtime_error("run record: \"strain_window\" must be [start, end]");
+    if (w.size() != 2)
+      throw std::runtime_error("run record: \"strain_window\" must be [start, end]");
     row.strain_window = w[1].get<double>() - w[0].get<double>();
   } else {
     row.strain_window = number_at(r, "strain_window", true);
@@ -148,18 +176,17 @@ DatasetRow row_from_record(const Json& r, const SweepPoint& point, const std::st
   }
   std::string column, error;
   if (!calibration::ValidateDatasetRow(row, {}, &column, &error)) {
-    throw std::runtime_error("run record of " + point.Describe() + " gives an invalid row: " +
-                             column + ": " + error);
+    throw std::runtime_error("run record of " + point.Describe() +
+                             " gives an invalid row: " + column + ": " + error);
   }
   return row;
 }
 
-DatasetRow failed_row(const SweepPoint& point, const std::string& fidelity,
-                      double target_pressure, const std::string& error) {
+DatasetRow failed_row(const SweepPoint& point, const std::string& fidelity, double target_pressure,
+                      const std::string& error) {
   DatasetRow row;
-  row.flow = point.flow.kind == FlowKind::kSimpleShear
-                 ? std::string(calibration::kSimpleShearFlow)
-                 : point.flow.Label();
+  row.flow = point.flow.kind == FlowKind::kSimpleShear ? std::string(calibration::kSimpleShearFlow)
+                                                       : point.flow.Label();
   row.mu_s = point.mu_s;
   row.inertial_number_target = point.inertial_number;
   // SPEC §3: eps_S = I sqrt(P_T / rho) / <d> with rho = <d> = 1.
@@ -218,26 +245,25 @@ std::size_t merge_datasets(const std::vector<std::string>& inputs, const std::st
     if (!first) {
       first = sc;
     } else if (sc.fidelity != first->fidelity ||
-               nlohmann::json::parse(sc.fidelity_knobs_json.empty() ? "{}" : sc.fidelity_knobs_json) !=
-                   nlohmann::json::parse(first->fidelity_knobs_json.empty() ? "{}"
-                                                                        : first->fidelity_knobs_json)) {
+               nlohmann::json::parse(sc.fidelity_knobs_json.empty() ? "{}"
+                                                                    : sc.fidelity_knobs_json) !=
+                   nlohmann::json::parse(
+                       first->fidelity_knobs_json.empty() ? "{}" : first->fidelity_knobs_json)) {
       throw std::runtime_error(in + ": fidelity '" + sc.fidelity + "' differs from '" +
                                first->fidelity + "' of " + inputs.front());
     }
     shards.push_back({{"file", in}, {"command", sc.command}, {"machine", sc.machine_hostname}});
     for (auto& row : all_rows(ds)) {
-      auto it = std::find_if(merged.begin(), merged.end(), [&](const DatasetRow& m) {
-        return key_of(m) == key_of(row);
-      });
+      auto it = std::find_if(merged.begin(), merged.end(),
+                             [&](const DatasetRow& m) { return key_of(m) == key_of(row); });
       if (it == merged.end()) {
         merged.push_back(row);
       } else if (it->IsFailed() && !row.IsFailed()) {
         *it = row;
       } else if (!it->IsFailed() && !row.IsFailed() &&
                  (it->mu != row.mu || it->pressure != row.pressure || it->stress != row.stress)) {
-        throw std::runtime_error(in + ":" + std::to_string(row.source_line) +
-                                 ": point " + row.point_id +
-                                 " is in two inputs with different results");
+        throw std::runtime_error(in + ":" + std::to_string(row.source_line) + ": point " +
+                                 row.point_id + " is in two inputs with different results");
       }
     }
   }
@@ -247,8 +273,8 @@ std::size_t merge_datasets(const std::vector<std::string>& inputs, const std::st
   sc.machine_hostname.clear();
   sc.FillMachineInfo();
   // Keep the shards' own commands: they are what produced the numbers.
-  nlohmann::json config = sc.config_json.empty() ? nlohmann::json::object()
-                                                 : nlohmann::json::parse(sc.config_json);
+  nlohmann::json config =
+      sc.config_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(sc.config_json);
   if (!config.is_object()) config = nlohmann::json{{"config", config}};
   config["merged_from"] = shards;
   sc.config_json = config.dump();

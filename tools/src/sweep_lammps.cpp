@@ -19,7 +19,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string num(double v) { return format_number(v); }
+std::string num(double v) {
+  return format_number(v);
+}
 
 // SPEC §2 principal deviatoric rates (x, y, z) of a flow of type theta and magnitude eps_S.
 std::array<double, 3> principal_rates(double theta_deg, double eps) {
@@ -59,7 +61,8 @@ bool LammpsExportOptions::IsValid(std::string* error) const {
   };
   std::string e;
   if (!fidelity.IsValid(&e)) return bad(e);
-  if (!(volume_fraction > 0.3 && volume_fraction < 0.74)) return bad("--phi must lie in (0.3, 0.74)");
+  if (!(volume_fraction > 0.3 && volume_fraction < 0.74))
+    return bad("--phi must lie in (0.3, 0.74)");
   if (setup_steps < 10) return bad("--setup-steps must be >= 10");
   if (!(min_box_length > 2.5)) return bad("--min-box-length must be > 2.5 (the list cutoff)");
   if (!(barostat_damping > 0)) return bad("--barostat-damping must be > 0");
@@ -89,10 +92,11 @@ LammpsDeck export_lammps_deck(const LammpsExportOptions& o) {
     // shortest edge reaches min_box_length.
     const double l0 = std::cbrt(solid / o.volume_fraction);
     const double d_min = *std::min_element(rates.begin(), rates.end());
-    const double max_strain = l0 > o.min_box_length ? std::log(l0 / o.min_box_length) / -d_min * eps
-                                                    : 0.0;
+    const double max_strain =
+        l0 > o.min_box_length ? std::log(l0 / o.min_box_length) / -d_min * eps : 0.0;
     if (max_strain <= 0.0) {
-      throw std::invalid_argument("the box (edge " + num(l0) + ") is already below --min-box-length");
+      throw std::invalid_argument("the box (edge " + num(l0) +
+                                  ") is already below --min-box-length");
     }
     if (w.end > max_strain) {
       const double length = w.end - w.start;
@@ -106,19 +110,19 @@ LammpsDeck export_lammps_deck(const LammpsExportOptions& o) {
                     "edge is %.3g diameters; the averaging window eps_S %.3g..%.3g of fidelity "
                     "'%s' is cut to %.3g..%.3g (not a steady state at large strain; use `lode dem "
                     "run` for that, or more particles)",
-                    natoms, o.volume_fraction, max_strain, o.min_box_length, asked.start,
-                    asked.end, o.fidelity_label.c_str(), w.start, w.end);
+                    natoms, o.volume_fraction, max_strain, o.min_box_length, asked.start, asked.end,
+                    o.fidelity_label.c_str(), w.start, w.end);
       deck.warnings.push_back(buf);
     }
     deck.warnings.push_back(
         "LAMMPS cannot control the pressure of this flow together with fix deform: it runs at "
-        "constant volume fraction " + num(o.volume_fraction) +
-        ", so P (and the measured I) follow from phi, not from P_T");
+        "constant volume fraction " +
+        num(o.volume_fraction) + ", so P (and the measured I) follow from phi, not from P_T");
   }
   const double dt = f.timestep;
   const long long n_total = static_cast<long long>(std::ceil(w.end / eps / dt));
-  const long long n_window =
-      std::max<long long>(f.blocks, n_total - static_cast<long long>(std::ceil(w.start / eps / dt)));
+  const long long n_window = std::max<long long>(
+      f.blocks, n_total - static_cast<long long>(std::ceil(w.start / eps / dt)));
   const long long sample = f.sample_interval;
   long long nb = (n_window / f.blocks + sample - 1) / sample * sample;
   if (nb < sample) nb = sample;
@@ -136,17 +140,20 @@ LammpsDeck export_lammps_deck(const LammpsExportOptions& o) {
     << "# Conventions: " << comment_lines(std::string(lode::conventions())) << "\n"
     << "# One steady-state point: " << p.Describe() << ", fidelity " << o.fidelity_label << "\n"
     << "# Model as ../shared/anchors/lammps/ (gran/hooke/history kn=kt=1, gamma_n=0.5,\n"
-    << "# gamma_t=0.25, dampflag 1, d uniform in [0.9, 1.1]), with LAMMPS density 1 = SPEC rho = 1.\n"
+    << "# gamma_t=0.25, dampflag 1, d uniform in [0.9, 1.1]), with LAMMPS density 1 = SPEC rho = "
+       "1.\n"
     << "# LAMMPS reports the pressure tensor p_ij = -T_ij (compression positive); `lode lammps\n"
     << "# import` turns the LODE_BLOCK lines into a dataset row with T = -p (tension positive).\n";
   for (const auto& warn : deck.warnings) d << "# WARNING: " << warn << "\n";
-  d << "# Run: lmp -in THIS_FILE -log log.lammps   (then: lode lammps import log.lammps --out D.csv)\n\n";
+  d << "# Run: lmp -in THIS_FILE -log log.lammps   (then: lode lammps import log.lammps --out "
+       "D.csv)\n\n";
 
   d << "variable seed equal " << p.seed % 900000000 + 1 << "\n"
     << "variable dt equal " << num(dt) << "\n"
     << "variable mu equal " << num(p.mu_s) << "\n"
     << "variable edot equal " << num(eps) << "   # eps_S = I sqrt(P_T/rho)/<d>\n\n"
-    << "units lj\natom_style sphere\ndimension 3\nboundary p p p\ncomm_modify vel yes\nnewton off\n";
+    << "units lj\natom_style sphere\ndimension 3\nboundary p p p\ncomm_modify vel yes\nnewton "
+       "off\n";
   if (!o.lammps_data.empty()) {
     d << "read_data " << o.lammps_data << "\n";
   } else {
@@ -162,20 +169,23 @@ LammpsDeck export_lammps_deck(const LammpsExportOptions& o) {
   d << "pair_style gran/hooke/history 1.0 1.0 0.5 0.25 ${mu} 1\npair_coeff * *\n"
     << "neighbor 0.25 bin\nneigh_modify delay 0 every 1 check yes\ntimestep ${dt}\n"
     << "fix integ all nve/sphere\n"
-    << "# grain volume = mass (density 1)\nvariable vatom atom mass\ncompute vsum all reduce sum v_vatom\n"
+    << "# grain volume = mass (density 1)\nvariable vatom atom mass\ncompute vsum all reduce sum "
+       "v_vatom\n"
     << "variable phinow equal c_vsum/vol\n"
     << "compute cn all contact/atom\ncompute cnave all reduce ave c_cn\n"
     << "thermo 1000\nthermo_style custom step v_phinow ke press vol\nthermo_modify norm no\n";
   if (o.lammps_data.empty()) {
     d << "# stage 1: random packing, compressed isotropically to phi0 = 0.52 and relaxed\n"
       << "run 0 post no\nvariable L0 equal (c_vsum/0.52)^(1.0/3.0)\nvariable L0f equal ${L0}\n"
-      << "fix comp all deform 1 x final 0 ${L0f} y final 0 ${L0f} z final 0 ${L0f} remap x units box\n"
+      << "fix comp all deform 1 x final 0 ${L0f} y final 0 ${L0f} z final 0 ${L0f} remap x units "
+         "box\n"
       << "run " << o.setup_steps << "\nunfix comp\nrun " << o.setup_steps / 2 << "\n";
     if (!ss) {
       d << "# stage 2: to the flow's volume fraction\n"
         << "variable L1 equal (c_vsum/" << num(o.volume_fraction) << ")^(1.0/3.0)\n"
         << "variable L1f equal ${L1}\n"
-        << "fix comp all deform 1 x final 0 ${L1f} y final 0 ${L1f} z final 0 ${L1f} remap x units box\n"
+        << "fix comp all deform 1 x final 0 ${L1f} y final 0 ${L1f} z final 0 ${L1f} remap x units "
+           "box\n"
         << "run " << std::max(10, o.setup_steps / 4) << "\nunfix comp\n";
     }
   }
@@ -190,8 +200,8 @@ LammpsDeck export_lammps_deck(const LammpsExportOptions& o) {
       << "unfix integ\n"
       << "# pressure: Nose-Hoover (fix nph/sphere iso), not SPEC's Berendsen barostat, which\n"
       << "# LAMMPS refuses on a triclinic box (fix press/berendsen)\n"
-      << "fix integ all nph/sphere iso " << num(f.target_pressure) << " "
-      << num(f.target_pressure) << " " << num(o.barostat_damping) << " dilate all\n"
+      << "fix integ all nph/sphere iso " << num(f.target_pressure) << " " << num(f.target_pressure)
+      << " " << num(o.barostat_damping) << " dilate all\n"
       << "fix_modify integ temp tdef press ptot\n";
     pressure_control = "nph-iso";
   } else {
@@ -204,7 +214,8 @@ LammpsDeck export_lammps_deck(const LammpsExportOptions& o) {
     pressure_control = "constant-volume";
   }
   d << "variable epsS equal ${edot}*step*${dt}\n"
-    << "thermo_style custom step v_epsS v_phinow c_ptot c_ptot[1] c_ptot[2] c_ptot[3] c_ptot[4] lx ly lz\n"
+    << "thermo_style custom step v_epsS v_phinow c_ptot c_ptot[1] c_ptot[2] c_ptot[3] c_ptot[4] lx "
+       "ly lz\n"
     << "fix avg all ave/time " << sample << " " << nb / sample << " " << nb
     << " c_ptot[1] c_ptot[2] c_ptot[3] c_ptot[4] c_ptot[5] c_ptot[6] v_phinow c_cnave\n";
   d << "print \"LODE_INPUT flow=" << (ss ? "simple-shear" : p.flow.Label())
@@ -253,8 +264,8 @@ calibration::DatasetRow import_lammps_log(const std::string& log_path) {
           b.v[k] = std::stod(v, &used);
           if (used != v.size()) throw std::invalid_argument(v);
         } catch (const std::exception&) {
-          throw std::runtime_error(log_path + ":" + std::to_string(line_no) + ": '" + k + "=" +
-                                   v + "' is not a number");
+          throw std::runtime_error(log_path + ":" + std::to_string(line_no) + ": '" + k + "=" + v +
+                                   "' is not a number");
         }
       }
       blocks.push_back(b);
@@ -268,7 +279,8 @@ calibration::DatasetRow import_lammps_log(const std::string& log_path) {
     }
   }
   if (input.empty()) {
-    throw std::runtime_error(log_path + ": no LODE_INPUT line (not a log of a `lode lammps export` deck)");
+    throw std::runtime_error(log_path +
+                             ": no LODE_INPUT line (not a log of a `lode lammps export` deck)");
   }
   if (blocks.size() < 2) {
     throw std::runtime_error(log_path + ": " + std::to_string(blocks.size()) +
@@ -284,7 +296,8 @@ calibration::DatasetRow import_lammps_log(const std::string& log_path) {
   for (const auto& b : blocks) {
     for (const char* n : names) {
       if (!b.v.count(n) || !std::isfinite(b.v.at(n))) {
-        throw std::runtime_error(log_path + ":" + std::to_string(b.line) + ": block lacks a finite " + n);
+        throw std::runtime_error(log_path + ":" + std::to_string(b.line) +
+                                 ": block lacks a finite " + n);
       }
     }
   }
@@ -323,10 +336,12 @@ calibration::DatasetRow import_lammps_log(const std::string& log_path) {
     for (int k = 0; k < 6; ++k) s[k] = -b.v.at(names[k]);
     return s;
   };
-  row.pressure_stderr =
-      mean_stderr([&](const Block& b) { return calibration::InvariantsOfStress(block_stress(b)).pressure; }).second;
-  row.mu_stderr =
-      mean_stderr([&](const Block& b) { return calibration::InvariantsOfStress(block_stress(b)).mu; }).second;
+  row.pressure_stderr = mean_stderr([&](const Block& b) {
+                          return calibration::InvariantsOfStress(block_stress(b)).pressure;
+                        }).second;
+  row.mu_stderr = mean_stderr([&](const Block& b) {
+                    return calibration::InvariantsOfStress(block_stress(b)).mu;
+                  }).second;
   row.lode_angle_stress_stderr_deg =
       mean_stderr([&](const Block& b) {
         return calibration::InvariantsOfStress(block_stress(b)).lode_angle * 180.0 / kPi;
@@ -353,17 +368,22 @@ calibration::DatasetRow import_lammps_log(const std::string& log_path) {
   for (int i = 0; i < 3; ++i) {
     bool degenerate = false;
     for (int j = 0; j < 3; ++j) {
-      if (j != i && std::fabs(ed.eigenvalues()[i] - ed.eigenvalues()[j]) < 1e-6 * scale) degenerate = true;
+      if (j != i && std::fabs(ed.eigenvalues()[i] - ed.eigenvalues()[j]) < 1e-6 * scale)
+        degenerate = true;
     }
     if (degenerate) continue;
-    const double c = std::min(1.0, std::fabs(es.eigenvectors().col(i).dot(ed.eigenvectors().col(i))));
+    const double c =
+        std::min(1.0, std::fabs(es.eigenvectors().col(i).dot(ed.eigenvectors().col(i))));
     mis = std::max(mis, std::acos(c) * 180.0 / kPi);
   }
   row.misalignment_deg = mis;
-  row.volume_fraction = mean_stderr([](const Block& b) { return b.v.count("phi") ? b.v.at("phi") : 0.0; }).first;
-  row.coordination =
-      mean_stderr([](const Block& b) { return b.v.count("coordination") ? b.v.at("coordination") : 0.0; }).first;
-  row.particles = static_cast<std::int64_t>(blocks.back().v.count("natoms") ? blocks.back().v.at("natoms") : 0);
+  row.volume_fraction =
+      mean_stderr([](const Block& b) { return b.v.count("phi") ? b.v.at("phi") : 0.0; }).first;
+  row.coordination = mean_stderr([](const Block& b) {
+                       return b.v.count("coordination") ? b.v.at("coordination") : 0.0;
+                     }).first;
+  row.particles =
+      static_cast<std::int64_t>(blocks.back().v.count("natoms") ? blocks.back().v.at("natoms") : 0);
   row.steps = static_cast<std::int64_t>(blocks.back().v.at("step"));
   const double block_steps = in_num("block_steps");
   row.strain_window = row.strain_rate * in_num("dt") * block_steps * nb;

@@ -26,11 +26,11 @@ namespace lode::tools::sweep {
 struct LammpsExportOptions {
   SweepPoint point;
   dem::Fidelity fidelity;
-  std::string fidelity_label;  // e.g. "quick+particles=4000"
-  std::string lammps_data;     // start from this data file (read_data) instead of a lattice
-  double volume_fraction = 0.60;  // constant-volume triaxial flows: the flow's phi
-  int setup_steps = 20000;        // compression to phi0 = 0.52 (then half as many to relax)
-  double min_box_length = 4.0;    // triaxial: stop when a box edge reaches this (diameters)
+  std::string fidelity_label;       // e.g. "quick+particles=4000"
+  std::string lammps_data;          // start from this data file (read_data) instead of a lattice
+  double volume_fraction = 0.60;    // constant-volume triaxial flows: the flow's phi
+  int setup_steps = 20000;          // compression to phi0 = 0.52 (then half as many to relax)
+  double min_box_length = 4.0;      // triaxial: stop when a box edge reaches this (diameters)
   double barostat_damping = 100.0;  // Pdamp of fix nph/sphere, tau
   std::string command;              // the exporting command, written into the deck
   bool IsValid(std::string* error) const;

@@ -82,7 +82,8 @@ std::string self_executable() {
   // program (or newer), which is what a resumed point should run anyway.
   std::string s = p.string();
   const std::string deleted = " (deleted)";
-  if (s.size() > deleted.size() && s.compare(s.size() - deleted.size(), deleted.size(), deleted) == 0) {
+  if (s.size() > deleted.size() &&
+      s.compare(s.size() - deleted.size(), deleted.size(), deleted) == 0) {
     s.resize(s.size() - deleted.size());
   }
   return s;

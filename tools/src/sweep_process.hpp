@@ -14,8 +14,8 @@
 namespace lode::tools::sweep {
 
 struct ChildExit {
-  bool exited = false;  // normal exit (else killed by a signal)
-  int code = 0;         // exit code, or the signal number
+  bool exited = false;           // normal exit (else killed by a signal)
+  int code = 0;                  // exit code, or the signal number
   std::string Describe() const;  // "exit code 1" / "killed by signal 9 (Killed)"
   bool Success() const { return exited && code == 0; }
 };

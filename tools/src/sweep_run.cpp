@@ -43,7 +43,9 @@ namespace {
 
 std::atomic<int> g_stop_signal{0};
 
-extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
+extern "C" void on_stop_signal(int sig) {
+  g_stop_signal.store(sig);
+}
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -157,8 +159,8 @@ class LocalRunner {
       } else {
         std::string last = last_line_of(dir / "run.log");
         if (last.rfind("=== lode sweep", 0) == 0) last.clear();  // the child printed nothing
-        f.error = status->Describe() + (last.empty() ? "" : ": " + last) + " (log: " +
-                  (dir / "run.log").string() + ")";
+        f.error = status->Describe() + (last.empty() ? "" : ": " + last) +
+                  " (log: " + (dir / "run.log").string() + ")";
         if (status->Success()) f.error = "exited 0 without writing " + record.string();
       }
       done.push_back(std::move(f));
@@ -214,16 +216,35 @@ ThroughputModel calibration_run(const std::string& executable, const SweepConfig
   const double i_target = 0.1;
   const double rate = i_target * std::sqrt(f.target_pressure);
   const double end_strain = rate * f.timestep * 2000.0;
-  std::vector<std::string> args = {"dem", "run", "--flow", "simple-shear", "--inertial-number",
-                                   format_number(i_target), "--mu-s", format_number(mu_s),
-                                   "--fidelity", config.fidelity, "--particles",
-                                   std::to_string(f.particles), "--target-pressure",
-                                   format_number(f.target_pressure), "--dt",
-                                   format_number(f.timestep), "--equilibration-strain",
-                                   format_number(end_strain * 0.25), "--equilibration-time", "0",
-                                   "--window-start", format_number(end_strain * 0.5),
-                                   "--window-end", format_number(end_strain), "--blocks", "2",
-                                   "--threads", std::to_string(config.threads_per_run), "--out",
+  std::vector<std::string> args = {"dem",
+                                   "run",
+                                   "--flow",
+                                   "simple-shear",
+                                   "--inertial-number",
+                                   format_number(i_target),
+                                   "--mu-s",
+                                   format_number(mu_s),
+                                   "--fidelity",
+                                   config.fidelity,
+                                   "--particles",
+                                   std::to_string(f.particles),
+                                   "--target-pressure",
+                                   format_number(f.target_pressure),
+                                   "--dt",
+                                   format_number(f.timestep),
+                                   "--equilibration-strain",
+                                   format_number(end_strain * 0.25),
+                                   "--equilibration-time",
+                                   "0",
+                                   "--window-start",
+                                   format_number(end_strain * 0.5),
+                                   "--window-end",
+                                   format_number(end_strain),
+                                   "--blocks",
+                                   "2",
+                                   "--threads",
+                                   std::to_string(config.threads_per_run),
+                                   "--out",
                                    record.string()};
   auto child = ChildProcess::Start(executable, args, log);
   std::optional<ChildExit> st;
@@ -235,8 +256,8 @@ ThroughputModel calibration_run(const std::string& executable, const SweepConfig
   const auto j = nlohmann::json::parse(read_text(record));
   ThroughputModel m;
   m.particle_steps_per_second = j.at("particle_steps_per_second").get<double>();
-  m.source = "calibration run (" + std::to_string(f.particles) + " particles, simple shear, mu_s=" +
-             format_number(mu_s) + ")";
+  m.source = "calibration run (" + std::to_string(f.particles) +
+             " particles, simple shear, mu_s=" + format_number(mu_s) + ")";
   m.measured = true;
   return m;
 }
@@ -337,15 +358,15 @@ class SweepState {
   }
 
   bool IsDone(const SweepPoint& p) const {
-    return std::any_of(rows_.begin(), rows_.end(), [&](const DatasetRow& r) {
-      return !r.IsFailed() && key_of(r) == p.Key();
-    });
+    return std::any_of(rows_.begin(), rows_.end(),
+                       [&](const DatasetRow& r) { return !r.IsFailed() && key_of(r) == p.Key(); });
   }
 
   std::vector<double> MeasuredRates() const {
     std::vector<double> v;
     for (const auto& r : rows_) {
-      if (!r.IsFailed() && r.particle_steps_per_second > 0) v.push_back(r.particle_steps_per_second);
+      if (!r.IsFailed() && r.particle_steps_per_second > 0)
+        v.push_back(r.particle_steps_per_second);
     }
     return v;
   }
@@ -424,13 +445,18 @@ class Progress {
              const std::map<std::size_t, double>& running_elapsed, bool force) {
     if (!force && seconds_since(last_) < interval_) return;
     last_ = Clock::now();
-    const double scale = est_done_ > 0 ? actual_done_ / est_done_ : 1.0;
+    double scale = est_done_ > 0 ? actual_done_ / est_done_ : 1.0;
+    // A running point already slower than its estimate says the estimates are optimistic
+    // (e.g. a loaded machine): scale everything at least by that much.
+    for (const auto& [idx, elapsed] : running_elapsed) {
+      auto it = pending_est.find(idx);
+      if (it != pending_est.end() && it->second > 0) scale = std::max(scale, elapsed / it->second);
+    }
     std::vector<double> left;
     for (const auto& [idx, est] : pending_est) {
       auto it = running_elapsed.find(idx);
       const double full = est * scale;
-      left.push_back(it == running_elapsed.end() ? full
-                                                 : std::max(full - it->second, 0.05 * full));
+      left.push_back(it == running_elapsed.end() ? full : std::max(full - it->second, 0.05 * full));
     }
     const double eta = makespan_seconds(left, slots_);
     std::fprintf(stderr, "sweep: %zu/%zu done, %zu failed, %zu running, elapsed %s, ETA %s%s\n",
@@ -452,15 +478,16 @@ class Progress {
 void print_dry_run(const std::vector<SweepPoint>& points, const SweepState& state,
                    const ThroughputModel& model, int jobs, int threads, int cores) {
   const dem::Fidelity& f = state.fidelity();
-  std::printf("# lode sweep --dry-run: fidelity %s (N=%d, P_T=%g, dt=%g, window eps_S %g..%g, "
-              "equilibration eps_S>=%g and t>=%g tau)\n",
-              state.label().c_str(), f.particles, f.target_pressure, f.timestep, f.window_start,
-              f.window_end, f.equilibration_strain, f.equilibration_time);
+  std::printf(
+      "# lode sweep --dry-run: fidelity %s (N=%d, P_T=%g, dt=%g, window eps_S %g..%g, "
+      "equilibration eps_S>=%g and t>=%g tau)\n",
+      state.label().c_str(), f.particles, f.target_pressure, f.timestep, f.window_start,
+      f.window_end, f.equilibration_strain, f.equilibration_time);
   std::printf("# throughput %.3g particle-steps/s per run (%s%s)\n",
               model.particle_steps_per_second, model.source.c_str(),
               model.measured ? "" : "; NOT MEASURED: pass --calibrate or --rate");
-  std::printf("%-5s %-30s %-13s %6s %8s %10s %10s %10s %9s %s\n", "#", "point", "flow", "mu_s",
-              "I", "eps_rate", "end_strain", "steps", "p-steps", "est_time");
+  std::printf("%-5s %-30s %-13s %6s %8s %10s %10s %10s %9s %s\n", "#", "point", "flow", "mu_s", "I",
+              "eps_rate", "end_strain", "steps", "p-steps", "est_time");
   double total_ps = 0.0;
   std::vector<double> durations;
   std::size_t done = 0;
@@ -473,8 +500,8 @@ void print_dry_run(const std::vector<SweepPoint>& points, const SweepState& stat
       total_ps += c.particle_steps;
       durations.push_back(model.Seconds(c.particle_steps));
     }
-    std::printf("%-5zu %-30s %-13s %6s %8s %10.3g %10.3g %10.3g %9.3g %s\n", p.index,
-                p.id.c_str(), p.flow.Label().c_str(), format_number(p.mu_s).c_str(),
+    std::printf("%-5zu %-30s %-13s %6s %8s %10.3g %10.3g %10.3g %9.3g %s\n", p.index, p.id.c_str(),
+                p.flow.Label().c_str(), format_number(p.mu_s).c_str(),
                 format_number(p.inertial_number).c_str(), c.strain_rate, c.end_strain, c.steps,
                 c.particle_steps,
                 is_done ? "done" : format_duration(model.Seconds(c.particle_steps)).c_str());
@@ -483,10 +510,11 @@ void print_dry_run(const std::vector<SweepPoint>& points, const SweepState& stat
   const double oversubscription = std::max(1.0, double(jobs) * threads / cores);
   const double cpu = total_ps / model.particle_steps_per_second;
   const double wall = makespan_seconds(durations, jobs) * oversubscription;
-  std::printf("# total: %zu points (%zu already done), %.3g particle-steps, %s of run time "
-              "(x%d threads), wall ~%s with --jobs %d on %d cores\n",
-              points.size(), done, total_ps, format_duration(cpu).c_str(), threads,
-              format_duration(wall).c_str(), jobs, cores);
+  std::printf(
+      "# total: %zu points (%zu already done), %.3g particle-steps, %s of run time "
+      "(x%d threads), wall ~%s with --jobs %d on %d cores\n",
+      points.size(), done, total_ps, format_duration(cpu).c_str(), threads,
+      format_duration(wall).c_str(), jobs, cores);
 }
 
 }  // namespace
@@ -538,8 +566,7 @@ SweepSummary run_sweep(const SweepOptions& options) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(options.config_path + ": " + e.what());
   }
-  std::vector<SweepPoint> points =
-      select_shard(expand_grid(config), options.shard, options.shards);
+  std::vector<SweepPoint> points = select_shard(expand_grid(config), options.shard, options.shards);
   const std::string executable = options.runner.empty() ? self_executable() : options.runner;
   const int cores = hardware_cores();
   const int jobs =
@@ -570,8 +597,10 @@ SweepSummary run_sweep(const SweepOptions& options) {
         }
       }
       for (const auto& f : runner.Poll()) {
-        nlohmann::json m = {{"index", f.index},     {"ok", f.ok},
-                            {"record", f.record_text}, {"error", f.error},
+        nlohmann::json m = {{"index", f.index},
+                            {"ok", f.ok},
+                            {"record", f.record_text},
+                            {"error", f.error},
                             {"wall_seconds", f.wall_seconds}};
         mpi_send_string(m.dump(), 0, kTagResult);
         ++(f.ok ? summary.completed : summary.failed);
@@ -610,9 +639,9 @@ SweepSummary run_sweep(const SweepOptions& options) {
     model = {median(rates), "median of " + std::to_string(rates.size()) + " rows of " + options.out,
              true};
   } else if (options.calibrate) {
-    model = calibration_run(executable, config, fid,
-                            work.empty() ? fs::temp_directory_path() / "lode-sweep-calibration"
-                                         : work);
+    model =
+        calibration_run(executable, config, fid,
+                        work.empty() ? fs::temp_directory_path() / "lode-sweep-calibration" : work);
   } else {
     // PERFORMANCE.md: LAMMPS runs this system at ~1.5e7 particle-steps/s on one core; assume
     // a third of it until something is measured (and say so in the output).
@@ -674,8 +703,8 @@ SweepSummary run_sweep(const SweepOptions& options) {
   }
 
   const double interval = options.progress_interval > 0 ? options.progress_interval
-                          : ::isatty(STDERR_FILENO)    ? 2.0
-                                                       : 30.0;
+                          : ::isatty(STDERR_FILENO)     ? 2.0
+                                                        : 30.0;
 #ifdef LODE_HAVE_MPI
   const int slots_total = jobs * ranks;
 #else
@@ -754,8 +783,7 @@ SweepSummary run_sweep(const SweepOptions& options) {
           throw std::runtime_error("unexpected MPI message tag " + std::to_string(st.MPI_TAG));
         }
       }
-      if (queue.empty() && runner.Count() == 0 && outstanding == 0 &&
-          workers_done == ranks - 1) {
+      if (queue.empty() && runner.Count() == 0 && outstanding == 0 && workers_done == ranks - 1) {
         break;
       }
     } else

@@ -23,10 +23,10 @@ struct SweepOptions {
   int shard = 0;
   int shards = 1;
   bool mpi = false;
-  std::string runner;  // executable run as `<runner> dem run ...` (default: this lode)
-  double rate = 0.0;   // particle-steps/s per run for the cost model (0: measure or read)
-  bool calibrate = false;         // measure the rate with a short run before estimating
-  bool keep_checkpoints = false;  // keep each point's checkpoint after it finished
+  std::string runner;      // executable run as `<runner> dem run ...` (default: this lode)
+  double rate = 0.0;       // particle-steps/s per run for the cost model (0: measure or read)
+  bool calibrate = false;  // measure the rate with a short run before estimating
+  bool keep_checkpoints = false;   // keep each point's checkpoint after it finished
   double progress_interval = 0.0;  // seconds between progress lines (0: 2 s on a tty, else 30 s)
 
   bool IsValid(std::string* error) const;

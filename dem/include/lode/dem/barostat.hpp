@@ -15,9 +15,9 @@ namespace lode::dem {
 class BerendsenBarostat {
  public:
   struct Options {
-    double target_pressure = 1e-5;   // P_T in k/a
-    double max_rate_factor = 1.0;    // cap on |ds/dt| in units of ε̇_S
-    double max_linear_step = 1e-3;   // absolute cap on |s − 1| per step
+    double target_pressure = 1e-5;  // P_T in k/a
+    double max_rate_factor = 1.0;   // cap on |ds/dt| in units of ε̇_S
+    double max_linear_step = 1e-3;  // absolute cap on |s − 1| per step
     bool IsValid(std::string* error) const;
   };
 

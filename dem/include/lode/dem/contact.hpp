@@ -3,7 +3,8 @@
 // (reference/dem_methods.md §1, SPEC §3). The kernel itself lives in dem/src/ (templated on
 // friction / contact-velocity mode / stress sampling); this header holds its coefficients.
 //
-// Per contact (r = x_i - x_j - H n_ij, n = r/|r|, delta = R_i + R_j - |r|, m_eff = m_i m_j/(m_i+m_j)):
+// Per contact (r = x_i - x_j - H n_ij, n = r/|r|, delta = R_i + R_j - |r|, m_eff = m_i
+// m_j/(m_i+m_j)):
 //   normal     c = kn delta - m_eff gamma_n v_n                (no clipping: LAMMPS default)
 //   sliding    w = v_t - (R_i w_i + R_j w_j) x n
 //   history    s += w dt (real steps only); s0 = |s|; s -= (s.n) n (projection, no rescale)

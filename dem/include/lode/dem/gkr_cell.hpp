@@ -121,8 +121,8 @@ class GkrCell {
   Eigen::Vector2d theta_ = Eigen::Vector2d::Zero();
   Eigen::Vector2i rounded_ = Eigen::Vector2i::Zero();
   Eigen::Matrix3i integer_basis_ = Eigen::Matrix3i::Identity();  // G
-  double initial_scale_ = 1.0;                                     // V0^{1/3}
-  double log_scale_ = 0.0;                                         // ln s_total
+  double initial_scale_ = 1.0;                                   // V0^{1/3}
+  double log_scale_ = 0.0;                                       // ln s_total
   Eigen::Matrix3d basis_;
   Matrix3i64 change_total_ = Matrix3i64::Identity();
   bool change_valid_ = true;

@@ -13,10 +13,10 @@
 namespace lode::dem {
 
 struct LammpsData {
-  Particles particles;        // positions shifted so that the box origin (lo) is at 0
-  Eigen::Matrix3d cell;       // columns (Lx,0,0), (xy,Ly,0), (xz,yz,Lz)
-  Eigen::Vector3d origin;     // (xlo, ylo, zlo) of the file
-  std::string header;         // first line of the file
+  Particles particles;     // positions shifted so that the box origin (lo) is at 0
+  Eigen::Matrix3d cell;    // columns (Lx,0,0), (xy,Ly,0), (xz,yz,Lz)
+  Eigen::Vector3d origin;  // (xlo, ylo, zlo) of the file
+  std::string header;      // first line of the file
 };
 
 // Throws std::runtime_error naming the file and line on malformed input.

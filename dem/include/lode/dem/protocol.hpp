@@ -28,18 +28,18 @@ enum class FlowKind { kSimpleShear, kLode };
 
 struct RunOptions {
   FlowKind flow = FlowKind::kSimpleShear;
-  double theta_deg = 0.0;          // θ_D of a Lode flow (degrees; −30 = TXC, +30 = TXE)
+  double theta_deg = 0.0;                  // θ_D of a Lode flow (degrees; −30 = TXC, +30 = TXE)
   std::string flow_name = "simple-shear";  // "simple-shear", "lode", "txc", "pure-shear", "txe"
-  double inertial_number = 0.1;    // target I
-  double mu_s = 0.1;               // sliding friction
+  double inertial_number = 0.1;            // target I
+  double mu_s = 0.1;                       // sliding friction
   Fidelity fidelity = *FidelityPreset("smoke");
   std::uint64_t seed = 1;
   int threads = 1;
   ContactVelocity contact_velocity = ContactVelocity::kPeculiar;
   double skin = 0.25;
-  double max_overlap = 0.25;       // blow-up bound (fraction of the smaller diameter)
-  double barostat_max_rate = 1.0;  // cap: |d ln L/dt| ≤ this × ε̇_S (barostat.hpp)
-  double barostat_max_step = 1e-3; // cap: |s − 1| ≤ this per barostat application
+  double max_overlap = 0.25;        // blow-up bound (fraction of the smaller diameter)
+  double barostat_max_rate = 1.0;   // cap: |d ln L/dt| ≤ this × ε̇_S (barostat.hpp)
+  double barostat_max_step = 1e-3;  // cap: |s − 1| ≤ this per barostat application
   BarostatSchedule schedule;
   double gkr_hysteresis = 0.01;
 
@@ -72,28 +72,28 @@ struct RunProgress {
 // A steady-state point. Angles: radians unless the name ends in _deg. Stress tension positive.
 struct RunSummary {
   // Inputs echoed
-  double strain_rate = 0.0;          // ε̇_S
-  double shear_rate = 0.0;           // γ̇ (simple shear), 0 otherwise
+  double strain_rate = 0.0;  // ε̇_S
+  double shear_rate = 0.0;   // γ̇ (simple shear), 0 otherwise
   double target_pressure = 0.0;
   double mean_diameter = 1.0;
   int particles = 0;
   // Means and block standard errors over the window
-  Eigen::Matrix3d stress = Eigen::Matrix3d::Zero();          // symmetric part of mean T
-  Eigen::Matrix3d stress_stderr = Eigen::Matrix3d::Zero();   // per component
-  double stress_antisymmetric_ratio = 0.0;  // |skew(T)|_F / |dev sym(T)|_F
+  Eigen::Matrix3d stress = Eigen::Matrix3d::Zero();         // symmetric part of mean T
+  Eigen::Matrix3d stress_stderr = Eigen::Matrix3d::Zero();  // per component
+  double stress_antisymmetric_ratio = 0.0;                  // |skew(T)|_F / |dev sym(T)|_F
   double pressure = 0.0, pressure_stderr = 0.0;
   double mu = 0.0, mu_stderr = 0.0;
   double inertial_number = 0.0, inertial_number_stderr = 0.0;
   double lode_angle_stress = 0.0, lode_angle_stress_stderr = 0.0;
   double lode_angle_rate = 0.0;
-  double lode_angle_difference_stderr = 0.0;  // of θ_σ − θ_D (= that of θ_σ)
+  double lode_angle_difference_stderr = 0.0;             // of θ_σ − θ_D (= that of θ_σ)
   double misalignment = 0.0, misalignment_stderr = 0.0;  // angle of principal frames σ vs d
-  Eigen::Vector3d stress_principal_values = Eigen::Vector3d::Zero();  // descending
+  Eigen::Vector3d stress_principal_values = Eigen::Vector3d::Zero();    // descending
   Eigen::Matrix3d stress_principal_axes = Eigen::Matrix3d::Identity();  // columns
   Eigen::Vector3d rate_principal_values = Eigen::Vector3d::Zero();
   Eigen::Matrix3d rate_principal_axes = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d rate = Eigen::Matrix3d::Zero();  // D = sym(L)
-  double kinetic_share = 0.0;  // P_kin / P
+  double kinetic_share = 0.0;                      // P_kin / P
   double volume_fraction = 0.0, coordination = 0.0;
   double max_overlap_seen = 0.0;
   // Run bookkeeping

@@ -14,20 +14,20 @@
 namespace lode::dem {
 
 struct StressSample {
-  std::int64_t step = -1;         // step count at which the sample was taken (-1: none yet)
-  double volume = 0.0;            // cell volume used for the normalisation
+  std::int64_t step = -1;  // step count at which the sample was taken (-1: none yet)
+  double volume = 0.0;     // cell volume used for the normalisation
   Eigen::Matrix3d kinetic = Eigen::Matrix3d::Zero();  // Pi_kin  (compression positive)
   Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();   // Pi_vir  (compression positive)
   Eigen::Matrix3d total = Eigen::Matrix3d::Zero();    // Pi = Pi_kin + Pi_vir
 
   // Diagnostics gathered in the same pass (sampling steps only).
-  std::int64_t contacts = 0;      // pairs with overlap > 0
-  double coordination = 0.0;      // 2 contacts / N
-  double max_overlap = 0.0;       // max_ij delta_ij (in units of a)
-  double kinetic_energy = 0.0;    // translational (peculiar) + rotational
+  std::int64_t contacts = 0;    // pairs with overlap > 0
+  double coordination = 0.0;    // 2 contacts / N
+  double max_overlap = 0.0;     // max_ij delta_ij (in units of a)
+  double kinetic_energy = 0.0;  // translational (peculiar) + rotational
 
-  double pressure() const { return total.trace() / 3.0; }            // P > 0 in compression
-  Eigen::Matrix3d cauchy() const { return -total; }                   // T, tension positive
+  double pressure() const { return total.trace() / 3.0; }  // P > 0 in compression
+  Eigen::Matrix3d cauchy() const { return -total; }        // T, tension positive
   Eigen::Matrix3d symmetric() const { return 0.5 * (total + total.transpose()); }
   Eigen::Matrix3d antisymmetric() const { return 0.5 * (total - total.transpose()); }
 };

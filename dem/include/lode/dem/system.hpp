@@ -94,12 +94,12 @@ struct SystemOptions {
 
 // Counters and timings (for particle-steps/s and cost reports).
 struct EngineCounters {
-  std::int64_t steps = 0;            // steps advanced since construction/load (== step count)
-  std::int64_t particle_steps = 0;   // sum over steps of N
+  std::int64_t steps = 0;           // steps advanced since construction/load (== step count)
+  std::int64_t particle_steps = 0;  // sum over steps of N
   std::int64_t list_builds = 0;
-  std::int64_t basis_changes = 0;    // change_basis() calls that were not the identity
+  std::int64_t basis_changes = 0;  // change_basis() calls that were not the identity
   std::int64_t stress_samples = 0;
-  std::int64_t listed_pairs = 0;     // pairs in the current half list
+  std::int64_t listed_pairs = 0;  // pairs in the current half list
 };
 
 class System {
@@ -163,11 +163,11 @@ class System {
   // True when step 3 of the last step()/setup rebuilt the neighbour list.
   bool rebuilt_last_step() const { return rebuilt_; }
   // Cheap diagnostics computed on demand (O(N) or O(pairs); not in the hot loop).
-  double kinetic_energy() const;        // translational (peculiar) + rotational
-  double max_overlap() const;           // over current contacts (last force evaluation)
-  double coordination() const;          // 2 * contacts / N (last force evaluation)
+  double kinetic_energy() const;           // translational (peculiar) + rotational
+  double max_overlap() const;              // over current contacts (last force evaluation)
+  double coordination() const;             // 2 * contacts / N (last force evaluation)
   Eigen::Vector3d total_momentum() const;  // sum m c
-  double cutoff() const;                // list cutoff r_list = 2 R_max + skin
+  double cutoff() const;                   // list cutoff r_list = 2 R_max + skin
 
   // --- state (checkpoints) ---
   // Full binary state: particles (incl. forces, images), cell, L, step, neighbour list and
