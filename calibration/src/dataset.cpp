@@ -459,6 +459,11 @@ bool DatasetLoadOptions::IsValid(std::string* error) const {
 }
 
 std::string SidecarPath(const std::string& csv_path) {
+  // DATA.csv -> DATA.json, so the sidecar sits beside the dataset under the same stem.
+  constexpr std::string_view kCsv = ".csv";
+  if (csv_path.size() > kCsv.size() && csv_path.ends_with(kCsv)) {
+    return csv_path.substr(0, csv_path.size() - kCsv.size()) + ".json";
+  }
   return csv_path + ".json";
 }
 

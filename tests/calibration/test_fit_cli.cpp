@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "lode/calibration/dataset.hpp"
 #include "lode/calibration/testing.hpp"
 #include "lode/constitutive/model_file.hpp"
 
@@ -137,7 +138,8 @@ TEST_F(FitCli, BadInputGivesClearErrors) {
     std::ofstream out(bad);
     for (const auto& l : lines) out << l << "\n";
   }
-  fs::copy_file(csv_ + ".json", bad + ".json", fs::copy_options::overwrite_existing);
+  fs::copy_file(lode::calibration::SidecarPath(csv_), lode::calibration::SidecarPath(bad),
+                fs::copy_options::overwrite_existing);
   r = Lode("fit --data " + bad + " --out " + dir_ + "/x.json");
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find(bad + ":2:"), std::string::npos) << r.output;

@@ -23,7 +23,7 @@ void setup(CLI::App& parent) {
       "Run a grid of DEM points (mu_s x I x flow type x seed) from a SWEEP.json config into one "
       "dataset, in parallel, resumable after any crash (docs/sweeps.md)");
   cmd->add_option("--config", opts->config_path, "Sweep config (JSON), see docs/sweeps.md");
-  cmd->add_option("--out", opts->out, "Dataset CSV to write (sidecar: <out>.json)");
+  cmd->add_option("--out", opts->out, "Dataset CSV to write (sidecar: same stem, .json)");
   cmd->add_option("--jobs", opts->jobs,
                   "Points run at the same time (default: cores / threads_per_run)");
   cmd->add_flag("--resume", opts->resume,

@@ -83,7 +83,7 @@ std::vector<std::string> DrawFigures(const FigureJob& job, const FigureJobOption
 void AddFigureCliOptions(CLI::App* cmd, const std::shared_ptr<FigureJobOptions>& opts,
                          const std::shared_ptr<std::string>& protocol,
                          const std::shared_ptr<double>& model_mu_s) {
-  cmd->add_option("--data", opts->data_path, "Dataset CSV (sidecar: <csv>.json)")->required();
+  cmd->add_option("--data", opts->data_path, "Dataset CSV (sidecar: same stem, .json)")->required();
   cmd->add_option("--model", opts->model_path,
                   "Model file (lode fit) to overlay as a dotted line on mu_of_I and mu_of_theta");
   cmd->add_option("--model-mu-s", *model_mu_s,
