@@ -100,6 +100,7 @@ bool RunOptions::IsValid(std::string* error) const {
   if (fidelity.particles < 50) return fail("--particles must be at least 50");
   if (threads < 1 || threads > 1024) return fail("--threads must lie in [1, 1024]");
   if (!(skin > 0.0 && skin <= 2.0)) return fail("--skin must lie in (0, 2]");
+  if (!(near_skin >= 0.0 && near_skin <= skin)) return fail("--near-skin must lie in [0, --skin]");
   if (!(max_overlap > 0.0 && max_overlap <= 1.0)) return fail("--max-overlap must lie in (0, 1]");
   BerendsenBarostat::Options b;
   b.target_pressure = fidelity.target_pressure;
@@ -142,6 +143,7 @@ std::string RunOptions::Fingerprint() const {
      << "threads=" << threads << "\n"
      << "contact_velocity=" << ToString(contact_velocity) << "\n"
      << "skin=" << Num(skin) << "\n"
+     << "near_skin=" << Num(near_skin) << "\n"
      << "max_overlap=" << Num(max_overlap) << "\n"
      << "barostat_max_rate=" << Num(barostat_max_rate) << "\n"
      << "barostat_max_step=" << Num(barostat_max_step) << "\n"
@@ -214,6 +216,7 @@ RunSummary RunSteadyState(const RunOptions& o, const ProgressCallback& progress)
   so.contact_velocity = o.contact_velocity;
   so.dt = dt;
   so.skin = o.skin;
+  so.near_skin = o.near_skin;
   so.threads = o.threads;
   so.max_overlap = o.max_overlap;
   so.cell_policy = lode ? CellPolicy::kNone : CellPolicy::kLeesEdwards;

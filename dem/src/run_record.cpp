@@ -72,6 +72,7 @@ std::string RunRecordJson(const RunOptions& o, const RunSummary& s, const std::s
                    {"max_rate_factor", o.barostat_max_rate},
                    {"max_linear_step", o.barostat_max_step}};
   j["skin"] = o.skin;
+  j["near_skin"] = o.near_skin;
   j["max_overlap_bound"] = o.max_overlap;
   // Measurements.
   j["mu"] = Number(s.mu);

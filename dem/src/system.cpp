@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <istream>
 #include <limits>
@@ -43,22 +44,28 @@ std::string StepMessage(std::int64_t step, const std::string& what) {
   return os.str();
 }
 
+}  // namespace
+
 // Everything the pair kernel reads, as raw pointers (no virtual calls, no allocation per pair).
+namespace detail {
 struct KernelArgs {
-  const double* x;
+  const double* xr;  // x, y, z, R per particle (one 32-byte load per neighbour)
   const double* c;
   const double* w;
-  const double* rad;
   const double* mass;
-  const double* meff;
-  const int* first;
+  const int* first;  // near list, CSR by first particle
   const int* partner;
   const unsigned char* shift;
-  double* hist;
-  double hn[27][3];  // H n for the 27 image shifts, current cell
-  double l[9];       // velocity gradient, row-major (full contact-velocity mode)
+  unsigned char* touch;  // per near pair: 1 if its history may be non-zero
+  double* hist;          // per near pair (near-list order)
+  double hn[27][3];      // H n for the 27 image shifts, current cell
+  double l[9];           // velocity gradient, row-major (full contact-velocity mode)
   double kn, kt, gamma_n, gamma_t, mu, dt;
 };
+}  // namespace detail
+
+namespace {
+using detail::KernelArgs;
 
 struct KernelTally {
   double vir[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
@@ -72,13 +79,15 @@ template <bool kFriction, bool kFull, bool kSample, bool kUpdate>
 void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double* __restrict t,
                KernelTally& tally) {
   const double kn = a.kn, kt = a.kt, gamman = a.gamma_n, gammat = a.gamma_t, xmu = a.mu, dt = a.dt;
+  const double gt_over_kt = gammat / kt;  // (LAMMPS divides each component by kt)
   double vir[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   std::int64_t contacts = 0;
   double maxov = tally.max_overlap;
   for (int i = ib; i < ie; ++i) {
-    const double xi = a.x[3 * i], yi = a.x[3 * i + 1], zi = a.x[3 * i + 2];
+    const double xi = a.xr[4 * i], yi = a.xr[4 * i + 1], zi = a.xr[4 * i + 2];
+    const double radi = a.xr[4 * i + 3];
     const double cxi = a.c[3 * i], cyi = a.c[3 * i + 1], czi = a.c[3 * i + 2];
-    const double radi = a.rad[i];
+    const double mi = a.mass[i];
     double wxi = 0, wyi = 0, wzi = 0;
     if constexpr (kFriction) {
       wxi = a.w[3 * i];
@@ -90,18 +99,24 @@ void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double
     for (int p = a.first[i]; p < pend; ++p) {
       const int j = a.partner[p];
       const double* hn = a.hn[a.shift[p]];
-      const double delx = xi - a.x[3 * j] - hn[0];
-      const double dely = yi - a.x[3 * j + 1] - hn[1];
-      const double delz = zi - a.x[3 * j + 2] - hn[2];
+      const double* xj = a.xr + 4 * j;
+      const double delx = xi - xj[0] - hn[0];
+      const double dely = yi - xj[1] - hn[1];
+      const double delz = zi - xj[2] - hn[2];
       const double rsq = delx * delx + dely * dely + delz * delz;
-      const double radj = a.rad[j];
+      const double radj = xj[3];
       const double radsum = radi + radj;
       if (rsq >= radsum * radsum) {
         if constexpr (kFriction) {
-          // Separated: zero the history (§1.3 step 6).
-          a.hist[3 * p] = 0.0;
-          a.hist[3 * p + 1] = 0.0;
-          a.hist[3 * p + 2] = 0.0;
+          // Separated: zero the history (§1.3 step 6); only pairs that touched can hold one,
+          // so the common case (no contact last step either) writes nothing.
+          if (a.touch[p]) {
+            a.touch[p] = 0;
+            double* s = a.hist + 3 * p;
+            s[0] = 0.0;
+            s[1] = 0.0;
+            s[2] = 0.0;
+          }
         }
         continue;
       }
@@ -121,7 +136,8 @@ void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double
         vr3 += a.l[6] * delx + a.l[7] * dely + a.l[8] * delz;
       }
       const double vnnr = vr1 * delx + vr2 * dely + vr3 * delz;
-      const double meff = a.meff[p];  // m_i m_j / (m_i + m_j), stored per pair at the build
+      const double mj = a.mass[j];
+      const double meff = mi * mj / (mi + mj);
       const double damp = meff * gamman * vnnr * rsqinv;
       const double ccel = kn * (radsum - r) * rinv - damp;
 
@@ -139,6 +155,7 @@ void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double
         const double vtr1 = vt1 - (delz * wr2 - dely * wr3);
         const double vtr2 = vt2 - (delx * wr3 - delz * wr1);
         const double vtr3 = vt3 - (dely * wr1 - delx * wr2);
+        a.touch[p] = 1;
         double* shear = a.hist + 3 * p;
         if constexpr (kUpdate) {
           shear[0] += vtr1 * dt;
@@ -163,9 +180,11 @@ void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double
           if (shrmag2 != 0.0) {
             // Coulomb cap with spring reset; s0 = 0 quirk otherwise (§1.3 step 5).
             const double ratio = fn / std::sqrt(fs2sum);
-            shear[0] = ratio * (shear[0] + meff * gammat * vtr1 / kt) - meff * gammat * vtr1 / kt;
-            shear[1] = ratio * (shear[1] + meff * gammat * vtr2 / kt) - meff * gammat * vtr2 / kt;
-            shear[2] = ratio * (shear[2] + meff * gammat * vtr3 / kt) - meff * gammat * vtr3 / kt;
+            const double g = meff * gt_over_kt;  // dashpot / spring
+            const double d1 = g * vtr1, d2 = g * vtr2, d3 = g * vtr3;
+            shear[0] = ratio * (shear[0] + d1) - d1;
+            shear[1] = ratio * (shear[1] + d2) - d2;
+            shear[2] = ratio * (shear[2] + d3) - d3;
             fs1 *= ratio;
             fs2 *= ratio;
             fs3 *= ratio;
@@ -220,6 +239,23 @@ void PairRange(const KernelArgs& a, int ib, int ie, double* __restrict f, double
 }
 
 using PairFn = void (*)(const KernelArgs&, int, int, double*, double*, KernelTally&);
+
+// Positions and radii packed per particle for the pair kernel's neighbour loads.
+struct alignas(32) PackedParticle {
+  double v[4];
+  Eigen::Vector3d position() const { return {v[0], v[1], v[2]}; }
+};
+// Copies the near-list histories back to their Verlet-list slots.
+void ScatterNearHistory(const std::vector<int>& nslot, const std::vector<double>& nhist,
+                        std::vector<double>& hist) {
+  for (std::size_t k = 0; k < nslot.size(); ++k)
+    for (int q = 0; q < 3; ++q) hist[3 * static_cast<std::size_t>(nslot[k]) + q] = nhist[3 * k + q];
+}
+
+void FillPacked(const Particles& p, std::vector<PackedParticle>& xr) {
+  for (std::size_t i = 0; i < p.size(); ++i)
+    xr[i] = {{p.position[i][0], p.position[i][1], p.position[i][2], p.radius[i]}};
+}
 
 template <bool F, bool V>
 PairFn SelectSampled(bool sample, bool update) {
@@ -315,7 +351,24 @@ struct System::Impl {
   std::vector<int> partner;
   std::vector<unsigned char> shift;
   std::vector<double> hist;  // 3 per pair
-  std::vector<double> meff;  // effective mass per pair
+  // Near list (SystemOptions::near_skin): the subset of the Verlet list the force pass visits,
+  // in Verlet-list order (so force sums are in the same order as without it), and its build
+  // reference.
+  std::vector<int> nfirst, npartner, nslot;
+  std::vector<unsigned char> nshift, ntouch, nkeep;
+  std::vector<double> xs;
+  // Histories of the near pairs, in near-list order (contiguous for the force pass). While the
+  // near list is valid (near_valid) these are the current values; `hist` holds the rest.
+  std::vector<double> nhist;
+  bool near_valid = false;
+  Eigen::Matrix3d hs_inv = Eigen::Matrix3d::Identity();
+  bool need_near = true;
+  // Per-step list trigger: reference xs / hs_inv, skin and reach of the near list, or of the
+  // Verlet list when the near list is off.
+  double watch_reach = 0.0, watch_skin = 0.0;
+  std::vector<KernelTally> tallies;  // per thread chunk, last force pass
+  std::vector<PackedParticle> xr;    // positions at the force pass and radii
+  std::vector<double> unear;         // per-thread displacement maxima of the drift
   // Build reference.
   std::vector<double> x0;
   Eigen::Matrix3d h0 = Eigen::Matrix3d::Identity();
@@ -401,6 +454,7 @@ System::System(const SystemOptions& options) : options_(options), impl_(std::mak
   options_.threads = threads;
   initialize();
   std::fill(impl_->hist.begin(), impl_->hist.end(), 0.0);
+  std::fill(impl_->nhist.begin(), impl_->nhist.end(), 0.0);
   impl_->check_overlap = true;
   impl_->need_rebuild = true;
   setup_forces(false);
@@ -432,7 +486,15 @@ void System::initialize() {
   impl_->rmin = rmin;
   impl_->overlap_bound = options_.max_overlap * 2.0 * rmin;
   impl_->x0.assign(3 * n, 0.0);
+  impl_->xs.assign(3 * n, 0.0);
+  impl_->xr.assign(n, PackedParticle{});
+  FillPacked(particles_, impl_->xr);
+  impl_->unear.assign(static_cast<std::size_t>(options_.threads), 0.0);
+  const bool near = options_.near_skin > 0.0;
+  impl_->watch_reach = near ? 2.0 * rmax + options_.near_skin : impl_->rlist;
+  impl_->watch_skin = near ? options_.near_skin : options_.skin;
   impl_->need_rebuild = true;
+  impl_->need_near = true;
   impl_->exp_ldt = MatrixExponential(l_ * options_.dt);
   const int nt = options_.threads;
   if (nt > 1) {
@@ -490,8 +552,10 @@ void System::change_basis(const Eigen::Matrix3i& m) {
 }
 
 // ------------------------------------------------------------------------------------------
-// Neighbour list build (reference §5): wrap into the cell, optional spatial sort by bin,
-// fractional-coordinate bins, half list with integer image shifts, history remap.
+// One step (order in the header comment). With threads > 1 the whole step is ONE parallel
+// region: drift, the (rare, serial) list builds, the pair kernel into per-thread buffers, and
+// the fixed-order buffer reduction fused with the second kick. At these sizes a step takes
+// 0.05-0.5 ms, so forking the team once per step instead of once per loop matters.
 void System::step(bool sample_stress) {
   Impl& m = *impl_;
   const int n = size();
@@ -501,79 +565,118 @@ void System::step(bool sample_stress) {
   double* x = Raw(particles_.position);
   double* c = Raw(particles_.velocity);
   double* w = Raw(particles_.spin);
-  double* f = Raw(particles_.force);
-  double* tq = Raw(particles_.torque);
+  const double* f = Raw(particles_.force);
+  const double* tq = Raw(particles_.torque);
+  double* xr = m.xr.data()->v;
   const double* dtfm = m.dtfm.data();
   const double* dtir = m.dtir.data();
-  const double* x0 = m.x0.data();
+  const double* xs = m.xs.data();
 
-  // 1-2: half kick with the old forces, drift, displacement relative to the affine map of
-  // the build reference (reference §5.3).
-  const Eigen::Matrix3d frel = h_ * m.h0inv;
-  double fr[9], lm[9];
+  // 1-2: half kick with the old forces, drift, displacements relative to the affine map of
+  // the near-list build reference (reference §5.3; the Verlet list itself only has to be
+  // valid when the near list is built from it, so it is checked then).
+  const Eigen::Matrix3d fnear = h_ * m.hs_inv;
+  double fs[9], lm[9];
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) {
-      fr[3 * a + b] = frel(a, b);
+      fs[3 * a + b] = fnear(a, b);
       lm[3 * a + b] = l_(a, b);
     }
-  double umax2 = 0.0;
   const int nt = options_.threads;
-#pragma omp parallel for num_threads(nt) schedule(static) reduction(max : umax2)
-  for (int i = 0; i < n; ++i) {
-    const double k = dtfm[i];
-    double cx = c[3 * i] + k * f[3 * i];
-    double cy = c[3 * i + 1] + k * f[3 * i + 1];
-    double cz = c[3 * i + 2] + k * f[3 * i + 2];
-    if (friction) {
-      const double kr = dtir[i];
-      w[3 * i] += kr * tq[3 * i];
-      w[3 * i + 1] += kr * tq[3 * i + 1];
-      w[3 * i + 2] += kr * tq[3 * i + 2];
-    }
-    double px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
-    if (full) {
-      // Lab velocity c + L x is what moves the particle (LAMMPS remap v integrates it); the
-      // peculiar velocity then loses L c dt (exact for simple shear, where L^2 = 0).
-      const double vx = cx + (lm[0] * px + lm[1] * py + lm[2] * pz);
-      const double vy = cy + (lm[3] * px + lm[4] * py + lm[5] * pz);
-      const double vz = cz + (lm[6] * px + lm[7] * py + lm[8] * pz);
-      px += dt * vx;
-      py += dt * vy;
-      pz += dt * vz;
-      const double dcx = lm[0] * cx + lm[1] * cy + lm[2] * cz;
-      const double dcy = lm[3] * cx + lm[4] * cy + lm[5] * cz;
-      const double dcz = lm[6] * cx + lm[7] * cy + lm[8] * cz;
-      cx -= dt * dcx;
-      cy -= dt * dcy;
-      cz -= dt * dcz;
-    } else {
-      px += dt * cx;
-      py += dt * cy;
-      pz += dt * cz;
-    }
-    c[3 * i] = cx;
-    c[3 * i + 1] = cy;
-    c[3 * i + 2] = cz;
-    x[3 * i] = px;
-    x[3 * i + 1] = py;
-    x[3 * i + 2] = pz;
-    const double ax = x0[3 * i], ay = x0[3 * i + 1], az = x0[3 * i + 2];
-    const double ux = px - (fr[0] * ax + fr[1] * ay + fr[2] * az);
-    const double uy = py - (fr[3] * ax + fr[4] * ay + fr[5] * az);
-    const double uz = pz - (fr[6] * ax + fr[7] * ay + fr[8] * az);
-    double u2 = ux * ux + uy * uy + uz * uz;
-    if (!(u2 < 1e300)) u2 = std::numeric_limits<double>::infinity();  // NaN -> inf
-    umax2 = std::max(umax2, u2);
-  }
-  if (!(umax2 < 1e300)) throw BlowUpError(step_ + 1, "non-finite particle position or velocity");
-  // 3: rebuild trigger 2 max|u| + ||F_rel - I||_F r_list > skin.
-  const double affine = (frel - Eigen::Matrix3d::Identity()).norm() * m.rlist;
-  if (2.0 * std::sqrt(umax2) + affine > options_.skin) m.need_rebuild = true;
-
-  // 4-6: forces, second half kick and the affine position remap, fused into one pass over
-  // the particles (and one parallel region with threads).
   const bool remap = !full && !l_.isZero(0.0);
-  compute_forces(sample_stress, true, true, remap);
+  m.tallies.assign(static_cast<std::size_t>(nt), KernelTally{});
+  std::vector<double>& unear = m.unear;
+  std::fill(unear.begin(), unear.end(), 0.0);
+  std::exception_ptr error;
+  bool failed = false;
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
+    const int tid = omp_get_thread_num();
+    double un = 0.0;
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < n; ++i) {
+      const double k = dtfm[i];
+      double cx = c[3 * i] + k * f[3 * i];
+      double cy = c[3 * i + 1] + k * f[3 * i + 1];
+      double cz = c[3 * i + 2] + k * f[3 * i + 2];
+      if (friction) {
+        const double kr = dtir[i];
+        w[3 * i] += kr * tq[3 * i];
+        w[3 * i + 1] += kr * tq[3 * i + 1];
+        w[3 * i + 2] += kr * tq[3 * i + 2];
+      }
+      double px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
+      if (full) {
+        // Lab velocity c + L x is what moves the particle (LAMMPS remap v integrates it); the
+        // peculiar velocity then loses L c dt (exact for simple shear, where L^2 = 0).
+        const double vx = cx + (lm[0] * px + lm[1] * py + lm[2] * pz);
+        const double vy = cy + (lm[3] * px + lm[4] * py + lm[5] * pz);
+        const double vz = cz + (lm[6] * px + lm[7] * py + lm[8] * pz);
+        px += dt * vx;
+        py += dt * vy;
+        pz += dt * vz;
+        const double dcx = lm[0] * cx + lm[1] * cy + lm[2] * cz;
+        const double dcy = lm[3] * cx + lm[4] * cy + lm[5] * cz;
+        const double dcz = lm[6] * cx + lm[7] * cy + lm[8] * cz;
+        cx -= dt * dcx;
+        cy -= dt * dcy;
+        cz -= dt * dcz;
+      } else {
+        px += dt * cx;
+        py += dt * cy;
+        pz += dt * cz;
+      }
+      c[3 * i] = cx;
+      c[3 * i + 1] = cy;
+      c[3 * i + 2] = cz;
+      x[3 * i] = px;
+      x[3 * i + 1] = py;
+      x[3 * i + 2] = pz;
+      xr[4 * i] = px;
+      xr[4 * i + 1] = py;
+      xr[4 * i + 2] = pz;
+      const double bx = xs[3 * i], by = xs[3 * i + 1], bz = xs[3 * i + 2];
+      const double ux = px - (fs[0] * bx + fs[1] * by + fs[2] * bz);
+      const double uy = py - (fs[3] * bx + fs[4] * by + fs[5] * bz);
+      const double uz = pz - (fs[6] * bx + fs[7] * by + fs[8] * bz);
+      double u2 = ux * ux + uy * uy + uz * uz;
+      if (!(u2 < 1e300)) u2 = std::numeric_limits<double>::infinity();  // NaN -> inf
+      un = std::max(un, u2);
+    }
+    unear[static_cast<std::size_t>(tid)] = un;
+#pragma omp barrier
+#pragma omp single
+    {
+      try {
+        const double unear2 = *std::max_element(unear.begin(), unear.end());
+        if (!(unear2 < 1e300))
+          throw BlowUpError(step_ + 1, "non-finite particle position or velocity");
+        // 3: list trigger 2 max|u| + ||F - I||_F reach > skin: a pair can have closed its gap
+        // by at most 2 max|u| (non-affine) plus ||F - I|| |r| (affine). For the Verlet list
+        // |r| <= r_list; a pair left out of the near list had |r| >= R_i + R_j + near_skin at
+        // its build, and the largest such |r| that can reach contact within near_skin is
+        // bounded by 2 R_max + near_skin. With the near list off, the reference is the Verlet
+        // list's own (watch_skin = skin).
+        const double affine = (fnear - Eigen::Matrix3d::Identity()).norm() * m.watch_reach;
+        if (2.0 * std::sqrt(unear2) + affine > m.watch_skin) {
+          if (options_.near_skin > 0.0) {
+            m.need_near = true;
+            if (!verlet_list_valid()) m.need_rebuild = true;
+          } else {
+            m.need_rebuild = true;
+          }
+        }
+      } catch (...) {
+        error = std::current_exception();
+        failed = true;
+      }
+    }
+    if (!failed) update_lists(failed, error);
+    // 4-6: forces, second half kick and the affine position remap, fused.
+    if (!failed) force_pass(sample_stress, true, true, remap);
+  }
+  if (failed) std::rethrow_exception(error);
+  collect_tallies(sample_stress);
 
   // 6: cell update (fix deform end_of_step): H <- exp(L dt) H (positions were remapped in the
   // fused pass in the peculiar mode, LAMMPS remap x).
@@ -607,7 +710,20 @@ void System::run(std::int64_t n, std::int64_t sample_every, bool sample_last) {
 }
 
 void System::setup_forces(bool sample_stress) {
-  compute_forces(sample_stress, false, false, false);
+  Impl& m = *impl_;
+  // Callers may have moved particles by hand: positions are re-read and the near list rebuilt.
+  m.need_near = true;
+  FillPacked(particles_, m.xr);
+  m.tallies.assign(static_cast<std::size_t>(options_.threads), KernelTally{});
+  std::exception_ptr error;
+  bool failed = false;
+#pragma omp parallel num_threads(options_.threads) if (options_.threads > 1)
+  {
+    update_lists(failed, error);
+    if (!failed) force_pass(sample_stress, false, false, false);
+  }
+  if (failed) std::rethrow_exception(error);
+  collect_tallies(sample_stress);
   if (sample_stress) fill_stress();
 }
 
@@ -635,21 +751,35 @@ void System::fill_stress() {
   ++counters_.stress_samples;
 }
 
-void System::compute_forces(bool sample, bool update, bool kick, bool remap) {
+// List builds if due; called by every thread of the team (the Verlet rebuild is serial, the
+// near-list build is shared). An exception of the rebuild is handed back in `error`.
+void System::update_lists(bool& failed, std::exception_ptr& error) {
   Impl& m = *impl_;
-  if (m.need_rebuild) rebuild_list();
-  const int n = size();
+#pragma omp single
+  {
+    try {
+      if (m.need_rebuild) rebuild_list();
+    } catch (...) {
+      error = std::current_exception();
+      failed = true;
+    }
+  }
+  if (!failed && m.need_near) build_near_list();
+}
+
+// The pair kernel's arguments for the current state (each thread makes its own copy).
+detail::KernelArgs System::kernel_args() {
+  Impl& m = *impl_;
   KernelArgs a;
-  a.x = Raw(particles_.position);
+  a.xr = m.xr.data()->v;
   a.c = Raw(particles_.velocity);
   a.w = Raw(particles_.spin);
-  a.rad = particles_.radius.data();
   a.mass = particles_.mass.data();
-  a.meff = m.meff.data();
-  a.first = m.first.data();
-  a.partner = m.partner.data();
-  a.shift = m.shift.data();
-  a.hist = m.hist.data();
+  a.first = m.nfirst.data();
+  a.partner = m.npartner.data();
+  a.shift = m.nshift.data();
+  a.touch = m.ntouch.data();
+  a.hist = m.nhist.data();
   for (int s = 0; s < 27; ++s) {
     const Eigen::Vector3d hn = h_ * ShiftVector(s).cast<double>();
     for (int k = 0; k < 3; ++k) a.hn[s][k] = hn[k];
@@ -663,7 +793,16 @@ void System::compute_forces(bool sample, bool update, bool kick, bool remap) {
   a.gamma_t = cp.gamma_t;
   a.mu = cp.mu_s;
   a.dt = options_.dt;
-  const bool friction = cp.frictional();
+  return a;
+}
+
+// Pair kernel and the second half kick / affine remap. Called by every thread of the team
+// (or serially with threads = 1); the worksharing directives bind to the caller's region.
+void System::force_pass(bool sample, bool update, bool kick, bool remap) {
+  Impl& m = *impl_;
+  const int n = size();
+  const KernelArgs a = kernel_args();
+  const bool friction = options_.contact.frictional();
   const PairFn kernel =
       SelectKernel(friction, options_.contact_velocity == ContactVelocity::kFull, sample, update);
   double* f = Raw(particles_.force);
@@ -699,52 +838,52 @@ void System::compute_forces(bool sample, bool update, bool kick, bool remap) {
     }
   };
   const int nt = options_.threads;
-  std::vector<KernelTally> tallies(static_cast<std::size_t>(nt));
   if (nt == 1) {
     std::memset(f, 0, sizeof(double) * 3 * n);
     if (friction) std::memset(t, 0, sizeof(double) * 3 * n);
-    kernel(a, 0, n, f, t, tallies[0]);
+    kernel(a, 0, n, f, t, m.tallies[0]);
     if (kick || remap)
       for (int i = 0; i < n; ++i) finish(i);
-  } else {
-#pragma omp parallel num_threads(nt)
-    {
-      const int tid = omp_get_thread_num();
-      const int nth = omp_get_num_threads();
-      // Chunks are the fixed partition of the list; whatever the team size, chunk k always
-      // writes buffer k, so the result depends only on options_.threads.
-      for (int k = tid; k < nt; k += nth)
-        kernel(a, m.tbegin[k], m.tbegin[k + 1], m.fbuf[k].data(), m.tbuf[k].data(), tallies[k]);
+    return;
+  }
+  const int tid = omp_get_thread_num();
+  const int nth = omp_get_num_threads();
+  // Chunks are the fixed partition of the list; whatever the team size, chunk k always
+  // writes buffer k, so the result depends only on options_.threads.
+  for (int k = tid; k < nt; k += nth)
+    kernel(a, m.tbegin[k], m.tbegin[k + 1], m.fbuf[k].data(), m.tbuf[k].data(), m.tallies[k]);
 #pragma omp barrier
-        // Fixed-order reduction of the thread buffers (deterministic), fused with the kick.
+    // Fixed-order reduction of the thread buffers (deterministic), fused with the kick.
 #pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) {
-        for (int q = 0; q < 3; ++q) {
-          double fs = 0.0;
-          for (int k = 0; k < nt; ++k) {
-            fs += m.fbuf[k][3 * i + q];
-            m.fbuf[k][3 * i + q] = 0.0;
-          }
-          f[3 * i + q] = fs;
+  for (int i = 0; i < n; ++i) {
+    for (int q = 0; q < 3; ++q) {
+      double fsum = 0.0;
+      for (int k = 0; k < nt; ++k) {
+        fsum += m.fbuf[k][3 * i + q];
+        m.fbuf[k][3 * i + q] = 0.0;
+      }
+      f[3 * i + q] = fsum;
+    }
+    if (friction) {
+      for (int q = 0; q < 3; ++q) {
+        double tsum = 0.0;
+        for (int k = 0; k < nt; ++k) {
+          tsum += m.tbuf[k][3 * i + q];
+          m.tbuf[k][3 * i + q] = 0.0;
         }
-        if (friction) {
-          for (int q = 0; q < 3; ++q) {
-            double ts = 0.0;
-            for (int k = 0; k < nt; ++k) {
-              ts += m.tbuf[k][3 * i + q];
-              m.tbuf[k][3 * i + q] = 0.0;
-            }
-            t[3 * i + q] = ts;
-          }
-        }
-        finish(i);
+        t[3 * i + q] = tsum;
       }
     }
+    finish(i);
   }
+}
+
+void System::collect_tallies(bool sample) {
+  Impl& m = *impl_;
   m.contacts = 0;
   m.max_overlap = 0.0;
   m.vir.setZero();
-  for (const KernelTally& tl : tallies) {
+  for (const KernelTally& tl : m.tallies) {
     m.contacts += tl.contacts;
     m.max_overlap = std::max(m.max_overlap, tl.max_overlap);
     if (sample)
@@ -752,7 +891,9 @@ void System::compute_forces(bool sample, bool update, bool kick, bool remap) {
         for (int q = 0; q < 3; ++q) m.vir(r, q) += tl.vir[3 * r + q];
   }
 }
-
+// ------------------------------------------------------------------------------------------
+// Neighbour list build (reference §5): wrap into the cell, optional spatial sort by bin,
+// fractional-coordinate bins, half list with integer image shifts, history remap.
 void System::rebuild_list() {
   Impl& m = *impl_;
   const int n = size();
@@ -764,6 +905,8 @@ void System::rebuild_list() {
     throw std::runtime_error(os.str());
   }
   const Eigen::Matrix3d hinv = h_.inverse();
+  if (m.near_valid) ScatterNearHistory(m.nslot, m.nhist, m.hist);
+  m.near_valid = false;
   // Old contacts with a non-zero history, as (old i, old j, s).
   struct OldContact {
     int i, j;
@@ -902,12 +1045,6 @@ void System::rebuild_list() {
   m.first[n] = static_cast<int>(m.partner.size());
   const std::size_t npairs = m.partner.size();
   m.hist.assign(3 * npairs, 0.0);
-  m.meff.resize(npairs);
-  for (int i = 0; i < n; ++i)
-    for (int p = m.first[i]; p < m.first[i + 1]; ++p) {
-      const double mi = particles_.mass[i], mj = particles_.mass[m.partner[p]];
-      m.meff[p] = mi * mj / (mi + mj);
-    }
   // History remap (reference §5.4): the same physical pair keeps its history whatever its
   // slot, orientation or image shift; s_ji = -s_ij.
   if (!old.empty()) {
@@ -944,6 +1081,12 @@ void System::rebuild_list() {
   m.h0 = h_;
   m.h0inv = hinv;
   m.need_rebuild = false;
+  m.need_near = true;
+  if (!(options_.near_skin > 0.0)) {
+    m.xs = m.x0;
+    m.hs_inv = hinv;
+  }
+  FillPacked(particles_, m.xr);  // wrapped and possibly re-sorted
   // Thread partition: balance listed pairs + particles.
   const int nt = options_.threads;
   m.tbegin.assign(static_cast<std::size_t>(nt) + 1, n);
@@ -968,6 +1111,101 @@ void System::rebuild_list() {
   ++counters_.list_builds;
   counters_.listed_pairs = static_cast<std::int64_t>(npairs);
   rebuilt_ = true;
+}
+
+// The Verlet-list trigger (2 max|u| + ||F_rel - I||_F r_list > skin, u relative to the affine
+// map of the build reference), evaluated when the near list is about to be rebuilt from it.
+bool System::verlet_list_valid() const {
+  const Impl& m = *impl_;
+  const Eigen::Matrix3d frel = h_ * m.h0inv;
+  double umax2 = 0.0;
+  for (int i = 0; i < size(); ++i) {
+    const Eigen::Vector3d u =
+        m.xr[i].position() - frel * Eigen::Map<const Eigen::Vector3d>(&m.x0[3 * i]);
+    umax2 = std::max(umax2, u.squaredNorm());
+  }
+  const double affine = (frel - Eigen::Matrix3d::Identity()).norm() * m.rlist;
+  return 2.0 * std::sqrt(umax2) + affine <= options_.skin;
+}
+
+// Near list: the Verlet pairs within R_i + R_j + near_skin of each other now (all of them if
+// near_skin <= 0). Left-out pairs are separated, so their history is zeroed here, as the force
+// pass would have done (the invariant: a pair outside the near list has a zero history).
+// Called by every thread of the team: a counting pass and a filling pass over the particles,
+// shared between the threads, with the prefix sum in between.
+void System::build_near_list() {
+  Impl& m = *impl_;
+  const int n = size();
+  const double* xr = m.xr.data()->v;
+  double hn[27][3];
+  for (int s = 0; s < 27; ++s) {
+    const Eigen::Vector3d v = h_ * ShiftVector(s).cast<double>();
+    for (int k = 0; k < 3; ++k) hn[s][k] = v[k];
+  }
+  const double skin = options_.near_skin;
+  const bool all = !(skin > 0.0);
+  const bool friction = options_.contact.frictional();
+#pragma omp single
+  {
+    if (m.near_valid) ScatterNearHistory(m.nslot, m.nhist, m.hist);
+    m.near_valid = false;
+    m.nkeep.resize(m.partner.size());
+    m.nfirst.assign(static_cast<std::size_t>(n) + 1, 0);
+  }
+  int* nfirst = m.nfirst.data();
+  unsigned char* keep = m.nkeep.data();
+#pragma omp for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    const double xi = xr[4 * i], yi = xr[4 * i + 1], zi = xr[4 * i + 2], ri = xr[4 * i + 3];
+    int count = 0;
+    for (int p = m.first[i]; p < m.first[i + 1]; ++p) {
+      const int j = m.partner[p];
+      const double* d = hn[m.shift[p]];
+      const double dx = xi - xr[4 * j] - d[0];
+      const double dy = yi - xr[4 * j + 1] - d[1];
+      const double dz = zi - xr[4 * j + 2] - d[2];
+      const double reach = ri + xr[4 * j + 3] + skin;
+      const bool in = all || dx * dx + dy * dy + dz * dz < reach * reach;
+      keep[p] = in ? 1 : 0;
+      count += in ? 1 : 0;
+      if (!in && friction) m.hist[3 * p] = m.hist[3 * p + 1] = m.hist[3 * p + 2] = 0.0;
+    }
+    nfirst[i + 1] = count;
+  }
+#pragma omp single
+  {
+    for (int i = 0; i < n; ++i) nfirst[i + 1] += nfirst[i];
+    const auto k = static_cast<std::size_t>(nfirst[n]);
+    m.npartner.resize(k);
+    m.nslot.resize(k);
+    m.nshift.resize(k);
+    m.ntouch.resize(k);
+    m.nhist.resize(3 * k);
+  }
+#pragma omp for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    int k = nfirst[i];
+    for (int p = m.first[i]; p < m.first[i + 1]; ++p) {
+      if (!keep[p]) continue;
+      const double* h = &m.hist[3 * p];
+      m.npartner[k] = m.partner[p];
+      m.nslot[k] = p;
+      m.nshift[k] = m.shift[p];
+      m.ntouch[k] = (h[0] != 0.0 || h[1] != 0.0 || h[2] != 0.0) ? 1 : 0;
+      for (int q = 0; q < 3; ++q) m.nhist[3 * k + q] = h[q];
+      ++k;
+    }
+    if (!all)
+      for (int q = 0; q < 3; ++q) m.xs[3 * i + q] = xr[4 * i + q];
+  }
+#pragma omp single
+  {
+    if (!all) m.hs_inv = h_.inverse();
+    m.near_valid = true;
+    m.need_near = false;
+    ++counters_.near_builds;
+    counters_.near_pairs = nfirst[n];
+  }
 }
 
 // ------------------------------------------------------------------------------------------
@@ -1003,12 +1241,17 @@ Eigen::Vector3d System::history(std::int64_t id_a, std::int64_t id_b) const {
     if (particles_.id[i] == id_b) ib = i;
   }
   if (ia < 0 || ib < 0 || m.first.empty()) return Eigen::Vector3d::Zero();
+  // Value of Verlet slot p, from the near list if it holds the pair.
+  auto value = [&](int i, int p) -> Eigen::Vector3d {
+    if (m.near_valid)
+      for (int k = m.nfirst[i]; k < m.nfirst[i + 1]; ++k)
+        if (m.nslot[k] == p) return {m.nhist[3 * k], m.nhist[3 * k + 1], m.nhist[3 * k + 2]};
+    return {m.hist[3 * p], m.hist[3 * p + 1], m.hist[3 * p + 2]};
+  };
   for (int p = m.first[ia]; p < m.first[ia + 1]; ++p)
-    if (m.partner[p] == ib)
-      return Eigen::Vector3d(m.hist[3 * p], m.hist[3 * p + 1], m.hist[3 * p + 2]);
+    if (m.partner[p] == ib) return value(ia, p);
   for (int p = m.first[ib]; p < m.first[ib + 1]; ++p)
-    if (m.partner[p] == ia)
-      return -Eigen::Vector3d(m.hist[3 * p], m.hist[3 * p + 1], m.hist[3 * p + 2]);
+    if (m.partner[p] == ia) return -value(ib, p);
   return Eigen::Vector3d::Zero();
 }
 
@@ -1016,7 +1259,7 @@ Eigen::Vector3d System::history(std::int64_t id_a, std::int64_t id_b) const {
 void System::save_state(std::ostream& out) const {
   const Impl& m = *impl_;
   out.write(kMagic, sizeof(kMagic));
-  const std::uint32_t version = 1;
+  const std::uint32_t version = 2;  // 2: near list (SystemOptions::near_skin)
   Put(out, version);
   const std::int32_t threads = options_.threads;
   Put(out, threads);
@@ -1042,13 +1285,32 @@ void System::save_state(std::ostream& out) const {
   PutVec(out, m.first);
   PutVec(out, m.partner);
   PutVec(out, m.shift);
-  PutVec(out, m.hist);
+  if (m.near_valid) {
+    std::vector<double> merged = m.hist;
+    ScatterNearHistory(m.nslot, m.nhist, merged);
+    PutVec(out, merged);
+  } else {
+    PutVec(out, m.hist);
+  }
   PutVec(out, m.x0);
   Put(out, m.h0);
   Put(out, m.h0inv);
   const std::uint8_t pending = m.need_rebuild ? 1 : 0;
   Put(out, pending);
   PutVec(out, m.tbegin);
+  // Near list and its reference: the list triggers of a resumed run must fire on the same
+  // steps as in the uninterrupted one (a Verlet rebuild re-sorts the particles).
+  PutVec(out, m.nfirst);
+  PutVec(out, m.npartner);
+  PutVec(out, m.nslot);
+  PutVec(out, m.nshift);
+  PutVec(out, m.ntouch);
+  PutVec(out, m.xs);
+  Put(out, m.hs_inv);
+  const std::uint8_t near_pending = m.need_near ? 1 : 0;
+  Put(out, near_pending);
+  const std::uint8_t near_valid = m.near_valid ? 1 : 0;
+  Put(out, near_valid);
   Put(out, m.contacts);
   Put(out, m.max_overlap);
   Put(out, m.vir);
@@ -1063,7 +1325,7 @@ void System::load_state(std::istream& in) {
     throw std::runtime_error("DEM state: not a lode DEM state file");
   std::uint32_t version = 0;
   Get(in, version);
-  if (version != 1) throw std::runtime_error("DEM state: unsupported version");
+  if (version != 2) throw std::runtime_error("DEM state: unsupported version");
   std::int32_t threads = 0, mode = 0;
   Get(in, threads);
   double dt = 0, skin = 0;
@@ -1102,11 +1364,32 @@ void System::load_state(std::istream& in) {
   Get(in, pending);
   std::vector<int> tbegin;
   GetVec(in, tbegin);
+  GetVec(in, m.nfirst);
+  GetVec(in, m.npartner);
+  GetVec(in, m.nslot);
+  GetVec(in, m.nshift);
+  GetVec(in, m.ntouch);
+  GetVec(in, m.xs);
+  Get(in, m.hs_inv);
+  std::uint8_t near_pending = 0, near_valid = 0;
+  Get(in, near_pending);
+  Get(in, near_valid);
   Get(in, m.contacts);
   Get(in, m.max_overlap);
   Get(in, m.vir);
   m.need_rebuild = pending != 0;
+  m.need_near = near_pending != 0 || m.need_rebuild;
   const int n = size();
+  if (m.xs.size() != 3 * static_cast<std::size_t>(n) || m.ntouch.size() != m.npartner.size() ||
+      m.nslot.size() != m.npartner.size() || m.nshift.size() != m.npartner.size())
+    throw std::runtime_error("DEM state: corrupt near list");
+  m.near_valid = near_valid != 0;
+  m.nhist.assign(3 * m.nslot.size(), 0.0);
+  for (std::size_t k = 0; k < m.nslot.size(); ++k) {
+    if (m.nslot[k] < 0 || 3 * static_cast<std::size_t>(m.nslot[k]) >= m.hist.size())
+      throw std::runtime_error("DEM state: corrupt near list");
+    for (int q = 0; q < 3; ++q) m.nhist[3 * k + q] = m.hist[3 * m.nslot[k] + q];
+  }
   if (threads == options_.threads && !m.need_rebuild) {
     m.tbegin = tbegin;
   } else if (!m.need_rebuild) {
@@ -1119,13 +1402,6 @@ void System::load_state(std::istream& in) {
     m.dtfm[i] = dtf / particles_.mass[i];
     m.dtir[i] = dtf / 0.4 / (particles_.radius[i] * particles_.radius[i] * particles_.mass[i]);
   }
-  m.meff.resize(m.partner.size());
-  if (static_cast<int>(m.first.size()) == n + 1)
-    for (int i = 0; i < n; ++i)
-      for (int p = m.first[i]; p < m.first[i + 1]; ++p) {
-        const double mi = particles_.mass[i], mj = particles_.mass[m.partner[p]];
-        m.meff[p] = mi * mj / (mi + mj);
-      }
 }
 
 void System::save_state(const std::string& path) const {

@@ -133,6 +133,8 @@ TEST(Engine, SaveLoadContinuesBitIdentically) {
     EXPECT_EQ(a.last_stress().total, b.last_stress().total);
     EXPECT_GT(a.counters().list_builds, 2);
     EXPECT_GE(a.counters().basis_changes, 1) << "the run should cross a Lees-Edwards flip";
+    // The near list is rebuilt between Verlet rebuilds, and is part of the saved state.
+    EXPECT_GT(a.counters().near_builds, a.counters().list_builds);
   }
 }
 

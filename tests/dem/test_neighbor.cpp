@@ -153,4 +153,49 @@ TEST(Neighbor, SortingDoesNotChangeThePhysics) {
               1e-8 * a.last_stress().pressure());
 }
 
+// The near list (SystemOptions::near_skin) is a pure speed device: run in lockstep from the
+// same state, a system with a thin near list (rebuilt every few steps at this strong shear)
+// and one without it must have the same contacts and the same forces on every step. A contact
+// the near list missed would change a force at O(1) and the contact count at once; the two
+// differ otherwise only by round-off (Verlet rebuilds on different steps re-sort the
+// particles, so the summation order differs).
+TEST(Neighbor, NearListSeesEveryContact) {
+  for (double mu : {0.0, 0.5}) {
+    SystemOptions opt;
+    opt.particles = 300;
+    opt.seed = 4;
+    opt.volume_fraction = 0.6;
+    opt.contact.mu_s = mu;
+    opt.near_skin = 0.004;
+    System a(opt);
+    opt.near_skin = 0.0;
+    System b(opt);
+    Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
+    l(0, 1) = 2e-2;  // strong shear: many near-list builds
+    l(1, 2) = 5e-3;
+    a.set_velocity_gradient(l);
+    b.set_velocity_gradient(l);
+    double worst = 0.0;
+    for (int s = 0; s < 400; ++s) {
+      a.step(true);
+      b.step(true);
+      ASSERT_EQ(a.last_stress().contacts, b.last_stress().contacts) << "step " << s;
+      // Forces by particle id (index orders differ after rebuilds on different steps).
+      std::vector<Eigen::Vector3d> fb(static_cast<std::size_t>(b.size()));
+      for (int i = 0; i < b.size(); ++i) fb[b.particles().id[i]] = b.particles().force[i];
+      double fmax = 0.0, dmax = 0.0;
+      for (int i = 0; i < a.size(); ++i) {
+        const Eigen::Vector3d& fa = a.particles().force[i];
+        fmax = std::max(fmax, fa.norm());
+        dmax = std::max(dmax, (fa - fb[a.particles().id[i]]).norm());
+      }
+      worst = std::max(worst, dmax / fmax);
+    }
+    EXPECT_LT(worst, 1e-8) << "mu_s " << mu;
+    EXPECT_GT(a.counters().near_builds, 40) << "the near list should have been rebuilt often";
+    EXPECT_LT(a.counters().near_pairs, a.counters().listed_pairs / 2)
+        << "a thin near list holds far fewer pairs than the Verlet list";
+  }
+}
+
 }  // namespace

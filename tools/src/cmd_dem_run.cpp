@@ -32,6 +32,7 @@ struct DemRunCli {
   int threads = 1;
   std::string contact_velocity = "peculiar";
   double skin = 0.25;
+  double near_skin = 0.03;
   double max_overlap = 0.25;
   double barostat_max_rate = 1.0;
   double barostat_max_step = 1e-3;
@@ -106,6 +107,7 @@ dem::RunOptions ToRunOptions(const DemRunCli& c) {
     throw UsageError("--contact-velocity must be peculiar or full");
   }
   o.skin = c.skin;
+  o.near_skin = c.near_skin;
   o.max_overlap = c.max_overlap;
   o.barostat_max_rate = c.barostat_max_rate;
   o.barostat_max_step = c.barostat_max_step;
@@ -182,6 +184,9 @@ void Setup(CLI::App& parent) {
                   "peculiar (paper, LAMMPS remap x) | full (adds L r_ij, remap v)")
       ->capture_default_str();
   run->add_option("--skin", c->skin, "neighbour-list skin (a)")->capture_default_str();
+  run->add_option("--near-skin", c->near_skin,
+                  "skin of the second-level contact list (a; 0 = off; speed only, same physics)")
+      ->capture_default_str();
   run->add_option("--max-overlap", c->max_overlap, "blow-up bound: overlap / smaller diameter")
       ->capture_default_str();
   run->add_option("--barostat-max-rate", c->barostat_max_rate,

@@ -37,6 +37,7 @@ struct RunOptions {
   int threads = 1;
   ContactVelocity contact_velocity = ContactVelocity::kPeculiar;
   double skin = 0.25;
+  double near_skin = 0.03;          // second-level contact list (SystemOptions::near_skin)
   double max_overlap = 0.25;        // blow-up bound (fraction of the smaller diameter)
   double barostat_max_rate = 1.0;   // cap: |d ln L/dt| ≤ this × ε̇_S (barostat.hpp)
   double barostat_max_step = 1e-3;  // cap: |s − 1| ≤ this per barostat application

@@ -31,12 +31,17 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <exception>
 #include <iosfwd>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
 namespace lode::dem {
+
+namespace detail {
+struct KernelArgs;  // the pair kernel's arguments (system.cpp)
+}  // namespace detail
 
 enum class ContactVelocity { kPeculiar, kFull };
 const char* ToString(ContactVelocity mode);
@@ -81,6 +86,13 @@ struct SystemOptions {
   ContactVelocity contact_velocity = ContactVelocity::kPeculiar;
   double dt = 0.02;
   double skin = 0.25;  // Verlet skin (a); list cutoff = 2 R_max + skin
+  // Second-level ("near") list: the pairs of the Verlet list closer than R_i + R_j +
+  // near_skin, rebuilt from the Verlet list whenever the displacements since its last build
+  // could have closed near_skin (same affine-aware test as the Verlet list). The force pass
+  // runs over the near list only, so a dense packing with few contacts does not pay for the
+  // ~6 listed neighbours per particle every step. Pure performance device: the forces are
+  // bit-identical with and without it (the skipped pairs contribute nothing). 0 disables it.
+  double near_skin = 0.03;
   int threads = 1;
   CellPolicy cell_policy = CellPolicy::kLeesEdwards;
   // Blow-up bound: an overlap larger than this fraction of the smaller diameter of the pair
@@ -100,6 +112,8 @@ struct EngineCounters {
   std::int64_t basis_changes = 0;  // change_basis() calls that were not the identity
   std::int64_t stress_samples = 0;
   std::int64_t listed_pairs = 0;  // pairs in the current half list
+  std::int64_t near_builds = 0;   // near-list builds (SystemOptions::near_skin)
+  std::int64_t near_pairs = 0;    // pairs in the current near list
 };
 
 class System {
@@ -185,8 +199,13 @@ class System {
  private:
   struct Impl;
   void initialize();
-  void compute_forces(bool sample, bool update, bool kick, bool remap);
+  void update_lists(bool& failed, std::exception_ptr& error);
+  detail::KernelArgs kernel_args();
+  void force_pass(bool sample, bool update, bool kick, bool remap);
+  void collect_tallies(bool sample);
   void rebuild_list();
+  void build_near_list();
+  bool verlet_list_valid() const;
   void fill_stress();
   SystemOptions options_;
   Particles particles_;
