@@ -666,12 +666,15 @@ void System::step(bool sample_stress) {
             m.need_rebuild = true;
           }
         }
+        if (m.need_rebuild) rebuild_list();  // serial and rare; here to save a barrier
       } catch (...) {
         error = std::current_exception();
         failed = true;
       }
     }
-    if (!failed) update_lists(failed, error);
+    // Every thread reads the shared flag after the barrier of the single above, and it only
+    // changes inside build_near_list after all threads have entered it.
+    if (!failed && m.need_near) build_near_list();
     // 4-6: forces, second half kick and the affine position remap, fused.
     if (!failed) force_pass(sample_stress, true, true, remap);
   }
@@ -715,14 +718,12 @@ void System::setup_forces(bool sample_stress) {
   m.need_near = true;
   FillPacked(particles_, m.xr);
   m.tallies.assign(static_cast<std::size_t>(options_.threads), KernelTally{});
-  std::exception_ptr error;
-  bool failed = false;
+  if (m.need_rebuild) rebuild_list();
 #pragma omp parallel num_threads(options_.threads) if (options_.threads > 1)
   {
-    update_lists(failed, error);
-    if (!failed) force_pass(sample_stress, false, false, false);
+    build_near_list();  // need_near was set above
+    force_pass(sample_stress, false, false, false);
   }
-  if (failed) std::rethrow_exception(error);
   collect_tallies(sample_stress);
   if (sample_stress) fill_stress();
 }
@@ -749,22 +750,6 @@ void System::fill_stress() {
   stress_.max_overlap = impl_->max_overlap;
   stress_.kinetic_energy = ke;
   ++counters_.stress_samples;
-}
-
-// List builds if due; called by every thread of the team (the Verlet rebuild is serial, the
-// near-list build is shared). An exception of the rebuild is handed back in `error`.
-void System::update_lists(bool& failed, std::exception_ptr& error) {
-  Impl& m = *impl_;
-#pragma omp single
-  {
-    try {
-      if (m.need_rebuild) rebuild_list();
-    } catch (...) {
-      error = std::current_exception();
-      failed = true;
-    }
-  }
-  if (!failed && m.need_near) build_near_list();
 }
 
 // The pair kernel's arguments for the current state (each thread makes its own copy).

@@ -31,7 +31,6 @@
 #include <Eigen/Core>
 
 #include <cstdint>
-#include <exception>
 #include <iosfwd>
 #include <memory>
 #include <stdexcept>
@@ -199,7 +198,6 @@ class System {
  private:
   struct Impl;
   void initialize();
-  void update_lists(bool& failed, std::exception_ptr& error);
   detail::KernelArgs kernel_args();
   void force_pass(bool sample, bool update, bool kick, bool remap);
   void collect_tallies(bool sample);
