@@ -1,11 +1,12 @@
 // ns per point of the constitutive library for each envelope model: mu(theta) only; stress;
 // stress + consistent tangent (single-point API); and the batched API over 1e6 points.
-// Run: build/<dir>/bench/bench_constitutive --benchmark_min_time=0.2
+// Run: taskset -c 1 build/<dir>/bench/bench_constitutive --benchmark_min_time=0.1
 // Results and machine caveats: docs/constitutive.md.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -153,8 +154,11 @@ void BM_Batch(benchmark::State& state) {
 void Models(benchmark::internal::Benchmark* b) {
   for (int m = 0; m < kModels; ++m) b->Arg(m);
 }
+// 10^6 points (the row: 152 MB of rate, pressure and stress per pass, so memory
+// traffic is part of the cost) and kSmall points (everything in cache: the compute cost).
 void ModelsBatch(benchmark::internal::Benchmark* b) {
   for (int m = 0; m < kModels; ++m) b->Args({m, 1000000});
+  for (int m = 0; m < kModels; ++m) b->Args({m, static_cast<int64_t>(kSmall)});
 }
 
 }  // namespace

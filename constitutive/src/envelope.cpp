@@ -159,7 +159,8 @@ double Envelope::mu_x(double x) const {
       return k::mc_mu(s_, lode_angle_from_x(x));
     case EnvelopeKind::mn:
     case EnvelopeKind::ld:
-      return k_ / std::cos(k::lode_omega(beta_, x));
+      // cos(acos(beta x)/3) as in RheologyModel, so both give the same bits.
+      return k_ / k::cos_third_acos(beta_ * x);
     case EnvelopeKind::ww:
       return k::ww_mu(mu_txc_, psi_ww_, x);
   }

@@ -156,66 +156,21 @@ void pchip_eval(const double* x, const T* y, std::size_t n, double xq, T* value,
             T(h);
 }
 
-// ---- fast paths for the separable forms (one pow, one acos, one cos per point) ---------
+// ---- fast paths for the separable forms -----------------------------------------------
 
 // mu and I dmu/dI of a power law, computing I^alpha once.
 inline void power_eval(const PowerLaw& l, double I, double* mu, double* nu) {
   if (I > 0.0 && l.A != 0.0) {
-    const double t = l.A * std::pow(I, l.alpha);
+    // I^(1/2) and I^1 exactly (correctly rounded) and 5x cheaper than pow (alpha = 1/2 is
+    // the common exponent, note §6).
+    const double ia = l.alpha == 0.5 ? std::sqrt(I) : l.alpha == 1.0 ? I : std::pow(I, l.alpha);
+    const double t = l.A * ia;
     *mu = l.mu_c + t;
     *nu = l.alpha * t;
   } else {
     *mu = l.mu_c;
     *nu = 0.0;
   }
-}
-
-struct EnvelopeValue {
-  double mu = 0.0;
-  double dmu_ds = 0.0;  // partial w.r.t. the envelope parameter s = sin(phi)
-  double dmu_dx = 0.0;
-};
-
-// MC, MN, LD at (s, x) with the derivative in s in closed form (checked against FD in the
-// tests). MN/LD: mu = K(s)/c, c = cos(acos(beta(s) x)/3):
-//   dmu/ds = K'/c - K beta' x / (3 c^2 (4c^2 - 1)),  dmu/dx = -(beta mu/3) / (c (4c^2 - 1)).
-inline EnvelopeValue phi_envelope(EnvelopeKind kind, double s, double x) {
-  EnvelopeValue v;
-  if (kind == EnvelopeKind::mc) {
-    const double th = lode_angle_from_x(x);
-    const double ct = std::cos(th), st = std::sin(th);
-    const double den = ct + s * st / kSqrt3;
-    v.mu = s / den;
-    v.dmu_ds = ct / (den * den);
-    v.dmu_dx = s == 0.0 ? 0.0
-                        : (s * (st - s * ct / kSqrt3) / (den * den)) /
-                              (3.0 * std::sqrt(std::max(0.0, 1.0 - x * x)));
-    return v;
-  }
-  double K, dK, beta, dbeta;
-  if (kind == EnvelopeKind::mn) {
-    const double q = 3.0 + s * s;
-    const double rq = std::sqrt(q);
-    const double q15 = q * rq;
-    K = kSqrt3 * s / rq;
-    dK = 3.0 * kSqrt3 / q15;
-    beta = s * (9.0 - s * s) / q15;
-    dbeta = 27.0 * (1.0 - s * s) / (q15 * q);
-  } else {  // ld
-    const double r = std::sqrt(9.0 - 7.0 * s);
-    const double q = 3.0 - s;
-    const double q15 = q * std::sqrt(q);
-    beta = 2.0 * s * r / q15;
-    dbeta = 2.0 * r / q15 + 2.0 * s * (-3.5 / (r * q15) + 1.5 * r / (q15 * q));
-    K = 0.5 * kSqrt3 * beta;
-    dK = 0.5 * kSqrt3 * dbeta;
-  }
-  const double c = std::cos(std::acos(k::clamp_unit_x(beta * x)) / 3.0);
-  const double w = c * (4.0 * c * c - 1.0);
-  v.mu = K / c;
-  v.dmu_dx = -(beta * v.mu / 3.0) / w;
-  v.dmu_ds = dK / c - K * dbeta * x / (3.0 * c * w);
-  return v;
 }
 
 // WW dmu/dx given c = cos(acos(x)/3) (note §3.6, end limits within kWwEndBand).
@@ -305,73 +260,21 @@ RheologyModel RheologyModel::LodeDependentA(const Envelope& mu_c, double a_txc,
 }
 
 RheologyPoint RheologyModel::evaluate(double inertial_number, double x) const {
+  if (form_ == RateLawForm::separable) {
+    RheologyPoint out;
+    evaluate_separable(1, &inertial_number, &x, &out);
+    return out;
+  }
   x = k::clamp_unit_x(x);
   const double I = inertial_number > 0.0 ? inertial_number : 0.0;
   RheologyPoint out;
-  // `seed_log` propagates I d/dI (always finite); `seed_lin` propagates d/dI at I = 0.
   auto finish_dI = [&](double i_dmu, double dmu_at_zero) {
     out.I_dmu_dI = i_dmu;
     out.dmu_dI = I > 0.0 ? i_dmu / I : dmu_at_zero;
   };
   switch (form_) {
-    case RateLawForm::separable: {
-      if (kind_ == EnvelopeKind::dp) {
-        power_eval(txc_, I, &out.mu, &out.I_dmu_dI);
-        out.dmu_dI = I > 0.0 ? out.I_dmu_dI / I : txc_.dmu_dI(0.0);
-        return out;
-      }
-      if (kind_ == EnvelopeKind::ww) {
-        double mc, me, nc, ne;
-        power_eval(txc_, I, &mc, &nc);
-        power_eval(txe_, I, &me, &ne);
-        double psi = me / mc;
-        double npsi = (ne * mc - me * nc) / (mc * mc);
-        if (psi <= 0.5 || psi >= 1.0) {
-          psi = std::clamp(psi, 0.5, 1.0);
-          npsi = 0.0;
-        }
-        const double c = k::ww_c_from_x(x);
-        const Dual gamma = k::ww_gamma(c, Dual(psi, npsi));
-        const Dual mu = Dual(mc, nc) / gamma;
-        out.mu = mu.v;
-        out.dmu_dx = ww_dmu_dx_at(mc, psi, x, c, gamma.v);
-        double at_zero = 0.0;
-        if (!(I > 0.0)) {
-          const double dc = txc_.dmu_dI(0.0), de = txe_.dmu_dI(0.0);
-          if (std::isfinite(dc) && std::isfinite(de)) {
-            const double dpsi = (psi <= 0.5 || psi >= 1.0) ? 0.0 : (de * mc - me * dc) / (mc * mc);
-            at_zero = k::ww_mu(Dual(mc, dc), Dual(psi, dpsi), x).d;
-          } else {
-            at_zero = std::numeric_limits<double>::infinity();
-          }
-        }
-        finish_dI(mu.d, at_zero);
-        return out;
-      }
-      // MC, MN, LD through s(I) = 3 M / (2 sqrt3 + M), capped at kMaxSinPhi.
-      double M, nM;
-      power_eval(txc_, I, &M, &nM);
-      double s = k::sin_phi_from_mu_txc(M);
-      double ds_dM = 6.0 * kSqrt3 / ((2.0 * kSqrt3 + M) * (2.0 * kSqrt3 + M));
-      if (s > kMaxSinPhi) {
-        s = kMaxSinPhi;
-        ds_dM = 0.0;
-      }
-      const EnvelopeValue ev = phi_envelope(kind_, s, x);
-      const Dual mu(ev.mu, ev.dmu_ds * ds_dM * nM);
-      out.mu = mu.v;
-      out.dmu_dx = ev.dmu_dx;
-      double at_zero = 0.0;
-      if (!(I > 0.0)) {
-        const double d0 = txc_.dmu_dI(0.0);
-        at_zero =
-            std::isfinite(d0)
-                ? ev.dmu_ds * ds_dM * d0
-                : (ds_dM > 0.0 && txc_.A > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
-      }
-      finish_dI(mu.d, at_zero);
-      return out;
-    }
+    case RateLawForm::separable:
+      break;  // handled above
     case RateLawForm::per_flow_type: {
       const std::size_t n = nodes_.size();
       std::array<Dual, kMaxFlowTypeLaws> y;
@@ -420,6 +323,156 @@ RheologyPoint RheologyModel::evaluate(double inertial_number, double x) const {
     }
   }
   return out;
+}
+
+void RheologyModel::evaluate_n(std::size_t n, const double* inertial_number, const double* x,
+                               RheologyPoint* out) const {
+  if (form_ == RateLawForm::separable) {
+    evaluate_separable(n, inertial_number, x, out);
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) out[i] = evaluate(inertial_number[i], x[i]);
+}
+
+// The separable forms, stage by stage over chunks of points: each loop below is short and its
+// iterations are independent, so the latencies of pow/acos/cos/div of successive points
+// overlap instead of adding up (one point's chain is ~100 ns of latency, its throughput cost a
+// fraction of that). The arithmetic is the same expression for expression as a per-point
+// evaluation, so evaluate() (n = 1) and evaluate_n() agree bit for bit.
+void RheologyModel::evaluate_separable(std::size_t n, const double* inertial_number,
+                                       const double* x_in, RheologyPoint* out) const {
+  constexpr std::size_t kChunk = 32;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (std::size_t b = 0; b < n; b += kChunk) {
+    const std::size_t m = std::min(kChunk, n - b);
+    RheologyPoint* o = out + b;
+    double I[kChunk], x[kChunk], mu[kChunk], nu[kChunk];
+    for (std::size_t i = 0; i < m; ++i) {
+      x[i] = k::clamp_unit_x(x_in[b + i]);
+      I[i] = inertial_number[b + i] > 0.0 ? inertial_number[b + i] : 0.0;
+    }
+    for (std::size_t i = 0; i < m; ++i) power_eval(txc_, I[i], &mu[i], &nu[i]);
+    if (kind_ == EnvelopeKind::dp) {
+      for (std::size_t i = 0; i < m; ++i) {
+        RheologyPoint r;
+        r.mu = mu[i];
+        r.I_dmu_dI = nu[i];
+        r.dmu_dI = I[i] > 0.0 ? nu[i] / I[i] : txc_.dmu_dI(0.0);
+        o[i] = r;
+      }
+      continue;
+    }
+    if (kind_ == EnvelopeKind::ww) {
+      double me[kChunk], ne[kChunk], c[kChunk];
+      for (std::size_t i = 0; i < m; ++i) power_eval(txe_, I[i], &me[i], &ne[i]);
+      for (std::size_t i = 0; i < m; ++i) c[i] = k::ww_c_from_x(x[i]);
+      for (std::size_t i = 0; i < m; ++i) {
+        const double mc = mu[i], nc = nu[i];
+        double psi = me[i] / mc;
+        double npsi = (ne[i] * mc - me[i] * nc) / (mc * mc);
+        if (psi <= 0.5 || psi >= 1.0) {
+          psi = std::clamp(psi, 0.5, 1.0);
+          npsi = 0.0;
+        }
+        const Dual gamma = k::ww_gamma(c[i], Dual(psi, npsi));
+        const Dual mu_d = Dual(mc, nc) / gamma;
+        RheologyPoint r;
+        r.mu = mu_d.v;
+        r.dmu_dx = ww_dmu_dx_at(mc, psi, x[i], c[i], gamma.v);
+        r.I_dmu_dI = mu_d.d;
+        if (I[i] > 0.0) {
+          r.dmu_dI = mu_d.d / I[i];
+        } else {
+          const double dc = txc_.dmu_dI(0.0), de = txe_.dmu_dI(0.0);
+          if (std::isfinite(dc) && std::isfinite(de)) {
+            const double dpsi =
+                (psi <= 0.5 || psi >= 1.0) ? 0.0 : (de * mc - me[i] * dc) / (mc * mc);
+            r.dmu_dI = k::ww_mu(Dual(mc, dc), Dual(psi, dpsi), x[i]).d;
+          } else {
+            r.dmu_dI = inf;
+          }
+        }
+        o[i] = r;
+      }
+      continue;
+    }
+    // MC, MN, LD through s(I) = 3 M / (2 sqrt3 + M), capped at kMaxSinPhi.
+    double s[kChunk], ds_dM[kChunk];
+    for (std::size_t i = 0; i < m; ++i) {
+      const double M = mu[i];
+      s[i] = k::sin_phi_from_mu_txc(M);
+      ds_dM[i] = 6.0 * kSqrt3 / ((2.0 * kSqrt3 + M) * (2.0 * kSqrt3 + M));
+      if (s[i] > kMaxSinPhi) {
+        s[i] = kMaxSinPhi;
+        ds_dM[i] = 0.0;
+      }
+    }
+    // Envelope value and its partials in s and x (closed form, checked against FD in the
+    // tests). MN/LD: mu = K(s)/c, c = cos(acos(beta(s) x)/3):
+    //   dmu/ds = K'/c - K beta' x / (3 c^2 (4c^2 - 1)),  dmu/dx = -(beta mu/3) / (c (4c^2 - 1)).
+    double ev_mu[kChunk], ev_ds[kChunk], ev_dx[kChunk];
+    if (kind_ == EnvelopeKind::mc) {
+      double th[kChunk];
+      for (std::size_t i = 0; i < m; ++i) th[i] = lode_angle_from_x(x[i]);
+      for (std::size_t i = 0; i < m; ++i) {
+        const double ct = std::cos(th[i]), st = std::sin(th[i]);
+        const double si = s[i];
+        const double den = ct + si * st / kSqrt3;
+        ev_mu[i] = si / den;
+        ev_ds[i] = ct / (den * den);
+        ev_dx[i] = si == 0.0 ? 0.0
+                             : (si * (st - si * ct / kSqrt3) / (den * den)) /
+                                   (3.0 * std::sqrt(std::max(0.0, 1.0 - x[i] * x[i])));
+      }
+    } else {
+      double K[kChunk], dK[kChunk], beta[kChunk], dbeta[kChunk], c[kChunk];
+      if (kind_ == EnvelopeKind::mn) {
+        for (std::size_t i = 0; i < m; ++i) {
+          const double si = s[i];
+          const double q = 3.0 + si * si;
+          const double rq = std::sqrt(q);
+          const double q15 = q * rq;
+          K[i] = kSqrt3 * si / rq;
+          dK[i] = 3.0 * kSqrt3 / q15;
+          beta[i] = si * (9.0 - si * si) / q15;
+          dbeta[i] = 27.0 * (1.0 - si * si) / (q15 * q);
+        }
+      } else {  // ld
+        for (std::size_t i = 0; i < m; ++i) {
+          const double si = s[i];
+          const double r = std::sqrt(9.0 - 7.0 * si);
+          const double q = 3.0 - si;
+          const double q15 = q * std::sqrt(q);
+          beta[i] = 2.0 * si * r / q15;
+          dbeta[i] = 2.0 * r / q15 + 2.0 * si * (-3.5 / (r * q15) + 1.5 * r / (q15 * q));
+          K[i] = 0.5 * kSqrt3 * beta[i];
+          dK[i] = 0.5 * kSqrt3 * dbeta[i];
+        }
+      }
+      for (std::size_t i = 0; i < m; ++i) c[i] = k::cos_third_acos(beta[i] * x[i]);
+      for (std::size_t i = 0; i < m; ++i) {
+        const double w = c[i] * (4.0 * c[i] * c[i] - 1.0);
+        ev_mu[i] = K[i] / c[i];
+        ev_dx[i] = -(beta[i] * ev_mu[i] / 3.0) / w;
+        ev_ds[i] = dK[i] / c[i] - K[i] * dbeta[i] * x[i] / (3.0 * c[i] * w);
+      }
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      const Dual mu_d(ev_mu[i], ev_ds[i] * ds_dM[i] * nu[i]);
+      RheologyPoint r;
+      r.mu = mu_d.v;
+      r.dmu_dx = ev_dx[i];
+      r.I_dmu_dI = mu_d.d;
+      if (I[i] > 0.0) {
+        r.dmu_dI = mu_d.d / I[i];
+      } else {
+        const double d0 = txc_.dmu_dI(0.0);
+        r.dmu_dI = std::isfinite(d0) ? ev_ds[i] * ds_dM[i] * d0
+                                     : (ds_dM[i] > 0.0 && txc_.A > 0.0 ? inf : 0.0);
+      }
+      o[i] = r;
+    }
+  }
 }
 
 double RheologyModel::mu_x(double inertial_number, double x) const {

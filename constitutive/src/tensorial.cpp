@@ -4,6 +4,8 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -108,7 +110,8 @@ struct Extra {
 };
 
 // Regularisation factor f(e) (sigma = mu P f(e) d) and e f'(e)/f(e).
-void regularisation_factor(const TensorialOptions& o, double e, double* f, double* ef_over_f) {
+inline void regularisation_factor(const TensorialOptions& o, double e, double* f,
+                                  double* ef_over_f) {
   const double er = o.reference_rate;
   switch (o.regularisation) {
     case Regularisation::none:
@@ -159,43 +162,92 @@ inline void write_zero(double* p, int n) {
 // Symmetric tensors as 6 components (00, 11, 22, 01, 02, 12); kIdx maps (i, j) to them.
 constexpr int kIdx[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
 
-void write_sym(const double* s6, double diag_shift, double scale, double* out9) {
+inline void write_sym(const double* s6, double diag_shift, double scale, double* out9) {
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j)
       out9[3 * i + j] = scale * s6[kIdx[i][j]] + (i == j ? diag_shift : 0.0);
   }
 }
 
-// C = a (x) b + c I_dev for symmetric a, b given as 6 components (9x9 row-major, see header).
-void write_tangent(const double* a6, const double* b6, double c, double* Cp) {
-  double b9[9];
-  for (int k = 0; k < 3; ++k)
-    for (int l = 0; l < 3; ++l) b9[3 * k + l] = b6[kIdx[k][l]];
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      const double a = a6[kIdx[i][j]];
-      double* row = Cp + (3 * i + j) * 9;
-      for (int q = 0; q < 9; ++q) row[q] = a * b9[q];
-      // c I_dev: 1/2 (d_ik d_jl + d_il d_jk) - 1/3 d_ij d_kl
-      row[3 * i + j] += 0.5 * c;
-      row[3 * j + i] += 0.5 * c;
-      if (i == j) {
-        row[0] -= c / 3.0;
-        row[4] -= c / 3.0;
-        row[8] -= c / 3.0;
-      }
-    }
+// Pairs of doubles (GCC/Clang vector extension: one SSE2 register on x86-64, plain scalar
+// code elsewhere); the 81 tangent entries are the bulk of the per-point stores. V2u is the
+// same vector with 8-byte alignment and may_alias, for unaligned stores into the row-major
+// double output (as GCC's own _mm_storeu_pd does).
+using V2 = double __attribute__((vector_size(16)));
+using V2u = double __attribute__((vector_size(16), aligned(8), may_alias));
+
+// Entries 2Q, 2Q+1 of one row of C = a (x) b + c I_dev: a b_kl, then + h at kl = ij and at
+// kl = ji, then - t at k = l when i = j (h = c/2, t = c/3), in this order (the order of the
+// reference scalar loop, so the bits do not depend on the vectorisation).
+template <int I, int J, int Q>
+inline V2 tangent_pair(double a, V2 b, double h, double t) {
+  constexpr int p1 = 3 * I + J, p2 = 3 * J + I;
+  V2 r = a * b;
+  if constexpr (p1 / 2 == Q) r += V2{p1 == 2 * Q ? h : 0.0, p1 == 2 * Q ? 0.0 : h};
+  if constexpr (p2 / 2 == Q) r += V2{p2 == 2 * Q ? h : 0.0, p2 == 2 * Q ? 0.0 : h};
+  if constexpr (I == J && (Q == 0 || Q == 2)) r -= V2{t, 0.0};  // entries 0 and 4 (k = l)
+  return r;
+}
+
+// One row pair of C (rows 3i+j and 3j+i are equal by the minor symmetry, so each of the 6
+// distinct rows is computed once and stored once or twice).
+template <int I, int J>
+inline void tangent_row(double a, const V2* b2, double b8, double h, double t, double* Cp) {
+  const V2 r0 = tangent_pair<I, J, 0>(a, b2[0], h, t);
+  const V2 r1 = tangent_pair<I, J, 1>(a, b2[1], h, t);
+  const V2 r2 = tangent_pair<I, J, 2>(a, b2[2], h, t);
+  const V2 r3 = tangent_pair<I, J, 3>(a, b2[3], h, t);
+  double r8 = a * b8;
+  if constexpr (I == 2 && J == 2) r8 += h;
+  if constexpr (I == 2 && J == 2) r8 += h;
+  if constexpr (I == J) r8 -= t;
+  double* row = Cp + 9 * (3 * I + J);
+  *reinterpret_cast<V2u*>(row) = r0;
+  *reinterpret_cast<V2u*>(row + 2) = r1;
+  *reinterpret_cast<V2u*>(row + 4) = r2;
+  *reinterpret_cast<V2u*>(row + 6) = r3;
+  row[8] = r8;
+  if constexpr (I != J) {
+    double* row2 = Cp + 9 * (3 * J + I);
+    *reinterpret_cast<V2u*>(row2) = r0;
+    *reinterpret_cast<V2u*>(row2 + 2) = r1;
+    *reinterpret_cast<V2u*>(row2 + 4) = r2;
+    *reinterpret_cast<V2u*>(row2 + 6) = r3;
+    row2[8] = r8;
   }
+}
+
+// C = a (x) b + c I_dev for symmetric a, b given as 6 components (9x9 row-major, see header).
+inline void write_tangent(const double* a6, const double* b6, double c, double* Cp) {
+  const V2 b2[4] = {{b6[0], b6[3]}, {b6[4], b6[3]}, {b6[1], b6[5]}, {b6[4], b6[5]}};
+  const double b8 = b6[2];
+  const double h = 0.5 * c, t = c / 3.0;
+  tangent_row<0, 0>(a6[0], b2, b8, h, t, Cp);
+  tangent_row<1, 1>(a6[1], b2, b8, h, t, Cp);
+  tangent_row<2, 2>(a6[2], b2, b8, h, t, Cp);
+  tangent_row<0, 1>(a6[3], b2, b8, h, t, Cp);
+  tangent_row<0, 2>(a6[4], b2, b8, h, t, Cp);
+  tangent_row<1, 2>(a6[5], b2, b8, h, t, Cp);
 }
 
 void fd_tangent(const RheologyModel& rh, const TensorialOptions& o, const double* Dp, double P,
                 double* Cp);
 
-// The law at one point. D: 9 row-major (symmetric part used). Outputs: T 9, C 81 or null,
-// dTdP 9 or null. Scalar code on the six independent components (this is the hot path of the
-// batched API; see bench/bench_constitutive.cpp).
-PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, const double* Dp,
-                          double P, double* Tp, double* Cp, double* dTdPp, Extra* ex) {
+// The law at one point, in two halves around the evaluation of mu(I, x_sigma) so that the
+// batched API can evaluate mu for a whole block of points in between (RheologyModel::
+// evaluate_n). D: 9 row-major (symmetric part used). Outputs: T 9, C 81 or null, dTdP 9 or
+// null. Scalar code on the six independent components.
+struct PointState {  // every field is set before use (no initialisers: arrays of these are hot)
+  double n[6];       // unit-J2 deviator of the rate
+  double e, x, xs, j3n, I, P;
+  bool capped;
+};
+
+// Checks, invariants and I. Returns true when the point is generic (mu(I, ps->xs) is needed,
+// then finish_point completes it); otherwise the outputs, *ex and *status are final.
+bool prepare_point(const RheologyModel& rh, const TensorialOptions& o, const double* Dp, double P,
+                   double* Tp, double* Cp, double* dTdPp, Extra* ex, PointStatus* status,
+                   PointState* ps) {
   *ex = Extra{};
   bool finite = true;
   for (int i = 0; i < 9; ++i) finite = finite && std::isfinite(Dp[i]);
@@ -203,7 +255,8 @@ PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, co
     write_zero(Tp, 9);
     if (Cp) write_zero(Cp, 81);
     if (dTdPp) write_zero(dTdPp, 9);
-    return s;
+    *status = s;
+    return false;
   };
   if (!finite) return fail(PointStatus::nonfinite_rate);
   if (!std::isfinite(P)) return fail(PointStatus::nonfinite_pressure);
@@ -218,7 +271,8 @@ PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, co
       Dp[0], Dp[4], Dp[8], 0.5 * (Dp[1] + Dp[3]), 0.5 * (Dp[2] + Dp[6]), 0.5 * (Dp[5] + Dp[7])};
   double m = 0.0;
   for (double v : a) m = std::max(m, std::abs(v));
-  double n[6] = {0, 0, 0, 0, 0, 0};  // unit-J2 deviator of the rate
+  double* n = ps->n;
+  for (int k = 0; k < 6; ++k) n[k] = 0.0;
   double e = 0.0, x = 0.0, j3n = 0.0;
   bool isotropic = true;
   if (m > 0.0) {
@@ -270,19 +324,41 @@ PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, co
       write_tangent(zero, zero, g, Cp);
     }
     if (dTdPp) write_sym(d6, -1.0, f * rp.mu, dTdPp);
-    return PointStatus::rest;
+    *status = PointStatus::rest;
+    return false;
   }
 
   const bool mapped = o.lode_map == LodeMap::quadratic && o.lode_map_kappa != 0.0;
-  const double xs = mapped ? std::clamp(x + o.lode_map_kappa * (1.0 - x * x), -1.0, 1.0) : x;
+  ps->xs = mapped ? std::clamp(x + o.lode_map_kappa * (1.0 - x * x), -1.0, 1.0) : x;
   ex->x_rate = x;
-  ex->x_stress = xs;
-  const RheologyPoint rp = rh.evaluate(I, xs);
+  ex->x_stress = ps->xs;
+  ps->e = e;
+  ps->x = x;
+  ps->j3n = j3n;
+  ps->I = I;
+  ps->P = P;
+  ps->capped = capped;
+  return true;
+}
+
+// Stress, dT/dP and tangent of a generic point from mu(I, x_sigma) and its partials.
+PointStatus finish_point(const RheologyModel& rh, const TensorialOptions& o, const double* Dp,
+                         const PointState& ps, const RheologyPoint& rp, double* Tp, double* Cp,
+                         double* dTdPp, Extra* ex) {
+  auto fail = [&](PointStatus s) {
+    write_zero(Tp, 9);
+    if (Cp) write_zero(Cp, 81);
+    if (dTdPp) write_zero(dTdPp, 9);
+    return s;
+  };
+  const double* n = ps.n;
+  const double e = ps.e, x = ps.x, xs = ps.xs, P = ps.P;
+  const bool mapped = o.lode_map == LodeMap::quadratic && o.lode_map_kappa != 0.0;
   ex->mu = rp.mu;
   double f = 0.0, eff = 0.0;
   regularisation_factor(o, e, &f, &eff);
   const PointStatus status = e <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
-  const double nu = capped ? 0.0 : rp.I_dmu_dI;
+  const double nu = ps.capped ? 0.0 : rp.I_dmu_dI;
   const double s_mag = rp.mu * P * (f * e);  // sqrt(J2(sigma)); f e <= 1
   if (!std::isfinite(2.0 * (P + s_mag))) return fail(PointStatus::overflow);
 
@@ -326,7 +402,7 @@ PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, co
     const double t3 = (n2[0] + n2[1] + n2[2]) / 3.0;
     const double cq = 1.5 * kSqrt3 * rp.dmu_dx;
     for (int k = 0; k < 6; ++k) {
-      const double q = (k < 3 ? n2[k] - t3 : n2[k]) - 1.5 * j3n * n[k];
+      const double q = (k < 3 ? n2[k] - t3 : n2[k]) - 1.5 * ps.j3n * n[k];
       g[k] += cq * q;
     }
   }  // non-finite dmu/dx (MC corner, WW Psi = 1/2 at TXC): subgradient, Lode term dropped
@@ -338,6 +414,140 @@ PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, co
   for (int k = 0; k < 6; ++k) pn[k] = pf * n[k];
   write_tangent(pn, g, pf * rp.mu, Cp);
   return status;
+}
+
+PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, const double* Dp,
+                          double P, double* Tp, double* Cp, double* dTdPp, Extra* ex) {
+  PointState ps;
+  PointStatus status = PointStatus::ok;
+  if (!prepare_point(rh, o, Dp, P, Tp, Cp, dTdPp, ex, &status, &ps)) return status;
+  const RheologyPoint rp = rh.evaluate(ps.I, ps.xs);
+  return finish_point(rh, o, Dp, ps, rp, Tp, Cp, dTdPp, ex);
+}
+
+// A block of up to kBlock points (the hot path of both APIs; evaluate() is a block of one, so
+// the two agree bit for bit). Generic points (finite, P > 0, d not isotropic, identity Lode
+// map, largest rate entry > 1e-290) run stage by stage over the block: the invariants and I in
+// one loop, mu(I, x) through RheologyModel::evaluate_n, then stress and tangent per point.
+// Each stage's iterations are independent, so the latencies of the divisions, square roots
+// and libm calls of successive points overlap instead of adding up. The arithmetic is the
+// scalar prepare_point/finish_point's, expression for expression; every other point (and a
+// generic point whose result overflows) goes through evaluate_core.
+constexpr std::size_t kBlock = 32;
+constexpr double kMaxFinite = std::numeric_limits<double>::max();
+
+// Stress, dT/dP and tangent of a generic point with the identity Lode map (finish_point
+// without the mapped branches). Returns false on overflow (nothing useful written then).
+inline bool finish_generic(const TensorialOptions& o, const PointState& q, const RheologyPoint& rp,
+                           double* Tp, double* Cp, double* dTdPp) {
+  const double* n = q.n;
+  const double e = q.e, P = q.P;
+  double f = 0.0, eff = 0.0;
+  regularisation_factor(o, e, &f, &eff);
+  const double nu = q.capped ? 0.0 : rp.I_dmu_dI;
+  const double s_mag = rp.mu * P * (f * e);  // sqrt(J2(sigma)); f e <= 1
+  if (!std::isfinite(2.0 * (P + s_mag))) return false;
+  write_sym(n, -P, s_mag, Tp);
+  if (dTdPp) write_sym(n, -1.0, e * f * (rp.mu - 0.5 * nu), dTdPp);
+  if (!Cp) return true;
+  // C = P f [ n (x) g + mu I_dev ], see finish_point.
+  double g[6];
+  const double cn = 0.5 * nu + 0.5 * rp.mu * eff;
+  for (int k = 0; k < 6; ++k) g[k] = cn * n[k];
+  if (std::isfinite(rp.dmu_dx) && rp.dmu_dx != 0.0) {
+    double n2[6];
+    n2[0] = n[0] * n[0] + n[3] * n[3] + n[4] * n[4];
+    n2[1] = n[3] * n[3] + n[1] * n[1] + n[5] * n[5];
+    n2[2] = n[4] * n[4] + n[5] * n[5] + n[2] * n[2];
+    n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
+    n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
+    n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
+    const double t3 = (n2[0] + n2[1] + n2[2]) / 3.0;
+    const double cq = 1.5 * kSqrt3 * rp.dmu_dx;
+    for (int k = 0; k < 6; ++k) {
+      const double qk = (k < 3 ? n2[k] - t3 : n2[k]) - 1.5 * q.j3n * n[k];
+      g[k] += cq * qk;
+    }
+  }
+  const double pf = P * f;
+  double gmax = 0.0;
+  for (double v : g) gmax = std::max(gmax, std::abs(v));
+  if (!std::isfinite(4.0 * pf * (gmax + rp.mu))) return false;
+  double pn[6];
+  for (int k = 0; k < 6; ++k) pn[k] = pf * n[k];
+  write_tangent(pn, g, pf * rp.mu, Cp);
+  return true;
+}
+
+// B: the buffer size (kBlock for the batched API, 1 for evaluate(): the same code either way).
+template <std::size_t B>
+void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, std::size_t m,
+                    const double* rate, const double* pres, double* T, double* C, double* dTdP,
+                    Extra* ex, PointStatus* st) {
+  const bool mapped = o.lode_map == LodeMap::quadratic && o.lode_map_kappa != 0.0;
+  double I[B], x[B];
+  PointState ps[B];
+  bool generic[B];
+  for (std::size_t j = 0; j < m; ++j) {
+    const double* D = rate + 9 * j;
+    const double pj = pres[j];
+    // No separate finiteness test of D: an Inf or NaN entry makes j2n NaN (Inf * 1/Inf or
+    // NaN in some s[k]; every entry of D reaches one), so the point fails `anisotropic`.
+    const double s0[6] = {
+        D[0], D[4], D[8], 0.5 * (D[1] + D[3]), 0.5 * (D[2] + D[6]), 0.5 * (D[5] + D[7])};
+    double mx = 0.0;
+    for (int k = 0; k < 6; ++k) mx = std::max(mx, std::abs(s0[k]));
+    const bool scalable = mx > 1e-290;
+    const double im = 1.0 / (scalable ? mx : 1.0);
+    double s[6];
+    for (int k = 0; k < 6; ++k) s[k] = s0[k] * im;
+    const double t3 = (s[0] + s[1] + s[2]) / 3.0;
+    s[0] -= t3;
+    s[1] -= t3;
+    s[2] -= t3;
+    const double j2n =
+        0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
+    const double rn = std::sqrt(j2n);
+    const bool anisotropic = rn > kIsotropicTolerance;
+    const double rr = anisotropic ? rn : 1.0, jj = anisotropic ? j2n : 1.0;
+    const double det = s[0] * (s[1] * s[2] - s[5] * s[5]) - s[3] * (s[3] * s[2] - s[5] * s[4]) +
+                       s[4] * (s[3] * s[5] - s[1] * s[4]);
+    const bool gen = pj > 0.0 && pj <= kMaxFinite && scalable && anisotropic && !mapped;
+    PointState& q = ps[j];
+    q.e = mx * rn;
+    q.j3n = det / (jj * rr);
+    q.x = std::clamp(1.5 * kSqrt3 * q.j3n, -1.0, 1.0);
+    q.xs = q.x;
+    const double irn = 1.0 / rr;
+    for (int k = 0; k < 6; ++k) q.n[k] = s[k] * irn;
+    q.P = pj;
+    double Ij = q.e * o.grain_diameter * std::sqrt(o.grain_density / (gen ? pj : 1.0));
+    q.capped = !(Ij <= o.max_inertial_number);
+    if (q.capped) Ij = o.max_inertial_number;  // documented cut-off (P -> 0)
+    q.I = Ij;
+    I[j] = gen ? Ij : 0.0;
+    x[j] = gen ? q.x : 0.0;
+    generic[j] = gen;
+  }
+  RheologyPoint rp[B];
+  rh.evaluate_n(m, I, x, rp);
+  for (std::size_t j = 0; j < m; ++j) {
+    double* Tj = T + 9 * j;
+    double* Cj = C ? C + 81 * j : nullptr;
+    double* dj = dTdP ? dTdP + 9 * j : nullptr;
+    const PointState& q = ps[j];
+    if (generic[j] && finish_generic(o, q, rp[j], Tj, Cj, dj)) {
+      Extra& e = ex[j];
+      e.shear_rate = q.e;
+      e.inertial_number = q.I;
+      e.x_rate = q.x;
+      e.x_stress = q.xs;
+      e.mu = rp[j].mu;
+      st[j] = q.e <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
+    } else {
+      st[j] = evaluate_core(rh, o, rate + 9 * j, pres[j], Tj, Cj, dj, &ex[j]);
+    }
+  }
 }
 
 // Central-difference tangent over the six symmetric directions (quadratic Lode map).
@@ -379,9 +589,9 @@ PointResult TensorialLaw::evaluate(const Mat3& rate, double pressure_value, Tang
   const RowMat3 d_rm = rate;
   RowMat3 t_rm, dtdp_rm;
   Extra ex;
-  r.status = evaluate_core(rheology_, options_, d_rm.data(), pressure_value, t_rm.data(),
-                           tangent ? tangent->data() : nullptr,
-                           dstress_dpressure ? dtdp_rm.data() : nullptr, &ex);
+  evaluate_block<1>(rheology_, options_, 1, d_rm.data(), &pressure_value, t_rm.data(),
+                    tangent ? tangent->data() : nullptr,
+                    dstress_dpressure ? dtdp_rm.data() : nullptr, &ex, &r.status);
   r.stress = t_rm;
   if (dstress_dpressure) *dstress_dpressure = dtdp_rm;
   r.inertial_number = ex.inertial_number;
@@ -399,17 +609,21 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
     throw std::invalid_argument("evaluate_batch: rate, pressure and stress must be non-null");
   }
   std::size_t errors = 0;
-  Extra ex;
-  for (std::size_t i = 0; i < n; ++i) {
-    const PointStatus s =
-        evaluate_core(rheology_, options_, rate + 9 * i, p[i], out.stress + 9 * i,
-                      out.tangent ? out.tangent + 81 * i : nullptr,
-                      out.dstress_dpressure ? out.dstress_dpressure + 9 * i : nullptr, &ex);
-    if (is_error(s)) ++errors;
-    if (out.status) out.status[i] = s;
-    if (out.inertial_number) out.inertial_number[i] = ex.inertial_number;
-    if (out.mu) out.mu[i] = ex.mu;
-    if (out.lode_angle_rate) out.lode_angle_rate[i] = lode_angle_from_x(ex.x_rate);
+  Extra ex[kBlock];
+  PointStatus st[kBlock];
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t m = std::min(kBlock, n - b);
+    evaluate_block<kBlock>(rheology_, options_, m, rate + 9 * b, p + b, out.stress + 9 * b,
+                           out.tangent ? out.tangent + 81 * b : nullptr,
+                           out.dstress_dpressure ? out.dstress_dpressure + 9 * b : nullptr, ex, st);
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t i = b + j;
+      if (is_error(st[j])) ++errors;
+      if (out.status) out.status[i] = st[j];
+      if (out.inertial_number) out.inertial_number[i] = ex[j].inertial_number;
+      if (out.mu) out.mu[i] = ex[j].mu;
+      if (out.lode_angle_rate) out.lode_angle_rate[i] = lode_angle_from_x(ex[j].x_rate);
+    }
   }
   return errors;
 }

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
@@ -441,4 +442,36 @@ TEST(Envelope, FactoriesValidate) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("psi"), std::string::npos);
   }
+}
+
+// cos(acos(y)/3) without acos/cos (envelope_kernels.hpp; used by MN, LD and WW): within a few
+// ulp of libm over [-1, 1], including close to both ends, exact at the ends, clamped outside,
+// and the root of the defining cubic 4c^3 - 3c = y.
+TEST(Envelope, CosThirdAcosMatchesLibm) {
+  namespace k = lode::constitutive::kernels;
+  EXPECT_EQ(k::cos_third_acos(-1.0), 0.5);
+  EXPECT_EQ(k::cos_third_acos(1.0), 1.0);
+  EXPECT_EQ(k::cos_third_acos(-1.5), 0.5);
+  EXPECT_EQ(k::cos_third_acos(2.0), 1.0);
+  double worst = 0.0;
+  std::vector<double> ys;
+  for (int i = 0; i <= 20000; ++i) ys.push_back(-1.0 + 2.0 * i / 20000.0);
+  for (int e = 1; e <= 16; ++e) {
+    ys.push_back(-1.0 + std::pow(10.0, -e));
+    ys.push_back(1.0 - std::pow(10.0, -e));
+  }
+  ys.push_back(std::nextafter(-1.0, 0.0));
+  ys.push_back(std::nextafter(1.0, 0.0));
+  for (double y : ys) {
+    const double c = k::cos_third_acos(y);
+    const double ref = std::cos(std::acos(y) / 3.0);
+    worst = std::max(worst, std::abs(c - ref) / ref);
+    // residual of the cubic: round-off of its evaluation plus 2 ulp of c times its slope
+    EXPECT_NEAR(4.0 * c * c * c - 3.0 * c, y, 1e-15 + 4e-16 * (12.0 * c * c - 3.0)) << y;
+    EXPECT_GE(c, 0.5) << y;
+    EXPECT_LE(c, 1.0) << y;
+  }
+  // both are within ~2 ulp of the exact value (checked against 200-bit arithmetic when the
+  // fit was made), so they differ by at most a few ulp
+  EXPECT_LT(worst, 5e-16);
 }

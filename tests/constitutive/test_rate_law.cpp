@@ -252,3 +252,37 @@ TEST(RheologyModel, FormStrings) {
       RheologyModel::PerFlowType({{0.0, {0.3, 0.1, 0.5}}, {0.2, {0.3, 0.1, 0.5}}}).envelope_at(0.1),
       std::logic_error);
 }
+
+// The batched evaluation (used by the batched tensorial API) is the scalar one, bit for bit,
+// for every form, at random (I, x), the meridians, I = 0 and beyond the x range.
+TEST(RheologyModel, EvaluateNEqualsEvaluate) {
+  std::vector<RheologyModel> models = all_models();
+  models.push_back(RheologyModel::Separable(EnvelopeKind::ld, {0.3, 0.6, 1.0}));   // alpha = 1
+  models.push_back(RheologyModel::Separable(EnvelopeKind::mn, {0.3, 0.6, 0.37}));  // pow
+  models.push_back(RheologyModel::Separable(EnvelopeKind::mn, {1.6, 0.6, 0.5}));   // s capped
+  const std::size_t n = 77;  // more than one internal chunk, not a multiple of it
+  std::vector<double> I(n), x(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    I[i] = i % 7 == 0 ? 0.0 : std::pow(10.0, -6.0 + 6.5 * std::fmod(0.618034 * i, 1.0));
+    x[i] = std::sin(0.37 * i * i);
+  }
+  x[1] = -1.0;
+  x[2] = 1.0;
+  x[3] = std::nextafter(1.0, 2.0);
+  x[4] = -1.5;
+  std::vector<lc::RheologyPoint> out(n);
+  for (const RheologyModel& m : models) {
+    m.evaluate_n(n, I.data(), x.data(), out.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      const lc::RheologyPoint r = m.evaluate(I[i], x[i]);
+      EXPECT_EQ(out[i].mu, r.mu) << i;
+      EXPECT_EQ(out[i].I_dmu_dI, r.I_dmu_dI) << i;
+      EXPECT_EQ(out[i].dmu_dx, r.dmu_dx) << i;
+      if (std::isfinite(r.dmu_dI)) {
+        EXPECT_EQ(out[i].dmu_dI, r.dmu_dI) << i;
+      } else {
+        EXPECT_EQ(std::isinf(out[i].dmu_dI), std::isinf(r.dmu_dI)) << i;
+      }
+    }
+  }
+}

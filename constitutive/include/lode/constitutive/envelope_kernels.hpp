@@ -144,10 +144,34 @@ T lagioia_panteghini_mu(const T& M, const T& alpha, const T& beta, const T& gamm
   return M / (alpha * cos(lode_omega(beta, x) - gamma * T(kPi / 6.0)));
 }
 
+// cos(acos(y)/3) for y in [-1, 1] (clamped), the largest root of 4c^3 - 3c = y, without
+// acos/cos (both envelope families need it per point: MN/LD with y = beta x, WW with y = x).
+// With t = sqrt((1 + y)/2) and c = 1/2 + t v, v solves F(v) = 2 t v^3 + 3 v^2 - 1 = 0,
+// v in [1/2, 1/sqrt3]; F'(v) = 6 v (1 + t v) >= 3, so this is well conditioned at both ends,
+// unlike the cubic in c, which has a double root at y = -1. A degree-6 fit of v(t) (error
+// < 3e-7) and one Halley step (cubic convergence) give c within 2 ulp of the exact value
+// (libm's cos(acos(y)/3): 1.7 ulp), exactly 1/2 at y = -1 and 1 at y = 1.
+inline double cos_third_acos(double y) {
+  const double t = std::sqrt(0.5 + 0.5 * clamp_unit_x(y));
+  double v = 0.0015379675736719508;
+  v = v * t - 0.007450809333680393;
+  v = v * t + 0.01781077774604101;
+  v = v * t - 0.03135893808497856;
+  v = v * t + 0.05320487858032221;
+  v = v * t - 0.11109363177543073;
+  v = v * t + 0.5773499728973557;
+  const double tv = t * v;
+  const double f = (2.0 * tv + 3.0) * v * v - 1.0;
+  const double f1 = 6.0 * v * (1.0 + tv);
+  const double f2 = 12.0 * tv + 6.0;
+  v -= 2.0 * f * f1 / (2.0 * f1 * f1 - f * f2);
+  return 0.5 + t * v;
+}
+
 // ---- Willam-Warnke, Fossum-Brannon form (note §3.6) ----------------------------------
 // c = cos(alpha*) = cos(acos(x)/3): 1/2 at TXC, 1 at TXE. Pure double (x is data).
 inline double ww_c_from_x(double x) {
-  return std::cos(std::acos(clamp_unit_x(x)) / 3.0);
+  return cos_third_acos(x);
 }
 
 // Gamma(c; Psi): ratio form for Psi <= 1, conjugate form for 1 < Psi < 2; R clamped >= 0

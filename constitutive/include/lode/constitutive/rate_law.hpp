@@ -29,6 +29,7 @@
 //
 // x is sin 3 theta throughout (clamped to [-1, 1]); theta in radians.
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -103,6 +104,11 @@ class RheologyModel {
   double mu(double inertial_number, double theta) const;
   double mu_x(double inertial_number, double x) const;
   RheologyPoint evaluate(double inertial_number, double x) const;
+  // evaluate() at n points: out[i] = evaluate(inertial_number[i], x[i]), bit for bit. The
+  // separable forms run stage by stage over the points (faster per point than a loop of
+  // evaluate(): the batched tensorial API uses this).
+  void evaluate_n(std::size_t n, const double* inertial_number, const double* x,
+                  RheologyPoint* out) const;
 
   // separable only: the fixed-I envelope (throws std::logic_error for other forms).
   Envelope envelope_at(double inertial_number) const;
@@ -114,6 +120,8 @@ class RheologyModel {
 
  private:
   RheologyModel() = default;
+  void evaluate_separable(std::size_t n, const double* inertial_number, const double* x,
+                          RheologyPoint* out) const;
 
   RateLawForm form_ = RateLawForm::separable;
   EnvelopeKind kind_ = EnvelopeKind::dp;
