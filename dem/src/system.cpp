@@ -838,27 +838,22 @@ void System::force_pass(bool sample, bool update, bool kick, bool remap) {
   for (int k = tid; k < nt; k += nth)
     kernel(a, m.tbegin[k], m.tbegin[k + 1], m.fbuf[k].data(), m.tbuf[k].data(), m.tallies[k]);
 #pragma omp barrier
-    // Fixed-order reduction of the thread buffers (deterministic), fused with the kick.
+  // Fixed-order reduction of the thread buffers (deterministic), fused with the kick.
+  // out[3i..3i+2] = sum over k of buffer k, which is left zeroed for the next pass.
+  auto reduce = [nt](std::vector<std::vector<double>>& buf, double* out, int i) {
+    for (int q = 0; q < 3; ++q) {
+      double sum = 0.0;
+      for (int k = 0; k < nt; ++k) {
+        sum += buf[k][3 * i + q];
+        buf[k][3 * i + q] = 0.0;
+      }
+      out[3 * i + q] = sum;
+    }
+  };
 #pragma omp for schedule(static)
   for (int i = 0; i < n; ++i) {
-    for (int q = 0; q < 3; ++q) {
-      double fsum = 0.0;
-      for (int k = 0; k < nt; ++k) {
-        fsum += m.fbuf[k][3 * i + q];
-        m.fbuf[k][3 * i + q] = 0.0;
-      }
-      f[3 * i + q] = fsum;
-    }
-    if (friction) {
-      for (int q = 0; q < 3; ++q) {
-        double tsum = 0.0;
-        for (int k = 0; k < nt; ++k) {
-          tsum += m.tbuf[k][3 * i + q];
-          m.tbuf[k][3 * i + q] = 0.0;
-        }
-        t[3 * i + q] = tsum;
-      }
-    }
+    reduce(m.fbuf, f, i);
+    if (friction) reduce(m.tbuf, t, i);
     finish(i);
   }
 }
