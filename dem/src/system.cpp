@@ -565,8 +565,8 @@ void System::step(bool sample_stress) {
   double* x = Raw(particles_.position);
   double* c = Raw(particles_.velocity);
   double* w = Raw(particles_.spin);
-  const double* f = Raw(particles_.force);
-  const double* tq = Raw(particles_.torque);
+  double* f = Raw(particles_.force);
+  double* tq = Raw(particles_.torque);
   double* xr = m.xr.data()->v;
   const double* dtfm = m.dtfm.data();
   const double* dtir = m.dtir.data();
@@ -599,11 +599,15 @@ void System::step(bool sample_stress) {
       double cx = c[3 * i] + k * f[3 * i];
       double cy = c[3 * i + 1] + k * f[3 * i + 1];
       double cz = c[3 * i + 2] + k * f[3 * i + 2];
+      // The force pass accumulates the new forces in place (chunk 0 with threads): zero them
+      // here, where they are in cache anyway.
+      f[3 * i] = f[3 * i + 1] = f[3 * i + 2] = 0.0;
       if (friction) {
         const double kr = dtir[i];
         w[3 * i] += kr * tq[3 * i];
         w[3 * i + 1] += kr * tq[3 * i + 1];
         w[3 * i + 2] += kr * tq[3 * i + 2];
+        tq[3 * i] = tq[3 * i + 1] = tq[3 * i + 2] = 0.0;
       }
       double px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
       if (full) {
@@ -719,6 +723,9 @@ void System::setup_forces(bool sample_stress) {
   FillPacked(particles_, m.xr);
   m.tallies.assign(static_cast<std::size_t>(options_.threads), KernelTally{});
   if (m.need_rebuild) rebuild_list();
+  // The force pass accumulates in place (step() zeroes them during the drift).
+  std::fill(particles_.force.begin(), particles_.force.end(), Eigen::Vector3d::Zero());
+  std::fill(particles_.torque.begin(), particles_.torque.end(), Eigen::Vector3d::Zero());
 #pragma omp parallel num_threads(options_.threads) if (options_.threads > 1)
   {
     build_near_list();  // need_near was set above
@@ -823,9 +830,8 @@ void System::force_pass(bool sample, bool update, bool kick, bool remap) {
     }
   };
   const int nt = options_.threads;
+  // f and t are zero on entry (zeroed by the caller).
   if (nt == 1) {
-    std::memset(f, 0, sizeof(double) * 3 * n);
-    if (friction) std::memset(t, 0, sizeof(double) * 3 * n);
     kernel(a, 0, n, f, t, m.tallies[0]);
     if (kick || remap)
       for (int i = 0; i < n; ++i) finish(i);
@@ -834,16 +840,20 @@ void System::force_pass(bool sample, bool update, bool kick, bool remap) {
   const int tid = omp_get_thread_num();
   const int nth = omp_get_num_threads();
   // Chunks are the fixed partition of the list; whatever the team size, chunk k always
-  // writes buffer k, so the result depends only on options_.threads.
-  for (int k = tid; k < nt; k += nth)
-    kernel(a, m.tbegin[k], m.tbegin[k + 1], m.fbuf[k].data(), m.tbuf[k].data(), m.tallies[k]);
+  // writes the same place (chunk 0: f and t themselves, chunk k > 0: buffer k), so the result
+  // depends only on options_.threads.
+  for (int k = tid; k < nt; k += nth) {
+    double* fk = k == 0 ? f : m.fbuf[k].data();
+    double* tk = k == 0 ? t : m.tbuf[k].data();
+    kernel(a, m.tbegin[k], m.tbegin[k + 1], fk, tk, m.tallies[k]);
+  }
 #pragma omp barrier
-  // Fixed-order reduction of the thread buffers (deterministic), fused with the kick.
-  // out[3i..3i+2] = sum over k of buffer k, which is left zeroed for the next pass.
+  // Fixed-order reduction of the thread buffers (deterministic), fused with the kick:
+  // out += buffer 1, 2, ... in order; the buffers are left zeroed for the next pass.
   auto reduce = [nt](std::vector<std::vector<double>>& buf, double* out, int i) {
     for (int q = 0; q < 3; ++q) {
-      double sum = 0.0;
-      for (int k = 0; k < nt; ++k) {
+      double sum = out[3 * i + q];
+      for (int k = 1; k < nt; ++k) {
         sum += buf[k][3 * i + q];
         buf[k][3 * i + q] = 0.0;
       }
