@@ -5,59 +5,26 @@
 #   1. virial pressure tensor after the first 10 steps, both contact-velocity modes
 #      (lode peculiar <-> LAMMPS remap x, lode full <-> LAMMPS remap v);
 #   2. timing, alternating lode / LAMMPS, N = 1000, 4096, 10648, 1 and 2 threads/ranks, plus
-#      lode at mu_s = 0. Wall AND CPU time are recorded: on a shared machine the wall time
-#      mostly measures the load.
+#      lode at mu_s = 0 and lode without its near list. Wall AND CPU time are recorded: on a
+#      shared machine the wall time mostly measures the load.
 # Usage: bench/lammps_compare.sh [LODE_BINARY] [WORKDIR]   (env SIZES="1000 4000", REPS=2)
 set -e
-# On a shared, oversubscribed machine OpenMP spin-waiting wastes the other thread's core:
-# passive waiting is the fair setting there (override by exporting OMP_WAIT_POLICY).
-export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
+# OpenMP waiting: libgomp's default (spin a while, then sleep) is right on an idle machine; on
+# an oversubscribed one spinning wastes the other thread's core and `OMP_WAIT_POLICY=passive`
+# is fairer, but then every barrier costs a futex wake-up (tens of us). Export it to choose.
 LODE=${1:-build/engine/tools/lode}
 WORK=${2:-/tmp/lode_lammps_compare}
 SIZES=${SIZES:-"1000 4000 10000"}
 REPS=${REPS:-2}
-ANCHOR=$(cd "$(dirname "$0")/../../shared/anchors/lammps" 2>/dev/null && pwd || echo /work/shared/anchors/lammps)
-command -v lmp >/dev/null 2>&1 || { apt-get update && apt-get install -y lammps; }
+BENCH_DIR=$(cd "$(dirname "$0")" && pwd)
+. "$BENCH_DIR/lammps_common.sh"
 LODE=$(readlink -f "$LODE")
 mkdir -p "$WORK"
 cd "$WORK"
-cp "$ANCHOR/in.setup" .
-{ cat in.setup; echo 'write_data conf${N}.data'; } > in.write
-
-# LAMMPS deck reading a data file: the in.bench / in.golden settings.
-cat > in.cmp <<'DECK'
-variable mode index v
-variable rate index 3e-4
-variable mu index 0.1
-variable nsteps index 1000
-units           lj
-atom_style      sphere
-boundary        p p p
-comm_modify     vel yes
-newton          off
-read_data       ${data}
-change_box      all triclinic
-pair_style      gran/hooke/history 1.0 1.0 0.5 0.25 ${mu} 1
-pair_coeff      * *
-neighbor        0.25 bin
-neigh_modify    delay 0 every 1 check yes
-timestep        0.02
-fix             integ all nve/sphere
-if "${mode} == v" then &
-  "variable vtop equal ${rate}*ly" &
-  "velocity all ramp vx 0.0 ${vtop} y 0.0 $(ly) sum yes units box" &
-  "fix shear all deform 1 xy erate ${rate} remap v flip yes" &
-else &
-  "fix shear all deform 1 xy erate ${rate} remap x flip yes"
-compute         pv all pressure NULL virial
-thermo_style    custom step c_pv[1] c_pv[2] c_pv[3] c_pv[4] c_pv[5] c_pv[6]
-thermo_modify   norm no format float %.17g
-thermo          ${nsteps}
-run             ${nsteps}
-DECK
+lammps_setup   # in.setup, in.write, in.cmp (the in.bench / in.golden settings), lmp
 
 for N in $SIZES; do
-  [ -f conf$N.data ] || lmp -in in.write -var N $N -var dens 1 -log log.write$N -screen none
+  lammps_conf $N > /dev/null
 done
 
 echo "== 1. virial pressure tensor after 10 steps (conf1000) =="
@@ -94,6 +61,9 @@ for rep in $(seq 1 $REPS); do
         "$LODE" dem bench --lammps-data conf$N.data --steps $S --warmup 500 --mu-s 0.0 \
           --threads 1 --out lode0.json > /dev/null
         /usr/bin/python3 -c "import json;j=json.load(open('lode0.json'));print('lode_mu0',$N,1,j['particles'],j['steps'],j['wall_seconds'],j['cpu_seconds'])" >> timing.txt
+        "$LODE" dem bench --lammps-data conf$N.data --steps $S --warmup 500 --mu-s 0.1 \
+          --threads 1 --near-skin 0 --out lodenn.json > /dev/null
+        /usr/bin/python3 -c "import json;j=json.load(open('lodenn.json'));print('lode_nonear',$N,1,j['particles'],j['steps'],j['wall_seconds'],j['cpu_seconds'])" >> timing.txt
         lmp -in in.cmp -var data conf$N.data -var mode v -var nsteps $S -log log.t -screen none
       else
         mpirun --allow-run-as-root --oversubscribe -np 2 lmp -in in.cmp -var data conf$N.data \
@@ -114,15 +84,15 @@ for l in open("timing.txt"):
 def med(k, i):
     v = runs.get(k)
     return st.median(x[i] for x in v) if v else float("nan")
-print(f"{'N':>6} {'thr':>3} {'lode wall':>11} {'LAMMPS wall':>11} {'ratio':>6} {'lode cpu':>11} {'LAMMPS cpu':>11} {'ratio':>6} {'lode mu0/mu0.1 (cpu)':>22} {'lode 2thr/1thr (wall)':>22}")
+print(f"{'N':>6} {'thr':>3} {'lode wall':>11} {'LAMMPS wall':>11} {'ratio':>6} {'lode cpu':>11} {'LAMMPS cpu':>11} {'ratio':>6} {'lode mu0/mu0.1 (cpu)':>22} {'near list on/off (wall)':>24} {'lode 2thr/1thr (wall)':>22}")
 for n in sorted({k[1] for k in runs}):
     for t in (1, 2):
         lw, mw, lc, mc = med(("lode", n, t), 0), med(("lammps", n, t), 0), med(("lode", n, t), 1), med(("lammps", n, t), 1)
         extra = ""
         if t == 1:
-            extra = f"{med(('lode_mu0', n, 1), 1) / lc:22.2f}"
+            extra = f"{med(('lode_mu0', n, 1), 1) / lc:22.2f} {lw / med(('lode_nonear', n, 1), 0):24.2f}"
         else:
-            extra = f"{'':22} {lw / med(('lode', n, 1), 0):22.2f}"
+            extra = f"{'':22} {'':24} {lw / med(('lode', n, 1), 0):22.2f}"
         print(f"{n:>6} {t:>3} {lw:11.3e} {mw:11.3e} {lw / mw:6.2f} {lc:11.3e} {mc:11.3e} {lc / mc:6.2f} {extra}")
 print("(particle-steps per second; medians over repetitions; cpu = per CPU-second of all threads/ranks)")
 PY
