@@ -88,6 +88,14 @@ const Inputs& inputs(std::size_t n) {
 
 constexpr std::size_t kSmall = 4096;  // fits in cache: per-point cost without memory traffic
 
+// The model's name as the label, and the time per point as the counter "ns_per_point".
+void LabelAndTimePerPoint(benchmark::State& state, std::size_t points) {
+  state.SetLabel(kNames[state.range(0)]);
+  state.counters["ns_per_point"] = benchmark::Counter(
+      static_cast<double>(points),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 void BM_MuTheta(benchmark::State& state) {
   const lc::Envelope e = envelope(static_cast<int>(state.range(0)));
   const Inputs& in = inputs(kSmall);
@@ -96,10 +104,7 @@ void BM_MuTheta(benchmark::State& state) {
     for (std::size_t p = 0; p < kSmall; ++p) acc += e.mu(in.theta[p]);
     benchmark::DoNotOptimize(acc);
   }
-  state.SetLabel(kNames[state.range(0)]);
-  state.counters["ns_per_point"] = benchmark::Counter(
-      static_cast<double>(kSmall),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  LabelAndTimePerPoint(state, kSmall);
 }
 
 template <bool kTangent>
@@ -117,10 +122,7 @@ void BM_SinglePoint(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(acc);
   }
-  state.SetLabel(kNames[state.range(0)]);
-  state.counters["ns_per_point"] = benchmark::Counter(
-      static_cast<double>(kSmall),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  LabelAndTimePerPoint(state, kSmall);
 }
 
 // Batched API. range(1) = number of points; the tangent (81 doubles per point) is written in
@@ -145,10 +147,7 @@ void BM_Batch(benchmark::State& state) {
     benchmark::DoNotOptimize(tangent.data());
     benchmark::ClobberMemory();
   }
-  state.SetLabel(kNames[state.range(0)]);
-  state.counters["ns_per_point"] =
-      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate |
-                                                     benchmark::Counter::kInvert);
+  LabelAndTimePerPoint(state, n);
 }
 
 void Models(benchmark::internal::Benchmark* b) {

@@ -33,58 +33,63 @@ bool Fidelity::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// The presets in the order listed; knobs not named keep the Fidelity defaults.
+const std::vector<Fidelity>& Presets() {
+  static const std::vector<Fidelity> presets = {
+      // Seconds: small, soft-pressure (P_T = 1e-3: 10× fewer steps per strain than 1e-5).
+      // N = 300 and a window of one strain unit: with fewer particles or a shorter window the
+      // TXE stress Lode angle is pulled several degrees inward by slow fluctuations of the
+      // lateral stresses (docs/flow_types.md).
+      Fidelity{.name = "smoke",
+               .particles = 300,
+               .target_pressure = 1e-3,
+               .equilibration_strain = 0.3,
+               .window_start = 0.5,
+               .window_end = 1.5,
+               .blocks = 8},
+      // A few CPU minutes per point at I = 0.1 (docs/flow_types.md).
+      Fidelity{.name = "quick",
+               .particles = 1000,
+               .target_pressure = 1e-4,
+               .equilibration_strain = 0.5,
+               .window_start = 1.0,
+               .window_end = 5.0,
+               .blocks = 10},
+      Fidelity{.name = "standard",
+               .particles = 4000,
+               .target_pressure = 1e-5,
+               .equilibration_strain = 0.5,
+               .equilibration_time = 1e4,
+               .window_start = 1.0,
+               .window_end = 6.0,
+               .blocks = 20},
+      // SPEC §3 as written: N = 40000, P_T = 1e-5, phase 2 until strain 0.5 and 1e5 τ.
+      Fidelity{.name = "paper",
+               .particles = 40000,
+               .target_pressure = 1e-5,
+               .equilibration_strain = 0.5,
+               .equilibration_time = 1e5,
+               .window_start = 1.0,
+               .window_end = 10.0,
+               .blocks = 20},
+  };
+  return presets;
+}
+
+}  // namespace
+
 std::optional<Fidelity> FidelityPreset(std::string_view name) {
-  Fidelity f;
-  f.name = std::string(name);
-  if (name == "smoke") {
-    // Seconds: small, soft-pressure (P_T = 1e-3: 10× fewer steps per strain than 1e-5).
-    // N = 300 and a window of one strain unit: with fewer particles or a shorter window the
-    // TXE stress Lode angle is pulled several degrees inward by slow fluctuations of the
-    // lateral stresses (docs/flow_types.md).
-    f.particles = 300;
-    f.target_pressure = 1e-3;
-    f.equilibration_strain = 0.3;
-    f.window_start = 0.5;
-    f.window_end = 1.5;
-    f.blocks = 8;
-    return f;
-  }
-  if (name == "quick") {
-    // A few CPU minutes per point at I = 0.1 (docs/flow_types.md).
-    f.particles = 1000;
-    f.target_pressure = 1e-4;
-    f.equilibration_strain = 0.5;
-    f.window_start = 1.0;
-    f.window_end = 5.0;
-    f.blocks = 10;
-    return f;
-  }
-  if (name == "standard") {
-    f.particles = 4000;
-    f.target_pressure = 1e-5;
-    f.equilibration_strain = 0.5;
-    f.equilibration_time = 1e4;
-    f.window_start = 1.0;
-    f.window_end = 6.0;
-    f.blocks = 20;
-    return f;
-  }
-  if (name == "paper") {
-    // SPEC §3 as written: N = 40000, P_T = 1e-5, phase 2 until strain 0.5 and 1e5 τ.
-    f.particles = 40000;
-    f.target_pressure = 1e-5;
-    f.equilibration_strain = 0.5;
-    f.equilibration_time = 1e5;
-    f.window_start = 1.0;
-    f.window_end = 10.0;
-    f.blocks = 20;
-    return f;
-  }
+  for (const Fidelity& f : Presets())
+    if (f.name == name) return f;
   return std::nullopt;
 }
 
 std::vector<std::string> FidelityPresetNames() {
-  return {"smoke", "quick", "standard", "paper"};
+  std::vector<std::string> names;
+  for (const Fidelity& f : Presets()) names.push_back(f.name);
+  return names;
 }
 
 StrainWindow EffectiveWindow(const Fidelity& f, double equilibration_end_strain) {

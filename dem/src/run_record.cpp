@@ -57,15 +57,9 @@ std::string RunRecordJson(const RunOptions& o, const RunSummary& s, const std::s
   j["threads"] = o.threads;
   j["contact_velocity"] = ToString(o.contact_velocity);
   j["fidelity"] = f.name;
-  j["fidelity_knobs"] = {{"particles", f.particles},
-                         {"target_pressure", f.target_pressure},
-                         {"timestep", f.timestep},
-                         {"equilibration_strain", f.equilibration_strain},
-                         {"equilibration_time", f.equilibration_time},
-                         {"window_start", f.window_start},
-                         {"window_end", f.window_end},
-                         {"blocks", f.blocks},
-                         {"sample_interval", f.sample_interval}};
+  nlohmann::json knobs = nlohmann::json::object();
+  ForEachKnob(f, [&](const char* key, auto value) { knobs[key] = value; });
+  j["fidelity_knobs"] = knobs;
   j["barostat"] = {{"tb_equilibration", o.schedule.equilibration_time_constant},
                    {"tb_late_factor", o.schedule.late_factor},
                    {"tc_prefactor", o.schedule.tc_prefactor},

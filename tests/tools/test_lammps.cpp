@@ -134,6 +134,20 @@ TEST(Lammps, ImportRejectsAnUnfinishedLogNamingIt) {
   EXPECT_FALSE(fs::exists(dir / "d.csv"));
 }
 
+using Row = std::map<std::string, std::string>;
+
+// Runs `lmp` on the deck dir/in.lode (log to `log`), imports the log into the dataset `out`
+// and gives its first row.
+void run_deck_and_import(const fs::path& dir, const fs::path& log, const fs::path& out, Row* row) {
+  const auto run = run_command("cd '" + dir.string() + "' && lmp -in in.lode -log '" +
+                               log.string() + "' -screen none");
+  ASSERT_EQ(run.exit_code, 0) << read_text_file(log).substr(0, 4000);
+  const auto im = run_command(lode_command() + " lammps import '" + log.string() + "' --out '" +
+                              out.string() + "'");
+  ASSERT_EQ(im.exit_code, 0) << im.err;
+  *row = first_row(out);
+}
+
 TEST(Lammps, ExportedSimpleShearDeckRunsAndItsLogRoundTrips) {
   if (!have_lmp()) GTEST_SKIP() << "lmp (Debian package lammps) not installed";
   const auto dir = fresh_dir("shear");
@@ -149,14 +163,9 @@ TEST(Lammps, ExportedSimpleShearDeckRunsAndItsLogRoundTrips) {
   EXPECT_NE(text.find("fix flow all deform 1 xy erate"), std::string::npos);
   EXPECT_NE(text.find("nph/sphere iso"), std::string::npos);
   const auto log = dir / "log.lammps";
-  const auto run = run_command("cd '" + dir.string() + "' && lmp -in in.lode -log '" +
-                               log.string() + "' -screen none");
-  ASSERT_EQ(run.exit_code, 0) << read_text_file(log).substr(0, 4000);
   const auto out = dir / "d.csv";
-  const auto im = run_command(lode_command() + " lammps import '" + log.string() + "' --out '" +
-                              out.string() + "'");
-  ASSERT_EQ(im.exit_code, 0) << im.err;
-  const auto row = first_row(out);
+  Row row;
+  ASSERT_NO_FATAL_FAILURE(run_deck_and_import(dir, log, out, &row));
   // Inputs survive the trip, and the pressure is the log's block mean of (pxx+pyy+pzz)/3.
   EXPECT_EQ(row.at("flow"), "simple-shear");
   EXPECT_EQ(row.at("mu_s"), "0.1");
@@ -187,14 +196,9 @@ TEST(Lammps, TriaxialDeckSaysItsStrainIsLimitedAndRuns) {
             std::string::npos);
   EXPECT_NE(text.find("variable ez equal -"), std::string::npos) << "TXC must shorten z";
   const auto log = dir / "log.lammps";
-  const auto run = run_command("cd '" + dir.string() + "' && lmp -in in.lode -log '" +
-                               log.string() + "' -screen none");
-  ASSERT_EQ(run.exit_code, 0) << read_text_file(log).substr(0, 4000);
   const auto out = dir / "d.csv";
-  const auto im = run_command(lode_command() + " lammps import '" + log.string() + "' --out '" +
-                              out.string() + "'");
-  ASSERT_EQ(im.exit_code, 0) << im.err;
-  const auto row = first_row(out);
+  Row row;
+  ASSERT_NO_FATAL_FAILURE(run_deck_and_import(dir, log, out, &row));
   EXPECT_EQ(row.at("lode_angle_rate_deg"), "-30");
   EXPECT_EQ(row.at("lammps_pressure_control"), "constant-volume");
 }

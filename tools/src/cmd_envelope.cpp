@@ -9,6 +9,7 @@
 
 #include "command.hpp"
 #include "lode/constitutive/envelope.hpp"
+#include "number_list.hpp"
 
 namespace lode::tools {
 namespace {
@@ -23,30 +24,13 @@ struct EnvelopeArgs {
 };
 
 std::vector<double> parse_degrees(const std::string& list) {
-  std::vector<double> out;
-  std::size_t start = 0;
-  while (start <= list.size()) {
-    const std::size_t comma = list.find(',', start);
-    const std::string item =
-        list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (item.empty() || used != item.size() || !std::isfinite(v)) {
-      throw UsageError("--theta-deg: '" + item + "' is not a number (expected e.g. -30,0,30)");
-    }
-    if (v < -30.0 || v > 30.0) {
-      throw UsageError("--theta-deg: " + item + " is outside [-30, 30] degrees");
-    }
-    out.push_back(v);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
+  return parse_number_list(
+      "--theta-deg", list, " (expected e.g. -30,0,30)", true,
+      [](const std::string& item, double v) {
+        if (v < -30.0 || v > 30.0) {
+          throw UsageError("--theta-deg: " + item + " is outside [-30, 30] degrees");
+        }
+      });
 }
 
 void run(const EnvelopeArgs& a) {

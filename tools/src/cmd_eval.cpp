@@ -13,6 +13,7 @@
 #include "lode/constitutive/model_file.hpp"
 #include "lode/constitutive/tensorial.hpp"
 #include "lode/constitutive/version.hpp"
+#include "number_list.hpp"
 
 namespace lode::tools {
 namespace {
@@ -29,26 +30,7 @@ struct EvalArgs {
 
 std::vector<double> parse_numbers(const std::string& flag, const std::string& list,
                                   std::size_t expected) {
-  std::vector<double> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = list.find(',', start);
-    const std::string item =
-        list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (item.empty() || used != item.size()) {
-      throw UsageError(flag + ": '" + item + "' is not a number");
-    }
-    out.push_back(v);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
+  const std::vector<double> out = parse_number_list(flag, list);
   if (out.size() != expected) {
     throw UsageError(flag + ": expected " + std::to_string(expected) +
                      " comma-separated numbers, got " + std::to_string(out.size()));

@@ -52,16 +52,9 @@ dem::Fidelity resolve_fidelity(const SweepConfig& config) {
 }
 
 std::string fidelity_knobs_json(const dem::Fidelity& f) {
-  nlohmann::ordered_json j = {{"name", f.name},
-                              {"particles", f.particles},
-                              {"target_pressure", f.target_pressure},
-                              {"timestep", f.timestep},
-                              {"equilibration_strain", f.equilibration_strain},
-                              {"equilibration_time", f.equilibration_time},
-                              {"window_start", f.window_start},
-                              {"window_end", f.window_end},
-                              {"blocks", f.blocks},
-                              {"sample_interval", f.sample_interval}};
+  nlohmann::ordered_json j;
+  j["name"] = f.name;
+  dem::ForEachKnob(f, [&](const char* key, auto value) { j[key] = value; });
   return j.dump();
 }
 

@@ -39,6 +39,21 @@ struct Fidelity {
   bool IsValid(std::string* error) const;
 };
 
+// Calls visit(key, value) for every knob in declaration order (name excluded), keys as in the
+// run record's "fidelity_knobs": the one list that every writer of the knobs uses.
+template <class Visit>
+void ForEachKnob(const Fidelity& f, Visit&& visit) {
+  visit("particles", f.particles);
+  visit("target_pressure", f.target_pressure);
+  visit("timestep", f.timestep);
+  visit("equilibration_strain", f.equilibration_strain);
+  visit("equilibration_time", f.equilibration_time);
+  visit("window_start", f.window_start);
+  visit("window_end", f.window_end);
+  visit("blocks", f.blocks);
+  visit("sample_interval", f.sample_interval);
+}
+
 // The named presets: "smoke" (seconds, used by the tests), "quick", "standard", "paper".
 std::optional<Fidelity> FidelityPreset(std::string_view name);
 std::vector<std::string> FidelityPresetNames();
