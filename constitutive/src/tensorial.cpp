@@ -101,6 +101,31 @@ TensorialLaw::TensorialLaw(RheologyModel rheology, TensorialOptions options)
 
 namespace {
 
+// The vector g of the tangent C = P f [ n (x) g + mu I_dev ] (n: unit deviatoric direction of D,
+// 6 components xx yy zz xy xz yz):
+//   g = (nu/2 + mu e f'/(2 f)) n + (3 sqrt3/2) mu_x q,  q = dev(n^2) - (3/2) det(n) n
+// (e dx/dD, note §4 with J2(n) = 1). A non-finite dmu/dx (MC corner, WW Psi = 1/2 at TXC) is a
+// subgradient: the Lode term is dropped.
+inline void TangentDirection(const double n[6], double nu, double mu, double eff, double dmu_dx,
+                             double j3n, double g[6]) {
+  const double cn = 0.5 * nu + 0.5 * mu * eff;
+  for (int k = 0; k < 6; ++k) g[k] = cn * n[k];
+  if (!(std::isfinite(dmu_dx) && dmu_dx != 0.0)) return;
+  double n2[6];  // n^2 (symmetric), then its deviator
+  n2[0] = n[0] * n[0] + n[3] * n[3] + n[4] * n[4];
+  n2[1] = n[3] * n[3] + n[1] * n[1] + n[5] * n[5];
+  n2[2] = n[4] * n[4] + n[5] * n[5] + n[2] * n[2];
+  n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
+  n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
+  n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
+  const double t3 = (n2[0] + n2[1] + n2[2]) / 3.0;
+  const double cq = 1.5 * kSqrt3 * dmu_dx;
+  for (int k = 0; k < 6; ++k) {
+    const double q = (k < 3 ? n2[k] - t3 : n2[k]) - 1.5 * j3n * n[k];
+    g[k] += cq * q;
+  }
+}
+
 struct Extra {
   double inertial_number = 0.0;
   double x_rate = 0.0;
@@ -384,28 +409,9 @@ PointStatus finish_point(const RheologyModel& rh, const TensorialOptions& o, con
     return status;
   }
 
-  // C = P f [ n (x) g + mu I_dev ],
-  // g = (nu/2 + mu e f'/(2 f)) n + (3 sqrt3/2) mu_x q,  q = dev(n^2) - (3/2) det(n) n
-  // (e dx/dD, note §4 with J2(n) = 1).
+  // C = P f [ n (x) g + mu I_dev ] (TangentDirection).
   double g[6];
-  const double cn = 0.5 * nu + 0.5 * rp.mu * eff;
-  for (int k = 0; k < 6; ++k) g[k] = cn * n[k];
-  if (std::isfinite(rp.dmu_dx) && rp.dmu_dx != 0.0) {
-    // n^2 (symmetric), then its deviator
-    double n2[6];
-    n2[0] = n[0] * n[0] + n[3] * n[3] + n[4] * n[4];
-    n2[1] = n[3] * n[3] + n[1] * n[1] + n[5] * n[5];
-    n2[2] = n[4] * n[4] + n[5] * n[5] + n[2] * n[2];
-    n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
-    n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
-    n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
-    const double t3 = (n2[0] + n2[1] + n2[2]) / 3.0;
-    const double cq = 1.5 * kSqrt3 * rp.dmu_dx;
-    for (int k = 0; k < 6; ++k) {
-      const double q = (k < 3 ? n2[k] - t3 : n2[k]) - 1.5 * ps.j3n * n[k];
-      g[k] += cq * q;
-    }
-  }  // non-finite dmu/dx (MC corner, WW Psi = 1/2 at TXC): subgradient, Lode term dropped
+  TangentDirection(n, nu, rp.mu, eff, rp.dmu_dx, ps.j3n, g);
   const double pf = P * f;
   double gmax = 0.0;
   for (double v : g) gmax = std::max(gmax, std::abs(v));
@@ -452,23 +458,7 @@ inline bool finish_generic(const TensorialOptions& o, const PointState& q, const
   if (!Cp) return true;
   // C = P f [ n (x) g + mu I_dev ], see finish_point.
   double g[6];
-  const double cn = 0.5 * nu + 0.5 * rp.mu * eff;
-  for (int k = 0; k < 6; ++k) g[k] = cn * n[k];
-  if (std::isfinite(rp.dmu_dx) && rp.dmu_dx != 0.0) {
-    double n2[6];
-    n2[0] = n[0] * n[0] + n[3] * n[3] + n[4] * n[4];
-    n2[1] = n[3] * n[3] + n[1] * n[1] + n[5] * n[5];
-    n2[2] = n[4] * n[4] + n[5] * n[5] + n[2] * n[2];
-    n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
-    n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
-    n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
-    const double t3 = (n2[0] + n2[1] + n2[2]) / 3.0;
-    const double cq = 1.5 * kSqrt3 * rp.dmu_dx;
-    for (int k = 0; k < 6; ++k) {
-      const double qk = (k < 3 ? n2[k] - t3 : n2[k]) - 1.5 * q.j3n * n[k];
-      g[k] += cq * qk;
-    }
-  }
+  TangentDirection(n, nu, rp.mu, eff, rp.dmu_dx, q.j3n, g);
   const double pf = P * f;
   double gmax = 0.0;
   for (double v : g) gmax = std::max(gmax, std::abs(v));
