@@ -1,18 +1,34 @@
 # Code version recorded in every output: the project version plus `git describe` when the
 # source tree is a git checkout (with "-dirty" for uncommitted changes).
+#
+# Used two ways: included at configure time (sets LODE_VERSION_STRING for messages), and run as
+# a script at every build (`cmake -P`, target lode_version_file) to regenerate version.cpp, so
+# an incremental build after new commits does not keep reporting the hash of the last
+# configure. configure_file rewrites the file only when the text changes, so nothing is
+# recompiled when the version is the same.
+#   script mode: -DLODE_VERSION_IN=<template> -DLODE_VERSION_OUT=<file>
+#                -DLODE_PROJECT_VERSION=<x.y.z> -DLODE_SOURCE_DIR=<dir> [-DGIT_EXECUTABLE=<git>]
+if(NOT CMAKE_SCRIPT_MODE_FILE)
+  set(LODE_PROJECT_VERSION "${PROJECT_VERSION}")
+  set(LODE_SOURCE_DIR "${PROJECT_SOURCE_DIR}")
+  find_package(Git QUIET)
+endif()
 set(LODE_GIT_DESCRIBE "")
-find_package(Git QUIET)
-if(GIT_FOUND AND EXISTS "${PROJECT_SOURCE_DIR}/.git")
+if(GIT_EXECUTABLE AND EXISTS "${LODE_SOURCE_DIR}/.git")
   execute_process(
     COMMAND "${GIT_EXECUTABLE}" describe --always --dirty --abbrev=12
-    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
+    WORKING_DIRECTORY "${LODE_SOURCE_DIR}"
     OUTPUT_VARIABLE LODE_GIT_DESCRIBE
     OUTPUT_STRIP_TRAILING_WHITESPACE
     ERROR_QUIET)
 endif()
 if(LODE_GIT_DESCRIBE)
-  set(LODE_VERSION_STRING "${PROJECT_VERSION}+g${LODE_GIT_DESCRIBE}")
+  set(LODE_VERSION_STRING "${LODE_PROJECT_VERSION}+g${LODE_GIT_DESCRIBE}")
 else()
-  set(LODE_VERSION_STRING "${PROJECT_VERSION}")
+  set(LODE_VERSION_STRING "${LODE_PROJECT_VERSION}")
 endif()
-message(STATUS "lode version: ${LODE_VERSION_STRING}")
+if(CMAKE_SCRIPT_MODE_FILE)
+  configure_file("${LODE_VERSION_IN}" "${LODE_VERSION_OUT}" @ONLY)
+else()
+  message(STATUS "lode version: ${LODE_VERSION_STRING}")
+endif()

@@ -3,11 +3,23 @@
 # privately, header-only, for the model file; it is not part of the link interface.
 find_package(nlohmann_json 3 REQUIRED)
 
+# version.cpp: written now, and rewritten at every build if the git state changed
+# (cmake/LodeVersion.cmake).
 configure_file(src/version.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/version.cpp" @ONLY)
+add_custom_target(lode_version_file
+  COMMAND "${CMAKE_COMMAND}"
+          "-DLODE_VERSION_IN=${CMAKE_CURRENT_SOURCE_DIR}/src/version.cpp.in"
+          "-DLODE_VERSION_OUT=${CMAKE_CURRENT_BINARY_DIR}/version.cpp"
+          "-DLODE_PROJECT_VERSION=${PROJECT_VERSION}" "-DLODE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+          "-DGIT_EXECUTABLE=${GIT_EXECUTABLE}" -P "${PROJECT_SOURCE_DIR}/cmake/LodeVersion.cmake"
+  BYPRODUCTS "${CMAKE_CURRENT_BINARY_DIR}/version.cpp"
+  COMMENT "lode version"
+  VERBATIM)
 file(GLOB LODE_CONSTITUTIVE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 
 add_library(lode_constitutive ${LODE_CONSTITUTIVE_SOURCES} "${CMAKE_CURRENT_BINARY_DIR}/version.cpp")
 add_library(lode::constitutive ALIAS lode_constitutive)
+add_dependencies(lode_constitutive lode_version_file)
 set_target_properties(lode_constitutive PROPERTIES EXPORT_NAME constitutive OUTPUT_NAME lode_constitutive)
 target_include_directories(lode_constitutive PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
