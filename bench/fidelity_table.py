@@ -20,7 +20,7 @@ import sys
 def load(path):
     with open(path, newline="") as f:
         rows = [r for r in csv.DictReader(f) if r.get("status", "ok") in ("", "ok")]
-    with open(path[:-4] + ".json" if path.endswith(".csv") else path + ".json") as f:
+    with open(path + ".json") as f:  # the sidecar DATA.csv.json
         side = json.load(f)
     pts = {}
     for r in rows:

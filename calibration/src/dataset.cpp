@@ -459,11 +459,8 @@ bool DatasetLoadOptions::IsValid(std::string* error) const {
 }
 
 std::string SidecarPath(const std::string& csv_path) {
-  // DATA.csv -> DATA.json, so the sidecar sits beside the dataset under the same stem.
-  constexpr std::string_view kCsv = ".csv";
-  if (csv_path.size() > kCsv.size() && csv_path.ends_with(kCsv)) {
-    return csv_path.substr(0, csv_path.size() - kCsv.size()) + ".json";
-  }
+  // DATA.csv -> DATA.csv.json: the full dataset name plus ".json", so the pairing is
+  // unambiguous (DATA.json could be any JSON file beside it).
   return csv_path + ".json";
 }
 
