@@ -101,6 +101,15 @@ TensorialLaw::TensorialLaw(RheologyModel rheology, TensorialOptions options)
 
 namespace {
 
+// s (6 components xx yy zz xy xz yz) <- dev(s); returns J2 = s:s/2 of the deviator.
+inline double DeviatorAndJ2(double s[6]) {
+  const double t3 = (s[0] + s[1] + s[2]) / 3.0;
+  s[0] -= t3;
+  s[1] -= t3;
+  s[2] -= t3;
+  return 0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
+}
+
 // The vector g of the tangent C = P f [ n (x) g + mu I_dev ] (n: unit deviatoric direction of D,
 // 6 components xx yy zz xy xz yz):
 //   g = (nu/2 + mu e f'/(2 f)) n + (3 sqrt3/2) mu_x q,  q = dev(n^2) - (3/2) det(n) n
@@ -308,12 +317,7 @@ bool prepare_point(const RheologyModel& rh, const TensorialOptions& o, const dou
     } else {
       for (int k = 0; k < 6; ++k) s[k] = a[k] / m;
     }
-    const double t3 = (s[0] + s[1] + s[2]) / 3.0;
-    s[0] -= t3;
-    s[1] -= t3;
-    s[2] -= t3;
-    const double j2n =
-        0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
+    const double j2n = DeviatorAndJ2(s);
     const double rn = std::sqrt(j2n);
     e = m * rn;
     if (rn > kIsotropicTolerance) {
@@ -491,12 +495,7 @@ void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, std::siz
     const double im = 1.0 / (scalable ? mx : 1.0);
     double s[6];
     for (int k = 0; k < 6; ++k) s[k] = s0[k] * im;
-    const double t3 = (s[0] + s[1] + s[2]) / 3.0;
-    s[0] -= t3;
-    s[1] -= t3;
-    s[2] -= t3;
-    const double j2n =
-        0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
+    const double j2n = DeviatorAndJ2(s);
     const double rn = std::sqrt(j2n);
     const bool anisotropic = rn > kIsotropicTolerance;
     const double rr = anisotropic ? rn : 1.0, jj = anisotropic ? j2n : 1.0;
