@@ -19,6 +19,13 @@ file(GLOB LODE_CONSTITUTIVE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DI
 
 add_library(lode_constitutive ${LODE_CONSTITUTIVE_SOURCES} "${CMAKE_CURRENT_BINARY_DIR}/version.cpp")
 add_library(lode::constitutive ALIAS lode_constitutive)
+# The blocked kernels give the same bits on every instruction set (kernel_isa.hpp): no FMA
+# contraction; sqrt as one instruction and if-conversion of the selects (errno and FP traps
+# are never used by lode).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/block_kernels.cpp PROPERTIES
+    COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
+endif()
 add_dependencies(lode_constitutive lode_version_file)
 set_target_properties(lode_constitutive PROPERTIES EXPORT_NAME constitutive OUTPUT_NAME lode_constitutive)
 target_include_directories(lode_constitutive PUBLIC

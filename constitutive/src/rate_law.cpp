@@ -10,6 +10,7 @@
 
 #include "dual.hpp"
 #include "lode/constitutive/envelope_kernels.hpp"
+#include "tensorial_detail.hpp"
 
 namespace lode::constitutive {
 
@@ -173,13 +174,6 @@ inline void power_eval(const PowerLaw& l, double I, double* mu, double* nu) {
   }
 }
 
-// WW dmu/dx given c = cos(acos(x)/3) (note §3.6, end limits within kWwEndBand).
-inline double ww_dmu_dx_at(double mu_txc, double psi, double x, double c, double gamma) {
-  if (1.0 - x < k::kWwEndBand) return k::ww_dmu_dx_txe(mu_txc, psi);
-  if (1.0 + x < k::kWwEndBand) return k::ww_dmu_dx_txc(mu_txc, psi);
-  return -(mu_txc / (gamma * gamma)) * k::ww_dgamma_dc(c, psi) / (3.0 * (4.0 * c * c - 1.0));
-}
-
 }  // namespace
 
 RheologyModel RheologyModel::Separable(EnvelopeKind kind, const PowerLaw& mu_txc) {
@@ -262,7 +256,7 @@ RheologyModel RheologyModel::LodeDependentA(const Envelope& mu_c, double a_txc,
 RheologyPoint RheologyModel::evaluate(double inertial_number, double x) const {
   if (form_ == RateLawForm::separable) {
     RheologyPoint out;
-    evaluate_separable(1, &inertial_number, &x, &out);
+    evaluate_separable(1, &inertial_number, &x, &out, kernel_isa());
     return out;
   }
   x = k::clamp_unit_x(x);
@@ -327,76 +321,76 @@ RheologyPoint RheologyModel::evaluate(double inertial_number, double x) const {
 
 void RheologyModel::evaluate_n(std::size_t n, const double* inertial_number, const double* x,
                                RheologyPoint* out) const {
+  evaluate_n(n, inertial_number, x, out, kernel_isa());
+}
+
+void RheologyModel::evaluate_n(std::size_t n, const double* inertial_number, const double* x,
+                               RheologyPoint* out, KernelIsa isa) const {
+  if (!kernel_isa_supported(isa)) {
+    throw std::invalid_argument("evaluate_n: kernel instruction set " +
+                                std::string(to_string(isa)) + " is not supported here");
+  }
   if (form_ == RateLawForm::separable) {
-    evaluate_separable(n, inertial_number, x, out);
+    evaluate_separable(n, inertial_number, x, out, isa);
     return;
   }
   for (std::size_t i = 0; i < n; ++i) out[i] = evaluate(inertial_number[i], x[i]);
 }
 
-// The separable forms, stage by stage over chunks of points: each loop below is short and its
-// iterations are independent, so the latencies of pow/acos/cos/div of successive points
-// overlap instead of adding up (one point's chain is ~100 ns of latency, its throughput cost a
-// fraction of that). The arithmetic is the same expression for expression as a per-point
-// evaluation, so evaluate() (n = 1) and evaluate_n() agree bit for bit.
+// The separable forms over chunks of points. DP, MN, LD and WW run the vectorised kernel
+// (block_kernels.cpp: stage by stage, branch-free, one lane per point); MC (which needs theta,
+// through asin, cos and sin) runs stage by stage here. Either way the arithmetic per point
+// does not depend on n or on the instruction set, so evaluate() (n = 1) and evaluate_n()
+// agree bit for bit.
 void RheologyModel::evaluate_separable(std::size_t n, const double* inertial_number,
-                                       const double* x_in, RheologyPoint* out) const {
-  constexpr std::size_t kChunk = 32;
+                                       const double* x_in, RheologyPoint* out,
+                                       KernelIsa isa) const {
+  constexpr std::size_t kChunk = detail::kBlock;
   const double inf = std::numeric_limits<double>::infinity();
   for (std::size_t b = 0; b < n; b += kChunk) {
     const std::size_t m = std::min(kChunk, n - b);
     RheologyPoint* o = out + b;
-    double I[kChunk], x[kChunk], mu[kChunk], nu[kChunk];
+    double I[kChunk], x[kChunk];
     for (std::size_t i = 0; i < m; ++i) {
       x[i] = k::clamp_unit_x(x_in[b + i]);
       I[i] = inertial_number[b + i] > 0.0 ? inertial_number[b + i] : 0.0;
     }
-    for (std::size_t i = 0; i < m; ++i) power_eval(txc_, I[i], &mu[i], &nu[i]);
-    if (kind_ == EnvelopeKind::dp) {
+    if (kind_ != EnvelopeKind::mc) {
+      double mu[kChunk], inu[kChunk], dx[kChunk], dm[kChunk];
+      detail::separable_envelope(isa, *this, m, I, x, mu, inu, dx, dm);
       for (std::size_t i = 0; i < m; ++i) {
         RheologyPoint r;
         r.mu = mu[i];
-        r.I_dmu_dI = nu[i];
-        r.dmu_dI = I[i] > 0.0 ? nu[i] / I[i] : txc_.dmu_dI(0.0);
-        o[i] = r;
-      }
-      continue;
-    }
-    if (kind_ == EnvelopeKind::ww) {
-      double me[kChunk], ne[kChunk], c[kChunk];
-      for (std::size_t i = 0; i < m; ++i) power_eval(txe_, I[i], &me[i], &ne[i]);
-      for (std::size_t i = 0; i < m; ++i) c[i] = k::ww_c_from_x(x[i]);
-      for (std::size_t i = 0; i < m; ++i) {
-        const double mc = mu[i], nc = nu[i];
-        double psi = me[i] / mc;
-        double npsi = (ne[i] * mc - me[i] * nc) / (mc * mc);
-        if (psi <= 0.5 || psi >= 1.0) {
-          psi = std::clamp(psi, 0.5, 1.0);
-          npsi = 0.0;
-        }
-        const Dual gamma = k::ww_gamma(c[i], Dual(psi, npsi));
-        const Dual mu_d = Dual(mc, nc) / gamma;
-        RheologyPoint r;
-        r.mu = mu_d.v;
-        r.dmu_dx = ww_dmu_dx_at(mc, psi, x[i], c[i], gamma.v);
-        r.I_dmu_dI = mu_d.d;
+        r.I_dmu_dI = inu[i];
+        r.dmu_dx = dx[i];
         if (I[i] > 0.0) {
-          r.dmu_dI = mu_d.d / I[i];
-        } else {
+          r.dmu_dI = inu[i] / I[i];
+        } else if (kind_ == EnvelopeKind::ww) {
+          // I = 0: both laws at mu_c; dmu/dI from the laws' slopes at 0 (infinite if alpha < 1).
+          const double mc = txc_.mu_c, me = txe_.mu_c;
           const double dc = txc_.dmu_dI(0.0), de = txe_.dmu_dI(0.0);
           if (std::isfinite(dc) && std::isfinite(de)) {
-            const double dpsi =
-                (psi <= 0.5 || psi >= 1.0) ? 0.0 : (de * mc - me[i] * dc) / (mc * mc);
+            double psi = me / mc;
+            double dpsi = (de * mc - me * dc) / (mc * mc);
+            if (psi <= 0.5 || psi >= 1.0) {
+              psi = std::clamp(psi, 0.5, 1.0);
+              dpsi = 0.0;
+            }
             r.dmu_dI = k::ww_mu(Dual(mc, dc), Dual(psi, dpsi), x[i]).d;
           } else {
             r.dmu_dI = inf;
           }
+        } else {  // dp, mn, ld: dmu/dI = dmu/dM dM/dI at 0
+          const double d0 = txc_.dmu_dI(0.0);
+          r.dmu_dI = std::isfinite(d0) ? dm[i] * d0 : (dm[i] != 0.0 && txc_.A > 0.0 ? inf : 0.0);
         }
         o[i] = r;
       }
       continue;
     }
-    // MC, MN, LD through s(I) = 3 M / (2 sqrt3 + M), capped at kMaxSinPhi.
+    // MC through s(I) = 3 M / (2 sqrt3 + M), capped at kMaxSinPhi.
+    double mu[kChunk], nu[kChunk];
+    for (std::size_t i = 0; i < m; ++i) power_eval(txc_, I[i], &mu[i], &nu[i]);
     double s[kChunk], ds_dM[kChunk];
     for (std::size_t i = 0; i < m; ++i) {
       const double M = mu[i];
@@ -407,55 +401,17 @@ void RheologyModel::evaluate_separable(std::size_t n, const double* inertial_num
         ds_dM[i] = 0.0;
       }
     }
-    // Envelope value and its partials in s and x (closed form, checked against FD in the
-    // tests). MN/LD: mu = K(s)/c, c = cos(acos(beta(s) x)/3):
-    //   dmu/ds = K'/c - K beta' x / (3 c^2 (4c^2 - 1)),  dmu/dx = -(beta mu/3) / (c (4c^2 - 1)).
-    double ev_mu[kChunk], ev_ds[kChunk], ev_dx[kChunk];
-    if (kind_ == EnvelopeKind::mc) {
-      double th[kChunk];
-      for (std::size_t i = 0; i < m; ++i) th[i] = lode_angle_from_x(x[i]);
-      for (std::size_t i = 0; i < m; ++i) {
-        const double ct = std::cos(th[i]), st = std::sin(th[i]);
-        const double si = s[i];
-        const double den = ct + si * st / kSqrt3;
-        ev_mu[i] = si / den;
-        ev_ds[i] = ct / (den * den);
-        ev_dx[i] = si == 0.0 ? 0.0
-                             : (si * (st - si * ct / kSqrt3) / (den * den)) /
-                                   (3.0 * std::sqrt(std::max(0.0, 1.0 - x[i] * x[i])));
-      }
-    } else {
-      double K[kChunk], dK[kChunk], beta[kChunk], dbeta[kChunk], c[kChunk];
-      if (kind_ == EnvelopeKind::mn) {
-        for (std::size_t i = 0; i < m; ++i) {
-          const double si = s[i];
-          const double q = 3.0 + si * si;
-          const double rq = std::sqrt(q);
-          const double q15 = q * rq;
-          K[i] = kSqrt3 * si / rq;
-          dK[i] = 3.0 * kSqrt3 / q15;
-          beta[i] = si * (9.0 - si * si) / q15;
-          dbeta[i] = 27.0 * (1.0 - si * si) / (q15 * q);
-        }
-      } else {  // ld
-        for (std::size_t i = 0; i < m; ++i) {
-          const double si = s[i];
-          const double r = std::sqrt(9.0 - 7.0 * si);
-          const double q = 3.0 - si;
-          const double q15 = q * std::sqrt(q);
-          beta[i] = 2.0 * si * r / q15;
-          dbeta[i] = 2.0 * r / q15 + 2.0 * si * (-3.5 / (r * q15) + 1.5 * r / (q15 * q));
-          K[i] = 0.5 * kSqrt3 * beta[i];
-          dK[i] = 0.5 * kSqrt3 * dbeta[i];
-        }
-      }
-      for (std::size_t i = 0; i < m; ++i) c[i] = k::cos_third_acos(beta[i] * x[i]);
-      for (std::size_t i = 0; i < m; ++i) {
-        const double w = c[i] * (4.0 * c[i] * c[i] - 1.0);
-        ev_mu[i] = K[i] / c[i];
-        ev_dx[i] = -(beta[i] * ev_mu[i] / 3.0) / w;
-        ev_ds[i] = dK[i] / c[i] - K[i] * dbeta[i] * x[i] / (3.0 * c[i] * w);
-      }
+    double ev_mu[kChunk], ev_ds[kChunk], ev_dx[kChunk], th[kChunk];
+    for (std::size_t i = 0; i < m; ++i) th[i] = lode_angle_from_x(x[i]);
+    for (std::size_t i = 0; i < m; ++i) {
+      const double ct = std::cos(th[i]), st = std::sin(th[i]);
+      const double si = s[i];
+      const double den = ct + si * st / kSqrt3;
+      ev_mu[i] = si / den;
+      ev_ds[i] = ct / (den * den);
+      ev_dx[i] = si == 0.0 ? 0.0
+                           : (si * (st - si * ct / kSqrt3) / (den * den)) /
+                                 (3.0 * std::sqrt(std::max(0.0, 1.0 - x[i] * x[i])));
     }
     for (std::size_t i = 0; i < m; ++i) {
       const Dual mu_d(ev_mu[i], ev_ds[i] * ds_dM[i] * nu[i]);

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "tensorial_detail.hpp"
+
 namespace lode::constitutive {
 
 std::string_view to_string(Regularisation r) {
@@ -101,39 +103,7 @@ TensorialLaw::TensorialLaw(RheologyModel rheology, TensorialOptions options)
 
 namespace {
 
-// s (6 components xx yy zz xy xz yz) <- dev(s); returns J2 = s:s/2 of the deviator.
-inline double DeviatorAndJ2(double s[6]) {
-  const double t3 = (s[0] + s[1] + s[2]) / 3.0;
-  s[0] -= t3;
-  s[1] -= t3;
-  s[2] -= t3;
-  return 0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
-}
-
-// The vector g of the tangent C = P f [ n (x) g + mu I_dev ] (n: unit deviatoric direction of D,
-// 6 components xx yy zz xy xz yz):
-//   g = (nu/2 + mu e f'/(2 f)) n + (3 sqrt3/2) mu_x q,  q = dev(n^2) - (3/2) det(n) n
-// (e dx/dD, note §4 with J2(n) = 1). A non-finite dmu/dx (MC corner, WW Psi = 1/2 at TXC) is a
-// subgradient: the Lode term is dropped.
-inline void TangentDirection(const double n[6], double nu, double mu, double eff, double dmu_dx,
-                             double j3n, double g[6]) {
-  const double cn = 0.5 * nu + 0.5 * mu * eff;
-  for (int k = 0; k < 6; ++k) g[k] = cn * n[k];
-  if (!(std::isfinite(dmu_dx) && dmu_dx != 0.0)) return;
-  double n2[6];  // n^2 (symmetric), then its deviator
-  n2[0] = n[0] * n[0] + n[3] * n[3] + n[4] * n[4];
-  n2[1] = n[3] * n[3] + n[1] * n[1] + n[5] * n[5];
-  n2[2] = n[4] * n[4] + n[5] * n[5] + n[2] * n[2];
-  n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
-  n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
-  n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
-  const double t3 = (n2[0] + n2[1] + n2[2]) / 3.0;
-  const double cq = 1.5 * kSqrt3 * dmu_dx;
-  for (int k = 0; k < 6; ++k) {
-    const double q = (k < 3 ? n2[k] - t3 : n2[k]) - 1.5 * j3n * n[k];
-    g[k] += cq * q;
-  }
-}
+using namespace detail;  // NOLINT(google-build-using-namespace): the shared helpers
 
 struct Extra {
   double inertial_number = 0.0;
@@ -142,38 +112,6 @@ struct Extra {
   double mu = 0.0;
   double shear_rate = 0.0;
 };
-
-// Regularisation factor f(e) (sigma = mu P f(e) d) and e f'(e)/f(e).
-inline void regularisation_factor(const TensorialOptions& o, double e, double* f,
-                                  double* ef_over_f) {
-  const double er = o.reference_rate;
-  switch (o.regularisation) {
-    case Regularisation::none:
-      *f = 1.0 / e;
-      *ef_over_f = -1.0;
-      return;
-    case Regularisation::sqrt_sum: {
-      // sqrt(e^2 + er^2) without overflow for huge rates (hypot is slow)
-      const double h = (e < 1e150 && er < 1e150) ? std::sqrt(e * e + er * er) : std::hypot(e, er);
-      *f = 1.0 / h;
-      *ef_over_f = -(e / h) * (e / h);
-      return;
-    }
-    case Regularisation::papanastasiou: {
-      const double u = e / er;
-      if (u < 1e-4) {  // series: avoids 0/0 at e -> 0
-        *f = (1.0 - u / 2.0 + u * u / 6.0) / er;
-        *ef_over_f = (-u / 2.0 + u * u / 3.0) / (1.0 - u / 2.0 + u * u / 6.0);
-        return;
-      }
-      const double g = -std::expm1(-u);  // 1 - exp(-u)
-      *f = g / e;
-      // e f'/f = u exp(-u)/g - 1
-      *ef_over_f = u * std::exp(-u) / g - 1.0;
-      return;
-    }
-  }
-}
 
 // Unit-J2 deviator coaxial with n (unit J2, Lode x) whose Lode sine is xs (quadratic map).
 Mat3 mapped_direction(const Mat3& n, double x, double xs) {
@@ -193,76 +131,6 @@ inline void write_zero(double* p, int n) {
   for (int i = 0; i < n; ++i) p[i] = 0.0;
 }
 
-// Symmetric tensors as 6 components (00, 11, 22, 01, 02, 12); kIdx maps (i, j) to them.
-constexpr int kIdx[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
-
-inline void write_sym(const double* s6, double diag_shift, double scale, double* out9) {
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j)
-      out9[3 * i + j] = scale * s6[kIdx[i][j]] + (i == j ? diag_shift : 0.0);
-  }
-}
-
-// Pairs of doubles (GCC/Clang vector extension: one SSE2 register on x86-64, plain scalar
-// code elsewhere); the 81 tangent entries are the bulk of the per-point stores. V2u is the
-// same vector with 8-byte alignment and may_alias, for unaligned stores into the row-major
-// double output (as GCC's own _mm_storeu_pd does).
-using V2 = double __attribute__((vector_size(16)));
-using V2u = double __attribute__((vector_size(16), aligned(8), may_alias));
-
-// Entries 2Q, 2Q+1 of one row of C = a (x) b + c I_dev: a b_kl, then + h at kl = ij and at
-// kl = ji, then - t at k = l when i = j (h = c/2, t = c/3), in this order (the order of the
-// reference scalar loop, so the bits do not depend on the vectorisation).
-template <int I, int J, int Q>
-inline V2 tangent_pair(double a, V2 b, double h, double t) {
-  constexpr int p1 = 3 * I + J, p2 = 3 * J + I;
-  V2 r = a * b;
-  if constexpr (p1 / 2 == Q) r += V2{p1 == 2 * Q ? h : 0.0, p1 == 2 * Q ? 0.0 : h};
-  if constexpr (p2 / 2 == Q) r += V2{p2 == 2 * Q ? h : 0.0, p2 == 2 * Q ? 0.0 : h};
-  if constexpr (I == J && (Q == 0 || Q == 2)) r -= V2{t, 0.0};  // entries 0 and 4 (k = l)
-  return r;
-}
-
-// One row pair of C (rows 3i+j and 3j+i are equal by the minor symmetry, so each of the 6
-// distinct rows is computed once and stored once or twice).
-template <int I, int J>
-inline void tangent_row(double a, const V2* b2, double b8, double h, double t, double* Cp) {
-  const V2 r0 = tangent_pair<I, J, 0>(a, b2[0], h, t);
-  const V2 r1 = tangent_pair<I, J, 1>(a, b2[1], h, t);
-  const V2 r2 = tangent_pair<I, J, 2>(a, b2[2], h, t);
-  const V2 r3 = tangent_pair<I, J, 3>(a, b2[3], h, t);
-  double r8 = a * b8;
-  if constexpr (I == 2 && J == 2) r8 += h;
-  if constexpr (I == 2 && J == 2) r8 += h;
-  if constexpr (I == J) r8 -= t;
-  double* row = Cp + 9 * (3 * I + J);
-  *reinterpret_cast<V2u*>(row) = r0;
-  *reinterpret_cast<V2u*>(row + 2) = r1;
-  *reinterpret_cast<V2u*>(row + 4) = r2;
-  *reinterpret_cast<V2u*>(row + 6) = r3;
-  row[8] = r8;
-  if constexpr (I != J) {
-    double* row2 = Cp + 9 * (3 * J + I);
-    *reinterpret_cast<V2u*>(row2) = r0;
-    *reinterpret_cast<V2u*>(row2 + 2) = r1;
-    *reinterpret_cast<V2u*>(row2 + 4) = r2;
-    *reinterpret_cast<V2u*>(row2 + 6) = r3;
-    row2[8] = r8;
-  }
-}
-
-// C = a (x) b + c I_dev for symmetric a, b given as 6 components (9x9 row-major, see header).
-inline void write_tangent(const double* a6, const double* b6, double c, double* Cp) {
-  const V2 b2[4] = {{b6[0], b6[3]}, {b6[4], b6[3]}, {b6[1], b6[5]}, {b6[4], b6[5]}};
-  const double b8 = b6[2];
-  const double h = 0.5 * c, t = c / 3.0;
-  tangent_row<0, 0>(a6[0], b2, b8, h, t, Cp);
-  tangent_row<1, 1>(a6[1], b2, b8, h, t, Cp);
-  tangent_row<2, 2>(a6[2], b2, b8, h, t, Cp);
-  tangent_row<0, 1>(a6[3], b2, b8, h, t, Cp);
-  tangent_row<0, 2>(a6[4], b2, b8, h, t, Cp);
-  tangent_row<1, 2>(a6[5], b2, b8, h, t, Cp);
-}
 
 void fd_tangent(const RheologyModel& rh, const TensorialOptions& o, const double* Dp, double P,
                 double* Cp);
@@ -437,104 +305,47 @@ PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, co
 
 // A block of up to kBlock points (the hot path of both APIs; evaluate() is a block of one, so
 // the two agree bit for bit). Generic points (finite, P > 0, d not isotropic, identity Lode
-// map, largest rate entry > 1e-290) run stage by stage over the block: the invariants and I in
-// one loop, mu(I, x) through RheologyModel::evaluate_n, then stress and tangent per point.
-// Each stage's iterations are independent, so the latencies of the divisions, square roots
-// and libm calls of successive points overlap instead of adding up. The arithmetic is the
-// scalar prepare_point/finish_point's, expression for expression; every other point (and a
+// map, largest rate entry > 1e-290) go through the vectorised block kernels
+// (block_kernels.cpp): the invariants and I, mu(I, x) (separable_envelope, or
+// RheologyModel::evaluate_n for the other forms), then stress and tangent. The arithmetic is
+// the scalar prepare_point/finish_point's, expression for expression; every other point (and a
 // generic point whose result overflows) goes through evaluate_core.
-constexpr std::size_t kBlock = 32;
-constexpr double kMaxFinite = std::numeric_limits<double>::max();
-
-// Stress, dT/dP and tangent of a generic point with the identity Lode map (finish_point
-// without the mapped branches). Returns false on overflow (nothing useful written then).
-inline bool finish_generic(const TensorialOptions& o, const PointState& q, const RheologyPoint& rp,
-                           double* Tp, double* Cp, double* dTdPp) {
-  const double* n = q.n;
-  const double e = q.e, P = q.P;
-  double f = 0.0, eff = 0.0;
-  regularisation_factor(o, e, &f, &eff);
-  const double nu = q.capped ? 0.0 : rp.I_dmu_dI;
-  const double s_mag = rp.mu * P * (f * e);  // sqrt(J2(sigma)); f e <= 1
-  if (!std::isfinite(2.0 * (P + s_mag))) return false;
-  write_sym(n, -P, s_mag, Tp);
-  if (dTdPp) write_sym(n, -1.0, e * f * (rp.mu - 0.5 * nu), dTdPp);
-  if (!Cp) return true;
-  // C = P f [ n (x) g + mu I_dev ], see finish_point.
-  double g[6];
-  TangentDirection(n, nu, rp.mu, eff, rp.dmu_dx, q.j3n, g);
-  const double pf = P * f;
-  double gmax = 0.0;
-  for (double v : g) gmax = std::max(gmax, std::abs(v));
-  if (!std::isfinite(4.0 * pf * (gmax + rp.mu))) return false;
-  double pn[6];
-  for (int k = 0; k < 6; ++k) pn[k] = pf * n[k];
-  write_tangent(pn, g, pf * rp.mu, Cp);
-  return true;
-}
-
-// B: the buffer size (kBlock for the batched API, 1 for evaluate(): the same code either way).
-template <std::size_t B>
-void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, std::size_t m,
-                    const double* rate, const double* pres, double* T, double* C, double* dTdP,
-                    Extra* ex, PointStatus* st) {
-  const bool mapped = o.lode_map == LodeMap::quadratic && o.lode_map_kappa != 0.0;
-  double I[B], x[B];
-  PointState ps[B];
-  bool generic[B];
-  for (std::size_t j = 0; j < m; ++j) {
-    const double* D = rate + 9 * j;
-    const double pj = pres[j];
-    // No separate finiteness test of D: an Inf or NaN entry makes j2n NaN (Inf * 1/Inf or
-    // NaN in some s[k]; every entry of D reaches one), so the point fails `anisotropic`.
-    const double s0[6] = {
-        D[0], D[4], D[8], 0.5 * (D[1] + D[3]), 0.5 * (D[2] + D[6]), 0.5 * (D[5] + D[7])};
-    double mx = 0.0;
-    for (int k = 0; k < 6; ++k) mx = std::max(mx, std::abs(s0[k]));
-    const bool scalable = mx > 1e-290;
-    const double im = 1.0 / (scalable ? mx : 1.0);
-    double s[6];
-    for (int k = 0; k < 6; ++k) s[k] = s0[k] * im;
-    const double j2n = DeviatorAndJ2(s);
-    const double rn = std::sqrt(j2n);
-    const bool anisotropic = rn > kIsotropicTolerance;
-    const double rr = anisotropic ? rn : 1.0, jj = anisotropic ? j2n : 1.0;
-    const double det = s[0] * (s[1] * s[2] - s[5] * s[5]) - s[3] * (s[3] * s[2] - s[5] * s[4]) +
-                       s[4] * (s[3] * s[5] - s[1] * s[4]);
-    const bool gen = pj > 0.0 && pj <= kMaxFinite && scalable && anisotropic && !mapped;
-    PointState& q = ps[j];
-    q.e = mx * rn;
-    q.j3n = det / (jj * rr);
-    q.x = std::clamp(1.5 * kSqrt3 * q.j3n, -1.0, 1.0);
-    q.xs = q.x;
-    const double irn = 1.0 / rr;
-    for (int k = 0; k < 6; ++k) q.n[k] = s[k] * irn;
-    q.P = pj;
-    double Ij = q.e * o.grain_diameter * std::sqrt(o.grain_density / (gen ? pj : 1.0));
-    q.capped = !(Ij <= o.max_inertial_number);
-    if (q.capped) Ij = o.max_inertial_number;  // documented cut-off (P -> 0)
-    q.I = Ij;
-    I[j] = gen ? Ij : 0.0;
-    x[j] = gen ? q.x : 0.0;
-    generic[j] = gen;
+void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIsa isa,
+                    std::size_t m, const double* rate, const double* pres, double* T, double* C,
+                    double* dTdP, Extra* ex, PointStatus* st) {
+  if (o.lode_map == LodeMap::quadratic && o.lode_map_kappa != 0.0) {
+    for (std::size_t j = 0; j < m; ++j) {
+      st[j] = evaluate_core(rh, o, rate + 9 * j, pres[j], T + 9 * j, C ? C + 81 * j : nullptr,
+                            dTdP ? dTdP + 9 * j : nullptr, &ex[j]);
+    }
+    return;
   }
-  RheologyPoint rp[B];
-  rh.evaluate_n(m, I, x, rp);
+  BlockState bs;
+  block_invariants(isa, o, m, rate, pres, &bs);
+  if (has_separable_envelope(rh)) {
+    separable_envelope(isa, rh, m, bs.env_I, bs.env_x, bs.mu, bs.i_dmu_di, bs.dmu_dx, nullptr);
+  } else {
+    RheologyPoint rp[kBlock];
+    rh.evaluate_n(m, bs.env_I, bs.env_x, rp);
+    for (std::size_t j = 0; j < m; ++j) {
+      bs.mu[j] = rp[j].mu;
+      bs.i_dmu_di[j] = rp[j].I_dmu_dI;
+      bs.dmu_dx[j] = rp[j].dmu_dx;
+    }
+  }
+  block_finish(isa, o, m, &bs, T, C, dTdP);
   for (std::size_t j = 0; j < m; ++j) {
-    double* Tj = T + 9 * j;
-    double* Cj = C ? C + 81 * j : nullptr;
-    double* dj = dTdP ? dTdP + 9 * j : nullptr;
-    const PointState& q = ps[j];
-    if (generic[j] && finish_generic(o, q, rp[j], Tj, Cj, dj)) {
+    if (bs.done[j] != 0.0) {
       Extra& e = ex[j];
-      e.shear_rate = q.e;
-      e.inertial_number = q.I;
-      e.x_rate = q.x;
-      e.x_stress = q.xs;
-      e.mu = rp[j].mu;
-      st[j] = q.e <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
+      e.shear_rate = bs.e[j];
+      e.inertial_number = bs.I[j];
+      e.x_rate = bs.x[j];
+      e.x_stress = bs.x[j];
+      e.mu = bs.mu[j];
+      st[j] = bs.e[j] <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
     } else {
-      st[j] = evaluate_core(rh, o, rate + 9 * j, pres[j], Tj, Cj, dj, &ex[j]);
+      st[j] = evaluate_core(rh, o, rate + 9 * j, pres[j], T + 9 * j, C ? C + 81 * j : nullptr,
+                            dTdP ? dTdP + 9 * j : nullptr, &ex[j]);
     }
   }
 }
@@ -578,7 +389,7 @@ PointResult TensorialLaw::evaluate(const Mat3& rate, double pressure_value, Tang
   const RowMat3 d_rm = rate;
   RowMat3 t_rm, dtdp_rm;
   Extra ex;
-  evaluate_block<1>(rheology_, options_, 1, d_rm.data(), &pressure_value, t_rm.data(),
+  evaluate_block(rheology_, options_, kernel_isa(), 1, d_rm.data(), &pressure_value, t_rm.data(),
                     tangent ? tangent->data() : nullptr,
                     dstress_dpressure ? dtdp_rm.data() : nullptr, &ex, &r.status);
   r.stress = t_rm;
@@ -594,6 +405,15 @@ PointResult TensorialLaw::evaluate(const Mat3& rate, double pressure_value, Tang
 
 std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, const double* p,
                                          const BatchOutput& out) const {
+  return evaluate_batch(n, rate, p, out, kernel_isa());
+}
+
+std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, const double* p,
+                                         const BatchOutput& out, KernelIsa isa) const {
+  if (!kernel_isa_supported(isa)) {
+    throw std::invalid_argument("evaluate_batch: kernel instruction set " +
+                                std::string(to_string(isa)) + " is not supported here");
+  }
   if (n > 0 && (!rate || !p || !out.stress)) {
     throw std::invalid_argument("evaluate_batch: rate, pressure and stress must be non-null");
   }
@@ -602,9 +422,9 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
   PointStatus st[kBlock];
   for (std::size_t b = 0; b < n; b += kBlock) {
     const std::size_t m = std::min(kBlock, n - b);
-    evaluate_block<kBlock>(rheology_, options_, m, rate + 9 * b, p + b, out.stress + 9 * b,
-                           out.tangent ? out.tangent + 81 * b : nullptr,
-                           out.dstress_dpressure ? out.dstress_dpressure + 9 * b : nullptr, ex, st);
+    evaluate_block(rheology_, options_, isa, m, rate + 9 * b, p + b, out.stress + 9 * b,
+                   out.tangent ? out.tangent + 81 * b : nullptr,
+                   out.dstress_dpressure ? out.dstress_dpressure + 9 * b : nullptr, ex, st);
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t i = b + j;
       if (is_error(st[j])) ++errors;

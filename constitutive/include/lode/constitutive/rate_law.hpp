@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "lode/constitutive/envelope.hpp"
+#include "lode/constitutive/kernel_isa.hpp"
 
 namespace lode::constitutive {
 
@@ -109,6 +110,10 @@ class RheologyModel {
   // evaluate(): the batched tensorial API uses this).
   void evaluate_n(std::size_t n, const double* inertial_number, const double* x,
                   RheologyPoint* out) const;
+  // The same on a chosen instruction set (kernel_isa.hpp; the same bits on every one).
+  // Throws std::invalid_argument if !kernel_isa_supported(isa).
+  void evaluate_n(std::size_t n, const double* inertial_number, const double* x,
+                  RheologyPoint* out, KernelIsa isa) const;
 
   // separable only: the fixed-I envelope (throws std::logic_error for other forms).
   Envelope envelope_at(double inertial_number) const;
@@ -121,7 +126,7 @@ class RheologyModel {
  private:
   RheologyModel() = default;
   void evaluate_separable(std::size_t n, const double* inertial_number, const double* x,
-                          RheologyPoint* out) const;
+                          RheologyPoint* out, KernelIsa isa) const;
 
   RateLawForm form_ = RateLawForm::separable;
   EnvelopeKind kind_ = EnvelopeKind::dp;

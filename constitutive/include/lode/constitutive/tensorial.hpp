@@ -42,7 +42,9 @@
 //   class TensorialLaw(RheologyModel, TensorialOptions) (throws std::invalid_argument if the
 //     options are invalid). Immutable, thread-safe:
 //     PointResult evaluate(D, P, Tangent9* tangent = nullptr, Mat3* dstress_dpressure = nullptr)
-//     std::size_t evaluate_batch(n, rate, pressure, BatchOutput) -> number of error points.
+//     std::size_t evaluate_batch(n, rate, pressure, BatchOutput [, KernelIsa]) -> number of
+//     error points. Both APIs run the blocked, vectorised kernels (kernel_isa.hpp): batches
+//     of 32 points cost about half as much per point as single calls.
 //
 // Tangent layout: Tangent9 is 9x9 row-major over index pairs, row 3*i + j for T_ij and column
 // 3*k + l for D_kl: C(3i+j, 3k+l) = dT_ij/dD_kl of the map D -> T(sym D). Hence the tangent
@@ -62,6 +64,7 @@
 #include <string_view>
 
 #include "lode/constitutive/invariants.hpp"
+#include "lode/constitutive/kernel_isa.hpp"
 #include "lode/constitutive/rate_law.hpp"
 
 namespace lode::constitutive {
@@ -137,6 +140,10 @@ class TensorialLaw {
 
   std::size_t evaluate_batch(std::size_t n, const double* rate, const double* pressure,
                              const BatchOutput& out) const;
+  // The same on a chosen instruction set (kernel_isa.hpp; the bits are the same on every
+  // one). Throws std::invalid_argument if !kernel_isa_supported(isa).
+  std::size_t evaluate_batch(std::size_t n, const double* rate, const double* pressure,
+                             const BatchOutput& out, KernelIsa isa) const;
 
  private:
   RheologyModel rheology_;

@@ -1,0 +1,209 @@
+// The blocked kernels give the same bits on every instruction set this machine supports
+// (kernel_isa.hpp): every output of the batched tensorial law and of RheologyModel::evaluate_n,
+// compared byte for byte with the baseline build's, over random states and the extremes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "helpers.hpp"
+#include "lode/constitutive/kernel_isa.hpp"
+#include "lode/constitutive/tensorial.hpp"
+
+namespace lc = lode::constitutive;
+using lc::Envelope;
+using lc::EnvelopeKind;
+using lc::KernelIsa;
+using lc::Mat3;
+using lc::PowerLaw;
+using lc::RheologyModel;
+
+namespace {
+
+const KernelIsa kAll[] = {KernelIsa::baseline, KernelIsa::avx2, KernelIsa::avx512};
+
+std::vector<RheologyModel> models() {
+  const PowerLaw c{0.3, 0.6, 0.5};
+  return {
+      RheologyModel::Separable(EnvelopeKind::dp, c),
+      RheologyModel::Separable(EnvelopeKind::mc, c),
+      RheologyModel::Separable(EnvelopeKind::mn, c),
+      RheologyModel::Separable(EnvelopeKind::ld, c),
+      RheologyModel::Separable(EnvelopeKind::ld, {0.3, 0.6, 1.0}),   // alpha = 1
+      RheologyModel::Separable(EnvelopeKind::mn, {0.3, 0.6, 0.37}),  // pow
+      RheologyModel::Separable(EnvelopeKind::mn, {1.6, 0.6, 0.5}),   // s capped
+      RheologyModel::SeparableWillamWarnke(c, {0.25, 0.4, 0.55}),
+      RheologyModel::SeparableWillamWarnke(c, {0.15, 0.3, 0.5}),  // Psi clamped at 1/2
+      RheologyModel::PerFlowType({{-lc::kPiOver6, c}, {0.0, {0.28, 0.5, 0.5}},
+                                  {lc::kPiOver6, {0.24, 0.4, 0.5}}}),
+      RheologyModel::LodeDependentA(Envelope::MatsuokaNakai(0.3), 0.6,
+                                    Envelope::LadeDuncan(0.4), 0.5),
+  };
+}
+
+// n states: random rates over eight decades and every Lode angle, with the extremes mixed in.
+void make_inputs(std::size_t n, std::vector<double>* D, std::vector<double>* P) {
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  D->assign(9 * n, 0.0);
+  P->assign(n, 1.0);
+  for (std::size_t p = 0; p < n; ++p) {
+    const double th = (2.0 * u(rng) - 1.0) * lc::kPiOver6;
+    const double e = std::pow(10.0, -10.0 + 10.0 * u(rng));
+    const Mat3 R = lc::testing::random_rotation(rng);
+    const Mat3 d = R * lc::deviator_from_lode(e, th) * R.transpose() +
+                   (0.2 * e * (u(rng) - 0.5)) * Mat3::Identity();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) (*D)[9 * p + 3 * i + j] = d(i, j) + (i < j ? 0.1 * e : 0.0);
+    (*P)[p] = std::pow(10.0, -3.0 + 5.0 * u(rng));
+  }
+  auto set_diag = [&](std::size_t p, double a, double b, double c) {
+    for (int k = 0; k < 9; ++k) (*D)[9 * p + k] = 0.0;
+    (*D)[9 * p] = a;
+    (*D)[9 * p + 4] = b;
+    (*D)[9 * p + 8] = c;
+  };
+  set_diag(1, 1.0, 1.0, -2.0);   // TXC exactly
+  set_diag(2, -1.0, -1.0, 2.0);  // TXE exactly
+  set_diag(3, 1.0, -1.0, 0.0);   // pure shear
+  set_diag(4, 1.0, 1.0, 1.0);    // isotropic
+  set_diag(5, 0.0, 0.0, 0.0);    // at rest
+  (*P)[6] = 0.0;
+  (*P)[7] = -1.0;
+  (*P)[8] = std::numeric_limits<double>::quiet_NaN();
+  (*P)[9] = std::numeric_limits<double>::infinity();
+  (*D)[9 * 10 + 5] = std::numeric_limits<double>::quiet_NaN();
+  (*D)[9 * 11 + 1] = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 9; ++k) (*D)[9 * 12 + k] *= 1e300;  // huge rate
+  for (int k = 0; k < 9; ++k) (*D)[9 * 13 + k] *= 1e-300;  // tiny rate
+  (*P)[14] = 1e-300;                                       // I capped
+  (*P)[15] = 1e300;                                        // overflow
+}
+
+struct Outputs {
+  std::vector<double> T, C, dP, I, mu, th;
+  std::vector<lc::PointStatus> st;
+  std::size_t errors = 0;
+};
+
+Outputs run(const lc::TensorialLaw& law, const std::vector<double>& D,
+            const std::vector<double>& P, KernelIsa isa) {
+  const std::size_t n = P.size();
+  Outputs o;
+  o.T.assign(9 * n, -7.0);
+  o.C.assign(81 * n, -7.0);
+  o.dP.assign(9 * n, -7.0);
+  o.I.assign(n, -7.0);
+  o.mu.assign(n, -7.0);
+  o.th.assign(n, -7.0);
+  o.st.assign(n, lc::PointStatus::ok);
+  lc::BatchOutput out;
+  out.stress = o.T.data();
+  out.tangent = o.C.data();
+  out.dstress_dpressure = o.dP.data();
+  out.inertial_number = o.I.data();
+  out.mu = o.mu.data();
+  out.lode_angle_rate = o.th.data();
+  out.status = o.st.data();
+  o.errors = law.evaluate_batch(n, D.data(), P.data(), out, isa);
+  return o;
+}
+
+template <typename T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+}  // namespace
+
+TEST(KernelIsa, Names) {
+  for (KernelIsa isa : kAll) EXPECT_EQ(lc::kernel_isa_from_string(lc::to_string(isa)), isa);
+  EXPECT_THROW(lc::kernel_isa_from_string("sse9"), std::invalid_argument);
+  EXPECT_TRUE(lc::kernel_isa_supported(KernelIsa::baseline));
+  EXPECT_TRUE(lc::kernel_isa_supported(lc::best_kernel_isa()));
+  EXPECT_TRUE(lc::kernel_isa_supported(lc::kernel_isa()));
+}
+
+TEST(KernelIsa, UnsupportedIsRefused) {
+  const lc::TensorialLaw law(models()[2]);
+  double D[9] = {1, 0, 0, 0, -1, 0, 0, 0, 0}, P = 1.0, T[9];
+  lc::BatchOutput out;
+  out.stress = T;
+  for (KernelIsa isa : kAll) {
+    if (lc::kernel_isa_supported(isa)) {
+      EXPECT_EQ(law.evaluate_batch(1, D, &P, out, isa), 0u);
+    } else {
+      EXPECT_THROW(law.evaluate_batch(1, D, &P, out, isa), std::invalid_argument);
+    }
+  }
+}
+
+// The tensorial law: stress, tangent, dT/dP, I, mu, theta and status, for every model and
+// every regularisation, 77 points (not a multiple of any vector width or of the block size).
+TEST(KernelIsa, TensorialLawSameBitsOnEveryIsa) {
+  std::vector<double> D, P;
+  make_inputs(77, &D, &P);
+  int compared = 0;
+  const std::vector<RheologyModel> all = models();
+  for (std::size_t mi = 0; mi < all.size(); ++mi) {
+    const RheologyModel& m = all[mi];
+    for (lc::Regularisation reg : {lc::Regularisation::sqrt_sum, lc::Regularisation::none,
+                                   lc::Regularisation::papanastasiou}) {
+      lc::TensorialOptions opt;
+      opt.regularisation = reg;
+      opt.reference_rate = reg == lc::Regularisation::none ? 0.0 : 1e-6;
+      opt.max_inertial_number = 10.0;
+      const lc::TensorialLaw law(m, opt);
+      const Outputs ref = run(law, D, P, KernelIsa::baseline);
+      for (KernelIsa isa : kAll) {
+        if (isa == KernelIsa::baseline || !lc::kernel_isa_supported(isa)) continue;
+        const Outputs o = run(law, D, P, isa);
+        const std::string where = std::string(lc::to_string(isa)) + " " +
+                                  std::string(lc::to_string(reg)) + " model " +
+                                  std::to_string(mi);
+        EXPECT_TRUE(same_bytes(o.T, ref.T)) << where;
+        EXPECT_TRUE(same_bytes(o.C, ref.C)) << where;
+        EXPECT_TRUE(same_bytes(o.dP, ref.dP)) << where;
+        EXPECT_TRUE(same_bytes(o.I, ref.I)) << where;
+        EXPECT_TRUE(same_bytes(o.mu, ref.mu)) << where;
+        EXPECT_TRUE(same_bytes(o.th, ref.th)) << where;
+        EXPECT_TRUE(same_bytes(o.st, ref.st)) << where;
+        EXPECT_EQ(o.errors, ref.errors) << where;
+        ++compared;
+      }
+    }
+  }
+  if (compared == 0) GTEST_SKIP() << "only the baseline instruction set is supported here";
+}
+
+TEST(KernelIsa, RateLawSameBitsOnEveryIsa) {
+  const std::size_t n = 77;
+  std::vector<double> I(n), x(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    I[i] = i % 7 == 0 ? 0.0 : std::pow(10.0, -6.0 + 6.5 * std::fmod(0.618034 * i, 1.0));
+    x[i] = std::sin(0.37 * i * i);
+  }
+  x[1] = -1.0;
+  x[2] = 1.0;
+  x[3] = std::nextafter(-1.0, 0.0);
+  x[4] = std::nextafter(1.0, 0.0);
+  int compared = 0;
+  for (const RheologyModel& m : models()) {
+    std::vector<lc::RheologyPoint> ref(n), out(n);
+    m.evaluate_n(n, I.data(), x.data(), ref.data(), KernelIsa::baseline);
+    for (KernelIsa isa : kAll) {
+      if (isa == KernelIsa::baseline || !lc::kernel_isa_supported(isa)) continue;
+      m.evaluate_n(n, I.data(), x.data(), out.data(), isa);
+      for (std::size_t i = 0; i < n; ++i) {
+        EXPECT_EQ(std::memcmp(&out[i], &ref[i], sizeof(lc::RheologyPoint)), 0)
+            << lc::to_string(isa) << " point " << i;
+      }
+      ++compared;
+    }
+  }
+  if (compared == 0) GTEST_SKIP() << "only the baseline instruction set is supported here";
+}
