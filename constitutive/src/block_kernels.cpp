@@ -13,6 +13,8 @@
 // instruction set and as the scalar code), -fno-math-errno (sqrt becomes one instruction) and
 // -fno-trapping-math (lets the compiler if-convert); see constitutive/CMakeLists.txt.
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 
@@ -76,15 +78,14 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
     const double j2n = DeviatorAndJ2(s);
     const double rn = std::sqrt(j2n);
     const double rr = rn > kIsotropicTolerance ? rn : 1.0;
-    const double jj = rn > kIsotropicTolerance ? j2n : 1.0;
     const double det = s[0] * (s[1] * s[2] - s[5] * s[5]) - s[3] * (s[3] * s[2] - s[5] * s[4]) +
                        s[4] * (s[3] * s[5] - s[1] * s[4]);
     const double gen =
         flag(pj > 0.0) * flag(pj <= kMaxFinite) * flag(mx > 1e-290) * flag(rn > kIsotropicTolerance);
     const double e = mx * rn;
-    const double j3n = det / (jj * rr);
-    const double x = std::clamp(1.5 * kSqrt3 * j3n, -1.0, 1.0);
     const double irn = 1.0 / rr;
+    const double j3n = det * (irn * irn * irn);  // det / J2^(3/2)
+    const double x = std::clamp(1.5 * kSqrt3 * j3n, -1.0, 1.0);
     for (int q = 0; q < 6; ++q) st->n[q][j] = s[q] * irn;
     const double Iraw = e * dg * std::sqrt(rho / (gen != 0.0 ? pj : 1.0));
     const double Ij = Iraw <= imax ? Iraw : imax;  // documented cut-off (P -> 0); NaN too
@@ -101,6 +102,79 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
 }
 
 // ---- separable rate laws ---------------------------------------------------------------
+
+// x^a for x >= 0 and a > 0 as exp(a log x) (the form of kernels::power_law_mu), in operations
+// that vectorise: libm's pow is a scalar call of ~20 ns per point. log: x = 2^k m with m in
+// [sqrt(1/2), sqrt2), log m = 2 atanh(s), s = (m - 1)/(m + 1), |s| <= 0.172, by its series to
+// s^23; exp: y = n ln2 + r, |r| <= ln2/2 (Cody-Waite split of ln2), e^r by its Taylor series to
+// r^13, times 2^n built in the exponent bits. Relative error about 3 ulp of log x, i.e.
+// ~a |log x| 1e-16 in x^a (the same as exp(a * std::log(x)) in double). Results below
+// 2^-1021 are flushed to 0 (an inertial-number term of 1e-307 is nothing); x = +inf or a result
+// above DBL_MAX give +inf.
+LODE_ALWAYS_INLINE double log_positive(double x) {  // x > 0, finite
+  const double kSqrt2 = 1.4142135623730951;
+  const bool tiny = x < 0x1p-1022;  // subnormal: scale into the normal range first
+  const double xs = tiny ? x * 0x1p64 : x;
+  const std::uint64_t b = std::bit_cast<std::uint64_t>(xs);
+  // exponent field as a double, exactly: 2^52 + e has e in its low mantissa bits
+  const double e = std::bit_cast<double>((b >> 52) | 0x4330000000000000ull) - 0x1p52;
+  double m = std::bit_cast<double>((b & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull);
+  const bool big = m > kSqrt2;
+  m = big ? 0.5 * m : m;
+  const double k = e - (tiny ? 1087.0 : 1023.0) + (big ? 1.0 : 0.0);
+  const double f = m - 1.0;  // exact (Sterbenz)
+  const double s = f / (2.0 + f);
+  const double z = s * s;
+  // 2 atanh(s) / (2 s) = sum z^j / (2j + 1), j = 0..11
+  double p = 1.0 / 23.0;
+  p = p * z + 1.0 / 21.0;
+  p = p * z + 1.0 / 19.0;
+  p = p * z + 1.0 / 17.0;
+  p = p * z + 1.0 / 15.0;
+  p = p * z + 1.0 / 13.0;
+  p = p * z + 1.0 / 11.0;
+  p = p * z + 1.0 / 9.0;
+  p = p * z + 1.0 / 7.0;
+  p = p * z + 1.0 / 5.0;
+  p = p * z + 1.0 / 3.0;
+  const double log_m = 2.0 * s + 2.0 * s * (z * p);
+  const double ln2_hi = 0x1.62e42fee00000p-1, ln2_lo = 0x1.a39ef35793c76p-33;
+  return k * ln2_hi + (k * ln2_lo + log_m);
+}
+
+LODE_ALWAYS_INLINE double exp_bounded(double y) {  // e^y; 0 below 2^-1021, +inf above DBL_MAX
+  const double yc = y < -708.0 ? -708.0 : (y > 709.0 ? 709.0 : y);
+  const double shifter = 0x1.8p52;  // adding it rounds to an integer in the low bits
+  const double t = yc * 1.4426950408889634 + shifter;
+  const double n = t - shifter;
+  const double ln2_hi = 0x1.62e42fee00000p-1, ln2_lo = 0x1.a39ef35793c76p-33;
+  const double r = (yc - n * ln2_hi) - n * ln2_lo;  // n ln2_hi exact: ln2_hi has 32 bits
+  double p = 1.0 / 6227020800.0;  // 1/13!
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  // 2^n: (n + 1023) << 52, with n read off the low bits of t (n in [-1022, 1023])
+  const std::uint64_t tb = std::bit_cast<std::uint64_t>(t);
+  const double scale = std::bit_cast<double>((tb - 0x4338000000000000ull + 1023ull) << 52);
+  const double v = p * scale;
+  return y < -708.0 ? 0.0 : (y > 709.0 ? std::numeric_limits<double>::infinity() : v);
+}
+
+LODE_ALWAYS_INLINE double pow_positive(double x, double a) {  // x >= 0, a > 0
+  const double inf = std::numeric_limits<double>::infinity();
+  const double v = exp_bounded(a * log_positive(x > 0.0 && x < inf ? x : 1.0));
+  return x > 0.0 ? (x < inf ? v : inf) : 0.0;
+}
 
 // M = mu_c + A I^alpha and nu = I dM/dI = alpha A I^alpha at I >= 0.
 LODE_ALWAYS_INLINE void power_body(const PowerLaw& l, std::size_t m,
@@ -125,15 +199,10 @@ LODE_ALWAYS_INLINE void power_body(const PowerLaw& l, std::size_t m,
       nu[i] = t;
     }
   } else {
-    for (std::size_t i = 0; i < m; ++i) {  // libm pow: scalar
-      if (I[i] > 0.0) {
-        const double t = A * std::pow(I[i], alpha);
-        M[i] = mc + t;
-        nu[i] = alpha * t;
-      } else {
-        M[i] = mc;
-        nu[i] = 0.0;
-      }
+    for (std::size_t i = 0; i < m; ++i) {
+      const double t = A * pow_positive(I[i], alpha);  // I = 0 gives t = 0
+      M[i] = mc + t;
+      nu[i] = alpha * t;
     }
   }
 }
@@ -152,8 +221,9 @@ LODE_ALWAYS_INLINE void phi_envelope_body(std::size_t m, const double* LODE_REST
                                           double* LODE_RESTRICT dmu_dm) {
   for (std::size_t i = 0; i < m; ++i) {
     const double Mi = M[i];
-    const double s_raw = k::sin_phi_from_mu_txc(Mi);
-    const double ds_raw = 6.0 * kSqrt3 / ((2.0 * kSqrt3 + Mi) * (2.0 * kSqrt3 + Mi));
+    const double id = 1.0 / (2.0 * kSqrt3 + Mi);
+    const double s_raw = 3.0 * Mi * id;  // sin phi = 3 M / (2 sqrt3 + M)
+    const double ds_raw = 6.0 * kSqrt3 * (id * id);
     const bool cap = s_raw > kMaxSinPhi;
     const double si = cap ? kMaxSinPhi : s_raw;
     const double ds_dM = cap ? 0.0 : ds_raw;
@@ -161,26 +231,31 @@ LODE_ALWAYS_INLINE void phi_envelope_body(std::size_t m, const double* LODE_REST
     if constexpr (Kind == EnvelopeKind::mn) {
       const double q = 3.0 + si * si;
       const double rq = std::sqrt(q);
-      const double q15 = q * rq;
-      K = kSqrt3 * si / rq;
-      dK = 3.0 * kSqrt3 / q15;
-      beta = si * (9.0 - si * si) / q15;
-      dbeta = 27.0 * (1.0 - si * si) / (q15 * q);
+      const double iq = 1.0 / q;
+      const double iq15 = rq * (iq * iq);  // q^(-3/2)
+      K = kSqrt3 * si * (rq * iq);
+      dK = 3.0 * kSqrt3 * iq15;
+      beta = si * (9.0 - si * si) * iq15;
+      dbeta = 27.0 * (1.0 - si * si) * (iq15 * iq);
     } else {  // ld
       const double r = std::sqrt(9.0 - 7.0 * si);
       const double q = 3.0 - si;
-      const double q15 = q * std::sqrt(q);
-      beta = 2.0 * si * r / q15;
-      dbeta = 2.0 * r / q15 + 2.0 * si * (-3.5 / (r * q15) + 1.5 * r / (q15 * q));
+      const double rq = std::sqrt(q);
+      const double ir = 1.0 / (r * q);  // one division for 1/r and 1/q
+      const double iq = r * ir, irr = q * ir;
+      const double iq15 = rq * (iq * iq);  // q^(-3/2)
+      beta = 2.0 * si * r * iq15;
+      dbeta = 2.0 * r * iq15 + 2.0 * si * (-3.5 * irr * iq15 + 1.5 * r * (iq15 * iq));
       K = 0.5 * kSqrt3 * beta;
       dK = 0.5 * kSqrt3 * dbeta;
     }
     const double xi = x[i];
     const double c = k::cos_third_acos(beta * xi);
     const double w = c * (4.0 * c * c - 1.0);
-    const double ev_mu = K / c;
-    const double ev_dx = -(beta * ev_mu / 3.0) / w;
-    const double ev_ds = dK / c - K * dbeta * xi / (3.0 * c * w);
+    const double ic = 1.0 / (c * w), iw = c * ic;  // 1/w; 1/c = w ic
+    const double ev_mu = K * (w * ic);
+    const double ev_dx = -(beta * ev_mu * kOneThird) * iw;
+    const double ev_ds = dK * (w * ic) - K * dbeta * xi * kOneThird * ic;
     const double dM = ev_ds * ds_dM;
     mu[i] = ev_mu;
     i_dmu_di[i] = dM * nuM[i];
@@ -204,8 +279,9 @@ LODE_ALWAYS_INLINE void ww_envelope_body(std::size_t m, const double* LODE_RESTR
   for (std::size_t i = 0; i < m; ++i) {
     const double mc = Mc[i], xi = x[i];
     const double c = k::ww_c_from_x(xi);
-    const double psi_raw = Me[i] / mc;
-    const double npsi_raw = (ne[i] * mc - Me[i] * nc[i]) / (mc * mc);
+    const double imc = 1.0 / mc;
+    const double psi_raw = Me[i] * imc;
+    const double npsi_raw = (ne[i] * mc - Me[i] * nc[i]) * (imc * imc);
     const bool clamped = psi_raw <= 0.5 || psi_raw >= 1.0;
     const double p = clamped ? std::clamp(psi_raw, 0.5, 1.0) : psi_raw;
     const double pd = clamped ? 0.0 : npsi_raw;
@@ -217,20 +293,36 @@ LODE_ALWAYS_INLINE void ww_envelope_body(std::size_t m, const double* LODE_RESTR
     const double r = c4 * a1 + a3, rd = c4 * a1d + a3d;
     const bool rpos = r > 0.0;
     const double sr = rpos ? std::sqrt(rpos ? r : 1.0) : 0.0;
-    const double srd = (rpos && rd != 0.0) ? rd / (2.0 * (rpos ? sr : 1.0)) : 0.0;
+    const double sr1 = rpos ? sr : 1.0;
     const double num = c4 * a1 + a2 * a2, numd = c4 * a1d + (a2d * a2 + a2 * a2d);
-    const double den = c2 * a1 + a2 * sr, dend = c2 * a1d + (a2d * sr + a2 * srd);
-    const double g = num / den, gd = (numd - g * dend) / den;
-    const double mv = mc / g;
+    // den needs sqrt(R) only, so one division gives 1/sqrt(R), 1/den and 1/Gamma = den/num:
+    // inv = 1/(num den sr1) (num, den and sr1 are positive and O(1) for Psi in [1/2, 1]).
+    const double srd_num = (rpos && rd != 0.0) ? 0.5 * rd : 0.0;  // srd = srd_num / sr1
+    const double den = c2 * a1 + a2 * sr;
+    const double inv = 1.0 / (num * den * sr1);
+    const double isr = (num * den) * inv;
+    const double srd = srd_num * isr;
+    const double dend = c2 * a1d + (a2d * sr + a2 * srd);
+    const double iden = (num * sr1) * inv;
+    const double g = num * iden, gd = (numd - g * dend) * iden;
+    const double ig = den * ((den * sr1) * inv);  // den / num
+    const double mv = mc * ig;
     mu[i] = mv;
-    i_dmu_di[i] = (nc[i] - mv * gd) / g;
-    // dGamma/dc (kernels::ww_dgamma_dc, same expressions).
-    const double a2_dsr = sr > 0.0 ? 4.0 * c * a1 * a2 / (sr > 0.0 ? sr : 1.0) : 0.0;
-    const double dgdc = ((8.0 * c) * a1 * den - num * (2.0 * a1 + a2_dsr)) / (den * den);
-    const double inner = -(mc / (g * g)) * dgdc / (3.0 * (4.0 * c * c - 1.0));
-    const double txe = k::ww_dmu_dx_txe(mc, p);
-    const double txc = k::ww_dmu_dx_txc(mc, p);
-    dmu_dx[i] = 1.0 - xi < k::kWwEndBand ? txe : (1.0 + xi < k::kWwEndBand ? txc : inner);
+    i_dmu_di[i] = (nc[i] - mv * gd) * ig;
+    // dmu/dx = -(mu_TXC / Gamma^2) dGamma/dc / (3 (4c^2 - 1)) (kernels::ww_dgamma_dc); its
+    // limits at the meridians are set below.
+    const double a2_dsr = sr > 0.0 ? 4.0 * c * a1 * a2 * isr : 0.0;
+    const double dgdc = ((8.0 * c) * a1 * den - num * (2.0 * a1 + a2_dsr)) * (iden * iden);
+    dmu_dx[i] = -(mv * ig) * dgdc / (3.0 * (c4 - 1.0));
+  }
+  // Within kWwEndBand of TXE/TXC the closed-form limits (note §3.6): rare, so not vectorised.
+  for (std::size_t i = 0; i < m; ++i) {
+    const double xi = x[i];
+    if (1.0 - xi < k::kWwEndBand || 1.0 + xi < k::kWwEndBand) {
+      const double mc = Mc[i];
+      const double p = std::clamp(Me[i] * (1.0 / mc), 0.5, 1.0);  // as in the loop above
+      dmu_dx[i] = 1.0 - xi < k::kWwEndBand ? k::ww_dmu_dx_txe(mc, p) : k::ww_dmu_dx_txc(mc, p);
+    }
   }
 }
 
@@ -280,7 +372,7 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
 
 // Reg: 0 none, 1 sqrt_sum (vectorised; e >= 1e150 is left to the scalar path), 2 any, through
 // regularisation_factor (scalar: papanastasiou needs expm1/exp).
-template <int Reg>
+template <int W, int Reg>
 LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
                                     BlockState* LODE_RESTRICT st, double* LODE_RESTRICT T,
                                     double* LODE_RESTRICT C, double* LODE_RESTRICT dTdP) {
@@ -308,7 +400,7 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
       fast = flag(e < 1e150);  // sqrt(e^2 + er^2) would overflow: hypot in the scalar path
       const double h = std::sqrt(e * e + er * er);
       f = 1.0 / h;
-      eff = -(e / h) * (e / h);
+      eff = -(e * f) * (e * f);
     } else {
       f = fr[j];
       eff = effr[j];
@@ -332,7 +424,7 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
     n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
     n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
     n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
-    const double t3 = (n2[0] + n2[1] + n2[2]) / 3.0;
+    const double t3 = (n2[0] + n2[1] + n2[2]) * kOneThird;
     const double cq = 1.5 * kSqrt3 * dmx;
     const double j3n = st->j3n[j];
     const double pf = P * f;
@@ -360,27 +452,28 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
         a6[q] = pn[q][j];
         b6[q] = g[q][j];
       }
-      write_tangent(a6, b6, pmu[j], C + 81 * j);
+      write_tangent<W>(a6, b6, pmu[j], C + 81 * j);
     }
   }
 }
 
+template <int W>
 LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::size_t m,
                                              BlockState* st, double* T, double* C,
                                              double* dTdP) {
   switch (o.regularisation) {
     case Regularisation::none:
-      finish_body<0>(o, m, st, T, C, dTdP);
+      finish_body<W, 0>(o, m, st, T, C, dTdP);
       return;
     case Regularisation::sqrt_sum:
       if (o.reference_rate < 1e150) {
-        finish_body<1>(o, m, st, T, C, dTdP);
+        finish_body<W, 1>(o, m, st, T, C, dTdP);
       } else {
-        finish_body<2>(o, m, st, T, C, dTdP);
+        finish_body<W, 2>(o, m, st, T, C, dTdP);
       }
       return;
     case Regularisation::papanastasiou:
-      finish_body<2>(o, m, st, T, C, dTdP);
+      finish_body<W, 2>(o, m, st, T, C, dTdP);
       return;
   }
 }
@@ -396,7 +489,7 @@ LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::siz
 #define LODE_FINISH_ARGS \
   (const TensorialOptions& o, std::size_t m, BlockState* st, double* T, double* C, double* dTdP)
 
-#define LODE_DEFINE_KERNELS(suffix, attr)                                   \
+#define LODE_DEFINE_KERNELS(suffix, attr, W)                                 \
   attr void invariants_##suffix LODE_INVARIANTS_ARGS {                      \
     invariants_body(o, m, rate, pressure, st);                              \
   }                                                                         \
@@ -404,13 +497,13 @@ LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::siz
     separable_body(rh, n, I, x, mu, nu, dx, dm);                            \
   }                                                                         \
   attr void finish_##suffix LODE_FINISH_ARGS {                              \
-    finish_dispatch_body(o, m, st, T, C, dTdP);                             \
+    finish_dispatch_body<W>(o, m, st, T, C, dTdP);                           \
   }
 
-LODE_DEFINE_KERNELS(baseline, )
+LODE_DEFINE_KERNELS(baseline, , 2)
 #ifdef LODE_X86_KERNELS
-LODE_DEFINE_KERNELS(avx2, LODE_TARGET_AVX2)
-LODE_DEFINE_KERNELS(avx512, LODE_TARGET_AVX512)
+LODE_DEFINE_KERNELS(avx2, LODE_TARGET_AVX2, 4)
+LODE_DEFINE_KERNELS(avx512, LODE_TARGET_AVX512, 8)
 #endif
 
 }  // namespace

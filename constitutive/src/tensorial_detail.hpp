@@ -23,9 +23,13 @@
 
 namespace lode::constitutive::detail {
 
+// Divisions cost 10-20x a multiplication and do not pipeline: the kernels multiply by
+// reciprocals wherever a quotient is reused, and by this constant instead of dividing by 3.
+inline constexpr double kOneThird = 1.0 / 3.0;
+
 // s (6 components xx yy zz xy xz yz) <- dev(s); returns J2 = s:s/2 of the deviator.
 inline double DeviatorAndJ2(double s[6]) {
-  const double t3 = (s[0] + s[1] + s[2]) / 3.0;
+  const double t3 = (s[0] + s[1] + s[2]) * kOneThird;
   s[0] -= t3;
   s[1] -= t3;
   s[2] -= t3;
@@ -49,7 +53,7 @@ inline void TangentDirection(const double n[6], double nu, double mu, double eff
   n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
   n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
   n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
-  const double t3 = (n2[0] + n2[1] + n2[2]) / 3.0;
+  const double t3 = (n2[0] + n2[1] + n2[2]) * kOneThird;
   const double cq = 1.5 * kSqrt3 * dmu_dx;
   for (int k = 0; k < 6; ++k) {
     const double q = (k < 3 ? n2[k] - t3 : n2[k]) - 1.5 * j3n * n[k];
@@ -70,7 +74,7 @@ inline void regularisation_factor(const TensorialOptions& o, double e, double* f
       // sqrt(e^2 + er^2) without overflow for huge rates (hypot is slow)
       const double h = (e < 1e150 && er < 1e150) ? std::sqrt(e * e + er * er) : std::hypot(e, er);
       *f = 1.0 / h;
-      *ef_over_f = -(e / h) * (e / h);
+      *ef_over_f = -(e * *f) * (e * *f);
       return;
     }
     case Regularisation::papanastasiou: {
@@ -100,66 +104,111 @@ inline void write_sym(const double* s6, double diag_shift, double scale, double*
   }
 }
 
-// Pairs of doubles (GCC/Clang vector extension: one SSE2 register on x86-64, plain scalar
-// code elsewhere); the 81 tangent entries are the bulk of the per-point stores. V2u is the
-// same vector with 8-byte alignment and may_alias, for unaligned stores into the row-major
-// double output (as GCC's own _mm_storeu_pd does).
-using V2 = double __attribute__((vector_size(16)));
-using V2u = double __attribute__((vector_size(16), aligned(8), may_alias));
+// Vectors of W doubles (GCC/Clang vector extension; W = 2 is one SSE2 register on x86-64,
+// W = 4 one AVX register, W = 8 one AVX-512 register, plain scalar code where the target has
+// none). The 81 tangent entries are the bulk of the per-point stores.
+template <int W>
+struct DoubleVec;
+template <>
+struct DoubleVec<2> {
+  using type = double __attribute__((vector_size(16)));
+};
+template <>
+struct DoubleVec<4> {
+  using type = double __attribute__((vector_size(32)));
+};
+template <>
+struct DoubleVec<8> {
+  using type = double __attribute__((vector_size(64)));
+  using index = long long __attribute__((vector_size(64)));
+};
 
-// Entries 2Q, 2Q+1 of one row of C = a (x) b + c I_dev: a b_kl, then + h at kl = ij and at
-// kl = ji, then - t at k = l when i = j (h = c/2, t = c/3), in this order (the order of the
-// reference scalar loop, so the bits do not depend on the vectorisation).
-template <int I, int J, int Q>
-inline V2 tangent_pair(double a, V2 b, double h, double t) {
-  constexpr int p1 = 3 * I + J, p2 = 3 * J + I;
-  V2 r = a * b;
-  if constexpr (p1 / 2 == Q) r += V2{p1 == 2 * Q ? h : 0.0, p1 == 2 * Q ? 0.0 : h};
-  if constexpr (p2 / 2 == Q) r += V2{p2 == 2 * Q ? h : 0.0, p2 == 2 * Q ? 0.0 : h};
-  if constexpr (I == J && (Q == 0 || Q == 2)) r -= V2{t, 0.0};  // entries 0 and 4 (k = l)
-  return r;
+// I_dev of the tangent, flattened like C: K[9 (3i+j) + 3k+l] = (d_ik d_jl + d_il d_jk)/2 -
+// d_ij d_kl/3.
+struct IdevTable {
+  double k[88];  // 81 entries, then zero padding (whole vectors of 8)
+};
+constexpr IdevTable make_idev_table() {
+  IdevTable t{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l) {
+          const double v = 0.5 * ((i == k && j == l ? 1.0 : 0.0) + (i == l && j == k ? 1.0 : 0.0)) -
+                           (i == j && k == l ? 1.0 / 3.0 : 0.0);
+          t.k[9 * (3 * i + j) + 3 * k + l] = v;
+        }
+  return t;
 }
+inline constexpr IdevTable kIdev = make_idev_table();
 
-// One row pair of C (rows 3i+j and 3j+i are equal by the minor symmetry, so each of the 6
-// distinct rows is computed once and stored once or twice).
-template <int I, int J>
-inline void tangent_row(double a, const V2* b2, double b8, double h, double t, double* Cp) {
-  const V2 r0 = tangent_pair<I, J, 0>(a, b2[0], h, t);
-  const V2 r1 = tangent_pair<I, J, 1>(a, b2[1], h, t);
-  const V2 r2 = tangent_pair<I, J, 2>(a, b2[2], h, t);
-  const V2 r3 = tangent_pair<I, J, 3>(a, b2[3], h, t);
-  double r8 = a * b8;
-  if constexpr (I == 2 && J == 2) r8 += h;
-  if constexpr (I == 2 && J == 2) r8 += h;
-  if constexpr (I == J) r8 -= t;
-  double* row = Cp + 9 * (3 * I + J);
-  *reinterpret_cast<V2u*>(row) = r0;
-  *reinterpret_cast<V2u*>(row + 2) = r1;
-  *reinterpret_cast<V2u*>(row + 4) = r2;
-  *reinterpret_cast<V2u*>(row + 6) = r3;
-  row[8] = r8;
-  if constexpr (I != J) {
-    double* row2 = Cp + 9 * (3 * J + I);
-    *reinterpret_cast<V2u*>(row2) = r0;
-    *reinterpret_cast<V2u*>(row2 + 2) = r1;
-    *reinterpret_cast<V2u*>(row2 + 4) = r2;
-    *reinterpret_cast<V2u*>(row2 + 6) = r3;
-    row2[8] = r8;
+// C = a (x) b + c I_dev for symmetric a, b given as 6 components (9x9 row-major, see
+// tensorial.hpp), with vectors of W doubles. Every entry is (a_ij b_kl) + (c K_ijkl), the same
+// two roundings for every entry and every W, so the bits do not depend on W.
+//   W = 2, 4: row by row (rows 3i+j and 3j+i are equal: 6 distinct rows, stored 9 times).
+//   W = 8: the 81 entries as 10 whole vectors and one scalar; a_ij and b_kl of each lane are
+//   picked out of the 9 components of a and b by one two-register permute each.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+// GCC 12 reports the vector literals below as maybe uninitialised (a false positive).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+template <int W = 2>
+inline __attribute__((always_inline)) void write_tangent(const double* a6, const double* b6,
+                                                         double c, double* Cp) {
+  using V = typename DoubleVec<W>::type;
+  // a and b as 9 components (3i+j), built in registers (a round trip through memory would
+  // stall on store forwarding).
+  const double a0 = a6[0], a1 = a6[1], a2 = a6[2], a3 = a6[3], a4 = a6[4], a5 = a6[5];
+  const double b0 = b6[0], b1 = b6[1], b2 = b6[2], b3 = b6[3], b4 = b6[4], b5 = b6[5];
+  if constexpr (W == 8) {
+    using X = typename DoubleVec<8>::index;
+    const V alo = {a0, a3, a4, a3, a1, a5, a4, a5}, ahi = {a2, 0, 0, 0, 0, 0, 0, 0};
+    const V blo = {b0, b3, b4, b3, b1, b5, b4, b5}, bhi = {b2, 0, 0, 0, 0, 0, 0, 0};
+    for (int q = 0; q < 10; ++q) {
+      X ia, ib;
+      for (int l = 0; l < 8; ++l) {
+        ia[l] = (8 * q + l) / 9;
+        ib[l] = (8 * q + l) % 9;
+      }
+      V kv;
+      __builtin_memcpy(&kv, kIdev.k + 8 * q, sizeof(V));
+      const V r = __builtin_shuffle(alo, ahi, ia) * __builtin_shuffle(blo, bhi, ib) + c * kv;
+      __builtin_memcpy(Cp + 8 * q, &r, sizeof(V));
+    }
+    Cp[80] = a2 * b2 + c * kIdev.k[80];
+  } else {
+    V bq[8 / W] = {};
+    if constexpr (W == 4) {
+      bq[0] = V{b0, b3, b4, b3};
+      bq[1] = V{b1, b5, b4, b5};
+    } else {
+      bq[0] = V{b0, b3};
+      bq[1] = V{b4, b3};
+      bq[2] = V{b1, b5};
+      bq[3] = V{b4, b5};
+    }
+    const double a9[6] = {a0, a1, a2, a3, a4, a5};
+    constexpr int rows[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+    for (int ri = 0; ri < 6; ++ri) {
+      const int r1 = 3 * rows[ri][0] + rows[ri][1], r2 = 3 * rows[ri][1] + rows[ri][0];
+      const double a = a9[ri];
+      for (int q = 0; q < 8 / W; ++q) {
+        V kv;
+        __builtin_memcpy(&kv, kIdev.k + 9 * r1 + W * q, sizeof(V));
+        const V r = a * bq[q] + c * kv;
+        __builtin_memcpy(Cp + 9 * r1 + W * q, &r, sizeof(V));
+        if (r2 != r1) __builtin_memcpy(Cp + 9 * r2 + W * q, &r, sizeof(V));
+      }
+      const double r8 = a * b2 + c * kIdev.k[9 * r1 + 8];
+      Cp[9 * r1 + 8] = r8;
+      if (r2 != r1) Cp[9 * r2 + 8] = r8;
+    }
   }
 }
-
-// C = a (x) b + c I_dev for symmetric a, b given as 6 components (9x9 row-major, see header).
-inline void write_tangent(const double* a6, const double* b6, double c, double* Cp) {
-  const V2 b2[4] = {{b6[0], b6[3]}, {b6[4], b6[3]}, {b6[1], b6[5]}, {b6[4], b6[5]}};
-  const double b8 = b6[2];
-  const double h = 0.5 * c, t = c / 3.0;
-  tangent_row<0, 0>(a6[0], b2, b8, h, t, Cp);
-  tangent_row<1, 1>(a6[1], b2, b8, h, t, Cp);
-  tangent_row<2, 2>(a6[2], b2, b8, h, t, Cp);
-  tangent_row<0, 1>(a6[3], b2, b8, h, t, Cp);
-  tangent_row<0, 2>(a6[4], b2, b8, h, t, Cp);
-  tangent_row<1, 2>(a6[5], b2, b8, h, t, Cp);
-}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 // ---- blocked kernels -------------------------------------------------------------------
 
