@@ -24,7 +24,7 @@ add_library(lode::constitutive ALIAS lode_constitutive)
 # are never used by lode).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(src/block_kernels.cpp PROPERTIES
-    COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
+    COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math;-fno-tree-loop-distribute-patterns")
 endif()
 add_dependencies(lode_constitutive lode_version_file)
 set_target_properties(lode_constitutive PROPERTIES EXPORT_NAME constitutive OUTPUT_NAME lode_constitutive)

@@ -49,14 +49,15 @@ LODE_ALWAYS_INLINE double flag(bool c) {
 
 // ---- invariants and I (the scalar prepare_point's arithmetic, as in evaluate_block) -----
 
+template <std::size_t N>
 LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m,
                                         const double* LODE_RESTRICT rate,
                                         const double* LODE_RESTRICT pres,
-                                        BlockState* LODE_RESTRICT st) {
+                                        BlockStateN<N>* LODE_RESTRICT st) {
   const double dg = o.grain_diameter, rho = o.grain_density, imax = o.max_inertial_number;
   // sym(D) as 6 components per point, transposed to one array per component (the compiler
   // does not vectorise stride-9 loads).
-  double sd[6][kBlock];
+  double sd[6][N];
   for (std::size_t j = 0; j < m; ++j) {
     const double* D = rate + 9 * j;
     sd[0][j] = D[0];
@@ -326,6 +327,7 @@ LODE_ALWAYS_INLINE void ww_envelope_body(std::size_t m, const double* LODE_RESTR
   }
 }
 
+template <std::size_t N>
 LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
                                        const double* LODE_RESTRICT I_all,
                                        const double* LODE_RESTRICT x_all,
@@ -334,11 +336,11 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
                                        double* LODE_RESTRICT dx_all,
                                        double* LODE_RESTRICT dm_all) {
   const EnvelopeKind kind = rh.envelope_kind();
-  for (std::size_t b = 0; b < n; b += kBlock) {
-    const std::size_t m = std::min(kBlock, n - b);
+  for (std::size_t b = 0; b < n; b += N) {
+    const std::size_t m = std::min(N, n - b);
     const double* I = I_all + b;
     const double* x = x_all + b;
-    double M[kBlock], nuM[kBlock], dm_local[kBlock];
+    double M[N], nuM[N], dm_local[N];
     double* dm = dm_all ? dm_all + b : dm_local;
     power_body(rh.txc_law(), m, I, M, nuM);
     switch (kind) {
@@ -357,7 +359,7 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
         phi_envelope_body<EnvelopeKind::ld>(m, x, M, nuM, mu_all + b, nu_all + b, dx_all + b, dm);
         break;
       case EnvelopeKind::ww: {
-        double Me[kBlock], ne[kBlock];
+        double Me[N], ne[N];
         power_body(rh.txe_law(), m, I, Me, ne);
         ww_envelope_body(m, x, M, nuM, Me, ne, mu_all + b, nu_all + b, dx_all + b);
         break;
@@ -372,13 +374,12 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
 
 // Reg: 0 none, 1 sqrt_sum (vectorised; e >= 1e150 is left to the scalar path), 2 any, through
 // regularisation_factor (scalar: papanastasiou needs expm1/exp).
-template <int W, int Reg>
+template <int W, int Reg, bool WantC, std::size_t N>
 LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
-                                    BlockState* LODE_RESTRICT st, double* LODE_RESTRICT T,
+                                    BlockStateN<N>* LODE_RESTRICT st, double* LODE_RESTRICT T,
                                     double* LODE_RESTRICT C, double* LODE_RESTRICT dTdP) {
   const double er = o.reference_rate;
-  const bool want_c = C != nullptr;
-  double fr[kBlock], effr[kBlock];
+  double fr[N], effr[N];
   if constexpr (Reg == 2) {
     for (std::size_t j = 0; j < m; ++j) {
       if (st->generic[j] != 0.0) {
@@ -388,7 +389,7 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
       }
     }
   }
-  double sm[kBlock], dtc[kBlock], pmu[kBlock], pn[6][kBlock], g[6][kBlock];
+  double sm[N], dtc[N], pmu[N], pn[6][N], g[6][N];
   for (std::size_t j = 0; j < m; ++j) {
     const double e = st->e[j], P = st->P[j], mu = st->mu[j];
     double f, eff;
@@ -410,34 +411,36 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
     double ok = st->generic[j] * fast * flag(std::isfinite(2.0 * (P + s_mag)));
     sm[j] = s_mag;
     dtc[j] = e * f * (mu - 0.5 * nu);
-    // Tangent C = P f [ n (x) g + mu I_dev ] (TangentDirection, with a select for its
-    // subgradient case).
-    double n[6];
-    for (int q = 0; q < 6; ++q) n[q] = st->n[q][j];
-    const double cn = 0.5 * nu + 0.5 * mu * eff;
-    const double dmx = st->dmu_dx[j];
-    const double lode_term = flag(std::isfinite(dmx)) * flag(dmx != 0.0);
-    double n2[6];
-    n2[0] = n[0] * n[0] + n[3] * n[3] + n[4] * n[4];
-    n2[1] = n[3] * n[3] + n[1] * n[1] + n[5] * n[5];
-    n2[2] = n[4] * n[4] + n[5] * n[5] + n[2] * n[2];
-    n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
-    n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
-    n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
-    const double t3 = (n2[0] + n2[1] + n2[2]) * kOneThird;
-    const double cq = 1.5 * kSqrt3 * dmx;
-    const double j3n = st->j3n[j];
-    const double pf = P * f;
-    double gmax = 0.0;
-    for (int q = 0; q < 6; ++q) {
-      const double qq = (q < 3 ? n2[q] - t3 : n2[q]) - 1.5 * j3n * n[q];
-      const double gq = lode_term != 0.0 ? cn * n[q] + cq * qq : cn * n[q];
-      g[q][j] = gq;
-      pn[q][j] = pf * n[q];
-      gmax = std::max(gmax, std::abs(gq));
+    if constexpr (WantC) {
+      // Tangent C = P f [ n (x) g + mu I_dev ] (TangentDirection, with a select for its
+      // subgradient case).
+      double n[6];
+      for (int q = 0; q < 6; ++q) n[q] = st->n[q][j];
+      const double cn = 0.5 * nu + 0.5 * mu * eff;
+      const double dmx = st->dmu_dx[j];
+      const double lode_term = flag(std::isfinite(dmx)) * flag(dmx != 0.0);
+      double n2[6];
+      n2[0] = n[0] * n[0] + n[3] * n[3] + n[4] * n[4];
+      n2[1] = n[3] * n[3] + n[1] * n[1] + n[5] * n[5];
+      n2[2] = n[4] * n[4] + n[5] * n[5] + n[2] * n[2];
+      n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
+      n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
+      n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
+      const double t3 = (n2[0] + n2[1] + n2[2]) * kOneThird;
+      const double cq = 1.5 * kSqrt3 * dmx;
+      const double j3n = st->j3n[j];
+      const double pf = P * f;
+      double gmax = 0.0;
+      for (int q = 0; q < 6; ++q) {
+        const double qq = (q < 3 ? n2[q] - t3 : n2[q]) - 1.5 * j3n * n[q];
+        const double gq = lode_term != 0.0 ? cn * n[q] + cq * qq : cn * n[q];
+        g[q][j] = gq;
+        pn[q][j] = pf * n[q];
+        gmax = std::max(gmax, std::abs(gq));
+      }
+      ok *= flag(std::isfinite(4.0 * pf * (gmax + mu)));
+      pmu[j] = pf * mu;
     }
-    if (want_c) ok *= flag(std::isfinite(4.0 * pf * (gmax + mu)));
-    pmu[j] = pf * mu;
     st->done[j] = ok;
   }
   for (std::size_t j = 0; j < m; ++j) {
@@ -446,7 +449,7 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
     for (int q = 0; q < 6; ++q) n[q] = st->n[q][j];
     write_sym(n, -st->P[j], sm[j], T + 9 * j);
     if (dTdP) write_sym(n, -1.0, dtc[j], dTdP + 9 * j);
-    if (want_c) {
+    if constexpr (WantC) {
       double a6[6], b6[6];
       for (int q = 0; q < 6; ++q) {
         a6[q] = pn[q][j];
@@ -457,23 +460,23 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
   }
 }
 
-template <int W>
+template <int W, std::size_t N>
 LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::size_t m,
-                                             BlockState* st, double* T, double* C,
+                                             BlockStateN<N>* st, double* T, double* C,
                                              double* dTdP) {
   switch (o.regularisation) {
     case Regularisation::none:
-      finish_body<W, 0>(o, m, st, T, C, dTdP);
+      C ? finish_body<W, 0, true, N>(o, m, st, T, C, dTdP) : finish_body<W, 0, false, N>(o, m, st, T, C, dTdP);
       return;
     case Regularisation::sqrt_sum:
       if (o.reference_rate < 1e150) {
-        finish_body<W, 1>(o, m, st, T, C, dTdP);
+        C ? finish_body<W, 1, true, N>(o, m, st, T, C, dTdP) : finish_body<W, 1, false, N>(o, m, st, T, C, dTdP);
       } else {
-        finish_body<W, 2>(o, m, st, T, C, dTdP);
+        C ? finish_body<W, 2, true, N>(o, m, st, T, C, dTdP) : finish_body<W, 2, false, N>(o, m, st, T, C, dTdP);
       }
       return;
     case Regularisation::papanastasiou:
-      finish_body<W, 2>(o, m, st, T, C, dTdP);
+      C ? finish_body<W, 2, true, N>(o, m, st, T, C, dTdP) : finish_body<W, 2, false, N>(o, m, st, T, C, dTdP);
       return;
   }
 }
@@ -491,19 +494,19 @@ LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::siz
 
 #define LODE_DEFINE_KERNELS(suffix, attr, W)                                 \
   attr void invariants_##suffix LODE_INVARIANTS_ARGS {                      \
-    invariants_body(o, m, rate, pressure, st);                              \
+    invariants_body<kBlock>(o, m, rate, pressure, st);                            \
   }                                                                         \
   attr void separable_##suffix LODE_SEPARABLE_ARGS {                        \
-    separable_body(rh, n, I, x, mu, nu, dx, dm);                            \
+    separable_body<kBlock>(rh, n, I, x, mu, nu, dx, dm);                          \
   }                                                                         \
   attr void finish_##suffix LODE_FINISH_ARGS {                              \
-    finish_dispatch_body<W>(o, m, st, T, C, dTdP);                           \
+    finish_dispatch_body<W, kBlock>(o, m, st, T, C, dTdP);                           \
   }
 
 LODE_DEFINE_KERNELS(baseline, , 2)
 #ifdef LODE_X86_KERNELS
 LODE_DEFINE_KERNELS(avx2, LODE_TARGET_AVX2, 4)
-LODE_DEFINE_KERNELS(avx512, LODE_TARGET_AVX512, 8)
+LODE_DEFINE_KERNELS(avx512, LODE_TARGET_AVX512, 4)  // 4-wide tangent rows: see write_tangent
 #endif
 
 }  // namespace
@@ -537,6 +540,23 @@ void block_finish(KernelIsa isa, const TensorialOptions& o, std::size_t m, Block
 #endif
   (void)isa;
   finish_baseline(o, m, st, T, C, dTdP);
+}
+
+void evaluate_point(const RheologyModel& rh, const TensorialOptions& o, const double* rate,
+                    double pressure, double* T, double* C, double* dTdP, PointSummary* out) {
+  BlockStateN<1> st{};  // (zeroed: a few stores, and no maybe-uninitialized paths for the compiler)
+  invariants_body<1>(o, 1, rate, &pressure, &st);
+  if (has_separable_envelope(rh)) {
+    double dm;
+    separable_body<1>(rh, 1, st.env_I, st.env_x, st.mu, st.i_dmu_di, st.dmu_dx, &dm);
+  } else {
+    const RheologyPoint rp = rh.evaluate(st.env_I[0], st.env_x[0]);
+    st.mu[0] = rp.mu;
+    st.i_dmu_di[0] = rp.I_dmu_dI;
+    st.dmu_dx[0] = rp.dmu_dx;
+  }
+  finish_dispatch_body<2, 1>(o, 1, &st, T, C, dTdP);
+  *out = PointSummary{st.e[0], st.I[0], st.x[0], st.mu[0], st.done[0] != 0.0};
 }
 
 }  // namespace lode::constitutive::detail

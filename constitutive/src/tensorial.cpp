@@ -303,6 +303,27 @@ PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, co
   return finish_point(rh, o, Dp, ps, rp, Tp, Cp, dTdPp, ex);
 }
 
+// Extras and status of the points the kernels finished; the others through evaluate_core.
+template <std::size_t N>
+void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const BlockStateN<N>& bs,
+                     std::size_t m, const double* rate, const double* pres, double* T, double* C,
+                     double* dTdP, Extra* ex, PointStatus* st) {
+  for (std::size_t j = 0; j < m; ++j) {
+    if (bs.done[j] != 0.0) {
+      Extra& e = ex[j];
+      e.shear_rate = bs.e[j];
+      e.inertial_number = bs.I[j];
+      e.x_rate = bs.x[j];
+      e.x_stress = bs.x[j];
+      e.mu = bs.mu[j];
+      st[j] = bs.e[j] <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
+    } else {
+      st[j] = evaluate_core(rh, o, rate + 9 * j, pres[j], T + 9 * j, C ? C + 81 * j : nullptr,
+                            dTdP ? dTdP + 9 * j : nullptr, &ex[j]);
+    }
+  }
+}
+
 // A block of up to kBlock points (the hot path of both APIs; evaluate() is a block of one, so
 // the two agree bit for bit). Generic points (finite, P > 0, d not isotropic, identity Lode
 // map, largest rate entry > 1e-290) go through the vectorised block kernels
@@ -320,6 +341,17 @@ void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIs
     }
     return;
   }
+  if (m == 1) {  // the single-point API: one straight-line function, the same bits
+    PointSummary one;
+    evaluate_point(rh, o, rate, pres[0], T, C, dTdP, &one);
+    if (one.done) {
+      ex[0] = Extra{one.I, one.x, one.x, one.mu, one.e};
+      st[0] = one.e <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
+    } else {
+      st[0] = evaluate_core(rh, o, rate, pres[0], T, C, dTdP, &ex[0]);
+    }
+    return;
+  }
   BlockState bs;
   block_invariants(isa, o, m, rate, pres, &bs);
   if (has_separable_envelope(rh)) {
@@ -334,20 +366,7 @@ void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIs
     }
   }
   block_finish(isa, o, m, &bs, T, C, dTdP);
-  for (std::size_t j = 0; j < m; ++j) {
-    if (bs.done[j] != 0.0) {
-      Extra& e = ex[j];
-      e.shear_rate = bs.e[j];
-      e.inertial_number = bs.I[j];
-      e.x_rate = bs.x[j];
-      e.x_stress = bs.x[j];
-      e.mu = bs.mu[j];
-      st[j] = bs.e[j] <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
-    } else {
-      st[j] = evaluate_core(rh, o, rate + 9 * j, pres[j], T + 9 * j, C ? C + 81 * j : nullptr,
-                            dTdP ? dTdP + 9 * j : nullptr, &ex[j]);
-    }
-  }
+  finish_statuses(rh, o, bs, m, rate, pres, T, C, dTdP, ex, st);
 }
 
 // Central-difference tangent over the six symmetric directions (quadratic Lode map).

@@ -105,8 +105,8 @@ inline void write_sym(const double* s6, double diag_shift, double scale, double*
 }
 
 // Vectors of W doubles (GCC/Clang vector extension; W = 2 is one SSE2 register on x86-64,
-// W = 4 one AVX register, W = 8 one AVX-512 register, plain scalar code where the target has
-// none). The 81 tangent entries are the bulk of the per-point stores.
+// W = 4 one AVX register, plain scalar code where the target has none). The 81 tangent
+// entries are the bulk of the per-point stores.
 template <int W>
 struct DoubleVec;
 template <>
@@ -117,37 +117,73 @@ template <>
 struct DoubleVec<4> {
   using type = double __attribute__((vector_size(32)));
 };
-template <>
-struct DoubleVec<8> {
-  using type = double __attribute__((vector_size(64)));
-  using index = long long __attribute__((vector_size(64)));
-};
 
-// I_dev of the tangent, flattened like C: K[9 (3i+j) + 3k+l] = (d_ik d_jl + d_il d_jk)/2 -
-// d_ij d_kl/3.
+// Minus I_dev of the tangent, flattened like C: N[9 (3i+j) + 3k+l] = d_ij d_kl/3 -
+// (d_ik d_jl + d_il d_jk)/2, and +0 (not -0) where I_dev is zero.
 struct IdevTable {
-  double k[88];  // 81 entries, then zero padding (whole vectors of 8)
+  double k[84];  // 81 entries, then zero padding (whole vectors of 4)
 };
-constexpr IdevTable make_idev_table() {
+constexpr IdevTable make_neg_idev_table() {
   IdevTable t{};
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k)
         for (int l = 0; l < 3; ++l) {
-          const double v = 0.5 * ((i == k && j == l ? 1.0 : 0.0) + (i == l && j == k ? 1.0 : 0.0)) -
-                           (i == j && k == l ? 1.0 / 3.0 : 0.0);
-          t.k[9 * (3 * i + j) + 3 * k + l] = v;
+          const double v = (i == j && k == l ? 1.0 / 3.0 : 0.0) -
+                           0.5 * ((i == k && j == l ? 1.0 : 0.0) + (i == l && j == k ? 1.0 : 0.0));
+          t.k[9 * (3 * i + j) + 3 * k + l] = v == 0.0 ? 0.0 : v;
         }
   return t;
 }
-inline constexpr IdevTable kIdev = make_idev_table();
+inline constexpr IdevTable kNegIdev = make_neg_idev_table();
+
+// Whether entries [9 r + W q, 9 r + W q + W) of kNegIdev hold a nonzero.
+constexpr bool idev_chunk_nonzero(int r, int q, int w) {
+  for (int l = 0; l < w; ++l)
+    if (kNegIdev.k[9 * r + w * q + l] != 0.0) return true;
+  return false;
+}
 
 // C = a (x) b + c I_dev for symmetric a, b given as 6 components (9x9 row-major, see
-// tensorial.hpp), with vectors of W doubles. Every entry is (a_ij b_kl) + (c K_ijkl), the same
-// two roundings for every entry and every W, so the bits do not depend on W.
-//   W = 2, 4: row by row (rows 3i+j and 3j+i are equal: 6 distinct rows, stored 9 times).
-//   W = 8: the 81 entries as 10 whole vectors and one scalar; a_ij and b_kl of each lane are
-//   picked out of the 9 components of a and b by one two-register permute each.
+// tensorial.hpp) and c >= 0, with vectors of W doubles. Every entry is a_ij b_kl - c N_ijkl
+// (N = -I_dev, kNegIdev). Where N is +0 the subtraction leaves a b unchanged bit for bit
+// (c >= 0: c N = +0, and x - (+0) = x for every x), so it is skipped wherever a whole vector
+// of N is zero: the bits do not depend on W.
+// Row by row: rows 3i+j and 3j+i are equal, so 6 distinct rows are computed and stored 9
+// times. (Measured on a Xeon with AVX-512: 4-wide rows beat 8-wide vectors over the
+// flattened 81 entries, whose stores nearly all straddle cache lines.)
+template <int W, int R1, int R2, int Q>
+inline __attribute__((always_inline)) void tangent_chunk(
+    double a, const typename DoubleVec<W>::type& b, double c, double* Cp) {
+  using V = typename DoubleVec<W>::type;
+  V r = a * b;
+  if constexpr (idev_chunk_nonzero(R1, Q, W)) {
+    V kv;
+    __builtin_memcpy(&kv, kNegIdev.k + 9 * R1 + W * Q, sizeof(V));
+    r = r - c * kv;
+  }
+  __builtin_memcpy(Cp + 9 * R1 + W * Q, &r, sizeof(V));
+  if constexpr (R2 != R1) __builtin_memcpy(Cp + 9 * R2 + W * Q, &r, sizeof(V));
+}
+
+template <int W, int I, int J>
+inline __attribute__((always_inline)) void tangent_row(double a, const typename DoubleVec<W>::type* bq,
+                                                       double b2, double c, double* Cp) {
+  constexpr int r1 = 3 * I + J, r2 = 3 * J + I;
+  tangent_chunk<W, r1, r2, 0>(a, bq[0], c, Cp);
+  if constexpr (W == 2) {
+    tangent_chunk<W, r1, r2, 1>(a, bq[1], c, Cp);
+    tangent_chunk<W, r1, r2, 2>(a, bq[2], c, Cp);
+    tangent_chunk<W, r1, r2, 3>(a, bq[3], c, Cp);
+  } else {
+    tangent_chunk<W, r1, r2, 1>(a, bq[1], c, Cp);
+  }
+  double r8 = a * b2;
+  if constexpr (kNegIdev.k[9 * r1 + 8] != 0.0) r8 = r8 - c * kNegIdev.k[9 * r1 + 8];
+  Cp[9 * r1 + 8] = r8;
+  if constexpr (r2 != r1) Cp[9 * r2 + 8] = r8;
+}
+
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 // GCC 12 reports the vector literals below as maybe uninitialised (a false positive).
@@ -157,54 +193,26 @@ template <int W = 2>
 inline __attribute__((always_inline)) void write_tangent(const double* a6, const double* b6,
                                                          double c, double* Cp) {
   using V = typename DoubleVec<W>::type;
-  // a and b as 9 components (3i+j), built in registers (a round trip through memory would
-  // stall on store forwarding).
-  const double a0 = a6[0], a1 = a6[1], a2 = a6[2], a3 = a6[3], a4 = a6[4], a5 = a6[5];
+  static_assert(W == 2 || W == 4, "rows are 2 or 4 vectors of W doubles plus one scalar");
+  // The 8 first entries of a row of b (3k+l), built in registers (a round trip through memory
+  // would stall on store forwarding).
   const double b0 = b6[0], b1 = b6[1], b2 = b6[2], b3 = b6[3], b4 = b6[4], b5 = b6[5];
-  if constexpr (W == 8) {
-    using X = typename DoubleVec<8>::index;
-    const V alo = {a0, a3, a4, a3, a1, a5, a4, a5}, ahi = {a2, 0, 0, 0, 0, 0, 0, 0};
-    const V blo = {b0, b3, b4, b3, b1, b5, b4, b5}, bhi = {b2, 0, 0, 0, 0, 0, 0, 0};
-    for (int q = 0; q < 10; ++q) {
-      X ia, ib;
-      for (int l = 0; l < 8; ++l) {
-        ia[l] = (8 * q + l) / 9;
-        ib[l] = (8 * q + l) % 9;
-      }
-      V kv;
-      __builtin_memcpy(&kv, kIdev.k + 8 * q, sizeof(V));
-      const V r = __builtin_shuffle(alo, ahi, ia) * __builtin_shuffle(blo, bhi, ib) + c * kv;
-      __builtin_memcpy(Cp + 8 * q, &r, sizeof(V));
-    }
-    Cp[80] = a2 * b2 + c * kIdev.k[80];
+  V bq[8 / W] = {};
+  if constexpr (W == 4) {
+    bq[0] = V{b0, b3, b4, b3};
+    bq[1] = V{b1, b5, b4, b5};
   } else {
-    V bq[8 / W] = {};
-    if constexpr (W == 4) {
-      bq[0] = V{b0, b3, b4, b3};
-      bq[1] = V{b1, b5, b4, b5};
-    } else {
-      bq[0] = V{b0, b3};
-      bq[1] = V{b4, b3};
-      bq[2] = V{b1, b5};
-      bq[3] = V{b4, b5};
-    }
-    const double a9[6] = {a0, a1, a2, a3, a4, a5};
-    constexpr int rows[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
-    for (int ri = 0; ri < 6; ++ri) {
-      const int r1 = 3 * rows[ri][0] + rows[ri][1], r2 = 3 * rows[ri][1] + rows[ri][0];
-      const double a = a9[ri];
-      for (int q = 0; q < 8 / W; ++q) {
-        V kv;
-        __builtin_memcpy(&kv, kIdev.k + 9 * r1 + W * q, sizeof(V));
-        const V r = a * bq[q] + c * kv;
-        __builtin_memcpy(Cp + 9 * r1 + W * q, &r, sizeof(V));
-        if (r2 != r1) __builtin_memcpy(Cp + 9 * r2 + W * q, &r, sizeof(V));
-      }
-      const double r8 = a * b2 + c * kIdev.k[9 * r1 + 8];
-      Cp[9 * r1 + 8] = r8;
-      if (r2 != r1) Cp[9 * r2 + 8] = r8;
-    }
+    bq[0] = V{b0, b3};
+    bq[1] = V{b4, b3};
+    bq[2] = V{b1, b5};
+    bq[3] = V{b4, b5};
   }
+  tangent_row<W, 0, 0>(a6[0], bq, b2, c, Cp);
+  tangent_row<W, 1, 1>(a6[1], bq, b2, c, Cp);
+  tangent_row<W, 2, 2>(a6[2], bq, b2, c, Cp);
+  tangent_row<W, 0, 1>(a6[3], bq, b2, c, Cp);
+  tangent_row<W, 0, 2>(a6[4], bq, b2, c, Cp);
+  tangent_row<W, 1, 2>(a6[5], bq, b2, c, Cp);
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
@@ -214,22 +222,37 @@ inline __attribute__((always_inline)) void write_tangent(const double* a6, const
 
 inline constexpr std::size_t kBlock = 32;
 
-// Structure of arrays over one block (no initialisers: filled by block_invariants).
-struct BlockState {
-  double n[6][kBlock];  // unit-J2 deviator of sym(D), components xx yy zz xy xz yz
-  double e[kBlock];     // eps_S = sqrt(J2(d))
-  double x[kBlock];     // sin 3 theta_D (clamped)
-  double j3n[kBlock];   // J3(n)
-  double I[kBlock];     // inertial number (capped)
-  double P[kBlock];
-  double env_I[kBlock], env_x[kBlock];  // (I, x) for the rate law: (0, 0) if not generic
-  double mu[kBlock], i_dmu_di[kBlock], dmu_dx[kBlock];  // filled by the rate law
+// Structure of arrays over one block of up to N points (no initialisers: filled by
+// block_invariants). N = 1 is the single-point path (evaluate_point).
+template <std::size_t N>
+struct BlockStateN {
+  double n[6][N];  // unit-J2 deviator of sym(D), components xx yy zz xy xz yz
+  double e[N];     // eps_S = sqrt(J2(d))
+  double x[N];     // sin 3 theta_D (clamped)
+  double j3n[N];   // J3(n)
+  double I[N];     // inertial number (capped)
+  double P[N];
+  double env_I[N], env_x[N];  // (I, x) for the rate law: (0, 0) if not generic
+  double mu[N], i_dmu_di[N], dmu_dx[N];  // filled by the rate law
   // Flags as doubles (1 or 0): one mask width with the arithmetic, so that the compiler
   // vectorises the loops that read and write them.
-  double capped[kBlock];   // I was capped at max_inertial_number
-  double generic[kBlock];  // finite, P > 0, scalable, anisotropic
-  double done[kBlock];     // block_finish wrote the outputs of this point
+  double capped[N];   // I was capped at max_inertial_number
+  double generic[N];  // finite, P > 0, scalable, anisotropic
+  double done[N];     // block_finish wrote the outputs of this point
 };
+using BlockState = BlockStateN<kBlock>;
+
+// One point through the same arithmetic as the blocked kernels (the same bits), as one
+// straight-line function: what TensorialLaw::evaluate() runs (a block of one pays for the
+// stage-to-stage round trips through memory and for the vector loops' set-up).
+// The state is a local of the function (so that the compiler keeps it in registers); what
+// the caller needs of it comes back in *out.
+struct PointSummary {
+  double e, I, x, mu;
+  bool done;
+};
+void evaluate_point(const RheologyModel& rh, const TensorialOptions& o, const double* rate,
+                    double pressure, double* T, double* C, double* dTdP, PointSummary* out);
 
 // Needs m <= kBlock; no preconditions on the inputs (any bits).
 void block_invariants(KernelIsa isa, const TensorialOptions& o, std::size_t m,
