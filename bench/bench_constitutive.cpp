@@ -1,16 +1,19 @@
 // ns per point of the constitutive library for each envelope model: mu(theta) only; stress;
 // stress + consistent tangent (single-point API); and the batched API over 1e6 points.
 // Run: taskset -c 1 build/<dir>/bench/bench_constitutive --benchmark_min_time=0.1
-// Results and machine caveats: docs/constitutive.md.
+// (LODE_KERNEL_ISA=baseline|avx2|avx512 picks the kernels' instruction set; side by side:
+// bench/constitutive_compare.sh). Results and machine caveats: docs/constitutive.md.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "lode/constitutive/envelope.hpp"
+#include "lode/constitutive/kernel_isa.hpp"
 #include "lode/constitutive/tensorial.hpp"
 
 namespace lc = lode::constitutive;
@@ -174,4 +177,13 @@ BENCHMARK_TEMPLATE(BM_Batch, true)
     ->Apply(ModelsBatch)
     ->Unit(benchmark::kMillisecond);
 
-BENCHMARK_MAIN();
+// The kernels' instruction set (kernel_isa.hpp; LODE_KERNEL_ISA chooses) goes into the
+// report's context.
+int main(int argc, char** argv) {
+  benchmark::AddCustomContext("lode_kernel_isa", std::string(lc::to_string(lc::kernel_isa())));
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -207,3 +207,41 @@ TEST(KernelIsa, RateLawSameBitsOnEveryIsa) {
   }
   if (compared == 0) GTEST_SKIP() << "only the baseline instruction set is supported here";
 }
+
+// The kernels evaluate I^alpha as exp(alpha log I) in vector operations (no libm call): within
+// a few ulp of libm's pow times max(1, alpha |log I|) (the error of any exp(alpha log I) in
+// double), from I = 1e-300 to 1e6, and exact at I = 0. A broken series or exponent
+// reconstruction is off by orders of magnitude more.
+TEST(KernelIsa, PowerLawMatchesLibm) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (double alpha : {0.003, 0.37, 0.55, 1.7, 2.0, 12.0}) {
+    const double mu_c = 0.3, A = 0.6;
+    const RheologyModel m = RheologyModel::Separable(EnvelopeKind::dp, {mu_c, A, alpha});
+    const std::size_t n = 4096;
+    std::vector<double> I(n), x(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) I[i] = std::pow(10.0, -300.0 + 306.0 * u(rng));
+    I[0] = 0.0;
+    I[1] = 1.0;
+    I[2] = 1e6;
+    I[3] = 4e-320;  // subnormal
+    for (KernelIsa isa : kAll) {
+      if (!lc::kernel_isa_supported(isa)) continue;
+      std::vector<lc::RheologyPoint> out(n);
+      m.evaluate_n(n, I.data(), x.data(), out.data(), isa);
+      EXPECT_EQ(out[0].mu, mu_c);
+      EXPECT_EQ(out[1].mu, mu_c + A);
+      double worst = 0.0;
+      for (std::size_t i = 1; i < n; ++i) {
+        const double ref = A * std::pow(I[i], alpha);
+        if (!(ref > 1e-290 && ref < 1e290)) continue;
+        // A I^alpha itself, without the cancellation of mu - mu_c: I dmu/dI = alpha A I^alpha
+        const double got = out[i].I_dmu_dI / alpha;
+        const double tol = 8e-16 * std::max(1.0, alpha * std::abs(std::log(I[i])));
+        worst = std::max(worst, std::abs(got - ref) / ref / tol);
+        EXPECT_NEAR(out[i].mu, mu_c + ref, 4.5e-16 * (mu_c + ref) + tol * ref) << I[i];
+      }
+      EXPECT_LT(worst, 1.0) << "alpha " << alpha << " " << lc::to_string(isa);
+    }
+  }
+}
