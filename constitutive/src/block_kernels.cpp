@@ -26,6 +26,13 @@
 #define LODE_TARGET_AVX2 __attribute__((target("avx2")))
 #define LODE_TARGET_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,prefer-vector-width=512")))
 #endif
+// The baseline's stress-and-tangent stage runs faster as scalar code than as SSE2 pairs
+// (SSE2 has no blend: each select costs three operations).
+#if defined(__GNUC__) && !defined(__clang__)
+#define LODE_NO_VECTORIZE __attribute__((optimize("no-tree-vectorize")))
+#else
+#define LODE_NO_VECTORIZE
+#endif
 #if defined(__GNUC__) || defined(__clang__)
 #define LODE_ALWAYS_INLINE inline __attribute__((always_inline))
 #define LODE_RESTRICT __restrict__
@@ -492,21 +499,21 @@ LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::siz
 #define LODE_FINISH_ARGS \
   (const TensorialOptions& o, std::size_t m, BlockState* st, double* T, double* C, double* dTdP)
 
-#define LODE_DEFINE_KERNELS(suffix, attr, W)                                 \
-  attr void invariants_##suffix LODE_INVARIANTS_ARGS {                      \
-    invariants_body<kBlock>(o, m, rate, pressure, st);                            \
-  }                                                                         \
-  attr void separable_##suffix LODE_SEPARABLE_ARGS {                        \
-    separable_body<kBlock>(rh, n, I, x, mu, nu, dx, dm);                          \
-  }                                                                         \
-  attr void finish_##suffix LODE_FINISH_ARGS {                              \
-    finish_dispatch_body<W, kBlock>(o, m, st, T, C, dTdP);                           \
+#define LODE_DEFINE_KERNELS(suffix, attr, finish_attr, W)            \
+  attr void invariants_##suffix LODE_INVARIANTS_ARGS {               \
+    invariants_body<kBlock>(o, m, rate, pressure, st);               \
+  }                                                                  \
+  attr void separable_##suffix LODE_SEPARABLE_ARGS {                 \
+    separable_body<kBlock>(rh, n, I, x, mu, nu, dx, dm);             \
+  }                                                                  \
+  attr finish_attr void finish_##suffix LODE_FINISH_ARGS {           \
+    finish_dispatch_body<W, kBlock>(o, m, st, T, C, dTdP);           \
   }
 
-LODE_DEFINE_KERNELS(baseline, , 2)
+LODE_DEFINE_KERNELS(baseline, , LODE_NO_VECTORIZE, 2)
 #ifdef LODE_X86_KERNELS
-LODE_DEFINE_KERNELS(avx2, LODE_TARGET_AVX2, 4)
-LODE_DEFINE_KERNELS(avx512, LODE_TARGET_AVX512, 4)  // 4-wide tangent rows: see write_tangent
+LODE_DEFINE_KERNELS(avx2, LODE_TARGET_AVX2, , 4)
+LODE_DEFINE_KERNELS(avx512, LODE_TARGET_AVX512, , 4)  // 4-wide tangent rows: see write_tangent
 #endif
 
 }  // namespace

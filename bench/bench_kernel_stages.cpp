@@ -1,0 +1,139 @@
+// ns per point of each stage of the blocked constitutive kernels (tensorial_detail.hpp, an
+// internal header: this benchmark looks inside the library), 4096 cached states in blocks of
+// 32, one model (MN or WW, the separable rate laws of bench_constitutive):
+//   invariants: D, P -> unit deviator, eps_S, x, I;  rate_law: mu(I, x) and its partials;
+//   stress: T (and the tangent direction when asked);  stress_tangent: T and the 9x9 tangent
+//   into a reused 1024-point buffer (as bench_constitutive's batched rows);  store_floor: only
+//   the 81 tangent stores per point into that buffer (the memory cost no arithmetic can avoid).
+// Run: taskset -c 1 build/<dir>/bench/bench_kernel_stages (LODE_KERNEL_ISA chooses the set).
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "tensorial_detail.hpp"
+
+namespace lc = lode::constitutive;
+namespace ld = lode::constitutive::detail;
+
+namespace {
+
+constexpr std::size_t kPoints = 4096, kBlocks = kPoints / ld::kBlock, kTangentPoints = 1024;
+
+struct Fixture {
+  std::vector<double> D, P, T, C;
+  std::vector<ld::BlockState> st;
+  lc::RheologyModel mn = lc::RheologyModel::Separable(lc::EnvelopeKind::mn, {0.3, 0.6, 0.5});
+  lc::RheologyModel ww =
+      lc::RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.5}, {0.25, 0.4, 0.55});
+  lc::TensorialOptions options;
+  Fixture() : D(9 * kPoints), P(kPoints), T(9 * kPoints), C(81 * kTangentPoints), st(kBlocks) {
+    std::mt19937_64 rng(42);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (std::size_t p = 0; p < kPoints; ++p) {
+      Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
+      q.normalize();
+      const lc::Mat3 R = q.toRotationMatrix();
+      const double e = std::pow(10.0, -4.0 + 3.0 * u(rng));
+      const lc::Mat3 d =
+          R * lc::deviator_from_lode(e, (2.0 * u(rng) - 1.0) * lc::kPiOver6) * R.transpose();
+      for (int i = 0; i < 9; ++i) D[9 * p + i] = d.data()[i];
+      P[p] = 0.5 + 1.5 * u(rng);
+    }
+    for (std::size_t b = 0; b < kBlocks; ++b) prepare(b, mn);
+  }
+  void prepare(std::size_t b, const lc::RheologyModel& rh) {
+    const lc::KernelIsa isa = lc::kernel_isa();
+    ld::block_invariants(isa, options, ld::kBlock, &D[9 * ld::kBlock * b], &P[ld::kBlock * b],
+                         &st[b]);
+    ld::separable_envelope(isa, rh, ld::kBlock, st[b].env_I, st[b].env_x, st[b].mu,
+                           st[b].i_dmu_di, st[b].dmu_dx, nullptr);
+  }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void PerPoint(benchmark::State& state) {
+  state.SetLabel(std::string(lc::to_string(lc::kernel_isa())));
+  state.counters["ns_per_point"] =
+      benchmark::Counter(static_cast<double>(kPoints),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_Invariants(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) {
+    for (std::size_t b = 0; b < kBlocks; ++b) {
+      ld::block_invariants(lc::kernel_isa(), f.options, ld::kBlock, &f.D[9 * ld::kBlock * b],
+                           &f.P[ld::kBlock * b], &f.st[b]);
+    }
+    benchmark::ClobberMemory();
+  }
+  PerPoint(state);
+}
+
+void BM_RateLaw(benchmark::State& state) {
+  Fixture& f = fixture();
+  const lc::RheologyModel& rh = state.range(0) == 0 ? f.mn : f.ww;
+  for (auto _ : state) {
+    for (std::size_t b = 0; b < kBlocks; ++b) {
+      ld::BlockState& s = f.st[b];
+      ld::separable_envelope(lc::kernel_isa(), rh, ld::kBlock, s.env_I, s.env_x, s.mu,
+                             s.i_dmu_di, s.dmu_dx, nullptr);
+    }
+    benchmark::ClobberMemory();
+  }
+  PerPoint(state);
+  state.SetLabel(std::string(state.range(0) == 0 ? "mn " : "ww ") +
+                 std::string(lc::to_string(lc::kernel_isa())));
+}
+
+template <bool kTangent>
+void BM_Finish(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) {
+    for (std::size_t b = 0; b < kBlocks; ++b) {
+      double* C = kTangent ? &f.C[81 * ld::kBlock * (b % (kTangentPoints / ld::kBlock))] : nullptr;
+      ld::block_finish(lc::kernel_isa(), f.options, ld::kBlock, &f.st[b],
+                       &f.T[9 * ld::kBlock * b], C, nullptr);
+    }
+    benchmark::ClobberMemory();
+  }
+  PerPoint(state);
+}
+
+void BM_TangentStoreFloor(benchmark::State& state) {
+  Fixture& f = fixture();
+  using V4 = double __attribute__((vector_size(32)));
+  for (auto _ : state) {
+    for (std::size_t p = 0; p < kPoints; ++p) {
+      double* Cp = &f.C[81 * (p % kTangentPoints)];
+      const double s = f.P[p];
+      const V4 v = {s, s, s, s};
+      for (int r = 0; r < 9; ++r) {  // 9 rows: 2 vectors of 4 and one scalar, as write_tangent
+        __builtin_memcpy(Cp + 9 * r, &v, sizeof(V4));
+        __builtin_memcpy(Cp + 9 * r + 4, &v, sizeof(V4));
+        Cp[9 * r + 8] = s;
+      }
+    }
+    benchmark::ClobberMemory();
+  }
+  PerPoint(state);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Invariants);
+BENCHMARK(BM_RateLaw)->Arg(0)->Arg(1);
+BENCHMARK_TEMPLATE(BM_Finish, false)->Name("BM_Stress");
+BENCHMARK_TEMPLATE(BM_Finish, true)->Name("BM_StressTangent");
+BENCHMARK(BM_TangentStoreFloor);
+
+BENCHMARK_MAIN();
