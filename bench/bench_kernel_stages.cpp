@@ -3,13 +3,14 @@
 // 32, one model (MN or WW, the separable rate laws of bench_constitutive):
 //   invariants: D, P -> unit deviator, eps_S, x, I;  rate_law: mu(I, x) and its partials;
 //   stress: T (and the tangent direction when asked);  stress_tangent: T and the 9x9 tangent
-//   into a reused 1024-point buffer (as bench_constitutive's batched rows);  store_floor: only
-//   the 81 tangent stores per point into that buffer (the memory cost no arithmetic can avoid).
+//   into a reused 1024-point buffer (as bench_constitutive's batched rows);  store_floor: a
+//   memcpy of 81 doubles per point into that buffer (what storing the tangent costs at best).
 // Run: taskset -c 1 build/<dir>/bench/bench_kernel_stages (LODE_KERNEL_ISA chooses the set).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -111,17 +112,12 @@ void BM_Finish(benchmark::State& state) {
 
 void BM_TangentStoreFloor(benchmark::State& state) {
   Fixture& f = fixture();
-  using V4 = double __attribute__((vector_size(32)));
+  double src[81];
+  for (int k = 0; k < 81; ++k) src[k] = 1.0 + k;
   for (auto _ : state) {
     for (std::size_t p = 0; p < kPoints; ++p) {
-      double* Cp = &f.C[81 * (p % kTangentPoints)];
-      const double s = f.P[p];
-      const V4 v = {s, s, s, s};
-      for (int r = 0; r < 9; ++r) {  // 9 rows: 2 vectors of 4 and one scalar, as write_tangent
-        __builtin_memcpy(Cp + 9 * r, &v, sizeof(V4));
-        __builtin_memcpy(Cp + 9 * r + 4, &v, sizeof(V4));
-        Cp[9 * r + 8] = s;
-      }
+      src[0] = f.P[p];  // (a dependency on the point, so that the copies stay)
+      std::memcpy(&f.C[81 * (p % kTangentPoints)], src, sizeof(src));  // libc: widest vectors
     }
     benchmark::ClobberMemory();
   }
