@@ -403,16 +403,13 @@ void fd_tangent(const RheologyModel& rh, const TensorialOptions& o, const double
 
 PointResult TensorialLaw::evaluate(const Mat3& rate, double pressure_value, Tangent9* tangent,
                                    Mat3* dstress_dpressure) const {
-  using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+  // The law reads only sym(D) and writes symmetric T and dT/dP (and the tangent in its own
+  // layout), so Eigen's column-major storage is passed as it is: no copies.
   PointResult r;
-  const RowMat3 d_rm = rate;
-  RowMat3 t_rm, dtdp_rm;
   Extra ex;
-  evaluate_block(rheology_, options_, kernel_isa(), 1, d_rm.data(), &pressure_value, t_rm.data(),
-                    tangent ? tangent->data() : nullptr,
-                    dstress_dpressure ? dtdp_rm.data() : nullptr, &ex, &r.status);
-  r.stress = t_rm;
-  if (dstress_dpressure) *dstress_dpressure = dtdp_rm;
+  evaluate_block(rheology_, options_, kernel_isa(), 1, rate.data(), &pressure_value,
+                 r.stress.data(), tangent ? tangent->data() : nullptr,
+                 dstress_dpressure ? dstress_dpressure->data() : nullptr, &ex, &r.status);
   r.inertial_number = ex.inertial_number;
   r.lode_angle_rate = lode_angle_from_x(ex.x_rate);
   r.lode_angle_stress =
