@@ -95,7 +95,8 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
     const double j3n = det * (irn * irn * irn);  // det / J2^(3/2)
     const double x = std::clamp(1.5 * kSqrt3 * j3n, -1.0, 1.0);
     for (int q = 0; q < 6; ++q) st->n[q][j] = s[q] * irn;
-    const double Iraw = e * dg * std::sqrt(rho / (gen != 0.0 ? pj : 1.0));
+    // sqrt(rho/P) from P alone (not from `gen`, which waits for sqrt(J2)): off the critical path
+    const double Iraw = e * dg * std::sqrt(rho / (pj > 0.0 && pj <= kMaxFinite ? pj : 1.0));
     const double Ij = Iraw <= imax ? Iraw : imax;  // documented cut-off (P -> 0); NaN too
     st->e[j] = e;
     st->x[j] = x;
@@ -260,10 +261,12 @@ LODE_ALWAYS_INLINE void phi_envelope_body(std::size_t m, const double* LODE_REST
     const double xi = x[i];
     const double c = k::cos_third_acos(beta * xi);
     const double w = c * (4.0 * c * c - 1.0);
-    const double ic = 1.0 / (c * w), iw = c * ic;  // 1/w; 1/c = w ic
-    const double ev_mu = K * (w * ic);
+    // Two divisions, not one for 1/(c w): mu then waits for c only (the single-point API is
+    // latency-bound).
+    const double ic = 1.0 / c, iw = 1.0 / w;
+    const double ev_mu = K * ic;
     const double ev_dx = -(beta * ev_mu * kOneThird) * iw;
-    const double ev_ds = dK * (w * ic) - K * dbeta * xi * kOneThird * ic;
+    const double ev_ds = dK * ic - K * dbeta * xi * kOneThird * (ic * iw);
     const double dM = ev_ds * ds_dM;
     mu[i] = ev_mu;
     i_dmu_di[i] = dM * nuM[i];
@@ -419,31 +422,15 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
     sm[j] = s_mag;
     dtc[j] = e * f * (mu - 0.5 * nu);
     if constexpr (WantC) {
-      // Tangent C = P f [ n (x) g + mu I_dev ] (TangentDirection, with a select for its
-      // subgradient case).
-      double n[6];
+      // Tangent C = P f [ n (x) g + mu I_dev ].
+      double n[6], gq[6];
       for (int q = 0; q < 6; ++q) n[q] = st->n[q][j];
-      const double cn = 0.5 * nu + 0.5 * mu * eff;
-      const double dmx = st->dmu_dx[j];
-      const double lode_term = flag(std::isfinite(dmx)) * flag(dmx != 0.0);
-      double n2[6];
-      n2[0] = n[0] * n[0] + n[3] * n[3] + n[4] * n[4];
-      n2[1] = n[3] * n[3] + n[1] * n[1] + n[5] * n[5];
-      n2[2] = n[4] * n[4] + n[5] * n[5] + n[2] * n[2];
-      n2[3] = n[0] * n[3] + n[3] * n[1] + n[4] * n[5];
-      n2[4] = n[0] * n[4] + n[3] * n[5] + n[4] * n[2];
-      n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
-      const double t3 = (n2[0] + n2[1] + n2[2]) * kOneThird;
-      const double cq = 1.5 * kSqrt3 * dmx;
-      const double j3n = st->j3n[j];
+      const double gmax =
+          TangentDirection(n, nu, mu, eff, st->dmu_dx[j], st->j3n[j], gq);
       const double pf = P * f;
-      double gmax = 0.0;
       for (int q = 0; q < 6; ++q) {
-        const double qq = (q < 3 ? n2[q] - t3 : n2[q]) - 1.5 * j3n * n[q];
-        const double gq = lode_term != 0.0 ? cn * n[q] + cq * qq : cn * n[q];
-        g[q][j] = gq;
+        g[q][j] = gq[q];
         pn[q][j] = pf * n[q];
-        gmax = std::max(gmax, std::abs(gq));
       }
       ok *= flag(std::isfinite(4.0 * pf * (gmax + mu)));
       pmu[j] = pf * mu;
@@ -549,8 +536,10 @@ void block_finish(KernelIsa isa, const TensorialOptions& o, std::size_t m, Block
   finish_baseline(o, m, st, T, C, dTdP);
 }
 
-void evaluate_point(const RheologyModel& rh, const TensorialOptions& o, const double* rate,
-                    double pressure, double* T, double* C, double* dTdP, PointSummary* out) {
+// Scalar code: packing one point's operations into vectors (SLP) lengthens its dependency chain.
+LODE_NO_VECTORIZE void evaluate_point(const RheologyModel& rh, const TensorialOptions& o,
+                                      const double* rate, double pressure, double* T, double* C,
+                                      double* dTdP, PointSummary* out) {
   BlockStateN<1> st{};  // (zeroed: a few stores, and no maybe-uninitialized paths for the compiler)
   invariants_body<1>(o, 1, rate, &pressure, &st);
   if (has_separable_envelope(rh)) {

@@ -283,10 +283,8 @@ PointStatus finish_point(const RheologyModel& rh, const TensorialOptions& o, con
 
   // C = P f [ n (x) g + mu I_dev ] (TangentDirection).
   double g[6];
-  TangentDirection(n, nu, rp.mu, eff, rp.dmu_dx, ps.j3n, g);
+  const double gmax = TangentDirection(n, nu, rp.mu, eff, rp.dmu_dx, ps.j3n, g);
   const double pf = P * f;
-  double gmax = 0.0;
-  for (double v : g) gmax = std::max(gmax, std::abs(v));
   if (!std::isfinite(4.0 * pf * (gmax + rp.mu))) return fail(PointStatus::overflow);
   double pn[6];
   for (int k = 0; k < 6; ++k) pn[k] = pf * n[k];

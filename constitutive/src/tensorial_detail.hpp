@@ -5,14 +5,17 @@
 //
 // Blocked kernels (one call per block of up to kBlock points, dispatched on KernelIsa):
 //   block_invariants  rate and pressure -> BlockState (unit deviator n, eps_S, x, J3(n), I,
-//                     generic flag; the scalar prepare_point's arithmetic for generic points)
+//                     generic flag)
 //   separable_envelope  mu, I dmu/dI, dmu/dx (and dmu/dM) of the separable DP/MN/LD/WW rate
 //                     laws at (I, x) (RheologyModel::evaluate_n uses it too)
-//   block_finish      stress, dT/dP and tangent of the generic points whose result is finite
-//                     (the scalar finish_point's arithmetic); sets BlockState::done.
+//   block_finish      stress, dT/dP and tangent of the generic points whose result is finite;
+//                     sets BlockState::done.
+// The formulas are those of the scalar prepare_point/finish_point (tensorial.cpp), arranged for
+// vectors (reciprocals instead of repeated divisions), so the two paths agree to rounding.
 // A point with done == 0 is left to the scalar path (evaluate_core), which handles every
 // non-generic case (bad input, isotropic rate, mapped Lode angle, overflow).
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -40,12 +43,14 @@ inline double DeviatorAndJ2(double s[6]) {
 // 6 components xx yy zz xy xz yz):
 //   g = (nu/2 + mu e f'/(2 f)) n + (3 sqrt3/2) mu_x q,  q = dev(n^2) - (3/2) det(n) n
 // (e dx/dD, note §4 with J2(n) = 1). A non-finite dmu/dx (MC corner, WW Psi = 1/2 at TXC) is a
-// subgradient: the Lode term is dropped.
-inline void TangentDirection(const double n[6], double nu, double mu, double eff, double dmu_dx,
-                             double j3n, double g[6]) {
+// subgradient: the Lode term is dropped. Branch-free (a select), so that the blocked kernels
+// vectorise it; returns max |g_k|.
+inline __attribute__((always_inline)) double TangentDirection(const double n[6], double nu,
+                                                              double mu, double eff,
+                                                              double dmu_dx, double j3n,
+                                                              double g[6]) {
   const double cn = 0.5 * nu + 0.5 * mu * eff;
-  for (int k = 0; k < 6; ++k) g[k] = cn * n[k];
-  if (!(std::isfinite(dmu_dx) && dmu_dx != 0.0)) return;
+  const double lode_term = (std::isfinite(dmu_dx) ? 1.0 : 0.0) * (dmu_dx != 0.0 ? 1.0 : 0.0);
   double n2[6];  // n^2 (symmetric), then its deviator
   n2[0] = n[0] * n[0] + n[3] * n[3] + n[4] * n[4];
   n2[1] = n[3] * n[3] + n[1] * n[1] + n[5] * n[5];
@@ -55,10 +60,13 @@ inline void TangentDirection(const double n[6], double nu, double mu, double eff
   n2[5] = n[3] * n[4] + n[1] * n[5] + n[5] * n[2];
   const double t3 = (n2[0] + n2[1] + n2[2]) * kOneThird;
   const double cq = 1.5 * kSqrt3 * dmu_dx;
+  double gmax = 0.0;
   for (int k = 0; k < 6; ++k) {
     const double q = (k < 3 ? n2[k] - t3 : n2[k]) - 1.5 * j3n * n[k];
-    g[k] += cq * q;
+    g[k] = lode_term != 0.0 ? cn * n[k] + cq * q : cn * n[k];
+    gmax = std::max(gmax, std::abs(g[k]));
   }
+  return gmax;
 }
 
 // Regularisation factor f(e) (sigma = mu P f(e) d) and e f'(e)/f(e).
