@@ -43,8 +43,9 @@
 //     options are invalid). Immutable, thread-safe:
 //     PointResult evaluate(D, P, Tangent9* tangent = nullptr, Mat3* dstress_dpressure = nullptr)
 //     std::size_t evaluate_batch(n, rate, pressure, BatchOutput [, KernelIsa]) -> number of
-//     error points. Both APIs run the blocked, vectorised kernels (kernel_isa.hpp): batches
-//     of 32 points cost about half as much per point as single calls.
+//     error points. evaluate_batch runs blocks of 32 points through vectorised kernels
+//     (kernel_isa.hpp); evaluate() runs the same arithmetic for one point as scalar code, so
+//     the two agree bit for bit; per point a batch costs 3-4x less (docs/constitutive.md).
 //
 // Tangent layout: Tangent9 is 9x9 row-major over index pairs, row 3*i + j for T_ij and column
 // 3*k + l for D_kl: C(3i+j, 3k+l) = dT_ij/dD_kl of the map D -> T(sym D). Hence the tangent
