@@ -51,8 +51,8 @@ struct Fixture {
     const lc::KernelIsa isa = lc::kernel_isa();
     ld::block_invariants(isa, options, ld::kBlock, &D[9 * ld::kBlock * b], &P[ld::kBlock * b],
                          &st[b]);
-    ld::separable_envelope(isa, rh, ld::kBlock, st[b].env_I, st[b].env_x, st[b].mu,
-                           st[b].i_dmu_di, st[b].dmu_dx, nullptr);
+    ld::separable_envelope(isa, rh, ld::kBlock, st[b].env_I, st[b].env_x, st[b].mu, st[b].i_dmu_di,
+                           st[b].dmu_dx, nullptr);
   }
 };
 
@@ -63,9 +63,9 @@ Fixture& fixture() {
 
 void PerPoint(benchmark::State& state) {
   state.SetLabel(std::string(lc::to_string(lc::kernel_isa())));
-  state.counters["ns_per_point"] =
-      benchmark::Counter(static_cast<double>(kPoints),
-                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_point"] = benchmark::Counter(
+      static_cast<double>(kPoints),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_Invariants(benchmark::State& state) {
@@ -86,8 +86,8 @@ void BM_RateLaw(benchmark::State& state) {
   for (auto _ : state) {
     for (std::size_t b = 0; b < kBlocks; ++b) {
       ld::BlockState& s = f.st[b];
-      ld::separable_envelope(lc::kernel_isa(), rh, ld::kBlock, s.env_I, s.env_x, s.mu,
-                             s.i_dmu_di, s.dmu_dx, nullptr);
+      ld::separable_envelope(lc::kernel_isa(), rh, ld::kBlock, s.env_I, s.env_x, s.mu, s.i_dmu_di,
+                             s.dmu_dx, nullptr);
     }
     benchmark::ClobberMemory();
   }
@@ -102,8 +102,8 @@ void BM_Finish(benchmark::State& state) {
   for (auto _ : state) {
     for (std::size_t b = 0; b < kBlocks; ++b) {
       double* C = kTangent ? &f.C[81 * ld::kBlock * (b % (kTangentPoints / ld::kBlock))] : nullptr;
-      ld::block_finish(lc::kernel_isa(), f.options, ld::kBlock, &f.st[b],
-                       &f.T[9 * ld::kBlock * b], C, nullptr);
+      ld::block_finish(lc::kernel_isa(), f.options, ld::kBlock, &f.st[b], &f.T[9 * ld::kBlock * b],
+                       C, nullptr);
     }
     benchmark::ClobberMemory();
   }

@@ -14,8 +14,8 @@
 // -fno-trapping-math (lets the compiler if-convert); see constitutive/CMakeLists.txt.
 #include <algorithm>
 #include <bit>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "lode/constitutive/envelope_kernels.hpp"
@@ -24,7 +24,8 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define LODE_X86_KERNELS 1
 #define LODE_TARGET_AVX2 __attribute__((target("avx2")))
-#define LODE_TARGET_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,prefer-vector-width=512")))
+#define LODE_TARGET_AVX512 \
+  __attribute__((target("avx512f,avx512vl,avx512dq,prefer-vector-width=512")))
 #endif
 // The baseline's stress-and-tangent stage runs faster as scalar code than as SSE2 pairs
 // (SSE2 has no blend: each select costs three operations).
@@ -88,8 +89,8 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
     const double rr = rn > kIsotropicTolerance ? rn : 1.0;
     const double det = s[0] * (s[1] * s[2] - s[5] * s[5]) - s[3] * (s[3] * s[2] - s[5] * s[4]) +
                        s[4] * (s[3] * s[5] - s[1] * s[4]);
-    const double gen =
-        flag(pj > 0.0) * flag(pj <= kMaxFinite) * flag(mx > 1e-290) * flag(rn > kIsotropicTolerance);
+    const double gen = flag(pj > 0.0) * flag(pj <= kMaxFinite) * flag(mx > 1e-290) *
+                       flag(rn > kIsotropicTolerance);
     const double e = mx * rn;
     const double irn = 1.0 / rr;
     const double j3n = det * (irn * irn * irn);  // det / J2^(3/2)
@@ -158,7 +159,7 @@ LODE_ALWAYS_INLINE double exp_bounded(double y) {  // e^y; 0 below 2^-1021, +inf
   const double n = t - shifter;
   const double ln2_hi = 0x1.62e42fee00000p-1, ln2_lo = 0x1.a39ef35793c76p-33;
   const double r = (yc - n * ln2_hi) - n * ln2_lo;  // n ln2_hi exact: ln2_hi has 32 bits
-  double p = 1.0 / 6227020800.0;  // 1/13!
+  double p = 1.0 / 6227020800.0;                    // 1/13!
   p = p * r + 1.0 / 479001600.0;
   p = p * r + 1.0 / 39916800.0;
   p = p * r + 1.0 / 3628800.0;
@@ -186,9 +187,8 @@ LODE_ALWAYS_INLINE double pow_positive(double x, double a) {  // x >= 0, a > 0
 }
 
 // M = mu_c + A I^alpha and nu = I dM/dI = alpha A I^alpha at I >= 0.
-LODE_ALWAYS_INLINE void power_body(const PowerLaw& l, std::size_t m,
-                                   const double* LODE_RESTRICT I, double* LODE_RESTRICT M,
-                                   double* LODE_RESTRICT nu) {
+LODE_ALWAYS_INLINE void power_body(const PowerLaw& l, std::size_t m, const double* LODE_RESTRICT I,
+                                   double* LODE_RESTRICT M, double* LODE_RESTRICT nu) {
   const double mc = l.mu_c, A = l.A, alpha = l.alpha;
   if (A == 0.0) {
     for (std::size_t i = 0; i < m; ++i) {
@@ -223,8 +223,7 @@ LODE_ALWAYS_INLINE void power_body(const PowerLaw& l, std::size_t m,
 template <EnvelopeKind Kind>
 LODE_ALWAYS_INLINE void phi_envelope_body(std::size_t m, const double* LODE_RESTRICT x,
                                           const double* LODE_RESTRICT M,
-                                          const double* LODE_RESTRICT nuM,
-                                          double* LODE_RESTRICT mu,
+                                          const double* LODE_RESTRICT nuM, double* LODE_RESTRICT mu,
                                           double* LODE_RESTRICT i_dmu_di,
                                           double* LODE_RESTRICT dmu_dx,
                                           double* LODE_RESTRICT dmu_dm) {
@@ -279,14 +278,10 @@ LODE_ALWAYS_INLINE void phi_envelope_body(std::size_t m, const double* LODE_REST
 // only the ratio form of Gamma is needed; Gamma carries its I derivative (I dGamma/dI) along.
 // dmu/dx: closed-form limits within kWwEndBand of the meridians (-infinity at TXC for
 // Psi = 1/2: a subgradient for the tangent).
-LODE_ALWAYS_INLINE void ww_envelope_body(std::size_t m, const double* LODE_RESTRICT x,
-                                         const double* LODE_RESTRICT Mc,
-                                         const double* LODE_RESTRICT nc,
-                                         const double* LODE_RESTRICT Me,
-                                         const double* LODE_RESTRICT ne,
-                                         double* LODE_RESTRICT mu,
-                                         double* LODE_RESTRICT i_dmu_di,
-                                         double* LODE_RESTRICT dmu_dx) {
+LODE_ALWAYS_INLINE void ww_envelope_body(
+    std::size_t m, const double* LODE_RESTRICT x, const double* LODE_RESTRICT Mc,
+    const double* LODE_RESTRICT nc, const double* LODE_RESTRICT Me, const double* LODE_RESTRICT ne,
+    double* LODE_RESTRICT mu, double* LODE_RESTRICT i_dmu_di, double* LODE_RESTRICT dmu_dx) {
   for (std::size_t i = 0; i < m; ++i) {
     const double mc = Mc[i], xi = x[i];
     const double c = k::ww_c_from_x(xi);
@@ -341,10 +336,8 @@ template <std::size_t N>
 LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
                                        const double* LODE_RESTRICT I_all,
                                        const double* LODE_RESTRICT x_all,
-                                       double* LODE_RESTRICT mu_all,
-                                       double* LODE_RESTRICT nu_all,
-                                       double* LODE_RESTRICT dx_all,
-                                       double* LODE_RESTRICT dm_all) {
+                                       double* LODE_RESTRICT mu_all, double* LODE_RESTRICT nu_all,
+                                       double* LODE_RESTRICT dx_all, double* LODE_RESTRICT dm_all) {
   const EnvelopeKind kind = rh.envelope_kind();
   for (std::size_t b = 0; b < n; b += N) {
     const std::size_t m = std::min(N, n - b);
@@ -425,8 +418,7 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
       // Tangent C = P f [ n (x) g + mu I_dev ].
       double n[6], gq[6];
       for (int q = 0; q < 6; ++q) n[q] = st->n[q][j];
-      const double gmax =
-          TangentDirection(n, nu, mu, eff, st->dmu_dx[j], st->j3n[j], gq);
+      const double gmax = TangentDirection(n, nu, mu, eff, st->dmu_dx[j], st->j3n[j], gq);
       const double pf = P * f;
       for (int q = 0; q < 6; ++q) {
         g[q][j] = gq[q];
@@ -460,41 +452,45 @@ LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::siz
                                              double* dTdP) {
   switch (o.regularisation) {
     case Regularisation::none:
-      C ? finish_body<W, 0, true, N>(o, m, st, T, C, dTdP) : finish_body<W, 0, false, N>(o, m, st, T, C, dTdP);
+      C ? finish_body<W, 0, true, N>(o, m, st, T, C, dTdP)
+        : finish_body<W, 0, false, N>(o, m, st, T, C, dTdP);
       return;
     case Regularisation::sqrt_sum:
       if (o.reference_rate < 1e150) {
-        C ? finish_body<W, 1, true, N>(o, m, st, T, C, dTdP) : finish_body<W, 1, false, N>(o, m, st, T, C, dTdP);
+        C ? finish_body<W, 1, true, N>(o, m, st, T, C, dTdP)
+          : finish_body<W, 1, false, N>(o, m, st, T, C, dTdP);
       } else {
-        C ? finish_body<W, 2, true, N>(o, m, st, T, C, dTdP) : finish_body<W, 2, false, N>(o, m, st, T, C, dTdP);
+        C ? finish_body<W, 2, true, N>(o, m, st, T, C, dTdP)
+          : finish_body<W, 2, false, N>(o, m, st, T, C, dTdP);
       }
       return;
     case Regularisation::papanastasiou:
-      C ? finish_body<W, 2, true, N>(o, m, st, T, C, dTdP) : finish_body<W, 2, false, N>(o, m, st, T, C, dTdP);
+      C ? finish_body<W, 2, true, N>(o, m, st, T, C, dTdP)
+        : finish_body<W, 2, false, N>(o, m, st, T, C, dTdP);
       return;
   }
 }
 
 // ---- one function per instruction set ---------------------------------------------------
 
-#define LODE_INVARIANTS_ARGS                                                               \
+#define LODE_INVARIANTS_ARGS                                                             \
   (const TensorialOptions& o, std::size_t m, const double* rate, const double* pressure, \
    BlockState* st)
-#define LODE_SEPARABLE_ARGS                                                                 \
+#define LODE_SEPARABLE_ARGS                                                              \
   (const RheologyModel& rh, std::size_t n, const double* I, const double* x, double* mu, \
    double* nu, double* dx, double* dm)
 #define LODE_FINISH_ARGS \
   (const TensorialOptions& o, std::size_t m, BlockState* st, double* T, double* C, double* dTdP)
 
-#define LODE_DEFINE_KERNELS(suffix, attr, finish_attr, W)            \
-  attr void invariants_##suffix LODE_INVARIANTS_ARGS {               \
-    invariants_body<kBlock>(o, m, rate, pressure, st);               \
-  }                                                                  \
-  attr void separable_##suffix LODE_SEPARABLE_ARGS {                 \
-    separable_body<kBlock>(rh, n, I, x, mu, nu, dx, dm);             \
-  }                                                                  \
-  attr finish_attr void finish_##suffix LODE_FINISH_ARGS {           \
-    finish_dispatch_body<W, kBlock>(o, m, st, T, C, dTdP);           \
+#define LODE_DEFINE_KERNELS(suffix, attr, finish_attr, W)  \
+  attr void invariants_##suffix LODE_INVARIANTS_ARGS {     \
+    invariants_body<kBlock>(o, m, rate, pressure, st);     \
+  }                                                        \
+  attr void separable_##suffix LODE_SEPARABLE_ARGS {       \
+    separable_body<kBlock>(rh, n, I, x, mu, nu, dx, dm);   \
+  }                                                        \
+  attr finish_attr void finish_##suffix LODE_FINISH_ARGS { \
+    finish_dispatch_body<W, kBlock>(o, m, st, T, C, dTdP); \
   }
 
 LODE_DEFINE_KERNELS(baseline, , LODE_NO_VECTORIZE, 2)
@@ -505,8 +501,8 @@ LODE_DEFINE_KERNELS(avx512, LODE_TARGET_AVX512, , 4)  // 4-wide tangent rows: se
 
 }  // namespace
 
-void block_invariants(KernelIsa isa, const TensorialOptions& o, std::size_t m,
-                      const double* rate, const double* pressure, BlockState* st) {
+void block_invariants(KernelIsa isa, const TensorialOptions& o, std::size_t m, const double* rate,
+                      const double* pressure, BlockState* st) {
 #ifdef LODE_X86_KERNELS
   if (isa == KernelIsa::avx512) return invariants_avx512(o, m, rate, pressure, st);
   if (isa == KernelIsa::avx2) return invariants_avx2(o, m, rate, pressure, st);

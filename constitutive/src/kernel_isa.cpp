@@ -66,7 +66,8 @@ KernelIsa choose_kernel_isa() {
     std::fprintf(stderr, "lode: LODE_KERNEL_ISA=%s is not supported here; using %s\n", env,
                  std::string(to_string(best_kernel_isa())).c_str());
   } catch (const std::invalid_argument&) {
-    std::fprintf(stderr, "lode: LODE_KERNEL_ISA=%s is unknown (baseline, avx2, avx512, auto); using %s\n",
+    std::fprintf(stderr,
+                 "lode: LODE_KERNEL_ISA=%s is unknown (baseline, avx2, avx512, auto); using %s\n",
                  env, std::string(to_string(best_kernel_isa())).c_str());
   }
   return best_kernel_isa();

@@ -131,7 +131,6 @@ inline void write_zero(double* p, int n) {
   for (int i = 0; i < n; ++i) p[i] = 0.0;
 }
 
-
 void fd_tangent(const RheologyModel& rh, const TensorialOptions& o, const double* Dp, double P,
                 double* Cp);
 

@@ -46,9 +46,8 @@ inline double DeviatorAndJ2(double s[6]) {
 // subgradient: the Lode term is dropped. Branch-free (a select), so that the blocked kernels
 // vectorise it; returns max |g_k|.
 inline __attribute__((always_inline)) double TangentDirection(const double n[6], double nu,
-                                                              double mu, double eff,
-                                                              double dmu_dx, double j3n,
-                                                              double g[6]) {
+                                                              double mu, double eff, double dmu_dx,
+                                                              double j3n, double g[6]) {
   const double cn = 0.5 * nu + 0.5 * mu * eff;
   const double lode_term = (std::isfinite(dmu_dx) ? 1.0 : 0.0) * (dmu_dx != 0.0 ? 1.0 : 0.0);
   double n2[6];  // n^2 (symmetric), then its deviator
@@ -100,7 +99,6 @@ inline void regularisation_factor(const TensorialOptions& o, double e, double* f
     }
   }
 }
-
 
 // Symmetric tensors as 6 components (00, 11, 22, 01, 02, 12); kIdx maps (i, j) to them.
 constexpr int kIdx[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
@@ -161,8 +159,9 @@ constexpr bool idev_chunk_nonzero(int r, int q, int w) {
 // times. (Measured on a Xeon with AVX-512: 4-wide rows beat 8-wide vectors over the
 // flattened 81 entries, whose stores nearly all straddle cache lines.)
 template <int W, int R1, int R2, int Q>
-inline __attribute__((always_inline)) void tangent_chunk(
-    double a, const typename DoubleVec<W>::type& b, double c, double* Cp) {
+inline __attribute__((always_inline)) void tangent_chunk(double a,
+                                                         const typename DoubleVec<W>::type& b,
+                                                         double c, double* Cp) {
   using V = typename DoubleVec<W>::type;
   V r = a * b;
   if constexpr (idev_chunk_nonzero(R1, Q, W)) {
@@ -175,7 +174,8 @@ inline __attribute__((always_inline)) void tangent_chunk(
 }
 
 template <int W, int I, int J>
-inline __attribute__((always_inline)) void tangent_row(double a, const typename DoubleVec<W>::type* bq,
+inline __attribute__((always_inline)) void tangent_row(double a,
+                                                       const typename DoubleVec<W>::type* bq,
                                                        double b2, double c, double* Cp) {
   constexpr int r1 = 3 * I + J, r2 = 3 * J + I;
   tangent_chunk<W, r1, r2, 0>(a, bq[0], c, Cp);
@@ -240,7 +240,7 @@ struct BlockStateN {
   double j3n[N];   // J3(n)
   double I[N];     // inertial number (capped)
   double P[N];
-  double env_I[N], env_x[N];  // (I, x) for the rate law: (0, 0) if not generic
+  double env_I[N], env_x[N];             // (I, x) for the rate law: (0, 0) if not generic
   double mu[N], i_dmu_di[N], dmu_dx[N];  // filled by the rate law
   // Flags as doubles (1 or 0): one mask width with the arithmetic, so that the compiler
   // vectorises the loops that read and write them.
@@ -263,8 +263,8 @@ void evaluate_point(const RheologyModel& rh, const TensorialOptions& o, const do
                     double pressure, double* T, double* C, double* dTdP, PointSummary* out);
 
 // Needs m <= kBlock; no preconditions on the inputs (any bits).
-void block_invariants(KernelIsa isa, const TensorialOptions& o, std::size_t m,
-                      const double* rate, const double* pressure, BlockState* st);
+void block_invariants(KernelIsa isa, const TensorialOptions& o, std::size_t m, const double* rate,
+                      const double* pressure, BlockState* st);
 
 // Separable rate laws of kind dp, mn, ld or ww (not mc) at I >= 0 and x in [-1, 1]. mu,
 // i_dmu_di (I dmu/dI) and dmu_dx always; dmu_dm (dmu/dmu_TXC at fixed x, dp/mn/ld only) if

@@ -38,10 +38,10 @@ std::vector<RheologyModel> models() {
       RheologyModel::Separable(EnvelopeKind::mn, {1.6, 0.6, 0.5}),   // s capped
       RheologyModel::SeparableWillamWarnke(c, {0.25, 0.4, 0.55}),
       RheologyModel::SeparableWillamWarnke(c, {0.15, 0.3, 0.5}),  // Psi clamped at 1/2
-      RheologyModel::PerFlowType({{-lc::kPiOver6, c}, {0.0, {0.28, 0.5, 0.5}},
-                                  {lc::kPiOver6, {0.24, 0.4, 0.5}}}),
-      RheologyModel::LodeDependentA(Envelope::MatsuokaNakai(0.3), 0.6,
-                                    Envelope::LadeDuncan(0.4), 0.5),
+      RheologyModel::PerFlowType(
+          {{-lc::kPiOver6, c}, {0.0, {0.28, 0.5, 0.5}}, {lc::kPiOver6, {0.24, 0.4, 0.5}}}),
+      RheologyModel::LodeDependentA(Envelope::MatsuokaNakai(0.3), 0.6, Envelope::LadeDuncan(0.4),
+                                    0.5),
   };
 }
 
@@ -78,7 +78,7 @@ void make_inputs(std::size_t n, std::vector<double>* D, std::vector<double>* P) 
   (*P)[9] = std::numeric_limits<double>::infinity();
   (*D)[9 * 10 + 5] = std::numeric_limits<double>::quiet_NaN();
   (*D)[9 * 11 + 1] = -std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 9; ++k) (*D)[9 * 12 + k] *= 1e300;  // huge rate
+  for (int k = 0; k < 9; ++k) (*D)[9 * 12 + k] *= 1e300;   // huge rate
   for (int k = 0; k < 9; ++k) (*D)[9 * 13 + k] *= 1e-300;  // tiny rate
   (*P)[14] = 1e-300;                                       // I capped
   (*P)[15] = 1e300;                                        // overflow
@@ -90,8 +90,8 @@ struct Outputs {
   std::size_t errors = 0;
 };
 
-Outputs run(const lc::TensorialLaw& law, const std::vector<double>& D,
-            const std::vector<double>& P, KernelIsa isa) {
+Outputs run(const lc::TensorialLaw& law, const std::vector<double>& D, const std::vector<double>& P,
+            KernelIsa isa) {
   const std::size_t n = P.size();
   Outputs o;
   o.T.assign(9 * n, -7.0);
@@ -163,8 +163,7 @@ TEST(KernelIsa, TensorialLawSameBitsOnEveryIsa) {
         if (isa == KernelIsa::baseline || !lc::kernel_isa_supported(isa)) continue;
         const Outputs o = run(law, D, P, isa);
         const std::string where = std::string(lc::to_string(isa)) + " " +
-                                  std::string(lc::to_string(reg)) + " model " +
-                                  std::to_string(mi);
+                                  std::string(lc::to_string(reg)) + " model " + std::to_string(mi);
         EXPECT_TRUE(same_bytes(o.T, ref.T)) << where;
         EXPECT_TRUE(same_bytes(o.C, ref.C)) << where;
         EXPECT_TRUE(same_bytes(o.dP, ref.dP)) << where;
@@ -182,13 +181,8 @@ TEST(KernelIsa, TensorialLawSameBitsOnEveryIsa) {
 
 TEST(KernelIsa, RateLawSameBitsOnEveryIsa) {
   const std::size_t n = 77;
-  std::vector<double> I(n), x(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    I[i] = i % 7 == 0 ? 0.0 : std::pow(10.0, -6.0 + 6.5 * std::fmod(0.618034 * i, 1.0));
-    x[i] = std::sin(0.37 * i * i);
-  }
-  x[1] = -1.0;
-  x[2] = 1.0;
+  std::vector<double> I, x;
+  lc::testing::rate_law_states(n, &I, &x);
   x[3] = std::nextafter(-1.0, 0.0);
   x[4] = std::nextafter(1.0, 0.0);
   int compared = 0;

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "helpers.hpp"
 #include "lode/constitutive/envelope_kernels.hpp"
 #include "lode/constitutive/rate_law.hpp"
 
@@ -261,13 +262,8 @@ TEST(RheologyModel, EvaluateNEqualsEvaluate) {
   models.push_back(RheologyModel::Separable(EnvelopeKind::mn, {0.3, 0.6, 0.37}));  // pow
   models.push_back(RheologyModel::Separable(EnvelopeKind::mn, {1.6, 0.6, 0.5}));   // s capped
   const std::size_t n = 77;  // more than one internal chunk, not a multiple of it
-  std::vector<double> I(n), x(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    I[i] = i % 7 == 0 ? 0.0 : std::pow(10.0, -6.0 + 6.5 * std::fmod(0.618034 * i, 1.0));
-    x[i] = std::sin(0.37 * i * i);
-  }
-  x[1] = -1.0;
-  x[2] = 1.0;
+  std::vector<double> I, x;
+  lc::testing::rate_law_states(n, &I, &x);
   x[3] = std::nextafter(1.0, 2.0);
   x[4] = -1.5;
   std::vector<lc::RheologyPoint> out(n);

@@ -112,8 +112,8 @@ class RheologyModel {
                   RheologyPoint* out) const;
   // The same on a chosen instruction set (kernel_isa.hpp; the same bits on every one).
   // Throws std::invalid_argument if !kernel_isa_supported(isa).
-  void evaluate_n(std::size_t n, const double* inertial_number, const double* x,
-                  RheologyPoint* out, KernelIsa isa) const;
+  void evaluate_n(std::size_t n, const double* inertial_number, const double* x, RheologyPoint* out,
+                  KernelIsa isa) const;
 
   // separable only: the fixed-I envelope (throws std::logic_error for other forms).
   Envelope envelope_at(double inertial_number) const;
