@@ -444,7 +444,16 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
       if (out.status) out.status[i] = st[j];
       if (out.inertial_number) out.inertial_number[i] = ex[j].inertial_number;
       if (out.mu) out.mu[i] = ex[j].mu;
-      if (out.lode_angle_rate) out.lode_angle_rate[i] = lode_angle_from_x(ex[j].x_rate);
+      if (out.lode_angle_rate || out.lode_angle_stress) {
+        // as evaluate(): theta_sigma is theta_D unless the Lode map moved it
+        const double td = lode_angle_from_x(ex[j].x_rate);
+        if (out.lode_angle_rate) out.lode_angle_rate[i] = td;
+        if (out.lode_angle_stress) {
+          out.lode_angle_stress[i] =
+              ex[j].x_stress == ex[j].x_rate ? td : lode_angle_from_x(ex[j].x_stress);
+        }
+      }
+      if (out.shear_rate) out.shear_rate[i] = ex[j].shear_rate;
     }
   }
   return errors;

@@ -291,6 +291,39 @@ int main(int argc, char** argv) {
     CHECK(f == 0.5, "dt_factor after a failure: %g", f);
   }
 
+  /* ---- n points in one call == n calls of one point, bit for bit (the law runs in blocks) ---- */
+  {
+    enum { kN = 300 }; /* more than one internal chunk (256), not a multiple of the block (32) */
+    static double Ln[9 * kN], pn[kN], p1[kN], sn[6 * kN], s1[6 * kN], cn[36 * kN], c1[36 * kN];
+    static int stn[kN], st1[kN];
+    unsigned long long seed = 12345u;
+    for (int i = 0; i < 9 * kN; ++i) {
+      seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+      Ln[i] = 0.02 * ((double)(seed >> 11) / 9007199254740992.0 - 0.5);
+    }
+    for (int i = 0; i < kN; ++i) pn[i] = p1[i] = 0.5 + 0.01 * i;
+    memcpy(Ln + 9 * 7, L_txc, sizeof L_txc); /* the meridians and a point at rest */
+    memcpy(Ln + 9 * 8, L_txe, sizeof L_txe);
+    memcpy(Ln + 9 * 9, L_rest, sizeof L_rest);
+    Ln[9 * 10] = 50.0; /* strong extension: separated with K > 0 */
+    Ln[9 * 10 + 4] = 50.0;
+    Ln[9 * 10 + 8] = 50.0;
+    double fn = 0.0, f1 = 0.0;
+    lode_status a = lode_update_rate(model, kN, dt, Ln, 50.0, pn, sn, cn, stn, &fn);
+    int ok1 = 1;
+    for (int i = 0; i < kN; ++i) {
+      lode_status b1 = lode_update_rate(model, 1, dt, Ln + 9 * i, 50.0, p1 + i, s1 + 6 * i,
+                                        c1 + 36 * i, st1 + i, &f1);
+      ok1 = ok1 && b1.code == a.code;
+    }
+    CHECK(a.code == LODE_OK && ok1, "n-point call code %d (%s)", a.code, a.message);
+    CHECK(stn[10] == LODE_POINT_SEPARATED && stn[9] == LODE_POINT_AT_REST, "statuses %d %d",
+          stn[10], stn[9]);
+    CHECK(memcmp(sn, s1, sizeof sn) == 0 && memcmp(cn, c1, sizeof cn) == 0 &&
+              memcmp(pn, p1, sizeof pn) == 0 && memcmp(stn, st1, sizeof stn) == 0,
+          "an n-point call differs from n single-point calls");
+  }
+
   /* ---- tension cut-off: strong extension with K > 0 ---- */
   {
     double L_ext[9] = {0};

@@ -15,6 +15,7 @@
 // -P/K of volumetric strain before it carries stress again.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -23,6 +24,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "lode/constitutive/invariants.hpp"
 #include "lode/constitutive/model_file.hpp"
@@ -139,16 +141,71 @@ class LinkedModel {
   PointUpdate Update(const Mat3& D, double dt, double bulk_modulus, double pressure_start,
                      bool want_tangent) const noexcept {
     PointUpdate u;
-    try {
+    Guarded(&u, [&] {
       Update(D, dt, bulk_modulus, pressure_start, want_tangent, &u);
-    } catch (const std::exception& e) {
-      u = PointUpdate{};
-      u.error = e.what();
-    } catch (...) {
-      u = PointUpdate{};
-      u.error = "unknown exception";
-    }
+      return true;
+    });
     return u;
+  }
+
+  // n independent points at once: out[i] is what Update(D[i], dt, bulk_modulus,
+  // pressure_start[i], want_tangent) returns, bit for bit (TensorialLaw::evaluate_batch and
+  // evaluate agree bit for bit), with the law evaluated in blocks, 3-4x cheaper per point.
+  // out[i] must be default-constructed PointUpdates.
+  void UpdateMany(std::size_t n, const Mat3* D, double dt, double bulk_modulus,
+                  const double* pressure_start, bool want_tangent, PointUpdate* out) const {
+    constexpr std::size_t kChunk = 64;
+    std::size_t index[kChunk];  // point of each law evaluation
+    double p[kChunk], T[9 * kChunk], dtdp[9 * kChunk], I[kChunk], mu[kChunk], td[kChunk],
+        ts[kChunk], e[kChunk];
+    constitutive::PointStatus st[kChunk];
+    std::vector<double> c81(want_tangent ? 81 * kChunk : 0), rate(9 * kChunk);
+    for (std::size_t b = 0; b < n; b += kChunk) {
+      const std::size_t m = std::min(kChunk, n - b);
+      std::size_t k = 0;
+      for (std::size_t i = b; i < b + m; ++i) {
+        Mat3 Dsym;
+        double pk = 0.0;
+        if (Guarded(&out[i], [&] {
+              return Prepare(D[i], dt, bulk_modulus, pressure_start[i], &out[i], &Dsym, &pk);
+            })) {
+          index[k] = i;
+          p[k] = pk;
+          std::copy(Dsym.data(), Dsym.data() + 9, rate.data() + 9 * k);  // symmetric
+          ++k;
+        }
+      }
+      constitutive::BatchOutput o;
+      o.stress = T;
+      o.tangent = want_tangent ? c81.data() : nullptr;
+      o.dstress_dpressure = want_tangent && bulk_modulus > 0.0 ? dtdp : nullptr;
+      o.inertial_number = I;
+      o.mu = mu;
+      o.lode_angle_rate = td;
+      o.lode_angle_stress = ts;
+      o.shear_rate = e;
+      o.status = st;
+      law_.evaluate_batch(k, rate.data(), p, o);
+      for (std::size_t j = 0; j < k; ++j) {
+        constitutive::PointResult r;
+        r.stress = Eigen::Map<const Mat3>(T + 9 * j);  // symmetric: either layout
+        r.inertial_number = I[j];
+        r.lode_angle_rate = td[j];
+        r.lode_angle_stress = ts[j];
+        r.mu = mu[j];
+        r.shear_rate = e[j];
+        r.status = st[j];
+        constitutive::Tangent9 c9;
+        if (want_tangent) c9 = Eigen::Map<const constitutive::Tangent9>(c81.data() + 81 * j);
+        const Mat3 dT_dp =
+            o.dstress_dpressure ? Mat3(Eigen::Map<const Mat3>(dtdp + 9 * j)) : Mat3::Zero();
+        PointUpdate* u = &out[index[j]];
+        Guarded(u, [&] {
+          Complete(p[j], r, c9, dT_dp, want_tangent, bulk_modulus, dt, u);
+          return true;
+        });
+      }
+    }
   }
 
   // Effective viscosity eta = sqrt(J2(sigma)) / (2 eps_S), so dev(T) = 2 eta d for the
@@ -175,14 +232,47 @@ class LinkedModel {
   }
 
  private:
+  // Runs f; an exception becomes status failed with its text (dt_factor 0.5). Returns f's
+  // result, false after an exception.
+  template <typename F>
+  static bool Guarded(PointUpdate* u, F&& f) noexcept {
+    try {
+      return f();
+    } catch (const std::exception& e) {
+      *u = PointUpdate{};
+      u->error = e.what();
+    } catch (...) {
+      *u = PointUpdate{};
+      u->error = "unknown exception";
+    }
+    return false;
+  }
+
   void Update(const Mat3& D_in, double dt, double K, double p_start, bool want_tangent,
               PointUpdate* u) const {
+    Mat3 D;
+    double p = 0.0;
+    if (!Prepare(D_in, dt, K, p_start, u, &D, &p)) return;
+    constitutive::Tangent9 c9;
+    Mat3 dT_dp = Mat3::Zero();
+    const bool want_dp = want_tangent && K > 0.0;
+    const constitutive::PointResult r =
+        law_.evaluate(D, p, want_tangent ? &c9 : nullptr, want_dp ? &dT_dp : nullptr);
+    Complete(p, r, c9, dT_dp, want_tangent, K, dt, u);
+  }
+
+  // Checks, sym(D) and P_{n+1}. Returns true when the law is to be evaluated at (*D, *p);
+  // otherwise *u is final (separated). Throws std::invalid_argument on bad input.
+  bool Prepare(const Mat3& D_in, double dt, double K, double p_start, PointUpdate* u, Mat3* D_out,
+               double* p_out) const {
     if (!D_in.allFinite()) throw std::invalid_argument("strain rate has NaN or Inf entries");
     if (!std::isfinite(p_start)) throw std::invalid_argument("pressure is NaN or Inf");
     if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("dt must be > 0");
     if (!(K >= 0.0) || !std::isfinite(K)) throw std::invalid_argument("bulk modulus must be >= 0");
     const Mat3 D = 0.5 * (D_in + D_in.transpose());
     const double p = K > 0.0 ? p_start - K * D.trace() * dt : p_start;
+    *D_out = D;
+    *p_out = p;
     if (!std::isfinite(p)) throw std::invalid_argument("pressure update overflowed");
     u->pressure = p;
     u->dt_factor = 1.0;
@@ -193,13 +283,14 @@ class LinkedModel {
       u->tangent.setZero();
       u->status = PointStatus::separated;
       u->diagnostics = LawDiagnostics{};
-      return;
+      return false;
     }
-    constitutive::Tangent9 c9;
-    Mat3 dT_dp = Mat3::Zero();
-    const bool want_dp = want_tangent && K > 0.0;
-    const constitutive::PointResult r =
-        law_.evaluate(D, p, want_tangent ? &c9 : nullptr, want_dp ? &dT_dp : nullptr);
+    return true;
+  }
+
+  // Stress, tangent, status and diagnostics from the law's result at pressure p.
+  void Complete(double p, const constitutive::PointResult& r, const constitutive::Tangent9& c9,
+                const Mat3& dT_dp, bool want_tangent, double K, double dt, PointUpdate* u) const {
     if (constitutive::is_error(r.status)) {
       u->status = PointStatus::failed;
       u->dt_factor = 0.5;
@@ -210,7 +301,7 @@ class LinkedModel {
     u->stress = r.stress;
     if (want_tangent) {
       u->tangent = constitutive::tangent_to_mandel(c9);
-      if (want_dp) {
+      if (want_tangent && K > 0.0) {
         Vec6 one;
         one << 1.0, 1.0, 1.0, 0.0, 0.0, 0.0;
         u->tangent -= (K * dt) * to_mandel(dT_dp) * one.transpose();

@@ -9,6 +9,7 @@
 #include <memory>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "linking_kernel.hpp"
 #include "lode/constitutive/version.hpp"
@@ -101,27 +102,40 @@ lode_status update(const lode_model* model, size_t n, double dt, const double* i
   const double scale = input_is_gradient ? 1.0 : 1.0 / dt;
   size_t failed = 0;
   std::string first_error;
-  for (size_t i = 0; i < n; ++i) {
-    Mat3 D;
-    if (input_is_gradient) {
-      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> L(input + 9 * i);
-      D = 0.5 * (L + L.transpose());
-    } else {
-      D = lode::linking::from_mandel(Eigen::Map<const Vec6>(input + 6 * i)) * scale;
+  // In chunks through LinkedModel::UpdateMany (the law in blocks: the same bits as one call
+  // per point, 3-4x cheaper per point).
+  constexpr size_t kChunk = 256;
+  std::vector<Mat3> D(std::min(n, kChunk));
+  std::vector<lode::linking::PointUpdate> updates(D.size());
+  for (size_t b = 0; b < n; b += kChunk) {
+    const size_t m = std::min(kChunk, n - b);
+    for (size_t k = 0; k < m; ++k) {
+      const size_t i = b + k;
+      if (input_is_gradient) {
+        const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> L(input + 9 * i);
+        D[k] = 0.5 * (L + L.transpose());
+      } else {
+        D[k] = lode::linking::from_mandel(Eigen::Map<const Vec6>(input + 6 * i)) * scale;
+      }
+      updates[k] = lode::linking::PointUpdate{};
     }
-    const lode::linking::PointUpdate r =
-        model->model->Update(D, dt, bulk_modulus, pressure[i], tangent != nullptr);
-    if (point_status != nullptr) point_status[i] = static_cast<int>(r.status);
-    if (r.status == PointStatus::failed) {
-      if (failed++ == 0) first_error = "point " + std::to_string(i) + ": " + r.error;
-      if (dt_factor != nullptr && r.dt_factor < *dt_factor) *dt_factor = r.dt_factor;
-      continue;
-    }
-    pressure[i] = r.pressure;
-    Eigen::Map<Vec6>(stress + 6 * i) = lode::linking::to_mandel(r.stress);
-    if (tangent != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(tangent + 36 * i) =
-          r.tangent * scale;
+    model->model->UpdateMany(m, D.data(), dt, bulk_modulus, pressure + b, tangent != nullptr,
+                             updates.data());
+    for (size_t k = 0; k < m; ++k) {
+      const size_t i = b + k;
+      const lode::linking::PointUpdate& r = updates[k];
+      if (point_status != nullptr) point_status[i] = static_cast<int>(r.status);
+      if (r.status == PointStatus::failed) {
+        if (failed++ == 0) first_error = "point " + std::to_string(i) + ": " + r.error;
+        if (dt_factor != nullptr && r.dt_factor < *dt_factor) *dt_factor = r.dt_factor;
+        continue;
+      }
+      pressure[i] = r.pressure;
+      Eigen::Map<Vec6>(stress + 6 * i) = lode::linking::to_mandel(r.stress);
+      if (tangent != nullptr) {
+        Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(tangent + 36 * i) =
+            r.tangent * scale;
+      }
     }
   }
   if (failed > 0) {

@@ -127,6 +127,9 @@ struct BatchOutput {
   double* mu = nullptr;                 // n or null
   double* lode_angle_rate = nullptr;    // n or null
   PointStatus* status = nullptr;        // n or null
+  // (added after status, so that positional initialisers written before them still compile)
+  double* lode_angle_stress = nullptr;  // n or null (PointResult::lode_angle_stress)
+  double* shear_rate = nullptr;         // n or null (PointResult::shear_rate)
 };
 
 class TensorialLaw {
