@@ -159,7 +159,10 @@ class LinkedModel {
     double p[kChunk], T[9 * kChunk], dtdp[9 * kChunk], I[kChunk], mu[kChunk], td[kChunk],
         ts[kChunk], e[kChunk];
     constitutive::PointStatus st[kChunk];
-    std::vector<double> c81(want_tangent ? 81 * kChunk : 0), rate(9 * kChunk);
+    // (uninitialised scratch, sized for this call: a call with few points pays little)
+    const std::size_t cap = std::min(kChunk, n);
+    std::unique_ptr<double[]> c81(want_tangent ? new double[81 * cap] : nullptr);
+    std::unique_ptr<double[]> rate(new double[9 * cap]);
     for (std::size_t b = 0; b < n; b += kChunk) {
       const std::size_t m = std::min(kChunk, n - b);
       std::size_t k = 0;
@@ -171,13 +174,13 @@ class LinkedModel {
             })) {
           index[k] = i;
           p[k] = pk;
-          std::copy(Dsym.data(), Dsym.data() + 9, rate.data() + 9 * k);  // symmetric
+          std::copy(Dsym.data(), Dsym.data() + 9, rate.get() + 9 * k);  // symmetric
           ++k;
         }
       }
       constitutive::BatchOutput o;
       o.stress = T;
-      o.tangent = want_tangent ? c81.data() : nullptr;
+      o.tangent = c81.get();
       o.dstress_dpressure = want_tangent && bulk_modulus > 0.0 ? dtdp : nullptr;
       o.inertial_number = I;
       o.mu = mu;
@@ -185,7 +188,7 @@ class LinkedModel {
       o.lode_angle_stress = ts;
       o.shear_rate = e;
       o.status = st;
-      law_.evaluate_batch(k, rate.data(), p, o);
+      law_.evaluate_batch(k, rate.get(), p, o);
       for (std::size_t j = 0; j < k; ++j) {
         constitutive::PointResult r;
         r.stress = Eigen::Map<const Mat3>(T + 9 * j);  // symmetric: either layout
@@ -196,7 +199,7 @@ class LinkedModel {
         r.shear_rate = e[j];
         r.status = st[j];
         constitutive::Tangent9 c9;
-        if (want_tangent) c9 = Eigen::Map<const constitutive::Tangent9>(c81.data() + 81 * j);
+        if (want_tangent) c9 = Eigen::Map<const constitutive::Tangent9>(c81.get() + 81 * j);
         const Mat3 dT_dp =
             o.dstress_dpressure ? Mat3(Eigen::Map<const Mat3>(dtdp + 9 * j)) : Mat3::Zero();
         PointUpdate* u = &out[index[j]];

@@ -102,28 +102,35 @@ lode_status update(const lode_model* model, size_t n, double dt, const double* i
   const double scale = input_is_gradient ? 1.0 : 1.0 / dt;
   size_t failed = 0;
   std::string first_error;
-  // In chunks through LinkedModel::UpdateMany (the law in blocks: the same bits as one call
-  // per point, 3-4x cheaper per point).
+  auto rate_of = [&](size_t i) -> Mat3 {
+    if (input_is_gradient) {
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> L(input + 9 * i);
+      return 0.5 * (L + L.transpose());
+    }
+    return lode::linking::from_mandel(Eigen::Map<const Vec6>(input + 6 * i)) * scale;
+  };
+  // One point: LinkedModel::Update. More: in chunks through UpdateMany (the law in blocks, the
+  // same bits as one call per point).
   constexpr size_t kChunk = 256;
-  std::vector<Mat3> D(std::min(n, kChunk));
-  std::vector<lode::linking::PointUpdate> updates(D.size());
+  const size_t cap = std::min(n, kChunk);
+  std::vector<Mat3> D(n > 1 ? cap : 0);
+  std::vector<lode::linking::PointUpdate> updates(n > 1 ? cap : 0);
+  lode::linking::PointUpdate single;
   for (size_t b = 0; b < n; b += kChunk) {
     const size_t m = std::min(kChunk, n - b);
-    for (size_t k = 0; k < m; ++k) {
-      const size_t i = b + k;
-      if (input_is_gradient) {
-        const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> L(input + 9 * i);
-        D[k] = 0.5 * (L + L.transpose());
-      } else {
-        D[k] = lode::linking::from_mandel(Eigen::Map<const Vec6>(input + 6 * i)) * scale;
+    if (n == 1) {
+      single = model->model->Update(rate_of(0), dt, bulk_modulus, pressure[0], tangent != nullptr);
+    } else {
+      for (size_t k = 0; k < m; ++k) {
+        D[k] = rate_of(b + k);
+        updates[k] = lode::linking::PointUpdate{};
       }
-      updates[k] = lode::linking::PointUpdate{};
+      model->model->UpdateMany(m, D.data(), dt, bulk_modulus, pressure + b, tangent != nullptr,
+                               updates.data());
     }
-    model->model->UpdateMany(m, D.data(), dt, bulk_modulus, pressure + b, tangent != nullptr,
-                             updates.data());
     for (size_t k = 0; k < m; ++k) {
       const size_t i = b + k;
-      const lode::linking::PointUpdate& r = updates[k];
+      const lode::linking::PointUpdate& r = n == 1 ? single : updates[k];
       if (point_status != nullptr) point_status[i] = static_cast<int>(r.status);
       if (r.status == PointStatus::failed) {
         if (failed++ == 0) first_error = "point " + std::to_string(i) + ": " + r.error;
