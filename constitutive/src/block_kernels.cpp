@@ -117,7 +117,8 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
 // that vectorise: libm's pow is a scalar call of ~20 ns per point. log: x = 2^k m with m in
 // [sqrt(1/2), sqrt2), log m = 2 atanh(s), s = (m - 1)/(m + 1), |s| <= 0.172, by its series to
 // s^23; exp: y = n ln2 + r, |r| <= ln2/2 (Cody-Waite split of ln2), e^r by its Taylor series to
-// r^13, times 2^n built in the exponent bits. Relative error about 3 ulp of log x, i.e.
+// r^13 (both series by Estrin's scheme), times 2^n built in the exponent bits. Relative error
+// about 3 ulp of log x, i.e.
 // ~a |log x| 1e-16 in x^a (the same as exp(a * std::log(x)) in double). Results below
 // 2^-1021 are flushed to 0 (an inertial-number term of 1e-307 is nothing); x = +inf or a result
 // above DBL_MAX give +inf.
@@ -135,18 +136,15 @@ LODE_ALWAYS_INLINE double log_positive(double x) {  // x > 0, finite
   const double f = m - 1.0;  // exact (Sterbenz)
   const double s = f / (2.0 + f);
   const double z = s * s;
-  // 2 atanh(s) / (2 s) = sum z^j / (2j + 1), j = 0..11
-  double p = 1.0 / 23.0;
-  p = p * z + 1.0 / 21.0;
-  p = p * z + 1.0 / 19.0;
-  p = p * z + 1.0 / 17.0;
-  p = p * z + 1.0 / 15.0;
-  p = p * z + 1.0 / 13.0;
-  p = p * z + 1.0 / 11.0;
-  p = p * z + 1.0 / 9.0;
-  p = p * z + 1.0 / 7.0;
-  p = p * z + 1.0 / 5.0;
-  p = p * z + 1.0 / 3.0;
+  // 2 atanh(s) / (2 s) - 1 = z sum_{j=1..11} z^(j-1) / (2j + 1), the sum by Estrin's scheme
+  // (pairs, then pairs of pairs: a dependency chain of depth ~6 instead of Horner's 11, for the
+  // single-point API, which is latency-bound)
+  const double z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+  const double e0 = 1.0 / 3.0 + (1.0 / 5.0) * z, e1 = 1.0 / 7.0 + (1.0 / 9.0) * z;
+  const double e2 = 1.0 / 11.0 + (1.0 / 13.0) * z, e3 = 1.0 / 15.0 + (1.0 / 17.0) * z;
+  const double e4 = 1.0 / 19.0 + (1.0 / 21.0) * z, e5 = 1.0 / 23.0;
+  const double f0 = e0 + e1 * z2, f1 = e2 + e3 * z2, f2 = e4 + e5 * z2;
+  const double p = (f0 + f1 * z4) + f2 * z8;
   const double log_m = 2.0 * s + 2.0 * s * (z * p);
   const double ln2_hi = 0x1.62e42fee00000p-1, ln2_lo = 0x1.a39ef35793c76p-33;
   return k * ln2_hi + (k * ln2_lo + log_m);
@@ -159,20 +157,15 @@ LODE_ALWAYS_INLINE double exp_bounded(double y) {  // e^y; 0 below 2^-1021, +inf
   const double n = t - shifter;
   const double ln2_hi = 0x1.62e42fee00000p-1, ln2_lo = 0x1.a39ef35793c76p-33;
   const double r = (yc - n * ln2_hi) - n * ln2_lo;  // n ln2_hi exact: ln2_hi has 32 bits
-  double p = 1.0 / 6227020800.0;                    // 1/13!
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
+  // sum_{k=0..13} r^k / k! by Estrin's scheme (see log_positive)
+  const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  const double c0 = 1.0 + r, c1 = 0.5 + (1.0 / 6.0) * r;
+  const double c2 = 1.0 / 24.0 + (1.0 / 120.0) * r, c3 = 1.0 / 720.0 + (1.0 / 5040.0) * r;
+  const double c4 = 1.0 / 40320.0 + (1.0 / 362880.0) * r;
+  const double c5 = 1.0 / 3628800.0 + (1.0 / 39916800.0) * r;
+  const double c6 = 1.0 / 479001600.0 + (1.0 / 6227020800.0) * r;
+  const double d0 = c0 + c1 * r2, d1 = c2 + c3 * r2, d2 = c4 + c5 * r2, d3 = c6;
+  const double p = (d0 + d1 * r4) + (d2 + d3 * r4) * r8;
   // 2^n: (n + 1023) << 52, with n read off the low bits of t (n in [-1022, 1023])
   const std::uint64_t tb = std::bit_cast<std::uint64_t>(t);
   const double scale = std::bit_cast<double>((tb - 0x4338000000000000ull + 1023ull) << 52);

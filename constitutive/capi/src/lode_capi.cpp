@@ -109,40 +109,35 @@ lode_status update(const lode_model* model, size_t n, double dt, const double* i
     }
     return lode::linking::from_mandel(Eigen::Map<const Vec6>(input + 6 * i)) * scale;
   };
-  // One point: LinkedModel::Update. More: in chunks through UpdateMany (the law in blocks, the
-  // same bits as one call per point).
-  constexpr size_t kChunk = 256;
-  const size_t cap = std::min(n, kChunk);
-  std::vector<Mat3> D(n > 1 ? cap : 0);
-  std::vector<lode::linking::PointUpdate> updates(n > 1 ? cap : 0);
-  lode::linking::PointUpdate single;
-  for (size_t b = 0; b < n; b += kChunk) {
-    const size_t m = std::min(kChunk, n - b);
-    if (n == 1) {
-      single = model->model->Update(rate_of(0), dt, bulk_modulus, pressure[0], tangent != nullptr);
-    } else {
+  auto emit = [&](size_t i, const lode::linking::PointUpdate& r) {
+    if (point_status != nullptr) point_status[i] = static_cast<int>(r.status);
+    if (r.status == PointStatus::failed) {
+      if (failed++ == 0) first_error = "point " + std::to_string(i) + ": " + r.error;
+      if (dt_factor != nullptr && r.dt_factor < *dt_factor) *dt_factor = r.dt_factor;
+      return;
+    }
+    pressure[i] = r.pressure;
+    Eigen::Map<Vec6>(stress + 6 * i) = lode::linking::to_mandel(r.stress);
+    if (tangent != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(tangent + 36 * i) =
+          r.tangent * scale;
+    }
+  };
+  if (n == 1) {  // LinkedModel::Update
+    emit(0, model->model->Update(rate_of(0), dt, bulk_modulus, pressure[0], tangent != nullptr));
+  } else if (n > 1) {  // in chunks through UpdateMany: the law in blocks, the same bits
+    constexpr size_t kChunk = 256;
+    std::vector<Mat3> D(std::min(n, kChunk));
+    std::vector<lode::linking::PointUpdate> updates(D.size());
+    for (size_t b = 0; b < n; b += kChunk) {
+      const size_t m = std::min(kChunk, n - b);
       for (size_t k = 0; k < m; ++k) {
         D[k] = rate_of(b + k);
         updates[k] = lode::linking::PointUpdate{};
       }
       model->model->UpdateMany(m, D.data(), dt, bulk_modulus, pressure + b, tangent != nullptr,
                                updates.data());
-    }
-    for (size_t k = 0; k < m; ++k) {
-      const size_t i = b + k;
-      const lode::linking::PointUpdate& r = n == 1 ? single : updates[k];
-      if (point_status != nullptr) point_status[i] = static_cast<int>(r.status);
-      if (r.status == PointStatus::failed) {
-        if (failed++ == 0) first_error = "point " + std::to_string(i) + ": " + r.error;
-        if (dt_factor != nullptr && r.dt_factor < *dt_factor) *dt_factor = r.dt_factor;
-        continue;
-      }
-      pressure[i] = r.pressure;
-      Eigen::Map<Vec6>(stress + 6 * i) = lode::linking::to_mandel(r.stress);
-      if (tangent != nullptr) {
-        Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(tangent + 36 * i) =
-            r.tangent * scale;
-      }
+      for (size_t k = 0; k < m; ++k) emit(b + k, updates[k]);
     }
   }
   if (failed > 0) {
