@@ -321,13 +321,14 @@ void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const B
   }
 }
 
-// A block of up to kBlock points (the hot path of both APIs; evaluate() is a block of one, so
-// the two agree bit for bit). Generic points (finite, P > 0, d not isotropic, identity Lode
-// map, largest rate entry > 1e-290) go through the vectorised block kernels
-// (block_kernels.cpp): the invariants and I, mu(I, x) (separable_envelope, or
-// RheologyModel::evaluate_n for the other forms), then stress and tangent. The arithmetic is
-// the scalar prepare_point/finish_point's, expression for expression; every other point (and a
-// generic point whose result overflows) goes through evaluate_core.
+// A block of up to kBlock points: the hot path of both APIs. Generic points (finite, P > 0, d
+// not isotropic, identity Lode map, largest rate entry > 1e-290) go through the vectorised
+// block kernels (block_kernels.cpp): the invariants and I, mu(I, x) (separable_envelope, or
+// RheologyModel::evaluate_n for the other forms), then stress and tangent; a block of one
+// (evaluate()) runs the same kernel bodies as one straight-line function (evaluate_point), so
+// single point and batch agree bit for bit. The formulas are prepare_point/finish_point's,
+// arranged for vectors; every other point (and a generic point whose result overflows) goes
+// through evaluate_core.
 void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIsa isa,
                     std::size_t m, const double* rate, const double* pres, double* T, double* C,
                     double* dTdP, Extra* ex, PointStatus* st) {
