@@ -22,9 +22,13 @@ add_library(lode::constitutive ALIAS lode_constitutive)
 # The blocked kernels give the same bits on every instruction set (kernel_isa.hpp): no FMA
 # contraction; sqrt as one instruction and if-conversion of the selects (errno and FP traps
 # are never used by lode).
-if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+# -fno-tree-loop-distribute-patterns (GCC): short copy/fill loops stay loops, not libc calls.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(src/block_kernels.cpp PROPERTIES
     COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math;-fno-tree-loop-distribute-patterns")
+elseif(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  set_source_files_properties(src/block_kernels.cpp PROPERTIES
+    COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
 endif()
 add_dependencies(lode_constitutive lode_version_file)
 set_target_properties(lode_constitutive PROPERTIES EXPORT_NAME constitutive OUTPUT_NAME lode_constitutive)

@@ -24,8 +24,12 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define LODE_X86_KERNELS 1
 #define LODE_TARGET_AVX2 __attribute__((target("avx2")))
+#if defined(__clang__)
+#define LODE_TARGET_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq")))
+#else  // GCC: let the loops use 512-bit vectors
 #define LODE_TARGET_AVX512 \
   __attribute__((target("avx512f,avx512vl,avx512dq,prefer-vector-width=512")))
+#endif
 #endif
 // The baseline's stress-and-tangent stage runs faster as scalar code than as SSE2 pairs
 // (SSE2 has no blend: each select costs three operations).
