@@ -10,8 +10,9 @@
 // instruction can leak into code that runs on an older CPU.
 //
 // This file is compiled with -ffp-contract=off (no FMA contraction: the same bits on every
-// instruction set and as the scalar code), -fno-math-errno (sqrt becomes one instruction) and
-// -fno-trapping-math (lets the compiler if-convert); see constitutive/CMakeLists.txt.
+// instruction set), -fno-math-errno (sqrt becomes one instruction), -fno-trapping-math (lets
+// the compiler if-convert) and, with GCC, -fno-tree-loop-distribute-patterns (short copy and
+// fill loops stay loops instead of memcpy/memset calls); see constitutive/CMakeLists.txt.
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -31,8 +32,9 @@
   __attribute__((target("avx512f,avx512vl,avx512dq,prefer-vector-width=512")))
 #endif
 #endif
-// The baseline's stress-and-tangent stage runs faster as scalar code than as SSE2 pairs
-// (SSE2 has no blend: each select costs three operations).
+// Scalar code where vectors lose: the baseline's stress-and-tangent stage (SSE2 has no blend,
+// so each select costs three operations) and the single-point function (packing one point's
+// operations into vectors lengthens its dependency chain).
 #if defined(__GNUC__) && !defined(__clang__)
 #define LODE_NO_VECTORIZE __attribute__((optimize("no-tree-vectorize")))
 #else
@@ -59,7 +61,7 @@ LODE_ALWAYS_INLINE double flag(bool c) {
   return c ? 1.0 : 0.0;
 }
 
-// ---- invariants and I (the scalar prepare_point's arithmetic, as in evaluate_block) -----
+// ---- invariants and I (prepare_point's formulas, tensorial.cpp) ------------------------
 
 template <std::size_t N>
 LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m,
@@ -122,10 +124,9 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
 // [sqrt(1/2), sqrt2), log m = 2 atanh(s), s = (m - 1)/(m + 1), |s| <= 0.172, by its series to
 // s^23; exp: y = n ln2 + r, |r| <= ln2/2 (Cody-Waite split of ln2), e^r by its Taylor series to
 // r^13 (both series by Estrin's scheme), times 2^n built in the exponent bits. Relative error
-// about 3 ulp of log x, i.e.
-// ~a |log x| 1e-16 in x^a (the same as exp(a * std::log(x)) in double). Results below
-// 2^-1021 are flushed to 0 (an inertial-number term of 1e-307 is nothing); x = +inf or a result
-// above DBL_MAX give +inf.
+// about 3 ulp of log x, i.e. ~a |log x| 1e-16 in x^a (the same as exp(a * std::log(x)) in
+// double). Results below 2^-1021 are flushed to 0 (an inertial-number term of 1e-307 is
+// nothing); x = +inf or a result above DBL_MAX give +inf.
 LODE_ALWAYS_INLINE double log_positive(double x) {  // x > 0, finite
   const double kSqrt2 = 1.4142135623730951;
   const bool tiny = x < 0x1p-1022;  // subnormal: scale into the normal range first
