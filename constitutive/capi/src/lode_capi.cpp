@@ -3,6 +3,7 @@
 // (ecosystem.md §1.3, MGIS's status struct with a per-thread message).
 #include "lode/lode.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
