@@ -301,8 +301,7 @@ PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, co
 }
 
 // Extras and status of the points the kernels finished; the others through evaluate_core.
-template <std::size_t N>
-void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const BlockStateN<N>& bs,
+void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const BlockState& bs,
                      std::size_t m, const double* rate, const double* pres, double* T, double* C,
                      double* dTdP, Extra* ex, PointStatus* st) {
   for (std::size_t j = 0; j < m; ++j) {

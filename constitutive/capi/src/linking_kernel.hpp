@@ -24,7 +24,6 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
-#include <vector>
 
 #include "lode/constitutive/invariants.hpp"
 #include "lode/constitutive/model_file.hpp"
