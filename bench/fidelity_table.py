@@ -20,7 +20,10 @@ import sys
 def load(path):
     with open(path, newline="") as f:
         rows = [r for r in csv.DictReader(f) if r.get("status", "ok") in ("", "ok")]
-    with open(path + ".json") as f:  # the sidecar DATA.csv.json
+    side_path = path[:-4] + ".json" if path.endswith(".csv") else path + ".json"
+    if not os.path.exists(side_path):  # the older name DATA.csv.json
+        side_path = path + ".json"
+    with open(side_path) as f:  # the sidecar DATA.json
         side = json.load(f)
     pts = {}
     for r in rows:

@@ -36,7 +36,7 @@ if [[ $FRESH == 1 ]]; then
   echo "== Fresh DEM sweep into $DATA (resumable: rerun the same command after an interruption)"
   "$LODE" sweep --config docs/examples/sweeps/shipped-smoke.json --out "$DATA" --jobs "$JOBS" --resume
 fi
-echo "== Dataset: $DATA (made by: $(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["command"])' "${DATA}.json" 2>/dev/null || echo 'see sidecar'))"
+echo "== Dataset: $DATA (made by: $(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["command"])' "${DATA%.csv}.json" 2>/dev/null || echo 'see sidecar'))"
 
 # One calibration per interparticle friction in the data.
 MU_S_LIST=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="mu_s") c=i; next} c{print $c}' "$DATA" | sort -u -g)

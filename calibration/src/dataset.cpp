@@ -459,8 +459,12 @@ bool DatasetLoadOptions::IsValid(std::string* error) const {
 }
 
 std::string SidecarPath(const std::string& csv_path) {
-  // DATA.csv -> DATA.csv.json: the full dataset name plus ".json", so the pairing is
-  // unambiguous (DATA.json could be any JSON file beside it).
+  // DATA.csv -> DATA.json (the dataset's stem); a name without ".csv" gets ".json" appended.
+  const std::string ext = ".csv";
+  if (csv_path.size() > ext.size() &&
+      csv_path.compare(csv_path.size() - ext.size(), ext.size(), ext) == 0) {
+    return csv_path.substr(0, csv_path.size() - ext.size()) + ".json";
+  }
   return csv_path + ".json";
 }
 
@@ -694,9 +698,12 @@ Dataset LoadDataset(const std::string& csv_path, const DatasetLoadOptions& optio
   if (!exists) throw DatasetError(csv_path, 0, 0, "", "cannot open dataset file");
   std::optional<DatasetSidecar> sidecar;
   const std::string sc = SidecarPath(csv_path);
+  const std::string legacy = csv_path + ".json";  // DATA.csv.json, written before 2026-12-16
   struct stat st {};
   if (::stat(sc.c_str(), &st) == 0) {
     sidecar = ReadDatasetSidecar(sc);
+  } else if (legacy != sc && ::stat(legacy.c_str(), &st) == 0) {
+    sidecar = ReadDatasetSidecar(legacy);
   } else if (options.require_sidecar) {
     throw DatasetError(sc, 0, 0, "",
                        "metadata sidecar missing (every dataset needs its sidecar, SPEC §6)");

@@ -134,6 +134,23 @@ TEST(Dataset, RoundTripIsExact) {
   EXPECT_EQ(ds.rows.front().FlowTypeKey(), "theta_D=-30.000000");
 }
 
+// The sidecar sits under the dataset's stem (DATA.csv -> DATA.json, SPEC §6); a sidecar under
+// the older name DATA.csv.json is still found.
+TEST(Dataset, SidecarNameAndOlderName) {
+  EXPECT_EQ(lc::SidecarPath("data/envelopes.csv"), "data/envelopes.json");
+  EXPECT_EQ(lc::SidecarPath("runs.dat"), "runs.dat.json");
+  const std::string dir = TempDir("sidecar_name");
+  const std::string csv = WriteGood(dir);
+  EXPECT_TRUE(fs::exists(dir + "/good.json"));
+  lc::DatasetLoadOptions o;
+  o.require_sidecar = true;
+  EXPECT_TRUE(lc::LoadDataset(csv, o).sidecar.has_value());
+  fs::rename(dir + "/good.json", dir + "/good.csv.json");
+  EXPECT_TRUE(lc::LoadDataset(csv, o).sidecar.has_value());
+  fs::remove(dir + "/good.csv.json");
+  EXPECT_THROW(lc::LoadDataset(csv, o), lc::DatasetError);
+}
+
 TEST(Dataset, QuotedFieldsFailedRowsAndExtras) {
   const std::string dir = TempDir("quoted");
   const std::string csv = dir + "/d.csv";

@@ -319,7 +319,7 @@ TEST(Sweep, RunsEveryPointOnceIntoAValidSortedDataset) {
   EXPECT_EQ(rows[5].at("point_id"), "mu0.1_I0.1_ss_s7");
   // Nested record scalars become extra columns.
   EXPECT_EQ(rows[0].at("cell_reductions"), "3");
-  const auto sidecar = nlohmann::json::parse(read_text_file(dir / "d.csv.json"));
+  const auto sidecar = nlohmann::json::parse(read_text_file(dir / "d.json"));
   EXPECT_EQ(sidecar.at("fidelity"), "smoke");
   EXPECT_NE(sidecar.at("command").get<std::string>().find("lode sweep"), std::string::npos);
   // A second run without --resume refuses to touch the dataset; with --resume it has nothing

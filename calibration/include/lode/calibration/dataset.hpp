@@ -21,7 +21,8 @@
 //     seed, fidelity) must hold values, `error` says why, measurement columns may be empty.
 //     Failed rows are returned separately (Dataset::failed) and never used in a fit.
 //
-// Sidecar (`SidecarPath(csv)`: the csv path plus ".json", e.g. data/envelope.csv.json)
+// Sidecar (`SidecarPath(csv)`: the dataset's stem plus ".json", e.g. data/envelope.json beside
+// data/envelope.csv; LoadDataset also reads the older name data/envelope.csv.json)
 //   { "schema": "lode-dataset", "schema_version": 1, "conventions": "...", "angle_unit": "deg",
 //     "code_version": "...", "machine": {...}, "fidelity": "quick", "fidelity_knobs": {...},
 //     "config": {...}, "command": "lode sweep ...", "created_utc": "...", "columns": [...] }
@@ -193,7 +194,7 @@ struct Dataset {
   std::vector<DatasetRow> failed;   // status "failed" (inputs validated only)
 };
 
-// Sidecar path for a dataset: DATA.csv -> DATA.csv.json.
+// Sidecar path for a dataset: DATA.csv -> DATA.json (other names: name + ".json").
 std::string SidecarPath(const std::string& csv_path);
 
 // Builds a row from the JSON text of a `lode dem run` record (issue 3 item 7): every scalar key
