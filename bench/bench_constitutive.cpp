@@ -128,24 +128,52 @@ void BM_SinglePoint(benchmark::State& state) {
   LabelAndTimePerPoint(state, kSmall);
 }
 
-// Batched API. range(1) = number of points; the tangent (81 doubles per point) is written in
-// chunks of 1024 points into one reused buffer so that 1e6 points need 152 MB, not 800 MB.
-template <bool kTangent>
+// Batched API. range(1) = number of points; the tangent (kTangent: 0 none, 9 the 9x9 with 81
+// doubles per point, 6 the Mandel 6x6 with 36) is written in chunks of 1024 points into one
+// reused buffer, as a caller that consumes each chunk (assembly) would: 1e6 points need
+// 152 MB, not 800 MB. Cached stores (the outputs are read next). BM_BatchFull below writes the
+// whole tangent instead.
+template <int kTangent>
 void BM_Batch(benchmark::State& state) {
   const lc::TensorialLaw l = law(static_cast<int>(state.range(0)));
   const std::size_t n = static_cast<std::size_t>(state.range(1));
   const Inputs& in = inputs(n);
   std::vector<double> stress(9 * n);
   constexpr std::size_t kChunk = 1024;
-  std::vector<double> tangent(kTangent ? 81 * kChunk : 0);
+  std::vector<double> tangent(kChunk * (kTangent == 9 ? 81 : kTangent == 6 ? 36 : 0));
   for (auto _ : state) {
     for (std::size_t start = 0; start < n; start += kChunk) {
       const std::size_t m = std::min(kChunk, n - start);
       lc::BatchOutput out;
       out.stress = stress.data() + 9 * start;
-      out.tangent = kTangent ? tangent.data() : nullptr;
+      out.tangent = kTangent == 9 ? tangent.data() : nullptr;
+      out.tangent_mandel = kTangent == 6 ? tangent.data() : nullptr;
+      out.stores = lc::OutputStores::cached;
       l.evaluate_batch(m, in.rate.data() + 9 * start, in.pressure.data() + start, out);
     }
+    benchmark::DoNotOptimize(stress.data());
+    benchmark::DoNotOptimize(tangent.data());
+    benchmark::ClobberMemory();
+  }
+  LabelAndTimePerPoint(state, n);
+}
+
+// One call over all n points writing every output, with cached or streaming
+// (non-temporal) stores: 1e6 points write 648 MB of 9x9 tangent (kTangent 9) or 288 MB of
+// Mandel tangent (6), so the stores' memory traffic is part of the cost.
+template <int kTangent, lc::OutputStores kStores>
+void BM_BatchFull(benchmark::State& state) {
+  const lc::TensorialLaw l = law(static_cast<int>(state.range(0)));
+  const std::size_t n = static_cast<std::size_t>(state.range(1));
+  const Inputs& in = inputs(n);
+  std::vector<double> stress(9 * n), tangent(n * (kTangent == 9 ? 81 : 36));  // (touched)
+  for (auto _ : state) {
+    lc::BatchOutput out;
+    out.stress = stress.data();
+    out.tangent = kTangent == 9 ? tangent.data() : nullptr;
+    out.tangent_mandel = kTangent == 6 ? tangent.data() : nullptr;
+    out.stores = kStores;
+    l.evaluate_batch(n, in.rate.data(), in.pressure.data(), out);
     benchmark::DoNotOptimize(stress.data());
     benchmark::DoNotOptimize(tangent.data());
     benchmark::ClobberMemory();
@@ -163,18 +191,46 @@ void ModelsBatch(benchmark::internal::Benchmark* b) {
   for (int m = 0; m < kModels; ++m) b->Args({m, static_cast<int64_t>(kSmall)});
 }
 
+// The three models (ww, mn, ld) at 1e6 points, every output kept; and MN at 1e4 and
+// 1e5 points (6.5 and 65 MB of 9x9 tangent: where streaming starts to pay).
+void ModelsFull(benchmark::internal::Benchmark* b) {
+  for (int m = 2; m < kModels; ++m) b->Args({m, 1000000});
+  b->Args({3, 10000});
+  b->Args({3, 100000});
+}
+
 }  // namespace
 
 BENCHMARK(BM_MuTheta)->Apply(Models);
 BENCHMARK_TEMPLATE(BM_SinglePoint, false)->Name("BM_Stress")->Apply(Models);
 BENCHMARK_TEMPLATE(BM_SinglePoint, true)->Name("BM_StressTangent")->Apply(Models);
-BENCHMARK_TEMPLATE(BM_Batch, false)
+BENCHMARK_TEMPLATE(BM_Batch, 0)
     ->Name("BM_BatchStress")
     ->Apply(ModelsBatch)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_Batch, true)
+BENCHMARK_TEMPLATE(BM_Batch, 9)
     ->Name("BM_BatchStressTangent")
     ->Apply(ModelsBatch)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_Batch, 6)
+    ->Name("BM_BatchStressTangentMandel")
+    ->Apply(ModelsBatch)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_BatchFull, 9, lc::OutputStores::cached)
+    ->Name("BM_BatchFullTangent_cached")
+    ->Apply(ModelsFull)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_BatchFull, 9, lc::OutputStores::streaming)
+    ->Name("BM_BatchFullTangent_streaming")
+    ->Apply(ModelsFull)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_BatchFull, 6, lc::OutputStores::cached)
+    ->Name("BM_BatchFullMandel_cached")
+    ->Apply(ModelsFull)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_BatchFull, 6, lc::OutputStores::streaming)
+    ->Name("BM_BatchFullMandel_streaming")
+    ->Apply(ModelsFull)
     ->Unit(benchmark::kMillisecond);
 
 // The kernels' instruction set (kernel_isa.hpp; LODE_KERNEL_ISA chooses) goes into the

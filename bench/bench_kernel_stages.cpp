@@ -96,14 +96,17 @@ void BM_RateLaw(benchmark::State& state) {
                  std::string(lc::to_string(lc::kernel_isa())));
 }
 
-template <bool kTangent>
+// Tangent: 0 none, 1 the 9x9 (81 per point), 2 the Mandel 6x6 (36 per point).
+template <int kTangent>
 void BM_Finish(benchmark::State& state) {
   Fixture& f = fixture();
   for (auto _ : state) {
     for (std::size_t b = 0; b < kBlocks; ++b) {
-      double* C = kTangent ? &f.C[81 * ld::kBlock * (b % (kTangentPoints / ld::kBlock))] : nullptr;
+      const std::size_t slot = b % (kTangentPoints / ld::kBlock);
+      double* C = kTangent == 1 ? &f.C[81 * ld::kBlock * slot] : nullptr;
+      double* CM = kTangent == 2 ? &f.C[36 * ld::kBlock * slot] : nullptr;
       ld::block_finish(lc::kernel_isa(), f.options, ld::kBlock, &f.st[b], &f.T[9 * ld::kBlock * b],
-                       C, nullptr);
+                       C, CM, nullptr);
     }
     benchmark::ClobberMemory();
   }
@@ -128,8 +131,9 @@ void BM_TangentStoreFloor(benchmark::State& state) {
 
 BENCHMARK(BM_Invariants);
 BENCHMARK(BM_RateLaw)->Arg(0)->Arg(1);
-BENCHMARK_TEMPLATE(BM_Finish, false)->Name("BM_Stress");
-BENCHMARK_TEMPLATE(BM_Finish, true)->Name("BM_StressTangent");
+BENCHMARK_TEMPLATE(BM_Finish, 0)->Name("BM_Stress");
+BENCHMARK_TEMPLATE(BM_Finish, 1)->Name("BM_StressTangent");
+BENCHMARK_TEMPLATE(BM_Finish, 2)->Name("BM_StressTangentMandel");
 BENCHMARK(BM_TangentStoreFloor);
 
 BENCHMARK_MAIN();

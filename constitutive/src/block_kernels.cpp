@@ -23,6 +23,10 @@
 #include "tensorial_detail.hpp"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#endif
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define LODE_X86_KERNELS 1
 #define LODE_TARGET_AVX2 __attribute__((target("avx2")))
 #if defined(__clang__)
@@ -218,7 +222,8 @@ LODE_ALWAYS_INLINE void power_body(const PowerLaw& l, std::size_t m, const doubl
 // MN/LD: mu = K(s)/c, c = cos(acos(beta(s) x)/3) (closed-form partials, checked against FD in
 // the tests):
 //   dmu/ds = K'/c - K beta' x / (3 c^2 (4c^2 - 1)),  dmu/dx = -(beta mu/3) / (c (4c^2 - 1)).
-template <EnvelopeKind Kind>
+// Partials false: mu only (the same bits), zeros for the partials (a stress-only call).
+template <EnvelopeKind Kind, bool Partials>
 LODE_ALWAYS_INLINE void phi_envelope_body(std::size_t m, const double* LODE_RESTRICT x,
                                           const double* LODE_RESTRICT M,
                                           const double* LODE_RESTRICT nuM, double* LODE_RESTRICT mu,
@@ -266,16 +271,17 @@ LODE_ALWAYS_INLINE void phi_envelope_body(std::size_t m, const double* LODE_REST
     const double ev_ds = dK * ic - K * dbeta * xi * kOneThird * (ic * iw);
     const double dM = ev_ds * ds_dM;
     mu[i] = ev_mu;
-    i_dmu_di[i] = dM * nuM[i];
-    dmu_dx[i] = ev_dx;
-    dmu_dm[i] = dM;
+    i_dmu_di[i] = Partials ? dM * nuM[i] : 0.0;
+    dmu_dx[i] = Partials ? ev_dx : 0.0;
+    dmu_dm[i] = Partials ? dM : 0.0;
   }
 }
 
 // WW (Fossum-Brannon ratio form, note §3.6): Psi(I) = mu_TXE/mu_TXC clamped to [1/2, 1], so
 // only the ratio form of Gamma is needed; Gamma carries its I derivative (I dGamma/dI) along.
 // dmu/dx: closed-form limits within kWwEndBand of the meridians (-infinity at TXC for
-// Psi = 1/2: a subgradient for the tangent).
+// Psi = 1/2: a subgradient for the tangent). Partials false: mu only, as above.
+template <bool Partials>
 LODE_ALWAYS_INLINE void ww_envelope_body(
     std::size_t m, const double* LODE_RESTRICT x, const double* LODE_RESTRICT Mc,
     const double* LODE_RESTRICT nc, const double* LODE_RESTRICT Me, const double* LODE_RESTRICT ne,
@@ -312,6 +318,11 @@ LODE_ALWAYS_INLINE void ww_envelope_body(
     const double ig = den * ((den * sr1) * inv);  // den / num
     const double mv = mc * ig;
     mu[i] = mv;
+    if constexpr (!Partials) {
+      i_dmu_di[i] = 0.0;
+      dmu_dx[i] = 0.0;
+      continue;
+    }
     i_dmu_di[i] = (nc[i] - mv * gd) * ig;
     // dmu/dx = -(mu_TXC / Gamma^2) dGamma/dc / (3 (4c^2 - 1)) (kernels::ww_dgamma_dc); its
     // limits at the meridians are set below.
@@ -320,6 +331,7 @@ LODE_ALWAYS_INLINE void ww_envelope_body(
     dmu_dx[i] = -(mv * ig) * dgdc / (3.0 * (c4 - 1.0));
   }
   // Within kWwEndBand of TXE/TXC the closed-form limits (note §3.6): rare, so not vectorised.
+  if constexpr (!Partials) return;
   for (std::size_t i = 0; i < m; ++i) {
     const double xi = x[i];
     if (1.0 - xi < k::kWwEndBand || 1.0 + xi < k::kWwEndBand) {
@@ -330,7 +342,7 @@ LODE_ALWAYS_INLINE void ww_envelope_body(
   }
 }
 
-template <std::size_t N>
+template <std::size_t N, bool Partials>
 LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
                                        const double* LODE_RESTRICT I_all,
                                        const double* LODE_RESTRICT x_all,
@@ -348,21 +360,23 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
       case EnvelopeKind::dp:
         for (std::size_t i = 0; i < m; ++i) {
           mu_all[b + i] = M[i];
-          nu_all[b + i] = nuM[i];
+          nu_all[b + i] = Partials ? nuM[i] : 0.0;
           dx_all[b + i] = 0.0;
-          dm[i] = 1.0;
+          dm[i] = Partials ? 1.0 : 0.0;
         }
         break;
       case EnvelopeKind::mn:
-        phi_envelope_body<EnvelopeKind::mn>(m, x, M, nuM, mu_all + b, nu_all + b, dx_all + b, dm);
+        phi_envelope_body<EnvelopeKind::mn, Partials>(m, x, M, nuM, mu_all + b, nu_all + b,
+                                                      dx_all + b, dm);
         break;
       case EnvelopeKind::ld:
-        phi_envelope_body<EnvelopeKind::ld>(m, x, M, nuM, mu_all + b, nu_all + b, dx_all + b, dm);
+        phi_envelope_body<EnvelopeKind::ld, Partials>(m, x, M, nuM, mu_all + b, nu_all + b,
+                                                      dx_all + b, dm);
         break;
       case EnvelopeKind::ww: {
         double Me[N], ne[N];
         power_body(rh.txe_law(), m, I, Me, ne);
-        ww_envelope_body(m, x, M, nuM, Me, ne, mu_all + b, nu_all + b, dx_all + b);
+        ww_envelope_body<Partials>(m, x, M, nuM, Me, ne, mu_all + b, nu_all + b, dx_all + b);
         break;
       }
       case EnvelopeKind::mc:
@@ -374,11 +388,15 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
 // ---- stress and tangent (the scalar finish_point's arithmetic) --------------------------
 
 // Reg: 0 none, 1 sqrt_sum (vectorised; e >= 1e150 is left to the scalar path), 2 any, through
-// regularisation_factor (scalar: papanastasiou needs expm1/exp).
-template <int W, int Reg, bool WantC, std::size_t N>
+// regularisation_factor (scalar: papanastasiou needs expm1/exp). Tan: which tangents are
+// written, kTan9 (81 per point, C) and/or kTanMandel (36, CM).
+constexpr int kTan9 = 1, kTanMandel = 2;
+template <int W, int Reg, int Tan, std::size_t N>
 LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
                                     BlockStateN<N>* LODE_RESTRICT st, double* LODE_RESTRICT T,
-                                    double* LODE_RESTRICT C, double* LODE_RESTRICT dTdP) {
+                                    double* LODE_RESTRICT C, double* LODE_RESTRICT CM,
+                                    double* LODE_RESTRICT dTdP) {
+  constexpr bool WantC = Tan != 0;
   const double er = o.reference_rate;
   double fr[N], effr[N];
   if constexpr (Reg == 2) {
@@ -439,34 +457,51 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
         a6[q] = pn[q][j];
         b6[q] = g[q][j];
       }
-      write_tangent<W>(a6, b6, pmu[j], C + 81 * j);
+      if constexpr ((Tan & kTan9) != 0) write_tangent<W>(a6, b6, pmu[j], C + 81 * j);
+      if constexpr ((Tan & kTanMandel) != 0) write_tangent_mandel<W>(a6, b6, pmu[j], CM + 36 * j);
     }
   }
 }
 
+template <int W, int Reg, std::size_t N>
+LODE_ALWAYS_INLINE void finish_tangents_body(const TensorialOptions& o, std::size_t m,
+                                             BlockStateN<N>* st, double* T, double* C, double* CM,
+                                             double* dTdP) {
+  if (C && CM) return finish_body<W, Reg, kTan9 | kTanMandel, N>(o, m, st, T, C, CM, dTdP);
+  if (C) return finish_body<W, Reg, kTan9, N>(o, m, st, T, C, CM, dTdP);
+  if (CM) return finish_body<W, Reg, kTanMandel, N>(o, m, st, T, C, CM, dTdP);
+  finish_body<W, Reg, 0, N>(o, m, st, T, C, CM, dTdP);
+}
+
 template <int W, std::size_t N>
 LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::size_t m,
-                                             BlockStateN<N>* st, double* T, double* C,
+                                             BlockStateN<N>* st, double* T, double* C, double* CM,
                                              double* dTdP) {
   switch (o.regularisation) {
     case Regularisation::none:
-      C ? finish_body<W, 0, true, N>(o, m, st, T, C, dTdP)
-        : finish_body<W, 0, false, N>(o, m, st, T, C, dTdP);
-      return;
+      return finish_tangents_body<W, 0, N>(o, m, st, T, C, CM, dTdP);
     case Regularisation::sqrt_sum:
-      if (o.reference_rate < 1e150) {
-        C ? finish_body<W, 1, true, N>(o, m, st, T, C, dTdP)
-          : finish_body<W, 1, false, N>(o, m, st, T, C, dTdP);
-      } else {
-        C ? finish_body<W, 2, true, N>(o, m, st, T, C, dTdP)
-          : finish_body<W, 2, false, N>(o, m, st, T, C, dTdP);
-      }
-      return;
+      if (o.reference_rate < 1e150) return finish_tangents_body<W, 1, N>(o, m, st, T, C, CM, dTdP);
+      return finish_tangents_body<W, 2, N>(o, m, st, T, C, CM, dTdP);
     case Regularisation::papanastasiou:
-      C ? finish_body<W, 2, true, N>(o, m, st, T, C, dTdP)
-        : finish_body<W, 2, false, N>(o, m, st, T, C, dTdP);
-      return;
+      return finish_tangents_body<W, 2, N>(o, m, st, T, C, CM, dTdP);
   }
+}
+
+// ---- non-temporal copies ----------------------------------------------------------------
+
+// V: a vector of W doubles; Stream(p, v) stores v at p (aligned to W doubles) without
+// reading the line first.
+template <int W, typename Stream>
+LODE_ALWAYS_INLINE void stream_body(double* LODE_RESTRICT dst, const double* LODE_RESTRICT src,
+                                    std::size_t n, Stream stream) {
+  std::size_t i = 0;
+  while (i < n && reinterpret_cast<std::uintptr_t>(dst + i) % (8 * W) != 0) {
+    dst[i] = src[i];
+    ++i;
+  }
+  for (; i + W <= n; i += W) stream(dst + i, src + i);
+  for (; i < n; ++i) dst[i] = src[i];
 }
 
 // ---- one function per instruction set ---------------------------------------------------
@@ -476,25 +511,45 @@ LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::siz
    BlockState* st)
 #define LODE_SEPARABLE_ARGS                                                              \
   (const RheologyModel& rh, std::size_t n, const double* I, const double* x, double* mu, \
-   double* nu, double* dx, double* dm)
-#define LODE_FINISH_ARGS \
-  (const TensorialOptions& o, std::size_t m, BlockState* st, double* T, double* C, double* dTdP)
+   double* nu, double* dx, double* dm, bool partials)
+#define LODE_FINISH_ARGS                                                                       \
+  (const TensorialOptions& o, std::size_t m, BlockState* st, double* T, double* C, double* CM, \
+   double* dTdP)
 
-#define LODE_DEFINE_KERNELS(suffix, attr, finish_attr, W)  \
-  attr void invariants_##suffix LODE_INVARIANTS_ARGS {     \
-    invariants_body<kBlock>(o, m, rate, pressure, st);     \
-  }                                                        \
-  attr void separable_##suffix LODE_SEPARABLE_ARGS {       \
-    separable_body<kBlock>(rh, n, I, x, mu, nu, dx, dm);   \
-  }                                                        \
-  attr finish_attr void finish_##suffix LODE_FINISH_ARGS { \
-    finish_dispatch_body<W, kBlock>(o, m, st, T, C, dTdP); \
+#define LODE_DEFINE_KERNELS(suffix, attr, finish_attr, W)                  \
+  attr void invariants_##suffix LODE_INVARIANTS_ARGS {                     \
+    invariants_body<kBlock>(o, m, rate, pressure, st);                     \
+  }                                                                        \
+  attr void separable_##suffix LODE_SEPARABLE_ARGS {                       \
+    partials ? separable_body<kBlock, true>(rh, n, I, x, mu, nu, dx, dm)   \
+             : separable_body<kBlock, false>(rh, n, I, x, mu, nu, dx, dm); \
+  }                                                                        \
+  attr finish_attr void finish_##suffix LODE_FINISH_ARGS {                 \
+    finish_dispatch_body<W, kBlock>(o, m, st, T, C, CM, dTdP);             \
   }
 
 LODE_DEFINE_KERNELS(baseline, , LODE_NO_VECTORIZE, 2)
 #ifdef LODE_X86_KERNELS
 LODE_DEFINE_KERNELS(avx2, LODE_TARGET_AVX2, , 4)
 LODE_DEFINE_KERNELS(avx512, LODE_TARGET_AVX512, , 4)  // 4-wide tangent rows: see write_tangent
+#endif
+
+#ifdef LODE_X86_KERNELS
+// (SSE2 is part of x86-64: the baseline has 16-byte streaming stores.)
+void stream_baseline(double* dst, const double* src, std::size_t n) {
+  stream_body<2>(dst, src, n,
+                 [](double* d, const double* s) { _mm_stream_pd(d, _mm_loadu_pd(s)); });
+}
+LODE_TARGET_AVX2 void stream_avx2(double* dst, const double* src, std::size_t n) {
+  stream_body<4>(dst, src, n, [](double* d, const double* s) LODE_TARGET_AVX2 {
+    _mm256_stream_pd(d, _mm256_loadu_pd(s));
+  });
+}
+LODE_TARGET_AVX512 void stream_avx512(double* dst, const double* src, std::size_t n) {
+  stream_body<8>(dst, src, n, [](double* d, const double* s) LODE_TARGET_AVX512 {
+    _mm512_stream_pd(d, _mm512_loadu_pd(s));
+  });
+}
 #endif
 
 }  // namespace
@@ -511,23 +566,45 @@ void block_invariants(KernelIsa isa, const TensorialOptions& o, std::size_t m, c
 
 void separable_envelope(KernelIsa isa, const RheologyModel& rh, std::size_t n, const double* I,
                         const double* x, double* mu, double* i_dmu_di, double* dmu_dx,
-                        double* dmu_dm) {
+                        double* dmu_dm, bool partials) {
 #ifdef LODE_X86_KERNELS
-  if (isa == KernelIsa::avx512) return separable_avx512(rh, n, I, x, mu, i_dmu_di, dmu_dx, dmu_dm);
-  if (isa == KernelIsa::avx2) return separable_avx2(rh, n, I, x, mu, i_dmu_di, dmu_dx, dmu_dm);
+  if (isa == KernelIsa::avx512) {
+    return separable_avx512(rh, n, I, x, mu, i_dmu_di, dmu_dx, dmu_dm, partials);
+  }
+  if (isa == KernelIsa::avx2) {
+    return separable_avx2(rh, n, I, x, mu, i_dmu_di, dmu_dx, dmu_dm, partials);
+  }
 #endif
   (void)isa;
-  separable_baseline(rh, n, I, x, mu, i_dmu_di, dmu_dx, dmu_dm);
+  separable_baseline(rh, n, I, x, mu, i_dmu_di, dmu_dx, dmu_dm, partials);
 }
 
 void block_finish(KernelIsa isa, const TensorialOptions& o, std::size_t m, BlockState* st,
-                  double* T, double* C, double* dTdP) {
+                  double* T, double* C, double* CM, double* dTdP) {
 #ifdef LODE_X86_KERNELS
-  if (isa == KernelIsa::avx512) return finish_avx512(o, m, st, T, C, dTdP);
-  if (isa == KernelIsa::avx2) return finish_avx2(o, m, st, T, C, dTdP);
+  if (isa == KernelIsa::avx512) return finish_avx512(o, m, st, T, C, CM, dTdP);
+  if (isa == KernelIsa::avx2) return finish_avx2(o, m, st, T, C, CM, dTdP);
 #endif
   (void)isa;
-  finish_baseline(o, m, st, T, C, dTdP);
+  finish_baseline(o, m, st, T, C, CM, dTdP);
+}
+
+void stream_copy(KernelIsa isa, double* dst, const double* src, std::size_t n) {
+#ifdef LODE_X86_KERNELS
+  if (isa == KernelIsa::avx512) return stream_avx512(dst, src, n);
+  if (isa == KernelIsa::avx2) return stream_avx2(dst, src, n);
+  (void)isa;
+  stream_baseline(dst, src, n);
+#else
+  (void)isa;
+  std::copy(src, src + n, dst);
+#endif
+}
+
+void stream_fence() {
+#ifdef LODE_X86_KERNELS
+  _mm_sfence();
+#endif
 }
 
 // Scalar code: packing one point's operations into vectors (SLP) lengthens its dependency chain.
@@ -538,14 +615,18 @@ LODE_NO_VECTORIZE void evaluate_point(const RheologyModel& rh, const TensorialOp
   invariants_body<1>(o, 1, rate, &pressure, &st);
   if (has_separable_envelope(rh)) {
     double dm;
-    separable_body<1>(rh, 1, st.env_I, st.env_x, st.mu, st.i_dmu_di, st.dmu_dx, &dm);
+    if (C || dTdP) {
+      separable_body<1, true>(rh, 1, st.env_I, st.env_x, st.mu, st.i_dmu_di, st.dmu_dx, &dm);
+    } else {
+      separable_body<1, false>(rh, 1, st.env_I, st.env_x, st.mu, st.i_dmu_di, st.dmu_dx, &dm);
+    }
   } else {
     const RheologyPoint rp = rh.evaluate(st.env_I[0], st.env_x[0]);
     st.mu[0] = rp.mu;
     st.i_dmu_di[0] = rp.I_dmu_dI;
     st.dmu_dx[0] = rp.dmu_dx;
   }
-  finish_dispatch_body<2, 1>(o, 1, &st, T, C, dTdP);
+  finish_dispatch_body<2, 1>(o, 1, &st, T, C, nullptr, dTdP);
   *out = PointSummary{st.e[0], st.I[0], st.x[0], st.mu[0], st.done[0] != 0.0};
 }
 

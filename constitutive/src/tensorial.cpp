@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -71,6 +72,26 @@ std::string_view to_string(PointStatus s) {
       return "overflow";
   }
   return "?";
+}
+
+std::string_view to_string(OutputStores s) {
+  switch (s) {
+    case OutputStores::automatic:
+      return "automatic";
+    case OutputStores::cached:
+      return "cached";
+    case OutputStores::streaming:
+      return "streaming";
+  }
+  return "?";
+}
+
+OutputStores output_stores_from_string(std::string_view name) {
+  for (OutputStores s : {OutputStores::automatic, OutputStores::cached, OutputStores::streaming}) {
+    if (name == to_string(s)) return s;
+  }
+  throw std::invalid_argument("unknown output stores '" + std::string(name) +
+                              "' (expected automatic, cached or streaming)");
 }
 
 bool TensorialOptions::IsValid(std::string* error) const {
@@ -300,10 +321,23 @@ PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, co
   return finish_point(rh, o, Dp, ps, rp, Tp, Cp, dTdPp, ex);
 }
 
+// evaluate_core for point j of a block, with the Mandel tangent (CM, 36 per point) from the
+// 9x9 one when it is asked for (through a local 9x9 when C is not).
+PointStatus core_point(const RheologyModel& rh, const TensorialOptions& o, std::size_t j,
+                       const double* rate, const double* pres, double* T, double* C, double* CM,
+                       double* dTdP, Extra* ex) {
+  double c9[81];
+  double* Cj = C ? C + 81 * j : (CM ? c9 : nullptr);
+  const PointStatus s =
+      evaluate_core(rh, o, rate + 9 * j, pres[j], T + 9 * j, Cj, dTdP ? dTdP + 9 * j : nullptr, ex);
+  if (CM) mandel_from_tangent9(Cj, CM + 36 * j);
+  return s;
+}
+
 // Extras and status of the points the kernels finished; the others through evaluate_core.
 void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const BlockState& bs,
                      std::size_t m, const double* rate, const double* pres, double* T, double* C,
-                     double* dTdP, Extra* ex, PointStatus* st) {
+                     double* CM, double* dTdP, Extra* ex, PointStatus* st) {
   for (std::size_t j = 0; j < m; ++j) {
     if (bs.done[j] != 0.0) {
       Extra& e = ex[j];
@@ -314,8 +348,7 @@ void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const B
       e.mu = bs.mu[j];
       st[j] = bs.e[j] <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
     } else {
-      st[j] = evaluate_core(rh, o, rate + 9 * j, pres[j], T + 9 * j, C ? C + 81 * j : nullptr,
-                            dTdP ? dTdP + 9 * j : nullptr, &ex[j]);
+      st[j] = core_point(rh, o, j, rate, pres, T, C, CM, dTdP, &ex[j]);
     }
   }
 }
@@ -323,36 +356,39 @@ void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const B
 // A block of up to kBlock points: the hot path of both APIs. Generic points (finite, P > 0, d
 // not isotropic, identity Lode map, largest rate entry > 1e-290) go through the vectorised
 // block kernels (block_kernels.cpp): the invariants and I, mu(I, x) (separable_envelope, or
-// RheologyModel::evaluate_n for the other forms), then stress and tangent; a block of one
+// RheologyModel::evaluate_n for the other forms), then stress and tangents; a block of one
 // (evaluate()) runs the same kernel bodies as one straight-line function (evaluate_point), so
 // single point and batch agree bit for bit. The formulas are prepare_point/finish_point's,
 // arranged for vectors; every other point (and a generic point whose result overflows) goes
-// through evaluate_core.
+// through evaluate_core. CM (Mandel, 36 per point) may be asked for beside or instead of C.
 void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIsa isa,
                     std::size_t m, const double* rate, const double* pres, double* T, double* C,
-                    double* dTdP, Extra* ex, PointStatus* st) {
+                    double* CM, double* dTdP, Extra* ex, PointStatus* st) {
   if (o.lode_map == LodeMap::quadratic && o.lode_map_kappa != 0.0) {
     for (std::size_t j = 0; j < m; ++j) {
-      st[j] = evaluate_core(rh, o, rate + 9 * j, pres[j], T + 9 * j, C ? C + 81 * j : nullptr,
-                            dTdP ? dTdP + 9 * j : nullptr, &ex[j]);
+      st[j] = core_point(rh, o, j, rate, pres, T, C, CM, dTdP, &ex[j]);
     }
     return;
   }
   if (m == 1) {  // the single-point API: one straight-line function, the same bits
     PointSummary one;
-    evaluate_point(rh, o, rate, pres[0], T, C, dTdP, &one);
+    double c9[81];
+    double* C1 = C ? C : (CM ? c9 : nullptr);
+    evaluate_point(rh, o, rate, pres[0], T, C1, dTdP, &one);
     if (one.done) {
       ex[0] = Extra{one.I, one.x, one.x, one.mu, one.e};
       st[0] = one.e <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
     } else {
-      st[0] = evaluate_core(rh, o, rate, pres[0], T, C, dTdP, &ex[0]);
+      st[0] = evaluate_core(rh, o, rate, pres[0], T, C1, dTdP, &ex[0]);
     }
+    if (CM) mandel_from_tangent9(C1, CM);
     return;
   }
   BlockState bs;
   block_invariants(isa, o, m, rate, pres, &bs);
   if (has_separable_envelope(rh)) {
-    separable_envelope(isa, rh, m, bs.env_I, bs.env_x, bs.mu, bs.i_dmu_di, bs.dmu_dx, nullptr);
+    separable_envelope(isa, rh, m, bs.env_I, bs.env_x, bs.mu, bs.i_dmu_di, bs.dmu_dx, nullptr,
+                       C || CM || dTdP);
   } else {
     RheologyPoint rp[kBlock];
     rh.evaluate_n(m, bs.env_I, bs.env_x, rp);
@@ -362,8 +398,8 @@ void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIs
       bs.dmu_dx[j] = rp[j].dmu_dx;
     }
   }
-  block_finish(isa, o, m, &bs, T, C, dTdP);
-  finish_statuses(rh, o, bs, m, rate, pres, T, C, dTdP, ex, st);
+  block_finish(isa, o, m, &bs, T, C, CM, dTdP);
+  finish_statuses(rh, o, bs, m, rate, pres, T, C, CM, dTdP, ex, st);
 }
 
 // Central-difference tangent over the six symmetric directions (quadratic Lode map).
@@ -405,7 +441,7 @@ PointResult TensorialLaw::evaluate(const Mat3& rate, double pressure_value, Tang
   PointResult r;
   Extra ex;
   evaluate_block(rheology_, options_, kernel_isa(), 1, rate.data(), &pressure_value,
-                 r.stress.data(), tangent ? tangent->data() : nullptr,
+                 r.stress.data(), tangent ? tangent->data() : nullptr, nullptr,
                  dstress_dpressure ? dstress_dpressure->data() : nullptr, &ex, &r.status);
   r.inertial_number = ex.inertial_number;
   r.lode_angle_rate = lode_angle_from_x(ex.x_rate);
@@ -430,14 +466,37 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
   if (n > 0 && (!rate || !p || !out.stress)) {
     throw std::invalid_argument("evaluate_batch: rate, pressure and stress must be non-null");
   }
+  // Streaming stores: each block is written to a staging buffer (in L1) and copied out with
+  // non-temporal stores (OutputStores, tensorial.hpp).
+  const std::size_t per_point =
+      9 + (out.tangent ? 81 : 0) + (out.tangent_mandel ? 36 : 0) + (out.dstress_dpressure ? 9 : 0);
+  const bool streaming = out.stores == OutputStores::streaming ||
+                         (out.stores == OutputStores::automatic &&
+                          n > kStreamingThresholdBytes / (sizeof(double) * per_point));
+  struct Staging {
+    double T[9 * kBlock], C[81 * kBlock], CM[36 * kBlock], dTdP[9 * kBlock];
+  };
+  const std::unique_ptr<Staging> stage(streaming ? new Staging : nullptr);
   std::size_t errors = 0;
   Extra ex[kBlock];
   PointStatus st[kBlock];
   for (std::size_t b = 0; b < n; b += kBlock) {
     const std::size_t m = std::min(kBlock, n - b);
-    evaluate_block(rheology_, options_, isa, m, rate + 9 * b, p + b, out.stress + 9 * b,
-                   out.tangent ? out.tangent + 81 * b : nullptr,
-                   out.dstress_dpressure ? out.dstress_dpressure + 9 * b : nullptr, ex, st);
+    double* T = out.stress + 9 * b;
+    double* C = out.tangent ? out.tangent + 81 * b : nullptr;
+    double* CM = out.tangent_mandel ? out.tangent_mandel + 36 * b : nullptr;
+    double* dTdP = out.dstress_dpressure ? out.dstress_dpressure + 9 * b : nullptr;
+    if (streaming) {
+      evaluate_block(rheology_, options_, isa, m, rate + 9 * b, p + b, stage->T,
+                     C ? stage->C : nullptr, CM ? stage->CM : nullptr, dTdP ? stage->dTdP : nullptr,
+                     ex, st);
+      stream_copy(isa, T, stage->T, 9 * m);
+      if (C) stream_copy(isa, C, stage->C, 81 * m);
+      if (CM) stream_copy(isa, CM, stage->CM, 36 * m);
+      if (dTdP) stream_copy(isa, dTdP, stage->dTdP, 9 * m);
+    } else {
+      evaluate_block(rheology_, options_, isa, m, rate + 9 * b, p + b, T, C, CM, dTdP, ex, st);
+    }
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t i = b + j;
       if (is_error(st[j])) ++errors;
@@ -456,20 +515,13 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
       if (out.shear_rate) out.shear_rate[i] = ex[j].shear_rate;
     }
   }
+  if (streaming) stream_fence();
   return errors;
 }
 
 Mandel6 tangent_to_mandel(const Tangent9& c) {
-  static constexpr int ii[6] = {0, 1, 2, 0, 0, 1};
-  static constexpr int jj[6] = {0, 1, 2, 1, 2, 2};
   Mandel6 m;
-  for (int a = 0; a < 6; ++a) {
-    const double wa = a < 3 ? 1.0 : 1.4142135623730951;
-    for (int b = 0; b < 6; ++b) {
-      const double wb = b < 3 ? 1.0 : 1.4142135623730951;
-      m(a, b) = wa * wb * c(3 * ii[a] + jj[a], 3 * ii[b] + jj[b]);
-    }
-  }
+  mandel_from_tangent9(c.data(), m.data());
   return m;
 }
 

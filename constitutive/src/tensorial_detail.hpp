@@ -226,6 +226,97 @@ inline __attribute__((always_inline)) void write_tangent(const double* a6, const
 #pragma GCC diagnostic pop
 #endif
 
+// ---- the tangent as a 6x6 Mandel matrix ----------------------------------------------
+
+// Mandel index a (xx yy zz xy xz yz) -> row 3i+j of the 9x9 tangent.
+inline constexpr int kMandelRow[6] = {0, 4, 8, 1, 2, 5};
+inline constexpr double kSqrt2 = 1.41421356237309504880;
+// Weight of entry (a, b): 1 (normal-normal), sqrt2 (normal-shear) and exactly 2 (shear-shear).
+constexpr double mandel_weight(int a, int b) {
+  return a < 3 ? (b < 3 ? 1.0 : kSqrt2) : (b < 3 ? kSqrt2 : 2.0);
+}
+struct MandelTables {
+  double neg_idev[36];  // kNegIdev at (kMandelRow[a], kMandelRow[b])
+  double weight[36];
+};
+constexpr MandelTables make_mandel_tables() {
+  MandelTables t{};
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b < 6; ++b) {
+      t.neg_idev[6 * a + b] = kNegIdev.k[9 * kMandelRow[a] + kMandelRow[b]];
+      t.weight[6 * a + b] = mandel_weight(a, b);
+    }
+  return t;
+}
+inline constexpr MandelTables kMandel = make_mandel_tables();
+
+// 81 -> 36 entries: M(a, b) = w_ab C(kMandelRow[a], kMandelRow[b]) (tangent_to_mandel).
+inline void mandel_from_tangent9(const double* c81, double* m36) {
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b < 6; ++b)
+      m36[6 * a + b] = kMandel.weight[6 * a + b] * c81[9 * kMandelRow[a] + kMandelRow[b]];
+}
+
+// Entries [6 r + c0, 6 r + c0 + w) of the Mandel tangent: w_ab (a_r b_c - c N_rc), the bits of
+// write_tangent's entry times w_ab (w = 1 and the skipped c N = +0 are exact, as above).
+template <int W, int R, int C0>
+inline __attribute__((always_inline)) void mandel_chunk(double a,
+                                                        const typename DoubleVec<W>::type& b,
+                                                        double c, double* M) {
+  using V = typename DoubleVec<W>::type;
+  constexpr auto any_of = [](const double* t, double skip) {
+    for (int l = 0; l < W; ++l)
+      if (t[l] != skip) return true;
+    return false;
+  };
+  V r = a * b;
+  if constexpr (any_of(kMandel.neg_idev + 6 * R + C0, 0.0)) {
+    V kv;
+    __builtin_memcpy(&kv, kMandel.neg_idev + 6 * R + C0, sizeof(V));
+    r = r - c * kv;
+  }
+  if constexpr (any_of(kMandel.weight + 6 * R + C0, 1.0)) {
+    V wv;
+    __builtin_memcpy(&wv, kMandel.weight + 6 * R + C0, sizeof(V));
+    r = r * wv;
+  }
+  __builtin_memcpy(M + 6 * R + C0, &r, sizeof(V));
+}
+
+template <int W, int R>
+inline __attribute__((always_inline)) void mandel_row(double a, const double* b6, double c,
+                                                      double* M) {
+  using V2 = typename DoubleVec<2>::type;
+  if constexpr (W == 4) {  // columns 0-3 in one vector of 4, 4-5 in one of 2
+    using V4 = typename DoubleVec<4>::type;
+    mandel_chunk<4, R, 0>(a, V4{b6[0], b6[1], b6[2], b6[3]}, c, M);
+  } else {
+    mandel_chunk<2, R, 0>(a, V2{b6[0], b6[1]}, c, M);
+    mandel_chunk<2, R, 2>(a, V2{b6[2], b6[3]}, c, M);
+  }
+  mandel_chunk<2, R, 4>(a, V2{b6[4], b6[5]}, c, M);
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // as for write_tangent
+#endif
+// C = a (x) b + c I_dev (see write_tangent) as a 6x6 Mandel matrix: 36 stores instead of 81.
+template <int W = 2>
+inline __attribute__((always_inline)) void write_tangent_mandel(const double* a6, const double* b6,
+                                                                double c, double* M) {
+  static_assert(W == 2 || W == 4, "rows are vectors of 4 + 2 or 2 + 2 + 2 doubles");
+  mandel_row<W, 0>(a6[0], b6, c, M);
+  mandel_row<W, 1>(a6[1], b6, c, M);
+  mandel_row<W, 2>(a6[2], b6, c, M);
+  mandel_row<W, 3>(a6[3], b6, c, M);
+  mandel_row<W, 4>(a6[4], b6, c, M);
+  mandel_row<W, 5>(a6[5], b6, c, M);
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
 // ---- blocked kernels -------------------------------------------------------------------
 
 inline constexpr std::size_t kBlock = 32;
@@ -268,18 +359,26 @@ void block_invariants(KernelIsa isa, const TensorialOptions& o, std::size_t m, c
 
 // Separable rate laws of kind dp, mn, ld or ww (not mc) at I >= 0 and x in [-1, 1]. mu,
 // i_dmu_di (I dmu/dI) and dmu_dx always; dmu_dm (dmu/dmu_TXC at fixed x, dp/mn/ld only) if
-// non-null. Any n (looped in blocks of kBlock).
+// non-null. partials false: mu only (the same bits), the partials written as 0 (the work for
+// them skipped: a stress-only call). Any n (looped in blocks of kBlock).
 void separable_envelope(KernelIsa isa, const RheologyModel& rh, std::size_t n, const double* I,
                         const double* x, double* mu, double* i_dmu_di, double* dmu_dx,
-                        double* dmu_dm);
+                        double* dmu_dm, bool partials = true);
 // Whether separable_envelope handles this model.
 inline bool has_separable_envelope(const RheologyModel& rh) {
   return rh.form() == RateLawForm::separable && rh.envelope_kind() != EnvelopeKind::mc;
 }
 
-// Identity Lode map only. C and dTdP may be null. Writes the outputs of points with
-// generic != 0 whose result is finite and sets done; leaves the others untouched (done = 0).
+// Identity Lode map only. C (81 per point), CM (36, Mandel) and dTdP may be null. Writes the
+// outputs of points with generic != 0 whose result is finite and sets done; leaves the others
+// untouched (done = 0).
 void block_finish(KernelIsa isa, const TensorialOptions& o, std::size_t m, BlockState* st,
-                  double* T, double* C, double* dTdP);
+                  double* T, double* C, double* CM, double* dTdP);
+
+// dst[0, n) = src[0, n) with non-temporal stores where dst is aligned to the vector width
+// (ordinary stores at the unaligned ends). The caller issues stream_fence() before the data
+// is handed over.
+void stream_copy(KernelIsa isa, double* dst, const double* src, std::size_t n);
+void stream_fence();
 
 }  // namespace lode::constitutive::detail

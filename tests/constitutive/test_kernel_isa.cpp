@@ -3,6 +3,7 @@
 // compared byte for byte with the baseline build's, over random states and the extremes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -236,6 +237,115 @@ TEST(KernelIsa, PowerLawMatchesLibm) {
         EXPECT_NEAR(out[i].mu, mu_c + ref, 4.5e-16 * (mu_c + ref) + tol * ref) << I[i];
       }
       EXPECT_LT(worst, 1.0) << "alpha " << alpha << " " << lc::to_string(isa);
+    }
+  }
+}
+
+// A stress-only call gives the stress of a call with tangents, bit for bit (batch and single
+// point). The Mandel tangent (BatchOutput::tangent_mandel) is tangent_to_mandel of the 9x9 tangent,
+// bit for bit, whether it is asked for alone or beside the 9x9 one; and streaming stores write
+// the same bits as cached ones, into destinations at every alignment (the staging copy's
+// unaligned ends), leaving the entries outside [0, n) untouched. Every model, every
+// regularisation, every supported instruction set, the extremes included.
+TEST(KernelIsa, MandelTangentAndStreamingStores) {
+  const std::size_t n = 77;
+  std::vector<double> D, P;
+  make_inputs(n, &D, &P);
+  int compared = 0;
+  const std::vector<RheologyModel> all = models();
+  for (std::size_t mi = 0; mi < all.size(); ++mi) {
+    for (lc::Regularisation reg : {lc::Regularisation::sqrt_sum, lc::Regularisation::none,
+                                   lc::Regularisation::papanastasiou}) {
+      lc::TensorialOptions opt;
+      opt.regularisation = reg;
+      opt.reference_rate = reg == lc::Regularisation::none ? 0.0 : 1e-6;
+      const lc::TensorialLaw law(all[mi], opt);
+      for (KernelIsa isa : kAll) {
+        if (!lc::kernel_isa_supported(isa)) continue;
+        const Outputs ref = run(law, D, P, isa);
+        std::vector<double> mandel_ref(36 * n);
+        for (std::size_t p = 0; p < n; ++p) {
+          const lc::Mandel6 cm =
+              lc::tangent_to_mandel(Eigen::Map<const lc::Tangent9>(ref.C.data() + 81 * p));
+          std::copy(cm.data(), cm.data() + 36, mandel_ref.begin() + 36 * p);
+        }
+        const std::string where = std::string(lc::to_string(isa)) + " " +
+                                  std::string(lc::to_string(reg)) + " model " + std::to_string(mi);
+        {  // stress only (the rate law skips its partials): the same stress and mu
+          std::vector<double> T(9 * n), mu(n);
+          std::vector<lc::PointStatus> st(n);
+          lc::BatchOutput out;
+          out.stress = T.data();
+          out.mu = mu.data();
+          out.status = st.data();
+          law.evaluate_batch(n, D.data(), P.data(), out, isa);
+          for (std::size_t p = 0; p < n; ++p) {
+            // (a point whose tangent overflows fails with the tangent and not without it)
+            if (ref.st[p] == lc::PointStatus::overflow) continue;
+            EXPECT_EQ(st[p], ref.st[p]) << where << " stress only, point " << p;
+            EXPECT_EQ(std::memcmp(&T[9 * p], &ref.T[9 * p], 9 * sizeof(double)), 0)
+                << where << " stress only, point " << p;
+            EXPECT_EQ(std::memcmp(&mu[p], &ref.mu[p], sizeof(double)), 0)
+                << where << " stress only, point " << p;
+            const lc::PointResult r = law.evaluate(  // and the single-point API
+                Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(D.data() + 9 * p),
+                P[p]);
+            EXPECT_EQ(std::memcmp(r.stress.data(), &ref.T[9 * p], 9 * sizeof(double)), 0)
+                << where << " single point " << p;
+          }
+        }
+        for (lc::OutputStores stores : {lc::OutputStores::cached, lc::OutputStores::streaming}) {
+          for (bool with9 : {false, true}) {
+            for (std::size_t shift = 0; shift < 8; ++shift) {  // destination offset, doubles
+              const double pad = -7.0;
+              std::vector<double> T(9 * n + 16, pad), C(81 * n + 16, pad), CM(36 * n + 16, pad),
+                  dP(9 * n + 16, pad);
+              lc::BatchOutput out;
+              out.stress = T.data() + shift;
+              out.tangent = with9 ? C.data() + shift : nullptr;
+              out.tangent_mandel = CM.data() + shift;
+              out.dstress_dpressure = dP.data() + shift;
+              out.stores = stores;
+              EXPECT_EQ(law.evaluate_batch(n, D.data(), P.data(), out, isa), ref.errors) << where;
+              const auto same = [&](const std::vector<double>& got, const std::vector<double>& want,
+                                    std::size_t per) {
+                return std::memcmp(got.data() + shift, want.data(), per * n * sizeof(double)) ==
+                           0 &&
+                       std::all_of(got.begin(), got.begin() + shift,
+                                   [&](double v) { return v == pad; }) &&
+                       std::all_of(got.begin() + shift + per * n, got.end(),
+                                   [&](double v) { return v == pad; });
+              };
+              const std::string w = where + " " + std::string(lc::to_string(stores)) +
+                                    (with9 ? " with 9x9" : "") + " shift " + std::to_string(shift);
+              EXPECT_TRUE(same(CM, mandel_ref, 36)) << w;
+              EXPECT_TRUE(same(T, ref.T, 9)) << w;
+              EXPECT_TRUE(same(dP, ref.dP, 9)) << w;
+              if (with9) {
+                EXPECT_TRUE(same(C, ref.C, 81)) << w;
+              }
+              ++compared;
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 0);
+}
+
+TEST(KernelIsa, OutputStoresNamesAndMandelWeights) {
+  for (lc::OutputStores s :
+       {lc::OutputStores::automatic, lc::OutputStores::cached, lc::OutputStores::streaming}) {
+    EXPECT_EQ(lc::output_stores_from_string(lc::to_string(s)), s);
+  }
+  EXPECT_THROW(lc::output_stores_from_string("nontemporal"), std::invalid_argument);
+  // w_ab = 1, sqrt2, 2 exactly: every entry of a tangent of ones maps to its weight.
+  const lc::Mandel6 w = lc::tangent_to_mandel(lc::Tangent9::Ones());
+  for (int a = 0; a < 6; ++a) {
+    for (int b = 0; b < 6; ++b) {
+      const double want = a < 3 ? (b < 3 ? 1.0 : std::sqrt(2.0)) : (b < 3 ? std::sqrt(2.0) : 2.0);
+      EXPECT_EQ(w(a, b), want) << a << " " << b;
     }
   }
 }

@@ -147,67 +147,86 @@ class LinkedModel {
     return u;
   }
 
-  // n independent points at once: out[i] is what Update(D[i], dt, bulk_modulus,
-  // pressure_start[i], want_tangent) returns, bit for bit (TensorialLaw::evaluate_batch and
-  // evaluate agree bit for bit), with the law evaluated in blocks, 3-4x cheaper per point.
-  // out[i] must be default-constructed PointUpdates.
-  void UpdateMany(std::size_t n, const Mat3* D, double dt, double bulk_modulus,
-                  const double* pressure_start, bool want_tangent, PointUpdate* out) const {
+  // n independent points in the C ABI's layouts, the law evaluated in blocks (3-4x cheaper per
+  // point than one at a time) and no PointUpdate objects (no diagnostics):
+  //   rate       in      9n, D row-major (its symmetric part is used)
+  //   pressure   in/out  n, P_n in; P_{n+1} out, except at failed points
+  //   stress     out     6n, Mandel (xx yy zz sqrt2 xy sqrt2 xz sqrt2 yz); failed points untouched
+  //   tangent    out     36n or null: Update's tangent times tangent_scale, row-major
+  //   status     out     n or null: PointStatus values
+  // Per point the values are Update(D, dt, K, P_n, tangent != null)'s, bit for bit (the same
+  // helpers below; TensorialLaw::evaluate_batch and evaluate agree bit for bit). Returns the
+  // number of failed points; for the first one, *first_failed and *first_error (Update's text).
+  std::size_t UpdateArrays(std::size_t n, const double* rate, double dt, double bulk_modulus,
+                           double* pressure, double* stress, double* tangent, double tangent_scale,
+                           int* status, std::size_t* first_failed, std::string* first_error) const {
     constexpr std::size_t kChunk = 64;
     std::size_t index[kChunk];  // point of each law evaluation
-    double p[kChunk], T[9 * kChunk], dtdp[9 * kChunk], I[kChunk], mu[kChunk], td[kChunk],
-        ts[kChunk], e[kChunk];
+    double p[kChunk], D[9 * kChunk], T[9 * kChunk], dtdp[9 * kChunk], e[kChunk];
     constitutive::PointStatus st[kChunk];
     // (uninitialised scratch, sized for this call: a call with few points pays little)
-    const std::size_t cap = std::min(kChunk, n);
-    std::unique_ptr<double[]> c81(want_tangent ? new double[81 * cap] : nullptr);
-    std::unique_ptr<double[]> rate(new double[9 * cap]);
+    std::unique_ptr<double[]> cm(tangent ? new double[36 * std::min(kChunk, n)] : nullptr);
+    const bool want_dp = tangent != nullptr && bulk_modulus > 0.0;
+    std::size_t failed = 0;
+    auto fail = [&](std::size_t i, std::string why) {
+      if (status) status[i] = static_cast<int>(PointStatus::failed);
+      if (failed++ == 0) {
+        *first_failed = i;
+        *first_error = std::move(why);
+      }
+    };
     for (std::size_t b = 0; b < n; b += kChunk) {
       const std::size_t m = std::min(kChunk, n - b);
       std::size_t k = 0;
       for (std::size_t i = b; i < b + m; ++i) {
+        const Mat3 Din =
+            Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rate + 9 * i);
         Mat3 Dsym;
         double pk = 0.0;
-        if (Guarded(&out[i], [&] {
-              return Prepare(D[i], dt, bulk_modulus, pressure_start[i], &out[i], &Dsym, &pk);
-            })) {
-          index[k] = i;
-          p[k] = pk;
-          std::copy(Dsym.data(), Dsym.data() + 9, rate.get() + 9 * k);  // symmetric
-          ++k;
+        if (const char* why = StepPressure(Din, dt, bulk_modulus, pressure[i], &Dsym, &pk)) {
+          fail(i, why);
+          continue;
         }
+        pressure[i] = pk;
+        if (pk <= 0.0) {  // tension cut-off (the header comment)
+          std::fill(stress + 6 * i, stress + 6 * i + 6, 0.0);
+          if (tangent) std::fill(tangent + 36 * i, tangent + 36 * i + 36, 0.0);
+          if (status) status[i] = static_cast<int>(PointStatus::separated);
+          continue;
+        }
+        index[k] = i;
+        p[k] = pk;
+        std::copy(Dsym.data(), Dsym.data() + 9, D + 9 * k);  // symmetric: either layout
+        ++k;
       }
       constitutive::BatchOutput o;
       o.stress = T;
-      o.tangent = c81.get();
-      o.dstress_dpressure = want_tangent && bulk_modulus > 0.0 ? dtdp : nullptr;
-      o.inertial_number = I;
-      o.mu = mu;
-      o.lode_angle_rate = td;
-      o.lode_angle_stress = ts;
+      o.tangent_mandel = cm.get();  // written directly: 36 stores a point, not 81
+      o.dstress_dpressure = want_dp ? dtdp : nullptr;
       o.shear_rate = e;
       o.status = st;
-      law_.evaluate_batch(k, rate.get(), p, o);
+      o.stores = constitutive::OutputStores::cached;
+      law_.evaluate_batch(k, D, p, o);
       for (std::size_t j = 0; j < k; ++j) {
-        constitutive::PointResult r;
-        r.stress = Eigen::Map<const Mat3>(T + 9 * j);  // symmetric: either layout
-        r.inertial_number = I[j];
-        r.lode_angle_rate = td[j];
-        r.lode_angle_stress = ts[j];
-        r.mu = mu[j];
-        r.shear_rate = e[j];
-        r.status = st[j];
-        constitutive::Tangent9 c9;
-        if (want_tangent) c9 = Eigen::Map<const constitutive::Tangent9>(c81.get() + 81 * j);
-        const Mat3 dT_dp =
-            o.dstress_dpressure ? Mat3(Eigen::Map<const Mat3>(dtdp + 9 * j)) : Mat3::Zero();
-        PointUpdate* u = &out[index[j]];
-        Guarded(u, [&] {
-          Complete(p[j], r, c9, dT_dp, want_tangent, bulk_modulus, dt, u);
-          return true;
-        });
+        const std::size_t i = index[j];
+        if (constitutive::is_error(st[j])) {
+          fail(i, LawFailure(st[j], p[j]));
+          continue;
+        }
+        const Mat3 Tj = Eigen::Map<const Mat3>(T + 9 * j);  // symmetric: either layout
+        Eigen::Map<Vec6>(stress + 6 * i) = to_mandel(Tj);
+        if (tangent) {
+          const Mat3 dT_dp = want_dp ? Mat3(Eigen::Map<const Mat3>(dtdp + 9 * j)) : Mat3::Zero();
+          Mat6 t;
+          TotalTangent(Eigen::Map<const constitutive::Mandel6>(cm.get() + 36 * j), dT_dp,
+                       bulk_modulus, dt, &t);
+          Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(tangent + 36 * i) =
+              t * tangent_scale;
+        }
+        if (status) status[i] = static_cast<int>(StatusOf(st[j], e[j]));
       }
     }
+    return failed;
   }
 
   // Effective viscosity eta = sqrt(J2(sigma)) / (2 eps_S), so dev(T) = 2 eta d for the
@@ -260,22 +279,37 @@ class LinkedModel {
     const bool want_dp = want_tangent && K > 0.0;
     const constitutive::PointResult r =
         law_.evaluate(D, p, want_tangent ? &c9 : nullptr, want_dp ? &dT_dp : nullptr);
-    Complete(p, r, c9, dT_dp, want_tangent, K, dt, u);
+    if (want_tangent) {
+      const constitutive::Mandel6 cm = constitutive::tangent_to_mandel(c9);
+      Complete(p, r, &cm, dT_dp, K, dt, u);
+    } else {
+      Complete(p, r, nullptr, dT_dp, K, dt, u);
+    }
   }
 
-  // Checks, sym(D) and P_{n+1}. Returns true when the law is to be evaluated at (*D, *p);
-  // otherwise *u is final (separated). Throws std::invalid_argument on bad input.
-  bool Prepare(const Mat3& D_in, double dt, double K, double p_start, PointUpdate* u, Mat3* D_out,
-               double* p_out) const {
-    if (!D_in.allFinite()) throw std::invalid_argument("strain rate has NaN or Inf entries");
-    if (!std::isfinite(p_start)) throw std::invalid_argument("pressure is NaN or Inf");
-    if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("dt must be > 0");
-    if (!(K >= 0.0) || !std::isfinite(K)) throw std::invalid_argument("bulk modulus must be >= 0");
+  // Checks, sym(D) and P_{n+1}: nullptr, or why the input is refused.
+  static const char* StepPressure(const Mat3& D_in, double dt, double K, double p_start,
+                                  Mat3* D_out, double* p_out) {
+    if (!D_in.allFinite()) return "strain rate has NaN or Inf entries";
+    if (!std::isfinite(p_start)) return "pressure is NaN or Inf";
+    if (!(dt > 0.0) || !std::isfinite(dt)) return "dt must be > 0";
+    if (!(K >= 0.0) || !std::isfinite(K)) return "bulk modulus must be >= 0";
     const Mat3 D = 0.5 * (D_in + D_in.transpose());
     const double p = K > 0.0 ? p_start - K * D.trace() * dt : p_start;
     *D_out = D;
     *p_out = p;
-    if (!std::isfinite(p)) throw std::invalid_argument("pressure update overflowed");
+    if (!std::isfinite(p)) return "pressure update overflowed";
+    return nullptr;
+  }
+
+  // StepPressure for Update: returns true when the law is to be evaluated at (*D, *p);
+  // otherwise *u is final (separated). Throws std::invalid_argument on bad input.
+  static bool Prepare(const Mat3& D_in, double dt, double K, double p_start, PointUpdate* u,
+                      Mat3* D_out, double* p_out) {
+    if (const char* why = StepPressure(D_in, dt, K, p_start, D_out, p_out)) {
+      throw std::invalid_argument(why);
+    }
+    const double p = *p_out;
     u->pressure = p;
     u->dt_factor = 1.0;
     u->error.clear();
@@ -290,25 +324,51 @@ class LinkedModel {
     return true;
   }
 
-  // Stress, tangent, status and diagnostics from the law's result at pressure p.
-  void Complete(double p, const constitutive::PointResult& r, const constitutive::Tangent9& c9,
-                const Mat3& dT_dp, bool want_tangent, double K, double dt, PointUpdate* u) const {
+  // dT/dD total (Mandel) from the law's dT/dD|_P (Mandel) and dT/dP (the header's formula).
+  static void TotalTangent(const constitutive::Mandel6& cm, const Mat3& dT_dp, double K, double dt,
+                           Mat6* out) {
+    *out = cm;
+    if (K > 0.0) {
+      Vec6 one;
+      one << 1.0, 1.0, 1.0, 0.0, 0.0, 0.0;
+      *out -= (K * dt) * to_mandel(dT_dp) * one.transpose();
+    }
+  }
+
+  static std::string LawFailure(constitutive::PointStatus s, double p) {
+    return std::string("tensorial law: ") + std::string(constitutive::to_string(s)) +
+           " at P = " + std::to_string(p);
+  }
+
+  // eps_S below kRestRateFactor eps_r (or the law's own `rest`) counts as at rest.
+  bool AtRest(constitutive::PointStatus s, double shear_rate) const {
+    const auto& o = law_.options();
+    return s == constitutive::PointStatus::rest ||
+           (o.regularisation != constitutive::Regularisation::none &&
+            shear_rate < kRestRateFactor * o.reference_rate);
+  }
+
+  // The point's status from the law's (not an error).
+  PointStatus StatusOf(constitutive::PointStatus s, double shear_rate) const {
+    if (s == constitutive::PointStatus::tension_cutoff ||
+        s == constitutive::PointStatus::zero_pressure) {
+      return PointStatus::separated;
+    }
+    return AtRest(s, shear_rate) ? PointStatus::at_rest : PointStatus::ok;
+  }
+
+  // Stress, tangent, status and diagnostics from the law's result at pressure p (cm: the law's
+  // tangent dT/dD|_P as a Mandel matrix, or null when the tangent is not wanted).
+  void Complete(double p, const constitutive::PointResult& r, const constitutive::Mandel6* cm,
+                const Mat3& dT_dp, double K, double dt, PointUpdate* u) const {
     if (constitutive::is_error(r.status)) {
       u->status = PointStatus::failed;
       u->dt_factor = 0.5;
-      u->error = std::string("tensorial law: ") + std::string(constitutive::to_string(r.status)) +
-                 " at P = " + std::to_string(p);
+      u->error = LawFailure(r.status, p);
       return;
     }
     u->stress = r.stress;
-    if (want_tangent) {
-      u->tangent = constitutive::tangent_to_mandel(c9);
-      if (want_tangent && K > 0.0) {
-        Vec6 one;
-        one << 1.0, 1.0, 1.0, 0.0, 0.0, 0.0;
-        u->tangent -= (K * dt) * to_mandel(dT_dp) * one.transpose();
-      }
-    }
+    if (cm) TotalTangent(*cm, dT_dp, K, dt, &u->tangent);
     LawDiagnostics& g = u->diagnostics;
     g.shear_rate = r.shear_rate;
     g.theta_d = r.lode_angle_rate;
@@ -316,21 +376,13 @@ class LinkedModel {
     g.inertial_number = r.inertial_number;
     g.mu = r.mu;
     g.mu_delivered = constitutive::shear_magnitude(r.stress) / p;
-    const auto& o = law_.options();
-    g.at_rest = r.status == constitutive::PointStatus::rest ||
-                (o.regularisation != constitutive::Regularisation::none &&
-                 r.shear_rate < kRestRateFactor * o.reference_rate);
+    g.at_rest = AtRest(r.status, r.shear_rate);
     const auto& rh = law_.rheology();
     const bool mc = rh.form() != constitutive::RateLawForm::per_flow_type &&
                     rh.envelope_kind() == constitutive::EnvelopeKind::mc;
     g.at_corner =
         mc && !g.at_rest && 1.0 - std::abs(std::sin(3.0 * r.lode_angle_stress)) < kCornerBand;
-    if (r.status == constitutive::PointStatus::tension_cutoff ||
-        r.status == constitutive::PointStatus::zero_pressure) {
-      u->status = PointStatus::separated;
-    } else {
-      u->status = g.at_rest ? PointStatus::at_rest : PointStatus::ok;
-    }
+    u->status = StatusOf(r.status, r.shear_rate);
   }
 
   constitutive::MaterialModel model_;

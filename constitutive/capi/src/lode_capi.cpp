@@ -23,7 +23,6 @@ namespace {
 
 using lode::linking::LinkedModel;
 using lode::linking::Mat3;
-using lode::linking::PointStatus;
 using lode::linking::Vec6;
 
 // The per-thread message buffer of lode_status.message.
@@ -101,47 +100,34 @@ lode_status update(const lode_model* model, size_t n, double dt, const double* i
                        "bulk_modulus must be finite and >= 0, got " + std::to_string(bulk_modulus));
   }
   const double scale = input_is_gradient ? 1.0 : 1.0 / dt;
+  // In chunks through LinkedModel::UpdateArrays (n = 1 too: one code path, so one call of n
+  // points and n calls of one give the same bits).
+  constexpr size_t kChunk = 256;
+  std::vector<double> D(9 * std::min(n, kChunk));
   size_t failed = 0;
   std::string first_error;
-  auto rate_of = [&](size_t i) -> Mat3 {
-    if (input_is_gradient) {
-      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> L(input + 9 * i);
-      return 0.5 * (L + L.transpose());
-    }
-    return lode::linking::from_mandel(Eigen::Map<const Vec6>(input + 6 * i)) * scale;
-  };
-  auto emit = [&](size_t i, const lode::linking::PointUpdate& r) {
-    if (point_status != nullptr) point_status[i] = static_cast<int>(r.status);
-    if (r.status == PointStatus::failed) {
-      if (failed++ == 0) first_error = "point " + std::to_string(i) + ": " + r.error;
-      if (dt_factor != nullptr && r.dt_factor < *dt_factor) *dt_factor = r.dt_factor;
-      return;
-    }
-    pressure[i] = r.pressure;
-    Eigen::Map<Vec6>(stress + 6 * i) = lode::linking::to_mandel(r.stress);
-    if (tangent != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(tangent + 36 * i) =
-          r.tangent * scale;
-    }
-  };
-  if (n == 1) {  // LinkedModel::Update
-    emit(0, model->model->Update(rate_of(0), dt, bulk_modulus, pressure[0], tangent != nullptr));
-  } else if (n > 1) {  // in chunks through UpdateMany: the law in blocks, the same bits
-    constexpr size_t kChunk = 256;
-    std::vector<Mat3> D(std::min(n, kChunk));
-    std::vector<lode::linking::PointUpdate> updates(D.size());
-    for (size_t b = 0; b < n; b += kChunk) {
-      const size_t m = std::min(kChunk, n - b);
-      for (size_t k = 0; k < m; ++k) {
-        D[k] = rate_of(b + k);
-        updates[k] = lode::linking::PointUpdate{};
+  for (size_t b = 0; b < n; b += kChunk) {
+    const size_t m = std::min(kChunk, n - b);
+    for (size_t k = 0; k < m; ++k) {
+      const size_t i = b + k;
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Dk(D.data() + 9 * k);
+      if (input_is_gradient) {
+        Dk = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(input + 9 * i);
+      } else {
+        Dk = lode::linking::from_mandel(Eigen::Map<const Vec6>(input + 6 * i)) * scale;
       }
-      model->model->UpdateMany(m, D.data(), dt, bulk_modulus, pressure + b, tangent != nullptr,
-                               updates.data());
-      for (size_t k = 0; k < m; ++k) emit(b + k, updates[k]);
     }
+    size_t first = 0;
+    std::string why;
+    const size_t f = model->model->UpdateArrays(
+        m, D.data(), dt, bulk_modulus, pressure + b, stress + 6 * b,
+        tangent != nullptr ? tangent + 36 * b : nullptr, scale,
+        point_status != nullptr ? point_status + b : nullptr, &first, &why);
+    if (f > 0 && failed == 0) first_error = "point " + std::to_string(b + first) + ": " + why;
+    failed += f;
   }
   if (failed > 0) {
+    if (dt_factor != nullptr) *dt_factor = 0.5;
     return make_status(LODE_ERROR_POINT, std::to_string(failed) + " of " + std::to_string(n) +
                                              " points failed; first: " + first_error);
   }

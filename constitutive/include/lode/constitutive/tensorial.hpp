@@ -51,13 +51,16 @@
 // 3*k + l for D_kl: C(3i+j, 3k+l) = dT_ij/dD_kl of the map D -> T(sym D). Hence the tangent
 // has minor symmetry C_ijkl = C_ijlk and contracting it with a symmetric increment dD gives
 // dT. To convert to a 6x6 Mandel matrix (xx, yy, zz, sqrt2 xy, sqrt2 xz, sqrt2 yz) use
-// tangent_to_mandel: C_M(a, b) = w_a w_b C(ij(a), kl(b)), w = 1 for normal, sqrt2 for shear.
+// tangent_to_mandel: C_M(a, b) = w_a w_b C(ij(a), kl(b)), w = 1 for normal, sqrt2 for shear
+// (w_a w_b taken as exactly 2 for two shear indices); evaluate_batch can write this form
+// directly (BatchOutput::tangent_mandel).
 // dstress_dpressure is dT/dP at fixed D (for solvers that treat P as an unknown).
 //
 // Batched input layout: point p uses rate[9p .. 9p+8] (row-major 3x3; only the symmetric part
 // is used, so a velocity gradient L may be passed directly) and pressure[p]. Outputs are
 // written for every requested (non-null) pointer: stress 9 per point (row-major), tangent 81
-// per point (row-major as above), the others 1 per point. No allocation per point.
+// per point (row-major as above), tangent_mandel 36 per point, the others 1 per point. No
+// allocation per point (a streaming call allocates one staging buffer of 43 KB).
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -119,6 +122,21 @@ struct PointResult {
   PointStatus status = PointStatus::ok;
 };
 
+// How evaluate_batch writes its per-point arrays (stress, tangent, tangent_mandel,
+// dstress_dpressure; the scalar outputs are always cached stores):
+//   cached     ordinary stores: the outputs are in cache afterwards, for a caller that reads
+//              them next (e.g. assembling a block of elements).
+//   streaming  non-temporal stores, through a per-block staging buffer: the destination is
+//              not read before it is written (about half the memory traffic when the outputs
+//              are far larger than the cache) and the outputs are not left in cache.
+//   automatic  (default) streaming when one call writes more than kStreamingThresholdBytes of
+//              those arrays, cached otherwise.
+// The values written are the same bits either way.
+enum class OutputStores { automatic, cached, streaming };
+std::string_view to_string(OutputStores s);
+OutputStores output_stores_from_string(std::string_view name);  // throws std::invalid_argument
+inline constexpr std::size_t kStreamingThresholdBytes = std::size_t{16} << 20;  // 16 MiB
+
 struct BatchOutput {
   double* stress = nullptr;             // 9 n (required)
   double* tangent = nullptr;            // 81 n or null
@@ -130,6 +148,11 @@ struct BatchOutput {
   // (added after status, so that positional initialisers written before them still compile)
   double* lode_angle_stress = nullptr;  // n or null (PointResult::lode_angle_stress)
   double* shear_rate = nullptr;         // n or null (PointResult::shear_rate)
+  // The tangent as a 6x6 Mandel matrix, row-major, 36 per point: the same values as
+  // tangent_to_mandel of the 9x9 tangent, bit for bit, at 36 stores instead of 81 (FEM codes
+  // use this form). Either tangent, both or neither may be asked for.
+  double* tangent_mandel = nullptr;  // 36 n or null
+  OutputStores stores = OutputStores::automatic;
 };
 
 class TensorialLaw {
@@ -154,7 +177,8 @@ class TensorialLaw {
   TensorialOptions options_;
 };
 
-// 9x9 (minor-symmetric, as above) -> 6x6 Mandel.
+// 9x9 (minor-symmetric, as above) -> 6x6 Mandel: C_M(a, b) = w_ab C(ij(a), kl(b)) with
+// w_ab = 1, sqrt2 or exactly 2 for normal-normal, normal-shear and shear-shear entries.
 Mandel6 tangent_to_mandel(const Tangent9& c);
 
 }  // namespace lode::constitutive

@@ -1,0 +1,83 @@
+// The C ABI's array update (LinkedModel::UpdateArrays, behind lode_update_rate and
+// lode_update_increment) against the single-point update behind the UMAT and `lode drive`
+// (LinkedModel::Update): the same stress, tangent, pressure and status bits for every point,
+// and the same failure text, over random states with the extremes mixed in, with and without
+// a bulk modulus and a tangent.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../../constitutive/capi/src/linking_kernel.hpp"
+
+namespace {
+
+namespace lk = lode::linking;
+
+TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
+  const std::size_t n = 150;  // more than two internal chunks, not a multiple of the block
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> L(9 * n), P0(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double scale = std::pow(10.0, -8.0 + 8.0 * (0.5 + 0.5 * u(rng)));
+    for (int k = 0; k < 9; ++k) L[9 * i + k] = scale * u(rng);
+    P0[i] = std::pow(10.0, 2.0 * u(rng));
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  L[9 * 3 + 1] = nan;  // failed: bad rate
+  P0[4] = nan;         // failed: bad pressure
+  P0[5] = -1.0;        // separated (K = 0) or re-compressed
+  P0[6] = 0.0;
+  for (int k = 0; k < 9; ++k) L[9 * 7 + k] = 0.0;                         // at rest
+  P0[8] = 1e300;                                                          // the law overflows
+  for (int k = 0; k < 9; ++k) L[9 * 9 + k] = (k % 4 == 0) ? -1e-3 : 0.0;  // compaction
+  for (const char* env : {"ww", "mc"}) {                                  // the C ABI test's models
+    const auto model = lk::LinkedModel::FromFile(std::string(LODE_SOURCE_DIR) +
+                                                 "/tests/capi/model_" + env + ".json");
+    for (double K : {0.0, 50.0}) {
+      for (bool want_tangent : {true, false}) {
+        const double dt = 0.01, tscale = 0.5;
+        std::vector<double> p(P0), stress(6 * n, -7.0), tangent(36 * n, -7.0);
+        std::vector<int> status(n, -9);
+        std::size_t first = 0;
+        std::string why;
+        const std::size_t failed = model->UpdateArrays(n, L.data(), dt, K, p.data(), stress.data(),
+                                                       want_tangent ? tangent.data() : nullptr,
+                                                       tscale, status.data(), &first, &why);
+        std::size_t failed_single = 0;
+        std::string why_single;
+        for (std::size_t i = 0; i < n; ++i) {
+          const lk::Mat3 D =
+              Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&L[9 * i]);
+          const lk::PointUpdate r = model->Update(D, dt, K, P0[i], want_tangent);
+          const std::string where = std::string(env) + " K " + std::to_string(K) + " point " +
+                                    std::to_string(i) + (want_tangent ? " tangent" : "");
+          ASSERT_EQ(status[i], static_cast<int>(r.status)) << where;
+          if (r.status == lk::PointStatus::failed) {
+            if (failed_single++ == 0) why_single = r.error;
+            EXPECT_EQ(std::memcmp(&p[i], &P0[i], sizeof(double)), 0) << where;  // untouched
+            continue;
+          }
+          EXPECT_EQ(std::memcmp(&p[i], &r.pressure, sizeof(double)), 0) << where;
+          const lk::Vec6 s = lk::to_mandel(r.stress);
+          EXPECT_EQ(std::memcmp(&stress[6 * i], s.data(), 6 * sizeof(double)), 0) << where;
+          if (want_tangent) {
+            const Eigen::Matrix<double, 6, 6, Eigen::RowMajor> t = r.tangent * tscale;
+            EXPECT_EQ(std::memcmp(&tangent[36 * i], t.data(), 36 * sizeof(double)), 0) << where;
+          }
+        }
+        EXPECT_EQ(failed, failed_single);
+        EXPECT_GE(failed, 2u);  // the NaN rate and the NaN pressure at least
+        EXPECT_EQ(first, 3u);
+        EXPECT_EQ(why, why_single);
+      }
+    }
+  }
+}
+
+}  // namespace
