@@ -23,10 +23,7 @@
 #include "tensorial_detail.hpp"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#endif
-
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>  // the streaming stores
 #define LODE_X86_KERNELS 1
 #define LODE_TARGET_AVX2 __attribute__((target("avx2")))
 #if defined(__clang__)
@@ -92,16 +89,24 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
     double s[6] = {sd[0][j], sd[1][j], sd[2][j], sd[3][j], sd[4][j], sd[5][j]};
     double mx = 0.0;
     for (int q = 0; q < 6; ++q) mx = std::max(mx, std::abs(s[q]));
-    const double im = 1.0 / (mx > 1e-290 ? mx : 1.0);
-    for (int q = 0; q < 6; ++q) s[q] *= im;
+    // Scaled by a power of two (power_of_two_scale: exact, no division) so that the largest
+    // entry is in [1, 2); mx <= 1e-290 or not finite: not generic (scale 1). ms = the scaled
+    // largest entry, for the isotropic criterion of invariants.hpp (sqrt(J2) <=
+    // kIsotropicTolerance max|D_ij|).
+    const bool scalable = mx > 1e-290 && mx <= kMaxFinite;
+    double up_s, down_s;
+    power_of_two_scale(mx, &up_s, &down_s);
+    const double up = scalable ? up_s : 1.0, down = scalable ? down_s : 1.0;
+    for (int q = 0; q < 6; ++q) s[q] *= down;
+    const double ms = mx * down;
     const double j2n = DeviatorAndJ2(s);
     const double rn = std::sqrt(j2n);
-    const double rr = rn > kIsotropicTolerance ? rn : 1.0;
+    const bool aniso = rn > kIsotropicTolerance * ms;
+    const double rr = aniso ? rn : 1.0;
     const double det = s[0] * (s[1] * s[2] - s[5] * s[5]) - s[3] * (s[3] * s[2] - s[5] * s[4]) +
                        s[4] * (s[3] * s[5] - s[1] * s[4]);
-    const double gen = flag(pj > 0.0) * flag(pj <= kMaxFinite) * flag(mx > 1e-290) *
-                       flag(rn > kIsotropicTolerance);
-    const double e = mx * rn;
+    const double gen = flag(pj > 0.0) * flag(pj <= kMaxFinite) * flag(mx > 1e-290) * flag(aniso);
+    const double e = up * rn;
     const double irn = 1.0 / rr;
     const double j3n = det * (irn * irn * irn);  // det / J2^(3/2)
     const double x = std::clamp(1.5 * kSqrt3 * j3n, -1.0, 1.0);
@@ -490,8 +495,9 @@ LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::siz
 
 // ---- non-temporal copies ----------------------------------------------------------------
 
-// V: a vector of W doubles; Stream(p, v) stores v at p (aligned to W doubles) without
-// reading the line first.
+// dst[0, n) = src[0, n): stream(d, s) copies W doubles from s to d (d aligned to W doubles)
+// with a non-temporal store, which does not read the destination line first; ordinary stores
+// before the first aligned d and after the last whole vector.
 template <int W, typename Stream>
 LODE_ALWAYS_INLINE void stream_body(double* LODE_RESTRICT dst, const double* LODE_RESTRICT src,
                                     std::size_t n, Stream stream) {

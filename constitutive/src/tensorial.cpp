@@ -187,8 +187,8 @@ bool prepare_point(const RheologyModel& rh, const TensorialOptions& o, const dou
   }
   if (P == 0.0) return fail(PointStatus::zero_pressure);  // stress-free granular state
 
-  // sym(D), scaled by its largest entry so that J2^{3/2} cannot under/overflow (as in
-  // lode_invariants, invariants.hpp: same isotropic criterion).
+  // sym(D), scaled by (a power of two near) its largest entry so that J2^{3/2} cannot
+  // under/overflow (as in lode_invariants, invariants.hpp: same isotropic criterion).
   const double a[6] = {
       Dp[0], Dp[4], Dp[8], 0.5 * (Dp[1] + Dp[3]), 0.5 * (Dp[2] + Dp[6]), 0.5 * (Dp[5] + Dp[7])};
   double m = 0.0;
@@ -199,16 +199,19 @@ bool prepare_point(const RheologyModel& rh, const TensorialOptions& o, const dou
   bool isotropic = true;
   if (m > 0.0) {
     double s[6];
-    if (m > 1e-290) {  // multiply by the reciprocal unless it would overflow
-      const double im = 1.0 / m;
-      for (int k = 0; k < 6; ++k) s[k] = a[k] * im;
+    double up = m, ms = 1.0;  // eps_S = up sqrt(J2(s)); ms = max |s_k|
+    if (m > 1e-290) {         // by a power of two, as the block kernels (exact); m is finite here
+      double down;
+      power_of_two_scale(m, &up, &down);
+      for (int k = 0; k < 6; ++k) s[k] = a[k] * down;
+      ms = m * down;
     } else {
       for (int k = 0; k < 6; ++k) s[k] = a[k] / m;
     }
     const double j2n = DeviatorAndJ2(s);
     const double rn = std::sqrt(j2n);
-    e = m * rn;
-    if (rn > kIsotropicTolerance) {
+    e = up * rn;
+    if (rn > kIsotropicTolerance * ms) {
       isotropic = false;
       const double det = s[0] * (s[1] * s[2] - s[5] * s[5]) - s[3] * (s[3] * s[2] - s[5] * s[4]) +
                          s[4] * (s[3] * s[5] - s[1] * s[4]);

@@ -349,3 +349,46 @@ TEST(KernelIsa, OutputStoresNamesAndMandelWeights) {
     }
   }
 }
+
+// The kernels scale sym(D) by a power of two before the invariants, which is exact: eps_S of
+// 2^j D is 2^j eps_S(D) and its Lode angle is the same, bit for bit, from 2^-960 to 2^1023
+// (there the largest entry reaches 2^1023 and the scale is capped at 2^-1022). A reciprocal
+// 1/max|D_ij| instead rounds, and fails this.
+TEST(KernelIsa, InvariantsScaleExactlyByPowersOfTwo) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const std::size_t n = 40;
+  std::vector<double> D(9 * n), P(n, 1.0);
+  for (std::size_t p = 0; p < n; ++p) {
+    for (int k = 0; k < 9; ++k) D[9 * p + k] = u(rng);
+    D[9 * p + (p % 3) * 4] = 1.0 + 0.9 * (0.5 + 0.5 * u(rng));  // largest entry in [1, 1.9]
+  }
+  lc::TensorialOptions opt;  // (sqrt_sum leaves eps_S >= 1e150 to the scalar path)
+  opt.regularisation = lc::Regularisation::none;
+  opt.reference_rate = 0.0;
+  const lc::TensorialLaw law(RheologyModel::Separable(EnvelopeKind::mn, {0.3, 0.6, 0.5}), opt);
+  for (KernelIsa isa : kAll) {
+    if (!lc::kernel_isa_supported(isa)) continue;
+    auto run_scaled = [&](int j, std::vector<double>* e, std::vector<double>* th) {
+      std::vector<double> Dj(D), T(9 * n);
+      for (double& v : Dj) v = std::ldexp(v, j);
+      e->assign(n, 0.0);
+      th->assign(n, 0.0);
+      lc::BatchOutput out;
+      out.stress = T.data();
+      out.shear_rate = e->data();
+      out.lode_angle_rate = th->data();
+      law.evaluate_batch(n, Dj.data(), P.data(), out, isa);
+    };
+    std::vector<double> e0, th0;
+    run_scaled(0, &e0, &th0);
+    for (int j : {-960, -300, -1, 1, 7, 600, 1022, 1023}) {
+      std::vector<double> e, th;
+      run_scaled(j, &e, &th);
+      for (std::size_t p = 0; p < n; ++p) {
+        EXPECT_EQ(e[p], std::ldexp(e0[p], j)) << lc::to_string(isa) << " j " << j << " p " << p;
+        EXPECT_EQ(th[p], th0[p]) << lc::to_string(isa) << " j " << j << " p " << p;
+      }
+    }
+  }
+}

@@ -33,8 +33,9 @@ TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
   P0[4] = nan;         // failed: bad pressure
   P0[5] = -1.0;        // separated (K = 0) or re-compressed
   P0[6] = 0.0;
-  for (int k = 0; k < 9; ++k) L[9 * 7 + k] = 0.0;                         // at rest
-  P0[8] = 1e300;                                                          // the law overflows
+  for (int k = 0; k < 9; ++k) L[9 * 7 + k] = 0.0;                          // at rest
+  for (int k = 0; k < 9; ++k) L[9 * 8 + k] = k % 4 == 0 ? -3.3e297 : 0.0;  // isotropic, huge
+  P0[8] = 1e300;  // at rest: the tangent overflows (P f ~ P / eps_r); with K the pressure moves
   for (int k = 0; k < 9; ++k) L[9 * 9 + k] = (k % 4 == 0) ? -1e-3 : 0.0;  // compaction
   for (const char* env : {"ww", "mc"}) {                                  // the C ABI test's models
     const auto model = lk::LinkedModel::FromFile(std::string(LODE_SOURCE_DIR) +
@@ -73,6 +74,9 @@ TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
         }
         EXPECT_EQ(failed, failed_single);
         EXPECT_GE(failed, 2u);  // the NaN rate and the NaN pressure at least
+        if (want_tangent) {     // and a failure inside the law (whose P_{n+1} differs when K > 0)
+          EXPECT_EQ(status[8], static_cast<int>(lk::PointStatus::failed));
+        }
         EXPECT_EQ(first, 3u);
         EXPECT_EQ(why, why_single);
       }

@@ -187,8 +187,8 @@ class LinkedModel {
           fail(i, why);
           continue;
         }
-        pressure[i] = pk;
         if (pk <= 0.0) {  // tension cut-off (the header comment)
+          pressure[i] = pk;
           std::fill(stress + 6 * i, stress + 6 * i + 6, 0.0);
           if (tangent) std::fill(tangent + 36 * i, tangent + 36 * i + 36, 0.0);
           if (status) status[i] = static_cast<int>(PointStatus::separated);
@@ -213,6 +213,7 @@ class LinkedModel {
           fail(i, LawFailure(st[j], p[j]));
           continue;
         }
+        pressure[i] = p[j];
         const Mat3 Tj = Eigen::Map<const Mat3>(T + 9 * j);  // symmetric: either layout
         Eigen::Map<Vec6>(stress + 6 * i) = to_mandel(Tj);
         if (tangent) {
