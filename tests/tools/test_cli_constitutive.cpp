@@ -77,6 +77,9 @@ TEST(CliEval, JsonMatchesTheLibrary) {
     EXPECT_DOUBLE_EQ(j["stress"][i].get<double>(), p.stress(i / 3, i % 3));
   ASSERT_EQ(j["tangent"].size(), 81u);
   for (int i = 0; i < 81; ++i) EXPECT_DOUBLE_EQ(j["tangent"][i].get<double>(), C.data()[i]);
+  const lc::Mandel6 M = lc::tangent_to_mandel(C);
+  ASSERT_EQ(j["tangent_mandel"].size(), 36u);
+  for (int i = 0; i < 36; ++i) EXPECT_DOUBLE_EQ(j["tangent_mandel"][i].get<double>(), M.data()[i]);
   EXPECT_DOUBLE_EQ(j["inertial_number"].get<double>(), p.inertial_number);
   EXPECT_DOUBLE_EQ(j["mu"].get<double>(), p.mu);
   EXPECT_NEAR(j["lode_angle_rate_deg"].get<double>(), p.lode_angle_rate * 180 / lc::kPi, 1e-12);

@@ -89,6 +89,10 @@ void run(const EvalArgs& a) {
   if (a.tangent) {
     j["tangent_layout"] = "9x9 row-major: entry [9*(3i+j) + 3k+l] = dT_ij/dD_kl of T(sym D)";
     j["tangent"] = std::vector<double>(C.data(), C.data() + 81);
+    const lc::Mandel6 M = lc::tangent_to_mandel(C);  // row-major
+    j["tangent_mandel_layout"] =
+        "6x6 row-major Mandel (xx, yy, zz, sqrt2 xy, sqrt2 xz, sqrt2 yz): dT/dD as FEM codes use it";
+    j["tangent_mandel"] = std::vector<double>(M.data(), M.data() + 36);
   }
   std::printf("%s\n", j.dump(2).c_str());
 }
@@ -110,7 +114,7 @@ void setup(CLI::App& parent) {
                   "gradient L may be given; only its symmetric part is used)");
   cmd->add_option("--pressure", args->pressure, "Pressure P >= 0 (compression positive)")
       ->required();
-  cmd->add_flag("--tangent", args->tangent, "Also print the consistent tangent dT/dD (81 numbers)");
+  cmd->add_flag("--tangent", args->tangent, "Also print the consistent tangent dT/dD (81 numbers, and as a 6x6 Mandel matrix)");
   cmd->callback([args]() { run(*args); });
 }
 
