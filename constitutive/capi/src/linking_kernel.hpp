@@ -218,11 +218,12 @@ class LinkedModel {
         Eigen::Map<Vec6>(stress + 6 * i) = to_mandel(Tj);
         if (tangent) {
           const Mat3 dT_dp = want_dp ? Mat3(Eigen::Map<const Mat3>(dtdp + 9 * j)) : Mat3::Zero();
-          Mat6 t;
+          // straight into the caller's row-major array (the same values as Update's Mat6:
+          // each entry is computed alike whatever the storage order, and x 1 is exact)
+          Eigen::Map<constitutive::Mandel6> t(tangent + 36 * i);
           TotalTangent(Eigen::Map<const constitutive::Mandel6>(cm.get() + 36 * j), dT_dp,
                        bulk_modulus, dt, &t);
-          Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(tangent + 36 * i) =
-              t * tangent_scale;
+          if (tangent_scale != 1.0) t *= tangent_scale;
         }
         if (status) status[i] = static_cast<int>(StatusOf(st[j], e[j]));
       }
@@ -325,9 +326,11 @@ class LinkedModel {
     return true;
   }
 
-  // dT/dD total (Mandel) from the law's dT/dD|_P (Mandel) and dT/dP (the header's formula).
-  static void TotalTangent(const constitutive::Mandel6& cm, const Mat3& dT_dp, double K, double dt,
-                           Mat6* out) {
+  // dT/dD total (Mandel) from the law's dT/dD|_P (Mandel) and dT/dP (the header's formula);
+  // *out: any 6x6 Eigen matrix or map.
+  template <typename Out>
+  static void TotalTangent(const Eigen::Map<const constitutive::Mandel6>& cm, const Mat3& dT_dp,
+                           double K, double dt, Out* out) {
     *out = cm;
     if (K > 0.0) {
       Vec6 one;
@@ -369,7 +372,8 @@ class LinkedModel {
       return;
     }
     u->stress = r.stress;
-    if (cm) TotalTangent(*cm, dT_dp, K, dt, &u->tangent);
+    if (cm)
+      TotalTangent(Eigen::Map<const constitutive::Mandel6>(cm->data()), dT_dp, K, dt, &u->tangent);
     LawDiagnostics& g = u->diagnostics;
     g.shear_rate = r.shear_rate;
     g.theta_d = r.lode_angle_rate;
