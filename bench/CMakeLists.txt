@@ -22,3 +22,12 @@ foreach(_src IN LISTS LODE_BENCH_SOURCES)
   target_compile_options(${_stem} PRIVATE -O3)
   lode_set_warnings(${_stem})
 endforeach()
+
+# The C ABI from C (one n-point call against n one-point calls), when the ABI is built.
+if(TARGET lode_capi)
+  add_executable(bench_capi_speed capi_speed.c)
+  set_target_properties(bench_capi_speed PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
+  target_link_libraries(bench_capi_speed PRIVATE lode::capi)
+  target_compile_options(bench_capi_speed PRIVATE -O2)
+  lode_set_warnings(bench_capi_speed)
+endif()

@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -127,6 +128,34 @@ void BM_TangentStoreFloor(benchmark::State& state) {
   PerPoint(state);
 }
 
+// The memory floor of keeping every 9x9 tangent of 10^6 points: a staged block of 32 points
+// (81 doubles each, 20.7 KB) copied into one 648 MB array per pass, with memcpy (cached
+// stores: each line is read for ownership first) or with the kernels' non-temporal copy
+// (OutputStores::streaming's).
+template <bool kStreaming>
+void BM_TangentWriteFloor(benchmark::State& state) {
+  constexpr std::size_t kN = 1000000;
+  static std::vector<double> big(81 * kN, 0.0);  // (touched: no page faults in the loop)
+  std::vector<double> block(81 * ld::kBlock, 1.0);
+  for (auto _ : state) {
+    for (std::size_t b = 0; b < kN; b += ld::kBlock) {
+      const std::size_t m = std::min(ld::kBlock, kN - b);
+      block[0] = static_cast<double>(b);
+      if (kStreaming) {
+        ld::stream_copy(lc::kernel_isa(), &big[81 * b], block.data(), 81 * m);
+      } else {
+        std::memcpy(&big[81 * b], block.data(), 81 * m * sizeof(double));
+      }
+    }
+    if (kStreaming) ld::stream_fence();
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(std::string(lc::to_string(lc::kernel_isa())));
+  state.counters["ns_per_point"] = benchmark::Counter(
+      static_cast<double>(kN), benchmark::Counter::kIsIterationInvariantRate |
+                                   benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
 BENCHMARK(BM_Invariants);
@@ -135,5 +164,7 @@ BENCHMARK_TEMPLATE(BM_Finish, 0)->Name("BM_Stress");
 BENCHMARK_TEMPLATE(BM_Finish, 1)->Name("BM_StressTangent");
 BENCHMARK_TEMPLATE(BM_Finish, 2)->Name("BM_StressTangentMandel");
 BENCHMARK(BM_TangentStoreFloor);
+BENCHMARK_TEMPLATE(BM_TangentWriteFloor, false)->Name("BM_TangentWriteFloor_cached");
+BENCHMARK_TEMPLATE(BM_TangentWriteFloor, true)->Name("BM_TangentWriteFloor_streaming");
 
 BENCHMARK_MAIN();
