@@ -104,12 +104,15 @@ inline void regularisation_factor(const TensorialOptions& o, double e, double* f
 // The power of two that scales a rate tensor whose largest |entry| is m (normal, finite) into
 // [1, 2): *up = 2^k and *down = 2^-k with 2^k <= m < 2^(k+1), k capped at 1022 (m >= 2^1023:
 // the largest entry lands in [2, 4)). Scaling by it is exact, so eps_S(2^j D) = 2^j eps_S(D)
-// bit for bit. Bit operations only (they vectorise; no division).
+// bit for bit. A min, an AND and a subtraction on the bits: no division, and no branch whose
+// other side the vectoriser computes too (a select between m and 2^1022 made GCC scale every
+// point by 2^-1022 as well, a subnormal result: with AVX2 and SSE2, which have no masked
+// operations, each point then paid floating-point assists, 3x slower).
 inline __attribute__((always_inline)) void power_of_two_scale(double m, double* up, double* down) {
-  const std::uint64_t xe = std::bit_cast<std::uint64_t>(m) & 0x7FF0000000000000ull;
-  const std::uint64_t xb = xe < 0x7FE0000000000000ull ? xe : 0x7FD0000000000000ull;
-  *up = std::bit_cast<double>(xb);
-  *down = std::bit_cast<double>(0x7FE0000000000000ull - xb);
+  const double mc = std::min(m, 0x1.fffffffffffffp1022);  // k <= 1022
+  const std::uint64_t xe = std::bit_cast<std::uint64_t>(mc) & 0x7FF0000000000000ull;
+  *up = std::bit_cast<double>(xe);
+  *down = std::bit_cast<double>(0x7FE0000000000000ull - xe);
 }
 
 // Symmetric tensors as 6 components (00, 11, 22, 01, 02, 12); kIdx maps (i, j) to them.
