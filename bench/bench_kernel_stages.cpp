@@ -5,18 +5,27 @@
 //   stress: T (and the tangent direction when asked);  stress_tangent: T and the 9x9 tangent
 //   into a reused 1024-point buffer (as bench_constitutive's batched rows);  store_floor: a
 //   memcpy of 81 doubles per point into that buffer (what storing the tangent costs at best).
-// Run: taskset -c 1 build/<dir>/bench/bench_kernel_stages (LODE_KERNEL_ISA chooses the set).
+//   stress_tangent_mandel: the same with the 6x6 Mandel tangent;  tangent_write_floor: the
+//   9x9 tangents of 10^6 points kept, cached or streaming stores.
+// Run: taskset -c 1 build/<dir>/bench/bench_kernel_stages (LODE_KERNEL_ISA chooses the set;
+// LODE_BENCH_FTZ=1 sets the flush-to-zero and denormals-are-zero bits first: a stage that is
+// faster then computes subnormals, each a floating-point assist, see docs/constitutive.md).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "tensorial_detail.hpp"
+
+#if defined(__x86_64__)
+#include <xmmintrin.h>
+#endif
 
 namespace lc = lode::constitutive;
 namespace ld = lode::constitutive::detail;
@@ -167,4 +176,14 @@ BENCHMARK(BM_TangentStoreFloor);
 BENCHMARK_TEMPLATE(BM_TangentWriteFloor, false)->Name("BM_TangentWriteFloor_cached");
 BENCHMARK_TEMPLATE(BM_TangentWriteFloor, true)->Name("BM_TangentWriteFloor_streaming");
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+#if defined(__x86_64__)
+  const char* ftz = std::getenv("LODE_BENCH_FTZ");
+  if (ftz != nullptr && std::string(ftz) == "1") _mm_setcsr(_mm_getcsr() | 0x8040);  // FTZ, DAZ
+#endif
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
