@@ -160,9 +160,9 @@ void BM_TangentWriteFloor(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   state.SetLabel(std::string(lc::to_string(lc::kernel_isa())));
-  state.counters["ns_per_point"] = benchmark::Counter(
-      static_cast<double>(kN), benchmark::Counter::kIsIterationInvariantRate |
-                                   benchmark::Counter::kInvert);
+  state.counters["ns_per_point"] =
+      benchmark::Counter(static_cast<double>(kN), benchmark::Counter::kIsIterationInvariantRate |
+                                                      benchmark::Counter::kInvert);
 }
 
 }  // namespace
