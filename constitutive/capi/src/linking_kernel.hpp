@@ -162,10 +162,10 @@ class LinkedModel {
                            int* status, std::size_t* first_failed, std::string* first_error) const {
     constexpr std::size_t kChunk = 64;
     std::size_t index[kChunk];  // point of each law evaluation
-    double p[kChunk], D[9 * kChunk], T[9 * kChunk], dtdp[9 * kChunk], e[kChunk];
+    // (uninitialised scratch on the stack, 33 KB: no allocation, so a one-point call pays
+    // little)
+    double p[kChunk], D[9 * kChunk], T[9 * kChunk], dtdp[9 * kChunk], e[kChunk], cm[36 * kChunk];
     constitutive::PointStatus st[kChunk];
-    // (uninitialised scratch, sized for this call: a call with few points pays little)
-    std::unique_ptr<double[]> cm(tangent ? new double[36 * std::min(kChunk, n)] : nullptr);
     const bool want_dp = tangent != nullptr && bulk_modulus > 0.0;
     std::size_t failed = 0;
     auto fail = [&](std::size_t i, std::string why) {
@@ -201,7 +201,7 @@ class LinkedModel {
       }
       constitutive::BatchOutput o;
       o.stress = T;
-      o.tangent_mandel = cm.get();  // written directly: 36 stores a point, not 81
+      o.tangent_mandel = tangent ? cm : nullptr;  // written directly: 36 stores a point, not 81
       o.dstress_dpressure = want_dp ? dtdp : nullptr;
       o.shear_rate = e;
       o.status = st;
@@ -221,8 +221,8 @@ class LinkedModel {
           // straight into the caller's row-major array (the same values as Update's Mat6:
           // each entry is computed alike whatever the storage order, and x 1 is exact)
           Eigen::Map<constitutive::Mandel6> t(tangent + 36 * i);
-          TotalTangent(Eigen::Map<const constitutive::Mandel6>(cm.get() + 36 * j), dT_dp,
-                       bulk_modulus, dt, &t);
+          TotalTangent(Eigen::Map<const constitutive::Mandel6>(cm + 36 * j), dT_dp, bulk_modulus,
+                       dt, &t);
           if (tangent_scale != 1.0) t *= tangent_scale;
         }
         if (status) status[i] = static_cast<int>(StatusOf(st[j], e[j]));

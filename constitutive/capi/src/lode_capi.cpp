@@ -103,14 +103,14 @@ lode_status update(const lode_model* model, size_t n, double dt, const double* i
   // In chunks through LinkedModel::UpdateArrays (n = 1 too: one code path, so one call of n
   // points and n calls of one give the same bits).
   constexpr size_t kChunk = 256;
-  std::vector<double> D(9 * std::min(n, kChunk));
+  double D[9 * kChunk];  // (18 KB on the stack: no allocation per call)
   size_t failed = 0;
   std::string first_error;
   for (size_t b = 0; b < n; b += kChunk) {
     const size_t m = std::min(kChunk, n - b);
     for (size_t k = 0; k < m; ++k) {
       const size_t i = b + k;
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Dk(D.data() + 9 * k);
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Dk(D + 9 * k);
       if (input_is_gradient) {
         Dk = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(input + 9 * i);
       } else {
@@ -120,7 +120,7 @@ lode_status update(const lode_model* model, size_t n, double dt, const double* i
     size_t first = 0;
     std::string why;
     const size_t f = model->model->UpdateArrays(
-        m, D.data(), dt, bulk_modulus, pressure + b, stress + 6 * b,
+        m, D, dt, bulk_modulus, pressure + b, stress + 6 * b,
         tangent != nullptr ? tangent + 36 * b : nullptr, scale,
         point_status != nullptr ? point_status + b : nullptr, &first, &why);
     if (f > 0 && failed == 0) first_error = "point " + std::to_string(b + first) + ": " + why;
