@@ -101,26 +101,27 @@ lode_status update(const lode_model* model, size_t n, double dt, const double* i
   }
   const double scale = input_is_gradient ? 1.0 : 1.0 / dt;
   // In chunks through LinkedModel::UpdateArrays (n = 1 too: one code path, so one call of n
-  // points and n calls of one give the same bits).
+  // points and n calls of one give the same bits). A velocity gradient is already the 9n
+  // row-major rate UpdateArrays reads (it uses the symmetric part); a Mandel strain increment
+  // is converted to D = increment / dt first.
   constexpr size_t kChunk = 256;
   double D[9 * kChunk];  // (18 KB on the stack: no allocation per call)
   size_t failed = 0;
   std::string first_error;
   for (size_t b = 0; b < n; b += kChunk) {
     const size_t m = std::min(kChunk, n - b);
-    for (size_t k = 0; k < m; ++k) {
-      const size_t i = b + k;
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Dk(D + 9 * k);
-      if (input_is_gradient) {
-        Dk = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(input + 9 * i);
-      } else {
-        Dk = lode::linking::from_mandel(Eigen::Map<const Vec6>(input + 6 * i)) * scale;
+    const double* rate = input + 9 * b;
+    if (!input_is_gradient) {
+      for (size_t k = 0; k < m; ++k) {
+        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(D + 9 * k) =
+            lode::linking::from_mandel(Eigen::Map<const Vec6>(input + 6 * (b + k))) * scale;
       }
+      rate = D;
     }
     size_t first = 0;
     std::string why;
     const size_t f = model->model->UpdateArrays(
-        m, D, dt, bulk_modulus, pressure + b, stress + 6 * b,
+        m, rate, dt, bulk_modulus, pressure + b, stress + 6 * b,
         tangent != nullptr ? tangent + 36 * b : nullptr, scale,
         point_status != nullptr ? point_status + b : nullptr, &first, &why);
     if (f > 0 && failed == 0) first_error = "point " + std::to_string(b + first) + ": " + why;
