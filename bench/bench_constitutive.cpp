@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "lode/constitutive/batch_memory.hpp"
 #include "lode/constitutive/envelope.hpp"
 #include "lode/constitutive/kernel_isa.hpp"
 #include "lode/constitutive/tensorial.hpp"
@@ -55,17 +56,21 @@ lc::TensorialLaw law(int m) {
   }
 }
 
+// Vec: std::vector (the caller's ordinary 4 KiB pages) or lc::BatchVector (huge pages where
+// the kernel offers them: batch_memory.hpp).
+template <typename Vec>
 struct Inputs {
-  std::vector<double> theta, rate, pressure;
+  Vec theta, rate, pressure;
 };
 
 // n random states: Lode angle uniform, eps_S log-uniform in [1e-4, 1e-1], P in [0.5, 2],
 // random principal axes and a small volumetric part.
-const Inputs& inputs(std::size_t n) {
-  static std::vector<std::pair<std::size_t, Inputs>> cache;
+template <typename Vec = std::vector<double>>
+const Inputs<Vec>& inputs(std::size_t n) {
+  static std::vector<std::pair<std::size_t, Inputs<Vec>>> cache;
   for (const auto& c : cache)
     if (c.first == n) return c.second;
-  Inputs in;
+  Inputs<Vec> in;
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -101,7 +106,7 @@ void LabelAndTimePerPoint(benchmark::State& state, std::size_t points) {
 
 void BM_MuTheta(benchmark::State& state) {
   const lc::Envelope e = envelope(static_cast<int>(state.range(0)));
-  const Inputs& in = inputs(kSmall);
+  const Inputs<std::vector<double>>& in = inputs(kSmall);
   for (auto _ : state) {
     double acc = 0.0;
     for (std::size_t p = 0; p < kSmall; ++p) acc += e.mu(in.theta[p]);
@@ -113,7 +118,7 @@ void BM_MuTheta(benchmark::State& state) {
 template <bool kTangent>
 void BM_SinglePoint(benchmark::State& state) {
   const lc::TensorialLaw l = law(static_cast<int>(state.range(0)));
-  const Inputs& in = inputs(kSmall);
+  const Inputs<std::vector<double>>& in = inputs(kSmall);
   lc::Tangent9 C;
   for (auto _ : state) {
     double acc = 0.0;
@@ -132,13 +137,14 @@ void BM_SinglePoint(benchmark::State& state) {
 // doubles per point, 6 the Mandel 6x6 with 36) is written in chunks of 1024 points into one
 // reused buffer, as a caller that consumes each chunk (assembly) would: 1e6 points need
 // 152 MB, not 800 MB. Cached stores (the outputs are read next). BM_BatchFull below writes the
-// whole tangent instead.
-template <int kTangent>
+// whole tangent instead. Vec holds the rates, pressures and stresses (the *_hugepages rows:
+// lc::BatchVector).
+template <int kTangent, typename Vec = std::vector<double>>
 void BM_Batch(benchmark::State& state) {
   const lc::TensorialLaw l = law(static_cast<int>(state.range(0)));
   const std::size_t n = static_cast<std::size_t>(state.range(1));
-  const Inputs& in = inputs(n);
-  std::vector<double> stress(9 * n);
+  const Inputs<Vec>& in = inputs<Vec>(n);
+  Vec stress(9 * n);
   constexpr std::size_t kChunk = 1024;
   std::vector<double> tangent(kChunk * (kTangent == 9 ? 81 : kTangent == 6 ? 36 : 0));
   for (auto _ : state) {
@@ -165,7 +171,7 @@ template <int kTangent, lc::OutputStores kStores>
 void BM_BatchFull(benchmark::State& state) {
   const lc::TensorialLaw l = law(static_cast<int>(state.range(0)));
   const std::size_t n = static_cast<std::size_t>(state.range(1));
-  const Inputs& in = inputs(n);
+  const Inputs<std::vector<double>>& in = inputs(n);
   std::vector<double> stress(9 * n), tangent(n * (kTangent == 9 ? 81 : 36));  // (touched)
   for (auto _ : state) {
     lc::BatchOutput out;
@@ -189,6 +195,11 @@ void Models(benchmark::internal::Benchmark* b) {
 void ModelsBatch(benchmark::internal::Benchmark* b) {
   for (int m = 0; m < kModels; ++m) b->Args({m, 1000000});
   for (int m = 0; m < kModels; ++m) b->Args({m, static_cast<int64_t>(kSmall)});
+}
+
+// The three models (ww, mn, ld) at 1e6 points.
+void ModelsMillion(benchmark::internal::Benchmark* b) {
+  for (int m = 2; m < kModels; ++m) b->Args({m, 1000000});
 }
 
 // The three models (ww, mn, ld) at 1e6 points, every output kept; and MN at 1e4 and
@@ -215,6 +226,20 @@ BENCHMARK_TEMPLATE(BM_Batch, 9)
 BENCHMARK_TEMPLATE(BM_Batch, 6)
     ->Name("BM_BatchStressTangentMandel")
     ->Apply(ModelsBatch)
+    ->Unit(benchmark::kMillisecond);
+// The same at 1e6 points with the rates, pressures and stresses in lc::BatchVector arrays
+// (transparent huge pages where the kernel offers them: fewer TLB misses).
+BENCHMARK_TEMPLATE(BM_Batch, 0, lc::BatchVector<double>)
+    ->Name("BM_BatchStress_hugepages")
+    ->Apply(ModelsMillion)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_Batch, 9, lc::BatchVector<double>)
+    ->Name("BM_BatchStressTangent_hugepages")
+    ->Apply(ModelsMillion)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_Batch, 6, lc::BatchVector<double>)
+    ->Name("BM_BatchStressTangentMandel_hugepages")
+    ->Apply(ModelsMillion)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_BatchFull, 9, lc::OutputStores::cached)
     ->Name("BM_BatchFullTangent_cached")

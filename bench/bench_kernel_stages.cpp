@@ -4,7 +4,8 @@
 //   invariants: D, P -> unit deviator, eps_S, x, I;  rate_law: mu(I, x) and its partials;
 //   stress: T (and the tangent direction when asked);  stress_tangent: T and the 9x9 tangent
 //   into a reused 1024-point buffer (as bench_constitutive's batched rows);  store_floor: a
-//   memcpy of 81 doubles per point into that buffer (what storing the tangent costs at best).
+//   memcpy of 81 (Mandel: 36) doubles per point into that buffer (what storing the tangent
+//   costs at best).
 //   stress_tangent_mandel: the same with the 6x6 Mandel tangent;  tangent_write_floor: the
 //   9x9 tangents of 10^6 points kept, cached or streaming stores.
 // Run: taskset -c 1 build/<dir>/bench/bench_kernel_stages (LODE_KERNEL_ISA chooses the set;
@@ -123,14 +124,16 @@ void BM_Finish(benchmark::State& state) {
   PerPoint(state);
 }
 
+// kEntries 81 (9x9) or 36 (Mandel) doubles per point.
+template <int kEntries>
 void BM_TangentStoreFloor(benchmark::State& state) {
   Fixture& f = fixture();
-  double src[81];
-  for (int k = 0; k < 81; ++k) src[k] = 1.0 + k;
+  double src[kEntries];
+  for (int k = 0; k < kEntries; ++k) src[k] = 1.0 + k;
   for (auto _ : state) {
     for (std::size_t p = 0; p < kPoints; ++p) {
       src[0] = f.P[p];  // (a dependency on the point, so that the copies stay)
-      std::memcpy(&f.C[81 * (p % kTangentPoints)], src, sizeof(src));  // libc: widest vectors
+      std::memcpy(&f.C[kEntries * (p % kTangentPoints)], src, sizeof(src));  // libc: widest
     }
     benchmark::ClobberMemory();
   }
@@ -172,7 +175,8 @@ BENCHMARK(BM_RateLaw)->Arg(0)->Arg(1);
 BENCHMARK_TEMPLATE(BM_Finish, 0)->Name("BM_Stress");
 BENCHMARK_TEMPLATE(BM_Finish, 1)->Name("BM_StressTangent");
 BENCHMARK_TEMPLATE(BM_Finish, 2)->Name("BM_StressTangentMandel");
-BENCHMARK(BM_TangentStoreFloor);
+BENCHMARK_TEMPLATE(BM_TangentStoreFloor, 81)->Name("BM_TangentStoreFloor");
+BENCHMARK_TEMPLATE(BM_TangentStoreFloor, 36)->Name("BM_TangentStoreFloorMandel");
 BENCHMARK_TEMPLATE(BM_TangentWriteFloor, false)->Name("BM_TangentWriteFloor_cached");
 BENCHMARK_TEMPLATE(BM_TangentWriteFloor, true)->Name("BM_TangentWriteFloor_streaming");
 

@@ -10,6 +10,7 @@
  * the effective viscosity against the stress. Exit status 0 when every check passes. */
 #include <math.h>
 #include <pthread.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -161,6 +162,26 @@ int main(int argc, char** argv) {
   CHECK(lode_abi_version() == LODE_ABI_VERSION, "ABI version %d, header %d", lode_abi_version(),
         LODE_ABI_VERSION);
   CHECK(lode_version() != NULL && strlen(lode_version()) > 0, "empty version string");
+
+  /* ---- batch memory: aligned, usable, NULL for 0 bytes and for an impossible size ---- */
+  {
+    const size_t big = (size_t)5 << 20; /* above the 2 MiB huge-page size */
+    double* a = (double*)lode_batch_alloc(big);
+    char* b = (char*)lode_batch_alloc(100);
+    CHECK(a != NULL && ((uintptr_t)a % ((size_t)2 << 20)) == 0, "lode_batch_alloc(5 MiB) %p",
+          (void*)a);
+    CHECK(b != NULL && ((uintptr_t)b % 64) == 0, "lode_batch_alloc(100) %p", (void*)b);
+    if (a != NULL) {
+      for (size_t i = 0; i < big / sizeof(double); ++i) a[i] = (double)i;
+      CHECK(a[big / sizeof(double) - 1] == (double)(big / sizeof(double) - 1), "batch memory");
+    }
+    if (b != NULL) memset(b, 1, 100);
+    lode_batch_free(a);
+    lode_batch_free(b);
+    lode_batch_free(NULL);
+    CHECK(lode_batch_alloc(0) == NULL, "lode_batch_alloc(0) is not NULL");
+    CHECK(lode_batch_alloc((size_t)-1) == NULL, "lode_batch_alloc(SIZE_MAX) is not NULL");
+  }
 
   /* ---- creation and its errors ---- */
   lode_model* model = NULL;

@@ -11,6 +11,8 @@ program test_capi_fortran
   real(c_double), target :: lrow(9, 2), pressure(2), stress(6, 2), tangent(36, 2), factor
   integer(c_int), target :: pstatus(2)
   real(c_double) :: eta(1)
+  real(c_double), pointer :: big(:)
+  type(c_ptr) :: mem
   integer :: nfail
 
   nfail = 0
@@ -47,6 +49,17 @@ program test_capi_fortran
   st = lode_create_model('/nonexistent/lode/model.json', bad)
   if (st%code /= LODE_ERROR_IO .or. c_associated(bad)) call failed('missing file code')
   if (index(lode_message(st), '/nonexistent/lode/model.json') == 0) call failed('message')
+
+  ! Batch memory as a Fortran array (3 MiB: aligned to a 2 MiB huge page).
+  mem = lode_batch_alloc(int(3*2**20, c_size_t))
+  if (.not. c_associated(mem)) then
+    call failed('lode_batch_alloc')
+  else
+    call c_f_pointer(mem, big, [3*2**17])
+    big = 2.0_c_double
+    if (sum(big) /= 2.0_c_double*3*2**17) call failed('batch memory contents')
+    call lode_batch_free(mem)
+  end if
 
   call lode_model_destroy(model)
   if (nfail > 0) call exit(1)

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "linking_kernel.hpp"
+#include "lode/constitutive/batch_memory.hpp"
 #include "lode/constitutive/version.hpp"
 
 struct lode_model {
@@ -146,6 +147,18 @@ int lode_abi_version(void) {
 const char* lode_version(void) {
   // version() views a string literal: NUL-terminated static storage.
   return lode::version().data();
+}
+
+void* lode_batch_alloc(size_t bytes) {
+  try {
+    return lode::constitutive::allocate_batch_memory(bytes);
+  } catch (...) {  // std::bad_alloc: no exception crosses the C ABI
+    return nullptr;
+  }
+}
+
+void lode_batch_free(void* p) {
+  lode::constitutive::free_batch_memory(p);
 }
 
 lode_status lode_model_create_from_file(const char* path, lode_model** model) {

@@ -26,7 +26,7 @@ module lode_capi
 
   public :: lode_abi_version, lode_model_create_from_file, lode_model_destroy, &
             lode_update_rate, lode_update_increment, lode_effective_viscosity, &
-            lode_message, lode_create_model
+            lode_message, lode_create_model, lode_batch_alloc, lode_batch_free
 
   interface
     integer(c_int) function lode_abi_version() bind(c, name='lode_abi_version')
@@ -82,6 +82,17 @@ module lode_capi
       real(c_double), intent(out) :: viscosity(*)
       type(c_ptr), value :: point_status
     end function lode_effective_viscosity
+
+    ! Aligned memory for large point arrays (see lode.h); c_f_pointer it to an array.
+    type(c_ptr) function lode_batch_alloc(bytes) bind(c, name='lode_batch_alloc')
+      import :: c_ptr, c_size_t
+      integer(c_size_t), value :: bytes
+    end function lode_batch_alloc
+
+    subroutine lode_batch_free(p) bind(c, name='lode_batch_free')
+      import :: c_ptr
+      type(c_ptr), value :: p
+    end subroutine lode_batch_free
 
     integer(c_size_t) function c_strlen(s) bind(c, name='strlen')
       import :: c_ptr, c_size_t

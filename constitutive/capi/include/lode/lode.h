@@ -127,6 +127,15 @@ LODE_CAPI_EXPORT lode_status lode_effective_viscosity(const lode_model* model, s
                                                       const double* pressure, double* viscosity,
                                                       int* point_status);
 
+/* Memory for large point arrays (velocity gradients, pressures, stresses, tangents): aligned
+ * to 64 bytes and, from 2 MiB up, to a 2 MiB huge page with the kernel advised to back it with
+ * transparent huge pages (Linux). Over 10^6 points this saves TLB misses: about 9 % of the
+ * time of a batched update on the machine of docs/constitutive.md. The memory is not
+ * initialised. NULL when bytes is 0 or when out of memory. Release with lode_batch_free (NULL
+ * allowed), not with free(). */
+LODE_CAPI_EXPORT void* lode_batch_alloc(size_t bytes);
+LODE_CAPI_EXPORT void lode_batch_free(void* p);
+
 #ifdef __cplusplus
 } /* extern "C" */
 #endif
