@@ -325,10 +325,22 @@ PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, co
 }
 
 // evaluate_core for point j of a block, with the Mandel tangent (CM, 36 per point) from the
-// 9x9 one when it is asked for (through a local 9x9 when C is not).
+// 9x9 one when it is asked for (through a local 9x9 when C is not). zero_at_errors false: an
+// error point's outputs are left as they were (BatchOutput::zero_at_errors), through locals.
 PointStatus core_point(const RheologyModel& rh, const TensorialOptions& o, std::size_t j,
                        const double* rate, const double* pres, double* T, double* C, double* CM,
-                       double* dTdP, Extra* ex) {
+                       double* dTdP, Extra* ex, bool zero_at_errors) {
+  if (!zero_at_errors) {
+    double t9[9], c9[81], d9[9];
+    const PointStatus s = evaluate_core(rh, o, rate + 9 * j, pres[j], t9,
+                                        C || CM ? c9 : nullptr, dTdP ? d9 : nullptr, ex);
+    if (is_error(s)) return s;
+    std::copy(t9, t9 + 9, T + 9 * j);
+    if (C) std::copy(c9, c9 + 81, C + 81 * j);
+    if (CM) mandel_from_tangent9(c9, CM + 36 * j);
+    if (dTdP) std::copy(d9, d9 + 9, dTdP + 9 * j);
+    return s;
+  }
   double c9[81];
   double* Cj = C ? C + 81 * j : (CM ? c9 : nullptr);
   const PointStatus s =
@@ -340,7 +352,7 @@ PointStatus core_point(const RheologyModel& rh, const TensorialOptions& o, std::
 // Extras and status of the points the kernels finished; the others through evaluate_core.
 void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const BlockState& bs,
                      std::size_t m, const double* rate, const double* pres, double* T, double* C,
-                     double* CM, double* dTdP, Extra* ex, PointStatus* st) {
+                     double* CM, double* dTdP, Extra* ex, PointStatus* st, bool zero_at_errors) {
   for (std::size_t j = 0; j < m; ++j) {
     if (bs.done[j] != 0.0) {
       Extra& e = ex[j];
@@ -351,7 +363,7 @@ void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const B
       e.mu = bs.mu[j];
       st[j] = bs.e[j] <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
     } else {
-      st[j] = core_point(rh, o, j, rate, pres, T, C, CM, dTdP, &ex[j]);
+      st[j] = core_point(rh, o, j, rate, pres, T, C, CM, dTdP, &ex[j], zero_at_errors);
     }
   }
 }
@@ -364,12 +376,13 @@ void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const B
 // single point and batch agree bit for bit. The formulas are prepare_point/finish_point's,
 // arranged for vectors; every other point (and a generic point whose result overflows) goes
 // through evaluate_core. CM (Mandel, 36 per point) may be asked for beside or instead of C.
+// zero_at_errors: BatchOutput::zero_at_errors.
 void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIsa isa,
                     std::size_t m, const double* rate, const double* pres, double* T, double* C,
-                    double* CM, double* dTdP, Extra* ex, PointStatus* st) {
+                    double* CM, double* dTdP, Extra* ex, PointStatus* st, bool zero_at_errors) {
   if (o.lode_map == LodeMap::quadratic && o.lode_map_kappa != 0.0) {
     for (std::size_t j = 0; j < m; ++j) {
-      st[j] = core_point(rh, o, j, rate, pres, T, C, CM, dTdP, &ex[j]);
+      st[j] = core_point(rh, o, j, rate, pres, T, C, CM, dTdP, &ex[j], zero_at_errors);
     }
     return;
   }
@@ -377,14 +390,14 @@ void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIs
     PointSummary one;
     double c9[81];
     double* C1 = C ? C : (CM ? c9 : nullptr);
-    evaluate_point(rh, o, rate, pres[0], T, C1, dTdP, &one);
+    evaluate_point(rh, o, rate, pres[0], T, C1, dTdP, &one);  // writes only if done
     if (one.done) {
       ex[0] = Extra{one.I, one.x, one.x, one.mu, one.e};
       st[0] = one.e <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
+      if (CM) mandel_from_tangent9(C1, CM);
     } else {
-      st[0] = evaluate_core(rh, o, rate, pres[0], T, C1, dTdP, &ex[0]);
+      st[0] = core_point(rh, o, 0, rate, pres, T, C, CM, dTdP, &ex[0], zero_at_errors);
     }
-    if (CM) mandel_from_tangent9(C1, CM);
     return;
   }
   BlockState bs;
@@ -402,7 +415,7 @@ void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIs
     }
   }
   block_finish(isa, o, m, &bs, T, C, CM, dTdP);
-  finish_statuses(rh, o, bs, m, rate, pres, T, C, CM, dTdP, ex, st);
+  finish_statuses(rh, o, bs, m, rate, pres, T, C, CM, dTdP, ex, st, zero_at_errors);
 }
 
 // Central-difference tangent over the six symmetric directions (quadratic Lode map).
@@ -445,7 +458,7 @@ PointResult TensorialLaw::evaluate(const Mat3& rate, double pressure_value, Tang
   Extra ex;
   evaluate_block(rheology_, options_, kernel_isa(), 1, rate.data(), &pressure_value,
                  r.stress.data(), tangent ? tangent->data() : nullptr, nullptr,
-                 dstress_dpressure ? dstress_dpressure->data() : nullptr, &ex, &r.status);
+                 dstress_dpressure ? dstress_dpressure->data() : nullptr, &ex, &r.status, true);
   r.inertial_number = ex.inertial_number;
   r.lode_angle_rate = lode_angle_from_x(ex.x_rate);
   r.lode_angle_stress =
@@ -492,13 +505,23 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
     if (streaming) {
       evaluate_block(rheology_, options_, isa, m, rate + 9 * b, p + b, stage->T,
                      C ? stage->C : nullptr, CM ? stage->CM : nullptr, dTdP ? stage->dTdP : nullptr,
-                     ex, st);
+                     ex, st, out.zero_at_errors);
+      if (!out.zero_at_errors) {  // an error point's staging holds nothing: stage what is there
+        for (std::size_t j = 0; j < m; ++j) {
+          if (!is_error(st[j])) continue;
+          std::copy(T + 9 * j, T + 9 * j + 9, stage->T + 9 * j);
+          if (C) std::copy(C + 81 * j, C + 81 * j + 81, stage->C + 81 * j);
+          if (CM) std::copy(CM + 36 * j, CM + 36 * j + 36, stage->CM + 36 * j);
+          if (dTdP) std::copy(dTdP + 9 * j, dTdP + 9 * j + 9, stage->dTdP + 9 * j);
+        }
+      }
       stream_copy(isa, T, stage->T, 9 * m);
       if (C) stream_copy(isa, C, stage->C, 81 * m);
       if (CM) stream_copy(isa, CM, stage->CM, 36 * m);
       if (dTdP) stream_copy(isa, dTdP, stage->dTdP, 9 * m);
     } else {
-      evaluate_block(rheology_, options_, isa, m, rate + 9 * b, p + b, T, C, CM, dTdP, ex, st);
+      evaluate_block(rheology_, options_, isa, m, rate + 9 * b, p + b, T, C, CM, dTdP, ex, st,
+                     out.zero_at_errors);
     }
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t i = b + j;

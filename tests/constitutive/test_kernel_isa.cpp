@@ -392,3 +392,72 @@ TEST(KernelIsa, InvariantsScaleExactlyByPowersOfTwo) {
     }
   }
 }
+
+// BatchOutput::zero_at_errors: true (the default) sets an error point's stress, tangents and
+// dT/dP to 0; false leaves them as they were, with cached and with streaming stores, and
+// changes nothing at the other points (the same bits). The inputs have error points of every
+// kind (NaN/Inf rate and pressure, P < 0, overflow), also in blocks of one.
+TEST(KernelIsa, ErrorPointsZeroedOrLeftUntouched) {
+  const std::size_t n = 77;
+  std::vector<double> D, P;
+  make_inputs(n, &D, &P);
+  const std::vector<RheologyModel> all = models();
+  int errors_seen = 0;
+  for (std::size_t mi = 0; mi < all.size(); ++mi) {
+    const lc::TensorialLaw law(all[mi]);
+    for (KernelIsa isa : kAll) {
+      if (!lc::kernel_isa_supported(isa)) continue;
+      for (lc::OutputStores stores : {lc::OutputStores::cached, lc::OutputStores::streaming}) {
+        for (std::size_t count : {n, std::size_t{1}}) {  // a batch, and one point at a time
+          const double pad = -7.0;
+          std::vector<double> T[2], C[2], CM[2], dP[2];
+          std::vector<lc::PointStatus> st(n);
+          for (int keep = 0; keep < 2; ++keep) {
+            T[keep].assign(9 * n, pad);
+            C[keep].assign(81 * n, pad);
+            CM[keep].assign(36 * n, pad);
+            dP[keep].assign(9 * n, pad);
+            for (std::size_t b = 0; b < n; b += count) {
+              lc::BatchOutput out;
+              out.stress = T[keep].data() + 9 * b;
+              out.tangent = C[keep].data() + 81 * b;
+              out.tangent_mandel = CM[keep].data() + 36 * b;
+              out.dstress_dpressure = dP[keep].data() + 9 * b;
+              out.status = st.data() + b;
+              out.stores = stores;
+              out.zero_at_errors = keep == 0;
+              law.evaluate_batch(count, D.data() + 9 * b, P.data() + b, out, isa);
+            }
+          }
+          const std::string where = std::string(lc::to_string(isa)) + " " +
+                                    std::string(lc::to_string(stores)) + " model " +
+                                    std::to_string(mi) + " count " + std::to_string(count);
+          auto all_equal = [](const std::vector<double>& v, std::size_t at, std::size_t len,
+                              double x) {
+            return std::all_of(v.begin() + at, v.begin() + at + len,
+                               [&](double y) { return std::memcmp(&y, &x, sizeof y) == 0; });
+          };
+          for (std::size_t p = 0; p < n; ++p) {
+            if (lc::is_error(st[p])) {
+              ++errors_seen;
+              for (int keep = 0; keep < 2; ++keep) {
+                const double want = keep == 0 ? 0.0 : pad;
+                EXPECT_TRUE(all_equal(T[keep], 9 * p, 9, want)) << where << " point " << p;
+                EXPECT_TRUE(all_equal(C[keep], 81 * p, 81, want)) << where << " point " << p;
+                EXPECT_TRUE(all_equal(CM[keep], 36 * p, 36, want)) << where << " point " << p;
+                EXPECT_TRUE(all_equal(dP[keep], 9 * p, 9, want)) << where << " point " << p;
+              }
+              continue;
+            }
+            EXPECT_EQ(std::memcmp(&T[0][9 * p], &T[1][9 * p], 9 * sizeof(double)), 0) << where;
+            EXPECT_EQ(std::memcmp(&C[0][81 * p], &C[1][81 * p], 81 * sizeof(double)), 0) << where;
+            EXPECT_EQ(std::memcmp(&CM[0][36 * p], &CM[1][36 * p], 36 * sizeof(double)), 0)
+                << where;
+            EXPECT_EQ(std::memcmp(&dP[0][9 * p], &dP[1][9 * p], 9 * sizeof(double)), 0) << where;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(errors_seen, 0);
+}

@@ -37,6 +37,11 @@ TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
   for (int k = 0; k < 9; ++k) L[9 * 8 + k] = k % 4 == 0 ? -3.3e297 : 0.0;  // isotropic, huge
   P0[8] = 1e300;  // at rest: the tangent overflows (P f ~ P / eps_r); with K the pressure moves
   for (int k = 0; k < 9; ++k) L[9 * 9 + k] = (k % 4 == 0) ? -1e-3 : 0.0;  // compaction
+  // In chunks whose other points are all ordinary (UpdateArrays' direct path): a rate entry
+  // above DBL_MAX/2 on the diagonal (sym(D) overflows: failed), and point 8's law failure.
+  L[9 * 100] = 1.5e308;
+  for (int k = 0; k < 9; ++k) L[9 * 130 + k] = L[9 * 8 + k];
+  P0[130] = P0[8];
   for (const char* env : {"ww", "mc"}) {                                  // the C ABI test's models
     const auto model = lk::LinkedModel::FromFile(std::string(LODE_SOURCE_DIR) +
                                                  "/tests/capi/model_" + env + ".json");
@@ -59,9 +64,11 @@ TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
           const std::string where = std::string(env) + " K " + std::to_string(K) + " point " +
                                     std::to_string(i) + (want_tangent ? " tangent" : "");
           ASSERT_EQ(status[i], static_cast<int>(r.status)) << where;
-          if (r.status == lk::PointStatus::failed) {
+          if (r.status == lk::PointStatus::failed) {  // outputs untouched
             if (failed_single++ == 0) why_single = r.error;
-            EXPECT_EQ(std::memcmp(&p[i], &P0[i], sizeof(double)), 0) << where;  // untouched
+            EXPECT_EQ(std::memcmp(&p[i], &P0[i], sizeof(double)), 0) << where;
+            for (int q = 0; q < 6; ++q) EXPECT_EQ(stress[6 * i + q], -7.0) << where;
+            for (int q = 0; q < 36; ++q) EXPECT_EQ(tangent[36 * i + q], -7.0) << where;
             continue;
           }
           EXPECT_EQ(std::memcmp(&p[i], &r.pressure, sizeof(double)), 0) << where;
@@ -74,8 +81,10 @@ TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
         }
         EXPECT_EQ(failed, failed_single);
         EXPECT_GE(failed, 2u);  // the NaN rate and the NaN pressure at least
-        if (want_tangent) {     // and a failure inside the law (whose P_{n+1} differs when K > 0)
+        EXPECT_EQ(status[100], static_cast<int>(lk::PointStatus::failed));
+        if (want_tangent) {  // and a failure inside the law (whose P_{n+1} differs when K > 0)
           EXPECT_EQ(status[8], static_cast<int>(lk::PointStatus::failed));
+          EXPECT_EQ(status[130], static_cast<int>(lk::PointStatus::failed));
         }
         EXPECT_EQ(first, 3u);
         EXPECT_EQ(why, why_single);

@@ -177,14 +177,18 @@ class LinkedModel {
     };
     for (std::size_t b = 0; b < n; b += kChunk) {
       const std::size_t m = std::min(kChunk, n - b);
+      // direct: every point of the chunk goes to the law, in order, with |D_ii| <= DBL_MAX/2
+      // (then sym(D) computed by the law equals sym(sym(D)), bit for bit): the law reads the
+      // caller's rates (and, with K = 0, pressures) and writes the caller's tangent itself,
+      // leaving failed points untouched (BatchOutput::zero_at_errors).
+      bool direct = true;
       std::size_t k = 0;
       for (std::size_t i = b; i < b + m; ++i) {
-        const Mat3 Din =
-            Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rate + 9 * i);
-        Mat3 Dsym;
+        const double* Di = rate + 9 * i;
         double pk = 0.0;
-        if (const char* why = StepPressure(Din, dt, bulk_modulus, pressure[i], &Dsym, &pk)) {
+        if (const char* why = StepPressure(Di, dt, bulk_modulus, pressure[i], &pk)) {
           fail(i, why);
+          direct = false;
           continue;
         }
         if (pk <= 0.0) {  // tension cut-off (the header comment)
@@ -192,21 +196,36 @@ class LinkedModel {
           std::fill(stress + 6 * i, stress + 6 * i + 6, 0.0);
           if (tangent) std::fill(tangent + 36 * i, tangent + 36 * i + 36, 0.0);
           if (status) status[i] = static_cast<int>(PointStatus::separated);
+          direct = false;
           continue;
         }
+        constexpr double kHalfMax = 0.5 * std::numeric_limits<double>::max();
+        direct = direct && std::abs(Di[0]) <= kHalfMax && std::abs(Di[4]) <= kHalfMax &&
+                 std::abs(Di[8]) <= kHalfMax;
         index[k] = i;
         p[k] = pk;
-        std::copy(Dsym.data(), Dsym.data() + 9, D + 9 * k);  // symmetric: either layout
         ++k;
+      }
+      if (k == 0) continue;
+      if (!direct) {  // the law's points, packed
+        for (std::size_t j = 0; j < k; ++j) {
+          const Mat3 Din =
+              Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rate + 9 * index[j]);
+          const Mat3 Dsym = 0.5 * (Din + Din.transpose());
+          std::copy(Dsym.data(), Dsym.data() + 9, D + 9 * j);  // symmetric: either layout
+        }
       }
       constitutive::BatchOutput o;
       o.stress = T;
-      o.tangent_mandel = tangent ? cm : nullptr;  // written directly: 36 stores a point, not 81
+      // the Mandel tangent is written by the kernel directly (36 stores a point, not 81)
+      o.tangent_mandel = tangent ? (direct ? tangent + 36 * b : cm) : nullptr;
       o.dstress_dpressure = want_dp ? dtdp : nullptr;
       o.shear_rate = e;
       o.status = st;
       o.stores = constitutive::OutputStores::cached;
-      law_.evaluate_batch(k, D, p, o);
+      o.zero_at_errors = false;
+      law_.evaluate_batch(k, direct ? rate + 9 * b : D,
+                          direct && bulk_modulus == 0.0 ? pressure + b : p, o);
       for (std::size_t j = 0; j < k; ++j) {
         const std::size_t i = index[j];
         if (constitutive::is_error(st[j])) {
@@ -221,8 +240,8 @@ class LinkedModel {
           // straight into the caller's row-major array (the same values as Update's Mat6:
           // each entry is computed alike whatever the storage order, and x 1 is exact)
           Eigen::Map<constitutive::Mandel6> t(tangent + 36 * i);
-          TotalTangent(Eigen::Map<const constitutive::Mandel6>(cm + 36 * j), dT_dp, bulk_modulus,
-                       dt, &t);
+          if (!direct) t = Eigen::Map<const constitutive::Mandel6>(cm + 36 * j);
+          BulkTerm(dT_dp, bulk_modulus, dt, &t);
           if (tangent_scale != 1.0) t *= tangent_scale;
         }
         if (status) status[i] = static_cast<int>(StatusOf(st[j], e[j]));
@@ -289,28 +308,33 @@ class LinkedModel {
     }
   }
 
-  // Checks, sym(D) and P_{n+1}: nullptr, or why the input is refused.
-  static const char* StepPressure(const Mat3& D_in, double dt, double K, double p_start,
-                                  Mat3* D_out, double* p_out) {
-    if (!D_in.allFinite()) return "strain rate has NaN or Inf entries";
+  // Checks and P_{n+1} (d9: D, 9 entries, either layout): nullptr, or why the input is
+  // refused. tr(sym D) is the diagonal's sum, in Eigen's order.
+  static const char* StepPressure(const double* d9, double dt, double K, double p_start,
+                                  double* p_out) {
+    bool finite = true;
+    for (int q = 0; q < 9; ++q) finite = finite && std::isfinite(d9[q]);
+    if (!finite) return "strain rate has NaN or Inf entries";
     if (!std::isfinite(p_start)) return "pressure is NaN or Inf";
     if (!(dt > 0.0) || !std::isfinite(dt)) return "dt must be > 0";
     if (!(K >= 0.0) || !std::isfinite(K)) return "bulk modulus must be >= 0";
-    const Mat3 D = 0.5 * (D_in + D_in.transpose());
-    const double p = K > 0.0 ? p_start - K * D.trace() * dt : p_start;
-    *D_out = D;
+    // sym(D)_ii = 0.5 (D_ii + D_ii): D_ii, or +-inf when |D_ii| > DBL_MAX/2
+    auto sym_diag = [&](int q) { return 0.5 * (d9[q] + d9[q]); };
+    const double p = K > 0.0 ? p_start - K * ((sym_diag(0) + sym_diag(4)) + sym_diag(8)) * dt
+                             : p_start;
     *p_out = p;
     if (!std::isfinite(p)) return "pressure update overflowed";
     return nullptr;
   }
 
-  // StepPressure for Update: returns true when the law is to be evaluated at (*D, *p);
-  // otherwise *u is final (separated). Throws std::invalid_argument on bad input.
+  // StepPressure and sym(D) for Update: returns true when the law is to be evaluated at
+  // (*D, *p); otherwise *u is final (separated). Throws std::invalid_argument on bad input.
   static bool Prepare(const Mat3& D_in, double dt, double K, double p_start, PointUpdate* u,
                       Mat3* D_out, double* p_out) {
-    if (const char* why = StepPressure(D_in, dt, K, p_start, D_out, p_out)) {
+    if (const char* why = StepPressure(D_in.data(), dt, K, p_start, p_out)) {
       throw std::invalid_argument(why);
     }
+    *D_out = 0.5 * (D_in + D_in.transpose());
     const double p = *p_out;
     u->pressure = p;
     u->dt_factor = 1.0;
@@ -326,16 +350,14 @@ class LinkedModel {
     return true;
   }
 
-  // dT/dD total (Mandel) from the law's dT/dD|_P (Mandel) and dT/dP (the header's formula);
-  // *out: any 6x6 Eigen matrix or map.
+  // dT/dD total (Mandel) from the law's dT/dD|_P (Mandel), in place, and dT/dP (the header's
+  // formula); *t: any 6x6 Eigen matrix or map.
   template <typename Out>
-  static void TotalTangent(const Eigen::Map<const constitutive::Mandel6>& cm, const Mat3& dT_dp,
-                           double K, double dt, Out* out) {
-    *out = cm;
+  static void BulkTerm(const Mat3& dT_dp, double K, double dt, Out* t) {
     if (K > 0.0) {
       Vec6 one;
       one << 1.0, 1.0, 1.0, 0.0, 0.0, 0.0;
-      *out -= (K * dt) * to_mandel(dT_dp) * one.transpose();
+      *t -= (K * dt) * to_mandel(dT_dp) * one.transpose();
     }
   }
 
@@ -372,8 +394,10 @@ class LinkedModel {
       return;
     }
     u->stress = r.stress;
-    if (cm)
-      TotalTangent(Eigen::Map<const constitutive::Mandel6>(cm->data()), dT_dp, K, dt, &u->tangent);
+    if (cm) {
+      u->tangent = *cm;
+      BulkTerm(dT_dp, K, dt, &u->tangent);
+    }
     LawDiagnostics& g = u->diagnostics;
     g.shear_rate = r.shear_rate;
     g.theta_d = r.lode_angle_rate;

@@ -153,6 +153,11 @@ struct BatchOutput {
   // use this form). Either tangent, both or neither may be asked for.
   double* tangent_mandel = nullptr;  // 36 n or null
   OutputStores stores = OutputStores::automatic;
+  // At an error point (is_error(status)): true sets its stress, tangents and dT/dP to 0 (as
+  // evaluate() does); false leaves those entries of the arrays as they were, for callers whose
+  // own contract is to leave failed points untouched (the C ABI). Scalar outputs are written
+  // either way.
+  bool zero_at_errors = true;
 };
 
 class TensorialLaw {
