@@ -332,8 +332,8 @@ PointStatus core_point(const RheologyModel& rh, const TensorialOptions& o, std::
                        double* dTdP, Extra* ex, bool zero_at_errors) {
   if (!zero_at_errors) {
     double t9[9], c9[81], d9[9];
-    const PointStatus s = evaluate_core(rh, o, rate + 9 * j, pres[j], t9,
-                                        C || CM ? c9 : nullptr, dTdP ? d9 : nullptr, ex);
+    const PointStatus s = evaluate_core(rh, o, rate + 9 * j, pres[j], t9, C || CM ? c9 : nullptr,
+                                        dTdP ? d9 : nullptr, ex);
     if (is_error(s)) return s;
     std::copy(t9, t9 + 9, T + 9 * j);
     if (C) std::copy(c9, c9 + 81, C + 81 * j);

@@ -451,8 +451,7 @@ TEST(KernelIsa, ErrorPointsZeroedOrLeftUntouched) {
             }
             EXPECT_EQ(std::memcmp(&T[0][9 * p], &T[1][9 * p], 9 * sizeof(double)), 0) << where;
             EXPECT_EQ(std::memcmp(&C[0][81 * p], &C[1][81 * p], 81 * sizeof(double)), 0) << where;
-            EXPECT_EQ(std::memcmp(&CM[0][36 * p], &CM[1][36 * p], 36 * sizeof(double)), 0)
-                << where;
+            EXPECT_EQ(std::memcmp(&CM[0][36 * p], &CM[1][36 * p], 36 * sizeof(double)), 0) << where;
             EXPECT_EQ(std::memcmp(&dP[0][9 * p], &dP[1][9 * p], 9 * sizeof(double)), 0) << where;
           }
         }

@@ -42,7 +42,7 @@ TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
   L[9 * 100] = 1.5e308;
   for (int k = 0; k < 9; ++k) L[9 * 130 + k] = L[9 * 8 + k];
   P0[130] = P0[8];
-  for (const char* env : {"ww", "mc"}) {                                  // the C ABI test's models
+  for (const char* env : {"ww", "mc"}) {  // the C ABI test's models
     const auto model = lk::LinkedModel::FromFile(std::string(LODE_SOURCE_DIR) +
                                                  "/tests/capi/model_" + env + ".json");
     for (double K : {0.0, 50.0}) {

@@ -320,8 +320,8 @@ class LinkedModel {
     if (!(K >= 0.0) || !std::isfinite(K)) return "bulk modulus must be >= 0";
     // sym(D)_ii = 0.5 (D_ii + D_ii): D_ii, or +-inf when |D_ii| > DBL_MAX/2
     auto sym_diag = [&](int q) { return 0.5 * (d9[q] + d9[q]); };
-    const double p = K > 0.0 ? p_start - K * ((sym_diag(0) + sym_diag(4)) + sym_diag(8)) * dt
-                             : p_start;
+    const double p =
+        K > 0.0 ? p_start - K * ((sym_diag(0) + sym_diag(4)) + sym_diag(8)) * dt : p_start;
     *p_out = p;
     if (!std::isfinite(p)) return "pressure update overflowed";
     return nullptr;
