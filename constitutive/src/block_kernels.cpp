@@ -616,12 +616,12 @@ void stream_fence() {
 // Scalar code: packing one point's operations into vectors (SLP) lengthens its dependency chain.
 LODE_NO_VECTORIZE void evaluate_point(const RheologyModel& rh, const TensorialOptions& o,
                                       const double* rate, double pressure, double* T, double* C,
-                                      double* dTdP, PointSummary* out) {
+                                      double* CM, double* dTdP, PointSummary* out) {
   BlockStateN<1> st{};  // (zeroed: a few stores, and no maybe-uninitialized paths for the compiler)
   invariants_body<1>(o, 1, rate, &pressure, &st);
   if (has_separable_envelope(rh)) {
     double dm;
-    if (C || dTdP) {
+    if (C || CM || dTdP) {
       separable_body<1, true>(rh, 1, st.env_I, st.env_x, st.mu, st.i_dmu_di, st.dmu_dx, &dm);
     } else {
       separable_body<1, false>(rh, 1, st.env_I, st.env_x, st.mu, st.i_dmu_di, st.dmu_dx, &dm);
@@ -632,7 +632,7 @@ LODE_NO_VECTORIZE void evaluate_point(const RheologyModel& rh, const TensorialOp
     st.i_dmu_di[0] = rp.I_dmu_dI;
     st.dmu_dx[0] = rp.dmu_dx;
   }
-  finish_dispatch_body<2, 1>(o, 1, &st, T, C, nullptr, dTdP);
+  finish_dispatch_body<2, 1>(o, 1, &st, T, C, CM, dTdP);
   *out = PointSummary{st.e[0], st.I[0], st.x[0], st.mu[0], st.done[0] != 0.0};
 }
 

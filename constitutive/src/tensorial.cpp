@@ -388,13 +388,10 @@ void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIs
   }
   if (m == 1) {  // the single-point API: one straight-line function, the same bits
     PointSummary one;
-    double c9[81];
-    double* C1 = C ? C : (CM ? c9 : nullptr);
-    evaluate_point(rh, o, rate, pres[0], T, C1, dTdP, &one);  // writes only if done
+    evaluate_point(rh, o, rate, pres[0], T, C, CM, dTdP, &one);  // writes only if done
     if (one.done) {
       ex[0] = Extra{one.I, one.x, one.x, one.mu, one.e};
       st[0] = one.e <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
-      if (CM) mandel_from_tangent9(C1, CM);
     } else {
       st[0] = core_point(rh, o, 0, rate, pres, T, C, CM, dTdP, &ex[0], zero_at_errors);
     }
@@ -492,8 +489,36 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
   struct Staging {
     double T[9 * kBlock], C[81 * kBlock], CM[36 * kBlock], dTdP[9 * kBlock];
   };
-  const std::unique_ptr<Staging> stage(streaming ? new Staging : nullptr);
   std::size_t errors = 0;
+  // The scalar outputs and the error count of points [b, b + m).
+  auto scalars = [&](std::size_t b, std::size_t m, const Extra* ex, const PointStatus* st) {
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t i = b + j;
+      if (is_error(st[j])) ++errors;
+      if (out.status) out.status[i] = st[j];
+      if (out.inertial_number) out.inertial_number[i] = ex[j].inertial_number;
+      if (out.mu) out.mu[i] = ex[j].mu;
+      if (out.lode_angle_rate || out.lode_angle_stress) {
+        // as evaluate(): theta_sigma is theta_D unless the Lode map moved it
+        const double td = lode_angle_from_x(ex[j].x_rate);
+        if (out.lode_angle_rate) out.lode_angle_rate[i] = td;
+        if (out.lode_angle_stress) {
+          out.lode_angle_stress[i] =
+              ex[j].x_stress == ex[j].x_rate ? td : lode_angle_from_x(ex[j].x_stress);
+        }
+      }
+      if (out.shear_rate) out.shear_rate[i] = ex[j].shear_rate;
+    }
+  };
+  if (n == 1 && !streaming) {  // one point (the C ABI's single calls): no block-sized locals
+    Extra ex;
+    PointStatus st = PointStatus::ok;
+    evaluate_block(rheology_, options_, isa, 1, rate, p, out.stress, out.tangent,
+                   out.tangent_mandel, out.dstress_dpressure, &ex, &st, out.zero_at_errors);
+    scalars(0, 1, &ex, &st);
+    return errors;
+  }
+  const std::unique_ptr<Staging> stage(streaming ? new Staging : nullptr);
   Extra ex[kBlock];
   PointStatus st[kBlock];
   for (std::size_t b = 0; b < n; b += kBlock) {
@@ -523,23 +548,7 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
       evaluate_block(rheology_, options_, isa, m, rate + 9 * b, p + b, T, C, CM, dTdP, ex, st,
                      out.zero_at_errors);
     }
-    for (std::size_t j = 0; j < m; ++j) {
-      const std::size_t i = b + j;
-      if (is_error(st[j])) ++errors;
-      if (out.status) out.status[i] = st[j];
-      if (out.inertial_number) out.inertial_number[i] = ex[j].inertial_number;
-      if (out.mu) out.mu[i] = ex[j].mu;
-      if (out.lode_angle_rate || out.lode_angle_stress) {
-        // as evaluate(): theta_sigma is theta_D unless the Lode map moved it
-        const double td = lode_angle_from_x(ex[j].x_rate);
-        if (out.lode_angle_rate) out.lode_angle_rate[i] = td;
-        if (out.lode_angle_stress) {
-          out.lode_angle_stress[i] =
-              ex[j].x_stress == ex[j].x_rate ? td : lode_angle_from_x(ex[j].x_stress);
-        }
-      }
-      if (out.shear_rate) out.shear_rate[i] = ex[j].shear_rate;
-    }
+    scalars(b, m, ex, st);
   }
   if (streaming) stream_fence();
   return errors;

@@ -365,8 +365,10 @@ struct PointSummary {
   double e, I, x, mu;
   bool done;
 };
+// C (81), CM (36, Mandel) and dTdP may be null.
 void evaluate_point(const RheologyModel& rh, const TensorialOptions& o, const double* rate,
-                    double pressure, double* T, double* C, double* dTdP, PointSummary* out);
+                    double pressure, double* T, double* C, double* CM, double* dTdP,
+                    PointSummary* out);
 
 // Needs m <= kBlock; no preconditions on the inputs (any bits).
 void block_invariants(KernelIsa isa, const TensorialOptions& o, std::size_t m, const double* rate,

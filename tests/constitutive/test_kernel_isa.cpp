@@ -294,6 +294,23 @@ TEST(KernelIsa, MandelTangentAndStreamingStores) {
                 << where << " single point " << p;
           }
         }
+        for (std::size_t p = 0; p < n; ++p) {  // one point per call: the single-point kernel
+          for (bool with9 : {false, true}) {   // writes the Mandel tangent itself
+            double T1[9], C1[81], CM1[36];
+            lc::BatchOutput out;
+            out.stress = T1;
+            out.tangent = with9 ? C1 : nullptr;
+            out.tangent_mandel = CM1;
+            law.evaluate_batch(1, D.data() + 9 * p, P.data() + p, out, isa);
+            const std::string w =
+                where + " one point " + std::to_string(p) + (with9 ? " +9x9" : "");
+            EXPECT_EQ(std::memcmp(CM1, &mandel_ref[36 * p], sizeof CM1), 0) << w;
+            EXPECT_EQ(std::memcmp(T1, &ref.T[9 * p], sizeof T1), 0) << w;
+            if (with9) {
+              EXPECT_EQ(std::memcmp(C1, &ref.C[81 * p], sizeof C1), 0) << w;
+            }
+          }
+        }
         for (lc::OutputStores stores : {lc::OutputStores::cached, lc::OutputStores::streaming}) {
           for (bool with9 : {false, true}) {
             for (std::size_t shift = 0; shift < 8; ++shift) {  // destination offset, doubles
