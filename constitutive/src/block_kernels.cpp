@@ -223,6 +223,29 @@ LODE_ALWAYS_INLINE void power_body(const PowerLaw& l, std::size_t m, const doubl
   }
 }
 
+// power_body for WW's two laws. With one exponent alpha (not 1/2 or 1) I^alpha is computed once
+// for both: the same bits as two power_body calls, one pow_positive less per point.
+LODE_ALWAYS_INLINE void power_pair_body(const PowerLaw& lc, const PowerLaw& le, std::size_t m,
+                                        const double* LODE_RESTRICT I, double* LODE_RESTRICT Mc,
+                                        double* LODE_RESTRICT nc, double* LODE_RESTRICT Me,
+                                        double* LODE_RESTRICT ne) {
+  const double alpha = lc.alpha;
+  if (le.alpha != alpha || lc.A == 0.0 || le.A == 0.0 || alpha == 0.5 || alpha == 1.0) {
+    power_body(lc, m, I, Mc, nc);
+    power_body(le, m, I, Me, ne);
+    return;
+  }
+  const double mcc = lc.mu_c, Ac = lc.A, mce = le.mu_c, Ae = le.A;
+  for (std::size_t i = 0; i < m; ++i) {
+    const double u = pow_positive(I[i], alpha);
+    const double tc = Ac * u, te = Ae * u;
+    Mc[i] = mcc + tc;
+    nc[i] = alpha * tc;
+    Me[i] = mce + te;
+    ne[i] = alpha * te;
+  }
+}
+
 // DP, MN, LD: mu = envelope(s(M), x), with s = 3 M / (2 sqrt3 + M) capped at kMaxSinPhi.
 // MN/LD: mu = K(s)/c, c = cos(acos(beta(s) x)/3) (closed-form partials, checked against FD in
 // the tests):
@@ -360,7 +383,7 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
     const double* x = x_all + b;
     double M[N], nuM[N], dm_local[N];
     double* dm = dm_all ? dm_all + b : dm_local;
-    power_body(rh.txc_law(), m, I, M, nuM);
+    if (kind != EnvelopeKind::ww) power_body(rh.txc_law(), m, I, M, nuM);
     switch (kind) {
       case EnvelopeKind::dp:
         for (std::size_t i = 0; i < m; ++i) {
@@ -380,7 +403,7 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
         break;
       case EnvelopeKind::ww: {
         double Me[N], ne[N];
-        power_body(rh.txe_law(), m, I, Me, ne);
+        power_pair_body(rh.txc_law(), rh.txe_law(), m, I, M, nuM, Me, ne);
         ww_envelope_body<Partials>(m, x, M, nuM, Me, ne, mu_all + b, nu_all + b, dx_all + b);
         break;
       }

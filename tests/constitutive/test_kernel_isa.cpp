@@ -39,6 +39,7 @@ std::vector<RheologyModel> models() {
       RheologyModel::Separable(EnvelopeKind::mn, {1.6, 0.6, 0.5}),   // s capped
       RheologyModel::SeparableWillamWarnke(c, {0.25, 0.4, 0.55}),
       RheologyModel::SeparableWillamWarnke(c, {0.15, 0.3, 0.5}),  // Psi clamped at 1/2
+      RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.8}, {0.24, 0.35, 0.8}),  // one alpha
       RheologyModel::PerFlowType(
           {{-lc::kPiOver6, c}, {0.0, {0.28, 0.5, 0.5}}, {lc::kPiOver6, {0.24, 0.4, 0.5}}}),
       RheologyModel::LodeDependentA(Envelope::MatsuokaNakai(0.3), 0.6, Envelope::LadeDuncan(0.4),

@@ -282,3 +282,39 @@ TEST(RheologyModel, EvaluateNEqualsEvaluate) {
     }
   }
 }
+
+// The separable laws' mu(I, x) (the vectorised kernel behind evaluate and evaluate_n) against
+// the envelope built from mu_TXC(I) (and Psi = mu_TXE(I)/mu_TXC(I) for WW, clamped to [1/2, 1])
+// with libm's pow: WW with two exponents, with one (I^alpha computed once for both laws) and
+// with alpha = 1/2.
+TEST(RheologyModel, SeparableMatchesEnvelopeOfPowerLaws) {
+  const PowerLaw c{0.3, 0.6, 0.8};
+  struct Case {
+    RheologyModel model;
+    PowerLaw txc, txe;
+  };
+  std::vector<Case> cases;
+  for (EnvelopeKind k : {EnvelopeKind::dp, EnvelopeKind::mn, EnvelopeKind::ld}) {
+    cases.push_back({RheologyModel::Separable(k, c), c, c});
+  }
+  for (const PowerLaw& e : {PowerLaw{0.24, 0.35, 0.6}, PowerLaw{0.24, 0.35, 0.8},
+                            PowerLaw{0.2, 0.1, 0.8}}) {  // (the last: Psi clamped at 1/2)
+    cases.push_back({RheologyModel::SeparableWillamWarnke(c, e), c, e});
+  }
+  const PowerLaw h{0.3, 0.6, 0.5}, he{0.24, 0.35, 0.5};
+  cases.push_back({RheologyModel::SeparableWillamWarnke(h, he), h, he});
+  for (const Case& k : cases) {
+    const EnvelopeKind kind = k.model.envelope_kind();
+    for (double I : {0.0, 1e-6, 1e-3, 0.05, 0.5}) {
+      const double mt = k.txc.mu(I);
+      const double psi = std::clamp(k.txe.mu(I) / mt, 0.5, 1.0);
+      const Envelope env = kind == EnvelopeKind::ww ? Envelope::FromMuTxc(kind, mt, psi)
+                                                    : Envelope::FromMuTxc(kind, mt);
+      for (double x : {-1.0, -0.6, 0.0, 0.4, 1.0}) {
+        const double want = env.mu_x(x);
+        EXPECT_NEAR(k.model.evaluate(I, x).mu, want, 1e-13 * want)
+            << lc::to_string(kind) << " alpha " << k.txe.alpha << " I=" << I << " x=" << x;
+      }
+    }
+  }
+}
