@@ -223,19 +223,18 @@ LODE_ALWAYS_INLINE void power_body(const PowerLaw& l, std::size_t m, const doubl
   }
 }
 
-// power_body for WW's two laws. With one exponent alpha (not 1/2 or 1) I^alpha is computed once
-// for both: the same bits as two power_body calls, one pow_positive less per point.
-LODE_ALWAYS_INLINE void power_pair_body(const PowerLaw& lc, const PowerLaw& le, std::size_t m,
-                                        const double* LODE_RESTRICT I, double* LODE_RESTRICT Mc,
-                                        double* LODE_RESTRICT nc, double* LODE_RESTRICT Me,
-                                        double* LODE_RESTRICT ne) {
-  const double alpha = lc.alpha;
-  if (le.alpha != alpha || lc.A == 0.0 || le.A == 0.0 || alpha == 0.5 || alpha == 1.0) {
-    power_body(lc, m, I, Mc, nc);
-    power_body(le, m, I, Me, ne);
-    return;
-  }
-  const double mcc = lc.mu_c, Ac = lc.A, mce = le.mu_c, Ae = le.A;
+// WW's two laws with one exponent alpha (not 1/2 or 1, both A != 0): I^alpha is computed once
+// for both, the same bits as two power_body calls and one pow_positive less per point. Blocks
+// only: in the single-point function the extra path made WW's stress with two exponents 11 %
+// slower (measured), and one point's two powers overlap anyway.
+inline bool shared_power(const PowerLaw& lc, const PowerLaw& le) {
+  return le.alpha == lc.alpha && lc.A != 0.0 && le.A != 0.0 && lc.alpha != 0.5 && lc.alpha != 1.0;
+}
+LODE_ALWAYS_INLINE void shared_power_body(const PowerLaw& lc, const PowerLaw& le, std::size_t m,
+                                          const double* LODE_RESTRICT I, double* LODE_RESTRICT Mc,
+                                          double* LODE_RESTRICT nc, double* LODE_RESTRICT Me,
+                                          double* LODE_RESTRICT ne) {
+  const double alpha = lc.alpha, mcc = lc.mu_c, Ac = lc.A, mce = le.mu_c, Ae = le.A;
   for (std::size_t i = 0; i < m; ++i) {
     const double u = pow_positive(I[i], alpha);
     const double tc = Ac * u, te = Ae * u;
@@ -383,7 +382,9 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
     const double* x = x_all + b;
     double M[N], nuM[N], dm_local[N];
     double* dm = dm_all ? dm_all + b : dm_local;
-    if (kind != EnvelopeKind::ww) power_body(rh.txc_law(), m, I, M, nuM);
+    const bool shared =
+        N > 1 && kind == EnvelopeKind::ww && shared_power(rh.txc_law(), rh.txe_law());
+    if (!shared) power_body(rh.txc_law(), m, I, M, nuM);
     switch (kind) {
       case EnvelopeKind::dp:
         for (std::size_t i = 0; i < m; ++i) {
@@ -403,7 +404,12 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
         break;
       case EnvelopeKind::ww: {
         double Me[N], ne[N];
-        power_pair_body(rh.txc_law(), rh.txe_law(), m, I, M, nuM, Me, ne);
+        if constexpr (N > 1) {
+          if (shared) shared_power_body(rh.txc_law(), rh.txe_law(), m, I, M, nuM, Me, ne);
+        }
+        if (!shared) {
+          power_body(rh.txe_law(), m, I, Me, ne);
+        }
         ww_envelope_body<Partials>(m, x, M, nuM, Me, ne, mu_all + b, nu_all + b, dx_all + b);
         break;
       }
