@@ -415,6 +415,21 @@ void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIs
   finish_statuses(rh, o, bs, m, rate, pres, T, C, CM, dTdP, ex, st, zero_at_errors);
 }
 
+// One prefetch per 4 KiB page of a[at + kPageDoubles, at + kPageDoubles + len), within a[0, end):
+// the pages one page ahead of the block a[at, at + len).
+constexpr std::size_t kPageDoubles = 4096 / sizeof(double);
+inline void prefetch_pages(const double* a, std::size_t at, std::size_t len, std::size_t end,
+                           bool write) {
+  const std::size_t stop = std::min(at + kPageDoubles + len, end);
+  for (std::size_t o = at + kPageDoubles; o < stop; o += kPageDoubles) {
+    if (write) {
+      __builtin_prefetch(a + o, 1, 3);
+    } else {
+      __builtin_prefetch(a + o, 0, 3);
+    }
+  }
+}
+
 // Central-difference tangent over the six symmetric directions (quadratic Lode map).
 void fd_tangent(const RheologyModel& rh, const TensorialOptions& o, const double* Dp, double P,
                 double* Cp) {
@@ -523,6 +538,17 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
   PointStatus st[kBlock];
   for (std::size_t b = 0; b < n; b += kBlock) {
     const std::size_t m = std::min(kBlock, n - b);
+    // Page-ahead prefetch: each page of the arrays this call reads, or writes with cached
+    // stores, is touched a page ahead of the block that needs it, so that its TLB miss (a page
+    // walk, long in a virtual machine) is taken while this block computes.
+    prefetch_pages(rate, 9 * b, 9 * m, 9 * n, false);
+    prefetch_pages(p, b, m, n, false);
+    if (!streaming) {
+      prefetch_pages(out.stress, 9 * b, 9 * m, 9 * n, true);
+      if (out.tangent) prefetch_pages(out.tangent, 81 * b, 81 * m, 81 * n, true);
+      if (out.tangent_mandel) prefetch_pages(out.tangent_mandel, 36 * b, 36 * m, 36 * n, true);
+      if (out.dstress_dpressure) prefetch_pages(out.dstress_dpressure, 9 * b, 9 * m, 9 * n, true);
+    }
     double* T = out.stress + 9 * b;
     double* C = out.tangent ? out.tangent + 81 * b : nullptr;
     double* CM = out.tangent_mandel ? out.tangent_mandel + 36 * b : nullptr;
