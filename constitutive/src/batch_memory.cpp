@@ -5,6 +5,8 @@
 
 #if defined(__linux__)
 #include <sys/mman.h>
+#elif defined(_WIN32)
+#include <malloc.h>
 #endif
 
 namespace lode::constitutive {
@@ -35,7 +37,11 @@ void* allocate_batch_memory(std::size_t bytes) {
   const std::size_t align = bytes >= kHugePageBytes ? kHugePageBytes : kBatchMemoryAlignment;
   std::size_t size = 0;
   if (!round_up(bytes, align, &size)) throw std::bad_alloc();
+#if defined(_WIN32)
+  void* p = _aligned_malloc(size, align);  // (MSVC has no std::aligned_alloc)
+#else
   void* p = std::aligned_alloc(align, size);  // (size is a multiple of align, as C++17 asks)
+#endif
   if (p == nullptr) throw std::bad_alloc();
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   // Advice only: a kernel without transparent huge pages refuses it (EINVAL), and the memory
@@ -46,7 +52,11 @@ void* allocate_batch_memory(std::size_t bytes) {
 }
 
 void free_batch_memory(void* p) noexcept {
+#if defined(_WIN32)
+  _aligned_free(p);
+#else
   std::free(p);
+#endif
 }
 
 }  // namespace lode::constitutive
