@@ -1,8 +1,8 @@
-# lode::umat — Abaqus/Standard-style `umat_` entry point in its own shared library
-# (liblode_umat.so), for Abaqus, MOOSE's AbaqusUMATStress and any host that dlopens a UMAT.
-# It links the constitutive core only — never Ceres or NLopt (checked by the umat.no_calibration
-# test) — and exports nothing but umat_.
-add_library(lode_umat SHARED src/umat.cpp)
+# lode::umat — Abaqus/Standard-style `umat_` and Abaqus/Explicit-style `vumat_` entry points in
+# their own shared library (liblode_umat.so), for Abaqus, MOOSE's AbaqusUMATStress and any host
+# that dlopens a UMAT or VUMAT. It links the constitutive core only — never Ceres or NLopt
+# (checked by the umat.link_interface test) — and exports nothing but umat_ and vumat_.
+add_library(lode_umat SHARED src/umat.cpp src/vumat.cpp src/abaqus_common.cpp)
 add_library(lode::umat ALIAS lode_umat)
 set_target_properties(lode_umat PROPERTIES
   EXPORT_NAME umat

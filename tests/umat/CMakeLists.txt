@@ -1,5 +1,6 @@
 # Tests of the UMAT shared library (label umat):
-#   umat.link_interface  liblode_umat.so needs no Ceres/NLopt/OpenMP and exports umat_
+#   umat.link_interface  liblode_umat.so needs no Ceres/NLopt/OpenMP and exports umat_, vumat_
+#   umat.vumat           vumat_ called with Abaqus/Explicit's block layout, against Update
 #   umat.fortran_driver  gfortran program calling umat_ through triaxial and shear paths
 #   umat.vs_eval         the driver's stresses against `lode eval` at the same D and P
 # The Fortran tests are skipped cleanly when LODE_BUILD_FORTRAN_TESTS is OFF or no Fortran
@@ -12,6 +13,16 @@ add_test(NAME umat.link_interface
   COMMAND "${CMAKE_COMMAND}" -DLIBRARY=$<TARGET_FILE:lode_umat> -DOBJDUMP=${CMAKE_OBJDUMP}
           -DNM=${CMAKE_NM} -P "${CMAKE_CURRENT_SOURCE_DIR}/check_link_interface.cmake")
 set_tests_properties(umat.link_interface PROPERTIES LABELS umat TIMEOUT 60)
+
+add_executable(lode_vumat_check vumat_check.cpp)
+target_include_directories(lode_vumat_check PRIVATE "${PROJECT_SOURCE_DIR}/constitutive/capi/src")
+target_link_libraries(lode_vumat_check PRIVATE lode::umat lode::constitutive)
+lode_set_warnings(lode_vumat_check)
+add_test(NAME umat.vumat
+  COMMAND lode_vumat_check "${PROJECT_SOURCE_DIR}/tests/capi/model_ww.json")
+set_tests_properties(umat.vumat PROPERTIES
+  LABELS umat TIMEOUT 60
+  ENVIRONMENT "LODE_UMAT_MODEL=${PROJECT_SOURCE_DIR}/tests/capi/model_ww.json")
 
 if(NOT LODE_BUILD_FORTRAN_TESTS)
   message(STATUS "lode: gfortran UMAT tests off (LODE_BUILD_FORTRAN_TESTS=OFF)")

@@ -1,6 +1,7 @@
 # Script mode: the UMAT library must stay a thin adapter over the constitutive core.
 #   * no dependency on the calibrator's or the DEM's libraries (Ceres, NLopt, glog, OpenMP);
-#   * umat_ is the only exported symbol (hidden visibility, --exclude-libs, version script).
+#   * umat_ and vumat_ are the only exported symbols (hidden visibility, --exclude-libs, version
+#     script).
 foreach(_v LIBRARY OBJDUMP NM)
   if(NOT ${_v})
     message(FATAL_ERROR "check_link_interface.cmake: -D${_v}=... is required")
@@ -22,18 +23,21 @@ execute_process(COMMAND "${NM}" -D -C --defined-only "${LIBRARY}" OUTPUT_VARIABL
 if(NOT _rc EQUAL 0)
   message(FATAL_ERROR "nm -D ${LIBRARY} failed")
 endif()
-if(NOT _symbols MATCHES "[ \t]T[ \t]+umat_\n")
-  message(FATAL_ERROR "umat_ is not exported by ${LIBRARY}:\n${_symbols}")
-endif()
+foreach(_entry umat_ vumat_)
+  if(NOT _symbols MATCHES "[ \t]T[ \t]+${_entry}\n")
+    message(FATAL_ERROR "${_entry} is not exported by ${LIBRARY}:\n${_symbols}")
+  endif()
+endforeach()
 # Every other defined dynamic symbol is hidden by the version script (lode_umat.map); "A"
 # lines are version-node definitions, not code.
 string(REPLACE "\n" ";" _lines "${_symbols}")
 foreach(_line IN LISTS _lines)
   if(_line MATCHES "^[0-9a-fA-F]* *[A-Za-z] +(.+)$")
     set(_name "${CMAKE_MATCH_1}")
-    if(NOT _name STREQUAL "umat_" AND NOT _line MATCHES "^[0-9a-fA-F]* +A ")
-      message(FATAL_ERROR "${LIBRARY} exports more than umat_: ${_line}")
+    if(NOT _name STREQUAL "umat_" AND NOT _name STREQUAL "vumat_" AND
+       NOT _line MATCHES "^[0-9a-fA-F]* +A ")
+      message(FATAL_ERROR "${LIBRARY} exports more than umat_ and vumat_: ${_line}")
     endif()
   endif()
 endforeach()
-message(STATUS "ok: umat_ is the only export, no calibration/DEM dependency")
+message(STATUS "ok: umat_ and vumat_ are the only exports, no calibration/DEM dependency")

@@ -22,72 +22,21 @@
 // response, or its tangent is singular. A linear K gives P from the volumetric strain and
 // the volumetric row of DDSDDE (-K dT/dP (x) 1); the deviatoric part is (dT/dD)/DTIME with
 // D = DSTRAN/DTIME. The deviatoric stress depends only on D and P, so no STATEV is needed.
-#include <cmath>
 #include <cstddef>
-#include <cstdio>
-#include <cstdlib>
-#include <map>
-#include <memory>
-#include <mutex>
-#include <set>
 #include <string>
-#include <tuple>
 
+#include "abaqus_common.hpp"
 #include "linking_kernel.hpp"
 
 namespace {
 
-using lode::linking::LinkedModel;
+using lode::abaqus::CachedModel;
+using lode::abaqus::check_props;
+using lode::abaqus::find_model;
+using lode::abaqus::report_once;
 using lode::linking::Mat3;
 using lode::linking::Mat6;
 using lode::linking::PointStatus;
-
-constexpr int kPropsLayout = 1;
-
-// Prints each distinct problem once per process: a solver calls the UMAT millions of times.
-void report_once(const std::string& message) {
-  static std::mutex mutex;
-  static std::set<std::string> seen;
-  std::lock_guard<std::mutex> lock(mutex);
-  if (seen.size() > 64 || !seen.insert(message).second) return;
-  std::fprintf(stderr, "lode umat: %s\n", message.c_str());
-  std::fflush(stderr);
-}
-
-struct CachedModel {
-  std::shared_ptr<const LinkedModel> model;
-  std::string error;
-};
-
-// One LinkedModel per (slot, grain diameter, grain density), loaded on first use. Lookups
-// take a mutex; the model itself is immutable and used without locking.
-CachedModel find_model(int slot, double grain_diameter, double grain_density) {
-  static std::mutex mutex;
-  static std::map<std::tuple<int, double, double>, CachedModel> cache;
-  const auto key = std::make_tuple(slot, grain_diameter, grain_density);
-  std::lock_guard<std::mutex> lock(mutex);
-  auto it = cache.find(key);
-  if (it != cache.end()) return it->second;
-  CachedModel entry;
-  const std::string var =
-      slot == 0 ? std::string("LODE_UMAT_MODEL") : "LODE_UMAT_MODEL_" + std::to_string(slot);
-  const char* path = std::getenv(var.c_str());
-  if (path == nullptr || *path == '\0') {
-    entry.error = "environment variable " + var +
-                  " (model file of PROPS(2) = " + std::to_string(slot) + ") is not set";
-  } else {
-    try {
-      lode::constitutive::MaterialModel material = LinkedModel::load_material_model(path);
-      if (grain_diameter > 0.0) material.tensorial.grain_diameter = grain_diameter;
-      if (grain_density > 0.0) material.tensorial.grain_density = grain_density;
-      entry.model = std::make_shared<const LinkedModel>(std::move(material));
-    } catch (const std::exception& e) {
-      entry.error = std::string("model file ") + path + ": " + e.what();
-    }
-  }
-  cache.emplace(key, entry);
-  return entry;
-}
 
 // Volumetric-only stiffness K 1(x)1 on the direct block: what DDSDDE holds when the law gives
 // none (failure, separation), so the host's Newton matrix stays regular.
@@ -119,28 +68,11 @@ void umat_impl(double* stress, double* statev, double* ddsdde, double* sse, doub
          pnewdt, ddsdde, ntens, bulk);
     return;
   }
-  if (nprops < 3 || props[0] != kPropsLayout) {
-    fail(
-        "PROPS(1) must be the layout version 1 and NPROPS >= 3 (layout, model slot, bulk "
-        "modulus), got NPROPS = " +
-            std::to_string(nprops) +
-            (nprops >= 1 ? ", PROPS(1) = " + std::to_string(props[0]) : std::string()),
-        pnewdt, ddsdde, ntens, 0.0);
+  if (const std::string why = check_props(props, nprops); !why.empty()) {
+    fail(why, pnewdt, ddsdde, ntens, 0.0);
     return;
   }
-  const double slot_value = props[1];
-  if (!(slot_value >= 0.0) || slot_value > 1e6 || slot_value != std::floor(slot_value)) {
-    fail("PROPS(2) (model slot) must be an integer >= 0", pnewdt, ddsdde, ntens, 0.0);
-    return;
-  }
-  if (!(bulk >= 0.0) || !std::isfinite(bulk)) {
-    fail("PROPS(3) (bulk modulus) must be finite and >= 0", pnewdt, ddsdde, ntens, 0.0);
-    return;
-  }
-  const double grain_diameter = nprops >= 4 ? props[3] : 0.0;
-  const double grain_density = nprops >= 5 ? props[4] : 0.0;
-  const CachedModel cached =
-      find_model(static_cast<int>(slot_value), grain_diameter, grain_density);
+  const CachedModel cached = find_model(props, nprops);
   if (!cached.model) {
     fail(cached.error, pnewdt, ddsdde, ntens, bulk);
     return;

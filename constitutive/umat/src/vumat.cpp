@@ -1,0 +1,221 @@
+// Abaqus/Explicit-style VUMAT entry point for lode's tensorial mu(I, theta) law: a block of
+// nblock points per call, run through the C ABI's array update (LinkedModel::UpdateArrays, the
+// vectorised kernels); ecosystem.md §1.2, docs/linking.md "Explicit FEM: the VUMAT".
+//
+// Conventions at this boundary (Abaqus/Explicit):
+//   * arrays are (nblock, ncomp), column-major: component c of point k is a[k + nblock c];
+//   * symmetric components 11, 22, 33, 12, 23, 31 (NDIR = 3, NSHR = 3) or 11, 22, 33, 12
+//     (NDIR = 3, NSHR = 1: plane strain, axisymmetric); strain-increment shears are TENSOR
+//     components (not engineering, unlike the UMAT); stress and strain in the corotational
+//     basis, which an isotropic law needs nothing for;
+//   * no tangent and no PNEWDT: a failed point keeps its old stress (and is reported once on
+//     stderr); the internal and inelastic energies per unit mass are advanced.
+//
+// PROPS: layout 1 as in the UMAT (abaqus_common.hpp), plus
+//   PROPS(6) optional shear modulus G >= 0 for the elastic response of Abaqus's data-check
+//            call (0 or absent: G = 0.6 K, Poisson's ratio 1/4).
+// The data check (stepTime = totalTime = 0, fictitious strains to estimate the wave speed)
+// and a zero time increment get that elastic response, sigma_new = sigma_old + K tr(de) 1 +
+// 2 G dev(de): the law has no elastic stiffness of its own, and D = de/dt is undefined at
+// dt = 0. lanneal = 1 (annealing) returns the old stress.
+//
+// Each step: D = strainInc/dt, P_n = -tr(stressOld)/3, P_{n+1} = P_n - K tr(D) dt, stressNew =
+// T(D, P_{n+1}) (LinkedModel's update: the same bits as the UMAT's and the C ABI's).
+// Energies by the midpoint rule: enerInternNew = enerInternOld + (sigma_old + sigma_new)/2 :
+// de / density; enerInelasNew the same with the deviators (the law's deviatoric work is all
+// dissipated; the difference is the volumetric, elastic part).
+// STATEV (optional; the first min(NSTATEV, 2) are written): point status (0 ok, 1 at rest,
+// 2 separated, -1 failed) and P_{n+1} (P_n at a failed point). The UMAT's diagnostics (I, mu,
+// theta_D, eps_S) are not written: they would cost a second evaluation per point.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <string>
+
+#include "abaqus_common.hpp"
+#include "linking_kernel.hpp"
+
+namespace {
+
+using lode::abaqus::report_once;
+
+constexpr double kInvSqrt2 = 0.70710678118654752440;
+// VUMAT component c -> (i, j) of the symmetric tensor (11, 22, 33, 12, 23, 31).
+constexpr int kI[6] = {0, 1, 2, 0, 1, 2};
+constexpr int kJ[6] = {0, 1, 2, 1, 2, 0};
+// and -> the Mandel index of the law's stress (xx, yy, zz, xy, xz, yz)
+constexpr int kMandel[6] = {0, 1, 2, 3, 5, 4};
+
+struct Block {
+  int nblock, ncomp, nstatev;
+  const double* density;
+  const double* strain_inc;
+  const double* stress_old;
+  const double* ener_intern_old;
+  const double* ener_inelas_old;
+  double* stress_new;
+  double* state_new;
+  double* ener_intern_new;
+  double* ener_inelas_new;
+
+  double old_s(int k, int c) const { return stress_old[k + nblock * c]; }
+  double de(int k, int c) const { return strain_inc[k + nblock * c]; }
+  double& new_s(int k, int c) const { return stress_new[k + nblock * c]; }
+
+  // Point k keeps its old stress and energies; state (status, P) when asked for.
+  void keep(int k, int status, double pressure) const {
+    for (int c = 0; c < ncomp; ++c) new_s(k, c) = old_s(k, c);
+    ener_intern_new[k] = ener_intern_old[k];
+    ener_inelas_new[k] = ener_inelas_old[k];
+    state(k, status, pressure);
+  }
+  void state(int k, int status, double pressure) const {
+    if (nstatev >= 1) state_new[k] = status;
+    if (nstatev >= 2) state_new[k + nblock] = pressure;
+  }
+  double pressure_old(int k) const { return -(old_s(k, 0) + old_s(k, 1) + old_s(k, 2)) / 3.0; }
+
+  // The energies of point k from its old and new stress (midpoint rule, per unit mass).
+  void energies(int k) const {
+    double w = 0.0;
+    for (int c = 0; c < ncomp; ++c) {
+      w += (c < 3 ? 0.5 : 1.0) * (old_s(k, c) + new_s(k, c)) * de(k, c);  // shears count twice
+    }
+    const double tr_de = de(k, 0) + de(k, 1) + de(k, 2);
+    const double p_mid = 0.5 * (pressure_old(k) - (new_s(k, 0) + new_s(k, 1) + new_s(k, 2)) / 3.0);
+    const double w_dev = w + p_mid * tr_de;  // dev(sigma):de = sigma:de + P tr(de)
+    const double rho = density[k];
+    const bool ok = rho > 0.0 && std::isfinite(rho);
+    ener_intern_new[k] = ener_intern_old[k] + (ok ? w / rho : 0.0);
+    ener_inelas_new[k] = ener_inelas_old[k] + (ok ? w_dev / rho : 0.0);
+  }
+};
+
+void keep_all(const Block& b, int status) {
+  for (int k = 0; k < b.nblock; ++k) b.keep(k, status, b.pressure_old(k));
+}
+
+// sigma_new = sigma_old + K tr(de) 1 + 2 G dev(de) (tensor shears: 2 G de_ij).
+void elastic(const Block& b, double bulk, double shear) {
+  for (int k = 0; k < b.nblock; ++k) {
+    const double tr = b.de(k, 0) + b.de(k, 1) + b.de(k, 2);
+    for (int c = 0; c < b.ncomp; ++c) {
+      const double dev = c < 3 ? b.de(k, c) - tr / 3.0 : b.de(k, c);
+      b.new_s(k, c) = b.old_s(k, c) + (c < 3 ? bulk * tr : 0.0) + 2.0 * shear * dev;
+    }
+    b.energies(k);
+    b.state(k, 0, -(b.new_s(k, 0) + b.new_s(k, 1) + b.new_s(k, 2)) / 3.0);
+  }
+}
+
+void vumat_impl(const Block& b, int ndir, int nshr, int nprops, int lanneal, double step_time,
+                double total_time, double dt, const double* props) {
+  using lode::linking::PointStatus;
+  const int failed = static_cast<int>(PointStatus::failed);
+  if (b.nblock <= 0) return;
+  if (ndir != 3 || (nshr != 3 && nshr != 1)) {
+    report_once("NDIR = " + std::to_string(ndir) + ", NSHR = " + std::to_string(nshr) +
+                    ": only NDIR = 3 with NSHR = 3 (3D) or 1 (plane strain, axisymmetric) is "
+                    "supported",
+                "vumat");
+    keep_all(b, failed);
+    return;
+  }
+  if (const std::string why = lode::abaqus::check_props(props, nprops); !why.empty()) {
+    report_once(why, "vumat");
+    keep_all(b, failed);
+    return;
+  }
+  const double bulk = props[2];
+  const double g_in = nprops >= 6 ? props[5] : 0.0;
+  if (!(g_in >= 0.0) || !std::isfinite(g_in)) {
+    report_once("PROPS(6) (data-check shear modulus) must be finite and >= 0", "vumat");
+    keep_all(b, failed);
+    return;
+  }
+  if (lanneal == 1) {
+    keep_all(b, 0);
+    return;
+  }
+  if ((step_time == 0.0 && total_time == 0.0) || !(dt > 0.0)) {
+    elastic(b, bulk, g_in > 0.0 ? g_in : 0.6 * bulk);
+    return;
+  }
+  const lode::abaqus::CachedModel cached = lode::abaqus::find_model(props, nprops);
+  if (!cached.model) {
+    report_once(cached.error, "vumat");
+    keep_all(b, failed);
+    return;
+  }
+  // Blocks of kChunk points through the array update (scratch on the stack, 19 KB).
+  constexpr int kChunk = 128;
+  double D[9 * kChunk], P[kChunk], S[6 * kChunk];
+  int status[kChunk];
+  for (int k0 = 0; k0 < b.nblock; k0 += kChunk) {
+    const int m = std::min(kChunk, b.nblock - k0);
+    for (int j = 0; j < m; ++j) {
+      const int k = k0 + j;
+      double* d = D + 9 * j;
+      std::fill(d, d + 9, 0.0);
+      for (int c = 0; c < b.ncomp; ++c) {
+        const double v = b.de(k, c) / dt;  // (as the UMAT: D = DSTRAN / DTIME)
+        d[3 * kI[c] + kJ[c]] = v;
+        d[3 * kJ[c] + kI[c]] = v;
+      }
+      P[j] = b.pressure_old(k);
+    }
+    std::size_t first = 0;
+    std::string why;
+    const std::size_t n_failed = cached.model->UpdateArrays(
+        static_cast<std::size_t>(m), D, dt, bulk, P, S, nullptr, 1.0, status, &first, &why);
+    if (n_failed > 0) {
+      report_once(why +
+                      " (the point keeps its old stress; further failures of this kind are "
+                      "not reported)",
+                  "vumat");
+    }
+    for (int j = 0; j < m; ++j) {
+      const int k = k0 + j;
+      if (status[j] == failed) {
+        b.keep(k, failed, b.pressure_old(k));
+        continue;
+      }
+      for (int c = 0; c < b.ncomp; ++c) {
+        const double s = S[6 * j + kMandel[c]];
+        b.new_s(k, c) = c < 3 ? s : kInvSqrt2 * s;
+      }
+      b.energies(k);
+      b.state(k, status[j], P[j]);
+    }
+  }
+}
+
+}  // namespace
+
+// Abaqus/Explicit VUMAT argument list (double precision); gfortran passes CMNAME's length as a
+// trailing size_t. Arguments the law does not need are unnamed.
+extern "C" __attribute__((visibility("default"))) void vumat_(
+    const int* nblock, const int* ndir, const int* nshr, const int* nstatev, const int* /*nfieldv*/,
+    const int* nprops, const int* lanneal, const double* step_time, const double* total_time,
+    const double* dt, const char* /*cmname*/, const double* /*coord_mp*/,
+    const double* /*char_length*/, const double* props, const double* density,
+    const double* strain_inc, const double* /*rel_spin_inc*/, const double* /*temp_old*/,
+    const double* /*stretch_old*/, const double* /*defgrad_old*/, const double* /*field_old*/,
+    const double* stress_old, const double* /*state_old*/, const double* ener_intern_old,
+    const double* ener_inelas_old, const double* /*temp_new*/, const double* /*stretch_new*/,
+    const double* /*defgrad_new*/, const double* /*field_new*/, double* stress_new,
+    double* state_new, double* ener_intern_new, double* ener_inelas_new,
+    std::size_t /*cmname_len*/) noexcept {
+  const Block b{*nblock,    *ndir + *nshr, *nstatev,        density,
+                strain_inc, stress_old,    ener_intern_old, ener_inelas_old,
+                stress_new, state_new,     ener_intern_new, ener_inelas_new};
+  try {
+    vumat_impl(b, *ndir, *nshr, *nprops, *lanneal, *step_time, *total_time, *dt, props);
+  } catch (const std::exception& e) {
+    report_once(std::string("internal error: ") + e.what(), "vumat");
+    if (*ndir + *nshr <= 6) keep_all(b, static_cast<int>(lode::linking::PointStatus::failed));
+  } catch (...) {
+    report_once("internal error: unknown exception", "vumat");
+    if (*ndir + *nshr <= 6) keep_all(b, static_cast<int>(lode::linking::PointStatus::failed));
+  }
+}
