@@ -1,6 +1,7 @@
 # Tests of the UMAT shared library (label umat):
 #   umat.link_interface  liblode_umat.so needs no Ceres/NLopt/OpenMP and exports umat_, vumat_
 #   umat.vumat           vumat_ called with Abaqus/Explicit's block layout, against Update
+#   umat.vumat_fortran   gfortran program: vumat_ against umat_ given the same increments
 #   umat.fortran_driver  gfortran program calling umat_ through triaxial and shear paths
 #   umat.vs_eval         the driver's stresses against `lode eval` at the same D and P
 # The Fortran tests are skipped cleanly when LODE_BUILD_FORTRAN_TESTS is OFF or no Fortran
@@ -40,6 +41,15 @@ add_executable(lode_umat_driver umat_driver.f90)
 target_link_libraries(lode_umat_driver PRIVATE lode::umat)
 target_compile_options(lode_umat_driver PRIVATE -Wall -Wextra -Wno-compare-reals -fimplicit-none
                        $<$<BOOL:${LODE_WERROR}>:-Werror>)
+add_executable(lode_vumat_driver vumat_driver.f90)
+target_link_libraries(lode_vumat_driver PRIVATE lode::umat)
+target_compile_options(lode_vumat_driver PRIVATE -Wall -Wextra -Wno-compare-reals -fimplicit-none
+                       $<$<BOOL:${LODE_WERROR}>:-Werror>)
+add_test(NAME umat.vumat_fortran COMMAND lode_vumat_driver)
+set_tests_properties(umat.vumat_fortran PROPERTIES
+  LABELS umat TIMEOUT 60
+  ENVIRONMENT "LODE_UMAT_MODEL=${PROJECT_SOURCE_DIR}/tests/capi/model_ww.json")
+
 set(_lode_umat_csv "${CMAKE_CURRENT_BINARY_DIR}/umat_increments.csv")
 add_test(NAME umat.fortran_driver COMMAND lode_umat_driver "${_lode_umat_csv}")
 set_tests_properties(umat.fortran_driver PROPERTIES
