@@ -37,11 +37,11 @@ if(NOT CMAKE_Fortran_COMPILER)
 endif()
 enable_language(Fortran)
 
-add_executable(lode_umat_driver umat_driver.f90)
+add_executable(lode_umat_driver umat_driver.f90 umat_call.f90)
 target_link_libraries(lode_umat_driver PRIVATE lode::umat)
 target_compile_options(lode_umat_driver PRIVATE -Wall -Wextra -Wno-compare-reals -fimplicit-none
                        $<$<BOOL:${LODE_WERROR}>:-Werror>)
-add_executable(lode_vumat_driver vumat_driver.f90)
+add_executable(lode_vumat_driver vumat_driver.f90 umat_call.f90)
 target_link_libraries(lode_vumat_driver PRIVATE lode::umat)
 target_compile_options(lode_vumat_driver PRIVATE -Wall -Wextra -Wno-compare-reals -fimplicit-none
                        $<$<BOOL:${LODE_WERROR}>:-Werror>)

@@ -14,6 +14,7 @@
 ! umat.vs_eval compares the stresses with `lode eval` at the same D and P.
 ! Exit status 0 when all checks pass, 1 otherwise.
 program umat_driver
+  use umat_call, only: raw_umat
   implicit none
   integer, parameter :: dp = kind(1.0d0)
   integer, parameter :: nprops = 3
@@ -183,56 +184,6 @@ contains
         err/scale
     end if
   end subroutine check_tangent
-
-  ! The full Abaqus/Standard UMAT argument list.
-  subroutine raw_umat(ntens, s, de, c, dt, pr, pn)
-    integer, intent(in) :: ntens
-    real(dp), intent(inout) :: s(ntens)
-    real(dp), intent(in) :: de(ntens), dt, pr(nprops)
-    real(dp), intent(out) :: c(ntens, ntens), pn
-    integer, parameter :: nstatv = 5
-    real(dp) :: statev(nstatv), sse, spd, scd, rpl, ddsddt(ntens), drplde(ntens), drpldt
-    real(dp) :: stran(ntens), time(2), temp, dtemp, predef(1), dpred(1), coords(3)
-    real(dp) :: drot(3, 3), celent, dfgrd0(3, 3), dfgrd1(3, 3)
-    integer :: ndi, nshr, noel, npt, layer, kspt, kstep(4), kinc
-    character(len=80) :: cmname
-    statev = 0.0_dp
-    sse = 0.0_dp
-    spd = 0.0_dp
-    scd = 0.0_dp
-    rpl = 0.0_dp
-    ddsddt = 0.0_dp
-    drplde = 0.0_dp
-    drpldt = 0.0_dp
-    stran = 0.0_dp
-    time = 0.0_dp
-    temp = 0.0_dp
-    dtemp = 0.0_dp
-    predef = 0.0_dp
-    dpred = 0.0_dp
-    coords = 0.0_dp
-    drot = 0.0_dp
-    drot(1, 1) = 1.0_dp
-    drot(2, 2) = 1.0_dp
-    drot(3, 3) = 1.0_dp
-    dfgrd0 = drot
-    dfgrd1 = drot
-    celent = 1.0_dp
-    ndi = 3
-    nshr = ntens - 3
-    noel = 1
-    npt = 1
-    layer = 1
-    kspt = 1
-    kstep = 1
-    kinc = 1
-    cmname = 'LODE-GRANULAR'
-    pn = 1.0_dp
-    c = -1.0_dp
-    call umat(s, statev, c, sse, spd, scd, rpl, ddsddt, drplde, drpldt, stran, de, time, dt, &
-              temp, dtemp, predef, dpred, cmname, ndi, nshr, ntens, nstatv, pr, nprops, coords, &
-              drot, pn, celent, dfgrd0, dfgrd1, noel, npt, layer, kspt, kstep, kinc)
-  end subroutine raw_umat
 
   function ieee_nan() result(x)
     use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan

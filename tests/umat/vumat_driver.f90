@@ -4,6 +4,7 @@
 ! 13, 23, ENGINEERING shears) given the same increment: this pins down both libraries' orders
 ! and shear factors from Fortran. Exit status 0 when all checks pass.
 program vumat_driver
+  use umat_call, only: raw_umat
   implicit none
   integer, parameter :: dp = kind(1.0d0)
   integer, parameter :: nblock = 3, ndir = 3, nshr = 3, nstatev = 2, nfieldv = 1, nprops = 3
@@ -15,7 +16,7 @@ program vumat_driver
   real(dp) :: stress_old(nblock, 6), stress_new(nblock, 6), state_old(nblock, nstatev)
   real(dp) :: state_new(nblock, nstatev), e_in_old(nblock), e_in_new(nblock)
   real(dp) :: e_inel_old(nblock), e_inel_new(nblock), step_time, total_time
-  real(dp) :: s_umat(6), de_umat(6)
+  real(dp) :: s_umat(6), de_umat(6), c_umat(6, 6), pnewdt
   integer :: lanneal, k, nfail
   character(len=80) :: cmname
   ! umat order 11 22 33 12 13 23 <- vumat component
@@ -65,7 +66,7 @@ program vumat_driver
     de_umat(6) = 2.0_dp*strain_inc(k, 5)  ! 23
     s_umat = [stress_old(k, 1), stress_old(k, 2), stress_old(k, 3), stress_old(k, 4), &
               stress_old(k, 6), stress_old(k, 5)]
-    call one_umat(s_umat, de_umat)
+    call raw_umat(6, s_umat, de_umat, c_umat, dt, props, pnewdt)
     if (any(abs(stress_new(k, :) - s_umat(to_umat)) > 1.0e-12_dp*(1.0_dp + abs(s_umat(to_umat))))) then
       write (*, '(a, i0, a, 6es14.6, a, 6es14.6)') 'FAIL point ', k, ': vumat ', stress_new(k, :), &
         ' umat ', s_umat(to_umat)
@@ -87,45 +88,5 @@ program vumat_driver
   end if
   if (nfail > 0) call exit(1)
   write (*, '(a)') 'vumat_driver: all checks passed'
-
-contains
-
-  subroutine one_umat(s, de)
-    real(dp), intent(inout) :: s(6)
-    real(dp), intent(in) :: de(6)
-    real(dp) :: statev(2), c(6, 6), sse, spd, scd, rpl, ddsddt(6), drplde(6), drpldt
-    real(dp) :: stran(6), time(2), temp, dtemp, predef(1), dpred(1), coords(3), drot(3, 3)
-    real(dp) :: pn, celent, dfgrd0(3, 3), dfgrd1(3, 3)
-    integer :: noel, npt, layer, kspt, kstep(4), kinc
-    statev = 0.0_dp
-    sse = 0.0_dp
-    spd = 0.0_dp
-    scd = 0.0_dp
-    rpl = 0.0_dp
-    ddsddt = 0.0_dp
-    drplde = 0.0_dp
-    drpldt = 0.0_dp
-    stran = 0.0_dp
-    time = 0.0_dp
-    temp = 0.0_dp
-    dtemp = 0.0_dp
-    predef = 0.0_dp
-    dpred = 0.0_dp
-    coords = 0.0_dp
-    drot = 0.0_dp
-    dfgrd0 = 0.0_dp
-    dfgrd1 = 0.0_dp
-    celent = 1.0_dp
-    noel = 1
-    npt = 1
-    layer = 1
-    kspt = 1
-    kstep = 1
-    kinc = 1
-    pn = 1.0_dp
-    call umat(s, statev, c, sse, spd, scd, rpl, ddsddt, drplde, drpldt, stran, de, time, dt, &
-              temp, dtemp, predef, dpred, cmname, 3, 3, 6, 2, props, nprops, coords, drot, pn, &
-              celent, dfgrd0, dfgrd1, noel, npt, layer, kspt, kstep, kinc)
-  end subroutine one_umat
 
 end program vumat_driver
