@@ -771,6 +771,7 @@ DatasetSidecar ReadDatasetSidecar(const std::string& path) {
   get_string("command", true, &s.command);
   get_string("fidelity", false, &s.fidelity);
   get_string("created_utc", false, &s.created_utc);
+  get_string("dataset", false, &s.dataset_file);
   if (j.contains("machine")) {
     const auto& m = j["machine"];
     if (!m.is_object()) throw fail("machine", "must be an object");
@@ -792,31 +793,34 @@ DatasetSidecar ReadDatasetSidecar(const std::string& path) {
 }
 
 void WriteDatasetSidecar(const std::string& path, const DatasetSidecar& s) {
-  nlohmann::json j;
-  j["schema"] = s.schema;
-  j["schema_version"] = s.schema_version;
-  j["conventions"] = s.conventions.empty() ? std::string(lode::conventions()) : s.conventions;
-  j["angle_unit"] = s.angle_unit;
-  j["code_version"] = s.code_version.empty() ? std::string(lode::version()) : s.code_version;
-  j["machine"] = {{"hostname", s.machine_hostname},
-                  {"cpu", s.machine_cpu},
-                  {"cores", s.machine_cores},
-                  {"os", s.machine_os}};
-  j["fidelity"] = s.fidelity;
   auto parse_obj = [&](const std::string& txt, const char* key) {
-    if (txt.empty()) return nlohmann::json();
+    if (txt.empty()) return nlohmann::ordered_json();
     try {
-      return nlohmann::json::parse(txt);
+      return nlohmann::ordered_json::parse(txt);
     } catch (const std::exception& e) {
       throw DatasetError(path, 0, 0, key, std::string("not valid JSON text: ") + e.what());
     }
   };
+  // Provenance first (what the file is, the command that made it, by which code, when, at
+  // which fidelity), then the details; the long column list last.
+  nlohmann::ordered_json j;
+  j["schema"] = s.schema;
+  j["schema_version"] = s.schema_version;
+  if (!s.dataset_file.empty()) j["dataset"] = s.dataset_file;
+  j["command"] = s.command;
+  j["code_version"] = s.code_version.empty() ? std::string(lode::version()) : s.code_version;
+  j["created_utc"] = s.created_utc;
+  j["fidelity"] = s.fidelity;
+  j["conventions"] = s.conventions.empty() ? std::string(lode::conventions()) : s.conventions;
+  j["angle_unit"] = s.angle_unit;
+  j["machine"] = {{"hostname", s.machine_hostname},
+                  {"cpu", s.machine_cpu},
+                  {"cores", s.machine_cores},
+                  {"os", s.machine_os}};
   j["fidelity_knobs"] = s.fidelity_knobs_json.empty()
-                            ? nlohmann::json::object()
+                            ? nlohmann::ordered_json::object()
                             : parse_obj(s.fidelity_knobs_json, "fidelity_knobs");
   j["config"] = parse_obj(s.config_json, "config");
-  j["command"] = s.command;
-  j["created_utc"] = s.created_utc;
   j["columns"] = s.columns.empty() ? DefaultHeader({}) : s.columns;
   AtomicWrite(path, j.dump(2) + "\n");
 }

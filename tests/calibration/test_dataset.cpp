@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -380,4 +381,27 @@ TEST(Dataset, RowFromRunRecord) {
   } catch (const lc::DatasetError& e) {
     EXPECT_EQ(e.column_name(), "mu_stderr");
   }
+}
+
+// The sidecar names its dataset and puts the provenance first: the command line, then the code
+// version, before the long config and column list.
+TEST(Dataset, SidecarNamesItsDatasetAndStartsWithItsCommand) {
+  const std::string dir = TempDir("sidecar_order");
+  const std::string csv = dir + "/named.csv";
+  lc::WriteDatasetCsv(csv, SmallRows());
+  lc::DatasetSidecar s = Sidecar();
+  s.dataset_file = "named.csv";
+  lc::WriteDatasetSidecar(lc::SidecarPath(csv), s);
+  std::ifstream in(lc::SidecarPath(csv));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = [&](const char* key) { return text.find(std::string("\"") + key + "\""); };
+  ASSERT_NE(at("command"), std::string::npos);
+  EXPECT_LT(at("dataset"), at("command"));
+  EXPECT_LT(at("command"), at("code_version"));
+  EXPECT_LT(at("code_version"), at("config"));
+  EXPECT_LT(at("config"), at("columns"));
+  const lc::Dataset ds = lc::LoadDataset(csv);
+  ASSERT_TRUE(ds.sidecar.has_value());
+  EXPECT_EQ(ds.sidecar->dataset_file, "named.csv");
+  EXPECT_EQ(ds.sidecar->command, "test_dataset");
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <set>
 #include <stdexcept>
 
@@ -229,7 +230,9 @@ std::vector<DatasetRow> all_rows(const calibration::Dataset& dataset) {
 void write_dataset(const std::string& csv_path, std::vector<DatasetRow> rows,
                    const calibration::DatasetSidecar& sidecar) {
   sort_rows(rows);
-  calibration::WriteDatasetSidecar(calibration::SidecarPath(csv_path), sidecar);
+  calibration::DatasetSidecar named = sidecar;
+  named.dataset_file = std::filesystem::path(csv_path).filename().string();
+  calibration::WriteDatasetSidecar(calibration::SidecarPath(csv_path), named);
   calibration::WriteDatasetCsv(csv_path, rows);
 }
 

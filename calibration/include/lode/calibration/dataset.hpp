@@ -150,6 +150,7 @@ struct DatasetSidecar {
   std::string command;               // exact command line that produced the dataset
   std::string created_utc;           // ISO 8601, e.g. 2026-12-14T02:30:00Z
   std::vector<std::string> columns;  // header of the CSV (informational; the CSV header rules)
+  std::string dataset_file;          // file name of the CSV it describes ("" = not recorded)
 
   // Fills machine_* from the running host (uname, /proc/cpuinfo, hardware_concurrency) and,
   // if empty, conventions, code_version and created_utc.
