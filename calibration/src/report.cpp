@@ -8,6 +8,7 @@
 #include "fit_internal.hpp"
 #include "lode/calibration/diagnostics.hpp"
 #include "lode/calibration/lode_map_fit.hpp"
+#include "lode/constitutive/angle_label.hpp"
 #include "lode/constitutive/model_file.hpp"
 #include "lode/constitutive/version.hpp"
 
@@ -31,7 +32,14 @@ std::string KindName(EnvelopeKind k) {
 }
 
 std::string Pad(const std::string& s, size_t w) {
-  return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' ');
+  const size_t width = DisplayWidth(s);
+  return width >= w ? s + " " : s + std::string(w - width, ' ');
+}
+
+// A flow type as the reports print it: "simple shear" or "θ_D = −15°" (the JSON report and the
+// parameter names keep the dataset key, e.g. "theta_D=-15.000000").
+std::string FlowTypeLabel(const RateLawFit& r) {
+  return r.simple_shear ? "simple shear" : AngleLabel("θ_D", r.lode_angle_rate_deg);
 }
 
 std::string PlusMinus(const FittedParameter& p, int sig = 5) {
@@ -530,7 +538,7 @@ std::string FitReport::BriefReport() const {
   o << "Rate law mu = mu_c + A I^alpha per flow type (theta_sigma = mean measured stress Lode "
        "angle, deg):\n";
   for (const auto& r : rate_laws) {
-    o << "  " << Pad(r.flow_type, 22) << "theta_sigma "
+    o << "  " << Pad(FlowTypeLabel(r), 22) << "theta_sigma "
       << Pad(FmtFixed(r.lode_angle_stress_deg_mean, 2), 8) << ParamList(r.estimate, 4)
       << "; well-posed I in " << constitutive::FormatRanges(r.well_posed) << "\n";
     IndentedWarnings(o, r.estimate, "    ");
@@ -550,7 +558,7 @@ std::string FitReport::BriefReport() const {
       << Fmt(joint_rate_law.estimate.reduced_chi2(), 3) << "\n";
     IndentedWarnings(o, joint_rate_law.estimate, "    ");
     for (const auto& f : joint_rate_law.flow_types) {
-      o << "    " << Pad(f.flow_type, 22) << "well-posed I in "
+      o << "    " << Pad(FlowTypeLabel(f), 22) << "well-posed I in "
         << constitutive::FormatRanges(f.well_posed) << "\n";
       for (const auto& w : f.estimate.warnings) {
         if (w.kind == FitWarningKind::ill_posed)
@@ -565,7 +573,7 @@ std::string FitReport::BriefReport() const {
       << ", red.chi2 " << Fmt(J.estimate.reduced_chi2(), 3) << "\n";
     IndentedWarnings(o, J.estimate, "    ");
     for (const auto& f : J.flow_types) {
-      o << "    " << Pad(f.flow_type, 22) << "well-posed I in "
+      o << "    " << Pad(FlowTypeLabel(f), 22) << "well-posed I in "
         << constitutive::FormatRanges(f.jop.well_posed) << "\n";
       for (const auto& w : f.jop.estimate.warnings) {
         if (w.kind == FitWarningKind::ill_posed)
@@ -678,7 +686,7 @@ std::string FitReport::FullReport() const {
        "chi2/dof | max rel err % | well-posed I | warnings "
        "|\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rate_laws) {
-    o << "| " << r.flow_type << " | " << FmtFixed(r.lode_angle_stress_deg_mean, 3) << " | "
+    o << "| " << FlowTypeLabel(r) << " | " << FmtFixed(r.lode_angle_stress_deg_mean, 3) << " | "
       << PlusMinus(r.estimate["mu_c"], 6) << " | " << PlusMinus(r.estimate["A"], 6) << " | "
       << PlusMinus(r.estimate["alpha"], 6) << " | " << Fmt(r.estimate.chi2, 4) << "/"
       << r.estimate.dof << " | " << FmtFixed(r.misfit.max_relative_error_pct, 3) << " | "
@@ -694,7 +702,7 @@ std::string FitReport::FullReport() const {
          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : rate_laws) {
       if (!r.jop.ok) continue;
-      o << "| " << r.flow_type << " | " << PlusMinus(r.jop.estimate.parameters[0], 6) << " | "
+      o << "| " << FlowTypeLabel(r) << " | " << PlusMinus(r.jop.estimate.parameters[0], 6) << " | "
         << Fmt(r.jop.law.mu_2, 6) << " | " << PlusMinus(r.jop.estimate.parameters[2], 6) << " | "
         << Fmt(r.jop.estimate.chi2, 4) << "/" << r.jop.estimate.dof << " | "
         << constitutive::FormatRanges(r.jop.well_posed) << " | " << WarningNames(r.jop.estimate)
@@ -706,11 +714,11 @@ std::string FitReport::FullReport() const {
   bool any = false;
   for (const auto& r : rate_laws) {
     for (const auto& line : WarningLines(r.estimate)) {
-      o << "- " << r.flow_type << " (power): " << line << "\n";
+      o << "- " << FlowTypeLabel(r) << " (power): " << line << "\n";
       any = true;
     }
     for (const auto& line : WarningLines(r.jop.estimate)) {
-      o << "- " << r.flow_type << " (jop): " << line << "\n";
+      o << "- " << FlowTypeLabel(r) << " (jop): " << line << "\n";
       any = true;
     }
   }
@@ -723,7 +731,7 @@ std::string FitReport::FullReport() const {
       << "):\n\n| flow type | theta_sigma [deg] | mu_c | A | well-posed I "
          "|\n|---|---|---|---|---|\n";
     for (const auto& f : J.flow_types) {
-      o << "| " << f.flow_type << " | " << FmtFixed(f.lode_angle_stress_deg_mean, 3) << " | "
+      o << "| " << FlowTypeLabel(f) << " | " << FmtFixed(f.lode_angle_stress_deg_mean, 3) << " | "
         << PlusMinus(f.estimate["mu_c"], 6) << " | " << PlusMinus(f.estimate["A"], 6) << " | "
         << constitutive::FormatRanges(f.well_posed) << " |\n";
     }
@@ -732,7 +740,7 @@ std::string FitReport::FullReport() const {
     for (const auto& line : WarningLines(J.estimate)) o << "- " << line << "\n";
     for (const auto& f : J.flow_types) {
       for (const auto& line : WarningLines(f.estimate))
-        o << "- " << f.flow_type << ": " << line << "\n";
+        o << "- " << FlowTypeLabel(f) << ": " << line << "\n";
     }
   }
   if (joint_jop_rate_law_ok) {
@@ -744,7 +752,7 @@ std::string FitReport::FullReport() const {
       << "):\n\n| flow type | theta_sigma [deg] | mu_1 | mu_2 | well-posed I "
          "|\n|---|---|---|---|---|\n";
     for (const auto& f : J.flow_types) {
-      o << "| " << f.flow_type << " | " << FmtFixed(f.lode_angle_stress_deg_mean, 3) << " | "
+      o << "| " << FlowTypeLabel(f) << " | " << FmtFixed(f.lode_angle_stress_deg_mean, 3) << " | "
         << PlusMinus(f.jop.estimate.parameters[0], 6) << " | " << Fmt(f.jop.law.mu_2, 6) << " | "
         << constitutive::FormatRanges(f.jop.well_posed) << " |\n";
     }
@@ -753,7 +761,7 @@ std::string FitReport::FullReport() const {
     for (const auto& line : WarningLines(J.estimate)) o << "- " << line << "\n";
     for (const auto& f : J.flow_types) {
       for (const auto& line : WarningLines(f.jop.estimate))
-        o << "- " << f.flow_type << ": " << line << "\n";
+        o << "- " << FlowTypeLabel(f) << ": " << line << "\n";
     }
   }
   if (!joint_choice.empty()) {
@@ -938,7 +946,7 @@ std::string FitReport::SolverLog() const {
     std::istringstream in(e.solver_log);
     for (std::string line; std::getline(in, line);) o << "  " << line << "\n";
   };
-  for (const auto& r : rate_laws) block("rate law " + r.flow_type, r.estimate);
+  for (const auto& r : rate_laws) block("rate law " + FlowTypeLabel(r), r.estimate);
   if (joint_rate_law_ok) block("joint rate law (shared alpha)", joint_rate_law.estimate);
   for (const auto& s : surfaces) {
     if (s.ok)

@@ -1,5 +1,6 @@
 // Phase 4 of the steady-state protocol: the run summary (steady_state_run.hpp), and its
 // text reports (protocol.hpp).
+#include "lode/constitutive/angle_label.hpp"
 #include "lode/constitutive/invariants.hpp"
 #include "lode/dem/equilibration.hpp"
 #include "steady_state_run.hpp"
@@ -202,11 +203,11 @@ RunSummary SteadyStateRun::Summarize() const {
 std::string RunSummary::BriefReport() const {
   std::ostringstream os;
   os << std::setprecision(4) << "mu = " << mu << " ± " << mu_stderr << ", P = " << pressure << " ± "
-     << pressure_stderr << ", I = " << inertial_number
-     << ", theta_sigma = " << lode_angle_stress / kDeg << " ± " << lode_angle_stress_stderr / kDeg
-     << " deg, theta_D = " << lode_angle_rate / kDeg
-     << " deg, misalignment = " << misalignment / kDeg << " ± " << misalignment_stderr / kDeg
-     << " deg, phi = " << volume_fraction << ", Z = " << coordination << " (" << steps << " steps, "
+     << pressure_stderr << ", I = " << inertial_number << ", "
+     << AngleLabel("θ_σ", lode_angle_stress / kDeg, lode_angle_stress_stderr / kDeg) << ", "
+     << AngleLabel("θ_D", lode_angle_rate / kDeg) << ", "
+     << AngleLabel("misalignment", misalignment / kDeg, misalignment_stderr / kDeg)
+     << ", phi = " << volume_fraction << ", Z = " << coordination << " (" << steps << " steps, "
      << wall_seconds << " s)";
   return os.str();
 }

@@ -9,6 +9,7 @@
 #include <limits>
 #include <optional>
 
+#include "lode/constitutive/angle_label.hpp"
 #include "lode/constitutive/file_io.hpp"
 #include "lode/sweep/config.hpp"
 
@@ -36,7 +37,8 @@ std::vector<double> LogSpaced(double lo, double hi, int n) {
 
 std::vector<double> GeometricMidpoints(const std::vector<double>& v) {
   std::vector<double> m;
-  for (std::size_t k = 0; k + 1 < v.size(); ++k) m.push_back(RoundSignificant(std::sqrt(v[k] * v[k + 1])));
+  for (std::size_t k = 0; k + 1 < v.size(); ++k)
+    m.push_back(RoundSignificant(std::sqrt(v[k] * v[k + 1])));
   return m;
 }
 
@@ -50,7 +52,8 @@ std::vector<FlowType> TrainingFlows(const Scene& s) {
   std::vector<FlowType> flows;
   if (s.has_theta_range) {
     const double width = s.theta_max_deg - s.theta_min_deg;
-    const int n = width <= 1e-9 ? 1 : static_cast<int>(std::ceil(width / kMaxThetaSpacingDeg - 1e-9)) + 1;
+    const int n =
+        width <= 1e-9 ? 1 : static_cast<int>(std::ceil(width / kMaxThetaSpacingDeg - 1e-9)) + 1;
     for (int k = 0; k < n; ++k) {
       const double t = n == 1 ? s.theta_min_deg : s.theta_min_deg + width * k / (n - 1);
       flows.push_back(FlowType::Irrotational(std::round(t * 1000.0) / 1000.0));
@@ -108,8 +111,9 @@ struct Priced {
   std::vector<double> durations;  // seconds per point
 };
 
-Priced Price(const Scene& s, const std::string& preset_name, const std::vector<PlannedSweep>& sweeps,
-             int n_per_flow, double tolerance, const PlanOptions& options, double rate) {
+Priced Price(const Scene& s, const std::string& preset_name,
+             const std::vector<PlannedSweep>& sweeps, int n_per_flow, double tolerance,
+             const PlanOptions& options, double rate) {
   Priced p;
   p.preset = preset_name;
   ErrorBudget& b = p.budget;
@@ -145,8 +149,9 @@ std::vector<std::string> CandidatePresets(const Scene& s) {
 }
 
 // The cheapest feasible preset (tolerance above its bias) at `tolerance`; nullopt if none is.
-std::optional<Priced> Cheapest(const Scene& s, const std::vector<PlannedSweep>& sweeps, int n_per_flow,
-                               double tolerance, const PlanOptions& options, double rate) {
+std::optional<Priced> Cheapest(const Scene& s, const std::vector<PlannedSweep>& sweeps,
+                               int n_per_flow, double tolerance, const PlanOptions& options,
+                               double rate) {
   std::optional<Priced> best;
   for (const auto& preset : CandidatePresets(s)) {
     if (!(tolerance > PresetBiasBound(preset))) continue;
@@ -171,8 +176,9 @@ double PresetBiasBound(const std::string& fidelity) {
   if (fidelity == "quick" || fidelity == "targeted") return kTargetedPresetBias;
   if (fidelity == "reference") return kReferencePresetBias;
   if (fidelity == "smoke") return 0.06;
-  throw std::invalid_argument("preset '" + fidelity +
-                              "' has no measured bias bound (use targeted, quick, standard or paper)");
+  throw std::invalid_argument(
+      "preset '" + fidelity +
+      "' has no measured bias bound (use targeted, quick, standard or paper)");
 }
 
 double GridParticleSteps(const dem::Fidelity& f, const std::vector<double>& inertial_numbers,
@@ -188,8 +194,9 @@ ScenePlan PlanScene(const Scene& scene, const PlanOptions& options) {
   std::string error;
   if (!scene.IsValid(&error)) throw std::invalid_argument("scene " + scene.name + ": " + error);
   if (!(scene.inertial_number_max > scene.inertial_number_min * 1.01)) {
-    throw std::invalid_argument("scene " + scene.name +
-                                ": inertial_number needs max > min (a rate law needs a range of I)");
+    throw std::invalid_argument(
+        "scene " + scene.name +
+        ": inertial_number needs max > min (a rate law needs a range of I)");
   }
   ScenePlan plan;
   plan.scene = scene;
@@ -276,18 +283,20 @@ ScenePlan PlanScene(const Scene& scene, const PlanOptions& options) {
     }
     char buf[512];
     if (std::isfinite(affordable)) {
-      std::snprintf(buf, sizeof buf,
-                    "scene %s: the plan needs %.3g CPU-hours at tolerance %.3g %%, above the budget "
-                    "of %.3g CPU-hours; that budget buys a tolerance of %.3g %%",
-                    scene.name.c_str(), plan.cpu_seconds / 3600.0, scene.tolerance_pct,
-                    scene.cpu_budget_hours, 100.0 * affordable);
+      std::snprintf(
+          buf, sizeof buf,
+          "scene %s: the plan needs %.3g CPU-hours at tolerance %.3g %%, above the budget "
+          "of %.3g CPU-hours; that budget buys a tolerance of %.3g %%",
+          scene.name.c_str(), plan.cpu_seconds / 3600.0, scene.tolerance_pct,
+          scene.cpu_budget_hours, 100.0 * affordable);
     } else {
-      std::snprintf(buf, sizeof buf,
-                    "scene %s: the plan needs %.3g CPU-hours at tolerance %.3g %%, above the budget "
-                    "of %.3g CPU-hours, and even at its minimum windows (a tolerance of 50 %%) it "
-                    "needs %.3g CPU-hours: raise the budget or narrow the range of I",
-                    scene.name.c_str(), plan.cpu_seconds / 3600.0, scene.tolerance_pct,
-                    scene.cpu_budget_hours, cost(0.5) / 3600.0);
+      std::snprintf(
+          buf, sizeof buf,
+          "scene %s: the plan needs %.3g CPU-hours at tolerance %.3g %%, above the budget "
+          "of %.3g CPU-hours, and even at its minimum windows (a tolerance of 50 %%) it "
+          "needs %.3g CPU-hours: raise the budget or narrow the range of I",
+          scene.name.c_str(), plan.cpu_seconds / 3600.0, scene.tolerance_pct,
+          scene.cpu_budget_hours, cost(0.5) / 3600.0);
     }
     throw BudgetError(buf, 100.0 * affordable);
   }
@@ -296,7 +305,8 @@ ScenePlan PlanScene(const Scene& scene, const PlanOptions& options) {
 
 std::vector<std::string> WritePlanFiles(const ScenePlan& plan, const std::string& out) {
   std::string stem = out;
-  if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
+  if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0)
+    stem.resize(stem.size() - 5);
   std::vector<std::string> written;
   io::WriteFileAtomic(out, plan.SweepConfigJson(plan.sweeps.front()));
   written.push_back(out);
@@ -337,29 +347,33 @@ std::string ScenePlan::Summary() const {
   for (std::size_t k = 1; k < sweeps.size(); ++k) held_out += sweeps[k].Points();
   std::string states = FlowList(scene.flows);
   if (scene.has_theta_range) {
-    std::snprintf(buf, sizeof buf, "theta_D %g..%g deg", scene.theta_min_deg, scene.theta_max_deg);
-    states = buf;
+    states =
+        "θ_D " + DegreesText(scene.theta_min_deg) + "°.." + DegreesText(scene.theta_max_deg) + "°";
   }
   std::snprintf(buf, sizeof buf, "lode plan: scene %s: mu_s %g, I %g..%g, %s; tolerance %g %%\n",
                 scene.name.c_str(), scene.mu_s, scene.inertial_number_min,
                 scene.inertial_number_max, states.c_str(), scene.tolerance_pct);
   out += buf;
-  out += "  preset " + preset + (scene.fidelity == "auto" ? " (the cheapest whose bias fits)" : "") +
+  out += "  preset " + preset +
+         (scene.fidelity == "auto" ? " (the cheapest whose bias fits)" : "") +
          "; error budget: preset bias " + Percent(budget.preset_bias) + ", statistics " +
          Percent(budget.statistical) + " (2 sigma of the fit), model form " +
          Percent(budget.model_form) + "; every point to " + Percent(budget.point_target) +
          " (1 sigma), strain cap " + std::to_string(static_cast<int>(fidelity.max_strain)) + "\n";
-  std::snprintf(buf, sizeof buf, "  training: %zu I x %zu flows (%s) = %zu points; held out: %zu points\n",
+  std::snprintf(buf, sizeof buf,
+                "  training: %zu I x %zu flows (%s) = %zu points; held out: %zu points\n",
                 train.inertial_numbers.size(), train.flows.size(), FlowList(train.flows).c_str(),
                 train.Points(), held_out);
   out += buf;
   std::string names;
-  for (auto k : models) names += (names.empty() ? "" : ", ") + std::string(constitutive::to_string(k));
+  for (auto k : models)
+    names += (names.empty() ? "" : ", ") + std::string(constitutive::to_string(k));
   out += "  models: " + names + " (" + model_reason + ")\n";
   std::snprintf(buf, sizeof buf,
                 "  cost: %.3g particle-steps, %s CPU (%s %.3g particle-steps/s per run), %s wall\n",
-                particle_steps, sweep::FormatDuration(cpu_seconds).c_str(), throughput.source.c_str(),
-                throughput.particle_steps_per_second, sweep::FormatDuration(wall_seconds).c_str());
+                particle_steps, sweep::FormatDuration(cpu_seconds).c_str(),
+                throughput.source.c_str(), throughput.particle_steps_per_second,
+                sweep::FormatDuration(wall_seconds).c_str());
   out += buf;
   std::snprintf(buf, sizeof buf,
                 "  the full reference grid (%g points) at the same target: %.3g particle-steps, %s "

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "lode/constitutive/angle_label.hpp"
 #include "lode/sweep/cost.hpp"
 #include "lode/sweep/dataset.hpp"
 
@@ -95,8 +96,8 @@ std::string SweepState::Accept(const PointResult& f, bool* ok) {
   WriteSidecarAndDataset();
   char buf[256];
   if (*ok) {
-    std::snprintf(buf, sizeof buf, "done   %-40s mu=%.4f +- %.4f  theta_sigma=%.2f deg  (%s)",
-                  p.Describe().c_str(), row.mu, row.mu_stderr, row.lode_angle_stress_deg,
+    std::snprintf(buf, sizeof buf, "done   %-40s mu = %.4f ± %.4f, %s  (%s)", p.Describe().c_str(),
+                  row.mu, row.mu_stderr, AngleLabel("θ_σ", row.lode_angle_stress_deg).c_str(),
                   FormatDuration(f.wall_seconds).c_str());
     return buf;
   }
