@@ -4,9 +4,11 @@
 //   static void setup(CLI::App& parent);          // adds its subcommand(s) to `parent`
 //   LODE_REGISTER_COMMAND(setup, <order>);         // order: position in `lode --help`
 //
-// setup() creates the subcommand, its options and a callback. A callback reports a
-// usage problem by throwing lode::tools::UsageError (exit code 2, one line on stderr) and
-// a runtime failure by throwing any other std::exception (exit code 1, one line).
+// setup() creates the subcommand, its options and a callback, following the grammar of
+// docs/cli.md (input files checked with InputFile(), renamed flags kept with
+// AddDeprecatedAlias(), cli_grammar.hpp). A callback reports a usage problem by throwing
+// lode::tools::UsageError (exit code 2, one line on stderr ending with the subcommand's help)
+// and a runtime failure by throwing any other std::exception (exit code 1, one line).
 
 #include <CLI/CLI.hpp>
 
@@ -17,7 +19,7 @@
 
 namespace lode::tools {
 
-// Bad arguments: main() prints "lode: <message>" and exits with code 2.
+// Bad arguments: main() prints "lode: <message> (run 'lode SUBCOMMAND --help')", exits with 2.
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };

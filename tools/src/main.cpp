@@ -6,6 +6,7 @@
 #include <new>
 #include <string>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/constitutive/file_io.hpp"
 #include "lode/constitutive/version.hpp"
@@ -81,7 +82,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {
-      throw lode::tools::UsageError("a subcommand is required (see lode --help)");
+      throw lode::tools::UsageError("a subcommand is required");
     }
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
@@ -90,12 +91,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::string msg = e.what();
-    std::replace(msg.begin(), msg.end(), '\n', ' ');
-    std::fprintf(stderr, "lode: %s (see lode --help)\n", msg.c_str());
+    // Usage errors (docs/cli.md): exit code 2, one line that names the subcommand's help.
+    std::fprintf(stderr, "lode: %s%s\n", OneLine(e.what()).c_str(),
+                 lode::tools::HelpHint(app).c_str());
     return 2;
   } catch (const lode::tools::UsageError& e) {
-    std::fprintf(stderr, "lode: %s\n", OneLine(e.what()).c_str());
+    std::fprintf(stderr, "lode: %s%s\n", OneLine(e.what()).c_str(),
+                 lode::tools::HelpHint(app).c_str());
     return 2;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "lode: out of memory\n");
