@@ -65,7 +65,7 @@ ThroughputModel CalibrationRun(const SweepConfig& config, PointRunnerOptions run
 
 ThroughputModel ChooseThroughput(const SweepOptions& options, const SweepConfig& config,
                                  const SweepState& state, const PointRunnerOptions& runner) {
-  if (options.rate > 0) return {options.rate, "--rate", true};
+  if (options.rate > 0) return {options.rate, "--throughput", true};
   if (auto rates = state.MeasuredRates(); !rates.empty()) {
     return {Median(rates), "median of " + std::to_string(rates.size()) + " rows of " + options.out,
             true};
@@ -95,7 +95,7 @@ std::string DryRunTable(const std::vector<SweepPoint>& points, const SweepState&
   out += buf;
   std::snprintf(buf, sizeof buf, "# throughput %.3g particle-steps/s per run (%s%s)\n",
                 model.particle_steps_per_second, model.source.c_str(),
-                model.measured ? "" : "; NOT MEASURED: pass --calibrate or --rate");
+                model.measured ? "" : "; NOT MEASURED: pass --calibrate or --throughput");
   out += buf;
   std::snprintf(buf, sizeof buf, "%-5s %-30s %-13s %6s %8s %10s %10s %10s %9s %s\n", "#", "point",
                 "flow", "mu_s", "I", "eps_rate", "end_strain", "steps", "p-steps", "est_time");

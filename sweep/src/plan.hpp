@@ -16,8 +16,8 @@
 
 namespace lode::sweep {
 
-// --rate, else the median rate of the dataset's rows, else (calibrate) a short simple-shear run
-// at the sweep's N, P_T and dt, else an assumed rate flagged as not measured.
+// --throughput, else the median rate of the dataset's rows, else (calibrate) a short simple-shear
+// run at the sweep's N, P_T and dt, else an assumed rate flagged as not measured.
 ThroughputModel ChooseThroughput(const SweepOptions& options, const SweepConfig& config,
                                  const SweepState& state, const PointRunnerOptions& runner);
 

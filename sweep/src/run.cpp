@@ -233,7 +233,7 @@ bool SweepOptions::IsValid(std::string* error) const {
   if (jobs < 0) return bad("--jobs must be >= 1");
   if (shards < 1 || shard < 0 || shard >= shards) return bad("--shard must be i/n with 0 <= i < n");
   if (mpi && shards > 1) return bad("--mpi and --shard are alternatives: use one");
-  if (rate < 0) return bad("--rate must be > 0");
+  if (rate < 0) return bad("--throughput must be > 0");
   if (!(warn_point_hours > 0)) return bad("--warn-point-hours must be > 0");
   return true;
 }

@@ -35,7 +35,7 @@ foreach(_case txc shear)
            COMMAND "${LODE_CALCULIX_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/run_case.py"
                    --ccx "${LODE_CCX_EXECUTABLE}" --lode "$<TARGET_FILE:lode>"
                    --umat-lib "$<TARGET_FILE:lode_umat>"
-                   --model "${PROJECT_SOURCE_DIR}/tests/capi/model_ww.json"
-                   --case ${_case} --work "${CMAKE_CURRENT_BINARY_DIR}/${_case}")
+                   --model-file "${PROJECT_SOURCE_DIR}/tests/capi/model_ww.json"
+                   --case ${_case} --work-dir "${CMAKE_CURRENT_BINARY_DIR}/${_case}")
   set_tests_properties(calculix.${_case} PROPERTIES LABELS calculix SKIP_RETURN_CODE 77 TIMEOUT 600)
 endforeach()

@@ -140,9 +140,9 @@ def main():
     ap.add_argument("--ccx", required=True)
     ap.add_argument("--lode", required=True)
     ap.add_argument("--umat-lib", required=True)
-    ap.add_argument("--model", required=True)
+    ap.add_argument("--model-file", dest="model", required=True)
     ap.add_argument("--case", choices=["txc", "shear"], required=True)
-    ap.add_argument("--work", required=True)
+    ap.add_argument("--work-dir", dest="work", required=True)
     a = ap.parse_args()
 
     with open(a.ccx, "rb") as f:
@@ -180,7 +180,7 @@ def main():
         w.writerow(header)
         w.writerows(rows)
     out_csv = job + "_drive.csv"
-    subprocess.run([a.lode, "drive", "--model", a.model, "--path", path_csv, "--out", out_csv,
+    subprocess.run([a.lode, "drive", "--model-file", a.model, "--path", path_csv, "--out", out_csv,
                     "--pressure", repr(P0), "--bulk-modulus", repr(BULK)], check=True,
                    capture_output=True)
     with open(out_csv, newline="") as f:

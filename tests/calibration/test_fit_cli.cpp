@@ -76,7 +76,7 @@ TEST_F(FitCli, FitsWritesLoadableModelAndReports) {
       << "the dataset's command is recorded in the model's provenance";
   EXPECT_NE(m.provenance_json.find("lode fit"), std::string::npos);
   // `lode eval --model` loads the fitted file directly (TXC flow at I ~ 0.03).
-  const auto ev = Lode("eval --model " + model +
+  const auto ev = Lode("eval --model-file " + model +
                        " --strain-rate -0.0001,0.00005,0.00005,0,0,0 --pressure 1e-5");
   EXPECT_EQ(ev.status, 0) << ev.output;
   EXPECT_NE(ev.output.find("\"mu\""), std::string::npos) << ev.output;

@@ -53,7 +53,7 @@ def test_diagnostics_well_posedness_and_uncertainty_match_the_command_line(
     np.testing.assert_array_equal(cov["matrix"], np.array(text["parameter_covariance"]["matrix"]))
 
     # the 1-sigma of mu at the point `lode eval --uncertainty` evaluates
-    ev = json.loads(lode_cli("eval", "--model", str(out), "--strain-rate", "0,0,0,0.01,0,0",
+    ev = json.loads(lode_cli("eval", "--model-file", str(out), "--strain-rate", "0,0,0,0.01,0,0",
                              "--pressure", "1e-3", "--uncertainty").stdout)
     mu, sd = model.uncertainty(ev["inertial_number"], ev["lode_angle_stress"])
     assert mu == pytest.approx(ev["mu_rate_law"], rel=1e-14)

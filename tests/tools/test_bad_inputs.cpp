@@ -151,8 +151,8 @@ TEST_F(BadInputs, DriveOnAFullDiskLeavesNoTruncatedOutput) {
   for (int k = 0; k < 400; ++k) path += "0.01,0.1\n";
   const fs::path p = Write("path.csv", path);
   const fs::path out = dir_ / "out.csv";
-  const std::string args = "drive --model '" + kModelWW + "' --path '" + p.string() + "' --out '" +
-                           out.string() + "' --pressure 1";
+  const std::string args = "drive --model-file '" + kModelWW + "' --path '" + p.string() +
+                           "' --out '" + out.string() + "' --pressure 1";
   const auto ok = run_command(lode_command() + " " + args);
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   ASSERT_GT(fs::file_size(out), 8192u);
@@ -192,7 +192,7 @@ TEST_F(BadInputs, DeviceFilesAreRefusedAsInputs) {
   EXPECT_NE(r.err.find("/dev/zero: is not a regular file"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
   r = run_command("timeout 60 " + lode_command() +
-                  " eval --model /dev/zero --strain-rate 0,0,0,0.1,0,0 --pressure 1");
+                  " eval --model-file /dev/zero --strain-rate 0,0,0,0.1,0,0 --pressure 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("/dev/zero: is not a regular file"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
@@ -214,7 +214,7 @@ TEST_F(BadInputs, JsonNumberOutOfRangeNamesTheFile) {
   ASSERT_NE(at, std::string::npos);
   model.replace(at, 8, "\"mu_c\": 1e400, \"x\": ");
   const fs::path m = Write("model.json", model);
-  const auto r = run_command(lode_command() + " eval --model '" + m.string() +
+  const auto r = run_command(lode_command() + " eval --model-file '" + m.string() +
                              "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find(m.string() + ": "), std::string::npos) << r.err;
@@ -225,9 +225,8 @@ TEST_F(BadInputs, JsonNumberOutOfRangeNamesTheFile) {
 TEST_F(BadInputs, DirectoryAsSweepConfigIsNamedAsSuch) {
   const auto r = run_command(lode_command() + " sweep --config '" + dir_.string() + "' --out '" +
                              (dir_ / "d.csv").string() + "' --dry-run");
-  EXPECT_NE(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find(dir_.string() + ": is a directory, not a sweep config"), std::string::npos)
-      << r.err;
+  EXPECT_EQ(r.exit_code, 2) << r.err;  // a usage error, as a missing file (docs/cli.md)
+  EXPECT_NE(r.err.find(dir_.string() + ": is a directory"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
 }
 
@@ -236,8 +235,8 @@ TEST_F(BadInputs, HugeFieldsAreCutInMessages) {
   const std::string huge(10'000'000, 'q');
   // A drive path file with a huge non-number.
   const fs::path p = Write("path.csv", "dt,L12\n0.01," + huge + "\n");
-  auto r = run_command(lode_command() + " drive --model '" + kModelWW + "' --path '" + p.string() +
-                       "' --out '" + (dir_ / "o.csv").string() + "'");
+  auto r = run_command(lode_command() + " drive --model-file '" + kModelWW + "' --path '" +
+                       p.string() + "' --out '" + (dir_ / "o.csv").string() + "'");
   EXPECT_EQ(r.exit_code, 1);
   ExpectCleanMessage(r);
   // A model file with a huge envelope kind.
@@ -246,7 +245,7 @@ TEST_F(BadInputs, HugeFieldsAreCutInMessages) {
   ASSERT_NE(at, std::string::npos);
   model.replace(at, 4, "\"" + huge + "\"");
   const fs::path m = Write("model.json", model);
-  r = run_command(lode_command() + " eval --model '" + m.string() +
+  r = run_command(lode_command() + " eval --model-file '" + m.string() +
                   "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
   EXPECT_EQ(r.exit_code, 1);
   ExpectCleanMessage(r);
@@ -270,19 +269,18 @@ TEST_F(BadInputs, DirectoryAsDatasetIsNamedAsSuch) {
   const auto r =
       run_command(lode_command() + " fit --data '" + dir_.string() +
                   "' --allow-missing-sidecar --out '" + (dir_ / "m.json").string() + "'");
-  EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find(dir_.string() + ": is a directory, not a dataset file"), std::string::npos)
-      << r.err;
+  EXPECT_EQ(r.exit_code, 2) << r.err;  // a usage error, as a missing file (docs/cli.md)
+  EXPECT_NE(r.err.find(dir_.string() + ": is a directory"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
 }
 
 // Case 15: D = 4.9e-324 (a subnormal double) read as "not a number".
 TEST_F(BadInputs, SubnormalStrainRateIsANumber) {
-  const auto r = run_command(lode_command() + " eval --model '" + kModelWW +
+  const auto r = run_command(lode_command() + " eval --model-file '" + kModelWW +
                              "' --strain-rate 0,0,0,4.9e-324,0,0 --pressure 1");
   EXPECT_EQ(r.err.find("not a number"), std::string::npos) << r.err;
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  const auto over = run_command(lode_command() + " eval --model '" + kModelWW +
+  const auto over = run_command(lode_command() + " eval --model-file '" + kModelWW +
                                 "' --strain-rate 0,0,0,1e400,0,0 --pressure 1");
   EXPECT_EQ(over.exit_code, 2);
   EXPECT_NE(over.err.find("--strain-rate: '1e400' is out of the range of a double"),
@@ -301,7 +299,7 @@ TEST_F(BadInputs, WillamWarnkePsiOutsideItsRangeIsRefused) {
   const auto end = model.find_first_of(",}", at);
   model.replace(at, end - at, "\"mu_c\": 5.4");
   const fs::path m = Write("model.json", model);
-  const auto r = run_command(lode_command() + " eval --model '" + m.string() +
+  const auto r = run_command(lode_command() + " eval --model-file '" + m.string() +
                              "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find(m.string()), std::string::npos) << r.err;
@@ -374,7 +372,7 @@ TEST_F(BadInputs, FailedPlotAndReportLeaveNoEmptyFolders) {
   EXPECT_NE(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "new")) << r.err;
   const fs::path rep = dir_ / "report";
-  r = run_command(lode_command() + " report --data '" + kDataset + "' --out '" + rep.string() +
+  r = run_command(lode_command() + " report --data '" + kDataset + "' --out-dir '" + rep.string() +
                   "' --python /nonexistent/python3");
   EXPECT_NE(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(rep)) << r.err;
@@ -392,7 +390,8 @@ TEST_F(BadInputs, SweepConfigWithAnInertialNumberOutOfRangeIsRefusedAtLoad) {
   const auto r = run_command(lode_command() + " sweep --config '" + c.string() + "' --out '" +
                              (dir_ / "d.csv").string() + "' --dry-run");
   EXPECT_NE(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find(c.string() + ": mu_s=0.1 I=1e+300 txc seed=1: --inertial-number must lie in (0, 10]"),
+  EXPECT_NE(r.err.find(c.string() +
+                       ": mu_s=0.1 I=1e+300 txc seed=1: --inertial-number must lie in (0, 10]"),
             std::string::npos)
       << r.err;
   ExpectCleanMessage(r);
@@ -411,8 +410,7 @@ TEST_F(BadInputs, SweepOverrideThatIsNoDemRunOptionIsRefusedAtLoad) {
   const auto r = run_command(lode_command() + " sweep --config '" + c.string() + "' --out '" +
                              (dir_ / "d.csv").string() + "' --dry-run");
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find(c.string() + ": unknown override \"partcles\""), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find(c.string() + ": unknown override \"partcles\""), std::string::npos) << r.err;
   ExpectCleanMessage(r);
   // A real option passes.
   const fs::path ok = Write("ok.json",
@@ -420,7 +418,7 @@ TEST_F(BadInputs, SweepOverrideThatIsNoDemRunOptionIsRefusedAtLoad) {
                             "\"fidelity\": \"smoke\", \"overrides\": {\"particles\": 100, "
                             "\"contact-velocity\": \"full\"}}");
   const auto g = run_command(lode_command() + " sweep --config '" + ok.string() + "' --out '" +
-                             (dir_ / "d.csv").string() + "' --dry-run --rate 1e6");
+                             (dir_ / "d.csv").string() + "' --dry-run --throughput 1e6");
   EXPECT_EQ(g.exit_code, 0) << g.err;
 }
 
@@ -430,7 +428,7 @@ TEST_F(BadInputs, SweepWarnsAboutPointsAboveTheCostLimit) {
                            "{\"mu_s\": 0.1, \"inertial_number\": [1e-9, 0.1], \"flows\": "
                            "[\"txc\"], \"fidelity\": \"smoke\"}");
   const std::string base = lode_command() + " sweep --config '" + c.string() + "' --out '" +
-                           (dir_ / "d.csv").string() + "' --dry-run --rate 1e6";
+                           (dir_ / "d.csv").string() + "' --dry-run --throughput 1e6";
   const auto r = run_command(base);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: point"), std::string::npos) << r.err;

@@ -29,7 +29,7 @@ const std::string kExample = std::string(LODE_SOURCE_DIR) + "/docs/examples/mode
 
 TEST(CliEnvelope, PrintsCsvMatchingTheLibrary) {
   for (const char* model : {"dp", "mc", "ww", "mn", "ld"}) {
-    const auto r = run_command(lode_command() + " envelope --model " + model +
+    const auto r = run_command(lode_command() + " envelope --envelope " + model +
                                " --mu-txc 0.6 --psi 0.75 --theta-deg=-30,-12.5,0,30");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::istringstream in(r.out);
@@ -51,10 +51,10 @@ TEST(CliEnvelope, PrintsCsvMatchingTheLibrary) {
 
 TEST(CliEnvelope, BadArgumentsExitTwoWithOneLine) {
   for (const std::string args :
-       {"--model vm --mu-txc 0.5 --theta-deg=0", "--model ww --mu-txc 0.5 --theta-deg=0",
-        "--model ww --mu-txc 0.5 --psi 0.3 --theta-deg=0", "--model mn --mu-txc 1.8 --theta-deg=0",
-        "--model mn --mu-txc 0.5 --theta-deg=0,x", "--model mn --mu-txc 0.5 --theta-deg=31",
-        "--model mn --theta-deg=0"}) {
+       {"--envelope vm --mu-txc 0.5 --theta-deg=0", "--envelope ww --mu-txc 0.5 --theta-deg=0",
+        "--envelope ww --mu-txc 0.5 --psi 0.3 --theta-deg=0",
+        "--envelope mn --mu-txc 1.8 --theta-deg=0", "--envelope mn --mu-txc 0.5 --theta-deg=0,x",
+        "--envelope mn --mu-txc 0.5 --theta-deg=31", "--envelope mn --theta-deg=0"}) {
     const auto r = run_command(lode_command() + " envelope " + args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
@@ -64,7 +64,7 @@ TEST(CliEnvelope, BadArgumentsExitTwoWithOneLine) {
 
 TEST(CliEval, JsonMatchesTheLibrary) {
   const auto r =
-      run_command(lode_command() + " eval --model " + kExample +
+      run_command(lode_command() + " eval --model-file " + kExample +
                   " --strain-rate 0.002,-0.001,-0.001,0.0005,0,0 --pressure 0.5 --tangent");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -88,8 +88,9 @@ TEST(CliEval, JsonMatchesTheLibrary) {
   EXPECT_TRUE(j.contains("version"));
   EXPECT_TRUE(j.contains("conventions"));
   // the 9-component form gives the same stress; no tangent unless asked
-  const auto r9 = run_command(lode_command() + " eval --model " + kExample +
-                              " --rate 0.002,0.001,0,0,-0.001,0,0,0,-0.001 --pressure 0.5");
+  const auto r9 =
+      run_command(lode_command() + " eval --model-file " + kExample +
+                  " --velocity-gradient 0.002,0.001,0,0,-0.001,0,0,0,-0.001 --pressure 0.5");
   ASSERT_EQ(r9.exit_code, 0) << r9.err;
   const auto j9 = nlohmann::json::parse(r9.out);
   for (int i = 0; i < 9; ++i)
@@ -101,7 +102,7 @@ TEST(CliEval, ModelWithALodeMapGivesTheMappedStressLodeAngle) {
   // tests/capi/model_ww_mapped.json: x_sigma = x_D + (1 - x_D^2)((-0.55 - 0.034 ln(I/0.0173))
   // - 0.28 x_D); at pure shear (x_D = 0) theta_sigma = asin(-0.55 - 0.034 ln(I/0.0173))/3.
   const std::string model = std::string(LODE_SOURCE_DIR) + "/tests/capi/model_ww_mapped.json";
-  const auto r = run_command(lode_command() + " eval --model " + model +
+  const auto r = run_command(lode_command() + " eval --model-file " + model +
                              " --strain-rate 0.01,0,-0.01,0,0,0 --pressure 1 --tangent");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -124,14 +125,14 @@ TEST(CliEval, BadArgumentsExitTwoWithOneLine) {
   for (const std::string args :
        {"--strain-rate 1,2,3 --pressure 1", "--strain-rate 1,2,3,0,0,0 --pressure -1",
         "--strain-rate 1,2,3,0,0,a --pressure 1", "--pressure 1",
-        "--strain-rate 1,2,3,0,0,0 --rate 1,0,0,0,1,0,0,0,1 --pressure 1",
+        "--strain-rate 1,2,3,0,0,0 --velocity-gradient 1,0,0,0,1,0,0,0,1 --pressure 1",
         "--strain-rate 1,2,3,0,0,0 --pressure nan"}) {
-    const auto r = run_command(lode_command() + " eval --model " + kExample + " " + args);
+    const auto r = run_command(lode_command() + " eval --model-file " + kExample + " " + args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
   }
   const auto missing = run_command(
-      lode_command() + " eval --model /no/such.json --strain-rate 1,2,3,0,0,0 --pressure 1");
+      lode_command() + " eval --model-file /no/such.json --strain-rate 1,2,3,0,0,0 --pressure 1");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_EQ(count_lines(missing.err), 1) << missing.err;
 }

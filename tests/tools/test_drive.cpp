@@ -77,8 +77,8 @@ class DriveTest : public ::testing::Test {
   lode::testing::CommandResult drive(const std::string& model, const fs::path& path,
                                      const std::string& extra = "") {
     out_ = dir_ / "out.csv";
-    return run_command(lode_command() + " drive --model '" + model + "' --path '" + path.string() +
-                       "' --out '" + out_.string() + "' " + extra);
+    return run_command(lode_command() + " drive --model-file '" + model + "' --path '" +
+                       path.string() + "' --out '" + out_.string() + "' " + extra);
   }
   fs::path dir_, out_;
 };
@@ -221,11 +221,11 @@ TEST_F(DriveTest, BadInputGivesClearErrors) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("column 2"), std::string::npos) << r.err;
   r = drive("/nonexistent/model.json", write("p5.csv", "dt,L11\n0.01,0.1\n"));
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);  // a missing input file is a usage error (docs/cli.md)
   EXPECT_NE(r.err.find("/nonexistent/model.json"), std::string::npos) << r.err;
   r = drive(kModelWW, write("p6.csv", "dt,L11\n0.01,0.1\n"), "--pressure -1");
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  r = run_command(lode_command() + " drive --model '" + kModelWW + "'");
+  r = run_command(lode_command() + " drive --model-file '" + kModelWW + "'");
   EXPECT_EQ(r.exit_code, 2) << r.err;
 }
 

@@ -50,7 +50,7 @@ const PngRun& png_run() {
     r.dir = fresh_dir("plot_png");
     const auto csv = make_dataset(r.dir);
     r.out = r.dir / "fig";
-    r.result = run_command(lode_command() + " plot --data " + quoted(csv) + " --model " +
+    r.result = run_command(lode_command() + " plot --data " + quoted(csv) + " --model-file " +
                            quoted(r.dir / "model.json") + " --out-dir " + quoted(r.out));
     return r;
   }();
@@ -172,12 +172,14 @@ TEST(Plot, BadFormatIsAUsageError) {
   EXPECT_NE(r.err.find("--format"), std::string::npos) << r.err;
 }
 
-TEST(Plot, MissingDatasetIsARuntimeError) {
+TEST(Plot, MissingDatasetIsAUsageError) {
   const auto dir = fresh_dir("plot_missing");
   const auto r = run_command(lode_command() + " plot --data " + quoted(dir / "none.csv") +
                              " --out-dir " + quoted(dir / "fig"));
-  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("none.csv"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("run 'lode plot --help'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "fig"));
 }
 
 TEST(Plot, MissingMatplotlibSaysHowToInstall) {

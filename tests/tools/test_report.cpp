@@ -74,8 +74,8 @@ Tokens tokenize(const std::string& s) {
 TEST(Report, TablesMatchGolden) {
   const auto dir = fresh_dir("report_golden");
   const auto csv = make_dataset(dir);
-  const auto r = run_command(lode_command() + " report --data " + quoted(csv) + " --model " +
-                             quoted(dir / "model.json") + " --out " + quoted(dir / "report") +
+  const auto r = run_command(lode_command() + " report --data " + quoted(csv) + " --model-file " +
+                             quoted(dir / "model.json") + " --out-dir " + quoted(dir / "report") +
                              " --no-figures");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string tables = tables_of(read_text_file(dir / "report" / "README.md"));
@@ -106,8 +106,8 @@ TEST(Report, HasProvenanceConventionsAndFigures) {
   if (!lode::testing::matplotlib_available()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
   const auto dir = fresh_dir("report_full");
   const auto csv = make_dataset(dir);
-  const auto r = run_command(lode_command() + " report --data " + quoted(csv) + " --model " +
-                             quoted(dir / "model.json") + " --out " + quoted(dir / "report"));
+  const auto r = run_command(lode_command() + " report --data " + quoted(csv) + " --model-file " +
+                             quoted(dir / "model.json") + " --out-dir " + quoted(dir / "report"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string md = read_text_file(dir / "report" / "README.md");
   EXPECT_NE(md.find("lode synthetic-dataset"), std::string::npos);  // the sidecar's command
@@ -126,13 +126,14 @@ TEST(Report, HasProvenanceConventionsAndFigures) {
   }
 }
 
-TEST(Report, MissingModelFileIsARuntimeError) {
+TEST(Report, MissingModelFileIsAUsageError) {
   const auto dir = fresh_dir("report_nomodel");
   const auto csv = make_dataset(dir);
-  const auto r = run_command(lode_command() + " report --data " + quoted(csv) + " --model " +
-                             quoted(dir / "absent.json") + " --out " + quoted(dir / "report") +
+  const auto r = run_command(lode_command() + " report --data " + quoted(csv) + " --model-file " +
+                             quoted(dir / "absent.json") + " --out-dir " + quoted(dir / "report") +
                              " --no-figures");
-  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "report"));
   EXPECT_NE(r.err.find("absent.json"), std::string::npos) << r.err;
 }
 

@@ -270,8 +270,9 @@ TEST(Sweep, DryRunPrintsEveryPointWithItsCostAndTheTotal) {
       write_config(dir, std::string(R"({"mu_s": [0, 0.3], "inertial_number": [0.01, 0.1],
     "flows": {"theta_deg": [-30, 0, 30], "simple_shear": true}, "fidelity": "quick", )") +
                             kPinnedOverrides + "}");
-  const auto r = run_command(lode_command() + " sweep --dry-run --rate 1e6 --jobs 2 --config '" +
-                             cfg.string() + "'");
+  const auto r =
+      run_command(lode_command() + " sweep --dry-run --throughput 1e6 --jobs 2 --config '" +
+                  cfg.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // 2 mu_s x 2 I x 4 flows.
   EXPECT_EQ(count_lines_with(r.out, "mu0"), 16) << r.out;

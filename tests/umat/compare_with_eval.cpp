@@ -64,8 +64,8 @@ int main(int argc, char** argv) {
     }
     std::string rate;
     for (int k = 0; k < 9; ++k) rate += (k ? "," : "") + f[4 + k];
-    const std::string cmd = std::string("'") + argv[2] + "' eval --model " + quote(argv[3]) +
-                            " --rate " + quote(rate) + " --pressure " + f[13];
+    const std::string cmd = std::string("'") + argv[2] + "' eval --model-file " + quote(argv[3]) +
+                            " --velocity-gradient " + quote(rate) + " --pressure " + f[13];
     const lode::testing::CommandResult r = lode::testing::run_command(cmd);
     if (r.exit_code != 0) {
       std::fprintf(stderr, "FAIL `%s` exited %d: %s\n", cmd.c_str(), r.exit_code, r.err.c_str());

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/scene/calibrate.hpp"
 
@@ -19,13 +20,20 @@ void setup(CLI::App& parent) {
       "calibrate",
       "Calibrate a model for a scene: plan, run the DEM points, fit, check on held-out points, "
       "add points until the tolerance is met; resumable (docs/scenes.md)");
-  cmd->add_option("--scene", *scene, "Scene file (JSON), see docs/scenes.md")->required();
+  cmd->add_option("--scene", *scene, "Scene file (JSON), see docs/scenes.md")
+      ->required()
+      ->check(lode::tools::InputFile());
   cmd->add_option("--out", o->out, "Model file to write (report: OUT.md)")->required();
-  cmd->add_option("--work", o->work, "Work folder (default OUT.work): plan, sweep configs, datasets");
+  auto* work_dir = cmd->add_option("--work-dir", o->work,
+                                   "Work folder (default OUT.work): plan, sweep configs, datasets");
+  lode::tools::AddDeprecatedAlias(cmd, work_dir, "--work");
   cmd->add_option("--jobs", o->jobs, "DEM points at a time (default: cores)");
-  cmd->add_option("--max-passes", o->max_passes, "Passes of the adaptive loop")->capture_default_str();
-  cmd->add_option("--rate", o->plan.particle_steps_per_second,
-                  "Particle-steps/s of one run for the cost (default: an assumed 8e6)");
+  cmd->add_option("--max-passes", o->max_passes, "Passes of the adaptive loop")
+      ->capture_default_str();
+  auto* throughput =
+      cmd->add_option("--throughput", o->plan.particle_steps_per_second,
+                      "Particle-steps/s of one run for the cost (default: an assumed 8e6)");
+  lode::tools::AddDeprecatedAlias(cmd, throughput, "--rate");
   cmd->add_flag("--in-process", *in_process, "Run the DEM points in this process (threads)");
   cmd->callback([scene, o, in_process]() {
     o->mode = *in_process ? lode::sweep::RunMode::kInProcess : lode::sweep::RunMode::kChildProcess;

@@ -10,6 +10,7 @@
 // temp/deform under remap v, plain temp under remap x) and virial only (= `pressure NULL
 // virial`), with block-averaged standard errors (BlockAverager, dem_methods.md §4: blocks
 // equal in steps, i.e. in strain). Signs (docs/conventions.md §2): sigma = -Pi, sigma_xy = -pxy.
+#include "cli_grammar.hpp"
 #include "command.hpp"
 
 #include "lode/constitutive/file_io.hpp"
@@ -276,7 +277,7 @@ void Setup(CLI::App& parent) {
       "bench", "Fixed-work timing: constant-volume simple shear from a LAMMPS data file");
   cmd->add_option("--lammps-data", args->data, "LAMMPS data file (atom style sphere)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(lode::tools::InputFile());
   cmd->add_option("--steps", args->steps, "timed steps")->capture_default_str();
   cmd->add_option("--warmup", args->warmup, "untimed steps before timing")->capture_default_str();
   cmd->add_option("--shear-rate", args->shear_rate, "shear rate (1/tau)")->capture_default_str();

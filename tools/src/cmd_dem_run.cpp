@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/constitutive/file_io.hpp"
 #include "lode/constitutive/flow_type.hpp"
@@ -273,7 +274,8 @@ void Setup(CLI::App& parent) {
   run->add_option("--options", c->options_file,
                   "every run option from this RunOptions JSON file (dem/run_options_json.hpp) "
                   "instead of the options below; only --out, --keep-checkpoint and --quiet go "
-                  "with it");
+                  "with it")
+      ->check(InputFile());
   run->add_option("--inertial-number", c->inertial_number,
                   "target inertial number I (required without --options)");
   run->add_option("--mu-s", c->mu_s, "sliding friction coefficient (required without --options)");
@@ -299,7 +301,8 @@ void Setup(CLI::App& parent) {
   run->add_option("--max-strain", c->max_strain,
                   "override: strain cap eps_S of a run with target errors");
   run->add_option("--from-state", c->from_state,
-                  "continue from the final state of another run (file of --write-state)");
+                  "continue from the final state of another run (file of --write-state)")
+      ->check(InputFile());
   run->add_option("--write-state", c->write_state, "write the final state here for a continuation");
   run->add_option("--seed", c->seed, "random seed of the initial state")->capture_default_str();
   run->add_option("--threads", c->threads, "OpenMP threads")->capture_default_str();

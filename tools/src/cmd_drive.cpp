@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/constitutive/material_point_driver.hpp"
 
@@ -36,11 +37,15 @@ void Setup(CLI::App& parent) {
       "Drive one material point through a history (PATH.csv) in which each component's rate "
       "or stress is imposed, and report stress, I, theta, mu, tangent condition and "
       "extreme-state flags per step (formats: docs/linking.md)");
-  cmd->add_option("--model", o->model_path, "model JSON file (lode.model)")->required();
+  auto* model_file = cmd->add_option("--model-file", o->model_path, "model JSON file (lode.model)")
+                         ->required()
+                         ->check(InputFile());
+  AddDeprecatedAlias(cmd, model_file, "--model");
   cmd->add_option("--path", o->path_csv,
                   "PATH.csv: columns dt, L11..L33 or de11..de23, T11..T23 (imposed stresses), "
                   "optional steps and P")
-      ->required();
+      ->required()
+      ->check(InputFile());
   cmd->add_option("--out", o->out_csv, "output CSV (a .json sidecar is written beside it)")
       ->required();
   cmd->add_option("--pressure", o->pressure, "initial pressure P > 0 (model units)")

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/constitutive/envelope.hpp"
 #include "number_list.hpp"
@@ -17,7 +18,7 @@ namespace {
 namespace lc = lode::constitutive;
 
 struct EnvelopeArgs {
-  std::string model;
+  std::string envelope;
   double mu_txc = 0.0;
   double psi = std::nan("");
   std::string theta_list;
@@ -36,12 +37,12 @@ std::vector<double> parse_degrees(const std::string& list) {
 void run(const EnvelopeArgs& a) {
   lc::EnvelopeKind kind;
   try {
-    kind = lc::envelope_kind_from_string(a.model);
+    kind = lc::envelope_kind_from_string(a.envelope);
   } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--model: ") + e.what());
+    throw UsageError(std::string("--envelope: ") + e.what());
   }
   if (kind == lc::EnvelopeKind::ww && std::isnan(a.psi)) {
-    throw UsageError("--psi is required for --model ww");
+    throw UsageError("--psi is required for --envelope ww");
   }
   const std::vector<double> thetas = parse_degrees(a.theta_list);
   lc::Envelope env = lc::Envelope::DruckerPrager(1.0);
@@ -60,7 +61,10 @@ void setup(CLI::App& parent) {
       "envelope",
       "Print mu(theta) of one stress-envelope model as CSV theta_deg,mu (theta = -30 is TXC, "
       "+30 TXE; MC/MN/LD fitted through phi from mu_TXC, WW from mu_TXC and Psi)");
-  cmd->add_option("--model", args->model, "Envelope model: dp, mc, ww, mn or ld")->required();
+  auto* envelope =
+      cmd->add_option("--envelope", args->envelope, "Envelope model: dp, mc, ww, mn or ld")
+          ->required();
+  AddDeprecatedAlias(cmd, envelope, "--model");
   cmd->add_option("--mu-txc", args->mu_txc, "Stress ratio at triaxial compression, mu_TXC")
       ->required();
   cmd->add_option("--psi", args->psi,

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/constitutive/model_file.hpp"
 #include "lode/constitutive/tensorial.hpp"
@@ -23,8 +24,8 @@ namespace lc = lode::constitutive;
 
 struct EvalArgs {
   std::string model_path;
-  std::string strain_rate;  // Dxx,Dyy,Dzz,Dxy,Dxz,Dyz
-  std::string rate;         // 9 components row-major (D or a velocity gradient L)
+  std::string strain_rate;        // Dxx,Dyy,Dzz,Dxy,Dxz,Dyz
+  std::string velocity_gradient;  // 9 components row-major (D or a velocity gradient L)
   double pressure = std::nan("");
   bool tangent = false;
   bool uncertainty = false;
@@ -41,18 +42,20 @@ std::vector<double> parse_numbers(const std::string& flag, const std::string& li
 }
 
 void run(const EvalArgs& a) {
-  if (a.strain_rate.empty() == a.rate.empty()) {
-    throw UsageError("give exactly one of --strain-rate (6 components) and --rate (9 components)");
+  if (a.strain_rate.empty() == a.velocity_gradient.empty()) {
+    throw UsageError(
+        "give exactly one of --strain-rate (6 components) and --velocity-gradient (9 components)");
   }
   lc::Mat3 D;
   if (!a.strain_rate.empty()) {
     const auto v = parse_numbers("--strain-rate", a.strain_rate, 6);
     D << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
   } else {
-    const auto v = parse_numbers("--rate", a.rate, 9);
+    const auto v = parse_numbers("--velocity-gradient", a.velocity_gradient, 9);
     D << v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8];
   }
-  if (!D.allFinite()) throw UsageError("--strain-rate/--rate: components must be finite");
+  if (!D.allFinite())
+    throw UsageError("--strain-rate/--velocity-gradient: components must be finite");
   if (!std::isfinite(a.pressure)) throw UsageError("--pressure: must be a finite number");
   if (a.pressure < 0.0) throw UsageError("--pressure: must be >= 0 (compression positive)");
 
@@ -75,13 +78,13 @@ void run(const EvalArgs& a) {
   j["command"] = invocation();
   j["version"] = std::string(lode::version());
   j["conventions"] = std::string(lode::conventions());
-  j["model"] = a.model_path;
-  j["strain_rate"] = flat(0.5 * (D + D.transpose()));
+  j["model_file"] = a.model_path;
+  j["strain_rate_tensor"] = flat(0.5 * (D + D.transpose()));
   j["pressure"] = a.pressure;
   j["status"] = std::string(lc::to_string(r.status));
   j["stress"] = flat(r.stress);
   j["inertial_number"] = r.inertial_number;
-  j["shear_rate"] = r.shear_rate;
+  j["strain_rate_magnitude"] = r.shear_rate;  // ε̇_S = sqrt(J2(dev D)), docs/conventions.md
   j["lode_angle_rate"] = r.lode_angle_rate;
   j["lode_angle_rate_deg"] = r.lode_angle_rate * deg;
   j["lode_angle_stress"] = r.lode_angle_stress;
@@ -112,6 +115,13 @@ void run(const EvalArgs& a) {
         "it";
     j["tangent_mandel"] = std::vector<double>(M.data(), M.data() + 36);
   }
+  // The keys of the previous release, for one release (docs/cli.md "Deprecated spellings").
+  j["model"] = a.model_path;
+  j["strain_rate"] = j["strain_rate_tensor"];
+  j["shear_rate"] = r.shear_rate;
+  j["deprecated_keys"] = {{"model", "model_file"},
+                          {"strain_rate", "strain_rate_tensor"},
+                          {"shear_rate", "strain_rate_magnitude"}};
   std::printf("%s\n", j.dump(2).c_str());
 }
 
@@ -121,15 +131,19 @@ void setup(CLI::App& parent) {
       "eval",
       "Evaluate a model file's tensorial law T(D, P) at one point; JSON on stdout with stress "
       "(9, row-major, tension positive), inertial_number, Lode angles, mu and the tangent");
-  cmd->add_option("--model", args->model_path, "Model file (JSON, schema lode.model)")
-      ->required()
-      ->check(CLI::ExistingFile);
+  auto* model_file =
+      cmd->add_option("--model-file", args->model_path, "Model file (JSON, schema lode.model)")
+          ->required()
+          ->check(InputFile());
+  AddDeprecatedAlias(cmd, model_file, "--model");
   cmd->add_option("--strain-rate", args->strain_rate,
                   "Strain rate D (extension positive) as Dxx,Dyy,Dzz,Dxy,Dxz,Dyz (tensor "
                   "components, not engineering shear)");
-  cmd->add_option("--rate", args->rate,
-                  "Alternative: 9 components D11,D12,D13,D21,...,D33 row-major (a velocity "
-                  "gradient L may be given; only its symmetric part is used)");
+  auto* velocity_gradient = cmd->add_option(
+      "--velocity-gradient", args->velocity_gradient,
+      "Alternative: 9 components L11,L12,L13,L21,...,L33 row-major of a velocity gradient L "
+      "(or of D); only its symmetric part D = sym L is used");
+  AddDeprecatedAlias(cmd, velocity_gradient, "--rate");
   cmd->add_option("--pressure", args->pressure, "Pressure P >= 0 (compression positive)")
       ->required();
   cmd->add_flag("--tangent", args->tangent,

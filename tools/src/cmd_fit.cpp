@@ -1,14 +1,16 @@
 // `lode fit`: calibrate the rate law and the five envelope models against a dataset, print the
-// brief report table, write the model file (constitutive library format, `lode eval --model`
+// brief report table, write the model file (constitutive library format, `lode eval --model-file`
 // reads it) and optionally the full report (Markdown) and a JSON report.
 //
 // Which model goes into --out: with --tolerance, the cheapest model that meets it over the
 // scene's (I, θ_σ) range (refitted on the runs in that range, least squares); if none meets it,
 // the most accurate one, with a warning on stderr. Without --tolerance, the best-ranked surface.
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/calibration/dataset.hpp"
 #include "lode/calibration/fit.hpp"
@@ -123,7 +125,11 @@ void RunFit(const FitCliOptions& c) {
     if (data.rows.empty()) throw UsageError("--mu-s: no runs with that mu_s in " + c.data);
   } else if (mus.size() > 1) {
     std::string list;
-    for (double m : mus) list += (list.empty() ? "" : ", ") + std::to_string(m);
+    for (double m : mus) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%g", m);
+      list += (list.empty() ? "" : ", ") + std::string(buf);
+    }
     throw UsageError(c.data + " holds several mu_s (" + list + "): choose one with --mu-s");
   }
   cal::FitReport rep = cal::Fit(data, o);
@@ -184,7 +190,9 @@ void Setup(CLI::App& parent) {
       "fit",
       "Calibrate the rate law and the DP, MC, WW, MN, LD envelope models against a dataset; "
       "print the report table and write a model file");
-  cmd->add_option("--data", opts->data, "dataset CSV (with its .json sidecar)")->required();
+  cmd->add_option("--data", opts->data, "dataset CSV (with its .json sidecar)")
+      ->required()
+      ->check(lode::tools::InputFile());
   cmd->add_option("--models", opts->models, "comma-separated models to fit (dp,mc,ww,mn,ld)")
       ->capture_default_str();
   cmd->add_option("--protocol", opts->protocol,

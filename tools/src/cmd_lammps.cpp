@@ -8,8 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/calibration/dataset.hpp"
+#include "lode/constitutive/angle_label.hpp"
 #include "lode/constitutive/file_io.hpp"
 #include "lode/constitutive/flow_type.hpp"
 #include "lode/sweep/lammps.hpp"
@@ -55,7 +57,8 @@ void setup(CLI::App& parent) {
   ex->add_option("--inertial-number", a->inertial_number, "Target inertial number I")->required();
   ex->add_option("--mu-s", a->mu_s, "Sliding friction mu_s")->required();
   ex->add_option("--seed", a->seed, "Random seed");
-  ex->add_option("--fidelity", a->fidelity, "Fidelity preset (smoke, quick, standard, paper, targeted, reference)");
+  ex->add_option("--fidelity", a->fidelity,
+                 "Fidelity preset (smoke, quick, standard, paper, targeted, reference)");
   for (const char* k :
        {"particles", "target-pressure", "dt", "equilibration-strain", "equilibration-time",
         "window-start", "window-end", "blocks", "sample-interval"}) {
@@ -63,7 +66,8 @@ void setup(CLI::App& parent) {
                    std::string("Override the preset's ") + k);
   }
   ex->add_option("--lammps-data", a->options.lammps_data,
-                 "Start from this LAMMPS data file (atom style sphere) instead of a lattice");
+                 "Start from this LAMMPS data file (atom style sphere) instead of a lattice")
+      ->check(lode::tools::InputFile());
   ex->add_option("--phi", a->options.volume_fraction,
                  "Volume fraction of a (constant-volume) irrotational flow (default 0.60)");
   ex->add_option("--setup-steps", a->options.setup_steps,
@@ -117,7 +121,7 @@ void setup(CLI::App& parent) {
   auto append = std::make_shared<bool>(false);
   auto* im = lammps->add_subcommand("import",
                                     "Read logs of exported decks into a dataset (one row per log)");
-  im->add_option("logs", *logs, "LAMMPS log files")->required();
+  im->add_option("logs", *logs, "LAMMPS log files")->required()->check(lode::tools::InputFile());
   im->add_option("--out", *dataset, "Dataset CSV to write")->required();
   im->add_flag("--append", *append,
                "Add to an existing dataset (rows of the same point are replaced)");
@@ -130,10 +134,9 @@ void setup(CLI::App& parent) {
     }
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const auto& row = rows[k];
-      std::fprintf(stderr,
-                   "lode lammps import: %s: %s mu=%.4f +- %.4f P=%.4g theta_sigma=%.2f deg\n",
+      std::fprintf(stderr, "lode lammps import: %s: %s mu = %.4f ± %.4f, P = %.4g, %s\n",
                    (*logs)[k].c_str(), row.point_id.c_str(), row.mu, row.mu_stderr, row.pressure,
-                   row.lode_angle_stress_deg);
+                   lode::AngleLabel("θ_σ", row.lode_angle_stress_deg).c_str());
     }
   });
 }

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/scene/plan.hpp"
 
@@ -23,13 +24,17 @@ void setup(CLI::App& parent) {
       "plan",
       "Plan the DEM points, per-point error targets and model family a scene needs, with the "
       "predicted CPU cost; write the sweep configs (docs/scenes.md)");
-  cmd->add_option("--scene", c->scene, "Scene file (JSON), see docs/scenes.md")->required();
+  cmd->add_option("--scene", c->scene, "Scene file (JSON), see docs/scenes.md")
+      ->required()
+      ->check(lode::tools::InputFile());
   cmd->add_option("--out", c->out,
                   "Training sweep config to write; held-out grids and the plan go beside it "
                   "(STEM.validate-K.json, STEM.plan.json)")
       ->required();
-  cmd->add_option("--rate", c->options.particle_steps_per_second,
-                  "Particle-steps/s of one run for the cost (default: an assumed 8e6)");
+  auto* throughput =
+      cmd->add_option("--throughput", c->options.particle_steps_per_second,
+                      "Particle-steps/s of one run for the cost (default: an assumed 8e6)");
+  lode::tools::AddDeprecatedAlias(cmd, throughput, "--rate");
   cmd->add_option("--jobs", c->options.jobs, "Runs at a time, for the wall-time estimate")
       ->capture_default_str();
   cmd->callback([c]() {

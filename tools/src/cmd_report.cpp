@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "figures_report.hpp"
 #include "lode/constitutive/file_io.hpp"
@@ -25,7 +26,9 @@ void setup(CLI::App& parent) {
       "Write a Markdown report (REPORT_DIR/README.md, figures in REPORT_DIR/figures/): fit "
       "tables, Psi(I), the five figures, conventions and the dataset's provenance");
   lode::tools::AddFigureCliOptions(cmd, opts, protocol, model_mu_s);
-  cmd->add_option("--out", *out_dir, "Report folder (created)")->required();
+  auto* out_dir_option =
+      cmd->add_option("--out-dir", *out_dir, "Report folder (created)")->required();
+  lode::tools::AddDeprecatedAlias(cmd, out_dir_option, "--out");
   cmd->add_flag("--no-figures", *no_figures, "Tables only (no matplotlib needed)");
   cmd->callback([opts, out_dir, protocol, model_mu_s, no_figures]() {
     lode::tools::FinishFigureCliOptions(*opts, *protocol, *model_mu_s);

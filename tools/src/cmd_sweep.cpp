@@ -7,12 +7,15 @@
 #include <string>
 #include <vector>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/sweep/merge.hpp"
 #include "lode/sweep/run.hpp"
 
 namespace {
 
+using lode::tools::AddDeprecatedAlias;
+using lode::tools::InputFile;
 using lode::tools::UsageError;
 
 void setup(CLI::App& parent) {
@@ -23,7 +26,8 @@ void setup(CLI::App& parent) {
       "sweep",
       "Run a grid of DEM points (mu_s x I x flow type x seed) from a SWEEP.json config into one "
       "dataset, in parallel, resumable after any crash (docs/sweeps.md)");
-  cmd->add_option("--config", opts->config_path, "Sweep config (JSON), see docs/sweeps.md");
+  cmd->add_option("--config", opts->config_path, "Sweep config (JSON), see docs/sweeps.md")
+      ->check(InputFile());
   cmd->add_option("--out", opts->out, "Dataset CSV to write (sidecar: same stem, .json)");
   cmd->add_option("--jobs", opts->jobs,
                   "Points run at the same time (default: cores / threads_per_run)");
@@ -37,9 +41,11 @@ void setup(CLI::App& parent) {
                   "combine the shards with `lode sweep merge`");
   cmd->add_flag("--mpi", opts->mpi,
                 "Share the grid among the ranks of mpirun; rank 0 writes the dataset");
-  cmd->add_option("--rate", opts->rate,
-                  "Particle-steps/s of one run for the cost model (default: measured from "
-                  "earlier rows, or by --calibrate)");
+  auto* throughput =
+      cmd->add_option("--throughput", opts->rate,
+                      "Particle-steps/s of one run for the cost model (default: measured from "
+                      "earlier rows, or by --calibrate)");
+  AddDeprecatedAlias(cmd, throughput, "--rate");
   cmd->add_flag("--calibrate", opts->calibrate,
                 "Measure the throughput with a short run before estimating");
   cmd->add_flag("--keep-checkpoints", opts->keep_checkpoints,
@@ -59,7 +65,9 @@ void setup(CLI::App& parent) {
   auto merge_out = std::make_shared<std::string>();
   auto* merge = cmd->add_subcommand(
       "merge", "Merge the datasets of sweep shards (or any datasets of one fidelity) into one");
-  merge->add_option("inputs", *merge_inputs, "Dataset CSVs to merge")->required();
+  merge->add_option("inputs", *merge_inputs, "Dataset CSVs to merge")
+      ->required()
+      ->check(InputFile());
   merge->add_option("--out", *merge_out, "Merged dataset CSV")->required();
   merge->callback([merge_inputs, merge_out]() {
     const std::size_t n =
@@ -74,8 +82,9 @@ void setup(CLI::App& parent) {
       "status",
       "Validate a sweep's dataset and count its finished and failed points (with --config: "
       "and list the points still to run)");
-  status->add_option("dataset", *status_csv, "Dataset CSV")->required();
-  status->add_option("--config", *status_config, "Sweep config to compare with");
+  status->add_option("dataset", *status_csv, "Dataset CSV")->required()->check(InputFile());
+  status->add_option("--config", *status_config, "Sweep config to compare with")
+      ->check(InputFile());
   status->callback([status_csv, status_config]() {
     lode::sweep::SweepStatus st;
     try {

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/constitutive/file_io.hpp"
 #include "lode/constitutive/version.hpp"
@@ -85,9 +86,15 @@ std::vector<std::string> DrawFigures(const FigureJob& job, const FigureJobOption
 void AddFigureCliOptions(CLI::App* cmd, const std::shared_ptr<FigureJobOptions>& opts,
                          const std::shared_ptr<std::string>& protocol,
                          const std::shared_ptr<double>& model_mu_s) {
-  cmd->add_option("--data", opts->data_path, "Dataset CSV (sidecar: same stem, .json)")->required();
-  cmd->add_option("--model", opts->model_path,
-                  "Model file (lode fit) to overlay as a dotted line on mu_of_I and mu_of_theta");
+  cmd->add_option("--data", opts->data_path, "Dataset CSV (sidecar: same stem, .json)")
+      ->required()
+      ->check(InputFile());
+  auto* model_file =
+      cmd->add_option(
+             "--model-file", opts->model_path,
+             "Model file (lode fit) to overlay as a dotted line on mu_of_I and mu_of_theta")
+          ->check(InputFile());
+  AddDeprecatedAlias(cmd, model_file, "--model");
   cmd->add_option("--model-mu-s", *model_mu_s,
                   "mu_s the model file belongs to (default: its provenance.mu_s, or the data's "
                   "only mu_s)");

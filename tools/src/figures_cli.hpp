@@ -26,7 +26,7 @@ struct FigureJobOptions {
 struct FigureJob {
   calibration::Dataset dataset;
   std::vector<MuSGroup> groups;
-  std::unique_ptr<ModelOverlay> overlay;  // null without --model
+  std::unique_ptr<ModelOverlay> overlay;  // null without --model-file
   std::string note;                       // provenance line printed under every figure
 };
 
@@ -37,7 +37,7 @@ FigureJob PrepareFigures(const FigureJobOptions& options);
 std::vector<std::string> DrawFigures(const FigureJob& job, const FigureJobOptions& options,
                                      const std::string& out_dir);
 
-// CLI options shared by `lode plot` and `lode report` (--data, --model, --model-mu-s,
+// CLI options shared by `lode plot` and `lode report` (--data, --model-file, --model-mu-s,
 // --protocol, --python); FinishFigureCliOptions applies the parsed strings (UsageError if bad).
 void AddFigureCliOptions(CLI::App* cmd, const std::shared_ptr<FigureJobOptions>& opts,
                          const std::shared_ptr<std::string>& protocol,

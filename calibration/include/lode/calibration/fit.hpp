@@ -413,7 +413,7 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
 ModelSelection SelectModel(const Dataset& dataset, const FitOptions& options, double tolerance_pct,
                            const SceneRange& range = {});
 
-// Model file text (constitutive model JSON, `lode eval --model` reads it) for a surface, with
+// Model file text (constitutive model JSON, `lode eval --model-file` reads it) for a surface, with
 // provenance (dataset, its command, protocol, version, misfit).
 std::string ModelFileJson(const SurfaceFit& surface, const FitReport& report,
                           const std::string& fit_command);

@@ -52,11 +52,11 @@ inline constexpr double kReferencePresetBias = 0.013;
 double PresetBiasBound(const std::string& fidelity);
 
 struct ErrorBudget {
-  double tolerance = 0.0;      // T, relative
-  double preset_bias = 0.0;    // b
-  double statistical = 0.0;    // allowance for the fitted model's 2σ
-  double model_form = 0.0;     // allowance for the model-form error
-  double point_target = 0.0;   // σ_point, relative 1σ of each DEM point
+  double tolerance = 0.0;     // T, relative
+  double preset_bias = 0.0;   // b
+  double statistical = 0.0;   // allowance for the fitted model's 2σ
+  double model_form = 0.0;    // allowance for the model-form error
+  double point_target = 0.0;  // σ_point, relative 1σ of each DEM point
   int parameters_per_flow = 3;
   int points_per_flow = 0;
 };
@@ -75,15 +75,15 @@ struct PlanOptions {
   double mu_scatter = sweep::kMuScatterAtN1000;
 };
 
-// The throughput the plan assumes without --rate: N = 1000, P_T = 1e-4 on one core of the
+// The throughput the plan assumes without --throughput: N = 1000, P_T = 1e-4 on one core of the
 // development machine (docs/scenes.md).
 inline constexpr double kAssumedParticleStepsPerSecond = 8e6;
 
 struct ScenePlan {
   Scene scene;
-  std::string preset;                  // the DEM preset of the points (the scene's, or chosen)
-  dem::Fidelity fidelity;              // the preset with the target and the strain cap
-  std::vector<PlannedSweep> sweeps;    // the training grid first, then the held-out grids
+  std::string preset;                // the DEM preset of the points (the scene's, or chosen)
+  dem::Fidelity fidelity;            // the preset with the target and the strain cap
+  std::vector<PlannedSweep> sweeps;  // the training grid first, then the held-out grids
   ErrorBudget budget;
   std::vector<constitutive::EnvelopeKind> models;  // candidates, cheapest first
   std::string model_reason;

@@ -44,7 +44,7 @@ PointCost EstimatePointCost(const dem::Fidelity& f, double inertial_number,
 // Throughput of one run, particle-steps per second per run, and where it came from.
 struct ThroughputModel {
   double particle_steps_per_second = 0.0;
-  std::string source;  // e.g. "median of 12 rows of data/x.csv", "calibration run", "--rate"
+  std::string source;  // e.g. "median of 12 rows of data/x.csv", "calibration run", "--throughput"
   bool measured = false;
 
   double Seconds(double particle_steps) const { return particle_steps / particle_steps_per_second; }
