@@ -24,7 +24,7 @@ done
 mkdir -p "$OUT"
 base="${ROOT}/docs/examples/sweeps/envelope_targeted.json"
 rate_args=(--calibrate)
-[[ -n "$RATE" ]] && rate_args=(--rate "$RATE")
+[[ -n "$RATE" ]] && rate_args=(--throughput "$RATE")
 dry() {  # label fidelity overrides-json
   /usr/bin/python3 - "$base" "$OUT/$1.json" "$2" "$3" <<'PY'
 import json, sys

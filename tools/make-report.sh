@@ -32,4 +32,4 @@ set -x
 # --allow-warnings: on the shipped smoke data every surface has fit warnings (listed in the
 # report's surface table); the best-ranked one is written with them.
 "$lode" fit --data "$data" ${MU_S:+--mu-s "$MU_S"} --allow-warnings --out "$model"
-"$lode" report --data "$data" --model "$model" --out "$out"
+"$lode" report --data "$data" --model-file "$model" --out-dir "$out"

@@ -53,4 +53,4 @@ for mu_s in $MU_S_LIST; do
     --out "$OUT/model_mu_s_${mu_s}.json" --report "$OUT/report_mu_s_${mu_s}.md"
 done
 echo
-echo "== Model files and full reports: $OUT/ (lode eval --model $OUT/model_mu_s_<mu_s>.json ...)"
+echo "== Model files and full reports: $OUT/ (lode eval --model-file $OUT/model_mu_s_<mu_s>.json ...)"
