@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "fit_internal.hpp"
+#include "lode/constitutive/angle_label.hpp"
 
 namespace lode::calibration {
 
@@ -335,11 +336,13 @@ std::string LodeMapMarkdown(const LodeMapFit& f) {
        "fitted):\n\n| line | flow type | I | theta_D | theta_sigma | stderr | model | z | fitted "
        "|\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& e : f.residuals) {
-    o << "| " << e.source_line << " | " << e.flow_type << " | " << Fmt(e.inertial_number, 4)
-      << " | " << FmtFixed(e.lode_angle_rate_deg, 1) << " | "
-      << FmtFixed(e.lode_angle_stress_deg, 2) << " | "
-      << FmtFixed(e.lode_angle_stress_stderr_deg, 2) << " | " << FmtFixed(e.model_deg, 2) << " | "
-      << FmtFixed(e.z, 2) << " | " << (e.fitted ? "yes" : "no") << " |\n";
+    // The flow type as the reports print it (docs/cli.md "Labels"); JSON keeps e.flow_type.
+    const std::string flow =
+        e.simple_shear ? std::string("simple shear") : AngleLabel("θ_D", e.lode_angle_rate_deg);
+    o << "| " << e.source_line << " | " << flow << " | " << Fmt(e.inertial_number, 4) << " | "
+      << FmtFixed(e.lode_angle_rate_deg, 1) << " | " << FmtFixed(e.lode_angle_stress_deg, 2)
+      << " | " << FmtFixed(e.lode_angle_stress_stderr_deg, 2) << " | " << FmtFixed(e.model_deg, 2)
+      << " | " << FmtFixed(e.z, 2) << " | " << (e.fitted ? "yes" : "no") << " |\n";
   }
   o << "\n";
   return o.str();

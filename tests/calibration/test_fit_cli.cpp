@@ -100,7 +100,7 @@ TEST_F(FitCli, ToleranceSelectsAModelForTheScene) {
 
 TEST_F(FitCli, BadInputGivesClearErrors) {
   auto r = Lode("fit --data " + dir_ + "/absent.csv --out " + dir_ + "/x.json");
-  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.status, 2) << r.output;  // a missing input file is a usage error (docs/cli.md)
   EXPECT_NE(r.output.find("absent.csv"), std::string::npos) << r.output;
   r = Lode("fit --data " + csv_ + " --models dp,xx --out " + dir_ + "/x.json");
   EXPECT_EQ(r.status, 2) << r.output;

@@ -197,7 +197,8 @@ TEST(FitReport, RankingReportsAndTables) {
   }
   EXPECT_EQ(rep.envelopes.size(), 5u * 4u * 2u);
   const std::string brief = rep.BriefReport();
-  for (const char* s : {"dp", "mc", "ww", "mn", "ld", "Rate law", "simple-shear"}) {
+  for (const char* s :
+       {"dp", "mc", "ww", "mn", "ld", "Rate law", "simple shear", "θ_D = \u221230°"}) {
     EXPECT_NE(brief.find(s), std::string::npos) << s;
   }
   const std::string full = rep.FullReport();

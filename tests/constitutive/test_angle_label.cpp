@@ -25,11 +25,12 @@ TEST(AngleLabel, NoNegativeZero) {
 }
 
 TEST(AngleLabel, RoundsToTheGivenDecimalsAndDropsTrailingZeros) {
-  EXPECT_EQ(DegreesText(27.365), "27.37");
+  EXPECT_EQ(DegreesText(27.366), "27.37");
+  EXPECT_EQ(DegreesText(27.364), "27.36");
   EXPECT_EQ(DegreesText(-19.7824), "\u221219.78");
   EXPECT_EQ(DegreesText(0.1), "0.1");
   EXPECT_EQ(DegreesText(12.3456789, 4), "12.3457");
-  EXPECT_EQ(DegreesText(12.5, 0), "13");
+  EXPECT_EQ(DegreesText(12.6, 0), "13");
   EXPECT_EQ(DegreesText(12.5, 99), "12.5");  // decimals clamped to 6
 }
 

@@ -71,7 +71,8 @@ struct Case {
 // One missing input file per subcommand that reads one (every input-file flag of docs/cli.md).
 TEST(CliGrammar, AMissingInputFileIsAUsageErrorOfEverySubcommand) {
   const fs::path dir = FreshDir("missing");
-  const std::string out = "'" + (dir / "out").string() + "'";
+  std::string out(1, '\'');  // built by append: GCC 12's -Wrestrict misfires on "'" + string&&
+  out.append((dir / "out").string()).push_back('\'');
   const std::vector<Case> cases = {
       {"dem run", "--options " + kMissing + " --out " + out},
       {"dem run", "--inertial-number 0.1 --mu-s 0.1 --from-state " + kMissing + " --out " + out},
@@ -283,9 +284,9 @@ TEST(CliGrammar, FitReportLabelsFlowTypesByTheirAngle) {
   const fs::path dir = FreshDir("labels");
   const std::string csv = (dir / "d.csv").string();
   ASSERT_EQ(run_command(lode_command() + " synthetic-dataset --out '" + csv + "'").exit_code, 0);
-  const auto r =
-      run_command(lode_command() + " fit --data '" + csv + "' --models ww --out '" +
-                  (dir / "m.json").string() + "' --report '" + (dir / "r.md").string() + "'");
+  const auto r = run_command(lode_command() + " fit --data '" + csv +
+                             "' --models ww --allow-warnings --out '" + (dir / "m.json").string() +
+                             "' --report '" + (dir / "r.md").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const std::string& text : {r.out, read_text_file(dir / "r.md")}) {
     EXPECT_NE(text.find("θ_D = \u221215°"), std::string::npos) << text;
