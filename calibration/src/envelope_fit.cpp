@@ -7,6 +7,7 @@
 
 #include "fit_internal.hpp"
 #include "lode/calibration/diagnostics.hpp"
+#include "lode/calibration/measured_psi.hpp"
 
 namespace lode::calibration {
 
@@ -17,22 +18,6 @@ namespace {
 
 constexpr double kMinPositive = 1e-12;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-bool IsTxcFlow(const DatasetRow& r) {
-  return r.Flow().IsTxc();
-}
-bool IsTxeFlow(const DatasetRow& r) {
-  return r.Flow().IsTxe();
-}
-
-std::vector<Point> Select(const std::vector<Point>& pts, const std::vector<DatasetRow>& rows,
-                          bool (*pred)(const DatasetRow&)) {
-  std::vector<Point> out;
-  for (const auto& p : pts) {
-    if (pred(rows[p.row])) out.push_back(p);
-  }
-  return out;
-}
 
 int DistinctFlowTypes(const std::vector<DatasetRow>& rows) {
   std::set<std::string> s;
@@ -144,54 +129,49 @@ EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
   double Isum = 0;
   for (const auto& p : pts) Isum += p.I;
   f.inertial_number = pts.empty() ? I_target : Isum / static_cast<double>(pts.size());
-  const auto txc = Select(pts, rows, IsTxcFlow);
-  const auto txe = Select(pts, rows, IsTxeFlow);
-  WeightedMean M, E;
-  if (!txc.empty()) {
-    M = MeanOf(txc);
-    f.mu_txc_measured = M.value;
-  }
-  if (!txe.empty()) {
-    E = MeanOf(txe);
-    f.mu_txe_measured = E.value;
-  }
-  if (!txc.empty() && !txe.empty()) f.psi_measured = E.value / M.value;
+  // μ_TXC, μ_TXE and Ψ by the one rule of measured_psi.hpp (shared with lode report).
+  const MeasuredPsi measured = MeasurePsiAtI(rows, I_target, o);
+  const bool has_txc = measured.HasTxc(), has_txe = measured.HasTxe();
+  f.mu_txc_measured = measured.mu_txc;
+  f.mu_txe_measured = measured.mu_txe;
+  f.psi_measured = measured.psi;
+  const double mu_txc = measured.mu_txc, mu_txc_se = measured.mu_txc_stderr;
   const auto names = EnvelopeNames(kind);
   const auto model = EnvelopeModelFunction(kind);
   const std::string at = " at I = " + IText(I_target);
 
   if (protocol == FitProtocol::paper) {
-    if (txc.empty()) {
+    if (!has_txc) {
       f.error = "no TXC run (theta_D = -30 deg)" + at + ": the paper protocol fits through mu_TXC";
       return f;
     }
     std::vector<double> p;
     std::vector<double> se;
     if (kind == EnvelopeKind::dp) {
-      p = {M.value};
-      se = {M.se};
+      p = {mu_txc};
+      se = {mu_txc_se};
     } else if (kind == EnvelopeKind::ww) {
-      if (txe.empty()) {
+      if (!has_txe) {
         f.error = "no TXE run (theta_D = +30 deg)" + at + ": the WW paper protocol needs Psi";
         return f;
       }
-      const double psi = E.value / M.value;
+      const double psi = measured.psi;
       if (!(psi >= 0.5 && psi < 2.0)) {
         f.error = "measured Psi = " + Fmt(psi) + at + " outside the WW range [1/2, 2)";
         return f;
       }
-      p = {M.value, psi};
-      se = {M.se, std::hypot(E.se / M.value, E.value * M.se / (M.value * M.value))};
+      p = {mu_txc, psi};
+      se = {mu_txc_se, measured.psi_stderr};
     } else {
-      if (!(M.value < k::kSqrt3)) {
+      if (!(mu_txc < k::kSqrt3)) {
         f.error =
-            "mu_TXC = " + Fmt(M.value) + at + " >= sqrt(3): no friction angle (envelopes.md §2.2)";
+            "mu_TXC = " + Fmt(mu_txc) + at + " >= sqrt(3): no friction angle (envelopes.md §2.2)";
         return f;
       }
-      const double s = k::sin_phi_from_mu_txc(M.value);
-      const double ds = 6.0 * k::kSqrt3 / std::pow(2.0 * k::kSqrt3 + M.value, 2);
+      const double s = k::sin_phi_from_mu_txc(mu_txc);
+      const double ds = 6.0 * k::kSqrt3 / std::pow(2.0 * k::kSqrt3 + mu_txc, 2);
       p = {s};
-      se = {ds * M.se};
+      se = {ds * mu_txc_se};
     }
     for (size_t i = 0; i < p.size(); ++i) f.estimate.parameters.push_back({names[i], p[i], se[i]});
     f.estimate.chi2 = Chi2(model, p, pts);
@@ -213,14 +193,13 @@ EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
       lo = {kMinPositive};
       hi = {kInf};
     } else if (kind == EnvelopeKind::ww) {
-      double m0 = !txc.empty() ? M.value : all.value;
-      double psi0 =
-          (!txc.empty() && !txe.empty()) ? std::clamp(E.value / M.value, 0.55, 0.99) : 0.8;
+      double m0 = has_txc ? mu_txc : all.value;
+      double psi0 = measured.HasPsi() ? std::clamp(measured.psi, 0.55, 0.99) : 0.8;
       init = {m0, psi0};
       lo = {kMinPositive, 0.5};
       hi = {kInf, 1.0};
     } else {
-      const double m0 = std::min(!txc.empty() ? M.value : all.value, 1.7);
+      const double m0 = std::min(has_txc ? mu_txc : all.value, 1.7);
       init = {k::sin_phi_from_mu_txc(m0)};
       lo = {0.0};
       hi = {constitutive::kMaxSinPhi};
@@ -248,7 +227,7 @@ EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
     f.error = std::string("fitted parameters rejected by the envelope") + at + ": " + e.what();
     return f;
   }
-  const double ref = !txc.empty() ? M.value : f.mu_txc;
+  const double ref = has_txc ? mu_txc : f.mu_txc;
   f.misfit = MisfitOf(ModelValues(model, p, pts), pts, ref);
   return f;
 }

@@ -5,6 +5,7 @@
 
 #include "fit_internal.hpp"
 #include "lode/calibration/diagnostics.hpp"
+#include "lode/calibration/measured_psi.hpp"
 
 namespace lode::calibration::internal {
 
@@ -18,8 +19,7 @@ std::vector<Point> PointsOf(const std::vector<DatasetRow>& rows, const FitOption
     p.theta = std::clamp(r.lode_angle_stress_deg * kDeg, -kPi / 6, kPi / 6);
     p.x = std::clamp(std::sin(3.0 * p.theta), -1.0, 1.0);
     p.mu = r.mu;
-    p.se = std::max(r.mu_stderr, options.min_relative_stderr * std::fabs(r.mu));
-    if (!(p.se > 0)) p.se = options.min_relative_stderr;
+    p.se = MuStandardError(r, options);
     p.row = static_cast<int>(i);
     pts.push_back(p);
   }

@@ -7,6 +7,7 @@
 
 #include "fit_internal.hpp"
 #include "lode/calibration/diagnostics.hpp"
+#include "lode/calibration/inertial_bins.hpp"
 #include "lode/calibration/lode_map_fit.hpp"
 #include "lode/constitutive/model_file.hpp"
 #include "lode/constitutive/version.hpp"
@@ -17,8 +18,6 @@ namespace internal {
 EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
                               const std::vector<DatasetRow>& rows, double I_target,
                               const FitOptions& o);
-std::vector<std::pair<double, std::vector<int>>> BinByI(const std::vector<DatasetRow>& rows,
-                                                        double tolerance);
 }  // namespace internal
 
 using internal::Fmt;
@@ -277,7 +276,7 @@ FitReport Fit(const Dataset& dataset, const FitOptions& o) {
                    "); a fit is for one material: select one (lode fit --mu-s)");
   }
   rep.mu_s = mus.front();
-  const auto bins = internal::BinByI(rows, o.inertial_bin_tolerance);
+  const auto bins = BinByInertialNumber(rows, o.inertial_bin_tolerance);
   if (bins.size() < 3) {
     std::string list;
     for (const auto& [t, idx] : bins) {
@@ -305,7 +304,7 @@ FitReport Fit(const Dataset& dataset, const FitOptions& o) {
                      " flow type(s)); an envelope's shape needs >= 2 distinct Lode angles");
     }
   }
-  for (const auto& b : bins) rep.inertial_bins.push_back(b.first);
+  for (const auto& b : bins) rep.inertial_bins.push_back(b.inertial_number_target);
   internal::FitRateLaws(rows, o, &rep.rate_laws, &rep.joint_rate_law, &rep.joint_rate_law_ok,
                         &rep.joint_jop_rate_law, &rep.joint_jop_rate_law_ok, &rep.warnings);
   for (const auto& [target, idx] : bins) {

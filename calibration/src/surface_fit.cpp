@@ -8,6 +8,7 @@
 
 #include "fit_internal.hpp"
 #include "lode/calibration/diagnostics.hpp"
+#include "lode/calibration/inertial_bins.hpp"
 
 namespace lode::calibration {
 
@@ -19,26 +20,6 @@ namespace internal {
 EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
                               const std::vector<DatasetRow>& rows, double I_target,
                               const FitOptions& o);
-
-// Rows grouped by inertial_number_target (relative tolerance), ascending.
-std::vector<std::pair<double, std::vector<int>>> BinByI(const std::vector<DatasetRow>& rows,
-                                                        double tolerance) {
-  std::vector<std::pair<double, std::vector<int>>> bins;
-  std::vector<int> order(rows.size());
-  for (size_t i = 0; i < rows.size(); ++i) order[i] = static_cast<int>(i);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return rows[a].inertial_number_target < rows[b].inertial_number_target;
-  });
-  for (int i : order) {
-    const double t = rows[i].inertial_number_target;
-    if (bins.empty() ||
-        std::fabs(t - bins.back().first) > tolerance * std::fabs(bins.back().first)) {
-      bins.push_back({t, {}});
-    }
-    bins.back().second.push_back(i);
-  }
-  return bins;
-}
 
 constitutive::RheologyModel SurfaceModelOf(const SurfaceFit& s);
 
@@ -181,7 +162,7 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
   const auto pts = internal::PointsOf(rows, o);
   const auto names = SurfaceNames(kind, law);
   const auto model = internal::SurfaceModelFunction(kind, law);
-  const auto bins = internal::BinByI(rows, o.inertial_bin_tolerance);
+  const auto bins = BinByInertialNumber(rows, o.inertial_bin_tolerance);
   if (bins.size() < 3) {
     s.error = "needs runs at >= 3 distinct inertial numbers (power law mu_c + A I^alpha), got " +
               std::to_string(bins.size());

@@ -1,0 +1,145 @@
+// The one rule for μ_TXC, μ_TXE and Ψ (lode/calibration/measured_psi.hpp): row weights, the
+// weighted mean, which rows are TXC and TXE, and the I bins.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "lode/calibration/dataset.hpp"
+#include "lode/calibration/fit.hpp"
+#include "lode/calibration/inertial_bins.hpp"
+#include "lode/calibration/measured_psi.hpp"
+#include "lode/calibration/synthetic.hpp"
+
+namespace lc = lode::calibration;
+
+namespace {
+
+constexpr double kPressure = 1e-5;
+
+// A row of θ_D = theta_rate_deg (or simple shear) whose measured θ_σ is theta_stress_deg.
+lc::DatasetRow Row(double mu, double se, double target, double theta_rate_deg,
+                   double theta_stress_deg, bool simple_shear = false) {
+  lc::DatasetRow r = lc::MakeSyntheticRow(mu, se, theta_stress_deg, kPressure, target,
+                                          theta_rate_deg, simple_shear, 0.3, 11);
+  r.inertial_number = target * 1.01;
+  return r;
+}
+
+std::vector<const lc::DatasetRow*> Pointers(const std::vector<lc::DatasetRow>& rows) {
+  std::vector<const lc::DatasetRow*> p;
+  for (const auto& r : rows) p.push_back(&r);
+  return p;
+}
+
+TEST(MeasuredPsi, StandardErrorIsTheRowsErrorFlooredRelativeToMu) {
+  const lc::FitOptions o;  // min_relative_stderr = 1e-6
+  EXPECT_EQ(lc::MuStandardError(Row(0.4, 0.01, 0.01, -30, -30), o), 0.01);
+  EXPECT_DOUBLE_EQ(lc::MuStandardError(Row(0.4, 0.0, 0.01, -30, -30), o), 0.4e-6);
+  EXPECT_DOUBLE_EQ(lc::MuStandardError(Row(0.0, 0.0, 0.01, -30, -30), o), 1e-6);
+}
+
+TEST(MeasuredPsi, WeightedMeanIsInverseVariance) {
+  const lc::FitOptions o;
+  // Weights 1/0.1² = 100 and 1/0.2² = 25: mean (100·1 + 25·2)/125 = 1.2, error 1/√125.
+  const std::vector<lc::DatasetRow> rows{Row(1.0, 0.1, 0.01, -30, -30),
+                                         Row(2.0, 0.2, 0.01, -30, -30)};
+  const lc::WeightedMu w = lc::WeightedMeanMu(Pointers(rows), o);
+  EXPECT_EQ(w.rows, 2);
+  EXPECT_NEAR(w.mean, 1.2, 1e-15);
+  EXPECT_NEAR(w.stderr_, 1.0 / std::sqrt(125.0), 1e-15);
+  EXPECT_NEAR(w.inertial_number, 0.0101, 1e-15);
+  // No rows: NaN, not 0.
+  const lc::WeightedMu none = lc::WeightedMeanMu({}, o);
+  EXPECT_EQ(none.rows, 0);
+  EXPECT_TRUE(std::isnan(none.mean));
+}
+
+TEST(MeasuredPsi, AZeroErrorRowDominatesLikeInTheFits) {
+  // The replica without error carries weight 1/(1e-6 μ)²: the mean is that row's μ.
+  const lc::FitOptions o;
+  const std::vector<lc::DatasetRow> rows{Row(0.30, 0.0, 0.01, -30, -30),
+                                         Row(0.40, 0.01, 0.01, -30, -30)};
+  const lc::WeightedMu w = lc::WeightedMeanMu(Pointers(rows), o);
+  EXPECT_NEAR(w.mean, 0.30, 1e-8);
+  EXPECT_NEAR(w.stderr_, 0.3e-6, 1e-12);
+}
+
+TEST(MeasuredPsi, OnlyTheTxcAndTxeFlowsCountWhateverTheirStressLodeAngle) {
+  const lc::FitOptions o;
+  const std::vector<lc::DatasetRow> rows{
+      Row(0.40, 0.01, 0.01, -30, -27),                       // TXC (θ_σ is not exactly −30°)
+      Row(0.30, 0.01, 0.01, 30, 28),                         // TXE
+      Row(0.90, 0.01, 0.01, 0, -30, /*simple_shear=*/true),  // simple shear at θ_σ = −30°
+      Row(0.90, 0.01, 0.01, -15, -30),                       // θ_D = −15° at θ_σ = −30°
+      Row(0.90, 0.01, 0.01, 29.9, 30),                       // θ_D = 29.9°: not TXE
+  };
+  const lc::MeasuredPsi p = lc::MeasurePsiAtI(rows, 0.01, o);
+  EXPECT_EQ(p.txc_rows, 1);
+  EXPECT_EQ(p.txe_rows, 1);
+  EXPECT_EQ(p.mu_txc, 0.40);
+  EXPECT_EQ(p.mu_txe, 0.30);
+  EXPECT_EQ(p.psi, 0.30 / 0.40);
+  EXPECT_EQ(p.inertial_number_target, 0.01);
+  EXPECT_NEAR(p.inertial_number, 0.0101, 1e-15);
+}
+
+TEST(MeasuredPsi, ErrorOfPsiIsFirstOrderPropagation) {
+  const lc::FitOptions o;
+  const double mc = 0.40, sc = 0.008, me = 0.31, se = 0.005;
+  const std::vector<lc::DatasetRow> rows{Row(mc, sc, 0.01, -30, -30), Row(me, se, 0.01, 30, 30)};
+  const lc::MeasuredPsi p = lc::MeasurePsiAtI(rows, 0.01, o);
+  // Central differences of Ψ = μ_TXE/μ_TXC in each mean.
+  const double h = 1e-6;
+  const double dc = ((me / (mc + h)) - (me / (mc - h))) / (2 * h);
+  const double de = (((me + h) / mc) - ((me - h) / mc)) / (2 * h);
+  EXPECT_NEAR(p.psi_stderr, std::hypot(dc * sc, de * se), 1e-9);
+  EXPECT_EQ(p.mu_txc_stderr, sc);
+  EXPECT_EQ(p.mu_txe_stderr, se);
+}
+
+TEST(MeasuredPsi, WithoutTxeThereIsNoPsi) {
+  const lc::FitOptions o;
+  const std::vector<lc::DatasetRow> rows{Row(0.4, 0.01, 0.01, -30, -30),
+                                         Row(0.35, 0.01, 0.01, 0, 0)};
+  const lc::MeasuredPsi p = lc::MeasurePsiAtI(rows, 0.01, o);
+  EXPECT_TRUE(p.HasTxc());
+  EXPECT_FALSE(p.HasTxe());
+  EXPECT_FALSE(p.HasPsi());
+  EXPECT_EQ(p.mu_txc, 0.4);
+  EXPECT_TRUE(std::isnan(p.mu_txe));
+  EXPECT_TRUE(std::isnan(p.psi));
+  EXPECT_NEAR(p.inertial_number, 0.0101, 1e-15);
+}
+
+TEST(InertialBins, TargetsWithinTheRelativeToleranceShareABin) {
+  const std::vector<lc::DatasetRow> rows{
+      Row(0.5, 0.01, 0.03, -30, -30), Row(0.4, 0.01, 0.01, -30, -30),
+      Row(0.3, 0.01, 0.01 * (1 + 5e-7), 30, 30), Row(0.3, 0.01, 0.01 * (1 + 5e-6), 30, 30)};
+  const auto bins = lc::BinByInertialNumber(rows, 1e-6);
+  ASSERT_EQ(bins.size(), 3u);
+  EXPECT_EQ(bins[0].inertial_number_target, 0.01);
+  EXPECT_EQ(bins[0].rows, (std::vector<int>{1, 2}));
+  EXPECT_EQ(bins[1].rows, (std::vector<int>{3}));
+  EXPECT_EQ(bins[2].inertial_number_target, 0.03);
+  EXPECT_EQ(bins[2].rows, (std::vector<int>{0}));
+  EXPECT_EQ(lc::BinByInertialNumber(rows, 1e-3).size(), 2u);
+  EXPECT_TRUE(lc::BinByInertialNumber({}, 1e-6).empty());
+}
+
+TEST(MeasuredPsi, OfIKeepsTheBinsWithBothFlowsInAscendingI) {
+  const lc::FitOptions o;
+  const std::vector<lc::DatasetRow> rows{
+      Row(0.5, 0.01, 0.1, -30, -30), Row(0.4, 0.01, 0.1, 30, 30),      // I = 0.1
+      Row(0.45, 0.01, 0.03, -30, -30),                                 // I = 0.03: no TXE
+      Row(0.35, 0.01, 0.01, -30, -30), Row(0.3, 0.01, 0.01, 30, 30)};  // I = 0.01
+  const auto psi = lc::MeasurePsiOfI(rows, o);
+  ASSERT_EQ(psi.size(), 2u);
+  EXPECT_EQ(psi[0].inertial_number_target, 0.01);
+  EXPECT_EQ(psi[0].psi, 0.3 / 0.35);
+  EXPECT_EQ(psi[1].inertial_number_target, 0.1);
+  EXPECT_EQ(psi[1].psi, 0.4 / 0.5);
+}
+
+}  // namespace
