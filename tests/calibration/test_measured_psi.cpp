@@ -1,5 +1,6 @@
 // The one rule for μ_TXC, μ_TXE and Ψ (lode/calibration/measured_psi.hpp): row weights, the
-// weighted mean, which rows are TXC and TXE, and the I bins.
+// weighted mean, which rows are TXC and TXE, the I bins, and that the fit's measured Ψ and the
+// report's Ψ(I) are the same numbers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,8 @@
 #include <vector>
 
 #include "lode/calibration/dataset.hpp"
+#include "lode/calibration/figures/mu_s_groups.hpp"
+#include "lode/calibration/figures/report_markdown.hpp"
 #include "lode/calibration/fit.hpp"
 #include "lode/calibration/inertial_bins.hpp"
 #include "lode/calibration/measured_psi.hpp"
@@ -140,6 +143,64 @@ TEST(MeasuredPsi, OfIKeepsTheBinsWithBothFlowsInAscendingI) {
   EXPECT_EQ(psi[0].psi, 0.3 / 0.35);
   EXPECT_EQ(psi[1].inertial_number_target, 0.1);
   EXPECT_EQ(psi[1].psi, 0.4 / 0.5);
+}
+
+// The fit's measured μ_TXC, μ_TXE and Ψ (EnvelopeFitAtI) and the report's Ψ(I) (MuSGroup::psi,
+// the Ψ table) on one dataset: two replicas per flow with noise, and one replica whose error is
+// zero (the case where a plain mean and the inverse-variance mean disagree).
+TEST(MeasuredPsi, FitAndReportAgreeOnTheSameDataset) {
+  lc::SyntheticDatasetOptions so;
+  so.inertial_numbers = {0.003, 0.01, 0.03, 0.1};
+  so.replicas = 2;
+  so.noise = true;
+  so.seed = 5;
+  auto rows = lc::MakeSyntheticDataset(so, [](double I, double theta, bool) {
+    return (0.3 + 0.6 * std::pow(I, 0.5)) * (1 - 0.1 * (1 + std::sin(3 * theta)));
+  });
+  bool zeroed = false;
+  for (auto& r : rows) {
+    if (!zeroed && r.Flow().IsTxe() && r.inertial_number_target == 0.01) {
+      r.mu_stderr = 0.0;
+      zeroed = true;
+    }
+  }
+  ASSERT_TRUE(zeroed);
+  lc::Dataset data;
+  data.path = "replicas.csv";
+  data.rows = rows;
+  lc::FitOptions o;
+  o.cost_evaluations = 0;
+  const auto groups = lc::figures::AnalyseDataset(data, o, true);
+  ASSERT_EQ(groups.size(), 1u);
+  const auto& g = groups.front();
+  ASSERT_TRUE(g.fit) << g.fit_error;
+  ASSERT_EQ(g.psi.size(), 4u);
+  for (const lc::MeasuredPsi& p : g.psi) {
+    int compared = 0;
+    for (const auto& e : g.fit->envelopes) {
+      if (e.inertial_number_target != p.inertial_number_target) continue;
+      EXPECT_EQ(e.mu_txc_measured, p.mu_txc) << "I = " << p.inertial_number_target;
+      EXPECT_EQ(e.mu_txe_measured, p.mu_txe) << "I = " << p.inertial_number_target;
+      EXPECT_EQ(e.psi_measured, p.psi) << "I = " << p.inertial_number_target;
+      if (e.kind == lc::EnvelopeKind::ww && e.protocol == lc::FitProtocol::paper && e.ok) {
+        // The WW paper protocol fits through exactly this Ψ and its propagated error.
+        EXPECT_EQ(e.estimate["psi"].value, p.psi);
+        EXPECT_EQ(e.estimate["psi"].stderr_, p.psi_stderr);
+        EXPECT_EQ(e.estimate["mu_txc"].stderr_, p.mu_txc_stderr);
+      }
+      ++compared;
+    }
+    EXPECT_EQ(compared, 10) << "5 models x 2 protocols at I = " << p.inertial_number_target;
+  }
+  // The zero-error TXE replica decides μ_TXE at I = 0.01 (weight 1/(1e-6 μ)²).
+  const auto& p01 = g.psi[1];
+  ASSERT_EQ(p01.inertial_number_target, 0.01);
+  EXPECT_LT(p01.mu_txe_stderr, 1e-5);
+  // And the report's table prints that Ψ.
+  const std::string tables = lc::figures::ReportTables(groups);
+  char psi_text[32];
+  std::snprintf(psi_text, sizeof psi_text, "| %.6g ± ", p01.psi);
+  EXPECT_NE(tables.find(psi_text), std::string::npos) << psi_text << " not in\n" << tables;
 }
 
 }  // namespace

@@ -6,7 +6,8 @@
 #include <string>
 
 #include "command.hpp"
-#include "figures_report.hpp"
+#include "figures_cli.hpp"
+#include "lode/calibration/figures/report_markdown.hpp"
 #include "lode/constitutive/file_io.hpp"
 
 namespace {
@@ -31,8 +32,10 @@ void setup(CLI::App& parent) {
     lode::tools::FinishFigureCliOptions(*opts, *protocol, *model_mu_s);
     const auto job = lode::tools::PrepareFigures(*opts);
     lode::io::OutputFolder folder(*out_dir);
-    lode::tools::ReportInputs in;
-    in.job = &job;
+    lode::calibration::figures::ReportInputs in;
+    in.dataset = &job.dataset;
+    in.groups = &job.groups;
+    in.overlay = job.overlay.get();
     in.data_path = opts->data_path;
     in.model_path = opts->model_path;
     in.command = lode::tools::invocation();
@@ -44,7 +47,7 @@ void setup(CLI::App& parent) {
       for (const auto& f : files) in.figure_files.push_back(fs::relative(f, *out_dir).string());
     }
     const auto path = fs::path(*out_dir) / "README.md";
-    lode::io::WriteFileAtomic(path.string(), lode::tools::ReportMarkdown(in));
+    lode::io::WriteFileAtomic(path.string(), lode::calibration::figures::ReportMarkdown(in));
     folder.Keep();
     std::printf("%s\n", path.string().c_str());
   });

@@ -9,9 +9,23 @@
 
 #include <CLI/CLI.hpp>
 
-#include "figures_build.hpp"
+#include "lode/calibration/figures/labels.hpp"
+#include "lode/calibration/figures/mu_s_groups.hpp"
+#include "lode/calibration/figures/plotter.hpp"
+#include "lode/calibration/figures/study_figures.hpp"
 
 namespace lode::tools {
+
+// The analysis lives in lode::calibration::figures.
+using calibration::figures::AnalyseDataset;
+using calibration::figures::BuildFigures;
+using calibration::figures::FigureOptions;
+using calibration::figures::ModelOverlay;
+using calibration::figures::MuSGroup;
+using calibration::figures::PlotterAvailable;
+using calibration::figures::PlotterOptions;
+using calibration::figures::RunPlotter;
+using calibration::figures::ShortNumber;
 
 struct FigureJobOptions {
   std::string data_path;

@@ -1,13 +1,14 @@
 #pragma once
-// Figure specifications for tools/plot.py (issue 7). `lode plot` does the physics (dataset,
-// fitted models, the three-fold symmetry of the deviatoric plane) and describes each figure as
-// data; plot.py only draws it. The JSON layout is documented at the top of tools/plot.py.
+// Figure specifications for tools/plot.py (issue 7): the library does the physics (dataset,
+// fitted models, the three-fold symmetry of the deviatoric plane, study_figures.hpp) and
+// describes each figure as data; plot.py only draws it (plotter.hpp runs it). The JSON layout
+// is documented at the top of tools/plot.py.
 
 #include <optional>
 #include <string>
 #include <vector>
 
-namespace lode::tools {
+namespace lode::calibration::figures {
 
 struct FigureSeries {
   std::string label;             // legend entry; empty: no entry
@@ -42,22 +43,4 @@ struct FigureSpec {
 std::string FigureSpecJson(const std::vector<FigureSpec>& figures, const std::string& out_dir,
                            const std::string& format);
 
-struct PlotterOptions {
-  std::string python = "/usr/bin/python3";  // Debian's interpreter (has python3-matplotlib)
-  std::string script;                       // plot.py; empty: FindPlotScript()
-};
-
-// tools/plot.py: $LODE_PLOT_SCRIPT, else next to the executable (../share/lode/plot.py, plot.py),
-// else the source tree this binary was built from. Throws std::runtime_error if none exists.
-std::string FindPlotScript();
-
-// Writes the spec to spec_path and runs the plotter on it. Throws std::runtime_error with
-// plot.py's message (and the install command when matplotlib is missing, exit 3).
-void RunPlotter(const std::vector<FigureSpec>& figures, const std::string& out_dir,
-                const std::string& format, const std::string& spec_path,
-                const PlotterOptions& options);
-
-// True when `python` can import matplotlib (used to give a clear message early).
-bool PlotterAvailable(const PlotterOptions& options, std::string* why);
-
-}  // namespace lode::tools
+}  // namespace lode::calibration::figures

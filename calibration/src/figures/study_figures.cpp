@@ -1,32 +1,28 @@
-#include "figures_build.hpp"
+#include "lode/calibration/figures/study_figures.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <map>
 #include <numbers>
-#include <stdexcept>
 
-namespace lode::tools {
+#include "lode/calibration/figures/labels.hpp"
+
+// GCC 12 at -O3 reports -Wrestrict and -Wmaybe-uninitialized false positives inside inlined
+// std::string assignments of the figure builders below (e.g. `series.color = "k"`); the code
+// only assigns literals and concatenations to fresh std::string members.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wrestrict"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+namespace lode::calibration::figures {
 namespace {
 
-using calibration::DatasetRow;
-using calibration::EnvelopeFitAtI;
-using calibration::FitProtocol;
-using calibration::FitReport;
-using calibration::RateLawFit;
 using constitutive::EnvelopeKind;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kAngleTolDeg = 1e-6;
 constexpr double kBinRelTol = 1e-6;
 
 bool SameBin(double a, double b) {
   return std::abs(a - b) <= kBinRelTol * std::max(std::abs(a), std::abs(b));
-}
-
-bool IsIrrotationalAt(const DatasetRow& r, double theta_deg) {
-  return r.Flow().IsIrrotationalAt(theta_deg);
 }
 
 std::vector<double> LogGrid(double lo, double hi, int n) {
@@ -34,38 +30,6 @@ std::vector<double> LogGrid(double lo, double hi, int n) {
   for (int i = 0; i < n; ++i)
     g[static_cast<std::size_t>(i)] = lo * std::pow(hi / lo, double(i) / (n - 1));
   return g;
-}
-
-struct Weighted {
-  double mean = 0.0, stderr_ = 0.0, inertial_number = 0.0;
-  int rows = 0;
-};
-
-// Inverse-variance weighted mean of μ over rows (plain mean if an error is zero or missing).
-Weighted MeanMu(const std::vector<const DatasetRow*>& rows) {
-  Weighted w;
-  w.rows = static_cast<int>(rows.size());
-  if (rows.empty()) return w;
-  bool weighted = true;
-  for (const auto* r : rows) weighted = weighted && std::isfinite(r->mu_stderr) && r->mu_stderr > 0;
-  double sw = 0, swm = 0, si = 0;
-  for (const auto* r : rows) {
-    const double wt = weighted ? 1.0 / (r->mu_stderr * r->mu_stderr) : 1.0;
-    sw += wt;
-    swm += wt * r->mu;
-    si += r->inertial_number;
-  }
-  w.mean = swm / sw;
-  w.inertial_number = si / static_cast<double>(rows.size());
-  if (weighted) {
-    w.stderr_ = 1.0 / std::sqrt(sw);
-  } else {  // scatter of the replicas (0 for a single row without error)
-    double ss = 0;
-    for (const auto* r : rows) ss += (r->mu - w.mean) * (r->mu - w.mean);
-    w.stderr_ =
-        rows.size() > 1 ? std::sqrt(ss / double(rows.size() - 1) / double(rows.size())) : 0.0;
-  }
-  return w;
 }
 
 const EnvelopeFitAtI* FindEnvelope(const FitReport& fit, EnvelopeKind kind, FitProtocol protocol,
@@ -84,11 +48,13 @@ const RateLawFit* FindRateLaw(const FitReport& fit, const std::string& flow_type
   return nullptr;
 }
 
-// Rows of one I bin.
+// Rows of the I bin whose target is `target` (one of g.inertial_bins), in the bin's order.
 std::vector<const DatasetRow*> RowsInBin(const MuSGroup& g, double target) {
   std::vector<const DatasetRow*> out;
-  for (const auto& r : g.data.rows)
-    if (SameBin(r.inertial_number_target, target)) out.push_back(&r);
+  for (const auto& bin : g.bins) {
+    if (bin.inertial_number_target != target) continue;
+    for (int i : bin.rows) out.push_back(&g.data.rows[static_cast<std::size_t>(i)]);
+  }
   return out;
 }
 
@@ -126,7 +92,15 @@ std::string Fmt(double v, int significant = 3) {
   return buf;
 }
 
-const char* kModelColor(EnvelopeKind k) {
+// Matplotlib's colour cycle entry "C<k>" (built by append: GCC 12's -Wrestrict misfires on
+// "C" + std::string&& at -O3).
+std::string CycleColor(std::size_t k) {
+  std::string c = "C";
+  c.append(std::to_string(k));
+  return c;
+}
+
+std::string ModelColor(EnvelopeKind k) {
   switch (k) {
     case EnvelopeKind::dp:
       return "C0";
@@ -141,7 +115,7 @@ const char* kModelColor(EnvelopeKind k) {
   }
   return "k";
 }
-const char* kModelLineStyle(EnvelopeKind k) {
+std::string ModelLineStyle(EnvelopeKind k) {
   switch (k) {
     case EnvelopeKind::dp:
       return ":";
@@ -212,7 +186,7 @@ FigureSpec EnvelopePolar(const MuSGroup& g, const std::string& note) {
   const char* markers[] = {"o", "s"};
   for (std::size_t b = 0; b < bins.size(); ++b) {
     const auto rows = RowsInBin(g, bins[b]);
-    const std::string color = "C" + std::to_string(b == 0 ? 0 : 3);
+    const std::string color = CycleColor(b == 0 ? 0 : 3);
     const std::string itag = "I = " + Fmt(MeanMeasuredI(rows), 2);
     FigureSeries measured, images;
     measured.label = itag + " data";
@@ -366,7 +340,7 @@ FigureSpec PsiOfI(const std::vector<MuSGroup>& groups, const std::string& note) 
   for (std::size_t k = 0; k < groups.size(); ++k) {
     const auto& g = groups[k];
     if (g.psi.empty()) continue;
-    const std::string color = "C" + std::to_string(k % 10);
+    const std::string color = CycleColor(k % 10);
     FigureSeries pts;
     pts.label = MuS(g.mu_s);
     pts.color = color;
@@ -386,9 +360,10 @@ FigureSpec PsiOfI(const std::vector<MuSGroup>& groups, const std::string& note) 
     if (g.fit) {
       const RateLawFit *txc = nullptr, *txe = nullptr;
       for (const auto& r : g.fit->rate_laws) {
-        if (r.simple_shear) continue;
-        if (std::abs(r.lode_angle_rate_deg + 30.0) < kAngleTolDeg) txc = &r;
-        if (std::abs(r.lode_angle_rate_deg - 30.0) < kAngleTolDeg) txe = &r;
+        const FlowType flow = r.simple_shear ? FlowType::SimpleShear()
+                                             : FlowType::Irrotational(r.lode_angle_rate_deg);
+        if (flow.IsTxc()) txc = &r;
+        if (flow.IsTxe()) txe = &r;
       }
       if (txc != nullptr && txe != nullptr && imax > 0) {
         FigureSeries line;
@@ -453,7 +428,7 @@ FigureSpec Codirectionality(const std::vector<MuSGroup>& groups, const std::stri
       FigureSeries s;
       s.label = (groups.size() > 1 ? MuS(g.mu_s) + ", " : std::string()) +
                 "I = " + Fmt(MeanMeasuredI(rows), 2);
-      s.color = "C" + std::to_string(idx % 10);
+      s.color = CycleColor(idx % 10);
       s.marker = markers[k % 7];
       s.connect = true;
       for (const auto* r : rows) {
@@ -472,8 +447,8 @@ FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const Figur
                      const std::string& note) {
   FigureSpec f;
   f.name = "mu_of_theta_" + MuSTag(g.mu_s);
-  f.title = "Envelope models at fixed $I$ (" +
-            std::string(calibration::to_string(options.protocol)) + " fit), " + MuS(g.mu_s);
+  f.title = "Envelope models at fixed $I$ (" + std::string(to_string(options.protocol)) +
+            " fit), " + MuS(g.mu_s);
   f.xlabel = kThetaSigmaLabel;
   f.ylabel = kMuLabel;
   f.note = note;
@@ -507,8 +482,8 @@ FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const Figur
         const auto env = e->Envelope();
         FigureSeries line;
         line.style = "line";
-        line.color = kModelColor(kind);
-        line.linestyle = kModelLineStyle(kind);
+        line.color = ModelColor(kind);
+        line.linestyle = ModelLineStyle(kind);
         line.linewidth = kind == EnvelopeKind::ld ? 0.7 : 1.0;
         if (b == 0) line.label = ModelName(kind);
         for (int i = 0; i <= 120; ++i) {
@@ -539,81 +514,8 @@ FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const Figur
 
 }  // namespace
 
-std::string ShortNumber(double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
-
-std::string MuSTag(double mu_s) {
-  return "mus" + ShortNumber(mu_s);
-}
-
-std::string FlowLabel(const DatasetRow& row) {
-  const FlowType flow = row.Flow();
-  if (flow.IsSimpleShear()) return "simple shear";
-  if (flow.IsTxc()) return "TXC";
-  if (flow.IsTxe()) return "TXE";
-  if (flow.IsPureShear()) return "pure shear";
-  return "";
-}
-
 bool FigureOptions::IsValid(std::string* /*error*/) const {
   return true;
-}
-
-std::vector<MuSGroup> AnalyseDataset(const calibration::Dataset& dataset,
-                                     const calibration::FitOptions& fit_options, bool fit) {
-  std::map<double, MuSGroup> by_mu_s;
-  for (const auto& r : dataset.rows) {
-    auto& g = by_mu_s[r.mu_s];
-    g.data.rows.push_back(r);
-  }
-  for (const auto& r : dataset.failed) by_mu_s[r.mu_s].data.failed.push_back(r);
-  std::vector<MuSGroup> groups;
-  for (auto& [mu_s, g] : by_mu_s) {
-    if (g.data.rows.empty()) continue;  // only failed runs: nothing to draw
-    g.mu_s = mu_s;
-    g.data.path = dataset.path;
-    g.data.sidecar = dataset.sidecar;
-    g.data.header = dataset.header;
-    for (const auto& r : g.data.rows) {
-      if (std::none_of(g.inertial_bins.begin(), g.inertial_bins.end(),
-                       [&](double b) { return SameBin(b, r.inertial_number_target); }))
-        g.inertial_bins.push_back(r.inertial_number_target);
-    }
-    std::sort(g.inertial_bins.begin(), g.inertial_bins.end());
-    for (double b : g.inertial_bins) {
-      std::vector<const DatasetRow*> txc, txe;
-      for (const auto* r : RowsInBin(g, b)) {
-        if (IsIrrotationalAt(*r, -30.0)) txc.push_back(r);
-        if (IsIrrotationalAt(*r, 30.0)) txe.push_back(r);
-      }
-      if (txc.empty() || txe.empty()) continue;
-      const auto c = MeanMu(txc), e = MeanMu(txe);
-      PsiPoint p;
-      p.inertial_number_target = b;
-      p.inertial_number = 0.5 * (c.inertial_number + e.inertial_number);
-      p.mu_txc = c.mean;
-      p.mu_txc_stderr = c.stderr_;
-      p.mu_txe = e.mean;
-      p.mu_txe_stderr = e.stderr_;
-      p.txc_rows = c.rows;
-      p.txe_rows = e.rows;
-      p.psi = e.mean / c.mean;
-      p.psi_stderr = p.psi * std::hypot(c.stderr_ / c.mean, e.stderr_ / e.mean);
-      g.psi.push_back(p);
-    }
-    if (fit) {
-      try {
-        g.fit = calibration::Fit(g.data, fit_options);
-      } catch (const calibration::FitError& e) {
-        g.fit_error = e.what();
-      }
-    }
-    groups.push_back(std::move(g));
-  }
-  return groups;
 }
 
 std::vector<FigureSpec> BuildFigures(const std::vector<MuSGroup>& groups,
@@ -630,4 +532,6 @@ std::vector<FigureSpec> BuildFigures(const std::vector<MuSGroup>& groups,
   return figures;
 }
 
-}  // namespace lode::tools
+}  // namespace lode::calibration::figures
+
+#pragma GCC diagnostic pop

@@ -1,50 +1,20 @@
-#include "figures_spec.hpp"
+#include "lode/calibration/figures/plotter.hpp"
 
 #include <unistd.h>
 
 #include <sys/wait.h>
 #include <array>
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "lode/constitutive/file_io.hpp"
 
-namespace lode::tools {
+namespace lode::calibration::figures {
 namespace {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
-
-// JSON has no NaN: a non-finite error bar is drawn as none (0), a non-finite point is dropped.
-json SeriesJson(const FigureSeries& s) {
-  json j;
-  j["label"] = s.label;
-  j["style"] = s.style;
-  std::vector<double> x, y, yerr, y2;
-  for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-    if (!s.y2.empty() && !std::isfinite(s.y2[i])) continue;
-    x.push_back(s.x[i]);
-    y.push_back(s.y[i]);
-    if (!s.yerr.empty()) yerr.push_back(std::isfinite(s.yerr[i]) ? s.yerr[i] : 0.0);
-    if (!s.y2.empty()) y2.push_back(s.y2[i]);
-  }
-  j["x"] = x;
-  j["y"] = y;
-  if (!s.yerr.empty()) j["yerr"] = yerr;
-  if (!s.y2.empty()) j["y2"] = y2;
-  if (!s.color.empty()) j["color"] = s.color;
-  if (!s.marker.empty()) j["marker"] = s.marker;
-  if (!s.linestyle.empty()) j["ls"] = s.linestyle;
-  if (s.open) j["open"] = true;
-  if (s.connect) j["connect"] = true;
-  if (s.linewidth > 0) j["lw"] = s.linewidth;
-  return j;
-}
 
 std::string ShellQuote(const std::string& s) {
   std::string q = "'";
@@ -83,37 +53,6 @@ fs::path ExecutableDir() {
 
 }  // namespace
 
-std::string FigureSpecJson(const std::vector<FigureSpec>& figures, const std::string& out_dir,
-                           const std::string& format) {
-  json spec;
-  spec["out_dir"] = out_dir;
-  spec["format"] = format;
-  spec["figures"] = json::array();
-  for (const auto& f : figures) {
-    json j;
-    j["name"] = f.name;
-    j["kind"] = f.kind;
-    j["title"] = f.title;
-    j["xlabel"] = f.xlabel;
-    j["ylabel"] = f.ylabel;
-    if (!f.xscale.empty()) j["xscale"] = f.xscale;
-    if (!f.note.empty()) j["note"] = f.note;
-    j["legend"] = f.legend;
-    j["legend_ncol"] = f.legend_ncol;
-    if (f.xlim) j["xlim"] = {f.xlim->first, f.xlim->second};
-    if (f.ylim) j["ylim"] = {f.ylim->first, f.ylim->second};
-    if (f.hline) j["hline"] = *f.hline;
-    if (!f.xticks.empty()) {
-      j["xticks"] = json::array();
-      for (const auto& [v, label] : f.xticks) j["xticks"].push_back({v, label});
-    }
-    j["series"] = json::array();
-    for (const auto& s : f.series) j["series"].push_back(SeriesJson(s));
-    spec["figures"].push_back(std::move(j));
-  }
-  return spec.dump(1);
-}
-
 std::string FindPlotScript() {
   if (const char* env = std::getenv("LODE_PLOT_SCRIPT"); env != nullptr && *env != '\0') {
     if (!fs::exists(env))
@@ -126,8 +65,8 @@ std::string FindPlotScript() {
     candidates.push_back(dir / ".." / "share" / "lode" / "plot.py");  // installed layout
     candidates.push_back(dir / "plot.py");
   }
-  // The source tree of this build: this file is tools/src/figures_spec.cpp.
-  candidates.push_back(fs::path(__FILE__).parent_path().parent_path() / "plot.py");
+  // The source tree this library was built from (calibration/CMakeLists.txt).
+  candidates.push_back(fs::path(LODE_SOURCE_PLOT_SCRIPT));
   for (const auto& c : candidates) {
     std::error_code ec;
     if (fs::is_regular_file(c, ec)) return fs::weakly_canonical(c, ec).string();
@@ -173,4 +112,4 @@ void RunPlotter(const std::vector<FigureSpec>& figures, const std::string& out_d
                            message.substr(message.size() > 600 ? message.size() - 600 : 0));
 }
 
-}  // namespace lode::tools
+}  // namespace lode::calibration::figures
