@@ -10,7 +10,8 @@
 //      local polish), and Ceres refines all parameters and gives their covariance.
 //   2. Each envelope model at each I bin (rows grouped by inertial_number_target):
 //        paper protocol: DP = μ_TXC; MC/MN/LD through s = sin φ from μ_TXC; WW from μ_TXC and
-//        Ψ = μ_TXE/μ_TXC (the measured values of the TXC and TXE flows, θ_D = ∓30°);
+//        Ψ = μ_TXE/μ_TXC (the measured values of the TXC and TXE flows, θ_D = ∓30°, by the
+//        rule of measured_psi.hpp that lode report's Ψ(I) shares);
 //        least squares over all θ: Ceres with bounds (0 ≤ s ≤ 0.999, μ_TXC > 0, ½ ≤ Ψ ≤ 1).
 //   3. The joint μ(I, θ) surface per model: the envelope's parameters as functions of I
 //      (RheologyModel::Separable: μ_TXC(I) power law; WW: μ_TXC(I) and μ_TXE(I)). The paper
