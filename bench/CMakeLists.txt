@@ -4,8 +4,12 @@ find_package(benchmark REQUIRED)
 file(GLOB LODE_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
 foreach(_src IN LISTS LODE_BENCH_SOURCES)
   get_filename_component(_stem "${_src}" NAME_WE)
-  # bench_calibration needs the calibrator (Ceres/NLopt); skip it when that is not built.
+  # bench_calibration needs the calibrator (Ceres/NLopt), bench_dem the DEM; skip each when
+  # its module is not built.
   if(_stem STREQUAL "bench_calibration" AND NOT TARGET lode_calibration)
+    continue()
+  endif()
+  if(_stem STREQUAL "bench_dem" AND NOT TARGET lode_dem)
     continue()
   endif()
   add_executable(${_stem} "${_src}")
