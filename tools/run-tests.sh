@@ -13,7 +13,10 @@ if [[ "${LODE_WITH_CALCULIX:-0}" == 1 ]]; then bash tools/build-ccx-with-lode.sh
 
 JOBS="${LODE_JOBS:-$(nproc)}"
 BUILD="${LODE_TEST_BUILD_DIR:-build/ci}"
-cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DLODE_WERROR=ON -DLODE_BUILD_BENCH=ON >/dev/null
+# Every option the suite needs is set here, so that a build folder configured differently
+# before (e.g. by tools/run-demo.sh, which leaves the tests out) is brought back to it.
+cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DLODE_WERROR=ON -DLODE_BUILD_BENCH=ON \
+  -DLODE_BUILD_TESTS=ON -DLODE_BUILD_TOOLS=ON -DLODE_BUILD_DEM=ON -DLODE_BUILD_CALIBRATION=ON >/dev/null
 cmake --build "$BUILD" -j "$JOBS"
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" --timeout 600
 

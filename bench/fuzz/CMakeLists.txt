@@ -26,8 +26,9 @@ file(GLOB _constitutive CONFIGURE_DEPENDS "${LODE_ROOT}/constitutive/src/*.cpp")
 file(GLOB _dem CONFIGURE_DEPENDS "${LODE_ROOT}/dem/src/*.cpp")
 set(_readers
     ${_constitutive} "${CMAKE_CURRENT_BINARY_DIR}/version.cpp" ${_dem}
-    "${LODE_ROOT}/calibration/src/dataset.cpp"
+    "${LODE_ROOT}/calibration/src/dataset.cpp" "${LODE_ROOT}/calibration/src/dataset_columns.cpp"
     "${LODE_ROOT}/sweep/src/config.cpp" "${LODE_ROOT}/sweep/src/override.cpp"
+    "${LODE_ROOT}/sweep/src/lammps_log.cpp" "${LODE_ROOT}/sweep/src/cost.cpp"
     "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_targets.cpp")
 set(_sanitizers "address,undefined")
 add_library(lode_fuzz_readers STATIC ${_readers})
@@ -44,7 +45,8 @@ target_compile_options(lode_fuzz_readers PUBLIC
 set_source_files_properties("${LODE_ROOT}/constitutive/src/block_kernels.cpp" PROPERTIES
   COMPILE_OPTIONS "-O0;-fno-sanitize=all")
 
-foreach(_target IN ITEMS dataset_csv sidecar model_file lammps_data checkpoint sweep_config)
+foreach(_target IN ITEMS dataset_csv sidecar model_file lammps_data checkpoint sweep_config
+                         lammps_log)
   add_executable(fuzz_${_target} fuzz_main.cpp)
   target_compile_definitions(fuzz_${_target} PRIVATE LODE_FUZZ_TARGET="${_target}")
   target_link_libraries(fuzz_${_target} PRIVATE lode_fuzz_readers)

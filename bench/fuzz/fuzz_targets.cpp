@@ -14,6 +14,7 @@
 #include "lode/dem/checkpoint.hpp"
 #include "lode/dem/lammps_data.hpp"
 #include "lode/sweep/config.hpp"
+#include "lode/sweep/lammps.hpp"
 
 namespace lode::fuzz {
 namespace {
@@ -138,12 +139,42 @@ void SweepConfig(std::string_view input) {
   }
 }
 
+// A LAMMPS log of an exported deck, through the file reader as `lode lammps import` reads it.
+// A refusal names the log; an accepted log gives a row that a dataset holds and gives back: its
+// CSV line, with the header of its extra columns, parses again as one row.
+void LammpsLog(std::string_view input) {
+  static const std::string path = [] {
+    const char* shm = std::getenv("LODE_FUZZ_TMP");
+    return std::string(shm ? shm : "/tmp") + "/lode_fuzz_lammps_log." + std::to_string(::getpid()) +
+           ".lammps";
+  }();
+  io::WriteFileAtomic(path, input);
+  std::optional<calibration::DatasetRow> row;
+  try {
+    row.emplace(sweep::ImportLammpsLog(path));
+  } catch (const std::runtime_error& e) {
+    ExpectNamed("lammps_log", path, e.what());
+    return;
+  }
+  std::vector<std::string> extras;
+  for (const auto& [column, value] : row->extra) extras.push_back(column);
+  const std::string csv =
+      calibration::FormatDatasetHeader(extras) + calibration::FormatDatasetRow(*row, extras);
+  try {
+    const calibration::Dataset d = calibration::ParseDatasetCsv(csv, "imported.csv");
+    if (d.rows.size() != 1) Finding("lammps_log", "imported row is not one dataset row");
+  } catch (const calibration::DatasetError& e) {
+    Finding("lammps_log", std::string("imported row is not a valid dataset row: ") + e.what());
+  }
+}
+
 }  // namespace
 
 const std::vector<Target>& Targets() {
   static const std::vector<Target> targets = {
       {"dataset_csv", DatasetCsv}, {"sidecar", Sidecar},       {"model_file", ModelFile},
       {"lammps_data", LammpsData}, {"checkpoint", Checkpoint}, {"sweep_config", SweepConfig},
+      {"lammps_log", LammpsLog},
   };
   return targets;
 }

@@ -10,7 +10,7 @@ cd "$ROOT"
 SECONDS_PER_TARGET="${1:-120}"
 shift || true
 TARGETS=("$@")
-if ((${#TARGETS[@]} == 0)); then TARGETS=(dataset_csv sidecar model_file lammps_data checkpoint sweep_config); fi
+if ((${#TARGETS[@]} == 0)); then TARGETS=(dataset_csv sidecar model_file lammps_data checkpoint sweep_config lammps_log); fi
 BUILD="${LODE_FUZZ_BUILD_DIR:-build/fuzz}"
 CC=clang-14 CXX=clang++-14 cmake -S bench/fuzz -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$BUILD" -j "${LODE_JOBS:-2}"

@@ -36,7 +36,9 @@ struct PointKey {
   }
 };
 
-PointKey KeyOf(const cal::DatasetRow& r) { return {r.inertial_number_target, r.Flow()}; }
+PointKey KeyOf(const cal::DatasetRow& r) {
+  return {r.inertial_number_target, r.Flow()};
+}
 
 bool Contains(const std::vector<PointKey>& v, const PointKey& k) {
   return std::find(v.begin(), v.end(), k) != v.end();
@@ -95,7 +97,8 @@ std::vector<CandidateResult> Judge(const std::vector<EnvelopeKind>& models,
         h.flow = r.Flow();
         h.mu = r.mu;
         h.mu_stderr = r.mu_stderr;
-        const cal::Prediction p = s.Predict(r.inertial_number, r.lode_angle_stress_deg * kPi / 180.0);
+        const cal::Prediction p =
+            s.Predict(r.inertial_number, r.lode_angle_stress_deg * kPi / 180.0);
         h.mu_model = p.mu;
         h.model_stderr = p.stderr_;
         h.relative_error = std::abs(p.mu - r.mu) / r.mu;
@@ -124,24 +127,26 @@ std::string ReportMarkdown(const Scene& scene, const ScenePlan& plan, const Cali
   md += "Command: `" + command + "`\n\n";
   md += "## Plan\n\n```\n" + plan.Summary() + "```\n\n";
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "## Result\n\nTolerance %g %% on μ over I %g..%g: **%s** with %s after %d pass(es); "
-                "%zu training points, %zu held-out points.\n\n",
-                scene.tolerance_pct, scene.inertial_number_min, scene.inertial_number_max,
-                r.met ? "met" : "NOT met", std::string(constitutive::to_string(r.kind)).c_str(),
-                r.passes, r.training_points, r.held_out_points);
+  std::snprintf(
+      buf, sizeof buf,
+      "## Result\n\nTolerance %g %% on μ over I %g..%g: **%s** with %s after %d pass(es); "
+      "%zu training points, %zu held-out points.\n\n",
+      scene.tolerance_pct, scene.inertial_number_min, scene.inertial_number_max,
+      r.met ? "met" : "NOT met", std::string(constitutive::to_string(r.kind)).c_str(), r.passes,
+      r.training_points, r.held_out_points);
   md += buf;
   std::snprintf(buf, sizeof buf,
-                "Cost: %.3g particle-steps in %.0f CPU-s measured (the plan predicted %.3g "
-                "particle-steps for pass 1).\n\n",
-                r.particle_steps, r.cpu_seconds, plan.particle_steps);
+                "Cost: %.3g particle-steps in %.0f run-seconds (the runs' wall times summed, one "
+                "thread each; the plan predicted %.3g particle-steps for pass 1).\n\n",
+                r.particle_steps, r.run_seconds, plan.particle_steps);
   md += buf;
   md += "## Candidates (fitted to the training points, judged on the held-out points)\n\n";
-  md += "| model | fitted | max error held out | meets " + Pct(plan.budget.tolerance - plan.budget.preset_bias) +
-        " |\n|---|---|---|---|\n";
+  md += "| model | fitted | max error held out | meets " +
+        Pct(plan.budget.tolerance - plan.budget.preset_bias) + " |\n|---|---|---|---|\n";
   for (const auto& c : r.candidates) {
-    md += "| " + std::string(constitutive::to_string(c.kind)) + " | " + (c.fitted ? "yes" : "no: " + c.error) +
-          " | " + (c.fitted ? Pct(c.max_relative_error) : "–") + " | " + (c.meets ? "yes" : "no") + " |\n";
+    md += "| " + std::string(constitutive::to_string(c.kind)) + " | " +
+          (c.fitted ? "yes" : "no: " + c.error) + " | " +
+          (c.fitted ? Pct(c.max_relative_error) : "–") + " | " + (c.meets ? "yes" : "no") + " |\n";
   }
   for (const auto& c : r.candidates) {
     if (c.kind != r.kind || !c.fitted) continue;
@@ -154,11 +159,13 @@ std::string ReportMarkdown(const Scene& scene, const ScenePlan& plan, const Cali
       md += buf;
     }
   }
-  md += "\n## Training points\n\n| I | flow | μ | relative 1σ | strain window |\n|---|---|---|---|---|\n";
+  md +=
+      "\n## Training points\n\n| I | flow | μ | relative 1σ | strain window "
+      "|\n|---|---|---|---|---|\n";
   for (const auto& t : training) {
-    std::snprintf(buf, sizeof buf, "| %g | %s | %.4f ± %.4f | %s | %.3g |\n", t.inertial_number_target,
-                  t.Flow().Label().c_str(), t.mu, t.mu_stderr, Pct(t.mu_stderr / t.mu).c_str(),
-                  t.strain_window);
+    std::snprintf(buf, sizeof buf, "| %g | %s | %.4f ± %.4f | %s | %.3g |\n",
+                  t.inertial_number_target, t.Flow().Label().c_str(), t.mu, t.mu_stderr,
+                  Pct(t.mu_stderr / t.mu).c_str(), t.strain_window);
     md += buf;
   }
   return md;
@@ -168,22 +175,25 @@ std::string ReportMarkdown(const Scene& scene, const ScenePlan& plan, const Cali
 
 std::string CalibrateResult::Summary() const {
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "lode calibrate: tolerance %s with %s after %d pass(es): %zu training and %zu "
-                "held-out points, %.3g particle-steps, %.0f CPU-s\n  model: %s\n  report: %s\n",
-                met ? "met" : "NOT met", std::string(constitutive::to_string(kind)).c_str(), passes,
-                training_points, held_out_points, particle_steps, cpu_seconds, model_path.c_str(),
-                report_path.c_str());
+  std::snprintf(
+      buf, sizeof buf,
+      "lode calibrate: tolerance %s with %s after %d pass(es): %zu training and %zu "
+      "held-out points, %.3g particle-steps, %.0f run-seconds\n  model: %s\n  report: %s\n",
+      met ? "met" : "NOT met", std::string(constitutive::to_string(kind)).c_str(), passes,
+      training_points, held_out_points, particle_steps, run_seconds, model_path.c_str(),
+      report_path.c_str());
   return buf;
 }
 
 CalibrateResult Calibrate(const Scene& scene, const CalibrateOptions& options) {
   if (options.out.empty()) throw std::invalid_argument("--out is required");
   if (options.max_passes < 1) throw std::invalid_argument("--max-passes must be >= 1");
-  auto log = options.log ? options.log
-                         : [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  auto log = options.log ? options.log : [](const std::string& line) {
+    std::fprintf(stderr, "%s\n", line.c_str());
+  };
   const ScenePlan plan = PlanScene(scene, options.plan);
-  const fs::path work = options.work.empty() ? fs::path(options.out + ".work") : fs::path(options.work);
+  const fs::path work =
+      options.work.empty() ? fs::path(options.out + ".work") : fs::path(options.work);
   fs::create_directories(work);
   io::WriteFileAtomic((work / "plan.json").string(), plan.ToJson());
   const std::string summary = plan.Summary();
@@ -231,13 +241,15 @@ CalibrateResult Calibrate(const Scene& scene, const CalibrateOptions& options) {
                                       options.plan.mu_scatter);
     }
     char buf[256];
-    std::snprintf(buf, sizeof buf, "lode calibrate: pass %d: %zu grid(s), estimated %s CPU", pass,
-                  grids.size(),
-                  sweep::FormatDuration(pass_steps / plan.throughput.particle_steps_per_second).c_str());
+    std::snprintf(
+        buf, sizeof buf, "lode calibrate: pass %d: %zu grid(s), estimated %s CPU", pass,
+        grids.size(),
+        sweep::FormatDuration(pass_steps / plan.throughput.particle_steps_per_second).c_str());
     log(buf);
     int index = 0;
     for (const auto& g : grids) {
-      const std::string stem = "pass-" + std::to_string(pass) + "-" + g.role + "-" + std::to_string(++index);
+      const std::string stem =
+          "pass-" + std::to_string(pass) + "-" + g.role + "-" + std::to_string(++index);
       // Not STEM.json: that is the dataset's sidecar.
       const std::string config = (work / (stem + ".sweep.json")).string();
       const std::string csv = (work / (stem + ".csv")).string();
@@ -252,12 +264,12 @@ CalibrateResult Calibrate(const Scene& scene, const CalibrateOptions& options) {
     training.clear();
     held_out.clear();
     result.particle_steps = 0.0;
-    result.cpu_seconds = 0.0;
+    result.run_seconds = 0.0;
     for (const auto& csv : datasets) {
       for (const auto& r : RowsOf(csv)) {
         (Contains(training_keys, KeyOf(r)) ? training : held_out).push_back(r);
         result.particle_steps += static_cast<double>(r.steps) * static_cast<double>(r.particles);
-        if (std::isfinite(r.wall_seconds)) result.cpu_seconds += r.wall_seconds;
+        if (std::isfinite(r.wall_seconds)) result.run_seconds += r.wall_seconds;
       }
     }
     surfaces.clear();
@@ -274,8 +286,9 @@ CalibrateResult Calibrate(const Scene& scene, const CalibrateOptions& options) {
     if (chosen) {
       result.met = true;
       result.kind = chosen->kind;
-      std::snprintf(buf, sizeof buf, "lode calibrate: pass %d: %s meets the tolerance (max error %s held out)",
-                    pass, std::string(constitutive::to_string(chosen->kind)).c_str(),
+      std::snprintf(buf, sizeof buf,
+                    "lode calibrate: pass %d: %s meets the tolerance (max error %s held out)", pass,
+                    std::string(constitutive::to_string(chosen->kind)).c_str(),
                     Pct(chosen->max_relative_error).c_str());
       log(buf);
       break;
@@ -285,9 +298,12 @@ CalibrateResult Calibrate(const Scene& scene, const CalibrateOptions& options) {
     for (const auto& c : result.candidates) {
       if (c.fitted && (!best || c.max_relative_error < best->max_relative_error)) best = &c;
     }
-    if (!best) throw std::runtime_error("scene " + scene.name + ": no model could be fitted to the training points");
+    if (!best)
+      throw std::runtime_error("scene " + scene.name +
+                               ": no model could be fitted to the training points");
     result.kind = best->kind;
-    std::snprintf(buf, sizeof buf, "lode calibrate: pass %d: tolerance not met (best: %s, max error %s held out)",
+    std::snprintf(buf, sizeof buf,
+                  "lode calibrate: pass %d: tolerance not met (best: %s, max error %s held out)",
                   pass, std::string(constitutive::to_string(best->kind)).c_str(),
                   Pct(best->max_relative_error).c_str());
     log(buf);
@@ -315,27 +331,38 @@ CalibrateResult Calibrate(const Scene& scene, const CalibrateOptions& options) {
       if (t.inertial_number < promoted.inertial_number) below = std::max(below, t.inertial_number);
       if (t.inertial_number > promoted.inertial_number) above = std::min(above, t.inertial_number);
     }
-    if (below > 0.0) add({RoundSignificant(std::sqrt(below * promoted.inertial_number)), promoted.flow});
-    if (std::isfinite(above)) add({RoundSignificant(std::sqrt(above * promoted.inertial_number)), promoted.flow});
+    if (below > 0.0)
+      add({RoundSignificant(std::sqrt(below * promoted.inertial_number)), promoted.flow});
+    if (std::isfinite(above))
+      add({RoundSignificant(std::sqrt(above * promoted.inertial_number)), promoted.flow});
     if (promoted.flow.IsIrrotational()) {
-      double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+      double lo = -std::numeric_limits<double>::infinity(),
+             hi = std::numeric_limits<double>::infinity();
       for (const auto& t : training_keys) {
         if (!t.flow.IsIrrotational() || t.flow == promoted.flow) continue;
-        if (std::abs(t.inertial_number - promoted.inertial_number) > 1e-6 * promoted.inertial_number) continue;
+        if (std::abs(t.inertial_number - promoted.inertial_number) >
+            1e-6 * promoted.inertial_number)
+          continue;
         const double th = t.flow.theta_deg();
         if (th < promoted.flow.theta_deg()) lo = std::max(lo, th);
         if (th > promoted.flow.theta_deg()) hi = std::min(hi, th);
       }
-      if (std::isfinite(lo)) add({promoted.inertial_number, FlowType::Irrotational(0.5 * (lo + promoted.flow.theta_deg()))});
-      if (std::isfinite(hi)) add({promoted.inertial_number, FlowType::Irrotational(0.5 * (hi + promoted.flow.theta_deg()))});
+      if (std::isfinite(lo))
+        add({promoted.inertial_number,
+             FlowType::Irrotational(0.5 * (lo + promoted.flow.theta_deg()))});
+      if (std::isfinite(hi))
+        add({promoted.inertial_number,
+             FlowType::Irrotational(0.5 * (hi + promoted.flow.theta_deg()))});
     }
     for (const auto& k : fresh) all_keys.push_back(k);
     grids = GridsOf(fresh, "validate");
     double next = 0.0;
     for (const auto& g : grids)
-      next += GridParticleSteps(plan.fidelity, g.inertial_numbers, g.flows.size(), options.plan.mu_scatter);
+      next += GridParticleSteps(plan.fidelity, g.inertial_numbers, g.flows.size(),
+                                options.plan.mu_scatter);
     if (scene.cpu_budget_hours > 0.0 &&
-        (spent_estimate + next) / plan.throughput.particle_steps_per_second > scene.cpu_budget_hours * 3600.0) {
+        (spent_estimate + next) / plan.throughput.particle_steps_per_second >
+            scene.cpu_budget_hours * 3600.0) {
       log("lode calibrate: the next pass would exceed the CPU budget: stopping");
       break;
     }
@@ -344,7 +371,8 @@ CalibrateResult Calibrate(const Scene& scene, const CalibrateOptions& options) {
   // The model file and the report.
   const auto it = std::find_if(result.candidates.begin(), result.candidates.end(),
                                [&](const CandidateResult& c) { return c.kind == result.kind; });
-  const cal::SurfaceFit& surface = surfaces[static_cast<std::size_t>(it - result.candidates.begin())];
+  const cal::SurfaceFit& surface =
+      surfaces[static_cast<std::size_t>(it - result.candidates.begin())];
   cal::FitReport report;
   // Relative to the model file, so that the file does not depend on where the work was done.
   const fs::path out_dir = fs::absolute(fs::path(options.out)).parent_path();

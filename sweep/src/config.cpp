@@ -135,7 +135,8 @@ bool SweepConfig::IsValid(std::string* error) const {
   }
   // The grid is the product of the lists: bounded before anything is expanded.
   constexpr double kMaxGridPoints = 1e6;
-  const double grid = static_cast<double>(mu_s.size()) * static_cast<double>(inertial_numbers.size()) *
+  const double grid = static_cast<double>(mu_s.size()) *
+                      static_cast<double>(inertial_numbers.size()) *
                       static_cast<double>(flows.size()) * static_cast<double>(seeds.size());
   if (grid > kMaxGridPoints) {
     return bad("the grid has " + FormatNumber(grid) + " points, more than " +

@@ -160,7 +160,7 @@ std::string LongPointWarnings(const std::vector<SweepPoint>& points, const Sweep
 }
 
 std::vector<SweepPoint> PendingQueue(const std::vector<SweepPoint>& points, const SweepState& state,
-                                     const ThroughputModel& model,
+                                     const ThroughputModel& model, QueueOrder order,
                                      std::map<std::size_t, double>* estimate,
                                      std::size_t* already_done) {
   std::vector<SweepPoint> queue;
@@ -173,10 +173,13 @@ std::vector<SweepPoint> PendingQueue(const std::vector<SweepPoint>& points, cons
         model.Seconds(EstimatePointCost(state.fidelity(), p.inertial_number).particle_steps);
     queue.push_back(p);
   }
+  const bool longest = order == QueueOrder::kLongestFirst;
   std::stable_sort(queue.begin(), queue.end(), [&](const SweepPoint& a, const SweepPoint& b) {
-    return estimate->at(a.index) > estimate->at(b.index);
+    const double ea = estimate->at(a.index);
+    const double eb = estimate->at(b.index);
+    return longest ? ea > eb : ea < eb;
   });
-  std::reverse(queue.begin(), queue.end());  // pop_back takes the longest
+  std::reverse(queue.begin(), queue.end());  // pop_back takes the first in `order`
   return queue;
 }
 

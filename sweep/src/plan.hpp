@@ -33,10 +33,11 @@ std::string DryRunTable(const std::vector<SweepPoint>& points, const SweepState&
 std::string LongPointWarnings(const std::vector<SweepPoint>& points, const SweepState& state,
                               const ThroughputModel& model, double hours);
 
-// The pending points, longest first from the back (pop_back takes the longest), with their
-// estimated seconds by grid index. Counts the points already done.
+// The pending points in `order` from the back (pop_back takes the next one to start), with their
+// estimated seconds by grid index. Points of equal cost keep the grid order. Counts the points
+// already done.
 std::vector<SweepPoint> PendingQueue(const std::vector<SweepPoint>& points, const SweepState& state,
-                                     const ThroughputModel& model,
+                                     const ThroughputModel& model, QueueOrder order,
                                      std::map<std::size_t, double>* estimate,
                                      std::size_t* already_done);
 

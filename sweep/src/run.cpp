@@ -127,7 +127,7 @@ SweepSummary Coordinator::Run() {
 
   std::map<std::size_t, double> estimate;  // grid index -> estimated seconds
   std::vector<SweepPoint> queue =
-      PendingQueue(points, state, model, &estimate, &summary.already_done);
+      PendingQueue(points, state, model, options.order, &estimate, &summary.already_done);
   state.WriteSidecarAndDataset();  // the dataset exists (possibly header-only) from now on
   const std::size_t recovered = RecoverRecords(state, queue, estimate);
   summary.completed += recovered;
@@ -139,11 +139,12 @@ SweepSummary Coordinator::Run() {
   SweepProgress progress(points.size(), jobs * ranks, interval, log);
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "sweep: %zu points, %zu already done, %zu to run with %d job(s)%s; fidelity %s; "
-                "throughput %.3g p-steps/s (%s)",
+                "sweep: %zu points, %zu already done, %zu to run with %d job(s)%s, %s; "
+                "fidelity %s; throughput %.3g p-steps/s (%s)",
                 points.size(), summary.already_done + recovered, queue.size(), jobs,
                 mpi ? (" x " + std::to_string(ranks) + " MPI ranks").c_str() : "",
-                state.label().c_str(), model.particle_steps_per_second, model.source.c_str());
+                QueueOrderName(options.order), state.label().c_str(),
+                model.particle_steps_per_second, model.source.c_str());
   log(buf);
 
   RunQueue(state, queue, estimate, checkpoint_every, progress, summary);
@@ -222,6 +223,17 @@ void Coordinator::RunQueue(SweepState& state, std::vector<SweepPoint>& queue,
 }
 
 }  // namespace
+
+QueueOrder ParseQueueOrder(const std::string& name) {
+  if (name == "longest-first") return QueueOrder::kLongestFirst;
+  if (name == "cheapest-first") return QueueOrder::kCheapestFirst;
+  throw std::invalid_argument("unknown queue order '" + name +
+                              "' (longest-first or cheapest-first)");
+}
+
+const char* QueueOrderName(QueueOrder order) {
+  return order == QueueOrder::kLongestFirst ? "longest-first" : "cheapest-first";
+}
 
 bool SweepOptions::IsValid(std::string* error) const {
   auto bad = [&](const std::string& m) {

@@ -334,6 +334,35 @@ TEST(Sweep, RunsEveryPointOnceIntoAValidSortedDataset) {
   EXPECT_EQ(count_lines_with(read_text_file(dir / "runs.log"), " start"), 6);
 }
 
+// With one job, the points start in the queue order: the default starts the costliest
+// (I = 0.01) first, cheapest-first the I = 0.1 points; an unknown order is a usage error.
+TEST(Sweep, QueueOrderDecidesWhichPointsStartFirst) {
+  const auto first_started = [](const fs::path& dir, const std::string& extra) {
+    const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [3]})");
+    const auto r = run_command(fake_env(dir) + sweep_cmd(cfg, dir / "d.csv", "--jobs 1 " + extra));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::istringstream runs(read_text_file(dir / "runs.log"));
+    std::vector<std::string> started;
+    for (std::string line; std::getline(runs, line);) {
+      if (line.find(" start 0") != std::string::npos) started.push_back(line);
+    }
+    EXPECT_EQ(started.size(), 6u);
+    return started;
+  };
+  const auto longest = first_started(fresh_dir("order_default"), "");
+  const auto cheapest = first_started(fresh_dir("order_cheapest"), "--order cheapest-first");
+  ASSERT_EQ(longest.size(), 6u);
+  ASSERT_EQ(cheapest.size(), 6u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NE(longest[k].find("/0.01/"), std::string::npos) << longest[k];
+    EXPECT_NE(cheapest[k].find("/0.1/"), std::string::npos) << cheapest[k];
+  }
+  const auto dir = fresh_dir("order_bad");
+  const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [3]})");
+  const auto bad = run_command(fake_env(dir) + sweep_cmd(cfg, dir / "d.csv", "--order random"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+}
+
 TEST(Sweep, AFailedPointIsRecordedAndTheSweepGoesOn) {
   const auto dir = fresh_dir("failed");
   const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [1]})");

@@ -42,6 +42,13 @@ void setup(CLI::App& parent) {
                   "earlier rows, or by --calibrate)");
   cmd->add_flag("--calibrate", opts->calibrate,
                 "Measure the throughput with a short run before estimating");
+  cmd->add_option_function<std::string>(
+         "--order",
+         [opts](const std::string& name) { opts->order = lode::sweep::ParseQueueOrder(name); },
+         "Which pending points start first: longest-first (default; keeps every job busy to the "
+         "end) or cheapest-first (the most finished rows by any moment, for a sweep that is "
+         "stopped and resumed)")
+      ->check(CLI::IsMember({"longest-first", "cheapest-first"}));
   cmd->add_flag("--keep-checkpoints", opts->keep_checkpoints,
                 "Keep each point's checkpoint after it finished");
   cmd->add_option("--progress-interval", opts->progress_interval,

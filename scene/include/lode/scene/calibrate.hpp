@@ -13,9 +13,9 @@
 // written and the report says that the tolerance was not met.
 //
 // Work folder (default OUT.work/): plan.json, and per pass and grid pass-K-ROLE-J.sweep.json (the
-// sweep config) and pass-K-ROLE-J.csv (its dataset, sidecar pass-K-ROLE-J.json). Every grid is a resumable sweep: running
-// `lode calibrate` again with the same scene continues where it stopped (the passes are
-// deterministic functions of the data, so they are planned again alike).
+// sweep config) and pass-K-ROLE-J.csv (its dataset, sidecar pass-K-ROLE-J.json). Every grid is a
+// resumable sweep: running `lode calibrate` again with the same scene continues where it stopped
+// (the passes are deterministic functions of the data, so they are planned again alike).
 
 #include <functional>
 #include <string>
@@ -38,9 +38,9 @@ struct CalibrateOptions {
   int max_passes = 4;
   int jobs = 0;  // points at a time (0: cores); the default runner only
   sweep::RunMode mode = sweep::RunMode::kChildProcess;
-  std::string command;  // recorded in the model file and the report
+  std::string command;                          // recorded in the model file and the report
   std::function<void(const std::string&)> log;  // progress lines (default: stderr)
-  SweepRunner run_sweep;  // default: sweep::RunSweep
+  SweepRunner run_sweep;                        // default: sweep::RunSweep
 };
 
 struct HeldOutPoint {
@@ -69,8 +69,10 @@ struct CalibrateResult {
   std::size_t training_points = 0;
   std::size_t held_out_points = 0;
   std::vector<CandidateResult> candidates;  // of the last pass
-  double particle_steps = 0.0;               // of every DEM point run
-  double cpu_seconds = 0.0;                  // their measured wall seconds (one core each)
+  double particle_steps = 0.0;              // of every DEM point run
+  // The runs' wall seconds, summed. Each run has one thread, so this is their CPU time when
+  // every run had a core to itself; contention (more jobs than cores) inflates it.
+  double run_seconds = 0.0;
   std::string model_path;
   std::string report_path;
   std::string report;  // the Markdown report written to report_path

@@ -22,6 +22,16 @@
 
 namespace lode::sweep {
 
+// The order in which pending points start. Longest first keeps all jobs busy to the end of a
+// sweep that runs to completion; cheapest first finishes the most rows by any moment, for a
+// sweep that is stopped and resumed (a session, a batch-job time limit), so that whole
+// envelopes at the cheaper inertial numbers are on disk early.
+enum class QueueOrder { kLongestFirst, kCheapestFirst };
+
+// "longest-first" / "cheapest-first"; throws std::invalid_argument for another name.
+QueueOrder ParseQueueOrder(const std::string& name);
+const char* QueueOrderName(QueueOrder order);
+
 struct SweepOptions {
   std::string config_path;
   std::string out;  // dataset CSV
@@ -35,12 +45,13 @@ struct SweepOptions {
   std::string runner;      // child mode: executable run as `<runner> dem run ...` (default: self)
   double rate = 0.0;       // particle-steps/s per run for the cost model (0: measure or read)
   bool calibrate = false;  // measure the rate with a short run before estimating
+  QueueOrder order = QueueOrder::kLongestFirst;
   bool keep_checkpoints = false;   // keep each point's checkpoint after it finished
   double progress_interval = 0.0;  // seconds between progress lines (0: 2 s on a tty, else 30 s)
   // A point estimated to run longer than this (hours) is named in a warning before the sweep
   // starts (and in --dry-run), with its estimate: e.g. I = 1e-9 takes months.
   double warn_point_hours = 24.0;
-  std::string command;             // the command line, recorded in the dataset sidecar
+  std::string command;  // the command line, recorded in the dataset sidecar
   // Progress and per-point lines (default: stderr).
   std::function<void(const std::string&)> log;
 
