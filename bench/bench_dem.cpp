@@ -17,8 +17,8 @@ lode::dem::System MakeSheared(int n, double mu, int threads) {
   lode::dem::System sys(opt);
   Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
   l(0, 1) = 3e-4;
-  sys.set_velocity_gradient(l);
-  sys.run(200);
+  sys.SetVelocityGradient(l);
+  sys.Run(200);
   return sys;
 }
 
@@ -28,9 +28,9 @@ void BM_Step(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(2));
   const bool sample = state.range(3) != 0;
   lode::dem::System sys = MakeSheared(n, mu, threads);
-  for (auto _ : state) sys.step(sample);
+  for (auto _ : state) sys.Step(sample);
   state.SetItemsProcessed(state.iterations() * n);
-  state.counters["pairs_per_particle"] = static_cast<double>(sys.counters().listed_pairs) / n;
+  state.counters["pairs_per_particle"] = static_cast<double>(sys.Counters().listed_pairs) / n;
 }
 
 BENCHMARK(BM_Step)

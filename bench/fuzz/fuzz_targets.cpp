@@ -71,7 +71,7 @@ void LammpsData(std::string_view input) {
     o.wrap_atoms = wrap;
     try {
       const dem::LammpsData d = dem::ParseLammpsData(std::string(input), name, o);
-      if (d.particles.size() * 14 > input.size()) Finding("lammps_data", "more atoms than bytes");
+      if (d.particles.Size() * 14 > input.size()) Finding("lammps_data", "more atoms than bytes");
     } catch (const std::runtime_error& e) {
       ExpectNamed("lammps_data", name, e.what());
     }

@@ -25,13 +25,13 @@ bool BlockAverager::Add(double x, const Eigen::VectorXd& values) {
   return true;
 }
 
-long BlockAverager::samples() const {
+long BlockAverager::Samples() const {
   long n = 0;
   for (long c : counts_) n += c;
   return n;
 }
 
-int BlockAverager::filled_blocks() const {
+int BlockAverager::FilledBlocks() const {
   int n = 0;
   for (long c : counts_) n += c > 0 ? 1 : 0;
   return n;
@@ -39,7 +39,7 @@ int BlockAverager::filled_blocks() const {
 
 Eigen::VectorXd BlockAverager::Mean() const {
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(components_);
-  const long n = samples();
+  const long n = Samples();
   if (n == 0) return mean;
   for (int b = 0; b < blocks_; ++b) {
     for (int c = 0; c < components_; ++c)

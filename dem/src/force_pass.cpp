@@ -343,9 +343,9 @@ detail::KernelArgs System::kernel_args() {
 // (or serially with threads = 1); the worksharing directives bind to the caller's region.
 void System::force_pass(bool sample, bool update, bool kick, bool remap) {
   Impl& m = *impl_;
-  const int n = size();
+  const int n = Size();
   const KernelArgs a = kernel_args();
-  const bool friction = options_.contact.frictional();
+  const bool friction = options_.contact.Frictional();
   const PairFn kernel =
       SelectKernel(friction, options_.contact_velocity == ContactVelocity::kFull, sample, update);
   const detail::ContactBatchFn eval =

@@ -130,12 +130,12 @@ DriftFn SelectDrift(bool friction, bool full) {
 // region: drift, the (rare, serial) list builds, the pair kernel into per-thread buffers, and
 // the fixed-order buffer reduction fused with the second kick. At these sizes a step takes
 // 0.05-0.5 ms, so forking the team once per step instead of once per loop matters.
-void System::step(bool sample_stress) {
+void System::Step(bool sample_stress) {
   Impl& m = *impl_;
-  const int n = size();
+  const int n = Size();
   const double dt = options_.dt;
   const bool full = options_.contact_velocity == ContactVelocity::kFull;
-  const bool friction = options_.contact.frictional();
+  const bool friction = options_.contact.Frictional();
 
   // 1-2: half kick with the old forces, drift, displacements relative to the affine map of
   // the near-list build reference (docs/reference/dem_methods.md §5.3; the Verlet list itself only
@@ -224,7 +224,7 @@ void System::step(bool sample_stress) {
     h_ = m.exp_ldt * h_;
     if (options_.cell_policy == CellPolicy::kLeesEdwards) {
       const Eigen::Matrix3i flip = LeesEdwardsFlip(h_);
-      if (flip != Eigen::Matrix3i::Identity()) change_basis(flip);
+      if (flip != Eigen::Matrix3i::Identity()) ChangeBasis(flip);
     }
   }
   ++step_;
@@ -240,16 +240,16 @@ void System::step(bool sample_stress) {
   if (sample_stress) fill_stress();
 }
 
-void System::run(std::int64_t n, std::int64_t sample_every, bool sample_last) {
+void System::Run(std::int64_t n, std::int64_t sample_every, bool sample_last) {
   for (std::int64_t k = 0; k < n; ++k) {
     const std::int64_t next = step_ + 1;
     const bool sample =
         (sample_every > 0 && next % sample_every == 0) || (sample_last && k == n - 1);
-    step(sample);
+    Step(sample);
   }
 }
 
-void System::setup_forces(bool sample_stress) {
+void System::SetupForces(bool sample_stress) {
   Impl& m = *impl_;
   // Callers may have moved particles by hand: positions are re-read and the near list rebuilt.
   m.need_near = true;

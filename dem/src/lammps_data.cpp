@@ -110,7 +110,7 @@ LammpsData ParseLammpsData(const std::string& text, const std::string& path,
   const Eigen::Matrix3d box_inv = box_cell.inverse();
   const auto n = static_cast<std::size_t>(natoms);
   Particles& p = out.particles;
-  p.resize(n);
+  p.Resize(n);
   std::map<std::int64_t, std::size_t> index;
   bool have_atoms = false;
   while (!section.empty()) {
@@ -213,15 +213,15 @@ void WriteLammpsData(const std::string& path, const Particles& particles,
   const Eigen::Matrix3d rinv = r.inverse();
   std::ostringstream out;
   out << "LAMMPS data file written by lode (atom style sphere)\n\n";
-  out << particles.size() << " atoms\n1 atom types\n\n";
+  out << particles.Size() << " atoms\n1 atom types\n\n";
   out << std::setprecision(17);
   out << 0.0 << " " << r(0, 0) << " xlo xhi\n";
   out << 0.0 << " " << r(1, 1) << " ylo yhi\n";
   out << 0.0 << " " << r(2, 2) << " zlo zhi\n";
   out << r(0, 1) << " " << r(0, 2) << " " << r(1, 2) << " xy xz yz\n\n";
   out << "Atoms # sphere\n\n";
-  std::vector<Eigen::Vector3d> rotated(particles.size());
-  for (std::size_t i = 0; i < particles.size(); ++i) {
+  std::vector<Eigen::Vector3d> rotated(particles.Size());
+  for (std::size_t i = 0; i < particles.Size(); ++i) {
     Eigen::Vector3d x = qt * particles.position[i];
     Eigen::Vector3d s = rinv * x;
     const Eigen::Vector3d fl = s.array().floor();
@@ -233,7 +233,7 @@ void WriteLammpsData(const std::string& path, const Particles& particles,
         << " " << img[0] << " " << img[1] << " " << img[2] << "\n";
   }
   out << "\nVelocities\n\n";
-  for (std::size_t i = 0; i < particles.size(); ++i) {
+  for (std::size_t i = 0; i < particles.Size(); ++i) {
     Eigen::Vector3d v = particles.velocity[i];
     if (lab_velocities) v += velocity_gradient * particles.position[i];
     v = qt * v;

@@ -26,7 +26,7 @@ using detail::ShiftVector;
 // sort by bin, fractional-coordinate bins, half list with integer image shifts, history remap.
 void System::rebuild_list() {
   Impl& m = *impl_;
-  const int n = size();
+  const int n = Size();
   const Eigen::Vector3d widths = CellWidths(h_);
   if (widths.minCoeff() < 2.0 * m.rlist) {
     std::ostringstream os;
@@ -43,7 +43,7 @@ void System::rebuild_list() {
     double s[3];
   };
   std::vector<OldContact> old;
-  if (options_.contact.frictional() && !m.partner.empty()) {
+  if (options_.contact.Frictional() && !m.partner.empty()) {
     for (int i = 0; i + 1 < static_cast<int>(m.first.size()); ++i)
       for (int p = m.first[i]; p < m.first[i + 1]; ++p) {
         const double* s = &m.hist[3 * p];
@@ -249,7 +249,7 @@ bool System::verlet_list_valid() const {
   const Impl& m = *impl_;
   const Eigen::Matrix3d frel = h_ * m.h0inv;
   double umax2 = 0.0;
-  for (int i = 0; i < size(); ++i) {
+  for (int i = 0; i < Size(); ++i) {
     const Eigen::Vector3d u =
         m.xr[i].position() - frel * Eigen::Map<const Eigen::Vector3d>(&m.x0[3 * i]);
     umax2 = std::max(umax2, u.squaredNorm());
@@ -265,7 +265,7 @@ bool System::verlet_list_valid() const {
 // shared between the threads, with the prefix sum in between.
 void System::build_near_list() {
   Impl& m = *impl_;
-  const int n = size();
+  const int n = Size();
   const double* xr = m.xr.data()->v;
   double hn[27][3];
   for (int s = 0; s < 27; ++s) {
@@ -274,7 +274,7 @@ void System::build_near_list() {
   }
   const double skin = options_.near_skin;
   const bool all = !(skin > 0.0);
-  const bool friction = options_.contact.frictional();
+  const bool friction = options_.contact.Frictional();
 #pragma omp single
   {
     if (m.near_valid) ScatterNearHistory(m.nslot, m.nhist, m.hist);
@@ -388,10 +388,10 @@ void System::Impl::BuildMirrorList(int threads) {
   mfirst[threads] = static_cast<int>(total);
 }
 
-Eigen::Vector3d System::history(std::int64_t id_a, std::int64_t id_b) const {
+Eigen::Vector3d System::History(std::int64_t id_a, std::int64_t id_b) const {
   const Impl& m = *impl_;
   int ia = -1, ib = -1;
-  for (int i = 0; i < size(); ++i) {
+  for (int i = 0; i < Size(); ++i) {
     if (particles_.id[i] == id_a) ia = i;
     if (particles_.id[i] == id_b) ib = i;
   }

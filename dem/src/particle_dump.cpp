@@ -117,7 +117,7 @@ void ParticleDumpWriter::WriteLammpsFrame(std::int64_t step, const Particles& p,
   const double xhi = r(0, 0) + std::max({0.0, xy, xz, xy + xz});
   const double ylo = std::min(0.0, yz), yhi = r(1, 1) + std::max(0.0, yz);
   std::ostream& o = lammps_;
-  o << "ITEM: TIMESTEP\n" << step << "\nITEM: NUMBER OF ATOMS\n" << p.size() << "\n";
+  o << "ITEM: TIMESTEP\n" << step << "\nITEM: NUMBER OF ATOMS\n" << p.Size() << "\n";
   o << "ITEM: BOX BOUNDS xy xz yz pp pp pp\n";
   o << Num(xlo) << ' ' << Num(xhi) << ' ' << Num(xy) << '\n';
   o << Num(ylo) << ' ' << Num(yhi) << ' ' << Num(xz) << '\n';
@@ -125,7 +125,7 @@ void ParticleDumpWriter::WriteLammpsFrame(std::int64_t step, const Particles& p,
   o << "ITEM: ATOMS";
   for (const char* c : kColumns) o << ' ' << c;
   o << '\n';
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < p.Size(); ++i) {
     Eigen::Vector3d x = qt * p.position[i];
     x -= r * (rinv * x).array().floor().matrix();
     const Eigen::Vector3d v = qt * (p.velocity[i] + l * p.position[i]);
@@ -147,7 +147,7 @@ void ParticleDumpWriter::WriteVtuFrame(std::int64_t step, double time, const Par
   const std::string file = VtuPath(path_, step);
   std::ofstream o(file, std::ios::trunc);
   if (!o) throw std::runtime_error("cannot write particle dump " + file);
-  const std::size_t n = p.size();
+  const std::size_t n = p.Size();
   o << "<?xml version=\"1.0\"?>\n";
   o << "<!-- lode particle dump, code version " << lode::version()
     << "; command, conventions and columns in "

@@ -2,7 +2,7 @@
 
 namespace lode::dem {
 
-void Particles::resize(std::size_t n) {
+void Particles::Resize(std::size_t n) {
   id.resize(n);
   radius.resize(n);
   mass.resize(n);

@@ -64,7 +64,7 @@ void SteadyStateRun::WriteCheckpoint() {
   const System& sys = *system_;
   CheckpointWriter w;
   std::ostringstream engine_bytes;
-  sys.save_state(engine_bytes);
+  sys.SaveState(engine_bytes);
   w.PutString(engine_bytes.str());
   if (lode_) PutGkr(w, gkr_->GetState());
   w.PutBool(ps_.equilibrated);
@@ -96,8 +96,8 @@ void SteadyStateRun::WriteCheckpoint() {
   const std::vector<double> series = series_.GetState();
   w.PutU64(series.size());
   w.PutDoubles(series.data(), series.size());
-  WriteCheckpointFile(o_.checkpoint_path, fingerprint_, w.bytes());
-  last_checkpoint_step_ = sys.step_count();
+  WriteCheckpointFile(o_.checkpoint_path, fingerprint_, w.Bytes());
+  last_checkpoint_step_ = sys.StepCount();
 }
 
 void SteadyStateRun::Resume() {
@@ -108,7 +108,7 @@ void SteadyStateRun::Resume() {
   system_ = std::make_unique<System>(so_);
   std::istringstream engine_bytes(r.GetString());
   try {
-    system_->load_state(engine_bytes);
+    system_->LoadState(engine_bytes);
   } catch (const std::runtime_error& e) {
     r.Fail(e.what());
   }
@@ -149,27 +149,27 @@ void SteadyStateRun::Resume() {
   series_.SetState(series);
   if (!r.AtEnd()) r.Fail("trailing bytes");
   ps_.resumed = true;
-  ps_.start_step = system_->step_count();
+  ps_.start_step = system_->StepCount();
 }
 
 void SteadyStateRun::WriteState(const std::string& path) const {
   std::ostringstream d;
   d << "flow=" << (lode_ ? "lode" : "simple-shear") << "\n"
     << "theta_deg=" << o_.flow.theta_deg() << "\n"
-    << "particles=" << system_->size() << "\n"
+    << "particles=" << system_->Size() << "\n"
     << "mu_s=" << o_.mu_s << "\n"
     << "inertial_number=" << o_.inertial_number << "\n"
     << "target_pressure=" << o_.fidelity.target_pressure << "\n"
-    << "step=" << system_->step_count() << "\n"
+    << "step=" << system_->StepCount() << "\n"
     << "version=" << lode::version() << "\n";
   CheckpointWriter w;
   w.PutString(d.str());
   std::ostringstream engine_bytes;
-  system_->save_state(engine_bytes);
+  system_->SaveState(engine_bytes);
   w.PutString(engine_bytes.str());
   w.PutBool(lode_);
   if (lode_) PutGkr(w, gkr_->GetState());
-  WriteCheckpointFile(path, kStateKind, w.bytes());
+  WriteCheckpointFile(path, kStateKind, w.Bytes());
 }
 
 void SteadyStateRun::StartFromState(const std::string& path) {
@@ -188,7 +188,7 @@ void SteadyStateRun::StartFromState(const std::string& path) {
   system_ = std::make_unique<System>(so_);
   std::istringstream engine_bytes(r.GetString());
   try {
-    system_->load_state(engine_bytes);
+    system_->LoadState(engine_bytes);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(
         path + ": " + e.what() +
@@ -204,8 +204,8 @@ void SteadyStateRun::StartFromState(const std::string& path) {
     gkr_->SetState(gs);
   }
   if (!r.AtEnd()) r.Fail("trailing bytes");
-  system_->set_velocity_gradient(l_);
-  ps_.origin_step = system_->step_count();
+  system_->SetVelocityGradient(l_);
+  ps_.origin_step = system_->StepCount();
   ps_.start_step = ps_.origin_step;
 }
 

@@ -59,15 +59,15 @@ RunSummary SteadyStateRun::Summarize() const {
   r.shear_rate = lode_ ? 0.0 : 2.0 * rate_;
   r.target_pressure = f.target_pressure;
   r.mean_diameter = mean_diameter_;
-  r.particles = sys.size();
+  r.particles = sys.Size();
   r.rate = Sym(l_);
   const double density = so_.density;
   auto inertial = [&](double p) { return rate_ * mean_diameter_ * std::sqrt(density / p); };
   const std::optional<DetectedErrors> detected = Detect();
-  const std::vector<SeriesRow>& rows = series_.rows();
+  const std::vector<SeriesRow>& rows = series_.Rows();
 
   if (!f.Targeted()) {
-    if (averager_.samples() == 0 || averager_.filled_blocks() < 2) {
+    if (averager_.Samples() == 0 || averager_.FilledBlocks() < 2) {
       throw std::runtime_error(
           "the averaging window holds fewer than two filled blocks; "
           "increase --window-end or lower --sample-interval");
@@ -102,7 +102,7 @@ RunSummary SteadyStateRun::Summarize() const {
     r.coordination = mean[kRunCoordination];
     r.window_start = ps_.window_start;
     r.window_end = ps_.window_end;
-    r.samples = averager_.samples();
+    r.samples = averager_.Samples();
     r.averaging = "fixed-window";
     r.stop_reason = "window-end";
   } else {
@@ -147,8 +147,8 @@ RunSummary SteadyStateRun::Summarize() const {
     r.volume_fraction = phi / n;
     r.coordination = z / n;
     r.window_start = rows[start].strain;
-    r.window_end = Strain(sys.step_count());
-    r.samples = static_cast<long>(rows.size() - start) * series_.stride();
+    r.window_end = Strain(sys.StepCount());
+    r.samples = static_cast<long>(rows.size() - start) * series_.Stride();
     r.averaging = "detected-window";
     r.stop_reason = ps_.stop == 1 ? "targets-met" : "max-strain";
   }
@@ -162,7 +162,7 @@ RunSummary SteadyStateRun::Summarize() const {
   r.rate_principal_axes = ps_rate.axes;
   r.max_overlap_seen = ps_.max_overlap_seen;
   r.equilibration_end_strain = ps_.equilibration_end_strain;
-  r.steps = sys.step_count() - ps_.origin_step;
+  r.steps = sys.StepCount() - ps_.origin_step;
   r.wall_seconds = ps_.wall_before + WallNow();
   r.particle_steps_per_second =
       r.wall_seconds > 0 ? static_cast<double>(r.steps) * r.particles / r.wall_seconds : 0.0;
@@ -174,7 +174,7 @@ RunSummary SteadyStateRun::Summarize() const {
 
   // Steady state detected from the series (both modes).
   r.steady_state_method = "chodera2016-geyer";
-  r.series_stride = series_.stride();
+  r.series_stride = series_.Stride();
   if (detected) {
     const std::size_t start = detected->start_row;
     r.window_start_detected = rows[start].strain;

@@ -106,29 +106,29 @@ void SteadyStateRun::Initialize() {
     StartFresh();
   }
   FinishInitialization();
-  if (have_checkpoint) last_checkpoint_step_ = system_->step_count();
+  if (have_checkpoint) last_checkpoint_step_ = system_->StepCount();
 }
 
 void SteadyStateRun::StartFresh() {
   system_ = std::make_unique<System>(so_);
-  system_->set_velocity_gradient(l_);
+  system_->SetVelocityGradient(l_);
   if (lode_) {
-    gkr_.emplace(principal_, system_->volume(), go_);
-    system_->set_cell(gkr_->Basis(), true);  // snap to the exact GKR cell (round-off only)
-    system_->setup_forces(false);
+    gkr_.emplace(principal_, system_->Volume(), go_);
+    system_->SetCell(gkr_->Basis(), true);  // snap to the exact GKR cell (round-off only)
+    system_->SetupForces(false);
   }
 }
 
 void SteadyStateRun::FinishInitialization() {
   // Summed in sorted order: the particle order changes with spatial sorting and a resumed
   // run must give the same bits.
-  std::vector<double> radii = system_->particles().radius;
+  std::vector<double> radii = system_->GetParticles().radius;
   std::sort(radii.begin(), radii.end());
   double s = 0.0;
   for (double r : radii) s += 2.0 * r;
-  mean_diameter_ = s / static_cast<double>(system_->size());
-  seen_basis_changes_ = system_->counters().basis_changes;
-  seen_list_builds_ = system_->counters().list_builds;
+  mean_diameter_ = s / static_cast<double>(system_->Size());
+  seen_basis_changes_ = system_->Counters().basis_changes;
+  seen_list_builds_ = system_->Counters().list_builds;
 }
 
 std::runtime_error SteadyStateRun::BlowUp(std::int64_t step, const std::string& what) const {
@@ -147,37 +147,37 @@ std::runtime_error SteadyStateRun::BlowUp(std::int64_t step, const std::string& 
 // ---- one step of phases 2 and 3 ----------------------------------------------------------
 void SteadyStateRun::Step() {
   System& sys = *system_;
-  const std::int64_t k = sys.step_count();
+  const std::int64_t k = sys.StepCount();
   const std::int64_t si = o_.fidelity.sample_interval;
   const bool sample = (k + 1 - ps_.origin_step) % si == 0;
   try {
     StepAndSample(sys, k, si, sample);
   } catch (const BlowUpError& e) {
-    throw BlowUp(e.step(), e.what());
+    throw BlowUp(e.Step(), e.what());
   }
 }
 
 void SteadyStateRun::StepAndSample(System& sys, std::int64_t k, std::int64_t si, bool sample) {
-  sys.step(sample);
+  sys.Step(sample);
   const std::int64_t step = k + 1;
-  ps_.basis_changes += sys.counters().basis_changes - seen_basis_changes_;
-  ps_.list_builds += sys.counters().list_builds - seen_list_builds_;
+  ps_.basis_changes += sys.Counters().basis_changes - seen_basis_changes_;
+  ps_.list_builds += sys.Counters().list_builds - seen_list_builds_;
   const double strain = Strain(step);
   double s = 1.0;
   if (sample) {
-    const StressSample& st = sys.last_stress();
-    const double p = st.pressure();
+    const StressSample& st = sys.LastStress();
+    const double p = st.Pressure();
     if (!std::isfinite(p) || !std::isfinite(st.total.sum())) {
       throw BlowUp(step, "DEM blow-up at step " + std::to_string(step) + ": non-finite stress");
     }
     ps_.max_overlap_seen = std::max(ps_.max_overlap_seen, st.max_overlap);
     const double tb = o_.schedule.TimeConstant(ps_.equilibrated, rate_);
     s = barostat_->LinearScale(p, dt_ * static_cast<double>(si), tb, rate_);
-    const Eigen::Matrix3d t = st.cauchy();
+    const Eigen::Matrix3d t = st.Cauchy();
     const double sp = lc::pressure(Sym(t));
     ps_.last_pressure = p;
     ps_.last_mu = sp != 0.0 ? lc::shear_magnitude(Sym(t)) / sp : 0.0;
-    const double phi = sys.volume_fraction();
+    const double phi = sys.VolumeFraction();
     const double kinetic_p = st.kinetic.trace() / 3.0;
     if (ps_.equilibrated && !o_.fidelity.Targeted()) {
       Eigen::VectorXd v(kRunComponents);
@@ -190,32 +190,32 @@ void SteadyStateRun::StepAndSample(System& sys, std::int64_t k, std::int64_t si,
     }
     series_.Add(step, strain, dt_ * static_cast<double>(step - ps_.origin_step), t, kinetic_p,
                 st.coordination, phi);
-    if (s != 1.0) sys.scale_isotropic(s);
+    if (s != 1.0) sys.ScaleIsotropic(s);
   }
   if (lode_) {
     gkr_->Advance(dt_, s);
     if (const auto m = gkr_->Reduce()) {
       // The engine integrated H itself; it must still be our lattice (round-off only).
       const Eigen::Matrix3d before = gkr_->Basis() * m->cast<double>().inverse();
-      const double drift = (sys.cell() - before).norm() / before.norm();
+      const double drift = (sys.Cell() - before).norm() / before.norm();
       if (!(drift < 1e-8)) {
         throw std::runtime_error("GKR cell out of sync with the engine at step " +
                                  std::to_string(step) + " (relative drift " + Num(drift) + ")");
       }
-      sys.change_basis(*m);
-      sys.set_cell(gkr_->Basis(), true);  // snap to the exact lattice
+      sys.ChangeBasis(*m);
+      sys.SetCell(gkr_->Basis(), true);  // snap to the exact lattice
     }
   }
-  seen_basis_changes_ = sys.counters().basis_changes;
-  seen_list_builds_ = sys.counters().list_builds;
-  const Eigen::Matrix3d& h = sys.cell();
+  seen_basis_changes_ = sys.Counters().basis_changes;
+  seen_list_builds_ = sys.Counters().list_builds;
+  const Eigen::Matrix3d& h = sys.Cell();
   ps_.min_width_ratio =
       std::min(ps_.min_width_ratio, CellMinWidth(h) / std::cbrt(std::abs(h.determinant())));
 }
 
 void SteadyStateRun::AfterStep() {
   const System& sys = *system_;
-  const std::int64_t step = sys.step_count();
+  const std::int64_t step = sys.StepCount();
   if (o_.checkpoint_every > 0 && step % o_.checkpoint_every == 0) WriteCheckpoint();
   if (observer_) observer_(step, Strain(step), sys, false);
   if (progress_ && WallNow() >= next_progress_) {
@@ -251,7 +251,7 @@ void SteadyStateRun::Equilibrate() {
   const Fidelity& f = o_.fidelity;
   while (!ps_.equilibrated) {
     Step();
-    const std::int64_t step = system_->step_count();
+    const std::int64_t step = system_->StepCount();
     const double strain = Strain(step);
     if (strain >= f.equilibration_strain &&
         static_cast<double>(step - ps_.origin_step) * dt_ >= f.equilibration_time) {
@@ -275,7 +275,7 @@ void SteadyStateRun::BeginAveraging(double strain) {
 // ---- phase 3 ----------------------------------------------------------------------------
 void SteadyStateRun::Average() {
   if (!o_.fidelity.Targeted()) {
-    while (system_->step_count() < ps_.end_step) {
+    while (system_->StepCount() < ps_.end_step) {
       Step();
       AfterStep();
     }
@@ -305,7 +305,7 @@ std::optional<SteadyStateRun::DetectedErrors> SteadyStateRun::Detect() const {
 
 void SteadyStateRun::CheckTargets() {
   const Fidelity& f = o_.fidelity;
-  const std::int64_t step = system_->step_count();
+  const std::int64_t step = system_->StepCount();
   const std::int64_t cap =
       ps_.origin_step + static_cast<std::int64_t>(std::ceil(f.max_strain * steps_per_strain_));
   if (step < ps_.end_step) return;  // the minimum window comes first
@@ -327,7 +327,7 @@ void SteadyStateRun::CheckTargets() {
 
 void SteadyStateRun::NotifyFinal() const {
   if (!observer_) return;
-  const std::int64_t step = system_->step_count();
+  const std::int64_t step = system_->StepCount();
   observer_(step, Strain(step), *system_, true);
 }
 

@@ -23,8 +23,8 @@ void System::collect_tallies(bool sample) {
   }
 }
 void System::fill_stress() {
-  const int n = size();
-  const double v = volume();
+  const int n = Size();
+  const double v = Volume();
   Eigen::Matrix3d kin = Eigen::Matrix3d::Zero();
   double ke = 0.0;
   for (int i = 0; i < n; ++i) {

@@ -118,7 +118,7 @@ System::System(const SystemOptions& options) : options_(options), impl_(std::mak
   std::string err;
   if (!options_.IsValid(&err)) throw std::invalid_argument("SystemOptions: " + err);
   const int n = options_.particles;
-  particles_.resize(static_cast<std::size_t>(n));
+  particles_.Resize(static_cast<std::size_t>(n));
   double vsum = 0.0;
   for (int i = 0; i < n; ++i) {
     const double u =
@@ -159,7 +159,7 @@ System::System(const SystemOptions& options) : options_(options), impl_(std::mak
           umax2, (particles_.position[i] - Eigen::Map<const Eigen::Vector3d>(&impl_->x0[3 * i]))
                      .squaredNorm());
     if (2.0 * std::sqrt(umax2) > options_.skin) impl_->need_rebuild = true;
-    setup_forces(false);  // velocities are zero: pure Hookean repulsion
+    SetupForces(false);  // velocities are zero: pure Hookean repulsion
     if (impl_->max_overlap < options_.relax_max_overlap) break;
     for (int i = 0; i < n; ++i) {
       Eigen::Vector3d dx = alpha * particles_.force[i];
@@ -180,7 +180,7 @@ System::System(const SystemOptions& options) : options_(options), impl_(std::mak
   std::fill(impl_->nhist.begin(), impl_->nhist.end(), 0.0);
   impl_->check_overlap = true;
   impl_->need_rebuild = true;
-  setup_forces(false);
+  SetupForces(false);
 }
 
 System::System(const SystemOptions& options, Particles particles, const Eigen::Matrix3d& h)
@@ -190,14 +190,14 @@ System::System(const SystemOptions& options, Particles particles, const Eigen::M
   if (!(options_.dt > 0.0) || !(options_.skin > 0.0) || options_.threads < 1 ||
       !(options_.max_overlap > 0.0))
     throw std::invalid_argument("SystemOptions: dt, skin, max_overlap must be > 0, threads >= 1");
-  if (particles_.size() < 2) throw std::invalid_argument("System needs at least 2 particles");
-  options_.particles = static_cast<int>(particles_.size());
+  if (particles_.Size() < 2) throw std::invalid_argument("System needs at least 2 particles");
+  options_.particles = static_cast<int>(particles_.Size());
   initialize();
-  setup_forces(false);
+  SetupForces(false);
 }
 
 void System::initialize() {
-  const std::size_t n = particles_.size();
+  const std::size_t n = particles_.Size();
   double rmax = 0.0, rmin = std::numeric_limits<double>::max();
   for (std::size_t i = 0; i < n; ++i) {
     rmax = std::max(rmax, particles_.radius[i]);
@@ -221,21 +221,21 @@ void System::initialize() {
   impl_->exp_ldt = MatrixExponential(l_ * options_.dt);
 }
 
-double System::volume() const {
+double System::Volume() const {
   return std::abs(h_.determinant());
 }
 
-double System::volume_fraction() const {
+double System::VolumeFraction() const {
   double v = 0.0;
   for (double r : particles_.radius) v += 4.0 * kPi / 3.0 * r * r * r;
-  return v / volume();
+  return v / Volume();
 }
 
-double System::cutoff() const {
+double System::Cutoff() const {
   return impl_->rlist;
 }
 
-void System::set_cell(const Eigen::Matrix3d& h, bool remap_positions) {
+void System::SetCell(const Eigen::Matrix3d& h, bool remap_positions) {
   if (remap_positions) {
     const Eigen::Matrix3d f = h * h_.inverse();
     for (auto& x : particles_.position) x = f * x;
@@ -244,17 +244,17 @@ void System::set_cell(const Eigen::Matrix3d& h, bool remap_positions) {
   impl_->need_rebuild = true;
 }
 
-void System::set_velocity_gradient(const Eigen::Matrix3d& l) {
+void System::SetVelocityGradient(const Eigen::Matrix3d& l) {
   l_ = l;
   impl_->exp_ldt = MatrixExponential(l_ * options_.dt);
 }
 
-void System::scale_isotropic(double s) {
+void System::ScaleIsotropic(double s) {
   h_ *= s;
   for (auto& x : particles_.position) x *= s;
 }
 
-void System::change_basis(const Eigen::Matrix3i& m) {
+void System::ChangeBasis(const Eigen::Matrix3i& m) {
   if (!IsUnimodular(m)) throw std::invalid_argument("change_basis: M is not unimodular");
   if (m == Eigen::Matrix3i::Identity()) return;
   const Eigen::Matrix3d md = m.cast<double>();
@@ -270,9 +270,9 @@ void System::change_basis(const Eigen::Matrix3i& m) {
 }
 
 // ------------------------------------------------------------------------------------------
-double System::kinetic_energy() const {
+double System::KineticEnergy() const {
   double ke = 0.0;
-  for (int i = 0; i < size(); ++i) {
+  for (int i = 0; i < Size(); ++i) {
     const double mi = particles_.mass[i], ri = particles_.radius[i];
     ke += 0.5 * mi * particles_.velocity[i].squaredNorm() +
           0.2 * mi * ri * ri * particles_.spin[i].squaredNorm();
@@ -280,22 +280,22 @@ double System::kinetic_energy() const {
   return ke;
 }
 
-double System::max_overlap() const {
+double System::MaxOverlap() const {
   return impl_->max_overlap;
 }
 
-double System::coordination() const {
-  return 2.0 * static_cast<double>(impl_->contacts) / std::max(1, size());
+double System::Coordination() const {
+  return 2.0 * static_cast<double>(impl_->contacts) / std::max(1, Size());
 }
 
-Eigen::Vector3d System::total_momentum() const {
+Eigen::Vector3d System::TotalMomentum() const {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  for (int i = 0; i < size(); ++i) p += particles_.mass[i] * particles_.velocity[i];
+  for (int i = 0; i < Size(); ++i) p += particles_.mass[i] * particles_.velocity[i];
   return p;
 }
 
 // ------------------------------------------------------------------------------------------
-void System::save_state(std::ostream& out) const {
+void System::SaveState(std::ostream& out) const {
   const Impl& m = *impl_;
   out.write(kMagic, sizeof(kMagic));
   const std::uint32_t version = 2;  // 2: near list (SystemOptions::near_skin)
@@ -356,7 +356,7 @@ void System::save_state(std::ostream& out) const {
   if (!out) throw std::runtime_error("DEM state: write failed");
 }
 
-void System::load_state(std::istream& in) {
+void System::LoadState(std::istream& in) {
   Impl& m = *impl_;
   char magic[8];
   in.read(magic, sizeof(magic));
@@ -390,7 +390,7 @@ void System::load_state(std::istream& in) {
   GetVec(in, particles_.force);
   GetVec(in, particles_.torque);
   GetVec(in, particles_.image);
-  options_.particles = static_cast<int>(particles_.size());
+  options_.particles = static_cast<int>(particles_.Size());
   initialize();  // sizes buffers, r_list, exp(L dt)
   GetVec(in, m.first);
   GetVec(in, m.partner);
@@ -418,7 +418,7 @@ void System::load_state(std::istream& in) {
   Get(in, m.vir);
   m.need_rebuild = pending != 0;
   m.need_near = near_pending != 0 || m.need_rebuild;
-  const int n = size();
+  const int n = Size();
   if (m.xs.size() != 3 * static_cast<std::size_t>(n) || m.ntouch.size() != m.npartner.size() ||
       m.nslot.size() != m.npartner.size() || m.nshift.size() != m.npartner.size())
     throw std::runtime_error("DEM state: corrupt near list");
@@ -445,16 +445,16 @@ void System::load_state(std::istream& in) {
   }
 }
 
-void System::save_state(const std::string& path) const {
+void System::SaveState(const std::string& path) const {
   std::ostringstream out(std::ios::binary);
-  save_state(out);
+  SaveState(out);
   io::WriteFileAtomic(path, out.str());
 }
 
-void System::load_state(const std::string& path) {
+void System::LoadState(const std::string& path) {
   std::istringstream in(io::ReadFile(path, io::kMaxCheckpointBytes, "DEM state file"),
                         std::ios::binary);
-  load_state(in);
+  LoadState(in);
 }
 
 }  // namespace lode::dem

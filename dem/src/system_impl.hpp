@@ -75,7 +75,7 @@ inline void FillOwners(const std::vector<int>& first, std::vector<int>& owner) {
 }
 
 inline void FillPacked(const Particles& p, std::vector<PackedParticle>& xr) {
-  for (std::size_t i = 0; i < p.size(); ++i)
+  for (std::size_t i = 0; i < p.Size(); ++i)
     xr[i] = {{p.position[i][0], p.position[i][1], p.position[i][2], p.radius[i]}};
 }
 

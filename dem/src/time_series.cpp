@@ -141,14 +141,14 @@ std::string TimeSeriesCsv(const TimeSeries& series, const std::string& command) 
   std::ostringstream os;
   os << "# lode dem run time series, format 1; version " << lode::version()
      << "; command: " << command << "; conventions: " << lode::conventions() << ". One row per "
-     << series.stride()
+     << series.Stride()
      << " stress sample(s) (their mean); strain eps_S, time in tau, theta_sigma in degrees, "
         "mu = sqrt(J2(dev sigma))/P of the row's mean stress; s_ij = symmetric part of the "
         "mean Cauchy stress, tension positive, flow frame; units k = m = a = 1\n";
   os << "step,strain,time,mu,pressure,theta_sigma_deg,volume_fraction,coordination,"
         "kinetic_pressure,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz\n";
   os << std::setprecision(10);
-  for (const auto& r : series.rows()) {
+  for (const auto& r : series.Rows()) {
     const Eigen::Matrix3d s = Sym(r.stress);
     os << r.step << ',' << r.strain << ',' << r.time << ',' << r.Mu() << ',' << r.Pressure() << ','
        << r.LodeAngle() * 180.0 / std::numbers::pi << ',' << r.volume_fraction << ','

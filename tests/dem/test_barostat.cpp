@@ -88,8 +88,8 @@ TEST(BlockAverager, MeanAndStandardErrorOfIndependentBlocks) {
   outside << 1e9, 1e9;
   EXPECT_FALSE(avg.Add(3.0, outside));
   EXPECT_FALSE(avg.Add(0.99, outside));
-  EXPECT_EQ(avg.samples(), blocks * per_block);
-  EXPECT_EQ(avg.filled_blocks(), blocks);
+  EXPECT_EQ(avg.Samples(), blocks * per_block);
+  EXPECT_EQ(avg.FilledBlocks(), blocks);
   const Eigen::VectorXd m = avg.Mean();
   const Eigen::VectorXd se = avg.ComponentStandardErrors();
   const double expected_se = 0.5 / std::sqrt(blocks * per_block);

@@ -54,7 +54,7 @@ std::string Payload() {
   w.PutDouble(0.25);
   w.PutI64(-7);
   w.PutBool(true);
-  return w.bytes();
+  return w.Bytes();
 }
 
 TEST(CheckpointFile, RoundTrip) {
@@ -101,7 +101,7 @@ TEST(CheckpointFile, OtherRunsAndFormatsAreRefusedWithTheReason) {
   lode::dem::CheckpointWriter old;
   old.PutString("lode-dem-run-checkpoint-v1");
   old.PutString(kIdentity);
-  EXPECT_NE(Refusal(old.bytes(), kIdentity).find("not a lode checkpoint"), std::string::npos);
+  EXPECT_NE(Refusal(old.Bytes(), kIdentity).find("not a lode checkpoint"), std::string::npos);
   std::string v3 = sealed;
   v3[8] = 3;
   EXPECT_NE(Refusal(v3, kIdentity).find("checkpoint format 3, this lode reads format 2"),
@@ -111,7 +111,7 @@ TEST(CheckpointFile, OtherRunsAndFormatsAreRefusedWithTheReason) {
 TEST(CheckpointFile, CorruptCountsAllocateNothing) {
   lode::dem::CheckpointWriter w;
   w.PutU64(std::uint64_t{1} << 60);  // an array of 2^60 doubles
-  CheckpointReader r(w.bytes(), "x.ckpt");
+  CheckpointReader r(w.Bytes(), "x.ckpt");
   try {
     (void)r.GetCount(8);
     ADD_FAILURE() << "expected a refusal";

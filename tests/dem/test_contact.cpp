@@ -18,7 +18,7 @@ constexpr double kPi = 3.14159265358979323846;
 Particles Pair(double d1, double d2, const Eigen::Vector3d& x1, const Eigen::Vector3d& x2,
                const Eigen::Vector3d& v1, const Eigen::Vector3d& v2) {
   Particles p;
-  p.resize(2);
+  p.Resize(2);
   const double d[2] = {d1, d2};
   for (int i = 0; i < 2; ++i) {
     p.id[i] = i + 1;
@@ -51,8 +51,8 @@ Collision Collide(double d1, double d2, double dt) {
   int in_contact = 0;
   bool touched = false;
   for (int k = 0; k < 200000; ++k) {
-    sys.step();
-    const bool now = sys.coordination() > 0.0;
+    sys.Step();
+    const bool now = sys.Coordination() > 0.0;
     if (now) {
       touched = true;
       ++in_contact;
@@ -60,7 +60,7 @@ Collision Collide(double d1, double d2, double dt) {
       break;
     }
   }
-  const auto& q = sys.particles();
+  const auto& q = sys.GetParticles();
   const int a = q.id[0] == 1 ? 0 : 1;
   const double vrel = q.velocity[1 - a][0] - q.velocity[a][0];
   return {vrel / v, in_contact * dt};
@@ -109,8 +109,8 @@ System RandomGas(double mu, double gamma_n, double gamma_t, int n, std::uint64_t
   opt.contact.gamma_n = gamma_n;
   opt.contact.gamma_t = gamma_t;
   System sys(opt);
-  auto& p = sys.mutable_particles();
-  for (int i = 0; i < sys.size(); ++i) {
+  auto& p = sys.MutableParticles();
+  for (int i = 0; i < sys.Size(); ++i) {
     const double a = std::sin(12.9898 * (i + 1)) * 43758.5453;
     const double b = std::sin(78.233 * (i + 1)) * 12345.678;
     const double c = std::sin(39.425 * (i + 1)) * 24634.634;
@@ -119,17 +119,17 @@ System RandomGas(double mu, double gamma_n, double gamma_t, int n, std::uint64_t
     p.spin[i] = 0.02 * Eigen::Vector3d(b - std::floor(b) - 0.5, c - std::floor(c) - 0.5,
                                        a - std::floor(a) - 0.5);
   }
-  sys.setup_forces();
+  sys.SetupForces();
   return sys;
 }
 
 // Elastic energy sum 1/2 kn delta^2 by brute force over all pairs and the 27 nearest images.
 double ElasticEnergy(const System& sys) {
-  const auto& p = sys.particles();
-  const Eigen::Matrix3d h = sys.cell();
+  const auto& p = sys.GetParticles();
+  const Eigen::Matrix3d h = sys.Cell();
   double e = 0.0;
-  for (int i = 0; i < sys.size(); ++i)
-    for (int j = i + 1; j < sys.size(); ++j)
+  for (int i = 0; i < sys.Size(); ++i)
+    for (int j = i + 1; j < sys.Size(); ++j)
       for (int a = -1; a <= 1; ++a)
         for (int b = -1; b <= 1; ++b)
           for (int c = -1; c <= 1; ++c) {
@@ -142,20 +142,20 @@ double ElasticEnergy(const System& sys) {
 
 TEST(Contact, EnergyConservedWithoutDampingOrFriction) {
   System sys = RandomGas(0.0, 0.0, 0.0, 150, 7);
-  const double e0 = sys.kinetic_energy() + ElasticEnergy(sys);
+  const double e0 = sys.KineticEnergy() + ElasticEnergy(sys);
   double worst = 0.0;
   for (int k = 0; k < 20; ++k) {
-    sys.run(100);
-    const double e = sys.kinetic_energy() + ElasticEnergy(sys);
+    sys.Run(100);
+    const double e = sys.KineticEnergy() + ElasticEnergy(sys);
     worst = std::max(worst, std::abs(e - e0) / e0);
   }
-  EXPECT_GT(sys.counters().list_builds, 1);
+  EXPECT_GT(sys.Counters().list_builds, 1);
   EXPECT_LT(worst, 2e-3);
   // With damping the energy must drop (the check above can fail).
   System damped = RandomGas(0.0, 0.5, 0.25, 150, 7);
-  const double d0 = damped.kinetic_energy() + ElasticEnergy(damped);
-  damped.run(2000);
-  EXPECT_LT(damped.kinetic_energy() + ElasticEnergy(damped), 0.9 * d0);
+  const double d0 = damped.KineticEnergy() + ElasticEnergy(damped);
+  damped.Run(2000);
+  EXPECT_LT(damped.KineticEnergy() + ElasticEnergy(damped), 0.9 * d0);
 }
 
 TEST(Contact, MomentumConservedWithFrictionAndShear) {
@@ -164,10 +164,10 @@ TEST(Contact, MomentumConservedWithFrictionAndShear) {
     (void)mode;
     Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
     l(0, 1) = 1e-3;
-    sys.set_velocity_gradient(l);
-    const Eigen::Vector3d p0 = sys.total_momentum();
-    sys.run(2000);
-    const Eigen::Vector3d p1 = sys.total_momentum();
+    sys.SetVelocityGradient(l);
+    const Eigen::Vector3d p0 = sys.TotalMomentum();
+    sys.Run(2000);
+    const Eigen::Vector3d p1 = sys.TotalMomentum();
     EXPECT_LT((p1 - p0).norm(), 1e-14) << p0.transpose() << " -> " << p1.transpose();
   }
 }
@@ -186,8 +186,8 @@ TEST(Contact, CoulombCapAndSpringReset) {
   System sys(opt, p, Eigen::Matrix3d::Identity() * 12.0);
   int sliding_steps = 0, sticking_steps = 0;
   for (int k = 0; k < 400; ++k) {
-    sys.step();
-    const auto& q = sys.particles();
+    sys.Step();
+    const auto& q = sys.GetParticles();
     const int a = q.id[0] == 1 ? 0 : 1;
     const Eigen::Vector3d r = q.position[a] - q.position[1 - a];
     const Eigen::Vector3d n = r.normalized();
@@ -195,7 +195,7 @@ TEST(Contact, CoulombCapAndSpringReset) {
     const double fn = f.dot(n);
     const Eigen::Vector3d ft = f - fn * n;
     ASSERT_LE(ft.norm(), opt.contact.mu_s * std::abs(fn) * (1 + 1e-12)) << "step " << k;
-    const Eigen::Vector3d s = sys.history(1, 2);
+    const Eigen::Vector3d s = sys.History(1, 2);
     if (ft.norm() > opt.contact.mu_s * std::abs(fn) * (1 - 1e-12)) {
       ++sliding_steps;
       EXPECT_NEAR((opt.contact.kt * s + ft).norm(), 0.0, 1e-12 * ft.norm()) << "step " << k;
@@ -218,10 +218,10 @@ TEST(Contact, ZeroHistoryQuirkGivesNoTangentialForce) {
   opt.contact.gamma_t = 0.25;
   Particles p = Pair(1.0, 1.0, {5, 5, 5}, {5 + 0.999, 5, 5}, {0, 0.5, 0}, {0, -0.5, 0});
   System sys(opt, p, Eigen::Matrix3d::Identity() * 12.0);  // constructor: setup pass
-  const auto& q = sys.particles();
+  const auto& q = sys.GetParticles();
   EXPECT_NEAR(q.force[0][1], 0.0, 0.0);
   EXPECT_EQ(q.torque[0].norm(), 0.0);
-  sys.step();  // real step: history increments, the cap applies with the spring reset
+  sys.Step();  // real step: history increments, the cap applies with the spring reset
   const int a = q.id[0] == 1 ? 0 : 1;
   EXPECT_NE(q.force[a][1], 0.0);
   EXPECT_GT(q.torque[a].norm(), 0.0);

@@ -25,26 +25,26 @@ TEST(Engine, RandomInitialStateIsRelaxedAtTargetVolumeFraction) {
   opt.seed = 3;
   opt.volume_fraction = 0.52;
   System sys(opt);
-  EXPECT_NEAR(sys.volume_fraction(), 0.52, 1e-12);
-  EXPECT_LT(sys.max_overlap(), 1e-3);
-  EXPECT_EQ(sys.kinetic_energy(), 0.0);
+  EXPECT_NEAR(sys.VolumeFraction(), 0.52, 1e-12);
+  EXPECT_LT(sys.MaxOverlap(), 1e-3);
+  EXPECT_EQ(sys.KineticEnergy(), 0.0);
   double dmin = 10, dmax = 0, dmean = 0;
-  for (int i = 0; i < sys.size(); ++i) {
-    const double d = 2 * sys.particles().radius[i];
+  for (int i = 0; i < sys.Size(); ++i) {
+    const double d = 2 * sys.GetParticles().radius[i];
     dmin = std::min(dmin, d);
     dmax = std::max(dmax, d);
-    dmean += d / sys.size();
-    EXPECT_NEAR(sys.particles().mass[i], kPi / 6 * d * d * d, 1e-15);
+    dmean += d / sys.Size();
+    EXPECT_NEAR(sys.GetParticles().mass[i], kPi / 6 * d * d * d, 1e-15);
   }
   EXPECT_GE(dmin, 0.9);
   EXPECT_LE(dmax, 1.1);
   EXPECT_NEAR(dmean, 1.0, 0.01);
   // Same seed, same state; another seed, another state.
   System again(opt);
-  EXPECT_EQ(again.particles().position[0], sys.particles().position[0]);
+  EXPECT_EQ(again.GetParticles().position[0], sys.GetParticles().position[0]);
   opt.seed = 4;
   System other(opt);
-  EXPECT_NE(other.particles().position[0], sys.particles().position[0]);
+  EXPECT_NE(other.GetParticles().position[0], sys.GetParticles().position[0]);
   // Counter-based RNG: the value depends only on its key.
   EXPECT_EQ(lode::dem::CounterRng::Bits(1, lode::dem::RngPurpose::kPosition, 5, 2),
             lode::dem::CounterRng::Bits(1, lode::dem::RngPurpose::kPosition, 5, 2));
@@ -56,7 +56,7 @@ TEST(Engine, RandomInitialStateIsRelaxedAtTargetVolumeFraction) {
 // Pi_xx = (R1 + R2 - delta) kn delta / V (compression positive), kinetic m c c / V, T = -Pi.
 TEST(Engine, StressOfHandBuiltConfiguration) {
   Particles p;
-  p.resize(3);
+  p.Resize(3);
   const double d[3] = {1.0, 0.9, 1.1};
   for (int i = 0; i < 3; ++i) {
     p.id[i] = i;
@@ -75,17 +75,17 @@ TEST(Engine, StressOfHandBuiltConfiguration) {
   opt.contact.mu_s = 0.2;
   const Eigen::Matrix3d h = Eigen::Matrix3d::Identity() * 11.0;
   System sys(opt, p, h);
-  sys.setup_forces(true);
-  const auto& st = sys.last_stress();
+  sys.SetupForces(true);
+  const auto& st = sys.LastStress();
   const double v = 11.0 * 11.0 * 11.0;
   // Pair r = x_0 - x_1 = -dist n, F on 0 = -kn delta n: r F^T = dist delta n n^T.
   const Eigen::Matrix3d vir = dist * delta * n * n.transpose() / v;
   const Eigen::Matrix3d kin = p.mass[2] * p.velocity[2] * p.velocity[2].transpose() / v;
   EXPECT_LT((st.virial - vir).norm(), 1e-12 * vir.norm());
   EXPECT_LT((st.kinetic - kin).norm(), 1e-12 * kin.norm());
-  EXPECT_GT(st.pressure(), 0.0);  // repulsion = compression = positive pressure
-  EXPECT_LT((st.cauchy() + st.total).norm(), 1e-30);
-  EXPECT_NEAR(st.pressure(), (vir + kin).trace() / 3, 1e-18);
+  EXPECT_GT(st.Pressure(), 0.0);  // repulsion = compression = positive pressure
+  EXPECT_LT((st.Cauchy() + st.total).norm(), 1e-30);
+  EXPECT_NEAR(st.Pressure(), (vir + kin).trace() / 3, 1e-18);
   EXPECT_EQ(st.contacts, 1);
   EXPECT_NEAR(st.coordination, 2.0 / 3.0, 1e-15);
   EXPECT_NEAR(st.max_overlap, delta, 1e-12);
@@ -102,75 +102,75 @@ System Sheared(int threads, double mu, lode::dem::ContactVelocity mode) {
   System sys(opt);
   Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
   l(0, 1) = 0.04;  // fast shear: list rebuilds and a LE flip within a few hundred steps
-  sys.set_velocity_gradient(l);
+  sys.SetVelocityGradient(l);
   return sys;
 }
 
 bool SameState(const System& a, const System& b) {
-  const auto& p = a.particles();
-  const auto& q = b.particles();
-  if (p.size() != q.size()) return false;
+  const auto& p = a.GetParticles();
+  const auto& q = b.GetParticles();
+  if (p.Size() != q.Size()) return false;
   auto same = [](const auto& x, const auto& y) {
     return std::memcmp(x.data(), y.data(), sizeof(x[0]) * x.size()) == 0;
   };
   return same(p.id, q.id) && same(p.position, q.position) && same(p.velocity, q.velocity) &&
          same(p.spin, q.spin) && same(p.force, q.force) && same(p.torque, q.torque) &&
-         a.cell() == b.cell() && a.step_count() == b.step_count();
+         a.Cell() == b.Cell() && a.StepCount() == b.StepCount();
 }
 
 TEST(Engine, SaveLoadContinuesBitIdentically) {
   for (int threads : {1, 2}) {
     System a = Sheared(threads, 0.3, lode::dem::ContactVelocity::kPeculiar);
-    a.run(300);
+    a.Run(300);
     std::stringstream buf;
-    a.save_state(buf);
-    a.run(500, 100);
+    a.SaveState(buf);
+    a.Run(500, 100);
     System b = Sheared(threads, 0.3, lode::dem::ContactVelocity::kPeculiar);
-    b.load_state(buf);
-    EXPECT_EQ(b.step_count(), 300);
-    b.run(500, 100);
+    b.LoadState(buf);
+    EXPECT_EQ(b.StepCount(), 300);
+    b.Run(500, 100);
     EXPECT_TRUE(SameState(a, b)) << "threads " << threads;
-    EXPECT_EQ(a.last_stress().total, b.last_stress().total);
-    EXPECT_GT(a.counters().list_builds, 2);
-    EXPECT_GE(a.counters().basis_changes, 1) << "the run should cross a Lees-Edwards flip";
+    EXPECT_EQ(a.LastStress().total, b.LastStress().total);
+    EXPECT_GT(a.Counters().list_builds, 2);
+    EXPECT_GE(a.Counters().basis_changes, 1) << "the run should cross a Lees-Edwards flip";
     // The near list is rebuilt between Verlet rebuilds, and is part of the saved state.
-    EXPECT_GT(a.counters().near_builds, a.counters().list_builds);
+    EXPECT_GT(a.Counters().near_builds, a.Counters().list_builds);
   }
 }
 
 TEST(Engine, DeterministicForAThreadCount) {
   System a = Sheared(2, 0.3, lode::dem::ContactVelocity::kFull);
   System b = Sheared(2, 0.3, lode::dem::ContactVelocity::kFull);
-  a.run(200, 50);
-  b.run(200, 50);
+  a.Run(200, 50);
+  b.Run(200, 50);
   EXPECT_TRUE(SameState(a, b));
   // 1 vs 2 threads differ only by the summation order (round-off, amplified by chaos).
   System c = Sheared(1, 0.3, lode::dem::ContactVelocity::kFull);
-  c.run(200, 50);
-  EXPECT_NEAR(c.last_stress().pressure(), a.last_stress().pressure(),
-              1e-6 * std::abs(a.last_stress().pressure()));
+  c.Run(200, 50);
+  EXPECT_NEAR(c.LastStress().Pressure(), a.LastStress().Pressure(),
+              1e-6 * std::abs(a.LastStress().Pressure()));
 }
 
 TEST(Engine, BlowUpNaNNamesTheStep) {
   System sys = Sheared(1, 0.0, lode::dem::ContactVelocity::kPeculiar);
-  sys.run(10);
-  sys.mutable_particles().velocity[5][1] = std::nan("");
+  sys.Run(10);
+  sys.MutableParticles().velocity[5][1] = std::nan("");
   try {
-    sys.step();
+    sys.Step();
     FAIL() << "no BlowUpError";
   } catch (const BlowUpError& e) {
-    EXPECT_EQ(e.step(), 11);
+    EXPECT_EQ(e.Step(), 11);
     EXPECT_NE(std::string(e.what()).find("step 11"), std::string::npos) << e.what();
   }
 }
 
 TEST(Engine, BlowUpOverlapBeyondBound) {
   System sys = Sheared(1, 0.1, lode::dem::ContactVelocity::kPeculiar);
-  sys.run(3);
-  auto& p = sys.mutable_particles();
+  sys.Run(3);
+  auto& p = sys.MutableParticles();
   // Push particle 1 half a diameter into particle 0.
   p.position[1] = p.position[0] + Eigen::Vector3d(0.5, 0, 0);
-  EXPECT_THROW(sys.step(), BlowUpError);
+  EXPECT_THROW(sys.Step(), BlowUpError);
 }
 
 TEST(Engine, OptionsValidation) {

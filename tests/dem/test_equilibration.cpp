@@ -147,10 +147,10 @@ TEST(TimeSeries, RowsAreMeansOfStrideSamplesAndSurviveACheckpoint) {
   Eigen::Matrix3d t = -Eigen::Matrix3d::Identity();
   t(0, 1) = t(1, 0) = 0.3;
   s.Add(10, 0.1, 1.0, t, 0.01, 4.0, 0.6);
-  EXPECT_TRUE(s.rows().empty());
+  EXPECT_TRUE(s.Rows().empty());
   s.Add(20, 0.2, 2.0, 3.0 * t, 0.03, 5.0, 0.62);
-  ASSERT_EQ(s.rows().size(), 1u);
-  const auto& r = s.rows()[0];
+  ASSERT_EQ(s.Rows().size(), 1u);
+  const auto& r = s.Rows()[0];
   EXPECT_EQ(r.step, 20);
   EXPECT_DOUBLE_EQ(r.strain, 0.15);
   EXPECT_DOUBLE_EQ(r.Pressure(), 2.0);
@@ -162,7 +162,7 @@ TEST(TimeSeries, RowsAreMeansOfStrideSamplesAndSurviveACheckpoint) {
   copy.SetState(s.GetState());
   copy.Add(40, 0.4, 4.0, t, 0.0, 4.0, 0.6);
   s.Add(40, 0.4, 4.0, t, 0.0, 4.0, 0.6);
-  ASSERT_EQ(copy.rows().size(), 2u);
+  ASSERT_EQ(copy.Rows().size(), 2u);
   EXPECT_EQ(copy.GetState(), s.GetState());
   EXPECT_EQ(s.FirstRowAtOrAfter(0.2), 1u);
   const std::string csv = lode::dem::TimeSeriesCsv(s, "lode dem run ...");

@@ -31,12 +31,12 @@ std::string TempPath(const std::string& name) {
 
 // Minimum-image distances of all pairs closer than `range`, keyed by ids.
 std::map<std::pair<long, long>, double> PairDistances(const System& s, double range) {
-  const Eigen::Matrix3d h = s.cell();
+  const Eigen::Matrix3d h = s.Cell();
   const Eigen::Matrix3d hinv = h.inverse();
-  const auto& p = s.particles();
+  const auto& p = s.GetParticles();
   std::map<std::pair<long, long>, double> out;
-  for (int i = 0; i < s.size(); ++i) {
-    for (int j = 0; j < s.size(); ++j) {
+  for (int i = 0; i < s.Size(); ++i) {
+    for (int j = 0; j < s.Size(); ++j) {
       if (p.id[i] >= p.id[j]) continue;
       Eigen::Vector3d ds = hinv * (p.position[i] - p.position[j]);
       for (int k = 0; k < 3; ++k) ds[k] -= std::round(ds[k]);
@@ -59,30 +59,30 @@ TEST(GkrFlow, ReductionPreservesPairDistancesAndStress) {
   System sys(so);
   const double rate = 5e-3;  // fast, so the first reduction comes within ~10^3 steps
   const Eigen::Vector3d e = PrincipalRates(rate, -20.0 * kDeg);
-  sys.set_velocity_gradient(e.asDiagonal());
-  GkrCell gkr(e, sys.volume());
-  sys.set_cell(gkr.Basis(), true);
-  sys.setup_forces(false);
+  sys.SetVelocityGradient(e.asDiagonal());
+  GkrCell gkr(e, sys.Volume());
+  sys.SetCell(gkr.Basis(), true);
+  sys.SetupForces(false);
   int reductions = 0;
   for (int step = 0; step < 20000 && reductions < 2; ++step) {
-    sys.step(false);
+    sys.Step(false);
     gkr.Advance(so.dt, 1.0);
     // Compress a little so that contacts carry force.
     if (step < 2000) {
-      sys.scale_isotropic(1.0 - 2e-5);
+      sys.ScaleIsotropic(1.0 - 2e-5);
       gkr.Advance(0.0, 1.0 - 2e-5);
     }
     const auto m = gkr.Reduce();
     if (!m) continue;
     ++reductions;
-    sys.setup_forces(true);
-    const StressSample before = sys.last_stress();
-    const double range = 0.49 * CellMinWidth(sys.cell());
+    sys.SetupForces(true);
+    const StressSample before = sys.LastStress();
+    const double range = 0.49 * CellMinWidth(sys.Cell());
     const auto d_before = PairDistances(sys, range);
-    sys.change_basis(*m);
-    sys.set_cell(gkr.Basis(), true);
-    sys.setup_forces(true);
-    const StressSample after = sys.last_stress();
+    sys.ChangeBasis(*m);
+    sys.SetCell(gkr.Basis(), true);
+    sys.SetupForces(true);
+    const StressSample after = sys.LastStress();
     const auto d_after = PairDistances(sys, range);
     ASSERT_GT(before.contacts, 50);
     EXPECT_EQ(before.contacts, after.contacts);

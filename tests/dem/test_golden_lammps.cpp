@@ -76,10 +76,10 @@ struct Diff {
 
 Diff Compare(const System& sys, const std::map<long, std::vector<double>>& ref, bool lab) {
   Diff d;
-  const auto& p = sys.particles();
-  const Eigen::Matrix3d h = sys.cell();
+  const auto& p = sys.GetParticles();
+  const Eigen::Matrix3d h = sys.Cell();
   const Eigen::Matrix3d hinv = h.inverse();
-  for (int i = 0; i < sys.size(); ++i) {
+  for (int i = 0; i < sys.Size(); ++i) {
     const auto it = ref.find(static_cast<long>(p.id[i]));
     if (it == ref.end()) {
       ADD_FAILURE() << "id " << p.id[i] << " missing in dump";
@@ -106,7 +106,7 @@ Diff Compare(const System& sys, const std::map<long, std::vector<double>>& ref, 
 }
 
 double VirialDiff(const System& sys, const std::vector<double>& row) {
-  const Eigen::Matrix3d& v = sys.last_stress().virial;
+  const Eigen::Matrix3d& v = sys.LastStress().virial;
   const double ours[6] = {v(0, 0), v(1, 1), v(2, 2), v(0, 1), v(0, 2), v(1, 2)};
   double d = 0;
   for (int k = 0; k < 6; ++k) d = std::max(d, std::abs(ours[k] - row[1 + k]));
@@ -124,7 +124,7 @@ void RunGolden(ContactVelocity mode, const char* tag) {
       << "golden LAMMPS files missing from " << kGolden;
   const bool lab = mode == ContactVelocity::kFull;
   lode::dem::LammpsData data = lode::dem::ReadLammpsData(kGolden + "/conf512.data");
-  ASSERT_EQ(data.particles.size(), 512u);
+  ASSERT_EQ(data.particles.Size(), 512u);
   lode::dem::SystemOptions opt;
   opt.contact.mu_s = 0.1;
   opt.contact_velocity = mode;
@@ -136,7 +136,7 @@ void RunGolden(ContactVelocity mode, const char* tag) {
   System sys(opt, data.particles, data.cell);
   Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
   l(0, 1) = kRate;
-  sys.set_velocity_gradient(l);
+  sys.SetVelocityGradient(l);
   const auto log = ReadLog(kGolden + std::string("/log.") + tag);
   ASSERT_GE(log.size(), 100u);
   auto log_row = [&](int step, int occurrence) -> const std::vector<double>& {
@@ -148,7 +148,7 @@ void RunGolden(ContactVelocity mode, const char* tag) {
   const std::string dump = kGolden + std::string("/dump.") + tag + ".";
 
   // Step 0: setup pass (history zero, no increment: the s0 = 0 quirk applies).
-  sys.setup_forces(true);
+  sys.SetupForces(true);
   if (!lab) {
     Diff d0 = Compare(sys, ReadDump(dump + "0"), lab);
     Report((std::string(tag) + " step 0").c_str(), d0);
@@ -161,13 +161,13 @@ void RunGolden(ContactVelocity mode, const char* tag) {
     // plain lab velocity differences. Reproduce that pass with lab velocities stored as
     // peculiar ones and L = 0; the first real run's setup (log line 2) is the full mode.
     EXPECT_LT(VirialDiff(sys, log_row(0, 1)), 1e-12);
-    lode::dem::Particles lab_particles = sys.particles();
-    for (int i = 0; i < sys.size(); ++i)
+    lode::dem::Particles lab_particles = sys.GetParticles();
+    for (int i = 0; i < sys.Size(); ++i)
       lab_particles.velocity[i][0] += kRate * lab_particles.position[i][1];
     lode::dem::SystemOptions o2 = opt;
     o2.contact_velocity = ContactVelocity::kPeculiar;
-    System run0(o2, lab_particles, sys.cell());
-    run0.setup_forces(true);
+    System run0(o2, lab_particles, sys.Cell());
+    run0.SetupForces(true);
     Diff d0 = Compare(run0, ReadDump(dump + "0"), false);
     d0.velocity = 0;  // velocities are lab ones here by construction
     Report((std::string(tag) + " step 0 (run 0, no image velocity offset)").c_str(), d0);
@@ -177,7 +177,7 @@ void RunGolden(ContactVelocity mode, const char* tag) {
   }
 
   // Step 1 (one real step: history increment, Coulomb cap, remap).
-  sys.step(true);
+  sys.Step(true);
   Diff d1 = Compare(sys, ReadDump(dump + "1"), lab);
   Report((std::string(tag) + " step 1").c_str(), d1);
   EXPECT_LT(d1.force / d1.force_scale, 1e-10);
@@ -185,22 +185,22 @@ void RunGolden(ContactVelocity mode, const char* tag) {
   EXPECT_LT(d1.position, 1e-13);
   EXPECT_LT(d1.velocity, 1e-15);
   EXPECT_LT(VirialDiff(sys, log_row(1, 0)), 1e-11);
-  EXPECT_NEAR(sys.cell()(0, 1), log_row(1, 0)[7], 1e-15);
+  EXPECT_NEAR(sys.Cell()(0, 1), log_row(1, 0)[7], 1e-15);
   // LAMMPS's next `run` starts with a setup pass at step 1.
-  sys.setup_forces(true);
+  sys.SetupForces(true);
   EXPECT_LT(VirialDiff(sys, log_row(1, 1)), 1e-11);
 
   // Steps 10 and 100: round-off grows along the trajectory (measured 2026-12-14: force
   // differences 5e-12 and 1.4e-11 of max|f|, virial 4e-14 and 2e-13); bounds leave 10-100x room.
-  sys.run(9, 0, true);
+  sys.Run(9, 0, true);
   Diff d10 = Compare(sys, ReadDump(dump + "10"), lab);
   Report((std::string(tag) + " step 10").c_str(), d10);
   std::cout << "[golden] " << tag << " step 10 virial rel diff " << VirialDiff(sys, log_row(10, 0))
             << "\n";
   EXPECT_LT(d10.force / d10.force_scale, 1e-10);
   EXPECT_LT(VirialDiff(sys, log_row(10, 0)), 1e-11);
-  sys.setup_forces(false);
-  sys.run(90, 0, true);
+  sys.SetupForces(false);
+  sys.Run(90, 0, true);
   Diff d100 = Compare(sys, ReadDump(dump + "100"), lab);
   Report((std::string(tag) + " step 100").c_str(), d100);
   std::cout << "[golden] " << tag << " step 100 virial rel diff "

@@ -18,7 +18,7 @@ TEST(LammpsData, ReadsGoldenConfiguration) {
   const std::string path = kGolden + "/conf512.data";
   ASSERT_TRUE(std::filesystem::exists(path)) << "golden file missing: " << path;
   const auto d = lode::dem::ReadLammpsData(path);
-  ASSERT_EQ(d.particles.size(), 512u);
+  ASSERT_EQ(d.particles.Size(), 512u);
   EXPECT_NEAR(d.cell(0, 0), 7.66234641252704, 1e-14);
   EXPECT_EQ(d.cell(0, 1), 0.0);
   // First atom line: 67 1 0.918816065788269 1 0.30223052594315664 ...
@@ -36,7 +36,7 @@ TEST(LammpsData, ReadsGoldenConfiguration) {
 
 TEST(LammpsData, RoundTripOfGeneralCell) {
   lode::dem::Particles p;
-  p.resize(5);
+  p.Resize(5);
   Eigen::Matrix3d h;
   h << 6.0, 1.0, -0.5, 0.0, 5.0, 0.7, 0.0, 0.0, 7.0;
   const Eigen::Matrix3d rot =
@@ -53,7 +53,7 @@ TEST(LammpsData, RoundTripOfGeneralCell) {
   const std::string path = std::string(LODE_TEST_BINARY_DIR) + "/roundtrip_sphere.data";
   lode::dem::WriteLammpsData(path, p, h);
   const auto d = lode::dem::ReadLammpsData(path);
-  ASSERT_EQ(d.particles.size(), 5u);
+  ASSERT_EQ(d.particles.Size(), 5u);
   // LAMMPS box is upper triangular with the same metric H^T H.
   EXPECT_EQ(d.cell(1, 0), 0.0);
   EXPECT_LT((d.cell.transpose() * d.cell - h.transpose() * h).norm(), 1e-12);

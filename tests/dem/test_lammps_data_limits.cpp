@@ -45,7 +45,7 @@ std::string Refusal(const std::string& text, const LammpsReadOptions& o = {}) {
 
 TEST(LammpsDataLimits, ValidLatticeReads) {
   const auto d = ParseLammpsData(Lattice(3), "f.data");
-  EXPECT_EQ(d.particles.size(), 27u);
+  EXPECT_EQ(d.particles.Size(), 27u);
   EXPECT_NEAR(d.cell(0, 0), 3.6, 1e-12);
 }
 
@@ -84,8 +84,8 @@ TEST(LammpsDataLimits, AtomsOutsideTheBoxAreRefusedUnlessWrapped) {
   LammpsReadOptions wrap;
   wrap.wrap_atoms = true;
   const auto d = ParseLammpsData(text, "f.data", wrap);
-  ASSERT_EQ(d.particles.size(), 27u);
-  for (std::size_t i = 0; i < d.particles.size(); ++i) {
+  ASSERT_EQ(d.particles.Size(), 27u);
+  for (std::size_t i = 0; i < d.particles.Size(); ++i) {
     const double x = d.particles.position[i][0];
     EXPECT_GE(x, 0.0);
     EXPECT_LT(x, 2.9);

@@ -53,13 +53,13 @@ System Shear(CellPolicy policy, double rate) {
   System sys(opt);
   Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
   l(0, 1) = rate;
-  sys.set_velocity_gradient(l);
+  sys.SetVelocityGradient(l);
   return sys;
 }
 
 std::map<std::int64_t, Eigen::Vector3d> ForcesById(const System& s) {
   std::map<std::int64_t, Eigen::Vector3d> m;
-  for (int i = 0; i < s.size(); ++i) m[s.particles().id[i]] = s.particles().force[i];
+  for (int i = 0; i < s.Size(); ++i) m[s.GetParticles().id[i]] = s.GetParticles().force[i];
   return m;
 }
 
@@ -69,14 +69,14 @@ TEST(LeesEdwards, FlipIsPhysicallyInvisible) {
   System b = Shear(CellPolicy::kNone, rate);
   // Tilt reaches Lx/2 after strain 0.5: 0.5 / (rate dt) = 500 steps. Run to strain 0.56.
   const int steps = 560;
-  a.run(steps, 0, true);
-  b.run(steps, 0, true);
-  EXPECT_EQ(a.counters().basis_changes, 1);
-  EXPECT_EQ(b.counters().basis_changes, 0);
-  const double lx = a.cell()(0, 0);
-  EXPECT_LE(std::abs(a.cell()(0, 1)), 0.5 * lx);
-  EXPECT_NEAR(b.cell()(0, 1), rate * 0.02 * steps * b.cell()(1, 1), 1e-9);
-  EXPECT_NEAR(a.cell()(0, 1), b.cell()(0, 1) - lx, 1e-9);
+  a.Run(steps, 0, true);
+  b.Run(steps, 0, true);
+  EXPECT_EQ(a.Counters().basis_changes, 1);
+  EXPECT_EQ(b.Counters().basis_changes, 0);
+  const double lx = a.Cell()(0, 0);
+  EXPECT_LE(std::abs(a.Cell()(0, 1)), 0.5 * lx);
+  EXPECT_NEAR(b.Cell()(0, 1), rate * 0.02 * steps * b.Cell()(1, 1), 1e-9);
+  EXPECT_NEAR(a.Cell()(0, 1), b.Cell()(0, 1) - lx, 1e-9);
   // Same trajectory (only the summation order differs).
   const auto fa = ForcesById(a), fb = ForcesById(b);
   double err = 0, scale = 0;
@@ -85,30 +85,30 @@ TEST(LeesEdwards, FlipIsPhysicallyInvisible) {
     scale = std::max(scale, f.norm());
   }
   EXPECT_LT(err, 1e-8 * scale);
-  EXPECT_NEAR(a.last_stress().total(0, 1), b.last_stress().total(0, 1),
-              1e-8 * std::abs(b.last_stress().pressure()));
+  EXPECT_NEAR(a.LastStress().total(0, 1), b.LastStress().total(0, 1),
+              1e-8 * std::abs(b.LastStress().Pressure()));
 }
 
 TEST(LeesEdwards, HistorySurvivesFlip) {
   System a = Shear(CellPolicy::kNone, 0.01);
-  a.run(400);
+  a.Run(400);
   // Same state twice: setup pass before and after an explicit flip-like basis change.
-  a.setup_forces();
+  a.SetupForces();
   std::map<std::pair<std::int64_t, std::int64_t>, Eigen::Vector3d> before;
-  const auto& p = a.particles();
-  for (int i = 0; i < a.size(); ++i)
-    for (int j = i + 1; j < a.size(); ++j) {
-      const Eigen::Vector3d h = a.history(p.id[i], p.id[j]);
+  const auto& p = a.GetParticles();
+  for (int i = 0; i < a.Size(); ++i)
+    for (int j = i + 1; j < a.Size(); ++j) {
+      const Eigen::Vector3d h = a.History(p.id[i], p.id[j]);
       if (h.norm() > 0) before[{p.id[i], p.id[j]}] = h;
     }
   ASSERT_GT(before.size(), 30u);
   const auto f0 = ForcesById(a);
   Eigen::Matrix3i m = Eigen::Matrix3i::Identity();
   m(0, 1) = -1;  // a2 <- a2 - a1: the Lees-Edwards flip
-  a.change_basis(m);
-  a.setup_forces();
+  a.ChangeBasis(m);
+  a.SetupForces();
   for (const auto& [key, h] : before)
-    EXPECT_LT((a.history(key.first, key.second) - h).norm(), 1e-15 + 1e-12 * h.norm());
+    EXPECT_LT((a.History(key.first, key.second) - h).norm(), 1e-15 + 1e-12 * h.norm());
   const auto f1 = ForcesById(a);
   for (const auto& [id, f] : f0) EXPECT_LT((f - f1.at(id)).norm(), 1e-14 + 1e-12 * f.norm());
 }

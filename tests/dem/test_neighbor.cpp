@@ -21,7 +21,7 @@ constexpr double kPi = 3.14159265358979323846;
 // Random overlapping spheres (no relaxation) in cell h.
 Particles RandomParticles(int n, const Eigen::Matrix3d& h, std::uint64_t seed) {
   Particles p;
-  p.resize(static_cast<std::size_t>(n));
+  p.Resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const double d = 0.9 + 0.2 * CounterRng::Uniform(seed, RngPurpose::kDiameter, i);
     p.id[i] = 1000 + 7 * i;
@@ -38,9 +38,9 @@ Particles RandomParticles(int n, const Eigen::Matrix3d& h, std::uint64_t seed) {
 
 // Brute-force Hookean repulsion (zero velocities) over an explicit image search, no rounding.
 std::vector<Eigen::Vector3d> BruteForce(const Particles& p, const Eigen::Matrix3d& h) {
-  std::vector<Eigen::Vector3d> f(p.size(), Eigen::Vector3d::Zero());
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::size_t j = i + 1; j < p.size(); ++j)
+  std::vector<Eigen::Vector3d> f(p.Size(), Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < p.Size(); ++i)
+    for (std::size_t j = i + 1; j < p.Size(); ++j)
       for (int a = -3; a <= 3; ++a)
         for (int b = -3; b <= 3; ++b)
           for (int c = -3; c <= 3; ++c) {
@@ -67,23 +67,23 @@ TEST(Neighbor, MinimumImageInStronglyTiltedGeneralCell) {
   opt.contact.mu_s = 0.0;
   System sys(opt, p, h);
   // Reference forces with the particles as stored by the system (sorted, wrapped).
-  const auto ref = BruteForce(sys.particles(), h);
+  const auto ref = BruteForce(sys.GetParticles(), h);
   double scale = 0, err = 0;
-  for (int i = 0; i < sys.size(); ++i) {
+  for (int i = 0; i < sys.Size(); ++i) {
     scale = std::max(scale, ref[i].norm());
-    err = std::max(err, (sys.particles().force[i] - ref[i]).norm());
+    err = std::max(err, (sys.GetParticles().force[i] - ref[i]).norm());
   }
   EXPECT_GT(scale, 0.01);
   EXPECT_LT(err, 1e-13 * scale * 100);
   // Same after a pure shear-free deformation of the same lattice (basis change).
   Eigen::Matrix3i m;
   m << 1, 1, 0, 0, 1, 0, 0, 0, 1;
-  sys.change_basis(m);
-  sys.setup_forces();
+  sys.ChangeBasis(m);
+  sys.SetupForces();
   err = 0;
-  const auto ref2 = BruteForce(sys.particles(), sys.cell());
-  for (int i = 0; i < sys.size(); ++i)
-    err = std::max(err, (sys.particles().force[i] - ref2[i]).norm());
+  const auto ref2 = BruteForce(sys.GetParticles(), sys.Cell());
+  for (int i = 0; i < sys.Size(); ++i)
+    err = std::max(err, (sys.GetParticles().force[i] - ref2[i]).norm());
   EXPECT_LT(err, 1e-13 * scale * 100);
 }
 
@@ -105,8 +105,8 @@ System ShearedFrictional(bool sort) {
   System sys(opt);
   Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
   l(0, 1) = 5e-3;
-  sys.set_velocity_gradient(l);
-  sys.run(300);
+  sys.SetVelocityGradient(l);
+  sys.Run(300);
   return sys;
 }
 
@@ -118,39 +118,39 @@ TEST(Neighbor, HistorySurvivesRebuild) {
   System b = ShearedFrictional(true);
   // Histories of all touching pairs before/after a forced rebuild.
   std::vector<std::pair<std::int64_t, std::int64_t>> pairs;
-  const auto& p = b.particles();
-  for (int i = 0; i < b.size(); ++i)
-    for (int j = i + 1; j < b.size(); ++j)
-      if (b.history(p.id[i], p.id[j]).norm() > 0) pairs.emplace_back(p.id[i], p.id[j]);
+  const auto& p = b.GetParticles();
+  for (int i = 0; i < b.Size(); ++i)
+    for (int j = i + 1; j < b.Size(); ++j)
+      if (b.History(p.id[i], p.id[j]).norm() > 0) pairs.emplace_back(p.id[i], p.id[j]);
   ASSERT_GT(pairs.size(), 50u);
-  const std::int64_t builds = b.counters().list_builds;
-  b.set_cell(b.cell(), false);  // forces a rebuild with nothing else changed
-  b.setup_forces();             // rebuild happens here (setup: no history increment)
-  ASSERT_EQ(b.counters().list_builds, builds + 1);
+  const std::int64_t builds = b.Counters().list_builds;
+  b.SetCell(b.Cell(), false);  // forces a rebuild with nothing else changed
+  b.SetupForces();             // rebuild happens here (setup: no history increment)
+  ASSERT_EQ(b.Counters().list_builds, builds + 1);
   // setup may apply the Coulomb reset with full-step velocities; compare to a, which gets the
   // same setup pass without the rebuild.
-  a.setup_forces();
+  a.SetupForces();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const Eigen::Vector3d ha = a.history(pairs[k].first, pairs[k].second);
-    const Eigen::Vector3d hb = b.history(pairs[k].first, pairs[k].second);
+    const Eigen::Vector3d ha = a.History(pairs[k].first, pairs[k].second);
+    const Eigen::Vector3d hb = b.History(pairs[k].first, pairs[k].second);
     if (ha.norm() > 0) {
       EXPECT_GT(hb.norm(), 0.0) << k;
     }
     EXPECT_LT((ha - hb).norm(), 1e-15 + 1e-12 * ha.norm()) << k;
   }
-  a.run(200, 0, true);
-  b.run(200, 0, true);
-  const double pa = a.last_stress().pressure(), pb = b.last_stress().pressure();
+  a.Run(200, 0, true);
+  b.Run(200, 0, true);
+  const double pa = a.LastStress().Pressure(), pb = b.LastStress().Pressure();
   EXPECT_NEAR(pa, pb, 1e-8 * pa);
 }
 
 TEST(Neighbor, SortingDoesNotChangeThePhysics) {
   System a = ShearedFrictional(true);
   System b = ShearedFrictional(false);
-  a.run(100, 0, true);
-  b.run(100, 0, true);
-  EXPECT_NEAR(a.last_stress().pressure(), b.last_stress().pressure(),
-              1e-8 * a.last_stress().pressure());
+  a.Run(100, 0, true);
+  b.Run(100, 0, true);
+  EXPECT_NEAR(a.LastStress().Pressure(), b.LastStress().Pressure(),
+              1e-8 * a.LastStress().Pressure());
 }
 
 // The near list (SystemOptions::near_skin) is a pure speed device: run in lockstep from the
@@ -173,27 +173,27 @@ TEST(Neighbor, NearListSeesEveryContact) {
     Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
     l(0, 1) = 2e-2;  // strong shear: many near-list builds
     l(1, 2) = 5e-3;
-    a.set_velocity_gradient(l);
-    b.set_velocity_gradient(l);
+    a.SetVelocityGradient(l);
+    b.SetVelocityGradient(l);
     double worst = 0.0;
     for (int s = 0; s < 400; ++s) {
-      a.step(true);
-      b.step(true);
-      ASSERT_EQ(a.last_stress().contacts, b.last_stress().contacts) << "step " << s;
+      a.Step(true);
+      b.Step(true);
+      ASSERT_EQ(a.LastStress().contacts, b.LastStress().contacts) << "step " << s;
       // Forces by particle id (index orders differ after rebuilds on different steps).
-      std::vector<Eigen::Vector3d> fb(static_cast<std::size_t>(b.size()));
-      for (int i = 0; i < b.size(); ++i) fb[b.particles().id[i]] = b.particles().force[i];
+      std::vector<Eigen::Vector3d> fb(static_cast<std::size_t>(b.Size()));
+      for (int i = 0; i < b.Size(); ++i) fb[b.GetParticles().id[i]] = b.GetParticles().force[i];
       double fmax = 0.0, dmax = 0.0;
-      for (int i = 0; i < a.size(); ++i) {
-        const Eigen::Vector3d& fa = a.particles().force[i];
+      for (int i = 0; i < a.Size(); ++i) {
+        const Eigen::Vector3d& fa = a.GetParticles().force[i];
         fmax = std::max(fmax, fa.norm());
-        dmax = std::max(dmax, (fa - fb[a.particles().id[i]]).norm());
+        dmax = std::max(dmax, (fa - fb[a.GetParticles().id[i]]).norm());
       }
       worst = std::max(worst, dmax / fmax);
     }
     EXPECT_LT(worst, 1e-8) << "mu_s " << mu;
-    EXPECT_GT(a.counters().near_builds, 40) << "the near list should have been rebuilt often";
-    EXPECT_LT(a.counters().near_pairs, a.counters().listed_pairs / 2)
+    EXPECT_GT(a.Counters().near_builds, 40) << "the near list should have been rebuilt often";
+    EXPECT_LT(a.Counters().near_pairs, a.Counters().listed_pairs / 2)
         << "a thin near list holds far fewer pairs than the Verlet list";
   }
 }

@@ -88,7 +88,7 @@ fs::path Dir(const std::string& name) {
 
 Particles MakeParticles() {
   Particles p;
-  p.resize(4);
+  p.Resize(4);
   for (int i = 0; i < 4; ++i) {
     p.id[i] = 10 + i;
     p.radius[i] = 0.5 + 0.05 * i;
@@ -125,7 +125,7 @@ TEST(ParticleDump, LammpsFrameInTheBoxFrameOfTheDataFile) {
     lode::dem::ParticleDumpWriter w((dir / "d.lammpstrj").string(), DumpFormat::kLammps, "test");
     w.Write(7, 0.14, p, cell, l);
     w.Finish();
-    EXPECT_EQ(w.frames(), 1);
+    EXPECT_EQ(w.Frames(), 1);
   }
   const auto frames = ReadDump((dir / "d.lammpstrj").string());
   ASSERT_EQ(frames.size(), 1u);
@@ -139,7 +139,7 @@ TEST(ParticleDump, LammpsFrameInTheBoxFrameOfTheDataFile) {
   EXPECT_NEAR(f.bounds(2, 1) - f.bounds(2, 0), 6.0, 1e-12);
   lode::dem::WriteLammpsData((dir / "d.data").string(), p, cell, l, true);
   const auto data = lode::dem::ReadLammpsData((dir / "d.data").string());
-  for (std::size_t i = 0; i < data.particles.size(); ++i) {
+  for (std::size_t i = 0; i < data.particles.Size(); ++i) {
     const long long id = data.particles.id[i];
     for (int k = 0; k < 3; ++k) {
       EXPECT_NEAR(f.col(id, std::string(1, "xyz"[k])),
@@ -167,7 +167,7 @@ TEST(ParticleDump, VtuSeriesAndCollection) {
     w.Write(0, 0.0, p, cell, Eigen::Matrix3d::Zero());
     w.Write(50, 1.0, p, cell, Eigen::Matrix3d::Zero());
     w.Finish();
-    EXPECT_EQ(w.files().size(), 3u);
+    EXPECT_EQ(w.Files().size(), 3u);
   }
   EXPECT_TRUE(fs::exists(dir / "flow_000000000.vtu"));
   EXPECT_TRUE(fs::exists(dir / "flow_000000050.vtu"));
@@ -199,8 +199,8 @@ TEST(ParticleDump, DemRunWritesFramesAndTheFinalState) {
   EXPECT_GT(last.step, frames[frames.size() - 2].step);
   EXPECT_LT(last.step, frames[frames.size() - 2].step + 1000);
   const auto data = lode::dem::ReadLammpsData((dir / "final.data").string());
-  ASSERT_EQ(data.particles.size(), 120u);
-  for (std::size_t i = 0; i < data.particles.size(); ++i) {
+  ASSERT_EQ(data.particles.Size(), 120u);
+  for (std::size_t i = 0; i < data.particles.Size(); ++i) {
     const long long id = data.particles.id[i];
     for (int k = 0; k < 3; ++k) {
       EXPECT_NEAR(last.col(id, std::string(1, "xyz"[k])),

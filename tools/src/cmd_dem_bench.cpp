@@ -136,16 +136,16 @@ void RunBench(const BenchArgs& a) {
   lode::dem::System sys(opt, std::move(data.particles), data.cell);
   Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
   l(0, 1) = a.shear_rate;
-  sys.set_velocity_gradient(l);
-  sys.setup_forces(false);
-  if (a.warmup > 0) sys.run(a.warmup, a.sample_every, false);
-  const std::int64_t builds0 = sys.counters().list_builds;
-  const std::int64_t near_builds0 = sys.counters().near_builds;
+  sys.SetVelocityGradient(l);
+  sys.SetupForces(false);
+  if (a.warmup > 0) sys.Run(a.warmup, a.sample_every, false);
+  const std::int64_t builds0 = sys.Counters().list_builds;
+  const std::int64_t near_builds0 = sys.Counters().near_builds;
   // Averaging window in steps (the abscissa of the blocks); strain = step * dt * rate counted
   // from the data file (warm-up included). The end lies half a sample interval past the last
   // step so that the last sample falls inside [begin, end).
   const double strain_per_step = a.shear_rate * opt.dt;
-  const std::int64_t first_step = sys.step_count();
+  const std::int64_t first_step = sys.StepCount();
   const std::int64_t end_step = first_step + a.steps;
   std::int64_t from_step = first_step + a.steps / 2;
   if (a.average_from_strain >= 0.0)
@@ -171,15 +171,15 @@ void RunBench(const BenchArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   if (a.sample_every == 0) {
-    sys.run(a.steps, 0, true);
+    sys.Run(a.steps, 0, true);
   } else {
     // Run to the next multiple of K, sample there (the virial is only tallied on that step).
-    while (sys.step_count() < end_step) {
+    while (sys.StepCount() < end_step) {
       const std::int64_t k = a.sample_every;
-      const std::int64_t next = std::min(end_step, (sys.step_count() / k + 1) * k);
-      sys.run(next - sys.step_count(), 0, true);
+      const std::int64_t next = std::min(end_step, (sys.StepCount() / k + 1) * k);
+      sys.Run(next - sys.StepCount(), 0, true);
       if (next % k != 0) continue;  // the final step off the grid: last_stress only
-      const lode::dem::StressSample& st = sys.last_stress();
+      const lode::dem::StressSample& st = sys.LastStress();
       avg.Add(static_cast<double>(next), SampleVector(st));
       if (!a.series.empty()) {
         series << next;
@@ -196,8 +196,8 @@ void RunBench(const BenchArgs& a) {
   const double cpu = static_cast<double>(c1 - c0) / CLOCKS_PER_SEC;
   const double wall = std::chrono::duration<double>(t1 - t0).count();
   const double setup = std::chrono::duration<double>(t0 - t_setup).count();
-  const lode::dem::StressSample& st = sys.last_stress();
-  const Eigen::Matrix3d cauchy = st.cauchy();
+  const lode::dem::StressSample& st = sys.LastStress();
+  const Eigen::Matrix3d cauchy = st.Cauchy();
   nlohmann::json j;
   j["command"] = lode::tools::invocation();
   j["version"] = lode::version();
@@ -205,7 +205,7 @@ void RunBench(const BenchArgs& a) {
       "stress: Cauchy, tension positive (T = -Pi); pressure_tensor: Pi, compression positive; "
       "row-major 9 components (Pi[a][b] = sum r_a F_b / V + kinetic)";
   j["lammps_data"] = a.data;
-  j["particles"] = sys.size();
+  j["particles"] = sys.Size();
   j["steps"] = a.steps;
   j["warmup_steps"] = a.warmup;
   j["threads"] = a.threads;
@@ -217,20 +217,20 @@ void RunBench(const BenchArgs& a) {
   j["spatial_sort"] = !a.no_sort;
   j["wall_seconds"] = wall;
   j["setup_seconds"] = setup;
-  j["particle_steps_per_second"] = static_cast<double>(sys.size()) * a.steps / wall;
+  j["particle_steps_per_second"] = static_cast<double>(sys.Size()) * a.steps / wall;
   j["cpu_seconds"] = cpu;
-  j["particle_steps_per_cpu_second"] = static_cast<double>(sys.size()) * a.steps / cpu;
-  j["ns_per_particle_step"] = 1e9 * wall / (static_cast<double>(sys.size()) * a.steps);
-  j["list_builds"] = sys.counters().list_builds - builds0;
-  j["near_builds"] = sys.counters().near_builds - near_builds0;
+  j["particle_steps_per_cpu_second"] = static_cast<double>(sys.Size()) * a.steps / cpu;
+  j["ns_per_particle_step"] = 1e9 * wall / (static_cast<double>(sys.Size()) * a.steps);
+  j["list_builds"] = sys.Counters().list_builds - builds0;
+  j["near_builds"] = sys.Counters().near_builds - near_builds0;
   j["near_pairs_per_particle"] =
-      static_cast<double>(sys.counters().near_pairs) / static_cast<double>(sys.size());
-  j["listed_pairs_per_particle"] = static_cast<double>(sys.counters().listed_pairs) / sys.size();
+      static_cast<double>(sys.Counters().near_pairs) / static_cast<double>(sys.Size());
+  j["listed_pairs_per_particle"] = static_cast<double>(sys.Counters().listed_pairs) / sys.Size();
   j["coordination"] = st.coordination;
   j["max_overlap"] = st.max_overlap;
-  j["volume_fraction"] = sys.volume_fraction();
-  j["pressure"] = st.pressure();
-  j["mu"] = cauchy(0, 1) / st.pressure();  // sigma_xy / P = -Pi_xy / P (> 0 for u_x = g y)
+  j["volume_fraction"] = sys.VolumeFraction();
+  j["pressure"] = st.Pressure();
+  j["mu"] = cauchy(0, 1) / st.Pressure();  // sigma_xy / P = -Pi_xy / P (> 0 for u_x = g y)
   std::vector<double> stress, pt, vir;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) {
@@ -245,8 +245,8 @@ void RunBench(const BenchArgs& a) {
     nlohmann::json av;
     av["sample_every"] = a.sample_every;
     av["blocks"] = a.blocks;
-    av["filled_blocks"] = avg.filled_blocks();
-    av["samples"] = avg.samples();
+    av["filled_blocks"] = avg.FilledBlocks();
+    av["samples"] = avg.Samples();
     av["step_window"] = {from_step, end_step};
     av["strain_window"] = {strain_per_step * static_cast<double>(from_step),
                            strain_per_step * static_cast<double>(end_step)};

@@ -239,11 +239,11 @@ void Run(const DemRunCli& c, const CLI::App& run) {
   if (dump || !c.write_data.empty()) {
     observer = [&](std::int64_t step, double, const dem::System& sys, bool final) {
       const double time = static_cast<double>(step) * o.fidelity.timestep;
-      if (dump && (final ? dump->last_step() != step : step % c.dump_every == 0)) {
-        dump->Write(step, time, sys.particles(), sys.cell(), sys.velocity_gradient());
+      if (dump && (final ? dump->LastStep() != step : step % c.dump_every == 0)) {
+        dump->Write(step, time, sys.GetParticles(), sys.Cell(), sys.VelocityGradient());
       }
       if (final && !c.write_data.empty()) {
-        dem::WriteLammpsData(c.write_data, sys.particles(), sys.cell(), sys.velocity_gradient());
+        dem::WriteLammpsData(c.write_data, sys.GetParticles(), sys.Cell(), sys.VelocityGradient());
       }
     };
   }

@@ -28,7 +28,7 @@ class BerendsenBarostat {
   // T_B and flow rate ε̇_S (for the cap). Returns 1 for non-finite P (the caller's blow-up
   // check reports those).
   double LinearScale(double pressure, double dt, double time_constant, double strain_rate) const;
-  const Options& options() const { return options_; }
+  const Options& GetOptions() const { return options_; }
 
  private:
   Options options_;

@@ -19,11 +19,11 @@ class BlockAverager {
   // Adds one sample at abscissa x; samples outside [begin, end) are ignored (returns false).
   bool Add(double x, const Eigen::VectorXd& values);
 
-  int blocks() const { return blocks_; }
-  int components() const { return components_; }
-  long samples() const;
+  int Blocks() const { return blocks_; }
+  int Components() const { return components_; }
+  long Samples() const;
   // Number of blocks holding at least one sample.
-  int filled_blocks() const;
+  int FilledBlocks() const;
   // Mean of all samples (zero vector when empty).
   Eigen::VectorXd Mean() const;
   // Means of the non-empty blocks, in order.

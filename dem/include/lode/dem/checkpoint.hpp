@@ -61,7 +61,7 @@ class CheckpointWriter {
   void PutBool(bool v) { PutU64(v ? 1 : 0); }
   void PutString(const std::string& s);
   void PutDoubles(const double* v, std::size_t n);
-  const std::string& bytes() const { return bytes_; }
+  const std::string& Bytes() const { return bytes_; }
 
  private:
   std::string bytes_;

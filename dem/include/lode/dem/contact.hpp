@@ -27,7 +27,7 @@ struct ContactParameters {
 
   // Frictionless scenes skip history, torques and rotations (docs/conventions.md §3, "model only
   // what a scene requires"). LAMMPS gives exactly zero tangential force for mu_s = 0 too.
-  bool frictional() const { return mu_s > 0.0; }
+  bool Frictional() const { return mu_s > 0.0; }
   bool IsValid(std::string* error) const;
 };
 

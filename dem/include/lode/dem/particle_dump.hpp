@@ -48,10 +48,10 @@ class ParticleDumpWriter {
   ParticleDumpWriter(const ParticleDumpWriter&) = delete;
   ParticleDumpWriter& operator=(const ParticleDumpWriter&) = delete;
 
-  std::int64_t frames() const { return static_cast<std::int64_t>(steps_.size()); }
-  std::int64_t last_step() const { return steps_.empty() ? -1 : steps_.back(); }
+  std::int64_t Frames() const { return static_cast<std::int64_t>(steps_.size()); }
+  std::int64_t LastStep() const { return steps_.empty() ? -1 : steps_.back(); }
   // The files written so far (the dump, or every .vtu plus the .pvd after Finish).
-  const std::vector<std::string>& files() const { return files_; }
+  const std::vector<std::string>& Files() const { return files_; }
 
  private:
   void WriteLammpsFrame(std::int64_t step, const Particles& p, const Eigen::Matrix3d& cell,

@@ -22,8 +22,8 @@ struct Particles {
   Vec3Array torque;              // total torque of the last force evaluation
   std::vector<Eigen::Vector3i> image;  // unwrapped position = position + H image
 
-  std::size_t size() const { return id.size(); }
-  void resize(std::size_t n);
+  std::size_t Size() const { return id.size(); }
+  void Resize(std::size_t n);
 };
 
 }  // namespace lode::dem

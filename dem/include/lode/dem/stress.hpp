@@ -26,10 +26,10 @@ struct StressSample {
   double max_overlap = 0.0;     // max_ij delta_ij (in units of a)
   double kinetic_energy = 0.0;  // translational (peculiar) + rotational
 
-  double pressure() const { return total.trace() / 3.0; }  // P > 0 in compression
-  Eigen::Matrix3d cauchy() const { return -total; }        // T, tension positive
-  Eigen::Matrix3d symmetric() const { return 0.5 * (total + total.transpose()); }
-  Eigen::Matrix3d antisymmetric() const { return 0.5 * (total - total.transpose()); }
+  double Pressure() const { return total.trace() / 3.0; }  // P > 0 in compression
+  Eigen::Matrix3d Cauchy() const { return -total; }        // T, tension positive
+  Eigen::Matrix3d Symmetric() const { return 0.5 * (total + total.transpose()); }
+  Eigen::Matrix3d Antisymmetric() const { return 0.5 * (total - total.transpose()); }
 };
 
 }  // namespace lode::dem

@@ -58,7 +58,7 @@ enum class CellPolicy {
 class BlowUpError : public std::runtime_error {
  public:
   BlowUpError(std::int64_t step, const std::string& what);
-  std::int64_t step() const { return step_; }
+  std::int64_t Step() const { return step_; }
 
  private:
   std::int64_t step_;
@@ -129,71 +129,71 @@ class System {
   System(const System&) = delete;
   System& operator=(const System&) = delete;
 
-  const SystemOptions& options() const { return options_; }
-  int size() const { return static_cast<int>(particles_.size()); }
+  const SystemOptions& Options() const { return options_; }
+  int Size() const { return static_cast<int>(particles_.Size()); }
   // Read access to particle arrays (index order changes at spatial sorts; use `id`).
-  const Particles& particles() const { return particles_; }
+  const Particles& GetParticles() const { return particles_; }
   // Mutable access for set-up (e.g. giving spins); call setup_forces() after changing
   // positions. Do not resize.
-  Particles& mutable_particles() { return particles_; }
+  Particles& MutableParticles() { return particles_; }
 
   // --- cell and flow ---
-  const Eigen::Matrix3d& cell() const { return h_; }
-  double volume() const;
-  double volume_fraction() const;
+  const Eigen::Matrix3d& Cell() const { return h_; }
+  double Volume() const;
+  double VolumeFraction() const;
   // Replace the cell. remap_positions: x <- H_new H_old^-1 x (affine); velocities, spins and
   // histories are unchanged. Forces a list rebuild (cell must keep w_min > 2 r_list).
-  void set_cell(const Eigen::Matrix3d& h, bool remap_positions = true);
-  const Eigen::Matrix3d& velocity_gradient() const { return l_; }
-  void set_velocity_gradient(const Eigen::Matrix3d& l);
+  void SetCell(const Eigen::Matrix3d& h, bool remap_positions = true);
+  const Eigen::Matrix3d& VelocityGradient() const { return l_; }
+  void SetVelocityGradient(const Eigen::Matrix3d& l);
   // Barostat: H <- s H and x <- s x about the origin; peculiar velocities unchanged.
-  void scale_isotropic(double s);
+  void ScaleIsotropic(double s);
   // Same lattice, new basis: H <- H M (M integer unimodular). Image counters map to M^-1 n,
   // particles are re-wrapped and the list rebuilt before the next force evaluation; contact
   // histories are untouched (they are keyed by particle ids). Throws std::invalid_argument if
   // M is not unimodular.
-  void change_basis(const Eigen::Matrix3i& m);
-  CellPolicy cell_policy() const { return options_.cell_policy; }
-  void set_cell_policy(CellPolicy p) { options_.cell_policy = p; }
+  void ChangeBasis(const Eigen::Matrix3i& m);
+  CellPolicy GetCellPolicy() const { return options_.cell_policy; }
+  void SetCellPolicy(CellPolicy p) { options_.cell_policy = p; }
 
   // --- dynamics ---
   // Advance one step (order in the header comment). sample_stress: tally the virial in this
   // step's force pass and store a StressSample (last_stress()). Throws BlowUpError.
-  void step(bool sample_stress = false);
+  void Step(bool sample_stress = false);
   // n steps; samples stress on every `sample_every`-th step (0: never) counted from the current
   // step count (step_count() % sample_every == 0 after the step), and always on the last step
   // if sample_last.
-  void run(std::int64_t n, std::int64_t sample_every = 0, bool sample_last = true);
+  void Run(std::int64_t n, std::int64_t sample_every = 0, bool sample_last = true);
   // Recompute forces/torques at the current state WITHOUT advancing time or incrementing
   // histories (LAMMPS "setup" pass, shearupdate = 0; the Coulomb spring reset still applies).
   // Optionally samples stress. Called by the constructors.
-  void setup_forces(bool sample_stress = false);
+  void SetupForces(bool sample_stress = false);
 
-  std::int64_t step_count() const { return step_; }
-  double time() const { return static_cast<double>(step_) * options_.dt; }
-  const StressSample& last_stress() const { return stress_; }
-  const EngineCounters& counters() const { return counters_; }
+  std::int64_t StepCount() const { return step_; }
+  double Time() const { return static_cast<double>(step_) * options_.dt; }
+  const StressSample& LastStress() const { return stress_; }
+  const EngineCounters& Counters() const { return counters_; }
   // True when step 3 of the last step()/setup rebuilt the neighbour list.
-  bool rebuilt_last_step() const { return rebuilt_; }
+  bool RebuiltLastStep() const { return rebuilt_; }
   // Cheap diagnostics computed on demand (O(N) or O(pairs); not in the hot loop).
-  double kinetic_energy() const;           // translational (peculiar) + rotational
-  double max_overlap() const;              // over current contacts (last force evaluation)
-  double coordination() const;             // 2 * contacts / N (last force evaluation)
-  Eigen::Vector3d total_momentum() const;  // sum m c
-  double cutoff() const;                   // list cutoff r_list = 2 R_max + skin
+  double KineticEnergy() const;           // translational (peculiar) + rotational
+  double MaxOverlap() const;              // over current contacts (last force evaluation)
+  double Coordination() const;            // 2 * contacts / N (last force evaluation)
+  Eigen::Vector3d TotalMomentum() const;  // sum m c
+  double Cutoff() const;                  // list cutoff r_list = 2 R_max + skin
 
   // --- state (checkpoints) ---
   // Full binary state: particles (incl. forces, images), cell, L, step, neighbour list and
   // histories, build reference. Loading into a System built with the same options and
   // thread count continues bit-identically. load_state replaces particles and cell.
-  void save_state(std::ostream& out) const;
-  void load_state(std::istream& in);
-  void save_state(const std::string& path) const;
-  void load_state(const std::string& path);
+  void SaveState(std::ostream& out) const;
+  void LoadState(std::istream& in);
+  void SaveState(const std::string& path) const;
+  void LoadState(const std::string& path);
 
   // Contact history of the pair (id_a, id_b) in the current list (zero vector if the pair is
   // not listed or not touching); the sign is that of the pair as stored (s_ab = -s_ba).
-  Eigen::Vector3d history(std::int64_t id_a, std::int64_t id_b) const;
+  Eigen::Vector3d History(std::int64_t id_a, std::int64_t id_b) const;
 
  private:
   struct Impl;

@@ -40,11 +40,11 @@ class TimeSeries {
   TimeSeries() = default;
   explicit TimeSeries(int stride);
 
-  int stride() const { return stride_; }
+  int Stride() const { return stride_; }
   // One stress sample; a row is completed every `stride` samples.
   void Add(std::int64_t step, double strain, double time, const Eigen::Matrix3d& stress,
            double kinetic_pressure, double coordination, double volume_fraction);
-  const std::vector<SeriesRow>& rows() const { return rows_; }
+  const std::vector<SeriesRow>& Rows() const { return rows_; }
   // Index of the first row whose strain is ≥ `strain` (rows().size() if none).
   std::size_t FirstRowAtOrAfter(double strain) const;
   // μ and θ_σ (radians) of every row.
