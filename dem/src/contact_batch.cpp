@@ -15,7 +15,7 @@
 namespace lode::dem::detail {
 namespace {
 
-template <bool kFriction, bool kFull, bool kUpdate>
+template <bool Friction, bool Full, bool Update>
 void BatchScalar(const ContactCoefficients& k, const double* l, ContactBatch& b) {
   for (int e = 0; e < b.n; ++e) {
     PairGeometry g;
@@ -31,11 +31,11 @@ void BatchScalar(const ContactCoefficients& k, const double* l, ContactBatch& b)
     const double ci[3] = {b.cx[e], b.cy[e], b.cz[e]};
     const double zero[3] = {0.0, 0.0, 0.0};
     double vr[3];
-    RelativeVelocity<kFull>(ci, zero, l, g, vr);
+    RelativeVelocity<Full>(ci, zero, l, g, vr);
     const double wi[3] = {b.wix[e], b.wiy[e], b.wiz[e]};
     const double wj[3] = {b.wjx[e], b.wjy[e], b.wjz[e]};
     double s[3] = {b.s0[e], b.s1[e], b.s2[e]};
-    const PairForce pf = EvaluateContact<kFriction, kUpdate>(k, g, vr, b.mi[e], b.mj[e], wi, wj, s);
+    const PairForce pf = EvaluateContact<Friction, Update>(k, g, vr, b.mi[e], b.mj[e], wi, wj, s);
     b.fx[e] = pf.fx;
     b.fy[e] = pf.fy;
     b.fz[e] = pf.fz;
@@ -43,7 +43,7 @@ void BatchScalar(const ContactCoefficients& k, const double* l, ContactBatch& b)
     b.tor2[e] = pf.tor2;
     b.tor3[e] = pf.tor3;
     b.overlap[e] = g.overlap;
-    if constexpr (kFriction) {
+    if constexpr (Friction) {
       b.s0[e] = s[0];
       b.s1[e] = s[1];
       b.s2[e] = s[2];
@@ -54,7 +54,7 @@ void BatchScalar(const ContactCoefficients& k, const double* l, ContactBatch& b)
 #if defined(LODE_DEM_X86_KERNELS)
 // EvaluateContact, 4 entries per instruction; every line mirrors the scalar law's operation
 // order (the parentheses spell out C++'s left-to-right evaluation).
-template <bool kFriction, bool kFull, bool kUpdate>
+template <bool Friction, bool Full, bool Update>
 LODE_TARGET_AVX2 void BatchAvx2(const ContactCoefficients& k, const double* l, ContactBatch& b) {
   const __m256d one = _mm256_set1_pd(1.0);
   const __m256d sign = _mm256_set1_pd(-0.0);
@@ -63,7 +63,7 @@ LODE_TARGET_AVX2 void BatchAvx2(const ContactCoefficients& k, const double* l, C
   const __m256d mu = _mm256_set1_pd(k.mu), dt = _mm256_set1_pd(k.dt);
   const __m256d gt_over_kt = _mm256_set1_pd(k.gt_over_kt);
   __m256d lm[9];
-  for (int q = 0; q < 9; ++q) lm[q] = _mm256_set1_pd(kFull ? l[q] : 0.0);
+  for (int q = 0; q < 9; ++q) lm[q] = _mm256_set1_pd(Full ? l[q] : 0.0);
   for (int e = 0; e < b.n; e += 4) {
     const __m256d dx = _mm256_load_pd(b.dx + e);
     const __m256d dy = _mm256_load_pd(b.dy + e);
@@ -77,7 +77,7 @@ LODE_TARGET_AVX2 void BatchAvx2(const ContactCoefficients& k, const double* l, C
     __m256d vr0 = _mm256_load_pd(b.cx + e);
     __m256d vr1 = _mm256_load_pd(b.cy + e);
     __m256d vr2 = _mm256_load_pd(b.cz + e);
-    if constexpr (kFull) {
+    if constexpr (Full) {
       // ci - cj was formed in the pair loop, as RelativeVelocity does; then += L r.
 #define LODE_DEM_LR(row)                                                                     \
   _mm256_add_pd(                                                                             \
@@ -98,7 +98,7 @@ LODE_TARGET_AVX2 void BatchAvx2(const ContactCoefficients& k, const double* l, C
     __m256d fx = _mm256_mul_pd(dx, ccel);
     __m256d fy = _mm256_mul_pd(dy, ccel);
     __m256d fz = _mm256_mul_pd(dz, ccel);
-    if constexpr (kFriction) {
+    if constexpr (Friction) {
       const __m256d vt1 = _mm256_sub_pd(vr0, _mm256_mul_pd(_mm256_mul_pd(dx, vnnr), rsqinv));
       const __m256d vt2 = _mm256_sub_pd(vr1, _mm256_mul_pd(_mm256_mul_pd(dy, vnnr), rsqinv));
       const __m256d vt3 = _mm256_sub_pd(vr2, _mm256_mul_pd(_mm256_mul_pd(dz, vnnr), rsqinv));
@@ -123,14 +123,14 @@ LODE_TARGET_AVX2 void BatchAvx2(const ContactCoefficients& k, const double* l, C
       __m256d s0 = _mm256_load_pd(b.s0 + e);
       __m256d s1 = _mm256_load_pd(b.s1 + e);
       __m256d s2 = _mm256_load_pd(b.s2 + e);
-      if constexpr (kUpdate) {
+      if constexpr (Update) {
         s0 = _mm256_add_pd(s0, _mm256_mul_pd(vtr1, dt));
         s1 = _mm256_add_pd(s1, _mm256_mul_pd(vtr2, dt));
         s2 = _mm256_add_pd(s2, _mm256_mul_pd(vtr3, dt));
       }
       const __m256d shrmag2 = _mm256_add_pd(
           _mm256_add_pd(_mm256_mul_pd(s0, s0), _mm256_mul_pd(s1, s1)), _mm256_mul_pd(s2, s2));
-      if constexpr (kUpdate) {
+      if constexpr (Update) {
         const __m256d rsht =
             _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(s0, dx), _mm256_mul_pd(s1, dy)),
                                         _mm256_mul_pd(s2, dz)),
@@ -192,16 +192,16 @@ LODE_TARGET_AVX2 void BatchAvx2(const ContactCoefficients& k, const double* l, C
 }
 #endif
 
-template <bool kFriction, bool kFull>
+template <bool Friction, bool Full>
 ContactBatchFn Pick(bool update, bool vector) {
 #if defined(LODE_DEM_X86_KERNELS)
   if (vector) {
-    return update ? &BatchAvx2<kFriction, kFull, true> : &BatchAvx2<kFriction, kFull, false>;
+    return update ? &BatchAvx2<Friction, Full, true> : &BatchAvx2<Friction, Full, false>;
   }
 #else
   (void)vector;
 #endif
-  return update ? &BatchScalar<kFriction, kFull, true> : &BatchScalar<kFriction, kFull, false>;
+  return update ? &BatchScalar<Friction, Full, true> : &BatchScalar<Friction, Full, false>;
 }
 
 }  // namespace

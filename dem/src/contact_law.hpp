@@ -39,14 +39,14 @@ struct PairForce {
 
 // The relative translational velocity v_ij of the contact-velocity mode. l: velocity gradient,
 // row-major.
-template <bool kFull>
+template <bool Full>
 [[gnu::always_inline]] inline void RelativeVelocity(const double* ci, const double* cj,
                                                     const double* l, const PairGeometry& g,
                                                     double* vr) {
   vr[0] = ci[0] - cj[0];
   vr[1] = ci[1] - cj[1];
   vr[2] = ci[2] - cj[2];
-  if constexpr (kFull) {
+  if constexpr (Full) {
     vr[0] += l[0] * g.dx + l[1] * g.dy + l[2] * g.dz;
     vr[1] += l[3] * g.dx + l[4] * g.dy + l[5] * g.dz;
     vr[2] += l[6] * g.dx + l[7] * g.dy + l[8] * g.dz;
@@ -56,7 +56,7 @@ template <bool kFull>
 // Force (and, with friction, torque factor and history update) of one touching pair.
 // vr: relative velocity (RelativeVelocity); mi, mj: masses; wi, wj: spins (read only with
 // friction); shear: the pair's history s, updated in place (only with friction).
-template <bool kFriction, bool kUpdate>
+template <bool Friction, bool Update>
 [[gnu::always_inline]] inline PairForce EvaluateContact(const ContactCoefficients& k,
                                                         const PairGeometry& g, const double* vr,
                                                         double mi, double mj, const double* wi,
@@ -67,7 +67,7 @@ template <bool kFriction, bool kUpdate>
   const double damp = meff * k.gamma_n * vnnr * rsqinv;
   const double ccel = k.kn * g.overlap * rinv - damp;
   PairForce out{delx * ccel, dely * ccel, delz * ccel};
-  if constexpr (kFriction) {
+  if constexpr (Friction) {
     const double vn1 = delx * vnnr * rsqinv;
     const double vn2 = dely * vnnr * rsqinv;
     const double vn3 = delz * vnnr * rsqinv;
@@ -80,14 +80,14 @@ template <bool kFriction, bool kUpdate>
     const double vtr1 = vt1 - (delz * wr2 - dely * wr3);
     const double vtr2 = vt2 - (delx * wr3 - delz * wr1);
     const double vtr3 = vt3 - (dely * wr1 - delx * wr2);
-    if constexpr (kUpdate) {
+    if constexpr (Update) {
       shear[0] += vtr1 * k.dt;
       shear[1] += vtr2 * k.dt;
       shear[2] += vtr3 * k.dt;
     }
     // Only "is the spring non-zero" matters (s0 != 0), so the squared norm suffices.
     const double shrmag2 = shear[0] * shear[0] + shear[1] * shear[1] + shear[2] * shear[2];
-    if constexpr (kUpdate) {
+    if constexpr (Update) {
       // Projection onto the tangent plane, no rescale.
       const double rsht = (shear[0] * delx + shear[1] * dely + shear[2] * delz) * rsqinv;
       shear[0] -= rsht * delx;

@@ -62,7 +62,7 @@ Fidelity Targeted() {
 
 // The presets in the order listed; knobs not named keep the Fidelity defaults.
 const std::vector<Fidelity>& Presets() {
-  static const std::vector<Fidelity> presets = {
+  static const std::vector<Fidelity> kPresets = {
       // Seconds: small, soft-pressure (P_T = 1e-3: 10× fewer steps per strain than 1e-5).
       // N = 300 and a window of one strain unit: with fewer particles or a shorter window the
       // TXE stress Lode angle is pulled several degrees inward by slow fluctuations of the
@@ -110,7 +110,7 @@ const std::vector<Fidelity>& Presets() {
         return f;
       }(),
   };
-  return presets;
+  return kPresets;
 }
 
 }  // namespace

@@ -28,12 +28,12 @@ struct ChunkSums {
   std::int64_t contacts = 0;
   double maxov = 0.0;
 
-  template <bool kFriction>
+  template <bool Friction>
   void FinishParticle(double* __restrict f, double* __restrict t) {
     f[3 * cur] += fxi;
     f[3 * cur + 1] += fyi;
     f[3 * cur + 2] += fzi;
-    if constexpr (kFriction) {
+    if constexpr (Friction) {
       t[3 * cur] += txi;
       t[3 * cur + 1] += tyi;
       t[3 * cur + 2] += tzi;
@@ -46,7 +46,7 @@ struct ChunkSums {
 // gathers the rest of their inputs, evaluates the law on all of them (eval) and accumulates
 // forces, torques, histories and the virial in pair order. Kept out of line so that the
 // distance-test loop of PairRange keeps its registers.
-template <bool kFriction, bool kSample>
+template <bool Friction, bool Sample>
 [[gnu::noinline]] void ProcessBatch(const KernelArgs& a, const detail::ContactCoefficients& law,
                                     const double (*hn)[3], detail::ContactBatchFn eval,
                                     detail::ContactBatch& b, int jlimit, double* __restrict f,
@@ -84,7 +84,7 @@ template <bool kFriction, bool kSample>
     b.cx[e] = c[3 * i] - c[3 * j];
     b.cy[e] = c[3 * i + 1] - c[3 * j + 1];
     b.cz[e] = c[3 * i + 2] - c[3 * j + 2];
-    if constexpr (kFriction) {
+    if constexpr (Friction) {
       b.wix[e] = w[3 * i];
       b.wiy[e] = w[3 * i + 1];
       b.wiz[e] = w[3 * i + 2];
@@ -104,12 +104,12 @@ template <bool kFriction, bool kSample>
   for (int e = 0; e < n; ++e) {
     const int i = b.first[e], j = b.second[e];
     if (i != s.cur) {
-      s.FinishParticle<kFriction>(f, t);
+      s.FinishParticle<Friction>(f, t);
       s.cur = i;
     }
     if (b.overlap[e] > s.maxov) s.maxov = b.overlap[e];
     const double fx = b.fx[e], fy = b.fy[e], fz = b.fz[e];
-    if constexpr (kFriction) {
+    if constexpr (Friction) {
       const double radi = b.radi[e], radj = b.radj[e];
       s.txi -= radi * b.tor1[e];
       s.tyi -= radi * b.tor2[e];
@@ -128,7 +128,7 @@ template <bool kFriction, bool kSample>
       f[3 * j + 1] -= fy;
       f[3 * j + 2] -= fz;
     }
-    if constexpr (kSample) {
+    if constexpr (Sample) {
       const double dx = b.dx[e], dy = b.dy[e], dz = b.dz[e];
       s.vir[0] += dx * fx;
       s.vir[1] += dx * fy;
@@ -142,7 +142,7 @@ template <bool kFriction, bool kSample>
     }
   }
   acc = s;
-  if constexpr (kFriction) {
+  if constexpr (Friction) {
     for (int e = 0; e < n; ++e) {
       const int p = b.pair[e];
       hist[3 * p] = b.s0[e];
@@ -161,7 +161,7 @@ template <bool kFriction, bool kSample>
 // a ContactBatch and handed to ProcessBatch kContactBatch at a time, which evaluates the law
 // (`eval`, contact_batch.hpp) and accumulates in pair order: the sums are formed in exactly the
 // order of a loop that evaluates each pair where it finds it.
-template <bool kFriction, bool kFull, bool kSample, bool kUpdate>
+template <bool Friction, bool Full, bool Sample, bool Update>
 void PairRange(const KernelArgs& a, int pb, int pe, int cur0, int jlimit, double* __restrict f,
                double* __restrict t, KernelTally& tally, detail::ContactBatchFn eval) {
   const detail::ContactCoefficients law{a.kn, a.kt, a.gamma_n,       a.gamma_t,
@@ -199,7 +199,7 @@ void PairRange(const KernelArgs& a, int pb, int pe, int cur0, int jlimit, double
       const double rsq = dx * dx + dy * dy + dz * dz;
       const double radsum = xi[3] + xj[3];
       const int in = !(rsq >= radsum * radsum);
-      if constexpr (kFriction) {
+      if constexpr (Friction) {
         // Separated (in = 0) after touching: zero the history; only pairs that touched can
         // hold one, so the common case writes nothing. One compare, rarely true.
         if (static_cast<int>(touch[p]) > in) {
@@ -218,9 +218,9 @@ void PairRange(const KernelArgs& a, int pb, int pe, int cur0, int jlimit, double
     }
     if (n == 0) break;
     b.n = n;
-    ProcessBatch<kFriction, kSample>(a, law, hn, eval, b, jlimit, f, t, acc);
+    ProcessBatch<Friction, Sample>(a, law, hn, eval, b, jlimit, f, t, acc);
   }
-  acc.FinishParticle<kFriction>(f, t);
+  acc.FinishParticle<Friction>(f, t);
   for (int k = 0; k < 9; ++k) tally.vir[k] += acc.vir[k];
   tally.contacts += acc.contacts;
   tally.max_overlap = acc.maxov;
@@ -258,7 +258,7 @@ struct FinishArgs {
 
 // Second half kick (velocity Verlet) and, in the peculiar mode, the affine remap
 // x <- exp(L dt) x of fix deform remap x, for particles [ib, ie) whose forces are final.
-template <bool kFriction, bool kKick, bool kRemap>
+template <bool Friction, bool Kick, bool Remap>
 void FinishRange(const FinishArgs& a, int ib, int ie) {
   const double* __restrict f = a.f;
   const double* __restrict t = a.t;
@@ -270,19 +270,19 @@ void FinishRange(const FinishArgs& a, int ib, int ie) {
   double em[9];
   for (int q = 0; q < 9; ++q) em[q] = a.em[q];
   for (int i = ib; i < ie; ++i) {
-    if constexpr (kKick) {
+    if constexpr (Kick) {
       const double k = dtfm[i];
       c[3 * i] += k * f[3 * i];
       c[3 * i + 1] += k * f[3 * i + 1];
       c[3 * i + 2] += k * f[3 * i + 2];
-      if constexpr (kFriction) {
+      if constexpr (Friction) {
         const double kr = dtir[i];
         w[3 * i] += kr * t[3 * i];
         w[3 * i + 1] += kr * t[3 * i + 1];
         w[3 * i + 2] += kr * t[3 * i + 2];
       }
     }
-    if constexpr (kRemap) {
+    if constexpr (Remap) {
       const double px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
       x[3 * i] = em[0] * px + em[1] * py + em[2] * pz;
       x[3 * i + 1] = em[3] * px + em[4] * py + em[5] * pz;
@@ -310,7 +310,7 @@ using detail::Raw;
 using detail::ShiftVector;
 
 // The pair kernel's arguments for the current state (each thread makes its own copy).
-detail::KernelArgs System::kernel_args() {
+detail::KernelArgs System::MakeKernelArgs() {
   Impl& m = *impl_;
   KernelArgs a;
   a.xr = m.xr.data()->v;
@@ -341,10 +341,10 @@ detail::KernelArgs System::kernel_args() {
 
 // Pair kernel and the second half kick / affine remap. Called by every thread of the team
 // (or serially with threads = 1); the worksharing directives bind to the caller's region.
-void System::force_pass(bool sample, bool update, bool kick, bool remap) {
+void System::ForcePass(bool sample, bool update, bool kick, bool remap) {
   Impl& m = *impl_;
   const int n = Size();
-  const KernelArgs a = kernel_args();
+  const KernelArgs a = MakeKernelArgs();
   const bool friction = options_.contact.Frictional();
   const PairFn kernel =
       SelectKernel(friction, options_.contact_velocity == ContactVelocity::kFull, sample, update);

@@ -174,16 +174,16 @@ void GkrCell::Advance(double dt, double linear_scale) {
   log_scale_ += std::log(linear_scale);
   // Re-round θ: diag(exp(w_k)) l0 = l0 A_k, so moving one unit of θ_k from the stretch into
   // G (G <- A_k^{±1} G) leaves the basis itself unchanged.
-  static const Eigen::Matrix3i a[2] = {GkrLattice::A1(), GkrLattice::A2()};
-  static const Eigen::Matrix3i a_inv[2] = {IntegerInverse(a[0]), IntegerInverse(a[1])};
+  static const Eigen::Matrix3i kA[2] = {GkrLattice::A1(), GkrLattice::A2()};
+  static const Eigen::Matrix3i kAInv[2] = {IntegerInverse(kA[0]), IntegerInverse(kA[1])};
   for (int k = 0; k < 2; ++k) {
     while (theta_[k] - rounded_[k] > 0.5) {
       ++rounded_[k];
-      integer_basis_ = a[k] * integer_basis_;
+      integer_basis_ = kA[k] * integer_basis_;
     }
     while (theta_[k] - rounded_[k] < -0.5) {
       --rounded_[k];
-      integer_basis_ = a_inv[k] * integer_basis_;
+      integer_basis_ = kAInv[k] * integer_basis_;
     }
   }
   UpdateBasis();

@@ -43,7 +43,7 @@ struct DriftArgs {
 // Half kick with the old forces, drift, zeroed forces and torques, packed positions, and the
 // largest squared displacement from the affine map of the near-list reference (NaN -> inf) of
 // particles [ib, ie). Specialised like the pair kernel, with unaliased pointers.
-template <bool kFriction, bool kFull>
+template <bool Friction, bool Full>
 double DriftRange(const DriftArgs& a, int ib, int ie) {
   double* __restrict x = a.x;
   double* __restrict c = a.c;
@@ -69,7 +69,7 @@ double DriftRange(const DriftArgs& a, int ib, int ie) {
     // The force pass accumulates the new forces in place: zero them here, where they are in
     // cache anyway.
     f[3 * i] = f[3 * i + 1] = f[3 * i + 2] = 0.0;
-    if constexpr (kFriction) {
+    if constexpr (Friction) {
       const double kr = dtir[i];
       w[3 * i] += kr * tq[3 * i];
       w[3 * i + 1] += kr * tq[3 * i + 1];
@@ -77,7 +77,7 @@ double DriftRange(const DriftArgs& a, int ib, int ie) {
       tq[3 * i] = tq[3 * i + 1] = tq[3 * i + 2] = 0.0;
     }
     double px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
-    if constexpr (kFull) {
+    if constexpr (Full) {
       // Lab velocity c + L x is what moves the particle (LAMMPS remap v integrates it); the
       // peculiar velocity then loses L c dt (exact for simple shear, where L^2 = 0).
       const double vx = cx + (lm[0] * px + lm[1] * py + lm[2] * pz);
@@ -198,12 +198,12 @@ void System::Step(bool sample_stress) {
         if (2.0 * std::sqrt(unear2) + affine > m.watch_skin) {
           if (options_.near_skin > 0.0) {
             m.need_near = true;
-            if (!verlet_list_valid()) m.need_rebuild = true;
+            if (!VerletListValid()) m.need_rebuild = true;
           } else {
             m.need_rebuild = true;
           }
         }
-        if (m.need_rebuild) rebuild_list();  // serial and rare; here to save a barrier
+        if (m.need_rebuild) RebuildList();  // serial and rare; here to save a barrier
       } catch (...) {
         error = std::current_exception();
         failed = true;
@@ -211,12 +211,12 @@ void System::Step(bool sample_stress) {
     }
     // Every thread reads the shared flag after the barrier of the single above, and it only
     // changes inside build_near_list after all threads have entered it.
-    if (!failed && m.need_near) build_near_list();
+    if (!failed && m.need_near) BuildNearList();
     // 4-6: forces, second half kick and the affine position remap, fused.
-    if (!failed) force_pass(sample_stress, true, true, remap);
+    if (!failed) ForcePass(sample_stress, true, true, remap);
   }
   if (failed) std::rethrow_exception(error);
-  collect_tallies(sample_stress);
+  CollectTallies(sample_stress);
 
   // 6: cell update (fix deform end_of_step): H <- exp(L dt) H (positions were remapped in the
   // fused pass in the peculiar mode, LAMMPS remap x).
@@ -237,7 +237,7 @@ void System::Step(bool sample_stress) {
     throw BlowUpError(step_, os.str());
   }
   // 7: stress sample.
-  if (sample_stress) fill_stress();
+  if (sample_stress) FillStress();
 }
 
 void System::Run(std::int64_t n, std::int64_t sample_every, bool sample_last) {
@@ -255,17 +255,17 @@ void System::SetupForces(bool sample_stress) {
   m.need_near = true;
   FillPacked(particles_, m.xr);
   m.tallies.assign(static_cast<std::size_t>(options_.threads), KernelTally{});
-  if (m.need_rebuild) rebuild_list();
+  if (m.need_rebuild) RebuildList();
   // The force pass accumulates in place (step() zeroes them during the drift).
   std::fill(particles_.force.begin(), particles_.force.end(), Eigen::Vector3d::Zero());
   std::fill(particles_.torque.begin(), particles_.torque.end(), Eigen::Vector3d::Zero());
 #pragma omp parallel num_threads(options_.threads) if (options_.threads > 1)
   {
-    build_near_list();  // need_near was set above
-    force_pass(sample_stress, false, false, false);
+    BuildNearList();  // need_near was set above
+    ForcePass(sample_stress, false, false, false);
   }
-  collect_tallies(sample_stress);
-  if (sample_stress) fill_stress();
+  CollectTallies(sample_stress);
+  if (sample_stress) FillStress();
 }
 
 }  // namespace lode::dem

@@ -24,7 +24,7 @@ using detail::ShiftVector;
 
 // Neighbour list build (docs/reference/dem_methods.md §5): wrap into the cell, optional spatial
 // sort by bin, fractional-coordinate bins, half list with integer image shifts, history remap.
-void System::rebuild_list() {
+void System::RebuildList() {
   Impl& m = *impl_;
   const int n = Size();
   const Eigen::Vector3d widths = CellWidths(h_);
@@ -245,13 +245,13 @@ void System::rebuild_list() {
 
 // The Verlet-list trigger (2 max|u| + ||F_rel - I||_F r_list > skin, u relative to the affine
 // map of the build reference), evaluated when the near list is about to be rebuilt from it.
-bool System::verlet_list_valid() const {
+bool System::VerletListValid() const {
   const Impl& m = *impl_;
   const Eigen::Matrix3d frel = h_ * m.h0inv;
   double umax2 = 0.0;
   for (int i = 0; i < Size(); ++i) {
     const Eigen::Vector3d u =
-        m.xr[i].position() - frel * Eigen::Map<const Eigen::Vector3d>(&m.x0[3 * i]);
+        m.xr[i].Position() - frel * Eigen::Map<const Eigen::Vector3d>(&m.x0[3 * i]);
     umax2 = std::max(umax2, u.squaredNorm());
   }
   const double affine = (frel - Eigen::Matrix3d::Identity()).norm() * m.rlist;
@@ -263,7 +263,7 @@ bool System::verlet_list_valid() const {
 // pass would have done (the invariant: a pair outside the near list has a zero history).
 // Called by every thread of the team: a counting pass and a filling pass over the particles,
 // shared between the threads, with the prefix sum in between.
-void System::build_near_list() {
+void System::BuildNearList() {
   Impl& m = *impl_;
   const int n = Size();
   const double* xr = m.xr.data()->v;

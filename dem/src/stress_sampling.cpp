@@ -9,7 +9,7 @@
 
 namespace lode::dem {
 
-void System::collect_tallies(bool sample) {
+void System::CollectTallies(bool sample) {
   Impl& m = *impl_;
   m.contacts = 0;
   m.max_overlap = 0.0;
@@ -22,7 +22,7 @@ void System::collect_tallies(bool sample) {
         for (int q = 0; q < 3; ++q) m.vir(r, q) += tl.vir[3 * r + q];
   }
 }
-void System::fill_stress() {
+void System::FillStress() {
   const int n = Size();
   const double v = Volume();
   Eigen::Matrix3d kin = Eigen::Matrix3d::Zero();

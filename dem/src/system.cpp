@@ -143,7 +143,7 @@ System::System(const SystemOptions& options) : options_(options), impl_(std::mak
   // The relaxation runs on one thread, so the initial state does not depend on `threads`.
   const int threads = options_.threads;
   options_.threads = 1;
-  initialize();
+  Initialize();
   // Relax the overlaps of the random placement (docs/reference/dem_methods.md §8): overdamped
   // frictionless descent x += alpha F/kn with a per-iteration displacement cap, until max overlap <
   // tol.
@@ -175,7 +175,7 @@ System::System(const SystemOptions& options) : options_(options), impl_(std::mak
     particles_.spin[i].setZero();
   }
   options_.threads = threads;
-  initialize();
+  Initialize();
   std::fill(impl_->hist.begin(), impl_->hist.end(), 0.0);
   std::fill(impl_->nhist.begin(), impl_->nhist.end(), 0.0);
   impl_->check_overlap = true;
@@ -192,11 +192,11 @@ System::System(const SystemOptions& options, Particles particles, const Eigen::M
     throw std::invalid_argument("SystemOptions: dt, skin, max_overlap must be > 0, threads >= 1");
   if (particles_.Size() < 2) throw std::invalid_argument("System needs at least 2 particles");
   options_.particles = static_cast<int>(particles_.Size());
-  initialize();
+  Initialize();
   SetupForces(false);
 }
 
-void System::initialize() {
+void System::Initialize() {
   const std::size_t n = particles_.Size();
   double rmax = 0.0, rmin = std::numeric_limits<double>::max();
   for (std::size_t i = 0; i < n; ++i) {
@@ -391,7 +391,7 @@ void System::LoadState(std::istream& in) {
   GetVec(in, particles_.torque);
   GetVec(in, particles_.image);
   options_.particles = static_cast<int>(particles_.Size());
-  initialize();  // sizes buffers, r_list, exp(L dt)
+  Initialize();  // sizes buffers, r_list, exp(L dt)
   GetVec(in, m.first);
   GetVec(in, m.partner);
   GetVec(in, m.shift);

@@ -57,7 +57,7 @@ inline double* Raw(Vec3Array& v) {
 // Positions and radii packed per particle for the pair kernel's neighbour loads.
 struct alignas(32) PackedParticle {
   double v[4];
-  Eigen::Vector3d position() const { return {v[0], v[1], v[2]}; }
+  Eigen::Vector3d Position() const { return {v[0], v[1], v[2]}; }
 };
 // Copies the near-list histories back to their Verlet-list slots.
 inline void ScatterNearHistory(const std::vector<int>& nslot, const std::vector<double>& nhist,

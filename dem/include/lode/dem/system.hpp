@@ -197,14 +197,14 @@ class System {
 
  private:
   struct Impl;
-  void initialize();
-  detail::KernelArgs kernel_args();
-  void force_pass(bool sample, bool update, bool kick, bool remap);
-  void collect_tallies(bool sample);
-  void rebuild_list();
-  void build_near_list();
-  bool verlet_list_valid() const;
-  void fill_stress();
+  void Initialize();
+  detail::KernelArgs MakeKernelArgs();
+  void ForcePass(bool sample, bool update, bool kick, bool remap);
+  void CollectTallies(bool sample);
+  void RebuildList();
+  void BuildNearList();
+  bool VerletListValid() const;
+  void FillStress();
   SystemOptions options_;
   Particles particles_;
   Eigen::Matrix3d h_ = Eigen::Matrix3d::Identity();
