@@ -1,5 +1,5 @@
 // The time step of the DEM engine (velocity Verlet of LAMMPS `fix nve/sphere` with the
-// deforming cell of `fix deform`; order in lode/dem/system.hpp), run(), and the set-up force
+// deforming cell of `fix deform`; order in lode/dem/system.hpp), Run(), and the set-up force
 // pass. docs/conventions.md §3, docs/dem_engine.md.
 #include "lode/dem/system.hpp"
 
@@ -256,7 +256,7 @@ void System::SetupForces(bool sample_stress) {
   FillPacked(particles_, m.xr);
   m.tallies.assign(static_cast<std::size_t>(options_.threads), KernelTally{});
   if (m.need_rebuild) RebuildList();
-  // The force pass accumulates in place (step() zeroes them during the drift).
+  // The force pass accumulates in place (Step() zeroes them during the drift).
   std::fill(particles_.force.begin(), particles_.force.end(), Eigen::Vector3d::Zero());
   std::fill(particles_.torque.begin(), particles_.torque.end(), Eigen::Vector3d::Zero());
 #pragma omp parallel num_threads(options_.threads) if (options_.threads > 1)

@@ -2,7 +2,7 @@
 // 512 spheres, mu_s = 0.1, simple shear 3e-4, `remap x` (peculiar contact velocity) and
 // `remap v` (full contact velocity). The golden deck runs `run 0; run 1; run 9; run 90`, and every
 // `run` starts with a LAMMPS setup force pass (no history increment, current full-step
-// velocities); System::setup_forces() reproduces that pass.
+// velocities); System::SetupForces() reproduces that pass.
 #include "lode/dem/lammps_data.hpp"
 #include "lode/dem/system.hpp"
 

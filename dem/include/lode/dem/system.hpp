@@ -49,12 +49,12 @@ bool ParseContactVelocity(const std::string& text, ContactVelocity* mode);
 
 // What the engine does about the cell shape at the end of each step.
 enum class CellPolicy {
-  kNone,         // nothing: the caller (e.g. GKR code) calls change_basis() itself
+  kNone,         // nothing: the caller (e.g. GKR code) calls ChangeBasis() itself
   kLeesEdwards,  // flip tilts back into [-1/2, 1/2] (LeesEdwardsFlip, cell.hpp)
 };
 
 // Thrown when the state blows up (NaN/Inf, or an overlap beyond SystemOptions::max_overlap).
-// what() names the step; step() gives it too.
+// what() names the step; Step() gives it too.
 class BlowUpError : public std::runtime_error {
  public:
   BlowUpError(std::int64_t step, const std::string& what);
@@ -108,7 +108,7 @@ struct EngineCounters {
   std::int64_t steps = 0;           // steps advanced since construction/load (== step count)
   std::int64_t particle_steps = 0;  // sum over steps of N
   std::int64_t list_builds = 0;
-  std::int64_t basis_changes = 0;  // change_basis() calls that were not the identity
+  std::int64_t basis_changes = 0;  // ChangeBasis() calls that were not the identity
   std::int64_t stress_samples = 0;
   std::int64_t listed_pairs = 0;  // pairs in the current half list
   std::int64_t near_builds = 0;   // near-list builds (SystemOptions::near_skin)
@@ -120,7 +120,7 @@ class System {
   // Random initial state at options.volume_fraction, overlaps relaxed (dem_methods.md §8).
   explicit System(const SystemOptions& options);
   // Given particles (e.g. from a LAMMPS data file) in cell h. `particles.velocity` are
-  // PECULIAR velocities; force/torque are recomputed (setup_forces()). Options' random-state
+  // PECULIAR velocities; force/torque are recomputed (SetupForces()). Options' random-state
   // fields are ignored. Positions need not be wrapped.
   System(const SystemOptions& options, Particles particles, const Eigen::Matrix3d& h);
   ~System();
@@ -133,7 +133,7 @@ class System {
   int Size() const { return static_cast<int>(particles_.Size()); }
   // Read access to particle arrays (index order changes at spatial sorts; use `id`).
   const Particles& GetParticles() const { return particles_; }
-  // Mutable access for set-up (e.g. giving spins); call setup_forces() after changing
+  // Mutable access for set-up (e.g. giving spins); call SetupForces() after changing
   // positions. Do not resize.
   Particles& MutableParticles() { return particles_; }
 
@@ -158,10 +158,10 @@ class System {
 
   // --- dynamics ---
   // Advance one step (order in the header comment). sample_stress: tally the virial in this
-  // step's force pass and store a StressSample (last_stress()). Throws BlowUpError.
+  // step's force pass and store a StressSample (LastStress()). Throws BlowUpError.
   void Step(bool sample_stress = false);
   // n steps; samples stress on every `sample_every`-th step (0: never) counted from the current
-  // step count (step_count() % sample_every == 0 after the step), and always on the last step
+  // step count (StepCount() % sample_every == 0 after the step), and always on the last step
   // if sample_last.
   void Run(std::int64_t n, std::int64_t sample_every = 0, bool sample_last = true);
   // Recompute forces/torques at the current state WITHOUT advancing time or incrementing
@@ -173,7 +173,7 @@ class System {
   double Time() const { return static_cast<double>(step_) * options_.dt; }
   const StressSample& LastStress() const { return stress_; }
   const EngineCounters& Counters() const { return counters_; }
-  // True when step 3 of the last step()/setup rebuilt the neighbour list.
+  // True when step 3 of the last Step()/setup rebuilt the neighbour list.
   bool RebuiltLastStep() const { return rebuilt_; }
   // Cheap diagnostics computed on demand (O(N) or O(pairs); not in the hot loop).
   double KineticEnergy() const;           // translational (peculiar) + rotational

@@ -45,7 +45,7 @@ class TimeSeries {
   void Add(std::int64_t step, double strain, double time, const Eigen::Matrix3d& stress,
            double kinetic_pressure, double coordination, double volume_fraction);
   const std::vector<SeriesRow>& Rows() const { return rows_; }
-  // Index of the first row whose strain is ≥ `strain` (rows().size() if none).
+  // Index of the first row whose strain is ≥ `strain` (Rows().size() if none).
   std::size_t FirstRowAtOrAfter(double strain) const;
   // μ and θ_σ (radians) of every row.
   std::vector<double> Mu() const;
