@@ -56,7 +56,7 @@ if(TARGET lode)
   lode_add_gtest_dir(tools tools lode::constitutive nlohmann_json::nlohmann_json)
 endif()
 
-foreach(_sub IN ITEMS capi umat consumer python calculix fuzz)
+foreach(_sub IN ITEMS capi umat consumer python calculix fuzz naming)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_sub}/CMakeLists.txt")
     add_subdirectory(${_sub})
   endif()

@@ -1,7 +1,7 @@
 #!/bin/sh
 # Counts violations of the naming rule (CONTRIBUTING.md, `.clang-tidy`) per module.
 #
-#   tools/check-naming.sh [BUILD_DIR] [-v]
+#   tools/check-naming.sh [BUILD_DIR] [-v] [-m MODULE] [--strict]
 #
 # Runs clang-tidy (Debian clang-tidy 14) with only readability-identifier-naming over every
 # translation unit of the project in BUILD_DIR/compile_commands.json (default build/release;
@@ -11,15 +11,24 @@
 # total; with -v also every violation. JOBS (default 2) clang-tidy processes run at once;
 # CONFIG names another configuration file (default: the root .clang-tidy). Exit status 0: the
 # count is a report, not a gate.
+# -m MODULE: only that module's translation units, and only its count (much faster).
+# --strict: a gate: exit status 1 when the count printed is not zero, 77 (ctest's skip) when
+# clang-tidy is not installed. tests/naming/CMakeLists.txt runs `-m dem --strict` (label naming).
 set -eu
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=build/release
 VERBOSE=0
-for a in "$@"; do
+MODULE=
+STRICT=0
+while [ $# -gt 0 ]; do
+  a=$1
+  shift
   case "$a" in
     -v) VERBOSE=1 ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    -m) MODULE=${1:?-m needs a module}; shift ;;
+    --strict) STRICT=1 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) BUILD=$a ;;
   esac
 done
@@ -32,6 +41,7 @@ fi
 TIDY=$(command -v clang-tidy-14 || command -v clang-tidy || true)
 if [ -z "$TIDY" ]; then
   echo "check-naming: clang-tidy not found (apt-get install clang-tidy)" >&2
+  if [ "$STRICT" = 1 ]; then exit 77; fi
   exit 2
 fi
 JOBS=${JOBS:-2}
@@ -40,9 +50,9 @@ OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 
 # Translation units of the project itself (not generated files, not third-party code).
-/usr/bin/python3 - "$DB" "$ROOT" > "$OUT/files" <<'PY'
+/usr/bin/python3 - "$DB" "$ROOT" "$MODULE" > "$OUT/files" <<'PY'
 import json, os, sys
-db, root = sys.argv[1], sys.argv[2]
+db, root, only = sys.argv[1], sys.argv[2], sys.argv[3]
 seen = set()
 for e in json.load(open(db)):
     f = os.path.normpath(os.path.join(e["directory"], e["file"]))
@@ -50,6 +60,8 @@ for e in json.load(open(db)):
     if rel.startswith("..") or rel.startswith("build"):
         continue
     if rel.split("/")[0] not in ("calibration", "constitutive", "dem", "tools", "tests", "bench"):
+        continue
+    if only and rel.split("/")[0] != only:
         continue
     if f not in seen:
         seen.add(f)
@@ -68,7 +80,7 @@ ls "$OUT"/tu.* | xargs -P "$JOBS" -I{} sh -c \
 
 cat "$OUT"/tu.*.log | /usr/bin/python3 -c '
 import re, sys, collections
-root, verbose = sys.argv[1], sys.argv[2] == "1"
+root, verbose, only, strict = sys.argv[1], sys.argv[2] == "1", sys.argv[3], sys.argv[4] == "1"
 pat = re.compile(r"^(/[^:]+):(\d+):(\d+): warning: (.*) \[readability-identifier-naming\]$")
 seen = {}
 for line in sys.stdin:
@@ -78,13 +90,16 @@ for line in sys.stdin:
     rel = m.group(1)[len(root) + 1:]
     if rel.startswith("build/"):
         continue
+    if only and rel.split("/")[0] != only:
+        continue
     seen[(rel, int(m.group(2)), int(m.group(3)))] = m.group(4)
 per = collections.Counter(k[0].split("/")[0] for k in seen)
 if verbose:
     for k in sorted(seen):
         print("%s:%d:%d: %s" % (k[0], k[1], k[2], seen[k]))
 print("naming violations per module (readability-identifier-naming, .clang-tidy):")
-for mod in ("constitutive", "dem", "calibration", "tools", "tests", "bench"):
+for mod in (only,) if only else ("constitutive", "dem", "calibration", "tools", "tests", "bench"):
     print("  %-13s %6d" % (mod, per.get(mod, 0)))
 print("  %-13s %6d" % ("total", sum(per.values())))
-' "$ROOT" "$VERBOSE"
+sys.exit(1 if strict and seen else 0)
+' "$ROOT" "$VERBOSE" "$MODULE" "$STRICT"
