@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 namespace lode::constitutive {
@@ -83,6 +84,45 @@ RheologyModel WithSeparableParameters(const RheologyModel& m, const std::vector<
   return RheologyModel::Separable(m.envelope_kind(), c);
 }
 
+double DeltaMethodStddev(const std::function<double(const std::vector<double>&)>& f,
+                         const std::vector<double>& p0, const std::vector<double>& cov) {
+  const std::size_t n = p0.size();
+  if (cov.size() != n * n) {
+    throw std::invalid_argument("delta method: the covariance needs n x n entries for n = " +
+                                std::to_string(n) + " parameters");
+  }
+  std::vector<double> g(n, 0.0);
+  std::optional<double> f0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = 1e-6 * std::max(std::fabs(p0[i]), 1e-3);
+    auto at = [&](double d) -> std::optional<double> {
+      std::vector<double> p = p0;
+      p[i] += d;
+      try {
+        return f(p);
+      } catch (const std::invalid_argument&) {
+        return std::nullopt;
+      }
+    };
+    // One-sided where stepping would leave the valid domain (a parameter at 0, or the Jop
+    // law's mu_2 = mu_1).
+    std::optional<double> lo = at(-h), hi = at(h);
+    double dlo = -h, dhi = h;
+    if (!lo || !hi) {
+      if (!f0) f0 = f(p0);
+      if (!lo) lo = f0, dlo = 0.0;
+      if (!hi) hi = f0, dhi = 0.0;
+    }
+    if (dhi == dlo) continue;
+    g[i] = (*hi - *lo) / (dhi - dlo);
+  }
+  double var = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) var += g[i] * cov[i * n + j] * g[j];
+  }
+  return std::sqrt(std::max(0.0, var));
+}
+
 MuWithUncertainty MuUncertainty(const RheologyModel& m, const ParameterCovariance& cov, double I,
                                 double theta) {
   const auto names = SeparableParameterNames(m);
@@ -93,40 +133,11 @@ MuWithUncertainty MuUncertainty(const RheologyModel& m, const ParameterCovarianc
   }
   std::string err;
   if (!cov.IsValid(&err)) throw std::invalid_argument("parameter covariance: " + err);
-  const std::vector<double> p0 = SeparableParameters(m);
-  const std::size_t n = p0.size();
   MuWithUncertainty out;
   out.mu = m.mu(I, theta);
-  std::vector<double> g(n, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double h = 1e-6 * std::max(std::fabs(p0[i]), 1e-3);
-    auto at = [&](double d) {
-      std::vector<double> p = p0;
-      p[i] += d;
-      return WithSeparableParameters(m, p).mu(I, theta);
-    };
-    // One-sided where stepping down would leave the valid domain (a parameter at 0, or the
-    // Jop law's mu_2 = mu_1).
-    double lo = -h;
-    try {
-      (void)at(lo);
-    } catch (const std::invalid_argument&) {
-      lo = 0.0;
-    }
-    double hi = h;
-    try {
-      (void)at(hi);
-    } catch (const std::invalid_argument&) {
-      hi = 0.0;
-    }
-    if (hi == lo) continue;
-    g[i] = ((hi != 0.0 ? at(hi) : out.mu) - (lo != 0.0 ? at(lo) : out.mu)) / (hi - lo);
-  }
-  double var = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < n; ++j) var += g[i] * cov.matrix[i * n + j] * g[j];
-  }
-  out.stddev = std::sqrt(std::max(0.0, var));
+  out.stddev = DeltaMethodStddev(
+      [&](const std::vector<double>& p) { return WithSeparableParameters(m, p).mu(I, theta); },
+      SeparableParameters(m), cov.matrix);
   return out;
 }
 

@@ -8,6 +8,7 @@
 //   jop:   mu_txc.mu_1, mu_txc.mu_2, mu_txc.I_0 [, mu_txe.mu_1, mu_txe.mu_2, mu_txe.I_0 (WW)]
 // Only the separable form has them (what `lode fit` writes).
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,15 @@ std::vector<std::string> SeparableParameterNames(const RheologyModel& model);
 std::vector<double> SeparableParameters(const RheologyModel& model);
 // The same model with other parameter values (throws std::invalid_argument if rejected).
 RheologyModel WithSeparableParameters(const RheologyModel& model, const std::vector<double>& p);
+
+// The delta method itself, for any scalar function f of parameters p with covariance C (n x n,
+// row-major): sqrt(gᵀ C g) with g = ∂f/∂p by the differences above; a step that makes f throw
+// std::invalid_argument (a parameter at the edge of its domain) is not taken (one-sided, or
+// g_i = 0 when neither step is valid). MuUncertainty and the figures' 1σ bands
+// of `lode report` use it. Throws std::invalid_argument when C is not n x n.
+double DeltaMethodStddev(const std::function<double(const std::vector<double>&)>& f,
+                         const std::vector<double>& parameters,
+                         const std::vector<double>& covariance);
 
 struct MuWithUncertainty {
   double mu = 0.0;
