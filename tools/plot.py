@@ -10,10 +10,14 @@ this script only draws it, with Debian's matplotlib:
 Specification: {"out_dir": DIR, "format": "png"|"svg"|"pdf", "figures": [FIGURE, ...]}
 FIGURE: {"name", "kind": "xy"|"polar", "title", "xlabel", "ylabel", "xscale", "note",
          "legend" (matplotlib loc), "legend_ncol", "xlim"?, "ylim"?, "hline"?,
-         "series": [{"label", "x", "y", "yerr"?, "style": "points"|"line"|"band",
-                     "y2"? (band upper edge), "group"?, "color"?, "marker"?, "ls"?, "lw"?,
-                     "open"? (hollow markers), "connect"? (thin line through points)}]}
-An empty label means no legend entry.
+         "series": [{"label", "x", "y", "yerr"?, "style": "points"|"line"|"band"|"key",
+                     "y2"? (band upper edge), "y_lo"?, "y_hi"? (line: shaded band between
+                     them, the 1-sigma band of a fitted curve), "group"?, "color"?, "marker"?,
+                     "ls"?, "lw"?, "open"? (hollow markers), "connect"? (thin line through
+                     points)}]}
+An empty label means no legend entry; a "key" is a legend entry only (text, no mark). Bands
+of lines are drawn under the curves without legend entry (the spec adds a "band" series as
+their key).
 For "polar", x is the polar angle in radians and y the radius.
 Exit codes: 0 ok, 3 matplotlib/numpy missing (message says how to install), 1 other error.
 """
@@ -55,6 +59,9 @@ plt.rcParams.update(
 # Line styles beyond matplotlib's four names.
 LINESTYLES = {"dashdotdot": (0, (4, 1.2, 1, 1.2, 1, 1.2))}
 
+# Opacity of shaded bands (light: bands of several curves overlap).
+BAND_ALPHA = 0.15
+
 MARKERS = ["o", "s", "^", "v", "D", "P", "X", "<", ">"]
 
 
@@ -71,8 +78,13 @@ def draw_xy(ax, fig_spec):
             ls = s.get("ls", "-")
             ax.plot(x, y, color=color, label=s.get("label") or None, lw=s.get("lw", 1.2),
                     ls=LINESTYLES.get(ls, ls))
+            if "y_lo" in s and "y_hi" in s:
+                ax.fill_between(x, s["y_lo"], s["y_hi"], color=color, alpha=BAND_ALPHA, lw=0,
+                                zorder=1)
+        elif style == "key":
+            ax.plot([], [], color="none", label=s.get("label") or None)
         elif style == "band":
-            ax.fill_between(x, y, s["y2"], color=color, alpha=0.2, lw=0,
+            ax.fill_between(x, y, s["y2"], color=color, alpha=BAND_ALPHA, lw=0,
                             label=s.get("label") or None)
         else:
             marker = MARKERS[i % len(MARKERS)] if "marker" not in s else s["marker"]

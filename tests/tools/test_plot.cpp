@@ -86,6 +86,21 @@ TEST(Plot, SvgFormat) {
   EXPECT_NE(svg.find("<svg"), std::string::npos);
   // Text stays text (svg.fonttype none), so labels can be edited.
   EXPECT_NE(svg.find("<text"), std::string::npos);
+  // Every 1σ band of the spec (a line's y_lo/y_hi, and the "band" legend key) is one filled
+  // area (matplotlib's fill_between: one PolyCollection each) in the drawing.
+  const json spec = json::parse(read_text_file(dir / "fig" / "figures_spec.json"));
+  for (const std::string stem : {"mu_of_I_mus0.2", "envelope_polar_mus0.2"}) {
+    int bands = 0;
+    for (const auto& s : figure(spec, stem)["series"])
+      bands += s.contains("y_lo") || s["style"] == "band";
+    EXPECT_GT(bands, 1) << stem;
+    const std::string drawn = read_text_file(dir / "fig" / (stem + ".svg"));
+    int fills = 0;
+    for (auto p = drawn.find("<g id=\"PolyCollection_"); p != std::string::npos;
+         p = drawn.find("<g id=\"PolyCollection_", p + 1))
+      ++fills;
+    EXPECT_EQ(fills, bands) << stem;
+  }
 }
 
 // The physics lives in the spec that lode writes next to the figures.

@@ -8,24 +8,35 @@ namespace {
 
 using nlohmann::json;
 
-// JSON has no NaN: a non-finite error bar is drawn as none (0), a non-finite point is dropped.
+// JSON has no NaN: a non-finite error bar is drawn as none (0), a non-finite point (or band
+// edge) is dropped.
 json SeriesJson(const FigureSeries& s) {
   json j;
   j["label"] = s.label;
   j["style"] = s.style;
-  std::vector<double> x, y, yerr, y2;
+  const bool band = !s.y_lo.empty() && !s.y_hi.empty();
+  std::vector<double> x, y, yerr, y2, y_lo, y_hi;
   for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
     if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
     if (!s.y2.empty() && !std::isfinite(s.y2[i])) continue;
+    if (band && !(std::isfinite(s.y_lo.at(i)) && std::isfinite(s.y_hi.at(i)))) continue;
     x.push_back(s.x[i]);
     y.push_back(s.y[i]);
     if (!s.yerr.empty()) yerr.push_back(std::isfinite(s.yerr[i]) ? s.yerr[i] : 0.0);
     if (!s.y2.empty()) y2.push_back(s.y2[i]);
+    if (band) {
+      y_lo.push_back(s.y_lo[i]);
+      y_hi.push_back(s.y_hi[i]);
+    }
   }
   j["x"] = x;
   j["y"] = y;
   if (!s.yerr.empty()) j["yerr"] = yerr;
   if (!s.y2.empty()) j["y2"] = y2;
+  if (band) {
+    j["y_lo"] = y_lo;
+    j["y_hi"] = y_hi;
+  }
   if (!s.color.empty()) j["color"] = s.color;
   if (!s.marker.empty()) j["marker"] = s.marker;
   if (!s.linestyle.empty()) j["ls"] = s.linestyle;

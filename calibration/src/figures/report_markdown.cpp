@@ -293,15 +293,32 @@ std::string ReportMarkdown(const ReportInputs& in) {
   if (in.figure_files.empty()) {
     md << "Not drawn: " << in.figures_missing_reason << "\n\n";
   } else {
-    const char* captions[][2] = {
+    const std::string bands =
+        " Shaded: the 1σ band of each fitted curve (delta method from the fit's parameter "
+        "covariance, docs/figures.md); a curve whose fit has no covariance has none, and the "
+        "legend names it.";
+    std::string overlay_text;
+    if (in.overlay != nullptr) {
+      overlay_text = in.overlay->model.covariance.empty()
+                         ? " Dotted: the model file; it has no parameter_covariance, so it is "
+                           "drawn without band."
+                         : " Dotted: the model file, with the 1σ band of its "
+                           "parameter_covariance (as `lode eval --uncertainty`).";
+    }
+    const std::string captions[][2] = {
         {"envelope_polar",
          "Stress envelope μ(θ_σ) in the deviatoric plane at the lowest and highest I "
          "(filled: measured sector; open: its images by the three-fold symmetry), "
-         "with the MC (solid) and DP (dashed) envelopes fitted at TXC."},
-        {"mu_of_I", "μ(I) for TXE, pure shear, simple shear and TXC with the fitted power laws."},
+         "with the five envelope models fitted at TXC (paper protocol)." +
+             bands},
+        {"mu_of_I",
+         "μ(I) for TXE, pure shear, simple shear and TXC with the power laws fitted per flow type "
+         "(solid) and the shared-α fit over the irrotational flow types (dashed)." +
+             bands},
         {"mu_of_theta",
          "μ vs θ_σ at the lowest and highest I with the five envelope models fitted at "
-         "each I."},
+         "each I." +
+             bands},
         {"psi_of_I", "Strength ratio Ψ = μ_TXE/μ_TXC against I for each μ_s."},
         {"codirectionality",
          "θ_D − θ_σ against θ_D, one series per (μ_s, I): zero means the "
@@ -311,6 +328,10 @@ std::string ReportMarkdown(const ReportInputs& in) {
       std::string caption;
       for (const auto& c : captions)
         if (stem.rfind(c[0], 0) == 0) caption = c[1];
+      // The model file is drawn on mu_of_I and mu_of_theta of its own μ_s only.
+      if (in.overlay != nullptr && (stem == "mu_of_I_" + MuSTag(in.overlay->mu_s) ||
+                                    stem == "mu_of_theta_" + MuSTag(in.overlay->mu_s)))
+        caption += overlay_text;
       md << "![" << stem << "](" << f << ")\n\n*" << stem << "* — " << caption << "\n\n";
     }
   }

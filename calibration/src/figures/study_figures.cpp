@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "lode/calibration/figures/bands.hpp"
 #include "lode/calibration/figures/labels.hpp"
 
 // GCC 12 at -O3 reports -Wrestrict and -Wmaybe-uninitialized false positives inside inlined
@@ -172,6 +173,50 @@ double MeanMeasuredI(const std::vector<const DatasetRow*>& rows) {
   return rows.empty() ? 0.0 : s / double(rows.size());
 }
 
+// Appends the 1σ band point of a curve (bands.hpp); a point without one leaves the whole curve
+// without band (FinishBand).
+void AddBandPoint(FigureSeries* line, const std::optional<constitutive::MuWithUncertainty>& u,
+                  bool* has_band) {
+  if (!u) {
+    *has_band = false;
+    return;
+  }
+  line->y_lo.push_back(u->mu - u->stddev);
+  line->y_hi.push_back(u->mu + u->stddev);
+}
+// Keeps the band only when every point has one; otherwise records the curve's name in
+// `without` (once) for the legend's "no band" entry.
+void FinishBand(FigureSeries* line, bool has_band, const std::string& name,
+                std::vector<std::string>* without) {
+  if (has_band && line->y_lo.size() == line->x.size()) return;
+  line->y_lo.clear();
+  line->y_hi.clear();
+  if (std::find(without->begin(), without->end(), name) == without->end()) without->push_back(name);
+}
+
+// Legend keys of the bands: what the shading is, and which curves have none (no covariance).
+void AddBandKeys(FigureSpec* f, bool any_band, const std::vector<std::string>& without) {
+  if (any_band) {
+    FigureSeries key;
+    key.style = "band";
+    key.color = "0.5";
+    key.label = "shaded: 1$\\sigma$ of the fit (delta method)";
+    f->series.push_back(key);
+  }
+  if (!without.empty()) {
+    FigureSeries key;
+    key.style = "key";
+    std::string names;
+    for (const auto& n : without) names += (names.empty() ? "" : ", ") + n;
+    key.label = "no band (no covariance): " + names;
+    f->series.push_back(key);
+  }
+}
+
+bool HasBand(const FigureSeries& s) {
+  return !s.y_lo.empty();
+}
+
 FigureSpec EnvelopePolar(const MuSGroup& g, const std::string& note) {
   FigureSpec f;
   f.name = "envelope_polar_" + MuSTag(g.mu_s);
@@ -182,6 +227,8 @@ FigureSpec EnvelopePolar(const MuSGroup& g, const std::string& note) {
   f.legend_ncol = 2;
   f.note = note;
   double rmax = 0;
+  bool any_band = false;
+  std::vector<std::string> without_band;
   const std::vector<double> bins = EndBins(g);
   const char* markers[] = {"o", "s"};
   for (std::size_t b = 0; b < bins.size(); ++b) {
@@ -227,15 +274,22 @@ FigureSpec EnvelopePolar(const MuSGroup& g, const std::string& note) {
       line.linestyle = ml.linestyle;
       line.linewidth = 0.9;
       line.label = ModelName(kind) + " at TXC, " + itag;
+      bool has_band = true;
       for (int i = 0; i <= 720; ++i) {
         const double phi = 0.5 * i;
+        const double theta = LodeAngleAtPolar(phi) * kDeg;
         line.x.push_back(phi * kDeg);
-        line.y.push_back(env.mu(LodeAngleAtPolar(phi) * kDeg));
+        line.y.push_back(env.mu(theta));
         rmax = std::max(rmax, line.y.back());
+        if (has_band) AddBandPoint(&line, EnvelopeBand(*e, theta), &has_band);
       }
+      FinishBand(&line, has_band, ModelName(kind), &without_band);
+      any_band = any_band || HasBand(line);
       f.series.push_back(line);
     }
   }
+  AddBandKeys(&f, any_band, without_band);
+  // The data and the curves set the radius; a wider band is clipped.
   f.ylim = std::make_pair(0.0, rmax > 0 ? 1.12 * rmax : 1.0);
   return f;
 }
@@ -252,6 +306,15 @@ const FlowStyle kFlowStyles[] = {{"TXE", "C0", "v", false},
                                  {"simple shear", "C1", "D", true},
                                  {"TXC", "C3", "^", false}};
 
+// Flow type k of the shared-α fit with this dataset key, or npos.
+std::size_t JointIndex(const MuSGroup& g, const std::string& key) {
+  if (!g.fit || !g.fit->joint_rate_law_ok) return std::string::npos;
+  const auto& types = g.fit->joint_rate_law.flow_types;
+  for (std::size_t k = 0; k < types.size(); ++k)
+    if (types[k].flow_type == key) return k;
+  return std::string::npos;
+}
+
 FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::string& note) {
   FigureSpec f;
   f.name = "mu_of_I_" + MuSTag(g.mu_s);
@@ -260,7 +323,8 @@ FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::stri
   f.ylabel = kMuLabel;
   f.xscale = "log";
   f.note = note;
-  f.legend = "upper left";
+  f.legend = "below";
+  f.legend_ncol = 2;
   double imin = INFINITY, imax = 0;
   for (const auto& r : g.data.rows) {
     imin = std::min(imin, r.inertial_number);
@@ -268,6 +332,15 @@ FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::stri
   }
   if (!(imax > 0)) return f;
   const auto grid = LogGrid(imin / 1.5, imax * 1.5, 80);
+  // The data and the curves set the μ axis; a wider band is clipped.
+  double lo = INFINITY, hi = -INFINITY;
+  auto extend = [&](double v) {
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  };
+  bool any_band = false, any_joint = false;
+  std::vector<std::string> without_band;
   for (const auto& style : kFlowStyles) {
     FigureSeries pts;
     pts.label = style.label;
@@ -281,23 +354,54 @@ FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::stri
       pts.x.push_back(r.inertial_number);
       pts.y.push_back(r.mu);
       pts.yerr.push_back(r.mu_stderr);
+      extend(r.mu - (std::isfinite(r.mu_stderr) ? r.mu_stderr : 0.0));
+      extend(r.mu + (std::isfinite(r.mu_stderr) ? r.mu_stderr : 0.0));
       key = r.Flow().DatasetKey();
       theta_sum += r.lode_angle_stress_deg;
     }
     if (pts.x.empty()) continue;
     f.series.push_back(pts);
+    // The power law fitted to this flow type, with its 1σ band.
     if (g.fit) {
       if (const auto* law = FindRateLaw(*g.fit, key)) {
         FigureSeries line;
         line.style = "line";
         line.color = style.color;
         line.linewidth = 0.9;
+        const auto cov = RateLawCovariance(*law);
+        bool has_band = true;
         for (double i : grid) {
           line.x.push_back(i);
           line.y.push_back(law->law.mu(i));
+          extend(line.y.back());
+          if (has_band) AddBandPoint(&line, PowerLawBand(law->law, cov, i), &has_band);
         }
+        FinishBand(&line, has_band, std::string(style.label) + " fit", &without_band);
+        any_band = any_band || HasBand(line);
         f.series.push_back(line);
       }
+    }
+    // The shared-α fit over the irrotational flow types (not simple shear), with its band.
+    if (const std::size_t k = JointIndex(g, key); k != std::string::npos) {
+      const auto& joint = g.fit->joint_rate_law;
+      const auto& law = joint.flow_types[k].law;
+      FigureSeries line;
+      line.style = "line";
+      line.color = style.color;
+      line.linestyle = "--";
+      line.linewidth = 0.9;
+      const auto cov = JointRateLawCovariance(joint, k);
+      bool has_band = true;
+      for (double i : grid) {
+        line.x.push_back(i);
+        line.y.push_back(law.mu(i));
+        extend(line.y.back());
+        if (has_band) AddBandPoint(&line, PowerLawBand(law, cov, i), &has_band);
+      }
+      FinishBand(&line, has_band, std::string(style.label) + " shared-α fit", &without_band);
+      any_band = any_band || HasBand(line);
+      any_joint = true;
+      f.series.push_back(line);
     }
     if (overlay != nullptr && overlay->mu_s == g.mu_s) {
       const double theta = theta_sum / double(pts.x.size()) * kDeg;
@@ -307,21 +411,40 @@ FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::stri
       line.linestyle = ":";
       line.linewidth = 0.8;
       if (std::string(style.label) == "TXC") line.label = overlay->label;
+      bool has_band = true;
       for (double i : grid) {
         line.x.push_back(i);
         line.y.push_back(overlay->model.rheology.mu(i, theta));
+        extend(line.y.back());
+        if (has_band) AddBandPoint(&line, ModelBand(overlay->model, i, theta), &has_band);
       }
+      FinishBand(&line, has_band, "model file", &without_band);
+      any_band = any_band || HasBand(line);
       f.series.push_back(line);
     }
   }
-  // One legend entry says what the lines are.
+  // Legend entries that say what the lines and the shading are.
   if (g.fit) {
     FigureSeries key;
     key.style = "line";
     key.color = "0.5";
     key.linewidth = 0.9;
-    key.label = "fit $\\mu_c + A I^\\alpha$";
+    key.label = "fit $\\mu_c + A I^\\alpha$ per flow type";
     f.series.push_back(key);
+  }
+  if (any_joint) {
+    FigureSeries key;
+    key.style = "line";
+    key.color = "0.5";
+    key.linestyle = "--";
+    key.linewidth = 0.9;
+    key.label = "shared-$\\alpha$ fit, $\\alpha$ = " + Fmt(g.fit->joint_rate_law.alpha);
+    f.series.push_back(key);
+  }
+  AddBandKeys(&f, any_band, without_band);
+  if (hi > lo) {
+    const double pad = 0.06 * (hi - lo);
+    f.ylim = std::make_pair(lo - pad, hi + pad);
   }
   return f;
 }
@@ -456,6 +579,8 @@ FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const Figur
   f.xticks = LodeTicks();
   f.legend = "below";
   f.legend_ncol = 3;
+  bool any_band = false;
+  std::vector<std::string> without_band;
   const std::vector<double> bins = EndBins(g);
   const char* markers[] = {"o", "s"};
   for (std::size_t b = 0; b < bins.size(); ++b) {
@@ -486,11 +611,15 @@ FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const Figur
         line.linestyle = ModelLineStyle(kind);
         line.linewidth = kind == EnvelopeKind::ld ? 0.7 : 1.0;
         if (b == 0) line.label = ModelName(kind);
+        bool has_band = true;
         for (int i = 0; i <= 120; ++i) {
           const double th = -30.0 + 0.5 * i;
           line.x.push_back(th);
           line.y.push_back(env.mu(th * kDeg));
+          if (has_band) AddBandPoint(&line, EnvelopeBand(*e, th * kDeg), &has_band);
         }
+        FinishBand(&line, has_band, ModelName(kind), &without_band);
+        any_band = any_band || HasBand(line);
         f.series.push_back(line);
       }
     }
@@ -501,14 +630,19 @@ FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const Figur
       line.linestyle = ":";
       line.linewidth = 0.8;
       if (b == 0) line.label = overlay->label;
+      bool has_band = true;
       for (int i = 0; i <= 120; ++i) {
         const double th = -30.0 + 0.5 * i;
         line.x.push_back(th);
         line.y.push_back(overlay->model.rheology.mu(i_mean, th * kDeg));
+        if (has_band) AddBandPoint(&line, ModelBand(overlay->model, i_mean, th * kDeg), &has_band);
       }
+      FinishBand(&line, has_band, "model file", &without_band);
+      any_band = any_band || HasBand(line);
       f.series.push_back(line);
     }
   }
+  AddBandKeys(&f, any_band, without_band);
   return f;
 }
 

@@ -12,16 +12,19 @@ namespace lode::calibration::figures {
 
 struct FigureSeries {
   std::string label;             // legend entry; empty: no entry
-  std::string style = "points";  // "points" | "line" | "band"
+  std::string style = "points";  // "points" | "line" | "band" | "key" (legend text only)
   std::vector<double> x, y;
   std::vector<double> yerr;  // points only; empty: no error bars
   std::vector<double> y2;    // band only: upper edge
-  std::string color;         // matplotlib colour ("C0", "0.3", ...); empty: by group
-  std::string marker;        // points only; empty: plot.py's cycle
-  std::string linestyle;     // line only ("-", "--", ":", "-."); empty: solid
-  bool open = false;         // points: hollow markers (mirror images, secondary data)
-  bool connect = false;      // points: thin line through the points
-  double linewidth = 0.0;    // 0: plot.py's default
+  // line only: a shaded band from y_lo to y_hi around the curve (the 1σ band of a fitted model,
+  // bands.hpp), one pair per point; empty: no band.
+  std::vector<double> y_lo, y_hi;
+  std::string color;       // matplotlib colour ("C0", "0.3", ...); empty: by group
+  std::string marker;      // points only; empty: plot.py's cycle
+  std::string linestyle;   // line only ("-", "--", ":", "-."); empty: solid
+  bool open = false;       // points: hollow markers (mirror images, secondary data)
+  bool connect = false;    // points: thin line through the points
+  double linewidth = 0.0;  // 0: plot.py's default
 };
 
 struct FigureSpec {
