@@ -372,11 +372,18 @@ TEST(FigureSpecJson, WritesBandEdgesAndDropsNonFiniteOnes) {
   s.y_lo = {0.9, NAN, 2.9};
   s.y_hi = {1.1, 2.1, 3.1};
   f.series.push_back(s);
+  lf::FigureSeries key;  // the legend's key for the shading: a band without points
+  key.style = "band";
+  key.label = "shaded";
+  f.series.push_back(key);
   const auto j = nlohmann::json::parse(lf::FigureSpecJson({f}, "/out", "png"));
   const auto& js = j["figures"][0]["series"][0];
   EXPECT_EQ(js["x"], (std::vector<double>{1, 3}));
   EXPECT_EQ(js["y_lo"], (std::vector<double>{0.9, 2.9}));
   EXPECT_EQ(js["y_hi"], (std::vector<double>{1.1, 3.1}));
+  const auto& jk = j["figures"][0]["series"][1];
+  ASSERT_TRUE(jk.contains("y2"));  // plot.py reads a band's y2
+  EXPECT_TRUE(jk["y2"].empty());
 }
 
 }  // namespace

@@ -32,7 +32,7 @@ json SeriesJson(const FigureSeries& s) {
   j["x"] = x;
   j["y"] = y;
   if (!s.yerr.empty()) j["yerr"] = yerr;
-  if (!s.y2.empty()) j["y2"] = y2;
+  if (!s.y2.empty() || s.style == "band") j["y2"] = y2;  // a band key has no points
   if (band) {
     j["y_lo"] = y_lo;
     j["y_hi"] = y_hi;
