@@ -173,6 +173,26 @@ Misfit MisfitOf(const std::vector<double>& model_mu, const std::vector<Point>& p
 Misfit MisfitOf(const std::vector<double>& model_mu, const std::vector<Point>& points,
                 const std::vector<double>& mu_txc_ref);
 
+// Ψ(0) = μ_TXE(0)/μ_TXC(0) of a Willam–Warnke surface stays in [kWwPsiMin, kWwPsiMax]
+// (docs/calibration.md "Ψ(0) of the Willam–Warnke surface", ww_psi_bound.cpp).
+inline constexpr double kWwPsiMin = 0.5;
+inline constexpr double kWwPsiMax = 1.0;
+// c_e / c of a WW surface estimate (c, a, s, c_e, a_e, s_e); μ(0) = c for both laws.
+double WwPsiAtZero(const ParameterEstimate& estimate);
+// The WW surface refitted with Ψ(0) held at psi0 (c_e = psi0 · c): five free parameters
+// (c, a, s, a_e, s_e) by CeresFit on fit_points, whose sections say which law each point is a
+// residual of (−1 the TXC law, +1 the TXE law: paper protocol; 0 the surface: least squares),
+// started from the six-parameter `start`. Returned as the six-parameter estimate named `names`:
+// covariance J C₅ Jᵀ (J = ∂(c, a, s, c_e, a_e, s_e)/∂(c, a, s, a_e, s_e), rank 5), χ² over
+// all_points with dof = all_points − 5, the five-parameter fit's diagnostics and an at_bound
+// warning for Ψ(0) that names psi0_unconstrained.
+ParameterEstimate FitWwAtPsiBound(RateLawKind law, double psi0, double psi0_unconstrained,
+                                  const std::vector<Point>& fit_points,
+                                  const std::vector<int>& sections,
+                                  const std::vector<Point>& all_points,
+                                  const std::vector<double>& start,
+                                  const std::vector<std::string>& names, const FitOptions& options);
+
 // Per flow type rate laws and the shared-α joint fit (rate_law_fit.cpp).
 void FitRateLaws(const std::vector<DatasetRow>& rows, const FitOptions& options,
                  std::vector<RateLawFit>* per_type, JointRateLawFit* joint, bool* joint_ok,

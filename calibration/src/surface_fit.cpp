@@ -266,6 +266,30 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
         }
       }
     }
+    // WW: Ψ(0) = μ_TXE(0)/μ_TXC(0) must lie in [½, 1]; an unconstrained fit outside is
+    // refitted with Ψ(0) at the bound it crossed (docs/calibration.md).
+    if (kind == EnvelopeKind::ww) {
+      const double psi0 = internal::WwPsiAtZero(s.estimate);
+      if (psi0 > internal::kWwPsiMax || psi0 < internal::kWwPsiMin) {
+        const double bound = psi0 > internal::kWwPsiMax ? internal::kWwPsiMax : internal::kWwPsiMin;
+        std::vector<Point> fit_pts;
+        std::vector<int> sections;
+        for (const auto& pt : pts) {
+          int section = 0;
+          if (o.protocol == FitProtocol::paper) {
+            const auto flow = rows[pt.row].Flow();
+            if (!flow.IsIrrotationalAt(-30.0) && !flow.IsIrrotationalAt(30.0)) continue;
+            section = flow.IsIrrotationalAt(-30.0) ? -1 : 1;
+          }
+          fit_pts.push_back(pt);
+          sections.push_back(section);
+        }
+        std::vector<double> start;
+        for (const auto& q : s.estimate.parameters) start.push_back(q.value);
+        s.estimate =
+            internal::FitWwAtPsiBound(law, bound, psi0, fit_pts, sections, pts, start, names, o);
+      }
+    }
   } catch (const FitError& e) {
     s.error = e.what();
     return s;
@@ -280,10 +304,10 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
   }
   s.misfit = internal::MisfitOf(s.model_mu, pts, refs);
   const int np = static_cast<int>(pts.size());
-  s.aic =
-      InformationCriterionValue(InformationCriterion::aic, s.estimate.chi2, model.parameters, np);
-  s.bic =
-      InformationCriterionValue(InformationCriterion::bic, s.estimate.chi2, model.parameters, np);
+  // Free parameters: the model's, less one where Ψ(0) is held at its bound.
+  const int free = np - s.estimate.dof;
+  s.aic = InformationCriterionValue(InformationCriterion::aic, s.estimate.chi2, free, np);
+  s.bic = InformationCriterionValue(InformationCriterion::bic, s.estimate.chi2, free, np);
   try {
     const auto m = internal::SurfaceModelOf(s);
     s.ok = true;

@@ -17,9 +17,9 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
-// How far outside [1/2, 1] a Willam-Warnke Psi(0) of a model file may lie (see the ww case).
-constexpr double kPsiSlack = 1.1;
-
+// Rounding allowed on a Willam-Warnke Psi(0) at a bound of [1/2, 1] (see the ww case): a fit
+// that holds Psi(0) at 1 writes mu_txe.mu_c = 1 * mu_txc.mu_c, read back to ~1e-16.
+constexpr double kPsiTolerance = 1e-9;
 
 [[noreturn]] void fail(const std::string& field, const std::string& reason) {
   throw ModelFileError(field, reason);
@@ -202,6 +202,13 @@ RheologyModel parse_rheology(const json& root) {
             const JopLaw c = parse_jop_law(require(rl, path, "mu_txc"), "rate_law.mu_txc");
             const JopLaw e = parse_jop_law(require(rl, path, "mu_txe"), "rate_law.mu_txe");
             if (!(c.mu_1 > 0.0)) fail("rate_law.mu_txc.mu_1", "must be > 0 for ww");
+            // Psi(0) = mu_1 ratio, in [1/2, 1] as for the power law below.
+            const double psi0 = e.mu_1 / c.mu_1;
+            if (!(psi0 >= 0.5 - kPsiTolerance && psi0 <= 1.0 + kPsiTolerance)) {
+              fail("rate_law.mu_txe.mu_1",
+                   "Psi = mu_txe.mu_1 / mu_txc.mu_1 = " + std::to_string(psi0) +
+                       " must lie in [0.5, 1] for ww");
+            }
             return RheologyModel::SeparableWillamWarnkeJop(c, e);
           }
           check_keys(rl, path, {"form", "law", "mu_txc"});
@@ -216,16 +223,13 @@ RheologyModel parse_rheology(const json& root) {
           const PowerLaw c = parse_power_law(require(rl, path, "mu_txc"), "rate_law.mu_txc");
           const PowerLaw e = parse_power_law(require(rl, path, "mu_txe"), "rate_law.mu_txe");
           if (!(c.mu_c > 0.0)) fail("rate_law.mu_txc.mu_c", "must be > 0 for ww");
-          // Psi(I) = mu_TXE(I)/mu_TXC(I) is clamped to the Willam-Warnke range [1/2, 1] at every I
-          // when the law is evaluated (rate_law.hpp). A fit to noisy data of a nearly round
-          // envelope (frictionless grains) gives Psi(0) a little above 1 (1.03 on the shipped
-          // smoke data), which the clamp handles; a Psi(0) more than 10 % outside the range is
-          // not a fit but a wrong file, and is refused.
+          // Psi(0) = mu_TXE(0)/mu_TXC(0) must lie in the Willam-Warnke range [1/2, 1] (lode fit
+          // keeps it there, docs/calibration.md); at I > 0 the law clamps Psi(I) to that range
+          // (rate_law.hpp).
           const double psi0 = e.mu_c / c.mu_c;
-          if (!(psi0 >= 0.5 / kPsiSlack && psi0 <= kPsiSlack)) {
-            fail("rate_law.mu_txe.mu_c",
-                 "Psi = mu_txe.mu_c / mu_txc.mu_c = " + std::to_string(psi0) +
-                     " must lie in [0.5, 1] for ww (within 10 %: the law clamps Psi to [0.5, 1])");
+          if (!(psi0 >= 0.5 - kPsiTolerance && psi0 <= 1.0 + kPsiTolerance)) {
+            fail("rate_law.mu_txe.mu_c", "Psi = mu_txe.mu_c / mu_txc.mu_c = " +
+                                             std::to_string(psi0) + " must lie in [0.5, 1] for ww");
           }
           return RheologyModel::SeparableWillamWarnke(c, e);
         }

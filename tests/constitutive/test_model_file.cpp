@@ -321,3 +321,36 @@ TEST(ModelFile, KeysNewerThanTheDeclaredVersionAreErrors) {
   EXPECT_EQ(error_field(edit(poly, "\"schema_version\": 1", "\"schema_version\": 2")),
             "<no error>");
 }
+
+// Willam-Warnke Psi(0) = mu_txe(0)/mu_txc(0) must lie in [1/2, 1] (1e-9 rounding): a fit that
+// holds Psi(0) at 1 writes exactly that, and the 1.03 an unconstrained fit once wrote is
+// refused again (the reader accepted Psi(0) within 10 % of the range for a while).
+TEST(ModelFile, WillamWarnkePsiZeroMustLieInItsRange) {
+  const std::string mn = kSeparableMn;
+  const std::string ww =
+      edit(edit(mn, "\"envelope\": \"mn\"", "\"envelope\": \"ww\""), "\"alpha\": 0.5}}",
+           "\"alpha\": 0.5}, \"mu_txe\": {\"mu_c\": TXE, \"A\": 0.4, "
+           "\"alpha\": 0.5}}");
+  auto with_txe = [&](const std::string& mu_c) { return edit(ww, "TXE", mu_c); };
+  // mu_txc.mu_c = 0.3
+  EXPECT_EQ(error_field(with_txe("0.3")), "<no error>");            // Psi(0) = 1
+  EXPECT_EQ(error_field(with_txe("0.15")), "<no error>");           // 1/2
+  EXPECT_EQ(error_field(with_txe("0.30000000001")), "<no error>");  // 1 + 3e-11
+  std::string what;
+  EXPECT_EQ(error_field(with_txe("0.309"), &what), "rate_law.mu_txe.mu_c");  // 1.03
+  EXPECT_NE(what.find("must lie in [0.5, 1] for ww"), std::string::npos) << what;
+  EXPECT_EQ(error_field(with_txe("0.3000003")), "rate_law.mu_txe.mu_c");  // 1 + 1e-6
+  EXPECT_EQ(error_field(with_txe("0.1499997")), "rate_law.mu_txe.mu_c");  // 1/2 − 1e-6
+  EXPECT_EQ(error_field(with_txe("0.14")), "rate_law.mu_txe.mu_c");
+
+  // The Jop law: Psi(0) = mu_txe.mu_1 / mu_txc.mu_1.
+  const std::string jop =
+      edit(edit(edit(ww, "\"form\": \"separable\"", "\"form\": \"separable\", \"law\": \"jop\""),
+                "{\"mu_c\": 0.3, \"A\": 0.6, \"alpha\": 0.5}",
+                "{\"mu_1\": 0.3, \"mu_2\": 0.6, \"I_0\": 0.3}"),
+           "{\"mu_c\": TXE, \"A\": 0.4, \"alpha\": 0.5}",
+           "{\"mu_1\": TXE, \"mu_2\": 0.5, \"I_0\": 0.3}");
+  const std::string jop3 = edit(jop, "\"schema_version\": 1", "\"schema_version\": 3");
+  EXPECT_EQ(error_field(edit(jop3, "TXE", "0.27")), "<no error>");
+  EXPECT_EQ(error_field(edit(jop3, "TXE", "0.309")), "rate_law.mu_txe.mu_1");
+}

@@ -23,7 +23,9 @@
 //     "envelope": "dp"|"mc"|"ww"|"mn"|"ld",                   required iff form is separable
 //     "rate_law": one of
 //       {"form": "separable", "law": "power"|"jop", "mu_txc": LAW, "mu_txe": LAW}
-//                                                    mu_txe only (and required) for ww; "law"
+//                                                    mu_txe only (and required) for ww,
+//                                                    with Psi(0) = mu_txe(0)/mu_txc(0) in
+//                                                    [1/2, 1] (1e-9 rounding); "law"
 //                                                    (version 3) optional (default power),
 //                                                    written always
 //       {"form": "per_flow_type", "laws": [{"theta": t, "mu_c": .., "A": .., "alpha": ..}, ...]}
