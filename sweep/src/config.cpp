@@ -15,6 +15,7 @@
 
 #include "lode/constitutive/file_io.hpp"
 #include "lode/dem/run_options_json.hpp"
+#include "lode/sweep/continuation.hpp"
 #include "override.hpp"
 
 namespace lode::sweep {
@@ -156,9 +157,9 @@ SweepConfig ParseSweepConfig(const std::string& json_text, const std::string& or
   }
   if (!j.is_object()) Fail(origin, "the config must be a JSON object");
   static const std::set<std::string> known = {
-      "name",   "mu_s",     "inertial_number", "flows",           "theta_deg",
-      "seeds",  "fidelity", "overrides",       "threads_per_run", "checkpoint_every",
-      "comment"};
+      "name",         "mu_s",     "inertial_number", "flows",           "theta_deg",
+      "seeds",        "fidelity", "overrides",       "threads_per_run", "checkpoint_every",
+      "continuation", "comment"};
   for (const auto& [k, v] : j.items()) {
     if (!known.count(k)) Fail(origin, "unknown key \"" + io::Excerpt(k) + "\"");
   }
@@ -234,6 +235,14 @@ SweepConfig ParseSweepConfig(const std::string& json_text, const std::string& or
         c.checkpoint_every = v.dump();
       } else if (!(v.is_string() && v.get<std::string>() == "auto")) {
         Fail(origin, "\"checkpoint_every\" must be a positive step count or \"auto\"");
+      }
+    }
+    if (j.contains("continuation")) {
+      c.continuation = j.at("continuation").get<std::string>();
+      try {
+        ParseContinuation(c.continuation);
+      } catch (const std::invalid_argument& e) {
+        Fail(origin, e.what());
       }
     }
   } catch (const nlohmann::json::exception& e) {

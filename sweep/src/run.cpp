@@ -13,12 +13,14 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include "lode/constitutive/file_io.hpp"
 #include "lode/sweep/config.hpp"
+#include "lode/sweep/continuation.hpp"
 #include "lode/sweep/cost.hpp"
 #include "lode/sweep/dataset.hpp"
 #include "mpi.hpp"
@@ -87,10 +89,23 @@ struct Coordinator {
   Clock::time_point t0;
   MpiSweep* mpi = nullptr;  // null: no MPI
   std::function<void(const std::string&)> log;
+  // Continuation (continuation.hpp), filled by Run: grid index -> the grid index it continues
+  // from, and back (those points write their final state); the points by grid index.
+  std::map<std::size_t, std::size_t> predecessor = {};
+  std::map<std::size_t, std::size_t> successor = {};
+  std::map<std::size_t, const SweepPoint*> by_index = {};
 
   SweepSummary Run();
 
  private:
+  void PlanContinuation();
+  // Whether `p` may start: its predecessor (if any) is neither queued nor running.
+  bool Ready(const SweepPoint& p, const std::set<std::size_t>& unfinished) const;
+  // The run options of `p`, with its continuation start and final state.
+  dem::RunOptions StartOptions(const SweepPoint& p, const SweepState& state,
+                               std::int64_t checkpoint_every) const;
+  // After `index` ended with a row: its predecessor's final state is no longer needed.
+  void ReleaseState(std::size_t index) const;
   // Points whose record was written by a run whose sweep died before adding it: added now
   // without rerunning them. Returns how many.
   std::size_t RecoverRecords(SweepState& state, std::vector<SweepPoint>& queue,
@@ -101,8 +116,49 @@ struct Coordinator {
                 SweepProgress& progress, SweepSummary& summary);
 };
 
+void Coordinator::PlanContinuation() {
+  const auto pred = ContinuationPredecessors(points, ParseContinuation(config.continuation));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    by_index[points[i].index] = &points[i];
+    if (pred[i]) {
+      predecessor[points[i].index] = points[*pred[i]].index;
+      successor[points[*pred[i]].index] = points[i].index;
+    }
+  }
+}
+
+bool Coordinator::Ready(const SweepPoint& p, const std::set<std::size_t>& unfinished) const {
+  const auto it = predecessor.find(p.index);
+  return it == predecessor.end() || unfinished.count(it->second) == 0;
+}
+
+dem::RunOptions Coordinator::StartOptions(const SweepPoint& p, const SweepState& state,
+                                          std::int64_t checkpoint_every) const {
+  const fs::path& work = runner_options.work;
+  const fs::path checkpoint = work / p.id / "checkpoint.bin";
+  dem::RunOptions o = PointRunOptions(config, p, checkpoint.string(), checkpoint_every);
+  if (successor.count(p.index)) o.write_state_path = FinalStatePath(work, p).string();
+  const auto it = predecessor.find(p.index);
+  if (it != predecessor.end()) {
+    const SweepPoint& pred = *by_index.at(it->second);
+    std::string note;
+    o.from_state_path = ChooseStartState(work, p, pred, state.IsDone(pred), checkpoint, &note);
+    log("sweep: start  " + p.Describe() +
+        (o.from_state_path.empty() ? ": " + note : " from the final state of " + pred.id));
+  }
+  return o;
+}
+
+void Coordinator::ReleaseState(std::size_t index) const {
+  const auto it = predecessor.find(index);
+  if (it == predecessor.end() || runner_options.keep_checkpoints) return;
+  std::error_code ec;
+  fs::remove(FinalStatePath(runner_options.work, *by_index.at(it->second)), ec);
+}
+
 SweepSummary Coordinator::Run() {
   SweepSummary summary;
+  PlanContinuation();
   summary.points = points.size();
   const std::string& out = options.out;
   SweepState state(out, options.command, config, points);
@@ -167,6 +223,7 @@ std::size_t Coordinator::RecoverRecords(SweepState& state, std::vector<SweepPoin
       state.Accept(f, &ok);
       if (ok) {
         log("sweep: recovered " + it->Describe() + " from its record");
+        ReleaseState(it->index);
         estimate.erase(it->index);
         it = queue.erase(it);
         ++recovered;
@@ -186,23 +243,29 @@ void Coordinator::RunQueue(SweepState& state, std::vector<SweepPoint>& queue,
   StopSignals signals;
   PointRunner runner(runner_options);
   std::map<std::size_t, double> remote_started;  // index -> seconds since t0 (MPI)
+  std::set<std::size_t> unfinished;  // queued or running here (continuation waits on them)
+  for (const auto& p : queue) unfinished.insert(p.index);
   auto handle = [&](const PointResult& f) {
     bool ok = false;
     log("sweep: " + state.Accept(f, &ok));
     progress.Finished(estimate[f.index], f.wall_seconds, ok);
     estimate.erase(f.index);
     remote_started.erase(f.index);
+    unfinished.erase(f.index);
+    if (ok) ReleaseState(f.index);
     ++(ok ? summary.completed : summary.failed);
   };
   if (mpi) mpi->StartWorkers(checkpoint_every);
 
   while (signals.Received() == 0) {
-    while (!queue.empty() && runner.Count() < static_cast<std::size_t>(jobs)) {
-      const SweepPoint& p = queue.back();
-      const fs::path dir = runner_options.work / p.id;
-      runner.Start(p,
-                   PointRunOptions(config, p, (dir / "checkpoint.bin").string(), checkpoint_every));
-      queue.pop_back();
+    // The next point in queue order whose predecessor has ended (every point without
+    // continuation); the head of each chain is always ready, so the queue cannot stall.
+    while (runner.Count() < static_cast<std::size_t>(jobs)) {
+      auto next = std::find_if(queue.rbegin(), queue.rend(),
+                               [&](const SweepPoint& p) { return Ready(p, unfinished); });
+      if (next == queue.rend()) break;
+      runner.Start(*next, StartOptions(*next, state, checkpoint_every));
+      queue.erase(std::next(next).base());
     }
     for (const auto& f : runner.Poll()) handle(f);
     if (mpi) {
@@ -265,6 +328,13 @@ SweepSummary RunSweep(const SweepOptions& options) {
   if (options.mpi) mpi.emplace();  // throws without MPI
   const auto t0 = Clock::now();
   const SweepConfig config = LoadSweepConfig(options.config_path);
+  if (ParseContinuation(config.continuation) != Continuation::kNone &&
+      (options.shards > 1 || options.mpi)) {
+    throw std::invalid_argument(
+        "continuation \"" + config.continuation +
+        "\" needs one sweep process (its points wait on each other's final states): "
+        "run it without --shard and --mpi");
+  }
   const std::vector<SweepPoint> points =
       SelectShard(ExpandGrid(config), options.shard, options.shards);
   const int jobs = options.jobs > 0

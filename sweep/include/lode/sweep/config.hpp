@@ -39,6 +39,9 @@ struct SweepConfig {
   // Checkpoint interval of every run, in steps; "auto" picks about 30 s of wall time from the
   // cost model's measured throughput.
   std::string checkpoint_every = "auto";
+  // "continuation": "none" (default) or "descending-inertial-number": each point starts from
+  // the final state of the point at the next-higher I of its chain (continuation.hpp).
+  std::string continuation = "none";
   std::string source_json;  // the config as read (compact JSON text), for the dataset sidecar
 
   // The preset with the overrides' Fidelity knobs applied (name: the preset's). What the cost
