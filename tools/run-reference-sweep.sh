@@ -8,8 +8,12 @@
 # leaves whole envelopes at the higher inertial numbers; -o longest-first keeps every job busy
 # to the end instead.
 #
-#   tools/run-reference-sweep.sh [-l LODE] [-j JOBS] [-o ORDER] [MU_S ...]
+#   tools/run-reference-sweep.sh [-l LODE] [-j JOBS] [-o ORDER] [MU_S | CHECK ...]
 #                                                      (default: 0.3 0.1 0.03 0)
+#
+# CHECK names a config data/reference/configs/CHECK.json other than an envelope's, written to
+# data/reference/CHECK.csv: ptcheck_pt1e-4, ptcheck_pt1e-6 and ptcheck_full_velocity are the
+# P_T and contact-velocity checks beside the mu_s = 0.1 envelope (docs/sweeps.md, "P_T check").
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 LODE="${ROOT}/build/release/tools/lode"
@@ -17,7 +21,7 @@ JOBS=2
 ORDER=cheapest-first
 while getopts "l:j:o:" opt; do
   case "$opt" in
-    l) LODE="$OPTARG" ;; j) JOBS="$OPTARG" ;; o) ORDER="$OPTARG" ;; *) sed -n 2,13p "$0"; exit 2 ;;
+    l) LODE="$OPTARG" ;; j) JOBS="$OPTARG" ;; o) ORDER="$OPTARG" ;; *) sed -n 2,17p "$0"; exit 2 ;;
   esac
 done
 shift $((OPTIND - 1))
@@ -25,13 +29,22 @@ MUS=("$@")
 ((${#MUS[@]})) || MUS=(0.3 0.1 0.03 0)
 [[ -x "$LODE" ]] || { echo "run-reference-sweep.sh: no lode at $LODE (build it, or use -l)" >&2; exit 2; }
 cd "$ROOT"
+run_one() {  # CONFIG OUT
+  local config=$1 out=$2 resume=()
+  [[ -f "$out" ]] && resume=(--resume)
+  "$LODE" sweep --config "$config" --out "$out" --jobs "$JOBS" --order "$ORDER" --progress-interval 300 "${resume[@]}"
+}
 for mu in "${MUS[@]}"; do
-  for cfg in "reference_mu${mu}" "reference_mu${mu}_seed2"; do
-    config="data/reference/configs/${cfg}.json"
-    out="data/reference/envelopes_${cfg#reference_}.csv"
-    [[ -f "$config" ]] || { echo "run-reference-sweep.sh: no $config" >&2; exit 2; }
-    resume=()
-    [[ -f "$out" ]] && resume=(--resume)
-    "$LODE" sweep --config "$config" --out "$out" --jobs "$JOBS" --order "$ORDER" --progress-interval 300 "${resume[@]}"
-  done
+  if [[ -f "data/reference/configs/reference_mu${mu}.json" ]]; then
+    for cfg in "reference_mu${mu}" "reference_mu${mu}_seed2"; do
+      config="data/reference/configs/${cfg}.json"
+      [[ -f "$config" ]] || { echo "run-reference-sweep.sh: no $config" >&2; exit 2; }
+      run_one "$config" "data/reference/envelopes_${cfg#reference_}.csv"
+    done
+  elif [[ -f "data/reference/configs/${mu}.json" ]]; then
+    run_one "data/reference/configs/${mu}.json" "data/reference/${mu}.csv"
+  else
+    echo "run-reference-sweep.sh: no data/reference/configs/reference_mu${mu}.json or ${mu}.json" >&2
+    exit 2
+  fi
 done
