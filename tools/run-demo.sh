@@ -3,9 +3,13 @@
 # (Release) and calibrates the five stress-envelope models (DP, MC, WW, MN, LD) with the rate
 # law against DEM data, one interparticle friction at a time, printing the report tables.
 #
-#   tools/run-demo.sh              calibrate from the dataset shipped in data/
+#   tools/run-demo.sh              calibrate from the datasets shipped in data/: for each mu_s the
+#                                  reference envelope (data/reference/envelopes_mu<mu_s>.csv, every
+#                                  mu within 1 %) where it exists, else the smoke dataset
+#                                  (data/envelopes_smoke.csv, N = 300, a few strain units)
 #   tools/run-demo.sh --fresh-dem  first run a fresh DEM sweep (docs/examples/sweeps/shipped-smoke.json,
 #                                  72 points at the smoke preset: about half an hour on 2 cores)
+#                                  and calibrate from it alone
 #
 # Outputs (model files, full reports) go to out/demo/.
 set -euo pipefail
@@ -30,25 +34,33 @@ OUT="out/demo"
 mkdir -p "$OUT"
 echo "== $("$LODE" --version)"
 
-DATA="data/envelopes_smoke.csv"
+SMOKE="data/envelopes_smoke.csv"
 if [[ $FRESH == 1 ]]; then
-  DATA="$OUT/fresh_envelopes_smoke.csv"
-  echo "== Fresh DEM sweep into $DATA (resumable: rerun the same command after an interruption)"
-  "$LODE" sweep --config docs/examples/sweeps/shipped-smoke.json --out "$DATA" --jobs "$JOBS" --resume
+  SMOKE="$OUT/fresh_envelopes_smoke.csv"
+  echo "== Fresh DEM sweep into $SMOKE (resumable: rerun the same command after an interruption)"
+  "$LODE" sweep --config docs/examples/sweeps/shipped-smoke.json --out "$SMOKE" --jobs "$JOBS" --resume
 fi
-echo "== Dataset: $DATA (made by: $(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["command"])' "${DATA%.csv}.json" 2>/dev/null || echo 'see sidecar'))"
-
-# One calibration per interparticle friction in the data.
-MU_S_LIST=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="mu_s") c=i; next} c{print $c}' "$DATA" | sort -u -g)
-# Each fit prints its diagnostics (named warnings: at_bound, high_correlation,
-# large_relative_stderr, chi2_too_low/high, not_converged, no_covariance, ill_posed), its
-# well-posed I range (Barker et al. 2015) and, per flow type, the rate law chosen by AIC
-# (power mu_c + A I^alpha or Jop mu_1 + (mu_2 - mu_1)/(1 + I_0/I)). The surfaces' law is chosen
-# by AIC too (--rate-law auto). Model selection skips fits with warnings; when every candidate
-# has one, --allow-warnings lets the most suitable be written anyway and says so.
-for mu_s in $MU_S_LIST; do
+sidecar_field() {  # CSV FIELD: a field of the dataset's sidecar
+  /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "${1%.csv}.json" "$2" 2>/dev/null || echo "see sidecar"
+}
+mu_s_values() {  # CSV: its mu_s values
+  awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="mu_s") c=i; next} c{print $c}' "$1" | sort -u -g
+}
+# For each mu_s: the reference envelope if one is shipped (not with --fresh-dem), else the smoke data.
+declare -A DATA_OF
+for mu_s in $(mu_s_values "$SMOKE"); do DATA_OF[$mu_s]="$SMOKE"; done
+if [[ $FRESH == 0 ]]; then
+  for ref in data/reference/envelopes_mu*.csv; do
+    [[ -f "$ref" && "$ref" != *_seed* ]] || continue
+    for mu_s in $(mu_s_values "$ref"); do DATA_OF[$mu_s]="$ref"; done
+  done
+fi
+for mu_s in $(printf '%s\n' "${!DATA_OF[@]}" | sort -g); do
+  DATA="${DATA_OF[$mu_s]}"
+  rows=$(awk -F, -v m="$mu_s" 'NR==1{for(i=1;i<=NF;i++) if($i=="mu_s") c=i; next} $c==m' "$DATA" | wc -l)
   echo
-  echo "== mu_s = $mu_s: lode fit (least squares over all Lode angles; model selection at 3 %)"
+  echo "== mu_s = $mu_s: $DATA ($rows rows, fidelity $(sidecar_field "$DATA" fidelity); made by: $(sidecar_field "$DATA" command))"
+  echo "== lode fit (least squares over all Lode angles; model selection at 3 %)"
   "$LODE" fit --data "$DATA" --mu-s "$mu_s" --tolerance 3 --rate-law auto --allow-warnings \
     --out "$OUT/model_mu_s_${mu_s}.json" --report "$OUT/report_mu_s_${mu_s}.md"
 done
