@@ -31,7 +31,7 @@ void setup(CLI::App& parent) {
         std::fprintf(stderr, "plot: mu_s = %s: no fit (%s); drawing the data only\n",
                      lode::tools::ShortNumber(g.mu_s).c_str(), g.fit_error.c_str());
     }
-    for (const auto& f : lode::tools::DrawFigures(job, *opts, *out_dir))
+    for (const auto& f : lode::calibration::figures::DrawFigures(job, *opts, *out_dir))
       std::printf("%s\n", f.c_str());
   });
 }

@@ -1,19 +1,16 @@
 // `lode report`: the reproduction report (Markdown) with the figures, the fit tables, the
 // conventions and the dataset's provenance (issue 7 item 2, docs/figures.md).
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "cli_grammar.hpp"
 #include "command.hpp"
 #include "figures_cli.hpp"
-#include "lode/calibration/figures/report_markdown.hpp"
-#include "lode/constitutive/file_io.hpp"
+#include "lode/calibration/figures/report_folder.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
 using lode::tools::FigureJobOptions;
 
 void setup(CLI::App& parent) {
@@ -34,25 +31,11 @@ void setup(CLI::App& parent) {
   cmd->callback([opts, out_dir, protocol, model_mu_s, no_figures]() {
     lode::tools::FinishFigureCliOptions(*opts, *protocol, *model_mu_s);
     const auto job = lode::tools::PrepareFigures(*opts);
-    lode::io::OutputFolder folder(*out_dir);
-    lode::calibration::figures::ReportInputs in;
-    in.dataset = &job.dataset;
-    in.groups = &job.groups;
-    in.overlay = job.overlay.get();
-    in.data_path = opts->data_path;
-    in.model_path = opts->model_path;
-    in.command = lode::tools::invocation();
-    if (*no_figures) {
-      in.figures_missing_reason = "the report was written with --no-figures.";
-    } else {
-      const auto files =
-          lode::tools::DrawFigures(job, *opts, (fs::path(*out_dir) / "figures").string());
-      for (const auto& f : files) in.figure_files.push_back(fs::relative(f, *out_dir).string());
-    }
-    const auto path = fs::path(*out_dir) / "README.md";
-    lode::io::WriteFileAtomic(path.string(), lode::calibration::figures::ReportMarkdown(in));
-    folder.Keep();
-    std::printf("%s\n", path.string().c_str());
+    lode::calibration::figures::ReportFolderOptions report;
+    report.command = lode::tools::invocation();
+    report.draw_figures = !*no_figures;
+    const auto path = lode::calibration::figures::WriteReportFolder(job, *opts, *out_dir, report);
+    std::printf("%s\n", path.c_str());
   });
 }
 
