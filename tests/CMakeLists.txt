@@ -21,7 +21,10 @@ function(lode_add_gtest_dir folder label)
       LODE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       LODE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
       LODE_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
-      $<$<TARGET_EXISTS:lode>:LODE_EXECUTABLE="$<TARGET_FILE:lode>">)
+      $<$<TARGET_EXISTS:lode>:LODE_EXECUTABLE="$<TARGET_FILE:lode>">
+      # which `lode` subcommands this build has (tools/CMakeLists.txt)
+      $<$<TARGET_EXISTS:lode_dem>:LODE_TEST_HAVE_DEM=1>
+      $<$<TARGET_EXISTS:lode_sweep>:LODE_TEST_HAVE_SWEEP=1>)
     lode_set_warnings(${_exe})
     if(TARGET lode)
       add_dependencies(${_exe} lode)

@@ -26,16 +26,32 @@ set(_env
 if(TARGET lode)
   list(APPEND _env "LODE_EXECUTABLE=$<TARGET_FILE:lode>")
 endif()
+# Suites that need the DEM engine (lode.dem, `lode dem run`): in a build without it
+# (-DLODE_BUILD_DEM=OFF) each is one test that says so and counts as skipped.
+set(_needs_dem dem dumps tour)
+set(_no_dem_why "the DEM engine is not built (-DLODE_BUILD_DEM=OFF), so lode.dem and `lode dem` are missing")
+function(_lode_python_skip name why)
+  add_test(NAME python.${name} COMMAND "${CMAKE_COMMAND}" -E echo "skipped: ${why}")
+  set_tests_properties(python.${name} PROPERTIES LABELS python SKIP_REGULAR_EXPRESSION "skipped:")
+endfunction()
 file(GLOB _suites CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.py")
 foreach(_suite IN LISTS _suites)
   get_filename_component(_stem "${_suite}" NAME_WE)
   string(REPLACE "test_" "" _name "${_stem}")
+  if(_name IN_LIST _needs_dem AND NOT TARGET lode_dem)
+    _lode_python_skip(${_name} "${_no_dem_why}")
+    continue()
+  endif()
   add_test(NAME python.${_name}
            COMMAND "${LODE_PYTHON_EXECUTABLE}" -m pytest -q -p no:cacheprovider
                    --rootdir "${CMAKE_CURRENT_SOURCE_DIR}" "${_suite}"
            WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
   set_tests_properties(python.${_name} PROPERTIES LABELS python ENVIRONMENT "${_env}")
 endforeach()
+if(NOT TARGET lode_dem)
+  _lode_python_skip(tour "${_no_dem_why}")
+  return()
+endif()
 add_test(NAME python.tour
          COMMAND "${LODE_PYTHON_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/docs/examples/python_tour.py"
                  --out-dir "${CMAKE_CURRENT_BINARY_DIR}/tour"

@@ -28,6 +28,24 @@ using lode::testing::run_command;
 const std::string kModelWW = std::string(LODE_SOURCE_DIR) + "/tests/capi/model_ww.json";
 const std::string kDataset = std::string(LODE_SOURCE_DIR) + "/data/envelopes_smoke.csv";
 
+// Commands a build may leave out (tools/CMakeLists.txt): `lode dem` needs the DEM engine,
+// `lode sweep` and `lode lammps` also the calibration library. Their tests skip, saying why.
+#ifdef LODE_TEST_HAVE_DEM
+constexpr bool kHaveDem = true;
+#else
+constexpr bool kHaveDem = false;
+#endif
+#ifdef LODE_TEST_HAVE_SWEEP
+constexpr bool kHaveSweep = true;
+#else
+constexpr bool kHaveSweep = false;
+#endif
+constexpr const char* kNoDem =
+    "this build has no `lode dem` (configured with -DLODE_BUILD_DEM=OFF)";
+constexpr const char* kNoSweep =
+    "this build has no `lode sweep` and `lode lammps` (they need -DLODE_BUILD_DEM=ON and "
+    "-DLODE_BUILD_CALIBRATION=ON)";
+
 class BadInputs : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -94,6 +112,7 @@ std::string ExportArgs(const fs::path& out) {
 
 // Case 1: `lode lammps export` on a full disk exited 0 and left a 0-byte deck.
 TEST_F(BadInputs, LammpsExportOnAFullDiskFailsAndLeavesNothing) {
+  if (!kHaveSweep) GTEST_SKIP() << kNoSweep;
   const fs::path deck = dir_ / "in.lode";
   const auto ok = run_command(lode_command() + " " + ExportArgs(deck));
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
@@ -108,6 +127,7 @@ TEST_F(BadInputs, LammpsExportOnAFullDiskFailsAndLeavesNothing) {
 
 // Case 2: `lode dem bench --out/--series` on a full disk exited 0 with 0-byte files.
 TEST_F(BadInputs, DemBenchOnAFullDiskFailsAndLeavesNothing) {
+  if (!kHaveDem) GTEST_SKIP() << kNoDem;
   const fs::path data = Write("lattice.data", LatticeData(4));
   const std::string args = "dem bench --lammps-data '" + data.string() +
                            "' --steps 20 --warmup 0 --sample-every 2 --blocks 2 --out '" +
@@ -131,6 +151,7 @@ TEST_F(BadInputs, DemBenchOnAFullDiskFailsAndLeavesNothing) {
 
 // Case 4: `lode dem run` computed the whole run, then said it could not write --out.
 TEST_F(BadInputs, DemRunRefusesAnUnwritableOutBeforeComputing) {
+  if (!kHaveDem) GTEST_SKIP() << kNoDem;
   fs::create_directories(dir_ / "a_folder");
   Write("a_file", "x");
   for (const fs::path& out : {dir_ / "a_folder", dir_ / "a_file" / "r.json"}) {
@@ -169,6 +190,7 @@ TEST_F(BadInputs, DriveOnAFullDiskLeavesNoTruncatedOutput) {
 // Cases 6 and 9: a LAMMPS data header claiming 5e6 atoms took 772 MB before the error; 4e9 gave
 // std::bad_alloc.
 TEST_F(BadInputs, LammpsDataClaimingMoreAtomsThanItHoldsIsRefusedBeforeAllocating) {
+  if (!kHaveDem) GTEST_SKIP() << kNoDem;
   for (const char* claim : {"5000000", "4000000000"}) {
     std::string text = LatticeData(2);
     text.replace(text.find("8 atoms"), 1, claim);
@@ -200,6 +222,7 @@ TEST_F(BadInputs, DeviceFilesAreRefusedAsInputs) {
 
 // Case 8: a raw "stod" for a knob value that is not a number.
 TEST_F(BadInputs, KnobThatIsNotANumberIsAUsageErrorNamingTheOption) {
+  if (!kHaveSweep) GTEST_SKIP() << kNoSweep;
   const auto r = run_command(lode_command() + " " + ExportArgs(dir_ / "in.lode") + " --dt abc");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--dt: 'abc' is not a number"), std::string::npos) << r.err;
@@ -223,6 +246,7 @@ TEST_F(BadInputs, JsonNumberOutOfRangeNamesTheFile) {
 
 // Case 11: basic_filebuf::underflow for a directory given as a sweep config.
 TEST_F(BadInputs, DirectoryAsSweepConfigIsNamedAsSuch) {
+  if (!kHaveSweep) GTEST_SKIP() << kNoSweep;
   const auto r = run_command(lode_command() + " sweep --config '" + dir_.string() + "' --out '" +
                              (dir_ / "d.csv").string() + "' --dry-run");
   EXPECT_EQ(r.exit_code, 2) << r.err;  // a usage error, as a missing file (docs/cli.md)
@@ -249,6 +273,7 @@ TEST_F(BadInputs, HugeFieldsAreCutInMessages) {
                   "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
   EXPECT_EQ(r.exit_code, 1);
   ExpectCleanMessage(r);
+  if (!kHaveSweep) return;  // the sweep and LAMMPS parts need `lode sweep` / `lode lammps`
   // A sweep config with a huge flow name.
   const fs::path c = Write("c.json", "{\"mu_s\": 0.1, \"inertial_number\": 0.1, \"flows\": [\"" +
                                          huge + "\"], \"fidelity\": \"smoke\"}");
@@ -309,6 +334,7 @@ TEST_F(BadInputs, WillamWarnkePsiOutsideItsRangeIsRefused) {
 
 // Case 18: a box with xlo > xhi and atoms outside the box were accepted.
 TEST_F(BadInputs, LammpsBoxesAndAtomsOutsideThemAreRefused) {
+  if (!kHaveDem) GTEST_SKIP() << kNoDem;
   const fs::path inverted = Write("inverted.data", LatticeData(2, "2.4 0"));
   auto r = run_command(lode_command() + " dem bench --lammps-data '" + inverted.string() +
                        "' --steps 1");
@@ -347,6 +373,7 @@ TEST_F(BadInputs, DatasetWithNulInHeaderOrUnknownFlowIsRefused) {
 
 // Case 21: with two LODE_INPUT lines in a LAMMPS log the last silently won.
 TEST_F(BadInputs, LammpsLogWithTwoInputLinesIsRefused) {
+  if (!kHaveSweep) GTEST_SKIP() << kNoSweep;
   const std::string input =
       "LODE_INPUT flow=txc theta_deg=-30 mu_s=0.1 inertial_number_target=0.1 strain_rate=0.001"
       " target_pressure=0.0001 seed=3 fidelity=quick point_id=p\n";
@@ -384,6 +411,7 @@ namespace {
 
 // Case 16 (part): I = 1e300 passed the config check, then every point failed.
 TEST_F(BadInputs, SweepConfigWithAnInertialNumberOutOfRangeIsRefusedAtLoad) {
+  if (!kHaveSweep) GTEST_SKIP() << kNoSweep;
   const fs::path c = Write("c.json",
                            "{\"mu_s\": 0.1, \"inertial_number\": [0.01, 1e300], \"flows\": "
                            "[\"txc\"], \"fidelity\": \"smoke\"}");
@@ -404,6 +432,7 @@ namespace {
 // Case 16 (part): sweep overrides with unknown keys passed the config check, then every point
 // failed.
 TEST_F(BadInputs, SweepOverrideThatIsNoDemRunOptionIsRefusedAtLoad) {
+  if (!kHaveSweep) GTEST_SKIP() << kNoSweep;
   const fs::path c = Write("c.json",
                            "{\"mu_s\": 0.1, \"inertial_number\": 0.1, \"flows\": [\"txc\"], "
                            "\"fidelity\": \"smoke\", \"overrides\": {\"partcles\": 100}}");
@@ -424,6 +453,7 @@ TEST_F(BadInputs, SweepOverrideThatIsNoDemRunOptionIsRefusedAtLoad) {
 
 // Case 20: I = 1e-9 started a run with an ETA of 270 days, without a warning.
 TEST_F(BadInputs, SweepWarnsAboutPointsAboveTheCostLimit) {
+  if (!kHaveSweep) GTEST_SKIP() << kNoSweep;
   const fs::path c = Write("c.json",
                            "{\"mu_s\": 0.1, \"inertial_number\": [1e-9, 0.1], \"flows\": "
                            "[\"txc\"], \"fidelity\": \"smoke\"}");
