@@ -41,7 +41,8 @@ for name, env in envelopes.items():
 # ## 2. The tensorial law on many points at once
 # `TensorialLaw.evaluate` runs the library's batched kernels over (n, 3, 3) rate and (n,)
 # pressure arrays. It reads them in place (C-contiguous float64) and returns the stress and,
-# on request, the consistent tangent dT/dD (9x9, or 6x6 Mandel) as arrays.
+# on request, the consistent tangent dT/dD (9x9, or 6x6 Mandel) as arrays, with I, mu, the
+# Lode angles and the strain-rate magnitude eps_S = sqrt(J2(dev D)) (`strain_rate_magnitude`).
 
 # %%
 model = lode.load_model(os.path.join(args.root, "docs", "examples", "model_ww.json"))
@@ -54,8 +55,10 @@ pressure = np.full(n, 1e-3)
 start = time.perf_counter()
 out = law.evaluate(rate, pressure, mandel=True)
 elapsed = time.perf_counter() - start
-print("%d points in %.3f s; I from %.2e to %.2e; mu from %.3f to %.3f; %d errors"
-      % (n, elapsed, out["inertial_number"].min(), out["inertial_number"].max(),
+print("%d points in %.3f s; eps_S from %.2e to %.2e; I from %.2e to %.2e; mu from %.3f to %.3f;"
+      " %d errors"
+      % (n, elapsed, out["strain_rate_magnitude"].min(), out["strain_rate_magnitude"].max(),
+         out["inertial_number"].min(), out["inertial_number"].max(),
          out["mu"].min(), out["mu"].max(), out["errors"]))
 
 # %% [markdown]

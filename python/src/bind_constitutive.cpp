@@ -75,6 +75,20 @@ py::array Output(const py::dict& out, const char* key, const std::vector<py::ssi
   return py::array_t<double>(shape);
 }
 
+// The out key of ε̇_S = √J2(dev D): "strain_rate_magnitude", as in `lode eval` JSON. The
+// name before it, "shear_rate" (which in a run record or dataset means γ̇ of simple shear), is
+// still read for one release with a DeprecationWarning.
+const char* StrainRateMagnitudeKey(const py::dict& out) {
+  if (out.contains("strain_rate_magnitude") || !out.contains("shear_rate"))
+    return "strain_rate_magnitude";
+  if (PyErr_WarnEx(PyExc_DeprecationWarning,
+                   "out['shear_rate'] is deprecated: pass out['strain_rate_magnitude'] (the "
+                   "strain-rate magnitude eps_S; 'shear_rate' means gamma-dot in run records)",
+                   1) != 0)
+    throw py::error_already_set();
+  return "shear_rate";
+}
+
 double* Data(py::array& a) {
   return static_cast<double*>(a.mutable_data());
 }
@@ -114,7 +128,7 @@ py::dict EvaluateBatch(const TensorialLaw& law, const py::handle& rate_obj,
   py::array mu = Output(out, "mu", {ns}, false);
   py::array theta_d = Output(out, "lode_angle_rate", {ns}, false);
   py::array theta_s = Output(out, "lode_angle_stress", {ns}, false);
-  py::array eps_s = Output(out, "shear_rate", {ns}, false);
+  py::array eps_s = Output(out, StrainRateMagnitudeKey(out), {ns}, false);
   py::array status = Output(out, "status", {ns}, true);
   o.inertial_number = Data(inertial);
   o.mu = Data(mu);
@@ -127,7 +141,8 @@ py::dict EvaluateBatch(const TensorialLaw& law, const py::handle& rate_obj,
   result["mu"] = mu;
   result["lode_angle_rate"] = theta_d;
   result["lode_angle_stress"] = theta_s;
-  result["shear_rate"] = eps_s;
+  result["strain_rate_magnitude"] = eps_s;
+  result["shear_rate"] = eps_s;  // deprecated alias, the same array (docs/python.md)
   result["status"] = status;
   std::size_t errors = 0;
   {
@@ -150,7 +165,8 @@ py::dict EvaluatePoint(const TensorialLaw& law, const Mat3& rate, double pressur
   d["mu"] = r.mu;
   d["lode_angle_rate"] = r.lode_angle_rate;
   d["lode_angle_stress"] = r.lode_angle_stress;
-  d["shear_rate"] = r.shear_rate;
+  d["strain_rate_magnitude"] = r.shear_rate;
+  d["shear_rate"] = r.shear_rate;  // deprecated alias (docs/python.md)
   d["status"] = std::string(to_string(r.status));
   return d;
 }
@@ -323,12 +339,14 @@ void BindConstitutive(py::module_& m) {
            "sym(rate) is used, so a velocity gradient may be passed); pressure: float64 (n,). "
            "Read in place, never copied. Returns a dict of arrays: stress (n, 3, 3), tangent "
            "(n, 9, 9) if tangent, tangent_mandel (n, 6, 6) if mandel, dstress_dpressure "
-           "(n, 3, 3), inertial_number, mu, lode_angle_rate, lode_angle_stress, shear_rate (n,), "
-           "status (int32, < 0 = error) and errors (count). out: optional dict of preallocated "
-           "arrays under the same keys, written in place and returned.")
+           "(n, 3, 3), inertial_number, mu, lode_angle_rate, lode_angle_stress, "
+           "strain_rate_magnitude (n,; eps_S = sqrt(J2(dev D))), status (int32, < 0 = error) "
+           "and errors (count); shear_rate is a deprecated alias of strain_rate_magnitude. out: "
+           "optional dict of preallocated arrays under the same keys, written in place and "
+           "returned.")
       .def("evaluate_point", &EvaluatePoint, py::arg("rate"), py::arg("pressure"),
            "One point (3x3 rate, P): stress, 9x9 tangent, dstress_dpressure, I, mu, angles, "
-           "status name");
+           "strain_rate_magnitude (shear_rate: deprecated alias), status name");
 
   py::class_<MaterialModel>(m, "MaterialModel", "a model file (schema lode.model)")
       .def_readonly("name", &MaterialModel::name)

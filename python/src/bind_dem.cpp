@@ -82,8 +82,11 @@ void BindDem(py::module_& parent) {
       .def("strain_rate", &RunOptions::StrainRate);
 
   py::class_<RunSummary>(m, "RunSummary", "a steady-state point (angles in radians)")
-      .def_readonly("strain_rate", &RunSummary::strain_rate)
-      .def_readonly("shear_rate", &RunSummary::shear_rate)
+      .def_readonly("strain_rate", &RunSummary::strain_rate,
+                    "eps_S = sqrt(J2(dev D)), the record's strain_rate")
+      .def_readonly("shear_rate", &RunSummary::shear_rate,
+                    "gamma-dot of simple shear (= 2 eps_S), 0 for other flows; the record's "
+                    "shear_rate")
       .def_readonly("target_pressure", &RunSummary::target_pressure)
       .def_readonly("particles", &RunSummary::particles)
       .def_readonly("stress", &RunSummary::stress)

@@ -3,6 +3,7 @@ files, checked against the single-point law, finite differences and closed forms
 import json
 import math
 import os
+import warnings
 
 import numpy as np
 import pytest
@@ -134,6 +135,34 @@ def test_inputs_are_read_in_place_and_outputs_written_in_place():
         law.evaluate(rate, pressure[:-1])
     with pytest.raises(ValueError):
         law.evaluate(rate, pressure, out={"stress": np.zeros((39, 3, 3))})
+
+
+def test_strain_rate_magnitude_and_its_deprecated_alias():
+    # eps_S = sqrt(J2(dev sym D)) under the name of `lode eval` JSON (docs/cli.md); shear_rate,
+    # which in run records means gamma-dot of simple shear, stays one release as an alias.
+    law = _law()
+    rate, pressure = _random_states(12, seed=5)
+    out = law.evaluate(rate, pressure)
+    d = 0.5 * (rate + np.transpose(rate, (0, 2, 1)))
+    dev = d - np.trace(d, axis1=1, axis2=2)[:, None, None] * np.eye(3) / 3
+    eps_s = np.sqrt(0.5 * np.sum(dev * dev, axis=(1, 2)))
+    np.testing.assert_allclose(out["strain_rate_magnitude"], eps_s, rtol=1e-12)
+    assert out["shear_rate"] is out["strain_rate_magnitude"]
+    one = law.evaluate_point(rate[3], pressure[3])
+    assert one["strain_rate_magnitude"] == out["strain_rate_magnitude"][3]
+    assert one["shear_rate"] == one["strain_rate_magnitude"]
+    # out= under the new key is silent; under the old key it still works, with a warning.
+    buf = np.zeros(12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = law.evaluate(rate, pressure, out={"strain_rate_magnitude": buf})
+    assert np.shares_memory(res["strain_rate_magnitude"], buf)
+    assert np.array_equal(buf, out["strain_rate_magnitude"])
+    old = np.zeros(12)
+    with pytest.warns(DeprecationWarning, match="strain_rate_magnitude"):
+        res = law.evaluate(rate, pressure, out={"shear_rate": old})
+    assert np.shares_memory(res["strain_rate_magnitude"], old)
+    assert np.array_equal(old, out["strain_rate_magnitude"])
 
 
 def test_error_points_are_flagged():
