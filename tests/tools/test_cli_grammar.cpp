@@ -43,9 +43,12 @@ fs::path FreshDir(const std::string& name) {
   return dir;
 }
 
-// Whether this build has the subcommand (tools/CMakeLists.txt leaves some out).
+// Whether this build has the subcommand (tools/CMakeLists.txt leaves some out). The exit code
+// cannot tell: for a subcommand that is not built, `--help` prints the top-level help and exits
+// with 0; only the subcommand's own help has its usage line.
 bool Built(const std::string& subcommand) {
-  return run_command(lode_command() + " " + subcommand + " --help >/dev/null").exit_code == 0;
+  const auto r = run_command(lode_command() + " " + subcommand + " --help");
+  return r.exit_code == 0 && r.out.find("Usage: lode " + subcommand + " ") != std::string::npos;
 }
 
 std::string Hint(const std::string& subcommand) {
