@@ -55,7 +55,7 @@ void BM_FitSurface(benchmark::State& state) {
     auto s = lc::FitSurface(kind, d.rows, o);
     benchmark::DoNotOptimize(s.misfit);
   }
-  state.SetLabel(std::string(lode::constitutive::to_string(kind)));
+  state.SetLabel(std::string(lode::constitutive::ToString(kind)));
 }
 BENCHMARK(BM_FitSurface)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 

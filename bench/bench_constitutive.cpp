@@ -27,15 +27,15 @@ const char* const kNames[kModels] = {"dp", "mc", "ww", "mn", "ld"};
 lc::Envelope envelope(int m) {
   switch (m) {
     case 0:
-      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::dp, 0.5);
+      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::kDp, 0.5);
     case 1:
-      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::mc, 0.5);
+      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::kMc, 0.5);
     case 2:
-      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::ww, 0.5, 0.8);
+      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::kWw, 0.5, 0.8);
     case 3:
-      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::mn, 0.5);
+      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::kMn, 0.5);
     default:
-      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::ld, 0.5);
+      return lc::Envelope::FromMuTxc(lc::EnvelopeKind::kLd, 0.5);
   }
 }
 
@@ -44,15 +44,15 @@ lc::TensorialLaw law(int m) {
   const lc::PowerLaw c{0.3, 0.6, 0.5};
   switch (m) {
     case 0:
-      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::dp, c));
+      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::kDp, c));
     case 1:
-      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::mc, c));
+      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::kMc, c));
     case 2:
       return lc::TensorialLaw(lc::RheologyModel::SeparableWillamWarnke(c, {0.25, 0.4, 0.55}));
     case 3:
-      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::mn, c));
+      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::kMn, c));
     default:
-      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::ld, c));
+      return lc::TensorialLaw(lc::RheologyModel::Separable(lc::EnvelopeKind::kLd, c));
   }
 }
 
@@ -60,15 +60,15 @@ lc::TensorialLaw law(int m) {
 // docs/calibration.md, rounded): the scalar per-point path with the analytic tangent.
 lc::TensorialLaw mapped_law(int m) {
   const lc::TensorialLaw base = law(m);
-  lc::TensorialOptions o = base.options();
-  o.lode_map = lc::LodeMap::polynomial;
+  lc::TensorialOptions o = base.Options();
+  o.lode_map = lc::LodeMap::kPolynomial;
   o.lode_map_polynomial.terms = 2;
   o.lode_map_polynomial.c = {-0.55, -0.28, 0.0};
   o.lode_map_polynomial.c_log_i = {-0.034, 0.0, 0.0};
   o.lode_map_polynomial.reference_inertial_number = 0.0173;
   o.lode_map_polynomial.inertial_number_min = 0.003;
   o.lode_map_polynomial.inertial_number_max = 0.1;
-  return lc::TensorialLaw(base.rheology(), o);
+  return lc::TensorialLaw(base.Rheology(), o);
 }
 
 // Vec: std::vector (the caller's ordinary 4 KiB pages) or lc::BatchVector (huge pages where
@@ -99,7 +99,7 @@ const Inputs<Vec>& inputs(std::size_t n) {
     Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
     q.normalize();
     const lc::Mat3 R = q.toRotationMatrix();
-    const lc::Mat3 D = R * lc::deviator_from_lode(e, th) * R.transpose() +
+    const lc::Mat3 D = R * lc::DeviatorFromLode(e, th) * R.transpose() +
                        (0.1 * e * (u(rng) - 0.5)) * lc::Mat3::Identity();
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) in.rate[9 * p + 3 * i + j] = D(i, j);
@@ -124,7 +124,7 @@ void BM_MuTheta(benchmark::State& state) {
   const Inputs<std::vector<double>>& in = inputs(kSmall);
   for (auto _ : state) {
     double acc = 0.0;
-    for (std::size_t p = 0; p < kSmall; ++p) acc += e.mu(in.theta[p]);
+    for (std::size_t p = 0; p < kSmall; ++p) acc += e.Mu(in.theta[p]);
     benchmark::DoNotOptimize(acc);
   }
   LabelAndTimePerPoint(state, kSmall);
@@ -141,7 +141,7 @@ void BM_SinglePoint(benchmark::State& state) {
     for (std::size_t p = 0; p < kSmall; ++p) {
       const lc::Mat3 D =
           Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&in.rate[9 * p]);
-      const lc::PointResult r = l.evaluate(D, in.pressure[p], kTangent ? &C : nullptr);
+      const lc::PointResult r = l.Evaluate(D, in.pressure[p], kTangent ? &C : nullptr);
       acc += r.stress(0, 0) + (kTangent ? C(0, 0) : 0.0);
     }
     benchmark::DoNotOptimize(acc);
@@ -171,8 +171,8 @@ void BM_Batch(benchmark::State& state) {
       out.stress = stress.data() + 9 * start;
       out.tangent = kTangent == 9 ? tangent.data() : nullptr;
       out.tangent_mandel = kTangent == 6 ? tangent.data() : nullptr;
-      out.stores = lc::OutputStores::cached;
-      l.evaluate_batch(m, in.rate.data() + 9 * start, in.pressure.data() + start, out);
+      out.stores = lc::OutputStores::kCached;
+      l.EvaluateBatch(m, in.rate.data() + 9 * start, in.pressure.data() + start, out);
     }
     benchmark::DoNotOptimize(stress.data());
     benchmark::DoNotOptimize(tangent.data());
@@ -196,7 +196,7 @@ void BM_BatchFull(benchmark::State& state) {
     out.tangent = kTangent == 9 ? tangent.data() : nullptr;
     out.tangent_mandel = kTangent == 6 ? tangent.data() : nullptr;
     out.stores = kStores;
-    l.evaluate_batch(n, in.rate.data(), in.pressure.data(), out);
+    l.EvaluateBatch(n, in.rate.data(), in.pressure.data(), out);
     benchmark::DoNotOptimize(stress.data());
     benchmark::DoNotOptimize(tangent.data());
     benchmark::ClobberMemory();
@@ -270,19 +270,19 @@ BENCHMARK_TEMPLATE(BM_Batch, 6, std::vector<double>, true)
     ->Name("BM_BatchStressTangentMandel_lodemap")
     ->Apply(ModelsMapped)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_BatchFull, 9, lc::OutputStores::cached)
+BENCHMARK_TEMPLATE(BM_BatchFull, 9, lc::OutputStores::kCached)
     ->Name("BM_BatchFullTangent_cached")
     ->Apply(ModelsFull)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_BatchFull, 9, lc::OutputStores::streaming)
+BENCHMARK_TEMPLATE(BM_BatchFull, 9, lc::OutputStores::kStreaming)
     ->Name("BM_BatchFullTangent_streaming")
     ->Apply(ModelsFull)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_BatchFull, 6, lc::OutputStores::cached)
+BENCHMARK_TEMPLATE(BM_BatchFull, 6, lc::OutputStores::kCached)
     ->Name("BM_BatchFullMandel_cached")
     ->Apply(ModelsFull)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_BatchFull, 6, lc::OutputStores::streaming)
+BENCHMARK_TEMPLATE(BM_BatchFull, 6, lc::OutputStores::kStreaming)
     ->Name("BM_BatchFullMandel_streaming")
     ->Apply(ModelsFull)
     ->Unit(benchmark::kMillisecond);
@@ -290,7 +290,7 @@ BENCHMARK_TEMPLATE(BM_BatchFull, 6, lc::OutputStores::streaming)
 // The kernels' instruction set (kernel_isa.hpp; LODE_KERNEL_ISA chooses) goes into the
 // report's context.
 int main(int argc, char** argv) {
-  benchmark::AddCustomContext("lode_kernel_isa", std::string(lc::to_string(lc::kernel_isa())));
+  benchmark::AddCustomContext("lode_kernel_isa", std::string(lc::ToString(lc::GetKernelIsa())));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -38,7 +38,7 @@ constexpr std::size_t kPoints = 4096, kBlocks = kPoints / ld::kBlock, kTangentPo
 struct Fixture {
   std::vector<double> D, P, T, C;
   std::vector<ld::BlockState> st;
-  lc::RheologyModel mn = lc::RheologyModel::Separable(lc::EnvelopeKind::mn, {0.3, 0.6, 0.5});
+  lc::RheologyModel mn = lc::RheologyModel::Separable(lc::EnvelopeKind::kMn, {0.3, 0.6, 0.5});
   lc::RheologyModel ww =
       lc::RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.5}, {0.25, 0.4, 0.55});
   lc::TensorialOptions options;
@@ -52,18 +52,18 @@ struct Fixture {
       const lc::Mat3 R = q.toRotationMatrix();
       const double e = std::pow(10.0, -4.0 + 3.0 * u(rng));
       const lc::Mat3 d =
-          R * lc::deviator_from_lode(e, (2.0 * u(rng) - 1.0) * lc::kPiOver6) * R.transpose();
+          R * lc::DeviatorFromLode(e, (2.0 * u(rng) - 1.0) * lc::kPiOver6) * R.transpose();
       for (int i = 0; i < 9; ++i) D[9 * p + i] = d.data()[i];
       P[p] = 0.5 + 1.5 * u(rng);
     }
     for (std::size_t b = 0; b < kBlocks; ++b) prepare(b, mn);
   }
   void prepare(std::size_t b, const lc::RheologyModel& rh) {
-    const lc::KernelIsa isa = lc::kernel_isa();
-    ld::block_invariants(isa, options, ld::kBlock, &D[9 * ld::kBlock * b], &P[ld::kBlock * b],
-                         &st[b]);
-    ld::separable_envelope(isa, rh, ld::kBlock, st[b].env_I, st[b].env_x, st[b].mu, st[b].i_dmu_di,
-                           st[b].dmu_dx, nullptr);
+    const lc::KernelIsa isa = lc::GetKernelIsa();
+    ld::BlockInvariants(isa, options, ld::kBlock, &D[9 * ld::kBlock * b], &P[ld::kBlock * b],
+                        &st[b]);
+    ld::SeparableEnvelope(isa, rh, ld::kBlock, st[b].env_i, st[b].env_x, st[b].mu, st[b].i_dmu_di,
+                          st[b].dmu_dx, nullptr);
   }
 };
 
@@ -73,7 +73,7 @@ Fixture& fixture() {
 }
 
 void PerPoint(benchmark::State& state) {
-  state.SetLabel(std::string(lc::to_string(lc::kernel_isa())));
+  state.SetLabel(std::string(lc::ToString(lc::GetKernelIsa())));
   state.counters["ns_per_point"] = benchmark::Counter(
       static_cast<double>(kPoints),
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
@@ -83,8 +83,8 @@ void BM_Invariants(benchmark::State& state) {
   Fixture& f = fixture();
   for (auto _ : state) {
     for (std::size_t b = 0; b < kBlocks; ++b) {
-      ld::block_invariants(lc::kernel_isa(), f.options, ld::kBlock, &f.D[9 * ld::kBlock * b],
-                           &f.P[ld::kBlock * b], &f.st[b]);
+      ld::BlockInvariants(lc::GetKernelIsa(), f.options, ld::kBlock, &f.D[9 * ld::kBlock * b],
+                          &f.P[ld::kBlock * b], &f.st[b]);
     }
     benchmark::ClobberMemory();
   }
@@ -97,14 +97,14 @@ void BM_RateLaw(benchmark::State& state) {
   for (auto _ : state) {
     for (std::size_t b = 0; b < kBlocks; ++b) {
       ld::BlockState& s = f.st[b];
-      ld::separable_envelope(lc::kernel_isa(), rh, ld::kBlock, s.env_I, s.env_x, s.mu, s.i_dmu_di,
-                             s.dmu_dx, nullptr);
+      ld::SeparableEnvelope(lc::GetKernelIsa(), rh, ld::kBlock, s.env_i, s.env_x, s.mu, s.i_dmu_di,
+                            s.dmu_dx, nullptr);
     }
     benchmark::ClobberMemory();
   }
   PerPoint(state);
   state.SetLabel(std::string(state.range(0) == 0 ? "mn " : "ww ") +
-                 std::string(lc::to_string(lc::kernel_isa())));
+                 std::string(lc::ToString(lc::GetKernelIsa())));
 }
 
 // Tangent: 0 none, 1 the 9x9 (81 per point), 2 the Mandel 6x6 (36 per point).
@@ -116,8 +116,8 @@ void BM_Finish(benchmark::State& state) {
       const std::size_t slot = b % (kTangentPoints / ld::kBlock);
       double* C = kTangent == 1 ? &f.C[81 * ld::kBlock * slot] : nullptr;
       double* CM = kTangent == 2 ? &f.C[36 * ld::kBlock * slot] : nullptr;
-      ld::block_finish(lc::kernel_isa(), f.options, ld::kBlock, &f.st[b], &f.T[9 * ld::kBlock * b],
-                       C, CM, nullptr);
+      ld::BlockFinish(lc::GetKernelIsa(), f.options, ld::kBlock, &f.st[b], &f.T[9 * ld::kBlock * b],
+                      C, CM, nullptr);
     }
     benchmark::ClobberMemory();
   }
@@ -154,15 +154,15 @@ void BM_TangentWriteFloor(benchmark::State& state) {
       const std::size_t m = std::min(ld::kBlock, kN - b);
       block[0] = static_cast<double>(b);
       if (kStreaming) {
-        ld::stream_copy(lc::kernel_isa(), &big[81 * b], block.data(), 81 * m);
+        ld::StreamCopy(lc::GetKernelIsa(), &big[81 * b], block.data(), 81 * m);
       } else {
         std::memcpy(&big[81 * b], block.data(), 81 * m * sizeof(double));
       }
     }
-    if (kStreaming) ld::stream_fence();
+    if (kStreaming) ld::StreamFence();
     benchmark::ClobberMemory();
   }
-  state.SetLabel(std::string(lc::to_string(lc::kernel_isa())));
+  state.SetLabel(std::string(lc::ToString(lc::GetKernelIsa())));
   state.counters["ns_per_point"] =
       benchmark::Counter(static_cast<double>(kN), benchmark::Counter::kIsIterationInvariantRate |
                                                       benchmark::Counter::kInvert);

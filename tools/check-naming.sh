@@ -13,7 +13,8 @@
 # count is a report, not a gate.
 # -m MODULE: only that module's translation units, and only its count (much faster).
 # --strict: a gate: exit status 1 when the count printed is not zero, 77 (ctest's skip) when
-# clang-tidy is not installed. tests/naming/CMakeLists.txt runs `-m dem --strict` (label naming).
+# clang-tidy is not installed. tests/naming/CMakeLists.txt runs `-m constitutive --strict` and
+# `-m dem --strict` (label naming).
 set -eu
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -28,7 +29,7 @@ while [ $# -gt 0 ]; do
     -v) VERBOSE=1 ;;
     -m) MODULE=${1:?-m needs a module}; shift ;;
     --strict) STRICT=1 ;;
-    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     *) BUILD=$a ;;
   esac
 done
@@ -79,15 +80,18 @@ ls "$OUT"/tu.* | xargs -P "$JOBS" -I{} sh -c \
      "$(cat "{}")" > "{}.log" 2>/dev/null || true' "$TIDY" "$BUILD" "$CONFIG"
 
 cat "$OUT"/tu.*.log | /usr/bin/python3 -c '
-import re, sys, collections
+import os, re, sys, collections
 root, verbose, only, strict = sys.argv[1], sys.argv[2] == "1", sys.argv[3], sys.argv[4] == "1"
 pat = re.compile(r"^(/[^:]+):(\d+):(\d+): warning: (.*) \[readability-identifier-naming\]$")
 seen = {}
 for line in sys.stdin:
     m = pat.match(line.rstrip("\n"))
-    if not m or not m.group(1).startswith(root + "/"):
+    if not m:
         continue
-    rel = m.group(1)[len(root) + 1:]
+    path = os.path.normpath(m.group(1))  # a header reached as a/../b is counted once
+    if not path.startswith(root + "/"):
+        continue
+    rel = path[len(root) + 1:]
     if rel.startswith("build/"):
         continue
     if only and rel.split("/")[0] != only:

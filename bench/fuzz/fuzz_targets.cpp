@@ -51,14 +51,14 @@ void Sidecar(std::string_view input) {
 void ModelFile(std::string_view input) {
   std::optional<constitutive::MaterialModel> model;
   try {
-    model.emplace(constitutive::parse_model_json(input));
+    model.emplace(constitutive::ParseModelJson(input));
   } catch (const constitutive::ModelFileError&) {
     return;  // refused: the field path is the message's first part
   }
   // Round trip: what was accepted is written and accepted again.
   try {
-    const std::string again = constitutive::to_json(*model);
-    (void)constitutive::parse_model_json(again);
+    const std::string again = constitutive::ToJson(*model);
+    (void)constitutive::ParseModelJson(again);
   } catch (const std::exception& e) {
     Finding("model_file", std::string("round trip failed: ") + e.what());
   }

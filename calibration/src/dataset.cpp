@@ -298,7 +298,7 @@ std::string ReadWholeFile(const std::string& path, bool* exists, std::string_vie
     const bool found = io::ReadFileIfExists(path, io::kMaxDatasetBytes, &text, what);
     if (exists) *exists = found;
   } catch (const io::FileError& e) {
-    throw DatasetError(path, 0, 0, "", e.message());
+    throw DatasetError(path, 0, 0, "", e.Message());
   }
   return text;
 }
@@ -308,7 +308,7 @@ void AtomicWrite(const std::string& path, const std::string& content) {
   try {
     io::WriteFileAtomic(path, content);
   } catch (const io::FileError& e) {
-    throw DatasetError(path, 0, 0, "", e.message());
+    throw DatasetError(path, 0, 0, "", e.Message());
   }
 }
 
@@ -811,10 +811,10 @@ void WriteDatasetSidecar(const std::string& path, const DatasetSidecar& s) {
   j["schema_version"] = s.schema_version;
   if (!s.dataset_file.empty()) j["dataset"] = s.dataset_file;
   j["command"] = s.command;
-  j["code_version"] = s.code_version.empty() ? std::string(lode::version()) : s.code_version;
+  j["code_version"] = s.code_version.empty() ? std::string(lode::Version()) : s.code_version;
   j["created_utc"] = s.created_utc;
   j["fidelity"] = s.fidelity;
-  j["conventions"] = s.conventions.empty() ? std::string(lode::conventions()) : s.conventions;
+  j["conventions"] = s.conventions.empty() ? std::string(lode::Conventions()) : s.conventions;
   j["angle_unit"] = s.angle_unit;
   j["machine"] = {{"hostname", s.machine_hostname},
                   {"cpu", s.machine_cpu},
@@ -849,8 +849,8 @@ void DatasetSidecar::FillMachineInfo() {
     }
   }
   machine_cores = static_cast<int>(std::thread::hardware_concurrency());
-  if (conventions.empty()) conventions = std::string(lode::conventions());
-  if (code_version.empty()) code_version = std::string(lode::version());
+  if (conventions.empty()) conventions = std::string(lode::Conventions());
+  if (code_version.empty()) code_version = std::string(lode::Version());
   if (created_utc.empty()) {
     std::time_t now = std::time(nullptr);
     std::tm tm{};

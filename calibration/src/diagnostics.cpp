@@ -118,8 +118,8 @@ void Diagnose(ParameterEstimate* e, const FitOptions& o) {
 std::vector<constitutive::InertialRange> WellPosedRangesOf(const constitutive::PowerLaw& law) {
   return constitutive::WellPosedRanges(
       [&](double I, double* mu, double* n) {
-        *mu = law.mu(I);
-        *n = law.I_dmu_dI(I);
+        *mu = law.Mu(I);
+        *n = law.IDmuDi(I);
       },
       kWellPosedScanMin, kWellPosedScanMax);
 }
@@ -127,8 +127,8 @@ std::vector<constitutive::InertialRange> WellPosedRangesOf(const constitutive::P
 std::vector<constitutive::InertialRange> WellPosedRangesOf(const constitutive::JopLaw& law) {
   return constitutive::WellPosedRanges(
       [&](double I, double* mu, double* n) {
-        *mu = law.mu(I);
-        *n = law.I_dmu_dI(I);
+        *mu = law.Mu(I);
+        *n = law.IDmuDi(I);
       },
       kWellPosedScanMin, kWellPosedScanMax);
 }

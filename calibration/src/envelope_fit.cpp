@@ -45,9 +45,9 @@ std::vector<double> Values(const ParameterEstimate& e) {
 
 std::vector<std::string> EnvelopeNames(EnvelopeKind kind) {
   switch (kind) {
-    case EnvelopeKind::dp:
+    case EnvelopeKind::kDp:
       return {"mu_txc"};
-    case EnvelopeKind::ww:
+    case EnvelopeKind::kWw:
       return {"mu_txc", "psi"};
     default:
       return {"sin_phi"};
@@ -100,15 +100,15 @@ constitutive::Envelope EnvelopeFitAtI::Envelope() const {
   if (!ok) throw std::logic_error("EnvelopeFitAtI::Envelope: fit failed: " + error);
   using E = constitutive::Envelope;
   switch (kind) {
-    case EnvelopeKind::dp:
+    case EnvelopeKind::kDp:
       return E::DruckerPrager(mu_txc);
-    case EnvelopeKind::mc:
+    case EnvelopeKind::kMc:
       return E::MohrCoulomb(sin_phi);
-    case EnvelopeKind::mn:
+    case EnvelopeKind::kMn:
       return E::MatsuokaNakai(sin_phi);
-    case EnvelopeKind::ld:
+    case EnvelopeKind::kLd:
       return E::LadeDuncan(sin_phi);
-    case EnvelopeKind::ww:
+    case EnvelopeKind::kWw:
       return E::WillamWarnke(mu_txc, psi);
   }
   throw std::logic_error("unknown envelope kind");
@@ -147,10 +147,10 @@ EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
     }
     std::vector<double> p;
     std::vector<double> se;
-    if (kind == EnvelopeKind::dp) {
+    if (kind == EnvelopeKind::kDp) {
       p = {mu_txc};
       se = {mu_txc_se};
-    } else if (kind == EnvelopeKind::ww) {
+    } else if (kind == EnvelopeKind::kWw) {
       if (!has_txe) {
         f.error = "no TXE run (theta_D = +30 deg)" + at + ": the WW paper protocol needs Psi";
         return f;
@@ -168,7 +168,7 @@ EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
             "mu_TXC = " + Fmt(mu_txc) + at + " >= sqrt(3): no friction angle (envelopes.md §2.2)";
         return f;
       }
-      const double s = k::sin_phi_from_mu_txc(mu_txc);
+      const double s = k::SinPhiFromMuTxc(mu_txc);
       const double ds = 6.0 * k::kSqrt3 / std::pow(2.0 * k::kSqrt3 + mu_txc, 2);
       p = {s};
       se = {ds * mu_txc_se};
@@ -188,11 +188,11 @@ EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
     }
     const WeightedMean all = MeanOf(pts);
     std::vector<double> init, lo, hi;
-    if (kind == EnvelopeKind::dp) {
+    if (kind == EnvelopeKind::kDp) {
       init = {all.value};
       lo = {kMinPositive};
       hi = {kInf};
-    } else if (kind == EnvelopeKind::ww) {
+    } else if (kind == EnvelopeKind::kWw) {
       double m0 = has_txc ? mu_txc : all.value;
       double psi0 = measured.HasPsi() ? std::clamp(measured.psi, 0.55, 0.99) : 0.8;
       init = {m0, psi0};
@@ -200,28 +200,28 @@ EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
       hi = {kInf, 1.0};
     } else {
       const double m0 = std::min(has_txc ? mu_txc : all.value, 1.7);
-      init = {k::sin_phi_from_mu_txc(m0)};
+      init = {k::SinPhiFromMuTxc(m0)};
       lo = {0.0};
       hi = {constitutive::kMaxSinPhi};
     }
     f.estimate = CeresFit(model, pts, init, lo, hi, names, o);
   }
   const auto p = Values(f.estimate);
-  if (kind == EnvelopeKind::dp) {
+  if (kind == EnvelopeKind::kDp) {
     f.mu_txc = p[0];
-  } else if (kind == EnvelopeKind::ww) {
+  } else if (kind == EnvelopeKind::kWw) {
     f.mu_txc = p[0];
     f.psi = p[1];
   } else {
     f.sin_phi = p[0];
-    f.mu_txc = k::mu_txc_from_sin_phi(p[0]);
+    f.mu_txc = k::MuTxcFromSinPhi(p[0]);
   }
   f.ok = true;
   try {
     const auto env = f.Envelope();
-    f.psi = env.psi();
-    f.mu_txe_predicted = env.mu_txe();
-    f.psi_predicted = env.psi();
+    f.psi = env.Psi();
+    f.mu_txe_predicted = env.MuTxe();
+    f.psi_predicted = env.Psi();
   } catch (const std::invalid_argument& e) {
     f.ok = false;
     f.error = std::string("fitted parameters rejected by the envelope") + at + ": " + e.what();

@@ -88,7 +88,7 @@ ModelFunction EnvelopeModelFunction(EnvelopeKind kind) {
   m.value = [kind](const double* p, const Point& pt) {
     return EnvelopeMu(kind, p, pt.theta, pt.x);
   };
-  if (kind == EnvelopeKind::ww) {
+  if (kind == EnvelopeKind::kWw) {
     m.cost = [kind](const Point& pt) -> ceres::CostFunction* {
       return new ceres::AutoDiffCostFunction<EnvelopeResidual<2>, 1, 2>(
           new EnvelopeResidual<2>{kind, pt});
@@ -103,7 +103,7 @@ ModelFunction EnvelopeModelFunction(EnvelopeKind kind) {
 }
 
 std::vector<std::string> RateLawNames(RateLawKind law, const std::string& suffix) {
-  if (law == RateLawKind::jop) return {"mu_1" + suffix, "delta_mu" + suffix, "I_0" + suffix};
+  if (law == RateLawKind::kJop) return {"mu_1" + suffix, "delta_mu" + suffix, "I_0" + suffix};
   if (suffix.empty()) return {"mu_c", "A", "alpha"};
   return {"mu_c" + suffix, "A" + suffix, "alpha" + suffix};
 }
@@ -115,7 +115,7 @@ ModelFunction SurfaceModelFunction(EnvelopeKind kind, RateLawKind law) {
     return SurfaceMu(kind, law, p, pt.I, pt.theta, pt.x);
   };
   m.penalty_thetas = {-kPi / 6, 0.0, kPi / 6};
-  if (kind == EnvelopeKind::ww) {
+  if (kind == EnvelopeKind::kWw) {
     m.cost = [kind, law](const Point& pt) -> ceres::CostFunction* {
       return new ceres::AutoDiffCostFunction<SurfaceResidual<6>, 1, 6>(
           new SurfaceResidual<6>{kind, law, pt});
@@ -129,7 +129,7 @@ ModelFunction SurfaceModelFunction(EnvelopeKind kind, RateLawKind law) {
   m.well_posed_penalty = [kind, law](double I, double theta) -> ceres::CostFunction* {
     using P = WellPosedPenalty<SurfaceMuAt>;
     const SurfaceMuAt f{kind, law, theta, std::clamp(std::sin(3.0 * theta), -1.0, 1.0)};
-    if (kind == EnvelopeKind::ww) {
+    if (kind == EnvelopeKind::kWw) {
       return new ceres::AutoDiffCostFunction<P, 1, 6>(new P{f, I});
     }
     return new ceres::AutoDiffCostFunction<P, 1, 3>(new P{f, I});

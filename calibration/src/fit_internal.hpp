@@ -33,16 +33,16 @@ std::vector<Point> PointsOf(const std::vector<DatasetRow>& rows, const FitOption
 
 // Number of parameters of each surface model.
 inline int SurfaceParameterCount(EnvelopeKind kind) {
-  return kind == EnvelopeKind::ww ? 6 : 3;
+  return kind == EnvelopeKind::kWw ? 6 : 3;
 }
 inline int EnvelopeParameterCount(EnvelopeKind kind) {
-  return kind == EnvelopeKind::ww ? 2 : 1;
+  return kind == EnvelopeKind::kWw ? 2 : 1;
 }
 
 // s = sin φ from μ_TXC with the same cap as RheologyModel::Separable (kMaxSinPhi), value-only.
 template <typename T>
 T CappedSinPhi(const T& mu_txc) {
-  T s = k::sin_phi_from_mu_txc(mu_txc);
+  T s = k::SinPhiFromMuTxc(mu_txc);
   if (s > T(constitutive::kMaxSinPhi)) return T(constitutive::kMaxSinPhi);
   if (s < T(0.0)) return T(0.0);
   return s;
@@ -52,16 +52,16 @@ T CappedSinPhi(const T& mu_txc) {
 template <typename T>
 T EnvelopeMu(EnvelopeKind kind, const T* p, double theta, double x) {
   switch (kind) {
-    case EnvelopeKind::dp:
-      return k::dp_mu(p[0]);
-    case EnvelopeKind::mc:
-      return k::mc_mu(p[0], theta);
-    case EnvelopeKind::mn:
-      return k::mn_mu(p[0], x);
-    case EnvelopeKind::ld:
-      return k::ld_mu(p[0], x);
-    case EnvelopeKind::ww:
-      return k::ww_mu(p[0], p[1], x);
+    case EnvelopeKind::kDp:
+      return k::DpMu(p[0]);
+    case EnvelopeKind::kMc:
+      return k::McMu(p[0], theta);
+    case EnvelopeKind::kMn:
+      return k::MnMu(p[0], x);
+    case EnvelopeKind::kLd:
+      return k::LdMu(p[0], x);
+    case EnvelopeKind::kWw:
+      return k::WwMu(p[0], p[1], x);
   }
   return T(0.0);
 }
@@ -72,13 +72,13 @@ using constitutive::RateLawKind;
 // (c = μ_1, a = μ_2 − μ_1, s = I_0). For a fixed s both are linear in (c, a).
 template <typename T>
 T RateLawMu(RateLawKind law, const T& c, const T& a, const T& s, double I) {
-  if (law == RateLawKind::power) return k::power_law_mu(c, a, s, I);
+  if (law == RateLawKind::kPower) return k::PowerLawMu(c, a, s, I);
   if (!(I > 0.0)) return c;
   return c + a * (T(I) / (T(I) + s));
 }
 inline double RateLawShape(RateLawKind law, double s, double I) {
   if (!(I > 0.0)) return 0.0;
-  return law == RateLawKind::power ? std::pow(I, s) : I / (I + s);
+  return law == RateLawKind::kPower ? std::pow(I, s) : I / (I + s);
 }
 // Parameter names of a law ({c, a, s}) and with a suffix (e.g. "_txe").
 std::vector<std::string> RateLawNames(RateLawKind law, const std::string& suffix = "");
@@ -89,20 +89,20 @@ template <typename T>
 T SurfaceMu(EnvelopeKind kind, RateLawKind law, const T* p, double I, double theta, double x) {
   const T m = RateLawMu(law, p[0], p[1], p[2], I);
   switch (kind) {
-    case EnvelopeKind::dp:
+    case EnvelopeKind::kDp:
       return m;
-    case EnvelopeKind::mc:
-      return k::mc_mu(CappedSinPhi(m), theta);
-    case EnvelopeKind::mn:
-      return k::mn_mu(CappedSinPhi(m), x);
-    case EnvelopeKind::ld:
-      return k::ld_mu(CappedSinPhi(m), x);
-    case EnvelopeKind::ww: {
+    case EnvelopeKind::kMc:
+      return k::McMu(CappedSinPhi(m), theta);
+    case EnvelopeKind::kMn:
+      return k::MnMu(CappedSinPhi(m), x);
+    case EnvelopeKind::kLd:
+      return k::LdMu(CappedSinPhi(m), x);
+    case EnvelopeKind::kWw: {
       const T e = RateLawMu(law, p[3], p[4], p[5], I);
       T psi = e / m;
       if (psi > T(1.0)) psi = T(1.0);
       if (psi < T(0.5)) psi = T(0.5);
-      return k::ww_mu(m, psi, x);
+      return k::WwMu(m, psi, x);
     }
   }
   return T(0.0);
@@ -150,7 +150,7 @@ std::vector<double> WellPosedPoints(const FitOptions& options);
 std::string CeresLine(const ceres::Solver::Summary& summary);
 
 ModelFunction EnvelopeModelFunction(EnvelopeKind kind);
-ModelFunction SurfaceModelFunction(EnvelopeKind kind, RateLawKind law = RateLawKind::power);
+ModelFunction SurfaceModelFunction(EnvelopeKind kind, RateLawKind law = RateLawKind::kPower);
 ModelFunction RateLawModelFunction(RateLawKind law);  // parameters {c, a, s} on Point::I
 
 // Bounded weighted least squares with Ceres; fills values, chi2, dof, covariance/correlation.

@@ -237,7 +237,7 @@ LodeMapFit FitLodeMap(const std::vector<DatasetRow>& rows, const FitOptions& o) 
     e.lode_angle_rate_deg = r.lode_angle_rate_deg;
     e.lode_angle_stress_deg = r.lode_angle_stress_deg;
     e.lode_angle_stress_stderr_deg = se_of(r) / kDeg;
-    e.model_deg = f.map.theta_stress(r.lode_angle_rate_deg * kDeg, r.inertial_number) / kDeg;
+    e.model_deg = f.map.ThetaStress(r.lode_angle_rate_deg * kDeg, r.inertial_number) / kDeg;
     e.z = (e.lode_angle_stress_deg - e.model_deg) / e.lode_angle_stress_stderr_deg;
     if (e.fitted) {
       f.max_abs_z = std::max(f.max_abs_z, std::fabs(e.z));
@@ -256,7 +256,7 @@ LodeMapFit FitLodeMap(const std::vector<DatasetRow>& rows, const FitOptions& o) 
 namespace {
 
 std::string MapFormula(const constitutive::LodeAngleMap& m) {
-  if (m.is_identity()) return "theta_sigma = theta_D (identity)";
+  if (m.IsIdentity()) return "theta_sigma = theta_D (identity)";
   std::ostringstream s;
   s << "x_sigma = x_D + (1 - x_D^2) (";
   for (int k = 0; k < m.terms; ++k) {
@@ -269,7 +269,7 @@ std::string MapFormula(const constitutive::LodeAngleMap& m) {
     if (k >= 2) s << " x_D^" << k;
   }
   s << ")";
-  if (m.depends_on_inertial_number()) {
+  if (m.DependsOnInertialNumber()) {
     s << ", I clamped to [" << Fmt(m.inertial_number_min, 4) << ", "
       << Fmt(m.inertial_number_max, 4) << "]";
   }
@@ -290,9 +290,9 @@ std::string LodeMapBriefReport(const LodeMapFit& f) {
   o << "  chi2/dof = " << Fmt(f.chi2, 4) << "/" << f.dof << " = " << Fmt(f.reduced_chi2(), 3)
     << " over " << f.rows_fitted << " non-axisymmetric irrotational runs, max |residual| "
     << FmtFixed(f.max_abs_z, 2) << " sigma";
-  if (!f.map.is_identity()) {
-    const double I = f.map.depends_on_inertial_number() ? f.map.reference_inertial_number : 0.01;
-    o << "; g(0) = " << FmtFixed(f.map.theta_stress(0.0, I) / kDeg, 2)
+  if (!f.map.IsIdentity()) {
+    const double I = f.map.DependsOnInertialNumber() ? f.map.reference_inertial_number : 0.01;
+    o << "; g(0) = " << FmtFixed(f.map.ThetaStress(0.0, I) / kDeg, 2)
       << " deg at I = " << Fmt(I, 3);
   }
   o << "\n";

@@ -27,13 +27,13 @@ constexpr double kMinPositive = 1e-12;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 const char* SharedName(RateLawKind law) {
-  return law == RateLawKind::jop ? "I_0" : "alpha";
+  return law == RateLawKind::kJop ? "I_0" : "alpha";
 }
 double SharedMin(RateLawKind law, const FitOptions& o) {
-  return law == RateLawKind::jop ? o.i0_min : o.alpha_min;
+  return law == RateLawKind::kJop ? o.i0_min : o.alpha_min;
 }
 double SharedMax(RateLawKind law, const FitOptions& o) {
-  return law == RateLawKind::jop ? o.i0_max : o.alpha_max;
+  return law == RateLawKind::kJop ? o.i0_max : o.alpha_max;
 }
 
 // Weighted linear least squares for (c, a) at fixed s with c ≥ 0, a ≥ 0. Returns the cost.
@@ -176,7 +176,7 @@ LawFit FitLawPoints(RateLawKind law, const std::vector<Point>& pts, const FitOpt
   if (fit.distinct < 3) {
     throw FitError(
         std::string("the rate law ") +
-        (law == RateLawKind::jop ? "mu_1 + (mu_2 - mu_1)/(1 + I_0/I)" : "mu = mu_c + A I^alpha") +
+        (law == RateLawKind::kJop ? "mu_1 + (mu_2 - mu_1)/(1 + I_0/I)" : "mu = mu_c + A I^alpha") +
         " has 3 parameters and needs runs at >= 3 distinct inertial numbers; got " +
         std::to_string(fit.distinct));
   }
@@ -200,7 +200,7 @@ LawFit FitLawPoints(RateLawKind law, const std::vector<Point>& pts, const FitOpt
 }
 
 RateLawFit FitPowerLawPoints(const std::vector<Point>& pts, const FitOptions& o) {
-  const LawFit f = FitLawPoints(RateLawKind::power, pts, o);
+  const LawFit f = FitLawPoints(RateLawKind::kPower, pts, o);
   RateLawFit fit;
   fit.distinct_inertial_numbers = f.distinct;
   fit.estimate = f.estimate;
@@ -213,7 +213,7 @@ RateLawFit FitPowerLawPoints(const std::vector<Point>& pts, const FitOptions& o)
 }
 
 JopFit FitJopPoints(const std::vector<Point>& pts, const FitOptions& o) {
-  const LawFit f = FitLawPoints(RateLawKind::jop, pts, o);
+  const LawFit f = FitLawPoints(RateLawKind::kJop, pts, o);
   JopFit fit;
   fit.ok = true;
   fit.estimate = f.estimate;
@@ -341,7 +341,7 @@ JointRateLawFit FitJoint(RateLawKind law, const std::vector<std::vector<Point>>&
     e.parameters = {{names[0], ca[g][0], se_of(1 + 2 * gi)},
                     {names[1], ca[g][1], se_of(2 + 2 * gi)},
                     {names[2], shared, se_of(0)}};
-    if (law == RateLawKind::jop) {
+    if (law == RateLawKind::kJop) {
       f.jop = JopFit{};
       f.jop.ok = true;
       f.jop.law = {ca[g][0], ca[g][0] + ca[g][1], shared};
@@ -359,7 +359,7 @@ JointRateLawFit FitJoint(RateLawKind law, const std::vector<std::vector<Point>>&
       mm.push_back(gm.back());
       flat.push_back(p);
     }
-    if (law == RateLawKind::jop) {
+    if (law == RateLawKind::kJop) {
       f.jop.misfit = internal::MisfitOf(gm, groups[g], 0.0);
     } else {
       f.misfit = internal::MisfitOf(gm, groups[g], 0.0);
@@ -421,14 +421,14 @@ void ChooseRateLaw(RateLawFit* f, const FitOptions& o) {
   const bool bic = o.criterion == InformationCriterion::bic;
   const double vp = bic ? f->bic : f->aic;
   const std::string name(to_string(o.criterion));
-  if (std::find(o.rate_laws.begin(), o.rate_laws.end(), RateLawKind::power) == o.rate_laws.end() &&
+  if (std::find(o.rate_laws.begin(), o.rate_laws.end(), RateLawKind::kPower) == o.rate_laws.end() &&
       f->jop.ok) {
-    f->chosen = RateLawKind::jop;
+    f->chosen = RateLawKind::kJop;
     f->choice = "jop (the only law asked for)";
     return;
   }
   if (!f->jop.ok || !std::isfinite(f->jop.aic)) {
-    f->chosen = RateLawKind::power;
+    f->chosen = RateLawKind::kPower;
     f->choice = "power (the only law fitted)";
     return;
   }
@@ -443,7 +443,7 @@ void ChooseRateLaw(RateLawFit* f, const FitOptions& o) {
     jop = wj;  // the one without a warning
     note = std::string("; ") + (jop ? "power" : "jop") + " has fit warnings";
   }
-  f->chosen = jop ? RateLawKind::jop : RateLawKind::power;
+  f->chosen = jop ? RateLawKind::kJop : RateLawKind::kPower;
   f->choice = std::string(jop ? "jop" : "power") + ": " + name + " " +
               internal::Fmt(jop ? vj : vp, 5) + " vs " + internal::Fmt(jop ? vp : vj, 5) + " (" +
               (jop ? "power" : "jop") + ")" + note;
@@ -467,9 +467,9 @@ void FitRateLaws(const std::vector<DatasetRow>& rows, const FitOptions& o,
                  JointRateLawFit* joint_jop, bool* joint_jop_ok,
                  std::vector<std::string>* warnings) {
   const bool want_power =
-      std::find(o.rate_laws.begin(), o.rate_laws.end(), RateLawKind::power) != o.rate_laws.end();
+      std::find(o.rate_laws.begin(), o.rate_laws.end(), RateLawKind::kPower) != o.rate_laws.end();
   const bool want_jop =
-      std::find(o.rate_laws.begin(), o.rate_laws.end(), RateLawKind::jop) != o.rate_laws.end();
+      std::find(o.rate_laws.begin(), o.rate_laws.end(), RateLawKind::kJop) != o.rate_laws.end();
   std::map<std::string, std::vector<int>> groups;
   for (size_t i = 0; i < rows.size(); ++i)
     groups[rows[i].Flow().DatasetKey()].push_back(static_cast<int>(i));
@@ -503,7 +503,7 @@ void FitRateLaws(const std::vector<DatasetRow>& rows, const FitOptions& o,
         }
       }
       if (!want_power && f.jop.ok) {
-        f.chosen = RateLawKind::jop;
+        f.chosen = RateLawKind::kJop;
         f.choice = "jop (the only law asked for)";
       } else {
         ChooseRateLaw(&f, o);
@@ -527,10 +527,10 @@ void FitRateLaws(const std::vector<DatasetRow>& rows, const FitOptions& o,
         ">= 3 inertial numbers each; skipped");
     return;
   }
-  *joint = FitJoint(RateLawKind::power, joint_groups, joint_meta, o);
+  *joint = FitJoint(RateLawKind::kPower, joint_groups, joint_meta, o);
   *joint_ok = true;
   if (want_jop) {
-    *joint_jop = FitJoint(RateLawKind::jop, joint_groups, joint_meta, o);
+    *joint_jop = FitJoint(RateLawKind::kJop, joint_groups, joint_meta, o);
     *joint_jop_ok = true;
   }
 }
@@ -538,7 +538,7 @@ void FitRateLaws(const std::vector<DatasetRow>& rows, const FitOptions& o,
 }  // namespace internal
 
 constitutive::RheologyModel JointRateLawFit::Model() const {
-  if (kind != RateLawKind::power) {
+  if (kind != RateLawKind::kPower) {
     throw std::logic_error("JointRateLawFit::Model: the per-flow-type form has power laws only");
   }
   std::vector<constitutive::FlowTypeLaw> laws;

@@ -27,7 +27,7 @@ using internal::FmtFixed;
 namespace {
 
 std::string KindName(EnvelopeKind k) {
-  return std::string(constitutive::to_string(k));
+  return std::string(constitutive::ToString(k));
 }
 
 std::string Pad(const std::string& s, size_t w) {
@@ -120,7 +120,7 @@ void WellPosedChecks(RateLawFit* r, const std::vector<DatasetRow>& rows, const F
   const auto [lo, hi] = IRangeOf(rows, r->flow_type);
   r->inertial_number_min = lo;
   r->inertial_number_max = hi;
-  if (r->law.mu_c > 0 || r->law.A > 0) {
+  if (r->law.mu_c > 0 || r->law.a > 0) {
     r->well_posed = WellPosedRangesOf(r->law);
     CheckWellPosed(&r->estimate, r->well_posed, lo, hi, "the data range");
     if (o.ConstrainWellPosed()) {
@@ -187,7 +187,7 @@ nlohmann::json JopJ(const JopFit& f) {
   return {{"ok", true},
           {"mu_1", f.law.mu_1},
           {"mu_2", f.law.mu_2},
-          {"I_0", f.law.I_0},
+          {"I_0", f.law.i_0},
           {"estimate", ToJ(f.estimate)},
           {"misfit", ToJ(f.misfit)},
           {"well_posed_inertial_ranges", RangesJ(f.well_posed)},
@@ -500,7 +500,7 @@ std::string FitReport::BriefReport() const {
   for (const auto& s : surfaces) {
     if (!s.ok) continue;
     o << "  " << Pad(KindName(s.kind), 5)
-      << Pad("(" + std::string(constitutive::to_string(s.law)) + ")", 8) << "well-posed I in "
+      << Pad("(" + std::string(constitutive::ToString(s.law)) + ")", 8) << "well-posed I in "
       << constitutive::FormatRanges(s.well_posed) << "; "
       << (s.estimate.warnings.empty() ? "no warning"
                                       : std::to_string(s.estimate.warnings.size()) + " warning(s)")
@@ -595,9 +595,9 @@ std::string FitReport::FullReport() const {
   o << "- dataset: `" << dataset_path << "` (" << rows << " runs used, " << failed_rows
     << " failed runs ignored), mu_s = " << Fmt(mu_s, 6) << "\n";
   if (!dataset_command.empty()) o << "- dataset command: `" << dataset_command << "`\n";
-  o << "- surface protocol: " << to_string(options.protocol) << "; lode " << lode::version()
+  o << "- surface protocol: " << to_string(options.protocol) << "; lode " << lode::Version()
     << "\n";
-  o << "- conventions: " << lode::conventions() << "\n";
+  o << "- conventions: " << lode::Conventions() << "\n";
   o << "- Lode angle used in every envelope/surface fit: the measured stress Lode angle "
        "theta_sigma "
        "(simple-shear runs enter by their theta_sigma; they are a separate flow type for the rate "
@@ -629,8 +629,8 @@ std::string FitReport::FullReport() const {
     }
     for (const auto& p : s.estimate.parameters)
       o << "- " << p.name << " = " << PlusMinus(p, 8) << "\n";
-    o << "- rate law of mu_TXC(I)" << (s.kind == EnvelopeKind::ww ? " and mu_TXE(I)" : "") << ": "
-      << constitutive::to_string(s.law) << (s.law_choice.empty() ? "" : " (" + s.law_choice + ")")
+    o << "- rate law of mu_TXC(I)" << (s.kind == EnvelopeKind::kWw ? " and mu_TXE(I)" : "") << ": "
+      << constitutive::ToString(s.law) << (s.law_choice.empty() ? "" : " (" + s.law_choice + ")")
       << "; AIC " << Fmt(s.aic, 5) << ", BIC " << Fmt(s.bic, 5) << "\n";
     o << "- converged: " << (s.estimate.converged ? "yes" : "no") << ", iterations "
       << s.estimate.iterations << "\n";
@@ -801,8 +801,8 @@ std::string FitReport::ToJson() const {
   nlohmann::json j;
   j["schema"] = "lode.fit_report";
   j["schema_version"] = 1;
-  j["lode_version"] = std::string(lode::version());
-  j["conventions"] = std::string(lode::conventions());
+  j["lode_version"] = std::string(lode::Version());
+  j["conventions"] = std::string(lode::Conventions());
   j["dataset"] = dataset_path;
   j["dataset_command"] = dataset_command;
   j["protocol"] = std::string(to_string(options.protocol));
@@ -820,7 +820,7 @@ std::string FitReport::ToJson() const {
       x["misfit"] = ToJ(s.misfit);
       x["cost_ns_per_evaluation"] = s.cost_ns_per_evaluation;
       x["well_posed_inertial_ranges"] = RangesJ(s.well_posed);
-      x["rate_law"] = std::string(constitutive::to_string(s.law));
+      x["rate_law"] = std::string(constitutive::ToString(s.law));
       x["law_choice"] = s.law_choice;
       x["aic"] = num(s.aic);
       x["bic"] = num(s.bic);
@@ -865,7 +865,7 @@ std::string FitReport::ToJson() const {
                               {"aic", num(r.aic)},
                               {"bic", num(r.bic)},
                               {"jop", JopJ(r.jop)},
-                              {"chosen", std::string(constitutive::to_string(r.chosen))},
+                              {"chosen", std::string(constitutive::ToString(r.chosen))},
                               {"choice", r.choice}});
   }
   if (joint_rate_law_ok) {
@@ -874,7 +874,7 @@ std::string FitReport::ToJson() const {
       ft.push_back({{"flow_type", f.flow_type},
                     {"lode_angle_stress_deg_mean", f.lode_angle_stress_deg_mean},
                     {"mu_c", f.law.mu_c},
-                    {"A", f.law.A},
+                    {"A", f.law.a},
                     {"alpha", f.law.alpha},
                     {"well_posed_inertial_ranges", RangesJ(f.well_posed)},
                     {"warnings", ToJ(f.estimate)["warnings"]}});
@@ -976,7 +976,7 @@ std::string ModelFileJson(const SurfaceFit& surface, const FitReport& report,
   if (cov.size() == n && n > 0) {
     std::vector<std::vector<double>> J(n, std::vector<double>(n, 0.0));
     for (size_t i = 0; i < n; ++i) J[i][i] = 1.0;
-    if (surface.law == RateLawKind::jop) {
+    if (surface.law == RateLawKind::kJop) {
       for (size_t b = 0; b + 2 < n; b += 3) J[b + 1][b] = 1.0;
     }
     m.covariance.parameters = constitutive::SeparableParameterNames(m.rheology);
@@ -1002,7 +1002,7 @@ std::string ModelFileJson(const SurfaceFit& surface, const FitReport& report,
       "lode fit " + KindName(surface.kind) + " (" + std::string(to_string(surface.protocol)) + ")";
   nlohmann::json prov;
   prov["generator"] = "lode fit";
-  prov["lode_version"] = std::string(lode::version());
+  prov["lode_version"] = std::string(lode::Version());
   prov["fit_command"] = fit_command;
   prov["fit_protocol"] = std::string(to_string(surface.protocol));
   prov["dataset"] = report.dataset_path;
@@ -1018,15 +1018,15 @@ std::string ModelFileJson(const SurfaceFit& surface, const FitReport& report,
       "Barker, Schaeffer, Bohorquez & Gray, J. Fluid Mech. 779 (2015), at TXC, pure shear and TXE";
   if (report.lode_map && report.lode_map->ok) {  // the flow rule theta_sigma = g(theta_D; I)
     const LodeMapFit& g = *report.lode_map;
-    if (!g.map.is_identity()) {
-      m.tensorial.lode_map = constitutive::LodeMap::polynomial;
+    if (!g.map.IsIdentity()) {
+      m.tensorial.lode_map = constitutive::LodeMap::kPolynomial;
       m.tensorial.lode_map_polynomial = g.map;
     }
     nlohmann::json lm = nlohmann::json::parse(LodeMapJsonText(g));
     lm.erase("residuals");  // in the fit report
     prov["lode_map"] = lm;
   }
-  return constitutive::to_json(m, prov.dump());
+  return constitutive::ToJson(m, prov.dump());
 }
 
 }  // namespace lode::calibration

@@ -32,7 +32,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::vector<std::string> SurfaceNames(EnvelopeKind kind, RateLawKind law) {
   auto n = internal::RateLawNames(law);
-  if (kind == EnvelopeKind::ww) {
+  if (kind == EnvelopeKind::kWw) {
     const auto e = internal::RateLawNames(law, "_txe");
     n.insert(n.end(), e.begin(), e.end());
   }
@@ -71,7 +71,7 @@ double TimeModel(const constitutive::RheologyModel& m, const std::vector<Point>&
     const auto t0 = std::chrono::steady_clock::now();
     for (int i = 0; i < block; ++i) {
       const auto& p = pts[static_cast<size_t>(i) % pts.size()];
-      sink = sink + m.mu(p.I, p.theta);
+      sink = sink + m.Mu(p.I, p.theta);
     }
     const auto t1 = std::chrono::steady_clock::now();
     best = std::min(best, std::chrono::duration<double, std::nano>(t1 - t0).count() / block);
@@ -114,23 +114,23 @@ ParameterEstimate Combine(const ParameterEstimate& a, const ParameterEstimate& b
 std::vector<double> LawStart(RateLawKind law, const std::vector<double>& I,
                              const std::vector<double>& m, const std::vector<double>& se,
                              const FitOptions& o) {
-  if (law == RateLawKind::jop) {
+  if (law == RateLawKind::kJop) {
     const auto f = FitJopLaw(I, m, se, o);
-    return {f.law.mu_1, f.law.mu_2 - f.law.mu_1, f.law.I_0};
+    return {f.law.mu_1, f.law.mu_2 - f.law.mu_1, f.law.i_0};
   }
   const auto f = FitPowerLaw(I, m, se, o);
-  return {f.law.mu_c, f.law.A, f.law.alpha};
+  return {f.law.mu_c, f.law.a, f.law.alpha};
 }
 
 }  // namespace
 
 SurfaceFit FitSurface(EnvelopeKind kind, const std::vector<DatasetRow>& rows, const FitOptions& o) {
   if (!o.surface_law_by_criterion) return FitSurface(kind, o.surface_rate_law, rows, o);
-  SurfaceFit p = FitSurface(kind, RateLawKind::power, rows, o);
-  SurfaceFit j = FitSurface(kind, RateLawKind::jop, rows, o);
+  SurfaceFit p = FitSurface(kind, RateLawKind::kPower, rows, o);
+  SurfaceFit j = FitSurface(kind, RateLawKind::kJop, rows, o);
   if (!p.ok || !j.ok) {
     SurfaceFit& r = p.ok ? p : j;
-    r.law_choice = std::string(to_string(r.law)) +
+    r.law_choice = std::string(ToString(r.law)) +
                    " (the other law could not be fitted: " + (p.ok ? j.error : p.error) + ")";
     return r;
   }
@@ -181,11 +181,11 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
           }
         }
         if (I.empty()) throw FitError(std::string("no ") + name + " runs for the paper protocol");
-        if (law == RateLawKind::jop) return FitJopLaw(I, mu, se, o).estimate;
+        if (law == RateLawKind::kJop) return FitJopLaw(I, mu, se, o).estimate;
         return FitPowerLaw(I, mu, se, o).estimate;
       };
       const ParameterEstimate txc = law_of(-30.0, "TXC (theta_D = -30 deg)");
-      if (kind == EnvelopeKind::ww) {
+      if (kind == EnvelopeKind::kWw) {
         const ParameterEstimate txe = law_of(30.0, "TXE (theta_D = +30 deg)");
         s.estimate = Combine(txc, txe, names);
       } else {
@@ -217,7 +217,7 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
           m.push_back(f.mu_txc);
           double se_m = 0.01 * f.mu_txc;
           const double se0 = f.estimate.parameters[0].stderr_;
-          if (kind == EnvelopeKind::dp || kind == EnvelopeKind::ww) {
+          if (kind == EnvelopeKind::kDp || kind == EnvelopeKind::kWw) {
             if (se0 > 0) se_m = se0;
           } else if (se0 > 0) {
             se_m = se0 * 6.0 * k::kSqrt3 / std::pow(3.0 - f.sin_phi, 2);
@@ -229,7 +229,7 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
         try {
           if (I.size() >= 3) {
             std::vector<double> st = LawStart(law, I, m, se, o);
-            if (kind == EnvelopeKind::ww) {
+            if (kind == EnvelopeKind::kWw) {
               const auto le = LawStart(law, I, e, se_e, o);
               st.insert(st.end(), le.begin(), le.end());
             }
@@ -248,11 +248,11 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
         }
         const auto l = LawStart(law, I, m, se, o);
         std::vector<double> st{l[0] * 1.1, l[1] * 1.1, l[2]};
-        if (kind == EnvelopeKind::ww) st.insert(st.end(), {l[0] * 0.9, l[1] * 0.9, l[2]});
+        if (kind == EnvelopeKind::kWw) st.insert(st.end(), {l[0] * 0.9, l[1] * 0.9, l[2]});
         starts.push_back(st);
       }
       std::vector<double> lo, hi;
-      const bool jop = law == RateLawKind::jop;
+      const bool jop = law == RateLawKind::kJop;
       for (int j = 0; j < model.parameters; j += 3) {
         lo.insert(lo.end(), {kMinPositive, 0.0, jop ? o.i0_min : o.alpha_min});
         hi.insert(hi.end(), {kInf, kInf, jop ? o.i0_max : o.alpha_max});
@@ -268,7 +268,7 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
     }
     // WW: Ψ(0) = μ_TXE(0)/μ_TXC(0) must lie in [½, 1]; an unconstrained fit outside is
     // refitted with Ψ(0) at the bound it crossed (docs/calibration.md).
-    if (kind == EnvelopeKind::ww) {
+    if (kind == EnvelopeKind::kWw) {
       const double psi0 = internal::WwPsiAtZero(s.estimate);
       if (psi0 > internal::kWwPsiMax || psi0 < internal::kWwPsiMin) {
         const double bound = psi0 > internal::kWwPsiMax ? internal::kWwPsiMax : internal::kWwPsiMin;
@@ -323,18 +323,18 @@ namespace internal {
 constitutive::RheologyModel SurfaceModelOf(const SurfaceFit& s) {
   const auto& e = s.estimate.parameters;
   const EnvelopeKind kind = s.kind;
-  if (s.law == RateLawKind::jop) {
+  if (s.law == RateLawKind::kJop) {
     auto jop = [&](size_t i) {
       return constitutive::JopLaw{e.at(i).value, e.at(i).value + e.at(i + 1).value,
                                   e.at(i + 2).value};
     };
-    if (kind == EnvelopeKind::ww) {
+    if (kind == EnvelopeKind::kWw) {
       return constitutive::RheologyModel::SeparableWillamWarnkeJop(jop(0), jop(3));
     }
     return constitutive::RheologyModel::SeparableJop(kind, jop(0));
   }
   const constitutive::PowerLaw txc{e.at(0).value, e.at(1).value, e.at(2).value};
-  if (kind == EnvelopeKind::ww) {
+  if (kind == EnvelopeKind::kWw) {
     const constitutive::PowerLaw txe{e.at(3).value, e.at(4).value, e.at(5).value};
     return constitutive::RheologyModel::SeparableWillamWarnke(txc, txe);
   }
@@ -349,7 +349,7 @@ constitutive::RheologyModel SurfaceFit::Model() const {
 
 Prediction SurfaceFit::Predict(double inertial_number, double lode_angle) const {
   if (!ok) throw std::logic_error("SurfaceFit::Predict: fit failed: " + error);
-  if (kind == EnvelopeKind::ww) {
+  if (kind == EnvelopeKind::kWw) {
     return PredictN<6>(kind, law, estimate, inertial_number, lode_angle);
   }
   return PredictN<3>(kind, law, estimate, inertial_number, lode_angle);

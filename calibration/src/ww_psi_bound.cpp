@@ -29,7 +29,7 @@ template <typename T>
 T SectionMu(RateLawKind law, const T* p, const Point& pt, int section) {
   if (section < 0) return RateLawMu(law, p[0], p[1], p[2], pt.I);
   if (section > 0) return RateLawMu(law, p[3], p[4], p[5], pt.I);
-  return SurfaceMu(EnvelopeKind::ww, law, p, pt.I, pt.theta, pt.x);
+  return SurfaceMu(EnvelopeKind::kWw, law, p, pt.I, pt.theta, pt.x);
 }
 
 struct BoundResidual {
@@ -55,7 +55,7 @@ struct BoundSurfaceAt {
   T operator()(const T* q, double I) const {
     T p[6];
     Expand(q, psi0, p);
-    return SurfaceMu(EnvelopeKind::ww, law, p, I, theta, x);
+    return SurfaceMu(EnvelopeKind::kWw, law, p, I, theta, x);
   }
 };
 
@@ -95,7 +95,7 @@ ParameterEstimate FitWwAtPsiBound(RateLawKind law, double psi0, double psi0_unco
     const BoundSurfaceAt f{law, psi0, theta, std::clamp(std::sin(3.0 * theta), -1.0, 1.0)};
     return new ceres::AutoDiffCostFunction<P, 1, 5>(new P{f, I});
   };
-  const bool jop = law == RateLawKind::jop;
+  const bool jop = law == RateLawKind::kJop;
   const double s_min = jop ? o.i0_min : o.alpha_min, s_max = jop ? o.i0_max : o.alpha_max;
   const std::vector<double> lo{kMinPositive, 0.0, s_min, 0.0, s_min};
   const std::vector<double> hi{kInf, kInf, s_max, kInf, s_max};
@@ -109,7 +109,7 @@ ParameterEstimate FitWwAtPsiBound(RateLawKind law, double psi0, double psi0_unco
   double p[6];
   Expand(q.data(), psi0, p);
   e5.chi2 =
-      Chi2(SurfaceModelFunction(EnvelopeKind::ww, law), std::vector<double>(p, p + 6), all_points);
+      Chi2(SurfaceModelFunction(EnvelopeKind::kWw, law), std::vector<double>(p, p + 6), all_points);
   e5.dof = static_cast<int>(all_points.size()) - 5;
   Diagnose(&e5, o);
 

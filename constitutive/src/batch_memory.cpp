@@ -20,7 +20,7 @@ constexpr bool kCanAdvise = false;
 #endif
 
 // Rounds up to a multiple of `to` (a power of two); false if that overflows.
-bool round_up(std::size_t bytes, std::size_t to, std::size_t* out) {
+bool RoundUp(std::size_t bytes, std::size_t to, std::size_t* out) {
   if (bytes > std::numeric_limits<std::size_t>::max() - (to - 1)) return false;
   *out = (bytes + to - 1) & ~(to - 1);
   return true;
@@ -28,15 +28,15 @@ bool round_up(std::size_t bytes, std::size_t to, std::size_t* out) {
 
 }  // namespace
 
-bool huge_pages_advised(std::size_t bytes) noexcept {
+bool HugePagesAdvised(std::size_t bytes) noexcept {
   return kCanAdvise && bytes >= kHugePageBytes;
 }
 
-void* allocate_batch_memory(std::size_t bytes) {
+void* AllocateBatchMemory(std::size_t bytes) {
   if (bytes == 0) return nullptr;
   const std::size_t align = bytes >= kHugePageBytes ? kHugePageBytes : kBatchMemoryAlignment;
   std::size_t size = 0;
-  if (!round_up(bytes, align, &size)) throw std::bad_alloc();
+  if (!RoundUp(bytes, align, &size)) throw std::bad_alloc();
 #if defined(_WIN32)
   void* p = _aligned_malloc(size, align);  // (MSVC has no std::aligned_alloc)
 #else
@@ -46,12 +46,12 @@ void* allocate_batch_memory(std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   // Advice only: a kernel without transparent huge pages refuses it (EINVAL), and the memory
   // is then ordinary; nothing to report.
-  if (huge_pages_advised(bytes)) (void)madvise(p, size, MADV_HUGEPAGE);
+  if (HugePagesAdvised(bytes)) (void)madvise(p, size, MADV_HUGEPAGE);
 #endif
   return p;
 }
 
-void free_batch_memory(void* p) noexcept {
+void FreeBatchMemory(void* p) noexcept {
 #if defined(_WIN32)
   _aligned_free(p);
 #else

@@ -58,7 +58,7 @@ constexpr double kMaxFinite = std::numeric_limits<double>::max();
 
 // Conditions as 1.0/0.0, combined by multiplication: the vectoriser then keeps every mask at
 // the width of a double (GCC 12 does not vectorise loops that materialise a bool).
-LODE_ALWAYS_INLINE double flag(bool c) {
+LODE_ALWAYS_INLINE double Flag(bool c) {
   return c ? 1.0 : 0.0;
 }
 
@@ -74,13 +74,13 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
   // does not vectorise stride-9 loads).
   double sd[6][N];
   for (std::size_t j = 0; j < m; ++j) {
-    const double* D = rate + 9 * j;
-    sd[0][j] = D[0];
-    sd[1][j] = D[4];
-    sd[2][j] = D[8];
-    sd[3][j] = 0.5 * (D[1] + D[3]);
-    sd[4][j] = 0.5 * (D[2] + D[6]);
-    sd[5][j] = 0.5 * (D[5] + D[7]);
+    const double* d = rate + 9 * j;
+    sd[0][j] = d[0];
+    sd[1][j] = d[4];
+    sd[2][j] = d[8];
+    sd[3][j] = 0.5 * (d[1] + d[3]);
+    sd[4][j] = 0.5 * (d[2] + d[6]);
+    sd[5][j] = 0.5 * (d[5] + d[7]);
   }
   for (std::size_t j = 0; j < m; ++j) {
     const double pj = pres[j];
@@ -95,7 +95,7 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
     // kIsotropicTolerance max|D_ij|).
     const bool scalable = mx > 1e-290 && mx <= kMaxFinite;
     double up_s, down_s;
-    power_of_two_scale(mx, &up_s, &down_s);
+    PowerOfTwoScale(mx, &up_s, &down_s);
     const double up = scalable ? up_s : 1.0, down = scalable ? down_s : 1.0;
     for (int q = 0; q < 6; ++q) s[q] *= down;
     const double ms = mx * down;
@@ -105,23 +105,24 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
     const double rr = aniso ? rn : 1.0;
     const double det = s[0] * (s[1] * s[2] - s[5] * s[5]) - s[3] * (s[3] * s[2] - s[5] * s[4]) +
                        s[4] * (s[3] * s[5] - s[1] * s[4]);
-    const double gen = flag(pj > 0.0) * flag(pj <= kMaxFinite) * flag(mx > 1e-290) * flag(aniso);
+    const double gen = Flag(pj > 0.0) * Flag(pj <= kMaxFinite) * Flag(mx > 1e-290) * Flag(aniso);
     const double e = up * rn;
     const double irn = 1.0 / rr;
     const double j3n = det * (irn * irn * irn);  // det / J2^(3/2)
     const double x = std::clamp(1.5 * kSqrt3 * j3n, -1.0, 1.0);
     for (int q = 0; q < 6; ++q) st->n[q][j] = s[q] * irn;
     // sqrt(rho/P) from P alone (not from `gen`, which waits for sqrt(J2)): off the critical path
-    const double Iraw = e * dg * std::sqrt(rho / (pj > 0.0 && pj <= kMaxFinite ? pj : 1.0));
-    const double Ij = Iraw <= imax ? Iraw : imax;  // documented cut-off (P -> 0); NaN too
+    const double inertial_raw = e * dg * std::sqrt(rho / (pj > 0.0 && pj <= kMaxFinite ? pj : 1.0));
+    const double inertial_j =
+        inertial_raw <= imax ? inertial_raw : imax;  // documented cut-off (P -> 0); NaN too
     st->e[j] = e;
     st->x[j] = x;
     st->j3n[j] = j3n;
-    st->I[j] = Ij;
-    st->P[j] = pj;
-    st->env_I[j] = gen != 0.0 ? Ij : 0.0;
+    st->inertial[j] = inertial_j;
+    st->p[j] = pj;
+    st->env_i[j] = gen != 0.0 ? inertial_j : 0.0;
     st->env_x[j] = gen != 0.0 ? x : 0.0;
-    st->capped[j] = Iraw <= imax ? 0.0 : 1.0;
+    st->capped[j] = inertial_raw <= imax ? 0.0 : 1.0;
     st->generic[j] = gen;
   }
 }
@@ -136,8 +137,8 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
 // about 3 ulp of log x, i.e. ~a |log x| 1e-16 in x^a (the same as exp(a * std::log(x)) in
 // double). Results below 2^-1021 are flushed to 0 (an inertial-number term of 1e-307 is
 // nothing); x = +inf or a result above DBL_MAX give +inf.
-LODE_ALWAYS_INLINE double log_positive(double x) {  // x > 0, finite
-  const double kSqrt2 = 1.4142135623730951;
+LODE_ALWAYS_INLINE double LogPositive(double x) {  // x > 0, finite
+  constexpr double kSqrt2 = 1.4142135623730951;
   const bool tiny = x < 0x1p-1022;  // subnormal: scale into the normal range first
   const double xs = tiny ? x * 0x1p64 : x;
   const std::uint64_t b = std::bit_cast<std::uint64_t>(xs);
@@ -164,7 +165,7 @@ LODE_ALWAYS_INLINE double log_positive(double x) {  // x > 0, finite
   return k * ln2_hi + (k * ln2_lo + log_m);
 }
 
-LODE_ALWAYS_INLINE double exp_bounded(double y) {  // e^y; 0 below 2^-1021, +inf above DBL_MAX
+LODE_ALWAYS_INLINE double ExpBounded(double y) {  // e^y; 0 below 2^-1021, +inf above DBL_MAX
   const double yc = y < -708.0 ? -708.0 : (y > 709.0 ? 709.0 : y);
   const double shifter = 0x1.8p52;  // adding it rounds to an integer in the low bits
   const double t = yc * 1.4426950408889634 + shifter;
@@ -187,37 +188,38 @@ LODE_ALWAYS_INLINE double exp_bounded(double y) {  // e^y; 0 below 2^-1021, +inf
   return y < -708.0 ? 0.0 : (y > 709.0 ? std::numeric_limits<double>::infinity() : v);
 }
 
-LODE_ALWAYS_INLINE double pow_positive(double x, double a) {  // x >= 0, a > 0
+LODE_ALWAYS_INLINE double PowPositive(double x, double a) {  // x >= 0, a > 0
   const double inf = std::numeric_limits<double>::infinity();
-  const double v = exp_bounded(a * log_positive(x > 0.0 && x < inf ? x : 1.0));
+  const double v = ExpBounded(a * LogPositive(x > 0.0 && x < inf ? x : 1.0));
   return x > 0.0 ? (x < inf ? v : inf) : 0.0;
 }
 
 // M = mu_c + A I^alpha and nu = I dM/dI = alpha A I^alpha at I >= 0.
-LODE_ALWAYS_INLINE void power_body(const PowerLaw& l, std::size_t m, const double* LODE_RESTRICT I,
-                                   double* LODE_RESTRICT M, double* LODE_RESTRICT nu) {
-  const double mc = l.mu_c, A = l.A, alpha = l.alpha;
-  if (A == 0.0) {
+LODE_ALWAYS_INLINE void PowerBody(const PowerLaw& l, std::size_t m,
+                                  const double* LODE_RESTRICT inertial, double* LODE_RESTRICT m_law,
+                                  double* LODE_RESTRICT nu) {
+  const double mc = l.mu_c, a = l.a, alpha = l.alpha;
+  if (a == 0.0) {
     for (std::size_t i = 0; i < m; ++i) {
-      M[i] = mc;
+      m_law[i] = mc;
       nu[i] = 0.0;
     }
   } else if (alpha == 0.5) {  // I^(1/2) exactly (correctly rounded) and 5x cheaper than pow
     for (std::size_t i = 0; i < m; ++i) {
-      const double t = A * std::sqrt(I[i]);  // I = 0 gives t = 0: M = mu_c, nu = 0
-      M[i] = mc + t;
+      const double t = a * std::sqrt(inertial[i]);  // I = 0 gives t = 0: M = mu_c, nu = 0
+      m_law[i] = mc + t;
       nu[i] = 0.5 * t;
     }
   } else if (alpha == 1.0) {
     for (std::size_t i = 0; i < m; ++i) {
-      const double t = A * I[i];
-      M[i] = mc + t;
+      const double t = a * inertial[i];
+      m_law[i] = mc + t;
       nu[i] = t;
     }
   } else {
     for (std::size_t i = 0; i < m; ++i) {
-      const double t = A * pow_positive(I[i], alpha);  // I = 0 gives t = 0
-      M[i] = mc + t;
+      const double t = a * PowPositive(inertial[i], alpha);  // I = 0 gives t = 0
+      m_law[i] = mc + t;
       nu[i] = alpha * t;
     }
   }
@@ -226,13 +228,14 @@ LODE_ALWAYS_INLINE void power_body(const PowerLaw& l, std::size_t m, const doubl
 // The bounded law of Jop et al. (2006): M = mu_1 + (mu_2 - mu_1) t, t = I / (I + I_0), and
 // nu = I dM/dI = (mu_2 - mu_1) t I_0 / (I + I_0), one division per point (branch-free, the
 // operations of JopLaw::mu / I_dmu_dI in the same order, so the same bits).
-LODE_ALWAYS_INLINE void jop_body(const JopLaw& l, std::size_t m, const double* LODE_RESTRICT I,
-                                 double* LODE_RESTRICT M, double* LODE_RESTRICT nu) {
-  const double m1 = l.mu_1, dm = l.mu_2 - l.mu_1, i0 = l.I_0;
+LODE_ALWAYS_INLINE void JopBody(const JopLaw& l, std::size_t m,
+                                const double* LODE_RESTRICT inertial, double* LODE_RESTRICT m_law,
+                                double* LODE_RESTRICT nu) {
+  const double m1 = l.mu_1, dm = l.mu_2 - l.mu_1, i0 = l.i_0;
   for (std::size_t i = 0; i < m; ++i) {
-    const double s = I[i] + i0;
-    const double t = I[i] / s;  // I = 0: t = 0, M = mu_1, nu = 0
-    M[i] = m1 + dm * t;
+    const double s = inertial[i] + i0;
+    const double t = inertial[i] / s;  // I = 0: t = 0, M = mu_1, nu = 0
+    m_law[i] = m1 + dm * t;
     nu[i] = dm * t * (i0 / s);
   }
 }
@@ -241,20 +244,20 @@ LODE_ALWAYS_INLINE void jop_body(const JopLaw& l, std::size_t m, const double* L
 // for both, the same bits as two power_body calls and one pow_positive less per point. Blocks
 // only: in the single-point function the extra path made WW's stress with two exponents 11 %
 // slower (measured), and one point's two powers overlap anyway.
-inline bool shared_power(const PowerLaw& lc, const PowerLaw& le) {
-  return le.alpha == lc.alpha && lc.A != 0.0 && le.A != 0.0 && lc.alpha != 0.5 && lc.alpha != 1.0;
+inline bool SharedPower(const PowerLaw& lc, const PowerLaw& le) {
+  return le.alpha == lc.alpha && lc.a != 0.0 && le.a != 0.0 && lc.alpha != 0.5 && lc.alpha != 1.0;
 }
-LODE_ALWAYS_INLINE void shared_power_body(const PowerLaw& lc, const PowerLaw& le, std::size_t m,
-                                          const double* LODE_RESTRICT I, double* LODE_RESTRICT Mc,
-                                          double* LODE_RESTRICT nc, double* LODE_RESTRICT Me,
-                                          double* LODE_RESTRICT ne) {
-  const double alpha = lc.alpha, mcc = lc.mu_c, Ac = lc.A, mce = le.mu_c, Ae = le.A;
+LODE_ALWAYS_INLINE void SharedPowerBody(const PowerLaw& lc, const PowerLaw& le, std::size_t m,
+                                        const double* LODE_RESTRICT inertial,
+                                        double* LODE_RESTRICT m_txc, double* LODE_RESTRICT nc,
+                                        double* LODE_RESTRICT m_txe, double* LODE_RESTRICT ne) {
+  const double alpha = lc.alpha, mcc = lc.mu_c, ac = lc.a, mce = le.mu_c, ae = le.a;
   for (std::size_t i = 0; i < m; ++i) {
-    const double u = pow_positive(I[i], alpha);
-    const double tc = Ac * u, te = Ae * u;
-    Mc[i] = mcc + tc;
+    const double u = PowPositive(inertial[i], alpha);
+    const double tc = ac * u, te = ae * u;
+    m_txc[i] = mcc + tc;
     nc[i] = alpha * tc;
-    Me[i] = mce + te;
+    m_txe[i] = mce + te;
     ne[i] = alpha * te;
   }
 }
@@ -265,28 +268,28 @@ LODE_ALWAYS_INLINE void shared_power_body(const PowerLaw& lc, const PowerLaw& le
 //   dmu/ds = K'/c - K beta' x / (3 c^2 (4c^2 - 1)),  dmu/dx = -(beta mu/3) / (c (4c^2 - 1)).
 // Partials false: mu only (the same bits), zeros for the partials (a stress-only call).
 template <EnvelopeKind Kind, bool Partials>
-LODE_ALWAYS_INLINE void phi_envelope_body(std::size_t m, const double* LODE_RESTRICT x,
-                                          const double* LODE_RESTRICT M,
-                                          const double* LODE_RESTRICT nuM, double* LODE_RESTRICT mu,
-                                          double* LODE_RESTRICT i_dmu_di,
-                                          double* LODE_RESTRICT dmu_dx,
-                                          double* LODE_RESTRICT dmu_dm) {
+LODE_ALWAYS_INLINE void PhiEnvelopeBody(std::size_t m, const double* LODE_RESTRICT x,
+                                        const double* LODE_RESTRICT m_law,
+                                        const double* LODE_RESTRICT nu_m, double* LODE_RESTRICT mu,
+                                        double* LODE_RESTRICT i_dmu_di,
+                                        double* LODE_RESTRICT dmu_dx,
+                                        double* LODE_RESTRICT dmu_dm) {
   for (std::size_t i = 0; i < m; ++i) {
-    const double Mi = M[i];
-    const double id = 1.0 / (2.0 * kSqrt3 + Mi);
-    const double s_raw = 3.0 * Mi * id;  // sin phi = 3 M / (2 sqrt3 + M)
+    const double m_i = m_law[i];
+    const double id = 1.0 / (2.0 * kSqrt3 + m_i);
+    const double s_raw = 3.0 * m_i * id;  // sin phi = 3 M / (2 sqrt3 + M)
     const double ds_raw = 6.0 * kSqrt3 * (id * id);
     const bool cap = s_raw > kMaxSinPhi;
     const double si = cap ? kMaxSinPhi : s_raw;
-    const double ds_dM = cap ? 0.0 : ds_raw;
-    double K, dK, beta, dbeta;
-    if constexpr (Kind == EnvelopeKind::mn) {
+    const double ds_dm = cap ? 0.0 : ds_raw;
+    double k_s, dk_s, beta, dbeta;
+    if constexpr (Kind == EnvelopeKind::kMn) {
       const double q = 3.0 + si * si;
       const double rq = std::sqrt(q);
       const double iq = 1.0 / q;
       const double iq15 = rq * (iq * iq);  // q^(-3/2)
-      K = kSqrt3 * si * (rq * iq);
-      dK = 3.0 * kSqrt3 * iq15;
+      k_s = kSqrt3 * si * (rq * iq);
+      dk_s = 3.0 * kSqrt3 * iq15;
       beta = si * (9.0 - si * si) * iq15;
       dbeta = 27.0 * (1.0 - si * si) * (iq15 * iq);
     } else {  // ld
@@ -298,23 +301,23 @@ LODE_ALWAYS_INLINE void phi_envelope_body(std::size_t m, const double* LODE_REST
       const double iq15 = rq * (iq * iq);  // q^(-3/2)
       beta = 2.0 * si * r * iq15;
       dbeta = 2.0 * r * iq15 + 2.0 * si * (-3.5 * irr * iq15 + 1.5 * r * (iq15 * iq));
-      K = 0.5 * kSqrt3 * beta;
-      dK = 0.5 * kSqrt3 * dbeta;
+      k_s = 0.5 * kSqrt3 * beta;
+      dk_s = 0.5 * kSqrt3 * dbeta;
     }
     const double xi = x[i];
-    const double c = k::cos_third_acos(beta * xi);
+    const double c = k::CosThirdAcos(beta * xi);
     const double w = c * (4.0 * c * c - 1.0);
     // Two divisions, not one for 1/(c w): mu then waits for c only (the single-point API is
     // latency-bound).
     const double ic = 1.0 / c, iw = 1.0 / w;
-    const double ev_mu = K * ic;
+    const double ev_mu = k_s * ic;
     const double ev_dx = -(beta * ev_mu * kOneThird) * iw;
-    const double ev_ds = dK * ic - K * dbeta * xi * kOneThird * (ic * iw);
-    const double dM = ev_ds * ds_dM;
+    const double ev_ds = dk_s * ic - k_s * dbeta * xi * kOneThird * (ic * iw);
+    const double d_m = ev_ds * ds_dm;
     mu[i] = ev_mu;
-    i_dmu_di[i] = Partials ? dM * nuM[i] : 0.0;
+    i_dmu_di[i] = Partials ? d_m * nu_m[i] : 0.0;
     dmu_dx[i] = Partials ? ev_dx : 0.0;
-    dmu_dm[i] = Partials ? dM : 0.0;
+    dmu_dm[i] = Partials ? d_m : 0.0;
   }
 }
 
@@ -323,16 +326,19 @@ LODE_ALWAYS_INLINE void phi_envelope_body(std::size_t m, const double* LODE_REST
 // dmu/dx: closed-form limits within kWwEndBand of the meridians (-infinity at TXC for
 // Psi = 1/2: a subgradient for the tangent). Partials false: mu only, as above.
 template <bool Partials>
-LODE_ALWAYS_INLINE void ww_envelope_body(
-    std::size_t m, const double* LODE_RESTRICT x, const double* LODE_RESTRICT Mc,
-    const double* LODE_RESTRICT nc, const double* LODE_RESTRICT Me, const double* LODE_RESTRICT ne,
-    double* LODE_RESTRICT mu, double* LODE_RESTRICT i_dmu_di, double* LODE_RESTRICT dmu_dx) {
+LODE_ALWAYS_INLINE void WwEnvelopeBody(std::size_t m, const double* LODE_RESTRICT x,
+                                       const double* LODE_RESTRICT m_txc,
+                                       const double* LODE_RESTRICT nc,
+                                       const double* LODE_RESTRICT m_txe,
+                                       const double* LODE_RESTRICT ne, double* LODE_RESTRICT mu,
+                                       double* LODE_RESTRICT i_dmu_di,
+                                       double* LODE_RESTRICT dmu_dx) {
   for (std::size_t i = 0; i < m; ++i) {
-    const double mc = Mc[i], xi = x[i];
-    const double c = k::ww_c_from_x(xi);
+    const double mc = m_txc[i], xi = x[i];
+    const double c = k::WwCFromX(xi);
     const double imc = 1.0 / mc;
-    const double psi_raw = Me[i] * imc;
-    const double npsi_raw = (ne[i] * mc - Me[i] * nc[i]) * (imc * imc);
+    const double psi_raw = m_txe[i] * imc;
+    const double npsi_raw = (ne[i] * mc - m_txe[i] * nc[i]) * (imc * imc);
     const bool clamped = psi_raw <= 0.5 || psi_raw >= 1.0;
     const double p = clamped ? std::clamp(psi_raw, 0.5, 1.0) : psi_raw;
     const double pd = clamped ? 0.0 : npsi_raw;
@@ -376,65 +382,66 @@ LODE_ALWAYS_INLINE void ww_envelope_body(
   for (std::size_t i = 0; i < m; ++i) {
     const double xi = x[i];
     if (1.0 - xi < k::kWwEndBand || 1.0 + xi < k::kWwEndBand) {
-      const double mc = Mc[i];
-      const double p = std::clamp(Me[i] * (1.0 / mc), 0.5, 1.0);  // as in the loop above
-      dmu_dx[i] = 1.0 - xi < k::kWwEndBand ? k::ww_dmu_dx_txe(mc, p) : k::ww_dmu_dx_txc(mc, p);
+      const double mc = m_txc[i];
+      const double p = std::clamp(m_txe[i] * (1.0 / mc), 0.5, 1.0);  // as in the loop above
+      dmu_dx[i] = 1.0 - xi < k::kWwEndBand ? k::WwDmuDxTxe(mc, p) : k::WwDmuDxTxc(mc, p);
     }
   }
 }
 
 template <std::size_t N, bool Partials>
 LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
-                                       const double* LODE_RESTRICT I_all,
+                                       const double* LODE_RESTRICT inertial_all,
                                        const double* LODE_RESTRICT x_all,
                                        double* LODE_RESTRICT mu_all, double* LODE_RESTRICT nu_all,
                                        double* LODE_RESTRICT dx_all, double* LODE_RESTRICT dm_all) {
-  const EnvelopeKind kind = rh.envelope_kind();
+  const EnvelopeKind kind = rh.GetEnvelopeKind();
   for (std::size_t b = 0; b < n; b += N) {
     const std::size_t m = std::min(N, n - b);
-    const double* I = I_all + b;
+    const double* inertial = inertial_all + b;
     const double* x = x_all + b;
-    double M[N], nuM[N], dm_local[N];
+    double m_law[N], nu_m[N], dm_local[N];
     double* dm = dm_all ? dm_all + b : dm_local;
-    const bool jop = rh.rate_law_kind() == RateLawKind::jop;
+    const bool jop = rh.GetRateLawKind() == RateLawKind::kJop;
     const bool shared =
-        N > 1 && !jop && kind == EnvelopeKind::ww && shared_power(rh.txc_law(), rh.txe_law());
+        N > 1 && !jop && kind == EnvelopeKind::kWw && SharedPower(rh.TxcLaw(), rh.TxeLaw());
     if (jop) {
-      jop_body(rh.txc_jop(), m, I, M, nuM);
+      JopBody(rh.TxcJop(), m, inertial, m_law, nu_m);
     } else if (!shared) {
-      power_body(rh.txc_law(), m, I, M, nuM);
+      PowerBody(rh.TxcLaw(), m, inertial, m_law, nu_m);
     }
     switch (kind) {
-      case EnvelopeKind::dp:
+      case EnvelopeKind::kDp:
         for (std::size_t i = 0; i < m; ++i) {
-          mu_all[b + i] = M[i];
-          nu_all[b + i] = Partials ? nuM[i] : 0.0;
+          mu_all[b + i] = m_law[i];
+          nu_all[b + i] = Partials ? nu_m[i] : 0.0;
           dx_all[b + i] = 0.0;
           dm[i] = Partials ? 1.0 : 0.0;
         }
         break;
-      case EnvelopeKind::mn:
-        phi_envelope_body<EnvelopeKind::mn, Partials>(m, x, M, nuM, mu_all + b, nu_all + b,
-                                                      dx_all + b, dm);
+      case EnvelopeKind::kMn:
+        PhiEnvelopeBody<EnvelopeKind::kMn, Partials>(m, x, m_law, nu_m, mu_all + b, nu_all + b,
+                                                     dx_all + b, dm);
         break;
-      case EnvelopeKind::ld:
-        phi_envelope_body<EnvelopeKind::ld, Partials>(m, x, M, nuM, mu_all + b, nu_all + b,
-                                                      dx_all + b, dm);
+      case EnvelopeKind::kLd:
+        PhiEnvelopeBody<EnvelopeKind::kLd, Partials>(m, x, m_law, nu_m, mu_all + b, nu_all + b,
+                                                     dx_all + b, dm);
         break;
-      case EnvelopeKind::ww: {
-        double Me[N], ne[N];
+      case EnvelopeKind::kWw: {
+        double m_txe[N], ne[N];
         if constexpr (N > 1) {
-          if (shared) shared_power_body(rh.txc_law(), rh.txe_law(), m, I, M, nuM, Me, ne);
+          if (shared)
+            SharedPowerBody(rh.TxcLaw(), rh.TxeLaw(), m, inertial, m_law, nu_m, m_txe, ne);
         }
         if (jop) {
-          jop_body(rh.txe_jop(), m, I, Me, ne);
+          JopBody(rh.TxeJop(), m, inertial, m_txe, ne);
         } else if (!shared) {
-          power_body(rh.txe_law(), m, I, Me, ne);
+          PowerBody(rh.TxeLaw(), m, inertial, m_txe, ne);
         }
-        ww_envelope_body<Partials>(m, x, M, nuM, Me, ne, mu_all + b, nu_all + b, dx_all + b);
+        WwEnvelopeBody<Partials>(m, x, m_law, nu_m, m_txe, ne, mu_all + b, nu_all + b, dx_all + b);
         break;
       }
-      case EnvelopeKind::mc:
+      case EnvelopeKind::kMc:
         break;  // not handled here (has_separable_envelope)
     }
   }
@@ -447,17 +454,17 @@ LODE_ALWAYS_INLINE void separable_body(const RheologyModel& rh, std::size_t n,
 // written, kTan9 (81 per point, C) and/or kTanMandel (36, CM).
 constexpr int kTan9 = 1, kTanMandel = 2;
 template <int W, int Reg, int Tan, std::size_t N>
-LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
-                                    BlockStateN<N>* LODE_RESTRICT st, double* LODE_RESTRICT T,
-                                    double* LODE_RESTRICT C, double* LODE_RESTRICT CM,
-                                    double* LODE_RESTRICT dTdP) {
-  constexpr bool WantC = Tan != 0;
+LODE_ALWAYS_INLINE void FinishBody(const TensorialOptions& o, std::size_t m,
+                                   BlockStateN<N>* LODE_RESTRICT st, double* LODE_RESTRICT t,
+                                   double* LODE_RESTRICT c, double* LODE_RESTRICT cm,
+                                   double* LODE_RESTRICT dt_dp) {
+  constexpr bool kWantC = Tan != 0;
   const double er = o.reference_rate;
   double fr[N], effr[N];
   if constexpr (Reg == 2) {
     for (std::size_t j = 0; j < m; ++j) {
       if (st->generic[j] != 0.0) {
-        regularisation_factor(o, st->e[j], &fr[j], &effr[j]);
+        RegularisationFactor(o, st->e[j], &fr[j], &effr[j]);
       } else {
         fr[j] = effr[j] = 0.0;
       }
@@ -465,14 +472,14 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
   }
   double sm[N], dtc[N], pmu[N], pn[6][N], g[6][N];
   for (std::size_t j = 0; j < m; ++j) {
-    const double e = st->e[j], P = st->P[j], mu = st->mu[j];
+    const double e = st->e[j], p = st->p[j], mu = st->mu[j];
     double f, eff;
     double fast = 1.0;
     if constexpr (Reg == 0) {
       f = 1.0 / e;
       eff = -1.0;
     } else if constexpr (Reg == 1) {
-      fast = flag(e < 1e150);  // sqrt(e^2 + er^2) would overflow: hypot in the scalar path
+      fast = Flag(e < 1e150);  // sqrt(e^2 + er^2) would overflow: hypot in the scalar path
       const double h = std::sqrt(e * e + er * er);
       f = 1.0 / h;
       eff = -(e * f) * (e * f);
@@ -481,21 +488,21 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
       eff = effr[j];
     }
     const double nu = st->capped[j] != 0.0 ? 0.0 : st->i_dmu_di[j];
-    const double s_mag = mu * P * (f * e);  // sqrt(J2(sigma)); f e <= 1
-    double ok = st->generic[j] * fast * flag(std::isfinite(2.0 * (P + s_mag)));
+    const double s_mag = mu * p * (f * e);  // sqrt(J2(sigma)); f e <= 1
+    double ok = st->generic[j] * fast * Flag(std::isfinite(2.0 * (p + s_mag)));
     sm[j] = s_mag;
     dtc[j] = e * f * (mu - 0.5 * nu);
-    if constexpr (WantC) {
+    if constexpr (kWantC) {
       // Tangent C = P f [ n (x) g + mu I_dev ].
       double n[6], gq[6];
       for (int q = 0; q < 6; ++q) n[q] = st->n[q][j];
       const double gmax = TangentDirection(n, nu, mu, eff, st->dmu_dx[j], st->j3n[j], gq);
-      const double pf = P * f;
+      const double pf = p * f;
       for (int q = 0; q < 6; ++q) {
         g[q][j] = gq[q];
         pn[q][j] = pf * n[q];
       }
-      ok *= flag(std::isfinite(4.0 * pf * (gmax + mu)));
+      ok *= Flag(std::isfinite(4.0 * pf * (gmax + mu)));
       pmu[j] = pf * mu;
     }
     st->done[j] = ok;
@@ -504,42 +511,42 @@ LODE_ALWAYS_INLINE void finish_body(const TensorialOptions& o, std::size_t m,
     if (st->done[j] == 0.0) continue;
     double n[6];
     for (int q = 0; q < 6; ++q) n[q] = st->n[q][j];
-    write_sym(n, -st->P[j], sm[j], T + 9 * j);
-    if (dTdP) write_sym(n, -1.0, dtc[j], dTdP + 9 * j);
-    if constexpr (WantC) {
+    WriteSym(n, -st->p[j], sm[j], t + 9 * j);
+    if (dt_dp) WriteSym(n, -1.0, dtc[j], dt_dp + 9 * j);
+    if constexpr (kWantC) {
       double a6[6], b6[6];
       for (int q = 0; q < 6; ++q) {
         a6[q] = pn[q][j];
         b6[q] = g[q][j];
       }
-      if constexpr ((Tan & kTan9) != 0) write_tangent<W>(a6, b6, pmu[j], C + 81 * j);
-      if constexpr ((Tan & kTanMandel) != 0) write_tangent_mandel<W>(a6, b6, pmu[j], CM + 36 * j);
+      if constexpr ((Tan & kTan9) != 0) WriteTangent<W>(a6, b6, pmu[j], c + 81 * j);
+      if constexpr ((Tan & kTanMandel) != 0) WriteTangentMandel<W>(a6, b6, pmu[j], cm + 36 * j);
     }
   }
 }
 
 template <int W, int Reg, std::size_t N>
-LODE_ALWAYS_INLINE void finish_tangents_body(const TensorialOptions& o, std::size_t m,
-                                             BlockStateN<N>* st, double* T, double* C, double* CM,
-                                             double* dTdP) {
-  if (C && CM) return finish_body<W, Reg, kTan9 | kTanMandel, N>(o, m, st, T, C, CM, dTdP);
-  if (C) return finish_body<W, Reg, kTan9, N>(o, m, st, T, C, CM, dTdP);
-  if (CM) return finish_body<W, Reg, kTanMandel, N>(o, m, st, T, C, CM, dTdP);
-  finish_body<W, Reg, 0, N>(o, m, st, T, C, CM, dTdP);
+LODE_ALWAYS_INLINE void FinishTangentsBody(const TensorialOptions& o, std::size_t m,
+                                           BlockStateN<N>* st, double* t, double* c, double* cm,
+                                           double* dt_dp) {
+  if (c && cm) return FinishBody<W, Reg, kTan9 | kTanMandel, N>(o, m, st, t, c, cm, dt_dp);
+  if (c) return FinishBody<W, Reg, kTan9, N>(o, m, st, t, c, cm, dt_dp);
+  if (cm) return FinishBody<W, Reg, kTanMandel, N>(o, m, st, t, c, cm, dt_dp);
+  FinishBody<W, Reg, 0, N>(o, m, st, t, c, cm, dt_dp);
 }
 
 template <int W, std::size_t N>
 LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::size_t m,
-                                             BlockStateN<N>* st, double* T, double* C, double* CM,
-                                             double* dTdP) {
+                                             BlockStateN<N>* st, double* t, double* c, double* cm,
+                                             double* dt_dp) {
   switch (o.regularisation) {
-    case Regularisation::none:
-      return finish_tangents_body<W, 0, N>(o, m, st, T, C, CM, dTdP);
-    case Regularisation::sqrt_sum:
-      if (o.reference_rate < 1e150) return finish_tangents_body<W, 1, N>(o, m, st, T, C, CM, dTdP);
-      return finish_tangents_body<W, 2, N>(o, m, st, T, C, CM, dTdP);
-    case Regularisation::papanastasiou:
-      return finish_tangents_body<W, 2, N>(o, m, st, T, C, CM, dTdP);
+    case Regularisation::kNone:
+      return FinishTangentsBody<W, 0, N>(o, m, st, t, c, cm, dt_dp);
+    case Regularisation::kSqrtSum:
+      if (o.reference_rate < 1e150) return FinishTangentsBody<W, 1, N>(o, m, st, t, c, cm, dt_dp);
+      return FinishTangentsBody<W, 2, N>(o, m, st, t, c, cm, dt_dp);
+    case Regularisation::kPapanastasiou:
+      return FinishTangentsBody<W, 2, N>(o, m, st, t, c, cm, dt_dp);
   }
 }
 
@@ -549,8 +556,8 @@ LODE_ALWAYS_INLINE void finish_dispatch_body(const TensorialOptions& o, std::siz
 // with a non-temporal store, which does not read the destination line first; ordinary stores
 // before the first aligned d and after the last whole vector.
 template <int W, typename Stream>
-LODE_ALWAYS_INLINE void stream_body(double* LODE_RESTRICT dst, const double* LODE_RESTRICT src,
-                                    std::size_t n, Stream stream) {
+LODE_ALWAYS_INLINE void StreamBody(double* LODE_RESTRICT dst, const double* LODE_RESTRICT src,
+                                   std::size_t n, Stream stream) {
   std::size_t i = 0;
   while (i < n && reinterpret_cast<std::uintptr_t>(dst + i) % (8 * W) != 0) {
     dst[i] = src[i];
@@ -592,17 +599,16 @@ LODE_DEFINE_KERNELS(avx512, LODE_TARGET_AVX512, , 4)  // 4-wide tangent rows: se
 
 #ifdef LODE_X86_KERNELS
 // (SSE2 is part of x86-64: the baseline has 16-byte streaming stores.)
-void stream_baseline(double* dst, const double* src, std::size_t n) {
-  stream_body<2>(dst, src, n,
-                 [](double* d, const double* s) { _mm_stream_pd(d, _mm_loadu_pd(s)); });
+void StreamBaseline(double* dst, const double* src, std::size_t n) {
+  StreamBody<2>(dst, src, n, [](double* d, const double* s) { _mm_stream_pd(d, _mm_loadu_pd(s)); });
 }
-LODE_TARGET_AVX2 void stream_avx2(double* dst, const double* src, std::size_t n) {
-  stream_body<4>(dst, src, n, [](double* d, const double* s) LODE_TARGET_AVX2 {
+LODE_TARGET_AVX2 void StreamAvx2(double* dst, const double* src, std::size_t n) {
+  StreamBody<4>(dst, src, n, [](double* d, const double* s) LODE_TARGET_AVX2 {
     _mm256_stream_pd(d, _mm256_loadu_pd(s));
   });
 }
-LODE_TARGET_AVX512 void stream_avx512(double* dst, const double* src, std::size_t n) {
-  stream_body<8>(dst, src, n, [](double* d, const double* s) LODE_TARGET_AVX512 {
+LODE_TARGET_AVX512 void StreamAvx512(double* dst, const double* src, std::size_t n) {
+  StreamBody<8>(dst, src, n, [](double* d, const double* s) LODE_TARGET_AVX512 {
     _mm512_stream_pd(d, _mm512_loadu_pd(s));
   });
 }
@@ -610,80 +616,80 @@ LODE_TARGET_AVX512 void stream_avx512(double* dst, const double* src, std::size_
 
 }  // namespace
 
-void block_invariants(KernelIsa isa, const TensorialOptions& o, std::size_t m, const double* rate,
-                      const double* pressure, BlockState* st) {
+void BlockInvariants(KernelIsa isa, const TensorialOptions& o, std::size_t m, const double* rate,
+                     const double* pressure, BlockState* st) {
 #ifdef LODE_X86_KERNELS
-  if (isa == KernelIsa::avx512) return invariants_avx512(o, m, rate, pressure, st);
-  if (isa == KernelIsa::avx2) return invariants_avx2(o, m, rate, pressure, st);
+  if (isa == KernelIsa::kAvx512) return invariants_avx512(o, m, rate, pressure, st);
+  if (isa == KernelIsa::kAvx2) return invariants_avx2(o, m, rate, pressure, st);
 #endif
   (void)isa;
   invariants_baseline(o, m, rate, pressure, st);
 }
 
-void separable_envelope(KernelIsa isa, const RheologyModel& rh, std::size_t n, const double* I,
-                        const double* x, double* mu, double* i_dmu_di, double* dmu_dx,
-                        double* dmu_dm, bool partials) {
+void SeparableEnvelope(KernelIsa isa, const RheologyModel& rh, std::size_t n,
+                       const double* inertial, const double* x, double* mu, double* i_dmu_di,
+                       double* dmu_dx, double* dmu_dm, bool partials) {
 #ifdef LODE_X86_KERNELS
-  if (isa == KernelIsa::avx512) {
-    return separable_avx512(rh, n, I, x, mu, i_dmu_di, dmu_dx, dmu_dm, partials);
+  if (isa == KernelIsa::kAvx512) {
+    return separable_avx512(rh, n, inertial, x, mu, i_dmu_di, dmu_dx, dmu_dm, partials);
   }
-  if (isa == KernelIsa::avx2) {
-    return separable_avx2(rh, n, I, x, mu, i_dmu_di, dmu_dx, dmu_dm, partials);
+  if (isa == KernelIsa::kAvx2) {
+    return separable_avx2(rh, n, inertial, x, mu, i_dmu_di, dmu_dx, dmu_dm, partials);
   }
 #endif
   (void)isa;
-  separable_baseline(rh, n, I, x, mu, i_dmu_di, dmu_dx, dmu_dm, partials);
+  separable_baseline(rh, n, inertial, x, mu, i_dmu_di, dmu_dx, dmu_dm, partials);
 }
 
-void block_finish(KernelIsa isa, const TensorialOptions& o, std::size_t m, BlockState* st,
-                  double* T, double* C, double* CM, double* dTdP) {
+void BlockFinish(KernelIsa isa, const TensorialOptions& o, std::size_t m, BlockState* st, double* t,
+                 double* c, double* cm, double* dt_dp) {
 #ifdef LODE_X86_KERNELS
-  if (isa == KernelIsa::avx512) return finish_avx512(o, m, st, T, C, CM, dTdP);
-  if (isa == KernelIsa::avx2) return finish_avx2(o, m, st, T, C, CM, dTdP);
+  if (isa == KernelIsa::kAvx512) return finish_avx512(o, m, st, t, c, cm, dt_dp);
+  if (isa == KernelIsa::kAvx2) return finish_avx2(o, m, st, t, c, cm, dt_dp);
 #endif
   (void)isa;
-  finish_baseline(o, m, st, T, C, CM, dTdP);
+  finish_baseline(o, m, st, t, c, cm, dt_dp);
 }
 
-void stream_copy(KernelIsa isa, double* dst, const double* src, std::size_t n) {
+void StreamCopy(KernelIsa isa, double* dst, const double* src, std::size_t n) {
 #ifdef LODE_X86_KERNELS
-  if (isa == KernelIsa::avx512) return stream_avx512(dst, src, n);
-  if (isa == KernelIsa::avx2) return stream_avx2(dst, src, n);
+  if (isa == KernelIsa::kAvx512) return StreamAvx512(dst, src, n);
+  if (isa == KernelIsa::kAvx2) return StreamAvx2(dst, src, n);
   (void)isa;
-  stream_baseline(dst, src, n);
+  StreamBaseline(dst, src, n);
 #else
   (void)isa;
   std::copy(src, src + n, dst);
 #endif
 }
 
-void stream_fence() {
+void StreamFence() {
 #ifdef LODE_X86_KERNELS
   _mm_sfence();
 #endif
 }
 
 // Scalar code: packing one point's operations into vectors (SLP) lengthens its dependency chain.
-LODE_NO_VECTORIZE void evaluate_point(const RheologyModel& rh, const TensorialOptions& o,
-                                      const double* rate, double pressure, double* T, double* C,
-                                      double* CM, double* dTdP, PointSummary* out) {
+LODE_NO_VECTORIZE void EvaluatePoint(const RheologyModel& rh, const TensorialOptions& o,
+                                     const double* rate, double pressure, double* t, double* c,
+                                     double* cm, double* dt_dp, PointSummary* out) {
   BlockStateN<1> st{};  // (zeroed: a few stores, and no maybe-uninitialized paths for the compiler)
   invariants_body<1>(o, 1, rate, &pressure, &st);
-  if (has_separable_envelope(rh)) {
+  if (HasSeparableEnvelope(rh)) {
     double dm;
-    if (C || CM || dTdP) {
-      separable_body<1, true>(rh, 1, st.env_I, st.env_x, st.mu, st.i_dmu_di, st.dmu_dx, &dm);
+    if (c || cm || dt_dp) {
+      separable_body<1, true>(rh, 1, st.env_i, st.env_x, st.mu, st.i_dmu_di, st.dmu_dx, &dm);
     } else {
-      separable_body<1, false>(rh, 1, st.env_I, st.env_x, st.mu, st.i_dmu_di, st.dmu_dx, &dm);
+      separable_body<1, false>(rh, 1, st.env_i, st.env_x, st.mu, st.i_dmu_di, st.dmu_dx, &dm);
     }
   } else {
-    const RheologyPoint rp = rh.evaluate(st.env_I[0], st.env_x[0]);
+    const RheologyPoint rp = rh.Evaluate(st.env_i[0], st.env_x[0]);
     st.mu[0] = rp.mu;
-    st.i_dmu_di[0] = rp.I_dmu_dI;
+    st.i_dmu_di[0] = rp.i_dmu_di;
     st.dmu_dx[0] = rp.dmu_dx;
   }
-  finish_dispatch_body<2, 1>(o, 1, &st, T, C, CM, dTdP);
-  *out = PointSummary{st.e[0], st.I[0], st.x[0], st.mu[0], st.done[0] != 0.0};
+  finish_dispatch_body<2, 1>(o, 1, &st, t, c, cm, dt_dp);
+  *out = PointSummary{st.e[0], st.inertial[0], st.x[0], st.mu[0], st.done[0] != 0.0};
 }
 
 }  // namespace lode::constitutive::detail

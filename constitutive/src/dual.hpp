@@ -47,25 +47,28 @@ inline bool operator>=(const Dual& a, const Dual& b) {
   return a.v >= b.v;
 }
 
-inline Dual sqrt(const Dual& a) {
+// The <cmath> functions for Dual keep <cmath>'s names (exempt from the naming rule): the
+// templated kernels call them unqualified after `using std::sqrt; ...`, so that one spelling
+// serves double and Dual.
+inline Dual sqrt(const Dual& a) {  // NOLINT(readability-identifier-naming)
   const double s = std::sqrt(a.v);
   return {s, a.d == 0.0 ? 0.0 : a.d / (2.0 * s)};
 }
-inline Dual cos(const Dual& a) {
+inline Dual cos(const Dual& a) {  // NOLINT(readability-identifier-naming)
   return {std::cos(a.v), -std::sin(a.v) * a.d};
 }
-inline Dual sin(const Dual& a) {
+inline Dual sin(const Dual& a) {  // NOLINT(readability-identifier-naming)
   return {std::sin(a.v), std::cos(a.v) * a.d};
 }
-inline Dual exp(const Dual& a) {
+inline Dual exp(const Dual& a) {  // NOLINT(readability-identifier-naming)
   const double e = std::exp(a.v);
   return {e, e * a.d};
 }
-inline Dual log(const Dual& a) {
+inline Dual log(const Dual& a) {  // NOLINT(readability-identifier-naming)
   return {std::log(a.v), a.d / a.v};
 }
 // The kernels clamp the argument to [-1, 1]; a derivative is only propagated strictly inside.
-inline Dual acos(const Dual& a) {
+inline Dual acos(const Dual& a) {  // NOLINT(readability-identifier-naming)
   return {std::acos(a.v), a.d == 0.0 ? 0.0 : -a.d / std::sqrt(1.0 - a.v * a.v)};
 }
 

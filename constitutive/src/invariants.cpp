@@ -9,37 +9,37 @@ namespace lode::constitutive {
 
 namespace {
 
-Mat3 symmetric_part(const Mat3& A) {
-  return 0.5 * (A + A.transpose());
+Mat3 SymmetricPart(const Mat3& a) {
+  return 0.5 * (a + a.transpose());
 }
 
-double max_abs(const Mat3& A) {
-  return A.cwiseAbs().maxCoeff();
+double MaxAbs(const Mat3& a) {
+  return a.cwiseAbs().maxCoeff();
 }
 
 }  // namespace
 
-double pressure(const Mat3& T) {
-  return -T.trace() / 3.0;
+double Pressure(const Mat3& t) {
+  return -t.trace() / 3.0;
 }
 
-Mat3 deviator(const Mat3& A) {
-  return A - (A.trace() / 3.0) * Mat3::Identity();
+Mat3 Deviator(const Mat3& a) {
+  return a - (a.trace() / 3.0) * Mat3::Identity();
 }
 
-double j2(const Mat3& A) {
-  const Mat3 s = deviator(symmetric_part(A));
+double J2(const Mat3& a) {
+  const Mat3 s = Deviator(SymmetricPart(a));
   return 0.5 * s.cwiseProduct(s).sum();
 }
 
-double j3(const Mat3& A) {
-  return deviator(symmetric_part(A)).determinant();
+double J3(const Mat3& a) {
+  return Deviator(SymmetricPart(a)).determinant();
 }
 
-LodeInvariants lode_invariants(const Mat3& A) {
+LodeInvariants lode_invariants(const Mat3& a) {
   LodeInvariants out;
-  const Mat3 sym = symmetric_part(A);
-  const double m = max_abs(sym);
+  const Mat3 sym = SymmetricPart(a);
+  const double m = MaxAbs(sym);
   if (!(m > 0.0)) {  // zero tensor
     out.magnitude = 0.0;
     return out;
@@ -49,7 +49,7 @@ LodeInvariants lode_invariants(const Mat3& A) {
     return out;
   }
   // Normalise by the largest entry so J2^{3/2} neither underflows nor overflows.
-  const Mat3 s = deviator(sym / m);
+  const Mat3 s = Deviator(sym / m);
   const double j2n = 0.5 * s.cwiseProduct(s).sum();
   const double rn = std::sqrt(j2n);
   out.magnitude = m * rn;
@@ -60,24 +60,24 @@ LodeInvariants lode_invariants(const Mat3& A) {
   return out;
 }
 
-double shear_magnitude(const Mat3& A) {
-  return lode_invariants(A).magnitude;
+double ShearMagnitude(const Mat3& a) {
+  return lode_invariants(a).magnitude;
 }
 
-double sin3theta(const Mat3& A) {
-  return lode_invariants(A).x;
+double Sin3theta(const Mat3& a) {
+  return lode_invariants(a).x;
 }
 
 double lode_angle_from_x(double x) {
   return std::asin(std::clamp(x, -1.0, 1.0)) / 3.0;
 }
 
-double lode_angle(const Mat3& A) {
-  return lode_angle_from_x(sin3theta(A));
+double lode_angle(const Mat3& a) {
+  return lode_angle_from_x(Sin3theta(a));
 }
 
-PrincipalDecomposition principal(const Mat3& A) {
-  Eigen::SelfAdjointEigenSolver<Mat3> solver(symmetric_part(A));
+PrincipalDecomposition Principal(const Mat3& a) {
+  Eigen::SelfAdjointEigenSolver<Mat3> solver(SymmetricPart(a));
   PrincipalDecomposition out;
   // Eigen sorts ascending; we want descending.
   for (int k = 0; k < 3; ++k) {
@@ -88,32 +88,32 @@ PrincipalDecomposition principal(const Mat3& A) {
   return out;
 }
 
-double lode_angle_eigen(const Mat3& A) {
-  const Mat3 sym = symmetric_part(A);
-  const double m = max_abs(sym);
+double lode_angle_eigen(const Mat3& a) {
+  const Mat3 sym = SymmetricPart(a);
+  const double m = MaxAbs(sym);
   if (!(m > 0.0) || !std::isfinite(m)) return 0.0;
-  const Mat3 s = deviator(sym / m);
+  const Mat3 s = Deviator(sym / m);
   if (!(std::sqrt(0.5 * s.cwiseProduct(s).sum()) > kIsotropicTolerance)) return 0.0;
-  const Vec3 v = principal(s).values;
+  const Vec3 v = Principal(s).values;
   const double theta = std::atan2(-kSqrt3 * v(1), v(0) - v(2));
   return std::clamp(theta, -kPiOver6, kPiOver6);  // atan2 can overshoot by an ulp (§2.1)
 }
 
-Vec3 principal_deviatoric_rates(double magnitude, double theta) {
+Vec3 PrincipalDeviatoricRates(double magnitude, double theta) {
   const double f = 2.0 / kSqrt3 * magnitude;
   return Vec3(f * std::cos(theta - kPiOver6), -f * std::sin(theta),
               -f * std::cos(theta + kPiOver6));
 }
 
-Mat3 deviator_from_lode(double magnitude, double theta) {
-  return principal_deviatoric_rates(magnitude, theta).asDiagonal();
+Mat3 DeviatorFromLode(double magnitude, double theta) {
+  return PrincipalDeviatoricRates(magnitude, theta).asDiagonal();
 }
 
 namespace {
 
 // Which eigenvalue is unique in an axisymmetric tensor: -1 none (all distinct), 0 or 2, or
 // 3 for an isotropic tensor.
-int degeneracy(const Vec3& v, double magnitude, double scale, double tolerance) {
+int Degeneracy(const Vec3& v, double magnitude, double scale, double tolerance) {
   if (!(magnitude > kIsotropicTolerance * scale)) return 3;
   const bool d01 = (v(0) - v(1)) <= tolerance * magnitude;
   const bool d12 = (v(1) - v(2)) <= tolerance * magnitude;
@@ -123,17 +123,17 @@ int degeneracy(const Vec3& v, double magnitude, double scale, double tolerance) 
   return -1;
 }
 
-double axis_angle(const Vec3& a, const Vec3& b) {
+double AxisAngle(const Vec3& a, const Vec3& b) {
   return std::acos(std::clamp(std::abs(a.dot(b)), 0.0, 1.0));
 }
 
 }  // namespace
 
-double principal_axes_angle(const Mat3& A, const Mat3& B, double tolerance) {
-  const PrincipalDecomposition pa = principal(A);
-  const PrincipalDecomposition pb = principal(B);
-  const int da = degeneracy(pa.values, shear_magnitude(A), max_abs(A), tolerance);
-  const int db = degeneracy(pb.values, shear_magnitude(B), max_abs(B), tolerance);
+double PrincipalAxesAngle(const Mat3& a, const Mat3& b, double tolerance) {
+  const PrincipalDecomposition pa = Principal(a);
+  const PrincipalDecomposition pb = Principal(b);
+  const int da = Degeneracy(pa.values, ShearMagnitude(a), MaxAbs(a), tolerance);
+  const int db = Degeneracy(pb.values, ShearMagnitude(b), MaxAbs(b), tolerance);
   if (da == 3 || db == 3) return 0.0;
   if (da == -1 && db == -1) {
     const Mat3 r = pa.axes.transpose() * pb.axes;
@@ -143,9 +143,9 @@ double principal_axes_angle(const Mat3& A, const Mat3& B, double tolerance) {
     const double t = *std::max_element(traces, traces + 4);
     return std::acos(std::clamp(0.5 * (t - 1.0), -1.0, 1.0));
   }
-  if (da >= 0 && db >= 0) return axis_angle(pa.axes.col(da), pb.axes.col(db));
+  if (da >= 0 && db >= 0) return AxisAngle(pa.axes.col(da), pb.axes.col(db));
   const int k = da >= 0 ? da : db;
-  return axis_angle(pa.axes.col(k), pb.axes.col(k));
+  return AxisAngle(pa.axes.col(k), pb.axes.col(k));
 }
 
 }  // namespace lode::constitutive

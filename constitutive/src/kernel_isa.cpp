@@ -8,37 +8,37 @@
 
 namespace lode::constitutive {
 
-std::string_view to_string(KernelIsa isa) {
+std::string_view ToString(KernelIsa isa) {
   switch (isa) {
-    case KernelIsa::baseline:
+    case KernelIsa::kBaseline:
       return "baseline";
-    case KernelIsa::avx2:
+    case KernelIsa::kAvx2:
       return "avx2";
-    case KernelIsa::avx512:
+    case KernelIsa::kAvx512:
       return "avx512";
   }
   return "?";
 }
 
-KernelIsa kernel_isa_from_string(std::string_view name) {
-  for (KernelIsa isa : {KernelIsa::baseline, KernelIsa::avx2, KernelIsa::avx512}) {
-    if (name == to_string(isa)) return isa;
+KernelIsa KernelIsaFromString(std::string_view name) {
+  for (KernelIsa isa : {KernelIsa::kBaseline, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+    if (name == ToString(isa)) return isa;
   }
   throw std::invalid_argument("unknown kernel instruction set '" + std::string(name) +
                               "' (expected baseline, avx2 or avx512)");
 }
 
-bool kernel_isa_supported(KernelIsa isa) {
+bool KernelIsaSupported(KernelIsa isa) {
   switch (isa) {
-    case KernelIsa::baseline:
+    case KernelIsa::kBaseline:
       return true;
-    case KernelIsa::avx2:
+    case KernelIsa::kAvx2:
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
       return __builtin_cpu_supports("avx2");
 #else
       return false;
 #endif
-    case KernelIsa::avx512:
+    case KernelIsa::kAvx512:
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
              __builtin_cpu_supports("avx512dq");
@@ -49,35 +49,35 @@ bool kernel_isa_supported(KernelIsa isa) {
   return false;
 }
 
-KernelIsa best_kernel_isa() {
-  if (kernel_isa_supported(KernelIsa::avx512)) return KernelIsa::avx512;
-  if (kernel_isa_supported(KernelIsa::avx2)) return KernelIsa::avx2;
-  return KernelIsa::baseline;
+KernelIsa BestKernelIsa() {
+  if (KernelIsaSupported(KernelIsa::kAvx512)) return KernelIsa::kAvx512;
+  if (KernelIsaSupported(KernelIsa::kAvx2)) return KernelIsa::kAvx2;
+  return KernelIsa::kBaseline;
 }
 
 namespace {
 
-KernelIsa choose_kernel_isa() {
+KernelIsa ChooseKernelIsa() {
   const char* env = std::getenv("LODE_KERNEL_ISA");
-  if (env == nullptr || *env == '\0' || std::string_view(env) == "auto") return best_kernel_isa();
+  if (env == nullptr || *env == '\0' || std::string_view(env) == "auto") return BestKernelIsa();
   try {
-    const KernelIsa isa = kernel_isa_from_string(env);
-    if (kernel_isa_supported(isa)) return isa;
+    const KernelIsa isa = KernelIsaFromString(env);
+    if (KernelIsaSupported(isa)) return isa;
     std::fprintf(stderr, "lode: LODE_KERNEL_ISA=%s is not supported here; using %s\n", env,
-                 std::string(to_string(best_kernel_isa())).c_str());
+                 std::string(ToString(BestKernelIsa())).c_str());
   } catch (const std::invalid_argument&) {
     std::fprintf(stderr,
                  "lode: LODE_KERNEL_ISA=%s is unknown (baseline, avx2, avx512, auto); using %s\n",
-                 env, std::string(to_string(best_kernel_isa())).c_str());
+                 env, std::string(ToString(BestKernelIsa())).c_str());
   }
-  return best_kernel_isa();
+  return BestKernelIsa();
 }
 
 }  // namespace
 
-KernelIsa kernel_isa() {
-  static const KernelIsa isa = choose_kernel_isa();
-  return isa;
+KernelIsa GetKernelIsa() {
+  static const KernelIsa kIsa = ChooseKernelIsa();
+  return kIsa;
 }
 
 }  // namespace lode::constitutive

@@ -10,42 +10,42 @@
 
 namespace lode::constitutive {
 
-bool LodeAngleMap::is_identity() const {
+bool LodeAngleMap::IsIdentity() const {
   for (int k = 0; k < std::min(terms, kMaxLodeMapTerms); ++k) {
     if (c[k] != 0.0 || c_log_i[k] != 0.0) return false;
   }
   return true;
 }
 
-bool LodeAngleMap::depends_on_inertial_number() const {
+bool LodeAngleMap::DependsOnInertialNumber() const {
   for (int k = 0; k < std::min(terms, kMaxLodeMapTerms); ++k) {
     if (c_log_i[k] != 0.0) return true;
   }
   return false;
 }
 
-double LodeAngleMap::ell(double inertial_number) const {
-  if (!depends_on_inertial_number()) return 0.0;
+double LodeAngleMap::Ell(double inertial_number) const {
+  if (!DependsOnInertialNumber()) return 0.0;
   return std::log(std::clamp(inertial_number, inertial_number_min, inertial_number_max) /
                   reference_inertial_number);
 }
 
-bool LodeAngleMap::ell_varies(double inertial_number) const {
-  return depends_on_inertial_number() && inertial_number > inertial_number_min &&
+bool LodeAngleMap::EllVaries(double inertial_number) const {
+  return DependsOnInertialNumber() && inertial_number > inertial_number_min &&
          inertial_number < inertial_number_max;
 }
 
-double LodeAngleMap::x_stress(double x, double inertial_number) const {
-  const double xs = lode_map_x_stress(x, c.data(), c_log_i.data(), terms, ell(inertial_number));
+double LodeAngleMap::XStress(double x, double inertial_number) const {
+  const double xs = lode_map_x_stress(x, c.data(), c_log_i.data(), terms, Ell(inertial_number));
   return std::clamp(xs, -1.0, 1.0);
 }
 
-double LodeAngleMap::theta_stress(double theta, double inertial_number) const {
-  return std::asin(x_stress(std::clamp(std::sin(3.0 * theta), -1.0, 1.0), inertial_number)) / 3.0;
+double LodeAngleMap::ThetaStress(double theta, double inertial_number) const {
+  return std::asin(XStress(std::clamp(std::sin(3.0 * theta), -1.0, 1.0), inertial_number)) / 3.0;
 }
 
-double LodeAngleMap::slope(double x, double inertial_number) const {
-  const double l = ell(inertial_number);
+double LodeAngleMap::Slope(double x, double inertial_number) const {
+  const double l = Ell(inertial_number);
   double h = 0.0, hx = 0.0;
   for (int k = terms - 1; k >= 0; --k) {
     const double ck = c[k] + c_log_i[k] * l;
@@ -67,7 +67,7 @@ bool LodeAngleMap::IsValid(std::string* error) const {
     if (!std::isfinite(c[k])) return fail("lode_map_coefficients: must be finite");
     if (!std::isfinite(c_log_i[k])) return fail("lode_map_log_i_coefficients: must be finite");
   }
-  const bool dep = depends_on_inertial_number();
+  const bool dep = DependsOnInertialNumber();
   if (dep) {
     if (!(std::isfinite(reference_inertial_number) && reference_inertial_number > 0.0)) {
       return fail("lode_map_reference_inertial_number: must be finite and > 0");
@@ -82,14 +82,15 @@ bool LodeAngleMap::IsValid(std::string* error) const {
     return fail("lode_map_inertial_number_range: needs 0 <= min <= max");
   }
   // Monotone at both ends of the range (hence everywhere, see the header).
-  for (double I : {inertial_number_min, inertial_number_max}) {
+  for (double inertial : {inertial_number_min, inertial_number_max}) {
     for (int i = 0; i <= 2000; ++i) {
       const double x = std::clamp(-1.0 + 1e-3 * i, -1.0, 1.0);
-      const double s = slope(x, I);
+      const double s = Slope(x, inertial);
       if (!(s >= -1e-12)) {
         std::ostringstream m;
         m << "lode_map_coefficients: the map is not monotone (dx_sigma/dx_D = " << s
-          << " at x_D = " << x << (dep ? ", I = " + std::to_string(I) : std::string()) << ")";
+          << " at x_D = " << x << (dep ? ", I = " + std::to_string(inertial) : std::string())
+          << ")";
         return fail(m.str());
       }
     }
@@ -98,7 +99,7 @@ bool LodeAngleMap::IsValid(std::string* error) const {
   return true;
 }
 
-LodeAngleMap quadratic_lode_map(double kappa) {
+LodeAngleMap QuadraticLodeMap(double kappa) {
   LodeAngleMap m;
   m.terms = 1;
   m.c[0] = kappa;
@@ -113,7 +114,7 @@ namespace {
 struct ValueSlope {
   double v, d;
 };
-ValueSlope atan_over_root(double z) {  // atan(t)/t
+ValueSlope AtanOverRoot(double z) {  // atan(t)/t
   if (z < 1e-3) {
     return {1 - z * (1.0 / 3 - z * (1.0 / 5 - z * (1.0 / 7 - z * (1.0 / 9 - z / 11)))),
             -1.0 / 3 + z * (2.0 / 5 - z * (3.0 / 7 - z * (4.0 / 9 - z * 5.0 / 11)))};
@@ -121,7 +122,7 @@ ValueSlope atan_over_root(double z) {  // atan(t)/t
   const double t = std::sqrt(z), f = std::atan(t) / t;
   return {f, (1.0 / (1.0 + z) - f) / (2.0 * z)};
 }
-ValueSlope sin_over_root(double z) {  // sin(t)/t
+ValueSlope SinOverRoot(double z) {  // sin(t)/t
   if (z < 1e-3) {
     return {1 - z * (1.0 / 6 - z * (1.0 / 120 - z * (1.0 / 5040 - z / 362880))),
             -1.0 / 6 + z * (1.0 / 60 - z * (1.0 / 1680 - z / 90720))};
@@ -129,7 +130,7 @@ ValueSlope sin_over_root(double z) {  // sin(t)/t
   const double t = std::sqrt(z), g = std::sin(t) / t;
   return {g, (std::cos(t) - g) / (2.0 * z)};
 }
-ValueSlope cos_root(double z) {  // cos(t)
+ValueSlope CosRoot(double z) {  // cos(t)
   if (z < 1e-3) {
     return {1 - z * (0.5 - z * (1.0 / 24 - z * (1.0 / 720 - z / 40320))),
             -0.5 + z * (1.0 / 12 - z * (1.0 / 240 - z / 10080))};
@@ -137,15 +138,15 @@ ValueSlope cos_root(double z) {  // cos(t)
   const double t = std::sqrt(z);
   return {std::cos(t), -std::sin(t) / (2.0 * t)};
 }
-Dual apply(ValueSlope (*f)(double), const Dual& z) {
+Dual Apply(ValueSlope (*f)(double), const Dual& z) {
   const ValueSlope r = f(z.v);
   return {r.v, r.d * z.d};
 }
-Dual atan2(const Dual& y, const Dual& x) {
+Dual Atan2(const Dual& y, const Dual& x) {
   const double r2 = x.v * x.v + y.v * y.v;
   return {std::atan2(y.v, x.v), (x.v * y.d - y.v * x.d) / r2};
 }
-Dual clamp_value(const Dual& a, double lo, double hi) {
+Dual ClampValue(const Dual& a, double lo, double hi) {
   if (a.v < lo) return Dual(lo);
   if (a.v > hi) return Dual(hi);
   return a;
@@ -154,17 +155,17 @@ Dual clamp_value(const Dual& a, double lo, double hi) {
 constexpr double kSqrt3Local = 1.7320508075688772935;
 
 // x_sigma, cos(Delta) and beta (lode_map_detail.hpp) at (x, ell), carrying one derivative.
-void map_eval(const LodeAngleMap& m, const Dual& x, const Dual& ell, Dual* xs, Dual* cd,
-              Dual* beta) {
+void MapEval(const LodeAngleMap& m, const Dual& x, const Dual& ell, Dual* xs, Dual* cd,
+             Dual* beta) {
   Dual h(0.0);
   for (int k = m.terms - 1; k >= 0; --k) h = h * x + (Dual(m.c[k]) + Dual(m.c_log_i[k]) * ell);
   const Dual one(1.0);
   const Dual c2 = (one - x) * (one + x);  // cos^2(3 theta_D)
-  *xs = clamp_value(x + c2 * h, -1.0, 1.0);
+  *xs = ClampValue(x + c2 * h, -1.0, 1.0);
   // cos(3 theta_sigma)/cos(3 theta_D) = sqrt((1 + (1 - x) h)(1 - (1 + x) h)), both factors
   // >= 0 for a monotone map (x_sigma in [-1, 1]).
-  const Dual a = clamp_value(one + (one - x) * h, 0.0, 1e300);
-  const Dual b = clamp_value(one - (one + x) * h, 0.0, 1e300);
+  const Dual a = ClampValue(one + (one - x) * h, 0.0, 1e300);
+  const Dual b = ClampValue(one - (one + x) * h, 0.0, 1e300);
   const Dual ab = a * b;
   const Dual r = ab.v > 0.0 ? sqrt(ab) : Dual(0.0);
   const Dual s3 = *xs - r * x;         // sin(3 Delta) / cos(3 theta_D)
@@ -172,13 +173,13 @@ void map_eval(const LodeAngleMap& m, const Dual& x, const Dual& ell, Dual* xs, D
   Dual sin_over_c;                     // sin(Delta) / cos(3 theta_D)
   if (c3.v > 0.5) {                    // |3 Delta| < 60 deg: smooth in x through c2 only
     const Dual t = s3 / c3;
-    const Dual delta_over_c = (s3 / (Dual(3.0) * c3)) * apply(atan_over_root, c2 * t * t);
+    const Dual delta_over_c = (s3 / (Dual(3.0) * c3)) * Apply(AtanOverRoot, c2 * t * t);
     const Dual d2 = c2 * delta_over_c * delta_over_c;  // Delta^2
-    sin_over_c = delta_over_c * apply(sin_over_root, d2);
-    *cd = apply(cos_root, d2);
+    sin_over_c = delta_over_c * Apply(SinOverRoot, d2);
+    *cd = Apply(CosRoot, d2);
   } else {  // far from the meridians (there Delta -> 0 and c3 -> 1): cos(3 theta_D) > 0
     const Dual c = sqrt(c2);
-    const Dual delta = atan2(c * s3, c3) / Dual(3.0);
+    const Dual delta = Atan2(c * s3, c3) / Dual(3.0);
     sin_over_c = sin(delta) / c;
     *cd = cos(delta);
   }
@@ -189,18 +190,18 @@ void map_eval(const LodeAngleMap& m, const Dual& x, const Dual& ell, Dual* xs, D
 
 LodeMapPartials lode_map_partials(const LodeAngleMap& map, double x, double inertial_number) {
   const double xc = std::clamp(x, -1.0, 1.0);
-  const double l = map.ell(inertial_number);
+  const double l = map.Ell(inertial_number);
   LodeMapPartials p;
   Dual xs, cd, beta;
-  map_eval(map, Dual(xc, 1.0), Dual(l, 0.0), &xs, &cd, &beta);
+  MapEval(map, Dual(xc, 1.0), Dual(l, 0.0), &xs, &cd, &beta);
   p.xs = xs.v;
   p.dxs_dx = xs.d;
   p.cd = cd.v;
   p.dcd_dx = cd.d;
   p.beta = beta.v;
   p.dbeta_dx = beta.d;
-  if (map.depends_on_inertial_number()) {
-    map_eval(map, Dual(xc, 0.0), Dual(l, 1.0), &xs, &cd, &beta);
+  if (map.DependsOnInertialNumber()) {
+    MapEval(map, Dual(xc, 0.0), Dual(l, 1.0), &xs, &cd, &beta);
     p.dxs_dl = xs.d;
     p.dcd_dl = cd.d;
     p.dbeta_dl = beta.d;

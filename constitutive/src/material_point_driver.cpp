@@ -114,11 +114,11 @@ StepSolution SolveStep(const linking::LinkedModel& model, const DriveSegment& se
   s.rate = d;
   if (free.empty()) return s;
   const int m = static_cast<int>(free.size());
-  const Vec6 target = linking::to_mandel(seg.stress);
+  const Vec6 target = linking::ToMandel(seg.stress);
   double scale = p;
   for (int k : free) scale = std::max(scale, std::abs(seg.stress(kI[k], kJ[k])));
   auto residual = [&](const linking::PointUpdate& u) {
-    const Vec6 t = linking::to_mandel(u.stress);
+    const Vec6 t = linking::ToMandel(u.stress);
     Eigen::VectorXd r(m);
     for (int a = 0; a < m; ++a) r(a) = t(free[a]) - target(free[a]);
     return r;
@@ -132,13 +132,13 @@ StepSolution SolveStep(const linking::LinkedModel& model, const DriveSegment& se
     return base;
   };
   auto unknowns = [&](const Mat3& dd) {
-    const Vec6 v = linking::to_mandel(dd);
+    const Vec6 v = linking::ToMandel(dd);
     Eigen::VectorXd x(m);
     for (int a = 0; a < m; ++a) x(a) = v(free[a]);
     return x;
   };
   for (;;) {
-    if (s.update.status == linking::PointStatus::failed) {
+    if (s.update.status == linking::PointStatus::kFailed) {
       s.error = "mixed control: the law failed at a trial rate (" + s.update.error + ")";
       return s;
     }
@@ -156,7 +156,7 @@ StepSolution SolveStep(const linking::LinkedModel& model, const DriveSegment& se
     const Eigen::FullPivLU<Eigen::MatrixXd> lu(jac);
     if (!lu.isInvertible()) {
       s.error = "mixed control: the tangent restricted to the imposed stresses is singular (" +
-                std::string(linking::to_string(s.update.status)) + ")";
+                std::string(linking::ToString(s.update.status)) + ")";
       return s;
     }
     const Eigen::VectorXd dx = lu.solve(r);
@@ -166,7 +166,7 @@ StepSolution SolveStep(const linking::LinkedModel& model, const DriveSegment& se
     for (int halvings = 0; halvings < 40; ++halvings, step *= 0.5) {
       const Mat3 trial = with(s.rate, x - step * dx);
       linking::PointUpdate u = model.Update(trial, seg.dt, bulk, p, true);
-      if (u.status != linking::PointStatus::failed && residual(u).cwiseAbs().maxCoeff() < norm) {
+      if (u.status != linking::PointStatus::kFailed && residual(u).cwiseAbs().maxCoeff() < norm) {
         s.update = std::move(u);
         s.rate = trial;
         accepted = true;
@@ -184,7 +184,7 @@ StepSolution SolveStep(const linking::LinkedModel& model, const DriveSegment& se
 
 }  // namespace
 
-bool DriveSegment::mixed() const {
+bool DriveSegment::Mixed() const {
   return std::any_of(stress_controlled.begin(), stress_controlled.end(), [](bool b) { return b; });
 }
 
@@ -325,7 +325,7 @@ DriveSummary DriveMaterialPoint(const DriveOptions& o) {
          "tangent_cond,status,flags,D11,D22,D33,D12,D13,D23,newton_iterations\n";
 
   DriveSummary sum;
-  sum.model_description = model->description();
+  sum.model_description = model->Description();
   double t = 0.0, p = o.pressure;
   Mat3 previous_rate = Mat3::Zero();
   for (const DriveSegment& row : rows) {
@@ -335,7 +335,7 @@ DriveSummary DriveMaterialPoint(const DriveOptions& o) {
       t += row.dt;
       const StepSolution s = SolveStep(*model, row, p, o.bulk_modulus, previous_rate, o);
       const linking::PointUpdate& u = s.update;
-      if (row.mixed()) {
+      if (row.Mixed()) {
         ++sum.mixed_steps;
         sum.max_newton_iterations = std::max(sum.max_newton_iterations, s.iterations);
       }
@@ -345,7 +345,7 @@ DriveSummary DriveMaterialPoint(const DriveOptions& o) {
         flags += f;
       };
       double cond = std::numeric_limits<double>::quiet_NaN();
-      const bool failed = u.status == linking::PointStatus::failed || !s.error.empty();
+      const bool failed = u.status == linking::PointStatus::kFailed || !s.error.empty();
       if (failed) {
         ++sum.failed;
         flag("failed");
@@ -359,7 +359,7 @@ DriveSummary DriveMaterialPoint(const DriveOptions& o) {
       } else {
         p = u.pressure;
         previous_rate = s.rate;
-        if (u.status == linking::PointStatus::separated) {
+        if (u.status == linking::PointStatus::kSeparated) {
           ++sum.separated;
           flag("separated");
         } else {
@@ -379,14 +379,14 @@ DriveSummary DriveMaterialPoint(const DriveOptions& o) {
         }
       }
       const auto& g = u.diagnostics;
-      const Mat3& T = u.stress;
-      const double values[] = {T(0, 0),           T(1, 1),        T(2, 2),      T(0, 1),
-                               T(0, 2),           T(1, 2),        g.shear_rate, g.theta_d,
+      const Mat3& sigma = u.stress;
+      const double values[] = {sigma(0, 0),       sigma(1, 1),    sigma(2, 2),  sigma(0, 1),
+                               sigma(0, 2),       sigma(1, 2),    g.shear_rate, g.theta_d,
                                g.inertial_number, g.mu_delivered, g.theta_sigma};
       for (double v : values) sum.non_finite_values += std::isfinite(v) ? 0 : 1;
       out << sum.steps << ',' << row.line << ',' << Num(t) << ',' << Num(row.dt) << ',' << Num(p);
       for (double v : values) out << ',' << Num(v);
-      const char* status = failed ? "failed" : linking::to_string(u.status);
+      const char* status = failed ? "failed" : linking::ToString(u.status);
       out << ',' << Num(cond) << ',' << status << ',' << flags;
       for (int c = 0; c < kDriveComponents; ++c) out << ',' << Num(s.rate(kI[c], kJ[c]));
       out << ',' << s.iterations << '\n';
@@ -398,10 +398,10 @@ DriveSummary DriveMaterialPoint(const DriveOptions& o) {
   meta["schema"] = "lode.drive";
   meta["schema_version"] = 1;
   meta["command"] = o.command;
-  meta["code_version"] = std::string(lode::version());
-  meta["conventions"] = std::string(lode::conventions());
+  meta["code_version"] = std::string(lode::Version());
+  meta["conventions"] = std::string(lode::Conventions());
   meta["model_file"] = o.model_path;
-  meta["model"] = model->description();
+  meta["model"] = model->Description();
   meta["path_file"] = o.path_csv;
   meta["initial_pressure"] = o.pressure;
   meta["bulk_modulus"] = o.bulk_modulus;

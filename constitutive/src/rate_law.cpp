@@ -22,7 +22,7 @@ namespace {
 
 constexpr std::size_t kMaxFlowTypeLaws = 32;
 
-std::string fmt(double v) {
+std::string Fmt(double v) {
   std::ostringstream os;
   os.precision(17);
   os << v;
@@ -33,27 +33,27 @@ std::string fmt(double v) {
 
 // ---- PowerLaw -------------------------------------------------------------------------
 
-double PowerLaw::mu(double inertial_number) const {
-  return k::power_law_mu(mu_c, A, alpha, inertial_number);
+double PowerLaw::Mu(double inertial_number) const {
+  return k::PowerLawMu(mu_c, a, alpha, inertial_number);
 }
 
-double PowerLaw::dmu_dI(double inertial_number) const {
+double PowerLaw::DmuDi(double inertial_number) const {
   if (!(inertial_number > 0.0)) {
-    if (A == 0.0 || alpha > 1.0) return 0.0;
-    if (alpha == 1.0) return A;
+    if (a == 0.0 || alpha > 1.0) return 0.0;
+    if (alpha == 1.0) return a;
     return std::numeric_limits<double>::infinity();
   }
-  return alpha * A * std::pow(inertial_number, alpha - 1.0);
+  return alpha * a * std::pow(inertial_number, alpha - 1.0);
 }
 
-double PowerLaw::I_dmu_dI(double inertial_number) const {
+double PowerLaw::IDmuDi(double inertial_number) const {
   if (!(inertial_number > 0.0)) return 0.0;
-  return alpha * A * std::pow(inertial_number, alpha);
+  return alpha * a * std::pow(inertial_number, alpha);
 }
 
-double PowerLaw::inertial_number(double mu_value) const {
-  if (!(mu_value > mu_c) || !(A > 0.0)) return 0.0;
-  return std::pow((mu_value - mu_c) / A, 1.0 / alpha);
+double PowerLaw::InertialNumber(double mu_value) const {
+  if (!(mu_value > mu_c) || !(a > 0.0)) return 0.0;
+  return std::pow((mu_value - mu_c) / a, 1.0 / alpha);
 }
 
 bool PowerLaw::IsValid(std::string* error) const {
@@ -62,36 +62,36 @@ bool PowerLaw::IsValid(std::string* error) const {
     return false;
   };
   if (!(std::isfinite(mu_c) && mu_c >= 0.0)) return fail("mu_c: must be finite and >= 0");
-  if (!(std::isfinite(A) && A >= 0.0)) return fail("A: must be finite and >= 0");
+  if (!(std::isfinite(a) && a >= 0.0)) return fail("A: must be finite and >= 0");
   if (!(std::isfinite(alpha) && alpha > 0.0)) return fail("alpha: must be finite and > 0");
   return true;
 }
 
 // ---- JopLaw ---------------------------------------------------------------------------
 
-double JopLaw::mu(double inertial_number) const {
+double JopLaw::Mu(double inertial_number) const {
   if (!(inertial_number > 0.0)) return mu_1;
   if (std::isinf(inertial_number)) return mu_2;
-  return mu_1 + (mu_2 - mu_1) * (inertial_number / (inertial_number + I_0));
+  return mu_1 + (mu_2 - mu_1) * (inertial_number / (inertial_number + i_0));
 }
 
-double JopLaw::dmu_dI(double inertial_number) const {
-  const double I = inertial_number > 0.0 ? inertial_number : 0.0;
-  if (std::isinf(I)) return 0.0;
-  const double s = I + I_0;
-  return (mu_2 - mu_1) * I_0 / (s * s);
+double JopLaw::DmuDi(double inertial_number) const {
+  const double inertial = inertial_number > 0.0 ? inertial_number : 0.0;
+  if (std::isinf(inertial)) return 0.0;
+  const double s = inertial + i_0;
+  return (mu_2 - mu_1) * i_0 / (s * s);
 }
 
-double JopLaw::I_dmu_dI(double inertial_number) const {
+double JopLaw::IDmuDi(double inertial_number) const {
   if (!(inertial_number > 0.0) || std::isinf(inertial_number)) return 0.0;
-  const double s = inertial_number + I_0;
-  return (mu_2 - mu_1) * (inertial_number / s) * (I_0 / s);
+  const double s = inertial_number + i_0;
+  return (mu_2 - mu_1) * (inertial_number / s) * (i_0 / s);
 }
 
-double JopLaw::inertial_number(double mu_value) const {
+double JopLaw::InertialNumber(double mu_value) const {
   if (!(mu_value > mu_1)) return 0.0;
   if (!(mu_value < mu_2)) return std::numeric_limits<double>::infinity();
-  return I_0 * (mu_value - mu_1) / (mu_2 - mu_value);
+  return i_0 * (mu_value - mu_1) / (mu_2 - mu_value);
 }
 
 bool JopLaw::IsValid(std::string* error) const {
@@ -101,39 +101,39 @@ bool JopLaw::IsValid(std::string* error) const {
   };
   if (!(std::isfinite(mu_1) && mu_1 >= 0.0)) return fail("mu_1: must be finite and >= 0");
   if (!(std::isfinite(mu_2) && mu_2 >= mu_1)) return fail("mu_2: must be finite and >= mu_1");
-  if (!(std::isfinite(I_0) && I_0 > 0.0)) return fail("I_0: must be finite and > 0");
+  if (!(std::isfinite(i_0) && i_0 > 0.0)) return fail("I_0: must be finite and > 0");
   return true;
 }
 
-std::string_view to_string(RateLawKind kind) {
-  return kind == RateLawKind::jop ? "jop" : "power";
+std::string_view ToString(RateLawKind kind) {
+  return kind == RateLawKind::kJop ? "jop" : "power";
 }
 
-RateLawKind rate_law_kind_from_string(std::string_view name) {
-  if (name == "power") return RateLawKind::power;
-  if (name == "jop") return RateLawKind::jop;
+RateLawKind RateLawKindFromString(std::string_view name) {
+  if (name == "power") return RateLawKind::kPower;
+  if (name == "jop") return RateLawKind::kJop;
   throw std::invalid_argument("unknown rate law '" + std::string(name) +
                               "' (expected power or jop)");
 }
 
 // ---- forms ----------------------------------------------------------------------------
 
-std::string_view to_string(RateLawForm form) {
+std::string_view ToString(RateLawForm form) {
   switch (form) {
-    case RateLawForm::separable:
+    case RateLawForm::kSeparable:
       return "separable";
-    case RateLawForm::per_flow_type:
+    case RateLawForm::kPerFlowType:
       return "per_flow_type";
-    case RateLawForm::lode_dependent_a:
+    case RateLawForm::kLodeDependentA:
       return "lode_dependent_A";
   }
   return "?";
 }
 
-RateLawForm rate_law_form_from_string(std::string_view name) {
+RateLawForm RateLawFormFromString(std::string_view name) {
   for (RateLawForm f :
-       {RateLawForm::separable, RateLawForm::per_flow_type, RateLawForm::lode_dependent_a}) {
-    if (name == to_string(f)) return f;
+       {RateLawForm::kSeparable, RateLawForm::kPerFlowType, RateLawForm::kLodeDependentA}) {
+    if (name == ToString(f)) return f;
   }
   throw std::invalid_argument("unknown rate-law form '" + io::Excerpt(name) +
                               "' (expected separable, per_flow_type or lode_dependent_A)");
@@ -141,12 +141,12 @@ RateLawForm rate_law_form_from_string(std::string_view name) {
 
 namespace {
 
-void check_law(const char* where, const PowerLaw& law) {
+void CheckLaw(const char* where, const PowerLaw& law) {
   std::string err;
   if (!law.IsValid(&err)) throw std::invalid_argument(std::string(where) + "." + err);
 }
 
-void check_law(const char* where, const JopLaw& law) {
+void CheckLaw(const char* where, const JopLaw& law) {
   std::string err;
   if (!law.IsValid(&err)) throw std::invalid_argument(std::string(where) + "." + err);
 }
@@ -157,7 +157,7 @@ void check_law(const char* where, const JopLaw& law) {
 // derivative (Dual) with respect to I.
 
 template <typename T>
-T pchip_interior_slope(double h0, double h1, const T& d0, const T& d1) {
+T PchipInteriorSlope(double h0, double h1, const T& d0, const T& d1) {
   if (!(d0 * d1 > T(0.0))) return T(0.0);
   const double w1 = 2.0 * h1 + h0;
   const double w2 = h1 + 2.0 * h0;
@@ -165,7 +165,7 @@ T pchip_interior_slope(double h0, double h1, const T& d0, const T& d1) {
 }
 
 template <typename T>
-T pchip_end_slope(double h0, double h1, const T& d0, const T& d1) {
+T PchipEndSlope(double h0, double h1, const T& d0, const T& d1) {
   T m = (T(2.0 * h0 + h1) * d0 - T(h0) * d1) / T(h0 + h1);
   if (m * d0 <= T(0.0)) return T(0.0);
   if (d0 * d1 <= T(0.0) && ((m > T(0.0) ? m : -m) > T(3.0) * (d0 > T(0.0) ? d0 : -d0))) {
@@ -176,18 +176,18 @@ T pchip_end_slope(double h0, double h1, const T& d0, const T& d1) {
 
 // Slope at node i of n (x ascending).
 template <typename T>
-T pchip_slope(const double* x, const T* y, std::size_t n, std::size_t i) {
+T PchipSlope(const double* x, const T* y, std::size_t n, std::size_t i) {
   if (n == 2) return (y[1] - y[0]) / T(x[1] - x[0]);
   auto secant = [&](std::size_t j) { return (y[j + 1] - y[j]) / T(x[j + 1] - x[j]); };
-  if (i == 0) return pchip_end_slope(x[1] - x[0], x[2] - x[1], secant(0), secant(1));
+  if (i == 0) return PchipEndSlope(x[1] - x[0], x[2] - x[1], secant(0), secant(1));
   if (i == n - 1) {
-    return pchip_end_slope(x[n - 1] - x[n - 2], x[n - 2] - x[n - 3], secant(n - 2), secant(n - 3));
+    return PchipEndSlope(x[n - 1] - x[n - 2], x[n - 2] - x[n - 3], secant(n - 2), secant(n - 3));
   }
-  return pchip_interior_slope(x[i] - x[i - 1], x[i + 1] - x[i], secant(i - 1), secant(i));
+  return PchipInteriorSlope(x[i] - x[i - 1], x[i + 1] - x[i], secant(i - 1), secant(i));
 }
 
 template <typename T>
-void pchip_eval(const double* x, const T* y, std::size_t n, double xq, T* value, T* dvalue) {
+void PchipEval(const double* x, const T* y, std::size_t n, double xq, T* value, T* dvalue) {
   if (xq <= x[0]) {
     *value = y[0];
     *dvalue = T(0.0);
@@ -202,8 +202,8 @@ void pchip_eval(const double* x, const T* y, std::size_t n, double xq, T* value,
   while (i + 2 < n && xq > x[i + 1]) ++i;
   const double h = x[i + 1] - x[i];
   const double t = (xq - x[i]) / h;
-  const T m0 = pchip_slope(x, y, n, i);
-  const T m1 = pchip_slope(x, y, n, i + 1);
+  const T m0 = PchipSlope(x, y, n, i);
+  const T m1 = PchipSlope(x, y, n, i + 1);
   const double t2 = t * t, t3 = t2 * t;
   *value = T(2 * t3 - 3 * t2 + 1) * y[i] + T((t3 - 2 * t2 + t) * h) * m0 +
            T(-2 * t3 + 3 * t2) * y[i + 1] + T((t3 - t2) * h) * m1;
@@ -215,12 +215,14 @@ void pchip_eval(const double* x, const T* y, std::size_t n, double xq, T* value,
 // ---- fast paths for the separable forms -----------------------------------------------
 
 // mu and I dmu/dI of a power law, computing I^alpha once.
-inline void power_eval(const PowerLaw& l, double I, double* mu, double* nu) {
-  if (I > 0.0 && l.A != 0.0) {
+inline void PowerEval(const PowerLaw& l, double inertial, double* mu, double* nu) {
+  if (inertial > 0.0 && l.a != 0.0) {
     // I^(1/2) and I^1 exactly (correctly rounded) and 5x cheaper than pow (alpha = 1/2 is
     // the common exponent, envelopes.md §6).
-    const double ia = l.alpha == 0.5 ? std::sqrt(I) : l.alpha == 1.0 ? I : std::pow(I, l.alpha);
-    const double t = l.A * ia;
+    const double ia = l.alpha == 0.5   ? std::sqrt(inertial)
+                      : l.alpha == 1.0 ? inertial
+                                       : std::pow(inertial, l.alpha);
+    const double t = l.a * ia;
     *mu = l.mu_c + t;
     *nu = l.alpha * t;
   } else {
@@ -232,80 +234,80 @@ inline void power_eval(const PowerLaw& l, double I, double* mu, double* nu) {
 }  // namespace
 
 RheologyModel RheologyModel::Separable(EnvelopeKind kind, const PowerLaw& mu_txc) {
-  if (kind == EnvelopeKind::ww) {
+  if (kind == EnvelopeKind::kWw) {
     throw std::invalid_argument("Separable: ww needs two power laws (SeparableWillamWarnke)");
   }
-  check_law("mu_txc", mu_txc);
-  if (kind == EnvelopeKind::dp && !(mu_txc.mu_c > 0.0)) {
+  CheckLaw("mu_txc", mu_txc);
+  if (kind == EnvelopeKind::kDp && !(mu_txc.mu_c > 0.0)) {
     throw std::invalid_argument("mu_txc.mu_c: must be > 0 for dp");
   }
   RheologyModel m;
-  m.form_ = RateLawForm::separable;
+  m.form_ = RateLawForm::kSeparable;
   m.kind_ = kind;
   m.txc_ = mu_txc;
   return m;
 }
 
 RheologyModel RheologyModel::SeparableWillamWarnke(const PowerLaw& mu_txc, const PowerLaw& mu_txe) {
-  check_law("mu_txc", mu_txc);
-  check_law("mu_txe", mu_txe);
+  CheckLaw("mu_txc", mu_txc);
+  CheckLaw("mu_txe", mu_txe);
   if (!(mu_txc.mu_c > 0.0)) throw std::invalid_argument("mu_txc.mu_c: must be > 0 for ww");
   RheologyModel m;
-  m.form_ = RateLawForm::separable;
-  m.kind_ = EnvelopeKind::ww;
+  m.form_ = RateLawForm::kSeparable;
+  m.kind_ = EnvelopeKind::kWw;
   m.txc_ = mu_txc;
   m.txe_ = mu_txe;
   return m;
 }
 
 RheologyModel RheologyModel::SeparableJop(EnvelopeKind kind, const JopLaw& mu_txc) {
-  if (kind == EnvelopeKind::ww) {
+  if (kind == EnvelopeKind::kWw) {
     throw std::invalid_argument("SeparableJop: ww needs two laws (SeparableWillamWarnkeJop)");
   }
-  check_law("mu_txc", mu_txc);
-  if (kind == EnvelopeKind::dp && !(mu_txc.mu_1 > 0.0)) {
+  CheckLaw("mu_txc", mu_txc);
+  if (kind == EnvelopeKind::kDp && !(mu_txc.mu_1 > 0.0)) {
     throw std::invalid_argument("mu_txc.mu_1: must be > 0 for dp");
   }
   RheologyModel m;
-  m.form_ = RateLawForm::separable;
-  m.law_kind_ = RateLawKind::jop;
+  m.form_ = RateLawForm::kSeparable;
+  m.law_kind_ = RateLawKind::kJop;
   m.kind_ = kind;
   m.txc_jop_ = mu_txc;
   return m;
 }
 
 RheologyModel RheologyModel::SeparableWillamWarnkeJop(const JopLaw& mu_txc, const JopLaw& mu_txe) {
-  check_law("mu_txc", mu_txc);
-  check_law("mu_txe", mu_txe);
+  CheckLaw("mu_txc", mu_txc);
+  CheckLaw("mu_txe", mu_txe);
   if (!(mu_txc.mu_1 > 0.0)) throw std::invalid_argument("mu_txc.mu_1: must be > 0 for ww");
   RheologyModel m;
-  m.form_ = RateLawForm::separable;
-  m.law_kind_ = RateLawKind::jop;
-  m.kind_ = EnvelopeKind::ww;
+  m.form_ = RateLawForm::kSeparable;
+  m.law_kind_ = RateLawKind::kJop;
+  m.kind_ = EnvelopeKind::kWw;
   m.txc_jop_ = mu_txc;
   m.txe_jop_ = mu_txe;
   return m;
 }
 
-void RheologyModel::txc_eval(double I, double* mu, double* nu) const {
-  if (law_kind_ == RateLawKind::jop) {
-    *mu = txc_jop_.mu(I);
-    *nu = txc_jop_.I_dmu_dI(I);
+void RheologyModel::TxcEval(double inertial, double* mu, double* nu) const {
+  if (law_kind_ == RateLawKind::kJop) {
+    *mu = txc_jop_.Mu(inertial);
+    *nu = txc_jop_.IDmuDi(inertial);
     return;
   }
-  power_eval(txc_, I, mu, nu);
+  PowerEval(txc_, inertial, mu, nu);
 }
-double RheologyModel::txc_mu(double I) const {
-  return law_kind_ == RateLawKind::jop ? txc_jop_.mu(I) : txc_.mu(I);
+double RheologyModel::TxcMu(double inertial) const {
+  return law_kind_ == RateLawKind::kJop ? txc_jop_.Mu(inertial) : txc_.Mu(inertial);
 }
-double RheologyModel::txe_mu(double I) const {
-  return law_kind_ == RateLawKind::jop ? txe_jop_.mu(I) : txe_.mu(I);
+double RheologyModel::TxeMu(double inertial) const {
+  return law_kind_ == RateLawKind::kJop ? txe_jop_.Mu(inertial) : txe_.Mu(inertial);
 }
-double RheologyModel::txc_dmu_dI0() const {
-  return law_kind_ == RateLawKind::jop ? txc_jop_.dmu_dI(0.0) : txc_.dmu_dI(0.0);
+double RheologyModel::TxcDmuDi0() const {
+  return law_kind_ == RateLawKind::kJop ? txc_jop_.DmuDi(0.0) : txc_.DmuDi(0.0);
 }
-double RheologyModel::txe_dmu_dI0() const {
-  return law_kind_ == RateLawKind::jop ? txe_jop_.dmu_dI(0.0) : txe_.dmu_dI(0.0);
+double RheologyModel::TxeDmuDi0() const {
+  return law_kind_ == RateLawKind::kJop ? txe_jop_.DmuDi(0.0) : txe_.DmuDi(0.0);
 }
 
 RheologyModel RheologyModel::PerFlowType(std::vector<FlowTypeLaw> laws) {
@@ -317,20 +319,20 @@ RheologyModel RheologyModel::PerFlowType(std::vector<FlowTypeLaw> laws) {
     const std::string where = "laws[" + std::to_string(i) + "]";
     const double th = laws[i].theta;
     if (!(std::isfinite(th) && th >= -kPiOver6 - 1e-12 && th <= kPiOver6 + 1e-12)) {
-      throw std::invalid_argument(where + ".theta: must be in [-pi/6, pi/6] (got " + fmt(th) + ")");
+      throw std::invalid_argument(where + ".theta: must be in [-pi/6, pi/6] (got " + Fmt(th) + ")");
     }
     laws[i].theta = std::clamp(th, -kPiOver6, kPiOver6);
-    check_law(where.c_str(), laws[i].law);
+    CheckLaw(where.c_str(), laws[i].law);
   }
   std::sort(laws.begin(), laws.end(),
             [](const FlowTypeLaw& a, const FlowTypeLaw& b) { return a.theta < b.theta; });
   RheologyModel m;
-  m.form_ = RateLawForm::per_flow_type;
+  m.form_ = RateLawForm::kPerFlowType;
   for (const auto& l : laws) m.node_x_.push_back(std::sin(3.0 * l.theta));
   for (std::size_t i = 1; i < laws.size(); ++i) {
     if (!(m.node_x_[i] > m.node_x_[i - 1])) {
       throw std::invalid_argument("laws: two flow types have the same theta (" +
-                                  fmt(laws[i].theta) + ")");
+                                  Fmt(laws[i].theta) + ")");
     }
   }
   m.nodes_ = std::move(laws);
@@ -340,83 +342,83 @@ RheologyModel RheologyModel::PerFlowType(std::vector<FlowTypeLaw> laws) {
 RheologyModel RheologyModel::LodeDependentA(const Envelope& mu_c, double a_txc,
                                             const Envelope& a_shape, double alpha) {
   if (!(std::isfinite(a_txc) && a_txc >= 0.0)) {
-    throw std::invalid_argument("A.txc: must be finite and >= 0 (got " + fmt(a_txc) + ")");
+    throw std::invalid_argument("A.txc: must be finite and >= 0 (got " + Fmt(a_txc) + ")");
   }
   if (!(std::isfinite(alpha) && alpha > 0.0)) {
-    throw std::invalid_argument("alpha: must be finite and > 0 (got " + fmt(alpha) + ")");
+    throw std::invalid_argument("alpha: must be finite and > 0 (got " + Fmt(alpha) + ")");
   }
-  if (!(a_shape.mu_txc() > 0.0)) {
+  if (!(a_shape.MuTxc() > 0.0)) {
     throw std::invalid_argument("A.shape: the shape envelope needs mu_txc > 0");
   }
   RheologyModel m;
-  m.form_ = RateLawForm::lode_dependent_a;
-  m.kind_ = mu_c.kind();
+  m.form_ = RateLawForm::kLodeDependentA;
+  m.kind_ = mu_c.Kind();
   m.mu_c_env_ = mu_c;
   m.a_shape_ = a_shape;
   m.a_txc_ = a_txc;
-  m.txc_ = PowerLaw{mu_c.mu_txc(), a_txc, alpha};
+  m.txc_ = PowerLaw{mu_c.MuTxc(), a_txc, alpha};
   return m;
 }
 
-RheologyPoint RheologyModel::evaluate(double inertial_number, double x) const {
-  if (form_ == RateLawForm::separable) {
+RheologyPoint RheologyModel::Evaluate(double inertial_number, double x) const {
+  if (form_ == RateLawForm::kSeparable) {
     RheologyPoint out;
-    evaluate_separable(1, &inertial_number, &x, &out, kernel_isa());
+    EvaluateSeparable(1, &inertial_number, &x, &out, GetKernelIsa());
     return out;
   }
-  x = k::clamp_unit_x(x);
-  const double I = inertial_number > 0.0 ? inertial_number : 0.0;
+  x = k::ClampUnitX(x);
+  const double inertial = inertial_number > 0.0 ? inertial_number : 0.0;
   RheologyPoint out;
-  auto finish_dI = [&](double i_dmu, double dmu_at_zero) {
-    out.I_dmu_dI = i_dmu;
-    out.dmu_dI = I > 0.0 ? i_dmu / I : dmu_at_zero;
+  auto finish_di = [&](double i_dmu, double dmu_at_zero) {
+    out.i_dmu_di = i_dmu;
+    out.dmu_di = inertial > 0.0 ? i_dmu / inertial : dmu_at_zero;
   };
   switch (form_) {
-    case RateLawForm::separable:
+    case RateLawForm::kSeparable:
       break;  // handled above
-    case RateLawForm::per_flow_type: {
+    case RateLawForm::kPerFlowType: {
       const std::size_t n = nodes_.size();
       std::array<Dual, kMaxFlowTypeLaws> y;
       bool inf_at_zero = false;
       std::array<Dual, kMaxFlowTypeLaws> y0;
       for (std::size_t i = 0; i < n; ++i) {
-        y[i] = Dual(nodes_[i].law.mu(I), nodes_[i].law.I_dmu_dI(I));
-        if (!(I > 0.0)) {
-          const double d0 = nodes_[i].law.dmu_dI(0.0);
+        y[i] = Dual(nodes_[i].law.Mu(inertial), nodes_[i].law.IDmuDi(inertial));
+        if (!(inertial > 0.0)) {
+          const double d0 = nodes_[i].law.DmuDi(0.0);
           if (!std::isfinite(d0)) inf_at_zero = true;
           y0[i] = Dual(y[i].v, std::isfinite(d0) ? d0 : 0.0);
         }
       }
       Dual v, dv;
-      pchip_eval(node_x_.data(), y.data(), n, x, &v, &dv);
+      PchipEval(node_x_.data(), y.data(), n, x, &v, &dv);
       out.mu = v.v;
       out.dmu_dx = dv.v;
       double at_zero = 0.0;
-      if (!(I > 0.0)) {
+      if (!(inertial > 0.0)) {
         Dual v0, dv0;
-        pchip_eval(node_x_.data(), y0.data(), n, x, &v0, &dv0);
+        PchipEval(node_x_.data(), y0.data(), n, x, &v0, &dv0);
         at_zero = inf_at_zero ? std::numeric_limits<double>::infinity() : v0.d;
       }
-      finish_dI(v.d, at_zero);
+      finish_di(v.d, at_zero);
       return out;
     }
-    case RateLawForm::lode_dependent_a: {
-      const double shape = a_shape_.mu_x(x) / a_shape_.mu_txc();
+    case RateLawForm::kLodeDependentA: {
+      const double shape = a_shape_.MuX(x) / a_shape_.MuTxc();
       const double a = a_txc_ * shape;
       const double alpha = txc_.alpha;
-      const double ia = I > 0.0 ? std::pow(I, alpha) : 0.0;
-      out.mu = mu_c_env_.mu_x(x) + a * ia;
-      out.I_dmu_dI = alpha * a * ia;
-      if (I > 0.0) {
-        out.dmu_dI = alpha * a * std::pow(I, alpha - 1.0);
+      const double ia = inertial > 0.0 ? std::pow(inertial, alpha) : 0.0;
+      out.mu = mu_c_env_.MuX(x) + a * ia;
+      out.i_dmu_di = alpha * a * ia;
+      if (inertial > 0.0) {
+        out.dmu_di = alpha * a * std::pow(inertial, alpha - 1.0);
       } else {
-        out.dmu_dI = (a == 0.0 || alpha > 1.0) ? 0.0
+        out.dmu_di = (a == 0.0 || alpha > 1.0) ? 0.0
                      : alpha == 1.0            ? a
                                                : std::numeric_limits<double>::infinity();
       }
-      out.dmu_dx = mu_c_env_.dmu_dx(x);
+      out.dmu_dx = mu_c_env_.DmuDx(x);
       if (ia > 0.0 && a_txc_ > 0.0) {
-        out.dmu_dx += a_txc_ * ia * a_shape_.dmu_dx(x) / a_shape_.mu_txc();
+        out.dmu_dx += a_txc_ * ia * a_shape_.DmuDx(x) / a_shape_.MuTxc();
       }
       return out;
     }
@@ -424,22 +426,22 @@ RheologyPoint RheologyModel::evaluate(double inertial_number, double x) const {
   return out;
 }
 
-void RheologyModel::evaluate_n(std::size_t n, const double* inertial_number, const double* x,
-                               RheologyPoint* out) const {
-  evaluate_n(n, inertial_number, x, out, kernel_isa());
+void RheologyModel::EvaluateN(std::size_t n, const double* inertial_number, const double* x,
+                              RheologyPoint* out) const {
+  EvaluateN(n, inertial_number, x, out, GetKernelIsa());
 }
 
-void RheologyModel::evaluate_n(std::size_t n, const double* inertial_number, const double* x,
-                               RheologyPoint* out, KernelIsa isa) const {
-  if (!kernel_isa_supported(isa)) {
-    throw std::invalid_argument("evaluate_n: kernel instruction set " +
-                                std::string(to_string(isa)) + " is not supported here");
+void RheologyModel::EvaluateN(std::size_t n, const double* inertial_number, const double* x,
+                              RheologyPoint* out, KernelIsa isa) const {
+  if (!KernelIsaSupported(isa)) {
+    throw std::invalid_argument("evaluate_n: kernel instruction set " + std::string(ToString(isa)) +
+                                " is not supported here");
   }
-  if (form_ == RateLawForm::separable) {
-    evaluate_separable(n, inertial_number, x, out, isa);
+  if (form_ == RateLawForm::kSeparable) {
+    EvaluateSeparable(n, inertial_number, x, out, isa);
     return;
   }
-  for (std::size_t i = 0; i < n; ++i) out[i] = evaluate(inertial_number[i], x[i]);
+  for (std::size_t i = 0; i < n; ++i) out[i] = Evaluate(inertial_number[i], x[i]);
 }
 
 // The separable forms over chunks of points. DP, MN, LD and WW run the vectorised kernel
@@ -447,33 +449,32 @@ void RheologyModel::evaluate_n(std::size_t n, const double* inertial_number, con
 // through asin, cos and sin) runs stage by stage here. Either way the arithmetic per point
 // does not depend on n or on the instruction set, so evaluate() (n = 1) and evaluate_n()
 // agree bit for bit.
-void RheologyModel::evaluate_separable(std::size_t n, const double* inertial_number,
-                                       const double* x_in, RheologyPoint* out,
-                                       KernelIsa isa) const {
+void RheologyModel::EvaluateSeparable(std::size_t n, const double* inertial_number,
+                                      const double* x_in, RheologyPoint* out, KernelIsa isa) const {
   constexpr std::size_t kChunk = detail::kBlock;
   const double inf = std::numeric_limits<double>::infinity();
   for (std::size_t b = 0; b < n; b += kChunk) {
     const std::size_t m = std::min(kChunk, n - b);
     RheologyPoint* o = out + b;
-    double I[kChunk], x[kChunk];
+    double inertial[kChunk], x[kChunk];
     for (std::size_t i = 0; i < m; ++i) {
-      x[i] = k::clamp_unit_x(x_in[b + i]);
-      I[i] = inertial_number[b + i] > 0.0 ? inertial_number[b + i] : 0.0;
+      x[i] = k::ClampUnitX(x_in[b + i]);
+      inertial[i] = inertial_number[b + i] > 0.0 ? inertial_number[b + i] : 0.0;
     }
-    if (kind_ != EnvelopeKind::mc) {
+    if (kind_ != EnvelopeKind::kMc) {
       double mu[kChunk], inu[kChunk], dx[kChunk], dm[kChunk];
-      detail::separable_envelope(isa, *this, m, I, x, mu, inu, dx, dm);
+      detail::SeparableEnvelope(isa, *this, m, inertial, x, mu, inu, dx, dm);
       for (std::size_t i = 0; i < m; ++i) {
         RheologyPoint r;
         r.mu = mu[i];
-        r.I_dmu_dI = inu[i];
+        r.i_dmu_di = inu[i];
         r.dmu_dx = dx[i];
-        if (I[i] > 0.0) {
-          r.dmu_dI = inu[i] / I[i];
-        } else if (kind_ == EnvelopeKind::ww) {
+        if (inertial[i] > 0.0) {
+          r.dmu_di = inu[i] / inertial[i];
+        } else if (kind_ == EnvelopeKind::kWw) {
           // I = 0: both laws at mu_c; dmu/dI from the laws' slopes at 0 (infinite if alpha < 1).
-          const double mc = txc_mu0(), me = txe_mu0();
-          const double dc = txc_dmu_dI0(), de = txe_dmu_dI0();
+          const double mc = TxcMu0(), me = TxeMu0();
+          const double dc = TxcDmuDi0(), de = TxeDmuDi0();
           if (std::isfinite(dc) && std::isfinite(de)) {
             double psi = me / mc;
             double dpsi = (de * mc - me * dc) / (mc * mc);
@@ -481,14 +482,14 @@ void RheologyModel::evaluate_separable(std::size_t n, const double* inertial_num
               psi = std::clamp(psi, 0.5, 1.0);
               dpsi = 0.0;
             }
-            r.dmu_dI = k::ww_mu(Dual(mc, dc), Dual(psi, dpsi), x[i]).d;
+            r.dmu_di = k::WwMu(Dual(mc, dc), Dual(psi, dpsi), x[i]).d;
           } else {
-            r.dmu_dI = inf;
+            r.dmu_di = inf;
           }
         } else {  // dp, mn, ld: dmu/dI = dmu/dM dM/dI at 0
-          const double d0 = txc_dmu_dI0();
-          r.dmu_dI =
-              std::isfinite(d0) ? dm[i] * d0 : (dm[i] != 0.0 && txc_rate_dependent() ? inf : 0.0);
+          const double d0 = TxcDmuDi0();
+          r.dmu_di =
+              std::isfinite(d0) ? dm[i] * d0 : (dm[i] != 0.0 && TxcRateDependent() ? inf : 0.0);
         }
         o[i] = r;
       }
@@ -496,15 +497,15 @@ void RheologyModel::evaluate_separable(std::size_t n, const double* inertial_num
     }
     // MC through s(I) = 3 M / (2 sqrt3 + M), capped at kMaxSinPhi.
     double mu[kChunk], nu[kChunk];
-    for (std::size_t i = 0; i < m; ++i) txc_eval(I[i], &mu[i], &nu[i]);
-    double s[kChunk], ds_dM[kChunk];
+    for (std::size_t i = 0; i < m; ++i) TxcEval(inertial[i], &mu[i], &nu[i]);
+    double s[kChunk], ds_dm[kChunk];
     for (std::size_t i = 0; i < m; ++i) {
-      const double M = mu[i];
-      s[i] = k::sin_phi_from_mu_txc(M);
-      ds_dM[i] = 6.0 * kSqrt3 / ((2.0 * kSqrt3 + M) * (2.0 * kSqrt3 + M));
+      const double m_law = mu[i];
+      s[i] = k::SinPhiFromMuTxc(m_law);
+      ds_dm[i] = 6.0 * kSqrt3 / ((2.0 * kSqrt3 + m_law) * (2.0 * kSqrt3 + m_law));
       if (s[i] > kMaxSinPhi) {
         s[i] = kMaxSinPhi;
-        ds_dM[i] = 0.0;
+        ds_dm[i] = 0.0;
       }
     }
     double ev_mu[kChunk], ev_ds[kChunk], ev_dx[kChunk], th[kChunk];
@@ -520,68 +521,68 @@ void RheologyModel::evaluate_separable(std::size_t n, const double* inertial_num
                                  (3.0 * std::sqrt(std::max(0.0, 1.0 - x[i] * x[i])));
     }
     for (std::size_t i = 0; i < m; ++i) {
-      const Dual mu_d(ev_mu[i], ev_ds[i] * ds_dM[i] * nu[i]);
+      const Dual mu_d(ev_mu[i], ev_ds[i] * ds_dm[i] * nu[i]);
       RheologyPoint r;
       r.mu = mu_d.v;
       r.dmu_dx = ev_dx[i];
-      r.I_dmu_dI = mu_d.d;
-      if (I[i] > 0.0) {
-        r.dmu_dI = mu_d.d / I[i];
+      r.i_dmu_di = mu_d.d;
+      if (inertial[i] > 0.0) {
+        r.dmu_di = mu_d.d / inertial[i];
       } else {
-        const double d0 = txc_dmu_dI0();
-        r.dmu_dI = std::isfinite(d0) ? ev_ds[i] * ds_dM[i] * d0
-                                     : (ds_dM[i] > 0.0 && txc_rate_dependent() ? inf : 0.0);
+        const double d0 = TxcDmuDi0();
+        r.dmu_di = std::isfinite(d0) ? ev_ds[i] * ds_dm[i] * d0
+                                     : (ds_dm[i] > 0.0 && TxcRateDependent() ? inf : 0.0);
       }
       o[i] = r;
     }
   }
 }
 
-double RheologyModel::mu_x(double inertial_number, double x) const {
-  return evaluate(inertial_number, x).mu;
+double RheologyModel::MuX(double inertial_number, double x) const {
+  return Evaluate(inertial_number, x).mu;
 }
 
-double RheologyModel::mu(double inertial_number, double theta) const {
+double RheologyModel::Mu(double inertial_number, double theta) const {
   theta = std::clamp(theta, -kPiOver6, kPiOver6);
-  if (form_ == RateLawForm::separable && kind_ == EnvelopeKind::mc) {
+  if (form_ == RateLawForm::kSeparable && kind_ == EnvelopeKind::kMc) {
     // MC needs theta itself: avoid the asin round trip (envelopes.md §2.1).
-    const double M = txc_mu(inertial_number);
-    const double s = std::min(k::sin_phi_from_mu_txc(M), kMaxSinPhi);
-    return k::mc_mu(s, theta);
+    const double m_law = TxcMu(inertial_number);
+    const double s = std::min(k::SinPhiFromMuTxc(m_law), kMaxSinPhi);
+    return k::McMu(s, theta);
   }
-  return mu_x(inertial_number, std::sin(3.0 * theta));
+  return MuX(inertial_number, std::sin(3.0 * theta));
 }
 
-Envelope RheologyModel::envelope_at(double inertial_number) const {
-  if (form_ != RateLawForm::separable) {
+Envelope RheologyModel::EnvelopeAt(double inertial_number) const {
+  if (form_ != RateLawForm::kSeparable) {
     throw std::logic_error("envelope_at: only the separable form has a fixed-I envelope");
   }
-  const double M = txc_mu(inertial_number);
+  const double m_law = TxcMu(inertial_number);
   switch (kind_) {
-    case EnvelopeKind::dp:
-      return Envelope::DruckerPrager(M);
-    case EnvelopeKind::ww: {
-      const double psi = std::clamp(txe_mu(inertial_number) / M, 0.5, 1.0);
-      return Envelope::WillamWarnke(M, psi);
+    case EnvelopeKind::kDp:
+      return Envelope::DruckerPrager(m_law);
+    case EnvelopeKind::kWw: {
+      const double psi = std::clamp(TxeMu(inertial_number) / m_law, 0.5, 1.0);
+      return Envelope::WillamWarnke(m_law, psi);
     }
     default: {
-      const double s = std::min(k::sin_phi_from_mu_txc(M), kMaxSinPhi);
-      if (kind_ == EnvelopeKind::mc) return Envelope::MohrCoulomb(s);
-      if (kind_ == EnvelopeKind::mn) return Envelope::MatsuokaNakai(s);
+      const double s = std::min(k::SinPhiFromMuTxc(m_law), kMaxSinPhi);
+      if (kind_ == EnvelopeKind::kMc) return Envelope::MohrCoulomb(s);
+      if (kind_ == EnvelopeKind::kMn) return Envelope::MatsuokaNakai(s);
       return Envelope::LadeDuncan(s);
     }
   }
 }
 
-double RheologyModel::inertial_number(double mu_target, double x, double i_max) const {
-  if (!(mu_target > mu_x(0.0, x))) return 0.0;
-  if (mu_target >= mu_x(i_max, x)) return i_max;
+double RheologyModel::InertialNumber(double mu_target, double x, double i_max) const {
+  if (!(mu_target > MuX(0.0, x))) return 0.0;
+  if (mu_target >= MuX(i_max, x)) return i_max;
   // Bisection in log I (mu is increasing in I for A >= 0 in every form except possibly
   // separable WW with crossing laws; then this returns one root).
   double lo = std::log(1e-300), hi = std::log(i_max);
   for (int it = 0; it < 200 && hi - lo > 1e-15 * std::max(1.0, std::abs(hi)); ++it) {
     const double mid = 0.5 * (lo + hi);
-    if (mu_x(std::exp(mid), x) < mu_target) {
+    if (MuX(std::exp(mid), x) < mu_target) {
       lo = mid;
     } else {
       hi = mid;

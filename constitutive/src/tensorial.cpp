@@ -15,84 +15,85 @@
 
 namespace lode::constitutive {
 
-std::string_view to_string(Regularisation r) {
+std::string_view ToString(Regularisation r) {
   switch (r) {
-    case Regularisation::none:
+    case Regularisation::kNone:
       return "none";
-    case Regularisation::sqrt_sum:
+    case Regularisation::kSqrtSum:
       return "sqrt_sum";
-    case Regularisation::papanastasiou:
+    case Regularisation::kPapanastasiou:
       return "papanastasiou";
   }
   return "?";
 }
 
-Regularisation regularisation_from_string(std::string_view name) {
+Regularisation RegularisationFromString(std::string_view name) {
   for (Regularisation r :
-       {Regularisation::none, Regularisation::sqrt_sum, Regularisation::papanastasiou}) {
-    if (name == to_string(r)) return r;
+       {Regularisation::kNone, Regularisation::kSqrtSum, Regularisation::kPapanastasiou}) {
+    if (name == ToString(r)) return r;
   }
   throw std::invalid_argument("unknown regularisation '" + std::string(name) +
                               "' (expected none, sqrt_sum or papanastasiou)");
 }
 
-std::string_view to_string(LodeMap m) {
+std::string_view ToString(LodeMap m) {
   switch (m) {
-    case LodeMap::identity:
+    case LodeMap::kIdentity:
       return "identity";
-    case LodeMap::quadratic:
+    case LodeMap::kQuadratic:
       return "quadratic";
-    case LodeMap::polynomial:
+    case LodeMap::kPolynomial:
       return "polynomial";
   }
   return "?";
 }
 
 LodeMap lode_map_from_string(std::string_view name) {
-  if (name == "identity") return LodeMap::identity;
-  if (name == "quadratic") return LodeMap::quadratic;
-  if (name == "polynomial") return LodeMap::polynomial;
+  if (name == "identity") return LodeMap::kIdentity;
+  if (name == "quadratic") return LodeMap::kQuadratic;
+  if (name == "polynomial") return LodeMap::kPolynomial;
   throw std::invalid_argument("unknown lode_map '" + std::string(name) +
                               "' (expected identity, quadratic or polynomial)");
 }
 
-std::string_view to_string(PointStatus s) {
+std::string_view ToString(PointStatus s) {
   switch (s) {
-    case PointStatus::ok:
+    case PointStatus::kOk:
       return "ok";
-    case PointStatus::rest:
+    case PointStatus::kRest:
       return "rest";
-    case PointStatus::tension_cutoff:
+    case PointStatus::kTensionCutoff:
       return "tension_cutoff";
-    case PointStatus::zero_pressure:
+    case PointStatus::kZeroPressure:
       return "zero_pressure";
-    case PointStatus::negative_pressure:
+    case PointStatus::kNegativePressure:
       return "negative_pressure";
-    case PointStatus::nonfinite_pressure:
+    case PointStatus::kNonfinitePressure:
       return "nonfinite_pressure";
-    case PointStatus::nonfinite_rate:
+    case PointStatus::kNonfiniteRate:
       return "nonfinite_rate";
-    case PointStatus::overflow:
+    case PointStatus::kOverflow:
       return "overflow";
   }
   return "?";
 }
 
-std::string_view to_string(OutputStores s) {
+std::string_view ToString(OutputStores s) {
   switch (s) {
-    case OutputStores::automatic:
+    case OutputStores::kAutomatic:
       return "automatic";
-    case OutputStores::cached:
+    case OutputStores::kCached:
       return "cached";
-    case OutputStores::streaming:
+    case OutputStores::kStreaming:
       return "streaming";
   }
   return "?";
 }
 
-OutputStores output_stores_from_string(std::string_view name) {
-  for (OutputStores s : {OutputStores::automatic, OutputStores::cached, OutputStores::streaming}) {
-    if (name == to_string(s)) return s;
+OutputStores OutputStoresFromString(std::string_view name) {
+  for (OutputStores s :
+       {OutputStores::kAutomatic, OutputStores::kCached, OutputStores::kStreaming}) {
+    if (name == ToString(s)) return s;
   }
   throw std::invalid_argument("unknown output stores '" + std::string(name) +
                               "' (expected automatic, cached or streaming)");
@@ -110,13 +111,13 @@ bool TensorialOptions::IsValid(std::string* error) const {
     return fail("grain_density: must be finite and > 0");
   }
   if (!std::isfinite(reference_rate) || reference_rate < 0.0 ||
-      (regularisation != Regularisation::none && !(reference_rate > 0.0))) {
+      (regularisation != Regularisation::kNone && !(reference_rate > 0.0))) {
     return fail("reference_rate: must be finite and > 0 (>= 0 with regularisation none)");
   }
   if (!(std::isfinite(lode_map_kappa) && std::abs(lode_map_kappa) <= 0.5)) {
     return fail("lode_map_kappa: must be in [-0.5, 0.5]");
   }
-  if (lode_map == LodeMap::polynomial) {
+  if (lode_map == LodeMap::kPolynomial) {
     std::string e;
     if (!lode_map_polynomial.IsValid(&e)) return fail(e);
   }
@@ -124,14 +125,14 @@ bool TensorialOptions::IsValid(std::string* error) const {
   return true;
 }
 
-bool TensorialOptions::has_lode_map() const {
-  return (lode_map == LodeMap::quadratic && lode_map_kappa != 0.0) ||
-         (lode_map == LodeMap::polynomial && !lode_map_polynomial.is_identity());
+bool TensorialOptions::HasLodeMap() const {
+  return (lode_map == LodeMap::kQuadratic && lode_map_kappa != 0.0) ||
+         (lode_map == LodeMap::kPolynomial && !lode_map_polynomial.IsIdentity());
 }
 
-LodeAngleMap TensorialOptions::effective_lode_map() const {
-  if (lode_map == LodeMap::quadratic) return quadratic_lode_map(lode_map_kappa);
-  if (lode_map == LodeMap::polynomial) return lode_map_polynomial;
+LodeAngleMap TensorialOptions::EffectiveLodeMap() const {
+  if (lode_map == LodeMap::kQuadratic) return QuadraticLodeMap(lode_map_kappa);
+  if (lode_map == LodeMap::kPolynomial) return lode_map_polynomial;
   return LodeAngleMap{};
 }
 
@@ -153,7 +154,7 @@ struct Extra {
   double shear_rate = 0.0;
 };
 
-inline void write_zero(double* p, int n) {
+inline void WriteZero(double* p, int n) {
   for (int i = 0; i < n; ++i) p[i] = 0.0;
 }
 
@@ -163,36 +164,36 @@ inline void write_zero(double* p, int n) {
 // null. Scalar code on the six independent components.
 struct PointState {  // every field is set before use (no initialisers: arrays of these are hot)
   double n[6];       // unit-J2 deviator of the rate
-  double e, x, xs, j3n, I, P;
+  double e, x, xs, j3n, inertial, p;
   bool capped;
 };
 
 // Checks, invariants and I. Returns true when the point is generic (mu(I, ps->xs) is needed,
 // then finish_point completes it); otherwise the outputs, *ex and *status are final.
-bool prepare_point(const RheologyModel& rh, const TensorialOptions& o, const double* Dp, double P,
-                   double* Tp, double* Cp, double* dTdPp, Extra* ex, PointStatus* status,
-                   PointState* ps) {
+bool PreparePoint(const RheologyModel& rh, const TensorialOptions& o, const double* dp, double p,
+                  double* tp, double* cp, double* dt_dp_p, Extra* ex, PointStatus* status,
+                  PointState* ps) {
   *ex = Extra{};
   bool finite = true;
-  for (int i = 0; i < 9; ++i) finite = finite && std::isfinite(Dp[i]);
+  for (int i = 0; i < 9; ++i) finite = finite && std::isfinite(dp[i]);
   auto fail = [&](PointStatus s) {
-    write_zero(Tp, 9);
-    if (Cp) write_zero(Cp, 81);
-    if (dTdPp) write_zero(dTdPp, 9);
+    WriteZero(tp, 9);
+    if (cp) WriteZero(cp, 81);
+    if (dt_dp_p) WriteZero(dt_dp_p, 9);
     *status = s;
     return false;
   };
-  if (!finite) return fail(PointStatus::nonfinite_rate);
-  if (!std::isfinite(P)) return fail(PointStatus::nonfinite_pressure);
-  if (P < 0.0) {
-    return fail(o.tension_cutoff ? PointStatus::tension_cutoff : PointStatus::negative_pressure);
+  if (!finite) return fail(PointStatus::kNonfiniteRate);
+  if (!std::isfinite(p)) return fail(PointStatus::kNonfinitePressure);
+  if (p < 0.0) {
+    return fail(o.tension_cutoff ? PointStatus::kTensionCutoff : PointStatus::kNegativePressure);
   }
-  if (P == 0.0) return fail(PointStatus::zero_pressure);  // stress-free granular state
+  if (p == 0.0) return fail(PointStatus::kZeroPressure);  // stress-free granular state
 
   // sym(D), scaled by (a power of two near) its largest entry so that J2^{3/2} cannot
   // under/overflow (as in lode_invariants, invariants.hpp: same isotropic criterion).
   const double a[6] = {
-      Dp[0], Dp[4], Dp[8], 0.5 * (Dp[1] + Dp[3]), 0.5 * (Dp[2] + Dp[6]), 0.5 * (Dp[5] + Dp[7])};
+      dp[0], dp[4], dp[8], 0.5 * (dp[1] + dp[3]), 0.5 * (dp[2] + dp[6]), 0.5 * (dp[5] + dp[7])};
   double m = 0.0;
   for (double v : a) m = std::max(m, std::abs(v));
   double* n = ps->n;
@@ -204,7 +205,7 @@ bool prepare_point(const RheologyModel& rh, const TensorialOptions& o, const dou
     double up = m, ms = 1.0;  // eps_S = up sqrt(J2(s)); ms = max |s_k|
     if (m > 1e-290) {         // by a power of two, as the block kernels (exact); m is finite here
       double down;
-      power_of_two_scale(m, &up, &down);
+      PowerOfTwoScale(m, &up, &down);
       for (int k = 0; k < 6; ++k) s[k] = a[k] * down;
       ms = m * down;
     } else {
@@ -224,58 +225,58 @@ bool prepare_point(const RheologyModel& rh, const TensorialOptions& o, const dou
     }
   }
   ex->shear_rate = e;
-  double I = e * o.grain_diameter * std::sqrt(o.grain_density / P);
-  const bool capped = !(I <= o.max_inertial_number);
-  if (capped) I = o.max_inertial_number;  // documented cut-off (P -> 0)
-  ex->inertial_number = I;
+  double inertial = e * o.grain_diameter * std::sqrt(o.grain_density / p);
+  const bool capped = !(inertial <= o.max_inertial_number);
+  if (capped) inertial = o.max_inertial_number;  // documented cut-off (P -> 0)
+  ex->inertial_number = inertial;
 
   if (isotropic) {
     // d counts as zero: theta := 0; the stress direction is undefined and the regularised
     // stress is (almost) zero; regularisation none: deviatoric stress 0, tangent 0.
-    const RheologyPoint rp = rh.evaluate(I, 0.0);
+    const RheologyPoint rp = rh.Evaluate(inertial, 0.0);
     ex->mu = rp.mu;
     double f = 0.0, eff = 0.0;
-    if (o.regularisation != Regularisation::none) regularisation_factor(o, e, &f, &eff);
-    const double g = P * f * rp.mu;
-    if (!std::isfinite(2.0 * (P + g))) return fail(PointStatus::overflow);
+    if (o.regularisation != Regularisation::kNone) RegularisationFactor(o, e, &f, &eff);
+    const double g = p * f * rp.mu;
+    if (!std::isfinite(2.0 * (p + g))) return fail(PointStatus::kOverflow);
     double d6[6];
     for (int k = 0; k < 6; ++k) d6[k] = (k < 3 ? a[k] - (a[0] + a[1] + a[2]) / 3.0 : a[k]);
-    write_sym(d6, -P, (rp.mu * P) * f, Tp);
-    if (Cp) {
+    WriteSym(d6, -p, (rp.mu * p) * f, tp);
+    if (cp) {
       const double zero[6] = {0, 0, 0, 0, 0, 0};
-      write_tangent(zero, zero, g, Cp);
+      WriteTangent(zero, zero, g, cp);
     }
-    if (dTdPp) write_sym(d6, -1.0, f * rp.mu, dTdPp);
-    *status = PointStatus::rest;
+    if (dt_dp_p) WriteSym(d6, -1.0, f * rp.mu, dt_dp_p);
+    *status = PointStatus::kRest;
     return false;
   }
 
-  ps->xs = o.has_lode_map() ? o.effective_lode_map().x_stress(x, I) : x;
+  ps->xs = o.HasLodeMap() ? o.EffectiveLodeMap().XStress(x, inertial) : x;
   ex->x_rate = x;
   ex->x_stress = ps->xs;
   ps->e = e;
   ps->x = x;
   ps->j3n = j3n;
-  ps->I = I;
-  ps->P = P;
+  ps->inertial = inertial;
+  ps->p = p;
   ps->capped = capped;
   return true;
 }
 
 // Symmetric 3x3 from / to the 6 components (00, 11, 22, 01, 02, 12).
-Mat3 sym_of(const double* s6) {
+Mat3 SymOf(const double* s6) {
   Mat3 m;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) m(i, j) = s6[kIdx[i][j]];
   return m;
 }
-Mat3 dev_of(const Mat3& m) {
+Mat3 DevOf(const Mat3& m) {
   return m - (m.trace() / 3.0) * Mat3::Identity();
 }
-double upper(const Mat3& m, int i, int j) {
+double Upper(const Mat3& m, int i, int j) {
   return i <= j ? m(i, j) : m(j, i);
 }
-double contract(const Mat3& a, const Mat3& b) {
+double Contract(const Mat3& a, const Mat3& b) {
   return (a.array() * b.array()).sum();
 }
 
@@ -290,60 +291,60 @@ double contract(const Mat3& a, const Mat3& b) {
 //   dS = P f e dmu + mu P f (1 + e f'/f) de,  dT = dS n_sigma + S dn_sigma.
 // A non-finite mu_x (MC corner) drops the Lode term, as the identity map's tangent does.
 // Returns false if a result is not finite (the caller reports overflow).
-bool finish_mapped(const TensorialOptions& o, const PointState& ps, const RheologyPoint& rp,
-                   double f, double eff, double nu, double S, double* Tp, double* Cp,
-                   double* dTdPp) {
-  const LodeAngleMap map = o.effective_lode_map();
-  const double x = ps.x, e = ps.e, P = ps.P;
-  const LodeMapPartials mp = lode_map_partials(map, x, ps.I);
-  const double lv = (!ps.capped && map.ell_varies(ps.I)) ? 1.0 : 0.0;
-  const Mat3 n = sym_of(ps.n);
-  const Mat3 q = dev_of(n * n) - (x / kSqrt3) * n;
+bool FinishMapped(const TensorialOptions& o, const PointState& ps, const RheologyPoint& rp,
+                  double f, double eff, double nu, double s, double* tp, double* cp,
+                  double* dt_dp_p) {
+  const LodeAngleMap map = o.EffectiveLodeMap();
+  const double x = ps.x, e = ps.e, p = ps.p;
+  const LodeMapPartials mp = lode_map_partials(map, x, ps.inertial);
+  const double lv = (!ps.capped && map.EllVaries(ps.inertial)) ? 1.0 : 0.0;
+  const Mat3 n = SymOf(ps.n);
+  const Mat3 q = DevOf(n * n) - (x / kSqrt3) * n;
   const Mat3 ns = mp.cd * n + mp.beta * q;
   const double mux = std::isfinite(rp.dmu_dx) ? rp.dmu_dx : 0.0;
   // Outputs from the upper triangles, so that they are symmetric bit for bit (and the same in
   // row- and column-major storage, as evaluate() relies on).
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) Tp[3 * i + j] = S * upper(ns, i, j) - (i == j ? P : 0.0);
-  if (dTdPp) {
+    for (int j = 0; j < 3; ++j) tp[3 * i + j] = s * Upper(ns, i, j) - (i == j ? p : 0.0);
+  if (dt_dp_p) {
     // d/dP at fixed D: I ~ P^-1/2, so dl/dP = -1/(2P).
     const double a = e * f * (rp.mu - 0.5 * nu - 0.5 * lv * mux * mp.dxs_dl);
     const double b = -0.5 * lv * e * f * rp.mu;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
-        dTdPp[3 * i + j] =
+        dt_dp_p[3 * i + j] =
             a * ns(i, j) + b * (mp.dcd_dl * n(i, j) + mp.dbeta_dl * q(i, j)) - (i == j ? 1.0 : 0.0);
   }
   bool finite = true;
-  for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(Tp[k]);
-  if (dTdPp) {
-    for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(dTdPp[k]);
+  for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(tp[k]);
+  if (dt_dp_p) {
+    for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(dt_dp_p[k]);
   }
-  if (!Cp) return finite;
-  const double pf = P * f;
+  if (!cp) return finite;
+  const double pf = p * f;
   for (int k = 0; k < 3; ++k) {
     for (int l = k; l < 3; ++l) {
-      Mat3 dD = Mat3::Zero();
-      dD(k, l) += 0.5;
-      dD(l, k) += 0.5;
-      const Mat3 dd = dev_of(dD);
-      const double de = 0.5 * contract(n, dd);
+      Mat3 d_d = Mat3::Zero();
+      d_d(k, l) += 0.5;
+      d_d(l, k) += 0.5;
+      const Mat3 dd = DevOf(d_d);
+      const double de = 0.5 * Contract(n, dd);
       const Mat3 dn = (dd - de * n) / e;
-      const double w = contract(q, dd) / e;
+      const double w = Contract(q, dd) / e;
       const double dx = 1.5 * kSqrt3 * w;
       const double dl = lv * de / e;
-      const Mat3 dq = dev_of(n * dn + dn * n) - (1.5 * w) * n - (x / kSqrt3) * dn;
+      const Mat3 dq = DevOf(n * dn + dn * n) - (1.5 * w) * n - (x / kSqrt3) * dn;
       const Mat3 dns = (mp.dcd_dx * dx + mp.dcd_dl * dl) * n + mp.cd * dn +
                        (mp.dbeta_dx * dx + mp.dbeta_dl * dl) * q + mp.beta * dq;
       const double dxs = mp.dxs_dx * dx + mp.dxs_dl * dl;
       const double dmu = nu * de / e + mux * dxs;
-      const double dS = pf * e * dmu + rp.mu * pf * (1.0 + eff) * de;
-      const Mat3 dT = dS * ns + S * dns;
+      const double d_s = pf * e * dmu + rp.mu * pf * (1.0 + eff) * de;
+      const Mat3 d_t = d_s * ns + s * dns;
       for (int a = 0; a < 9; ++a) {
-        const double v = upper(dT, a / 3, a % 3);
+        const double v = Upper(d_t, a / 3, a % 3);
         finite = finite && std::isfinite(v);
-        Cp[a * 9 + 3 * k + l] = v;
-        Cp[a * 9 + 3 * l + k] = v;
+        cp[a * 9 + 3 * k + l] = v;
+        cp[a * 9 + 3 * l + k] = v;
       }
     }
   }
@@ -351,92 +352,93 @@ bool finish_mapped(const TensorialOptions& o, const PointState& ps, const Rheolo
 }
 
 // Stress, dT/dP and tangent of a generic point from mu(I, x_sigma) and its partials.
-PointStatus finish_point(const TensorialOptions& o, const PointState& ps, const RheologyPoint& rp,
-                         double* Tp, double* Cp, double* dTdPp, Extra* ex) {
+PointStatus FinishPoint(const TensorialOptions& o, const PointState& ps, const RheologyPoint& rp,
+                        double* tp, double* cp, double* dt_dp_p, Extra* ex) {
   auto fail = [&](PointStatus s) {
-    write_zero(Tp, 9);
-    if (Cp) write_zero(Cp, 81);
-    if (dTdPp) write_zero(dTdPp, 9);
+    WriteZero(tp, 9);
+    if (cp) WriteZero(cp, 81);
+    if (dt_dp_p) WriteZero(dt_dp_p, 9);
     return s;
   };
   const double* n = ps.n;
-  const double e = ps.e, P = ps.P;
+  const double e = ps.e, p = ps.p;
   ex->mu = rp.mu;
   double f = 0.0, eff = 0.0;
-  regularisation_factor(o, e, &f, &eff);
-  const PointStatus status = e <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
-  const double nu = ps.capped ? 0.0 : rp.I_dmu_dI;
-  const double s_mag = rp.mu * P * (f * e);  // sqrt(J2(sigma)); f e <= 1
-  if (!std::isfinite(2.0 * (P + s_mag))) return fail(PointStatus::overflow);
+  RegularisationFactor(o, e, &f, &eff);
+  const PointStatus status = e <= o.reference_rate ? PointStatus::kRest : PointStatus::kOk;
+  const double nu = ps.capped ? 0.0 : rp.i_dmu_di;
+  const double s_mag = rp.mu * p * (f * e);  // sqrt(J2(sigma)); f e <= 1
+  if (!std::isfinite(2.0 * (p + s_mag))) return fail(PointStatus::kOverflow);
 
-  if (o.has_lode_map()) {
-    return finish_mapped(o, ps, rp, f, eff, nu, s_mag, Tp, Cp, dTdPp) ? status
-                                                                      : fail(PointStatus::overflow);
+  if (o.HasLodeMap()) {
+    return FinishMapped(o, ps, rp, f, eff, nu, s_mag, tp, cp, dt_dp_p)
+               ? status
+               : fail(PointStatus::kOverflow);
   }
-  write_sym(n, -P, s_mag, Tp);
-  if (dTdPp) write_sym(n, -1.0, e * f * (rp.mu - 0.5 * nu), dTdPp);
-  if (!Cp) return status;
+  WriteSym(n, -p, s_mag, tp);
+  if (dt_dp_p) WriteSym(n, -1.0, e * f * (rp.mu - 0.5 * nu), dt_dp_p);
+  if (!cp) return status;
 
   // C = P f [ n (x) g + mu I_dev ] (TangentDirection).
   double g[6];
   const double gmax = TangentDirection(n, nu, rp.mu, eff, rp.dmu_dx, ps.j3n, g);
-  const double pf = P * f;
-  if (!std::isfinite(4.0 * pf * (gmax + rp.mu))) return fail(PointStatus::overflow);
+  const double pf = p * f;
+  if (!std::isfinite(4.0 * pf * (gmax + rp.mu))) return fail(PointStatus::kOverflow);
   double pn[6];
   for (int k = 0; k < 6; ++k) pn[k] = pf * n[k];
-  write_tangent(pn, g, pf * rp.mu, Cp);
+  WriteTangent(pn, g, pf * rp.mu, cp);
   return status;
 }
 
-PointStatus evaluate_core(const RheologyModel& rh, const TensorialOptions& o, const double* Dp,
-                          double P, double* Tp, double* Cp, double* dTdPp, Extra* ex) {
+PointStatus EvaluateCore(const RheologyModel& rh, const TensorialOptions& o, const double* dp,
+                         double p, double* tp, double* cp, double* dt_dp_p, Extra* ex) {
   PointState ps;
-  PointStatus status = PointStatus::ok;
-  if (!prepare_point(rh, o, Dp, P, Tp, Cp, dTdPp, ex, &status, &ps)) return status;
-  const RheologyPoint rp = rh.evaluate(ps.I, ps.xs);
-  return finish_point(o, ps, rp, Tp, Cp, dTdPp, ex);
+  PointStatus status = PointStatus::kOk;
+  if (!PreparePoint(rh, o, dp, p, tp, cp, dt_dp_p, ex, &status, &ps)) return status;
+  const RheologyPoint rp = rh.Evaluate(ps.inertial, ps.xs);
+  return FinishPoint(o, ps, rp, tp, cp, dt_dp_p, ex);
 }
 
 // evaluate_core for point j of a block, with the Mandel tangent (CM, 36 per point) from the
 // 9x9 one when it is asked for (through a local 9x9 when C is not). zero_at_errors false: an
 // error point's outputs are left as they were (BatchOutput::zero_at_errors), through locals.
-PointStatus core_point(const RheologyModel& rh, const TensorialOptions& o, std::size_t j,
-                       const double* rate, const double* pres, double* T, double* C, double* CM,
-                       double* dTdP, Extra* ex, bool zero_at_errors) {
+PointStatus CorePoint(const RheologyModel& rh, const TensorialOptions& o, std::size_t j,
+                      const double* rate, const double* pres, double* t, double* c, double* cm,
+                      double* dt_dp, Extra* ex, bool zero_at_errors) {
   if (!zero_at_errors) {
     double t9[9], c9[81], d9[9];
-    const PointStatus s = evaluate_core(rh, o, rate + 9 * j, pres[j], t9, C || CM ? c9 : nullptr,
-                                        dTdP ? d9 : nullptr, ex);
-    if (is_error(s)) return s;
-    std::copy(t9, t9 + 9, T + 9 * j);
-    if (C) std::copy(c9, c9 + 81, C + 81 * j);
-    if (CM) mandel_from_tangent9(c9, CM + 36 * j);
-    if (dTdP) std::copy(d9, d9 + 9, dTdP + 9 * j);
+    const PointStatus s = EvaluateCore(rh, o, rate + 9 * j, pres[j], t9, c || cm ? c9 : nullptr,
+                                       dt_dp ? d9 : nullptr, ex);
+    if (IsError(s)) return s;
+    std::copy(t9, t9 + 9, t + 9 * j);
+    if (c) std::copy(c9, c9 + 81, c + 81 * j);
+    if (cm) MandelFromTangent9(c9, cm + 36 * j);
+    if (dt_dp) std::copy(d9, d9 + 9, dt_dp + 9 * j);
     return s;
   }
   double c9[81];
-  double* Cj = C ? C + 81 * j : (CM ? c9 : nullptr);
-  const PointStatus s =
-      evaluate_core(rh, o, rate + 9 * j, pres[j], T + 9 * j, Cj, dTdP ? dTdP + 9 * j : nullptr, ex);
-  if (CM) mandel_from_tangent9(Cj, CM + 36 * j);
+  double* cj = c ? c + 81 * j : (cm ? c9 : nullptr);
+  const PointStatus s = EvaluateCore(rh, o, rate + 9 * j, pres[j], t + 9 * j, cj,
+                                     dt_dp ? dt_dp + 9 * j : nullptr, ex);
+  if (cm) MandelFromTangent9(cj, cm + 36 * j);
   return s;
 }
 
 // Extras and status of the points the kernels finished; the others through evaluate_core.
-void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const BlockState& bs,
-                     std::size_t m, const double* rate, const double* pres, double* T, double* C,
-                     double* CM, double* dTdP, Extra* ex, PointStatus* st, bool zero_at_errors) {
+void FinishStatuses(const RheologyModel& rh, const TensorialOptions& o, const BlockState& bs,
+                    std::size_t m, const double* rate, const double* pres, double* t, double* c,
+                    double* cm, double* dt_dp, Extra* ex, PointStatus* st, bool zero_at_errors) {
   for (std::size_t j = 0; j < m; ++j) {
     if (bs.done[j] != 0.0) {
       Extra& e = ex[j];
       e.shear_rate = bs.e[j];
-      e.inertial_number = bs.I[j];
+      e.inertial_number = bs.inertial[j];
       e.x_rate = bs.x[j];
       e.x_stress = bs.x[j];
       e.mu = bs.mu[j];
-      st[j] = bs.e[j] <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
+      st[j] = bs.e[j] <= o.reference_rate ? PointStatus::kRest : PointStatus::kOk;
     } else {
-      st[j] = core_point(rh, o, j, rate, pres, T, C, CM, dTdP, &ex[j], zero_at_errors);
+      st[j] = CorePoint(rh, o, j, rate, pres, t, c, cm, dt_dp, &ex[j], zero_at_errors);
     }
   }
 }
@@ -450,49 +452,49 @@ void finish_statuses(const RheologyModel& rh, const TensorialOptions& o, const B
 // arranged for vectors; every other point (and a generic point whose result overflows) goes
 // through evaluate_core. CM (Mandel, 36 per point) may be asked for beside or instead of C.
 // zero_at_errors: BatchOutput::zero_at_errors.
-void evaluate_block(const RheologyModel& rh, const TensorialOptions& o, KernelIsa isa,
-                    std::size_t m, const double* rate, const double* pres, double* T, double* C,
-                    double* CM, double* dTdP, Extra* ex, PointStatus* st, bool zero_at_errors) {
-  if (o.has_lode_map()) {  // the non-codirectional flow rule: scalar path (finish_mapped)
+void EvaluateBlock(const RheologyModel& rh, const TensorialOptions& o, KernelIsa isa, std::size_t m,
+                   const double* rate, const double* pres, double* t, double* c, double* cm,
+                   double* dt_dp, Extra* ex, PointStatus* st, bool zero_at_errors) {
+  if (o.HasLodeMap()) {  // the non-codirectional flow rule: scalar path (finish_mapped)
     for (std::size_t j = 0; j < m; ++j) {
-      st[j] = core_point(rh, o, j, rate, pres, T, C, CM, dTdP, &ex[j], zero_at_errors);
+      st[j] = CorePoint(rh, o, j, rate, pres, t, c, cm, dt_dp, &ex[j], zero_at_errors);
     }
     return;
   }
   if (m == 1) {  // the single-point API: one straight-line function, the same bits
     PointSummary one;
-    evaluate_point(rh, o, rate, pres[0], T, C, CM, dTdP, &one);  // writes only if done
+    EvaluatePoint(rh, o, rate, pres[0], t, c, cm, dt_dp, &one);  // writes only if done
     if (one.done) {
-      ex[0] = Extra{one.I, one.x, one.x, one.mu, one.e};
-      st[0] = one.e <= o.reference_rate ? PointStatus::rest : PointStatus::ok;
+      ex[0] = Extra{one.inertial, one.x, one.x, one.mu, one.e};
+      st[0] = one.e <= o.reference_rate ? PointStatus::kRest : PointStatus::kOk;
     } else {
-      st[0] = core_point(rh, o, 0, rate, pres, T, C, CM, dTdP, &ex[0], zero_at_errors);
+      st[0] = CorePoint(rh, o, 0, rate, pres, t, c, cm, dt_dp, &ex[0], zero_at_errors);
     }
     return;
   }
   BlockState bs;
-  block_invariants(isa, o, m, rate, pres, &bs);
-  if (has_separable_envelope(rh)) {
-    separable_envelope(isa, rh, m, bs.env_I, bs.env_x, bs.mu, bs.i_dmu_di, bs.dmu_dx, nullptr,
-                       C || CM || dTdP);
+  BlockInvariants(isa, o, m, rate, pres, &bs);
+  if (HasSeparableEnvelope(rh)) {
+    SeparableEnvelope(isa, rh, m, bs.env_i, bs.env_x, bs.mu, bs.i_dmu_di, bs.dmu_dx, nullptr,
+                      c || cm || dt_dp);
   } else {
     RheologyPoint rp[kBlock];
-    rh.evaluate_n(m, bs.env_I, bs.env_x, rp);
+    rh.EvaluateN(m, bs.env_i, bs.env_x, rp);
     for (std::size_t j = 0; j < m; ++j) {
       bs.mu[j] = rp[j].mu;
-      bs.i_dmu_di[j] = rp[j].I_dmu_dI;
+      bs.i_dmu_di[j] = rp[j].i_dmu_di;
       bs.dmu_dx[j] = rp[j].dmu_dx;
     }
   }
-  block_finish(isa, o, m, &bs, T, C, CM, dTdP);
-  finish_statuses(rh, o, bs, m, rate, pres, T, C, CM, dTdP, ex, st, zero_at_errors);
+  BlockFinish(isa, o, m, &bs, t, c, cm, dt_dp);
+  FinishStatuses(rh, o, bs, m, rate, pres, t, c, cm, dt_dp, ex, st, zero_at_errors);
 }
 
 // One prefetch per 4 KiB page of a[at + kPageDoubles, at + kPageDoubles + len), within a[0, end):
 // the pages one page ahead of the block a[at, at + len).
 constexpr std::size_t kPageDoubles = 4096 / sizeof(double);
-inline void prefetch_pages(const double* a, std::size_t at, std::size_t len, std::size_t end,
-                           bool write) {
+inline void PrefetchPages(const double* a, std::size_t at, std::size_t len, std::size_t end,
+                          bool write) {
   const std::size_t stop = std::min(at + kPageDoubles + len, end);
   for (std::size_t o = at + kPageDoubles; o < stop; o += kPageDoubles) {
     if (write) {
@@ -505,15 +507,15 @@ inline void prefetch_pages(const double* a, std::size_t at, std::size_t len, std
 
 }  // namespace
 
-PointResult TensorialLaw::evaluate(const Mat3& rate, double pressure_value, Tangent9* tangent,
+PointResult TensorialLaw::Evaluate(const Mat3& rate, double pressure_value, Tangent9* tangent,
                                    Mat3* dstress_dpressure) const {
   // The law reads only sym(D) and writes symmetric T and dT/dP (and the tangent in its own
   // layout), so Eigen's column-major storage is passed as it is: no copies.
   PointResult r;
   Extra ex;
-  evaluate_block(rheology_, options_, kernel_isa(), 1, rate.data(), &pressure_value,
-                 r.stress.data(), tangent ? tangent->data() : nullptr, nullptr,
-                 dstress_dpressure ? dstress_dpressure->data() : nullptr, &ex, &r.status, true);
+  EvaluateBlock(rheology_, options_, GetKernelIsa(), 1, rate.data(), &pressure_value,
+                r.stress.data(), tangent ? tangent->data() : nullptr, nullptr,
+                dstress_dpressure ? dstress_dpressure->data() : nullptr, &ex, &r.status, true);
   r.inertial_number = ex.inertial_number;
   r.lode_angle_rate = lode_angle_from_x(ex.x_rate);
   r.lode_angle_stress =
@@ -523,16 +525,16 @@ PointResult TensorialLaw::evaluate(const Mat3& rate, double pressure_value, Tang
   return r;
 }
 
-std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, const double* p,
-                                         const BatchOutput& out) const {
-  return evaluate_batch(n, rate, p, out, kernel_isa());
+std::size_t TensorialLaw::EvaluateBatch(std::size_t n, const double* rate, const double* p,
+                                        const BatchOutput& out) const {
+  return EvaluateBatch(n, rate, p, out, GetKernelIsa());
 }
 
-std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, const double* p,
-                                         const BatchOutput& out, KernelIsa isa) const {
-  if (!kernel_isa_supported(isa)) {
+std::size_t TensorialLaw::EvaluateBatch(std::size_t n, const double* rate, const double* p,
+                                        const BatchOutput& out, KernelIsa isa) const {
+  if (!KernelIsaSupported(isa)) {
     throw std::invalid_argument("evaluate_batch: kernel instruction set " +
-                                std::string(to_string(isa)) + " is not supported here");
+                                std::string(ToString(isa)) + " is not supported here");
   }
   if (n > 0 && (!rate || !p || !out.stress)) {
     throw std::invalid_argument("evaluate_batch: rate, pressure and stress must be non-null");
@@ -541,18 +543,18 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
   // non-temporal stores (OutputStores, tensorial.hpp).
   const std::size_t per_point =
       9 + (out.tangent ? 81 : 0) + (out.tangent_mandel ? 36 : 0) + (out.dstress_dpressure ? 9 : 0);
-  const bool streaming = out.stores == OutputStores::streaming ||
-                         (out.stores == OutputStores::automatic &&
+  const bool streaming = out.stores == OutputStores::kStreaming ||
+                         (out.stores == OutputStores::kAutomatic &&
                           n > kStreamingThresholdBytes / (sizeof(double) * per_point));
   struct Staging {
-    double T[9 * kBlock], C[81 * kBlock], CM[36 * kBlock], dTdP[9 * kBlock];
+    double t[9 * kBlock], c[81 * kBlock], cm[36 * kBlock], dt_dp[9 * kBlock];
   };
   std::size_t errors = 0;
   // The scalar outputs and the error count of points [b, b + m).
   auto scalars = [&](std::size_t b, std::size_t m, const Extra* ex, const PointStatus* st) {
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t i = b + j;
-      if (is_error(st[j])) ++errors;
+      if (IsError(st[j])) ++errors;
       if (out.status) out.status[i] = st[j];
       if (out.inertial_number) out.inertial_number[i] = ex[j].inertial_number;
       if (out.mu) out.mu[i] = ex[j].mu;
@@ -570,9 +572,9 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
   };
   if (n == 1 && !streaming) {  // one point (the C ABI's single calls): no block-sized locals
     Extra ex;
-    PointStatus st = PointStatus::ok;
-    evaluate_block(rheology_, options_, isa, 1, rate, p, out.stress, out.tangent,
-                   out.tangent_mandel, out.dstress_dpressure, &ex, &st, out.zero_at_errors);
+    PointStatus st = PointStatus::kOk;
+    EvaluateBlock(rheology_, options_, isa, 1, rate, p, out.stress, out.tangent, out.tangent_mandel,
+                  out.dstress_dpressure, &ex, &st, out.zero_at_errors);
     scalars(0, 1, &ex, &st);
     return errors;
   }
@@ -584,48 +586,48 @@ std::size_t TensorialLaw::evaluate_batch(std::size_t n, const double* rate, cons
     // Page-ahead prefetch: each page of the arrays this call reads, or writes with cached
     // stores, is touched a page ahead of the block that needs it, so that its TLB miss (a page
     // walk, long in a virtual machine) is taken while this block computes.
-    prefetch_pages(rate, 9 * b, 9 * m, 9 * n, false);
-    prefetch_pages(p, b, m, n, false);
+    PrefetchPages(rate, 9 * b, 9 * m, 9 * n, false);
+    PrefetchPages(p, b, m, n, false);
     if (!streaming) {
-      prefetch_pages(out.stress, 9 * b, 9 * m, 9 * n, true);
-      if (out.tangent) prefetch_pages(out.tangent, 81 * b, 81 * m, 81 * n, true);
-      if (out.tangent_mandel) prefetch_pages(out.tangent_mandel, 36 * b, 36 * m, 36 * n, true);
-      if (out.dstress_dpressure) prefetch_pages(out.dstress_dpressure, 9 * b, 9 * m, 9 * n, true);
+      PrefetchPages(out.stress, 9 * b, 9 * m, 9 * n, true);
+      if (out.tangent) PrefetchPages(out.tangent, 81 * b, 81 * m, 81 * n, true);
+      if (out.tangent_mandel) PrefetchPages(out.tangent_mandel, 36 * b, 36 * m, 36 * n, true);
+      if (out.dstress_dpressure) PrefetchPages(out.dstress_dpressure, 9 * b, 9 * m, 9 * n, true);
     }
-    double* T = out.stress + 9 * b;
-    double* C = out.tangent ? out.tangent + 81 * b : nullptr;
-    double* CM = out.tangent_mandel ? out.tangent_mandel + 36 * b : nullptr;
-    double* dTdP = out.dstress_dpressure ? out.dstress_dpressure + 9 * b : nullptr;
+    double* t = out.stress + 9 * b;
+    double* c = out.tangent ? out.tangent + 81 * b : nullptr;
+    double* cm = out.tangent_mandel ? out.tangent_mandel + 36 * b : nullptr;
+    double* dt_dp = out.dstress_dpressure ? out.dstress_dpressure + 9 * b : nullptr;
     if (streaming) {
-      evaluate_block(rheology_, options_, isa, m, rate + 9 * b, p + b, stage->T,
-                     C ? stage->C : nullptr, CM ? stage->CM : nullptr, dTdP ? stage->dTdP : nullptr,
-                     ex, st, out.zero_at_errors);
+      EvaluateBlock(rheology_, options_, isa, m, rate + 9 * b, p + b, stage->t,
+                    c ? stage->c : nullptr, cm ? stage->cm : nullptr,
+                    dt_dp ? stage->dt_dp : nullptr, ex, st, out.zero_at_errors);
       if (!out.zero_at_errors) {  // an error point's staging holds nothing: stage what is there
         for (std::size_t j = 0; j < m; ++j) {
-          if (!is_error(st[j])) continue;
-          std::copy(T + 9 * j, T + 9 * j + 9, stage->T + 9 * j);
-          if (C) std::copy(C + 81 * j, C + 81 * j + 81, stage->C + 81 * j);
-          if (CM) std::copy(CM + 36 * j, CM + 36 * j + 36, stage->CM + 36 * j);
-          if (dTdP) std::copy(dTdP + 9 * j, dTdP + 9 * j + 9, stage->dTdP + 9 * j);
+          if (!IsError(st[j])) continue;
+          std::copy(t + 9 * j, t + 9 * j + 9, stage->t + 9 * j);
+          if (c) std::copy(c + 81 * j, c + 81 * j + 81, stage->c + 81 * j);
+          if (cm) std::copy(cm + 36 * j, cm + 36 * j + 36, stage->cm + 36 * j);
+          if (dt_dp) std::copy(dt_dp + 9 * j, dt_dp + 9 * j + 9, stage->dt_dp + 9 * j);
         }
       }
-      stream_copy(isa, T, stage->T, 9 * m);
-      if (C) stream_copy(isa, C, stage->C, 81 * m);
-      if (CM) stream_copy(isa, CM, stage->CM, 36 * m);
-      if (dTdP) stream_copy(isa, dTdP, stage->dTdP, 9 * m);
+      StreamCopy(isa, t, stage->t, 9 * m);
+      if (c) StreamCopy(isa, c, stage->c, 81 * m);
+      if (cm) StreamCopy(isa, cm, stage->cm, 36 * m);
+      if (dt_dp) StreamCopy(isa, dt_dp, stage->dt_dp, 9 * m);
     } else {
-      evaluate_block(rheology_, options_, isa, m, rate + 9 * b, p + b, T, C, CM, dTdP, ex, st,
-                     out.zero_at_errors);
+      EvaluateBlock(rheology_, options_, isa, m, rate + 9 * b, p + b, t, c, cm, dt_dp, ex, st,
+                    out.zero_at_errors);
     }
     scalars(b, m, ex, st);
   }
-  if (streaming) stream_fence();
+  if (streaming) StreamFence();
   return errors;
 }
 
-Mandel6 tangent_to_mandel(const Tangent9& c) {
+Mandel6 TangentToMandel(const Tangent9& c) {
   Mandel6 m;
-  mandel_from_tangent9(c.data(), m.data());
+  MandelFromTangent9(c.data(), m.data());
   return m;
 }
 

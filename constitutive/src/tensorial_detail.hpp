@@ -70,22 +70,22 @@ inline __attribute__((always_inline)) double TangentDirection(const double n[6],
 }
 
 // Regularisation factor f(e) (sigma = mu P f(e) d) and e f'(e)/f(e).
-inline void regularisation_factor(const TensorialOptions& o, double e, double* f,
-                                  double* ef_over_f) {
+inline void RegularisationFactor(const TensorialOptions& o, double e, double* f,
+                                 double* ef_over_f) {
   const double er = o.reference_rate;
   switch (o.regularisation) {
-    case Regularisation::none:
+    case Regularisation::kNone:
       *f = 1.0 / e;
       *ef_over_f = -1.0;
       return;
-    case Regularisation::sqrt_sum: {
+    case Regularisation::kSqrtSum: {
       // sqrt(e^2 + er^2) without overflow for huge rates (hypot is slow)
       const double h = (e < 1e150 && er < 1e150) ? std::sqrt(e * e + er * er) : std::hypot(e, er);
       *f = 1.0 / h;
       *ef_over_f = -(e * *f) * (e * *f);
       return;
     }
-    case Regularisation::papanastasiou: {
+    case Regularisation::kPapanastasiou: {
       const double u = e / er;
       if (u < 1e-4) {  // series: avoids 0/0 at e -> 0
         *f = (1.0 - u / 2.0 + u * u / 6.0) / er;
@@ -108,7 +108,7 @@ inline void regularisation_factor(const TensorialOptions& o, double e, double* f
 // other side the vectoriser computes too (a select between m and 2^1022 made GCC scale every
 // point by 2^-1022 as well, a subnormal result: with AVX2 and SSE2, which have no masked
 // operations, each point then paid floating-point assists, 3x slower).
-inline __attribute__((always_inline)) void power_of_two_scale(double m, double* up, double* down) {
+inline __attribute__((always_inline)) void PowerOfTwoScale(double m, double* up, double* down) {
   const double mc = std::min(m, 0x1.fffffffffffffp1022);  // k <= 1022
   const std::uint64_t xe = std::bit_cast<std::uint64_t>(mc) & 0x7FF0000000000000ull;
   *up = std::bit_cast<double>(xe);
@@ -118,7 +118,7 @@ inline __attribute__((always_inline)) void power_of_two_scale(double m, double* 
 // Symmetric tensors as 6 components (00, 11, 22, 01, 02, 12); kIdx maps (i, j) to them.
 constexpr int kIdx[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
 
-inline void write_sym(const double* s6, double diag_shift, double scale, double* out9) {
+inline void WriteSym(const double* s6, double diag_shift, double scale, double* out9) {
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j)
       out9[3 * i + j] = scale * s6[kIdx[i][j]] + (i == j ? diag_shift : 0.0);
@@ -132,11 +132,11 @@ template <int W>
 struct DoubleVec;
 template <>
 struct DoubleVec<2> {
-  using type = double __attribute__((vector_size(16)));
+  using Type = double __attribute__((vector_size(16)));
 };
 template <>
 struct DoubleVec<4> {
-  using type = double __attribute__((vector_size(32)));
+  using Type = double __attribute__((vector_size(32)));
 };
 
 // Minus I_dev of the tangent, flattened like C: N[9 (3i+j) + 3k+l] = d_ij d_kl/3 -
@@ -144,7 +144,7 @@ struct DoubleVec<4> {
 struct IdevTable {
   double k[84];  // 81 entries, then zero padding (whole vectors of 4)
 };
-constexpr IdevTable make_neg_idev_table() {
+constexpr IdevTable MakeNegIdevTable() {
   IdevTable t{};
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -156,10 +156,10 @@ constexpr IdevTable make_neg_idev_table() {
         }
   return t;
 }
-inline constexpr IdevTable kNegIdev = make_neg_idev_table();
+inline constexpr IdevTable kNegIdev = MakeNegIdevTable();
 
 // Whether entries [9 r + W q, 9 r + W q + W) of kNegIdev hold a nonzero.
-constexpr bool idev_chunk_nonzero(int r, int q, int w) {
+constexpr bool IdevChunkNonzero(int r, int q, int w) {
   for (int l = 0; l < w; ++l)
     if (kNegIdev.k[9 * r + w * q + l] != 0.0) return true;
   return false;
@@ -174,37 +174,37 @@ constexpr bool idev_chunk_nonzero(int r, int q, int w) {
 // times. (Measured on a Xeon with AVX-512: 4-wide rows beat 8-wide vectors over the
 // flattened 81 entries, whose stores nearly all straddle cache lines.)
 template <int W, int R1, int R2, int Q>
-inline __attribute__((always_inline)) void tangent_chunk(double a,
-                                                         const typename DoubleVec<W>::type& b,
-                                                         double c, double* Cp) {
-  using V = typename DoubleVec<W>::type;
+inline __attribute__((always_inline)) void TangentChunk(double a,
+                                                        const typename DoubleVec<W>::Type& b,
+                                                        double c, double* cp) {
+  using V = typename DoubleVec<W>::Type;
   V r = a * b;
-  if constexpr (idev_chunk_nonzero(R1, Q, W)) {
+  if constexpr (IdevChunkNonzero(R1, Q, W)) {
     V kv;
     __builtin_memcpy(&kv, kNegIdev.k + 9 * R1 + W * Q, sizeof(V));
     r = r - c * kv;
   }
-  __builtin_memcpy(Cp + 9 * R1 + W * Q, &r, sizeof(V));
-  if constexpr (R2 != R1) __builtin_memcpy(Cp + 9 * R2 + W * Q, &r, sizeof(V));
+  __builtin_memcpy(cp + 9 * R1 + W * Q, &r, sizeof(V));
+  if constexpr (R2 != R1) __builtin_memcpy(cp + 9 * R2 + W * Q, &r, sizeof(V));
 }
 
 template <int W, int I, int J>
-inline __attribute__((always_inline)) void tangent_row(double a,
-                                                       const typename DoubleVec<W>::type* bq,
-                                                       double b2, double c, double* Cp) {
-  constexpr int r1 = 3 * I + J, r2 = 3 * J + I;
-  tangent_chunk<W, r1, r2, 0>(a, bq[0], c, Cp);
+inline __attribute__((always_inline)) void TangentRow(double a,
+                                                      const typename DoubleVec<W>::Type* bq,
+                                                      double b2, double c, double* cp) {
+  constexpr int kR1 = 3 * I + J, kR2 = 3 * J + I;
+  TangentChunk<W, kR1, kR2, 0>(a, bq[0], c, cp);
   if constexpr (W == 2) {
-    tangent_chunk<W, r1, r2, 1>(a, bq[1], c, Cp);
-    tangent_chunk<W, r1, r2, 2>(a, bq[2], c, Cp);
-    tangent_chunk<W, r1, r2, 3>(a, bq[3], c, Cp);
+    TangentChunk<W, kR1, kR2, 1>(a, bq[1], c, cp);
+    TangentChunk<W, kR1, kR2, 2>(a, bq[2], c, cp);
+    TangentChunk<W, kR1, kR2, 3>(a, bq[3], c, cp);
   } else {
-    tangent_chunk<W, r1, r2, 1>(a, bq[1], c, Cp);
+    TangentChunk<W, kR1, kR2, 1>(a, bq[1], c, cp);
   }
   double r8 = a * b2;
-  if constexpr (kNegIdev.k[9 * r1 + 8] != 0.0) r8 = r8 - c * kNegIdev.k[9 * r1 + 8];
-  Cp[9 * r1 + 8] = r8;
-  if constexpr (r2 != r1) Cp[9 * r2 + 8] = r8;
+  if constexpr (kNegIdev.k[9 * kR1 + 8] != 0.0) r8 = r8 - c * kNegIdev.k[9 * kR1 + 8];
+  cp[9 * kR1 + 8] = r8;
+  if constexpr (kR2 != kR1) cp[9 * kR2 + 8] = r8;
 }
 
 #if defined(__GNUC__) && !defined(__clang__)
@@ -213,9 +213,9 @@ inline __attribute__((always_inline)) void tangent_row(double a,
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 template <int W = 2>
-inline __attribute__((always_inline)) void write_tangent(const double* a6, const double* b6,
-                                                         double c, double* Cp) {
-  using V = typename DoubleVec<W>::type;
+inline __attribute__((always_inline)) void WriteTangent(const double* a6, const double* b6,
+                                                        double c, double* cp) {
+  using V = typename DoubleVec<W>::Type;
   static_assert(W == 2 || W == 4, "rows are 2 or 4 vectors of W doubles plus one scalar");
   // The 8 first entries of a row of b (3k+l), built in registers (a round trip through memory
   // would stall on store forwarding).
@@ -230,12 +230,12 @@ inline __attribute__((always_inline)) void write_tangent(const double* a6, const
     bq[2] = V{b1, b5};
     bq[3] = V{b4, b5};
   }
-  tangent_row<W, 0, 0>(a6[0], bq, b2, c, Cp);
-  tangent_row<W, 1, 1>(a6[1], bq, b2, c, Cp);
-  tangent_row<W, 2, 2>(a6[2], bq, b2, c, Cp);
-  tangent_row<W, 0, 1>(a6[3], bq, b2, c, Cp);
-  tangent_row<W, 0, 2>(a6[4], bq, b2, c, Cp);
-  tangent_row<W, 1, 2>(a6[5], bq, b2, c, Cp);
+  TangentRow<W, 0, 0>(a6[0], bq, b2, c, cp);
+  TangentRow<W, 1, 1>(a6[1], bq, b2, c, cp);
+  TangentRow<W, 2, 2>(a6[2], bq, b2, c, cp);
+  TangentRow<W, 0, 1>(a6[3], bq, b2, c, cp);
+  TangentRow<W, 0, 2>(a6[4], bq, b2, c, cp);
+  TangentRow<W, 1, 2>(a6[5], bq, b2, c, cp);
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
@@ -247,26 +247,26 @@ inline __attribute__((always_inline)) void write_tangent(const double* a6, const
 inline constexpr int kMandelRow[6] = {0, 4, 8, 1, 2, 5};
 inline constexpr double kSqrt2 = 1.41421356237309504880;
 // Weight of entry (a, b): 1 (normal-normal), sqrt2 (normal-shear) and exactly 2 (shear-shear).
-constexpr double mandel_weight(int a, int b) {
+constexpr double MandelWeight(int a, int b) {
   return a < 3 ? (b < 3 ? 1.0 : kSqrt2) : (b < 3 ? kSqrt2 : 2.0);
 }
 struct MandelTables {
   double neg_idev[36];  // kNegIdev at (kMandelRow[a], kMandelRow[b])
   double weight[36];
 };
-constexpr MandelTables make_mandel_tables() {
+constexpr MandelTables MakeMandelTables() {
   MandelTables t{};
   for (int a = 0; a < 6; ++a)
     for (int b = 0; b < 6; ++b) {
       t.neg_idev[6 * a + b] = kNegIdev.k[9 * kMandelRow[a] + kMandelRow[b]];
-      t.weight[6 * a + b] = mandel_weight(a, b);
+      t.weight[6 * a + b] = MandelWeight(a, b);
     }
   return t;
 }
-inline constexpr MandelTables kMandel = make_mandel_tables();
+inline constexpr MandelTables kMandel = MakeMandelTables();
 
 // 81 -> 36 entries: M(a, b) = w_ab C(kMandelRow[a], kMandelRow[b]) (tangent_to_mandel).
-inline void mandel_from_tangent9(const double* c81, double* m36) {
+inline void MandelFromTangent9(const double* c81, double* m36) {
   for (int a = 0; a < 6; ++a)
     for (int b = 0; b < 6; ++b)
       m36[6 * a + b] = kMandel.weight[6 * a + b] * c81[9 * kMandelRow[a] + kMandelRow[b]];
@@ -275,11 +275,11 @@ inline void mandel_from_tangent9(const double* c81, double* m36) {
 // Entries [6 r + c0, 6 r + c0 + w) of the Mandel tangent: w_ab (a_r b_c - c N_rc), the bits of
 // write_tangent's entry times w_ab (w = 1 and the skipped c N = +0 are exact, as above).
 template <int W, int R, int C0>
-inline __attribute__((always_inline)) void mandel_chunk(double a,
-                                                        const typename DoubleVec<W>::type& b,
-                                                        double c, double* M) {
-  using V = typename DoubleVec<W>::type;
-  constexpr auto any_of = [](const double* t, double skip) {
+inline __attribute__((always_inline)) void MandelChunk(double a,
+                                                       const typename DoubleVec<W>::Type& b,
+                                                       double c, double* m_law) {
+  using V = typename DoubleVec<W>::Type;
+  const auto any_of = [](const double* t, double skip) {
     for (int l = 0; l < W; ++l)
       if (t[l] != skip) return true;
     return false;
@@ -295,21 +295,21 @@ inline __attribute__((always_inline)) void mandel_chunk(double a,
     __builtin_memcpy(&wv, kMandel.weight + 6 * R + C0, sizeof(V));
     r = r * wv;
   }
-  __builtin_memcpy(M + 6 * R + C0, &r, sizeof(V));
+  __builtin_memcpy(m_law + 6 * R + C0, &r, sizeof(V));
 }
 
 template <int W, int R>
-inline __attribute__((always_inline)) void mandel_row(double a, const double* b6, double c,
-                                                      double* M) {
-  using V2 = typename DoubleVec<2>::type;
+inline __attribute__((always_inline)) void MandelRow(double a, const double* b6, double c,
+                                                     double* m_law) {
+  using V2 = typename DoubleVec<2>::Type;
   if constexpr (W == 4) {  // columns 0-3 in one vector of 4, 4-5 in one of 2
-    using V4 = typename DoubleVec<4>::type;
-    mandel_chunk<4, R, 0>(a, V4{b6[0], b6[1], b6[2], b6[3]}, c, M);
+    using V4 = typename DoubleVec<4>::Type;
+    MandelChunk<4, R, 0>(a, V4{b6[0], b6[1], b6[2], b6[3]}, c, m_law);
   } else {
-    mandel_chunk<2, R, 0>(a, V2{b6[0], b6[1]}, c, M);
-    mandel_chunk<2, R, 2>(a, V2{b6[2], b6[3]}, c, M);
+    MandelChunk<2, R, 0>(a, V2{b6[0], b6[1]}, c, m_law);
+    MandelChunk<2, R, 2>(a, V2{b6[2], b6[3]}, c, m_law);
   }
-  mandel_chunk<2, R, 4>(a, V2{b6[4], b6[5]}, c, M);
+  MandelChunk<2, R, 4>(a, V2{b6[4], b6[5]}, c, m_law);
 }
 
 #if defined(__GNUC__) && !defined(__clang__)
@@ -318,15 +318,15 @@ inline __attribute__((always_inline)) void mandel_row(double a, const double* b6
 #endif
 // C = a (x) b + c I_dev (see write_tangent) as a 6x6 Mandel matrix: 36 stores instead of 81.
 template <int W = 2>
-inline __attribute__((always_inline)) void write_tangent_mandel(const double* a6, const double* b6,
-                                                                double c, double* M) {
+inline __attribute__((always_inline)) void WriteTangentMandel(const double* a6, const double* b6,
+                                                              double c, double* m_law) {
   static_assert(W == 2 || W == 4, "rows are vectors of 4 + 2 or 2 + 2 + 2 doubles");
-  mandel_row<W, 0>(a6[0], b6, c, M);
-  mandel_row<W, 1>(a6[1], b6, c, M);
-  mandel_row<W, 2>(a6[2], b6, c, M);
-  mandel_row<W, 3>(a6[3], b6, c, M);
-  mandel_row<W, 4>(a6[4], b6, c, M);
-  mandel_row<W, 5>(a6[5], b6, c, M);
+  MandelRow<W, 0>(a6[0], b6, c, m_law);
+  MandelRow<W, 1>(a6[1], b6, c, m_law);
+  MandelRow<W, 2>(a6[2], b6, c, m_law);
+  MandelRow<W, 3>(a6[3], b6, c, m_law);
+  MandelRow<W, 4>(a6[4], b6, c, m_law);
+  MandelRow<W, 5>(a6[5], b6, c, m_law);
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
@@ -340,13 +340,13 @@ inline constexpr std::size_t kBlock = 32;
 // block_invariants). N = 1 is the single-point path (evaluate_point).
 template <std::size_t N>
 struct BlockStateN {
-  double n[6][N];  // unit-J2 deviator of sym(D), components xx yy zz xy xz yz
-  double e[N];     // eps_S = sqrt(J2(d))
-  double x[N];     // sin 3 theta_D (clamped)
-  double j3n[N];   // J3(n)
-  double I[N];     // inertial number (capped)
-  double P[N];
-  double env_I[N], env_x[N];             // (I, x) for the rate law: (0, 0) if not generic
+  double n[6][N];      // unit-J2 deviator of sym(D), components xx yy zz xy xz yz
+  double e[N];         // eps_S = sqrt(J2(d))
+  double x[N];         // sin 3 theta_D (clamped)
+  double j3n[N];       // J3(n)
+  double inertial[N];  // inertial number (capped)
+  double p[N];
+  double env_i[N], env_x[N];             // (I, x) for the rate law: (0, 0) if not generic
   double mu[N], i_dmu_di[N], dmu_dx[N];  // filled by the rate law
   // Flags as doubles (1 or 0): one mask width with the arithmetic, so that the compiler
   // vectorises the loops that read and write them.
@@ -362,40 +362,40 @@ using BlockState = BlockStateN<kBlock>;
 // The state is a local of the function (so that the compiler keeps it in registers); what
 // the caller needs of it comes back in *out.
 struct PointSummary {
-  double e, I, x, mu;
+  double e, inertial, x, mu;
   bool done;
 };
 // C (81), CM (36, Mandel) and dTdP may be null.
-void evaluate_point(const RheologyModel& rh, const TensorialOptions& o, const double* rate,
-                    double pressure, double* T, double* C, double* CM, double* dTdP,
-                    PointSummary* out);
+void EvaluatePoint(const RheologyModel& rh, const TensorialOptions& o, const double* rate,
+                   double pressure, double* t, double* c, double* cm, double* dt_dp,
+                   PointSummary* out);
 
 // Needs m <= kBlock; no preconditions on the inputs (any bits).
-void block_invariants(KernelIsa isa, const TensorialOptions& o, std::size_t m, const double* rate,
-                      const double* pressure, BlockState* st);
+void BlockInvariants(KernelIsa isa, const TensorialOptions& o, std::size_t m, const double* rate,
+                     const double* pressure, BlockState* st);
 
 // Separable rate laws of kind dp, mn, ld or ww (not mc) at I >= 0 and x in [-1, 1]. mu,
 // i_dmu_di (I dmu/dI) and dmu_dx always; dmu_dm (dmu/dmu_TXC at fixed x, dp/mn/ld only) if
 // non-null. partials false: mu only (the same bits), the partials written as 0 (the work for
 // them skipped: a stress-only call). Any n (looped in blocks of kBlock).
-void separable_envelope(KernelIsa isa, const RheologyModel& rh, std::size_t n, const double* I,
-                        const double* x, double* mu, double* i_dmu_di, double* dmu_dx,
-                        double* dmu_dm, bool partials = true);
+void SeparableEnvelope(KernelIsa isa, const RheologyModel& rh, std::size_t n,
+                       const double* inertial, const double* x, double* mu, double* i_dmu_di,
+                       double* dmu_dx, double* dmu_dm, bool partials = true);
 // Whether separable_envelope handles this model.
-inline bool has_separable_envelope(const RheologyModel& rh) {
-  return rh.form() == RateLawForm::separable && rh.envelope_kind() != EnvelopeKind::mc;
+inline bool HasSeparableEnvelope(const RheologyModel& rh) {
+  return rh.Form() == RateLawForm::kSeparable && rh.GetEnvelopeKind() != EnvelopeKind::kMc;
 }
 
 // Identity Lode map only. C (81 per point), CM (36, Mandel) and dTdP may be null. Writes the
 // outputs of points with generic != 0 whose result is finite and sets done; leaves the others
 // untouched (done = 0).
-void block_finish(KernelIsa isa, const TensorialOptions& o, std::size_t m, BlockState* st,
-                  double* T, double* C, double* CM, double* dTdP);
+void BlockFinish(KernelIsa isa, const TensorialOptions& o, std::size_t m, BlockState* st, double* t,
+                 double* c, double* cm, double* dt_dp);
 
 // dst[0, n) = src[0, n) with non-temporal stores where dst is aligned to the vector width
 // (ordinary stores at the unaligned ends). The caller issues stream_fence() before the data
 // is handed over.
-void stream_copy(KernelIsa isa, double* dst, const double* src, std::size_t n);
-void stream_fence();
+void StreamCopy(KernelIsa isa, double* dst, const double* src, std::size_t n);
+void StreamFence();
 
 }  // namespace lode::constitutive::detail

@@ -33,7 +33,7 @@ bool ParameterCovariance::IsValid(std::string* error) const {
 namespace {
 
 void RequireSeparable(const RheologyModel& m) {
-  if (m.form() != RateLawForm::separable) {
+  if (m.Form() != RateLawForm::kSeparable) {
     throw std::logic_error("parameter covariance: only the separable form has parameters");
   }
 }
@@ -42,9 +42,9 @@ void RequireSeparable(const RheologyModel& m) {
 
 std::vector<std::string> SeparableParameterNames(const RheologyModel& m) {
   RequireSeparable(m);
-  const bool jop = m.rate_law_kind() == RateLawKind::jop;
+  const bool jop = m.GetRateLawKind() == RateLawKind::kJop;
   std::vector<std::string> laws{"mu_txc"};
-  if (m.envelope_kind() == EnvelopeKind::ww) laws.push_back("mu_txe");
+  if (m.GetEnvelopeKind() == EnvelopeKind::kWw) laws.push_back("mu_txe");
   std::vector<std::string> out;
   for (const auto& l : laws) {
     if (jop) {
@@ -59,29 +59,29 @@ std::vector<std::string> SeparableParameterNames(const RheologyModel& m) {
 std::vector<double> SeparableParameters(const RheologyModel& m) {
   RequireSeparable(m);
   std::vector<double> p;
-  const bool ww = m.envelope_kind() == EnvelopeKind::ww;
-  if (m.rate_law_kind() == RateLawKind::jop) {
-    p = {m.txc_jop().mu_1, m.txc_jop().mu_2, m.txc_jop().I_0};
-    if (ww) p.insert(p.end(), {m.txe_jop().mu_1, m.txe_jop().mu_2, m.txe_jop().I_0});
+  const bool ww = m.GetEnvelopeKind() == EnvelopeKind::kWw;
+  if (m.GetRateLawKind() == RateLawKind::kJop) {
+    p = {m.TxcJop().mu_1, m.TxcJop().mu_2, m.TxcJop().i_0};
+    if (ww) p.insert(p.end(), {m.TxeJop().mu_1, m.TxeJop().mu_2, m.TxeJop().i_0});
   } else {
-    p = {m.txc_law().mu_c, m.txc_law().A, m.txc_law().alpha};
-    if (ww) p.insert(p.end(), {m.txe_law().mu_c, m.txe_law().A, m.txe_law().alpha});
+    p = {m.TxcLaw().mu_c, m.TxcLaw().a, m.TxcLaw().alpha};
+    if (ww) p.insert(p.end(), {m.TxeLaw().mu_c, m.TxeLaw().a, m.TxeLaw().alpha});
   }
   return p;
 }
 
 RheologyModel WithSeparableParameters(const RheologyModel& m, const std::vector<double>& p) {
   RequireSeparable(m);
-  const bool ww = m.envelope_kind() == EnvelopeKind::ww;
+  const bool ww = m.GetEnvelopeKind() == EnvelopeKind::kWw;
   if (p.size() != (ww ? 6u : 3u)) throw std::invalid_argument("parameters: wrong count");
-  if (m.rate_law_kind() == RateLawKind::jop) {
+  if (m.GetRateLawKind() == RateLawKind::kJop) {
     const JopLaw c{p[0], p[1], p[2]};
     if (ww) return RheologyModel::SeparableWillamWarnkeJop(c, JopLaw{p[3], p[4], p[5]});
-    return RheologyModel::SeparableJop(m.envelope_kind(), c);
+    return RheologyModel::SeparableJop(m.GetEnvelopeKind(), c);
   }
   const PowerLaw c{p[0], p[1], p[2]};
   if (ww) return RheologyModel::SeparableWillamWarnke(c, PowerLaw{p[3], p[4], p[5]});
-  return RheologyModel::Separable(m.envelope_kind(), c);
+  return RheologyModel::Separable(m.GetEnvelopeKind(), c);
 }
 
 double DeltaMethodStddev(const std::function<double(const std::vector<double>&)>& f,
@@ -123,8 +123,8 @@ double DeltaMethodStddev(const std::function<double(const std::vector<double>&)>
   return std::sqrt(std::max(0.0, var));
 }
 
-MuWithUncertainty MuUncertainty(const RheologyModel& m, const ParameterCovariance& cov, double I,
-                                double theta) {
+MuWithUncertainty MuUncertainty(const RheologyModel& m, const ParameterCovariance& cov,
+                                double inertial, double theta) {
   const auto names = SeparableParameterNames(m);
   if (cov.parameters != names) {
     throw std::invalid_argument("parameter covariance: its parameters do not match the model's (" +
@@ -134,9 +134,11 @@ MuWithUncertainty MuUncertainty(const RheologyModel& m, const ParameterCovarianc
   std::string err;
   if (!cov.IsValid(&err)) throw std::invalid_argument("parameter covariance: " + err);
   MuWithUncertainty out;
-  out.mu = m.mu(I, theta);
+  out.mu = m.Mu(inertial, theta);
   out.stddev = DeltaMethodStddev(
-      [&](const std::vector<double>& p) { return WithSeparableParameters(m, p).mu(I, theta); },
+      [&](const std::vector<double>& p) {
+        return WithSeparableParameters(m, p).Mu(inertial, theta);
+      },
       SeparableParameters(m), cov.matrix);
   return out;
 }

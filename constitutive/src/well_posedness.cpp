@@ -33,9 +33,9 @@ bool BarkerSlopeWindow(double mu, double* c_minus, double* c_plus) {
 
 std::vector<InertialRange> WellPosedRanges(const MuOfI& law, double lo, double hi,
                                            int points_per_decade) {
-  return WellPosedRanges(std::function<bool(double)>([&](double I) {
+  return WellPosedRanges(std::function<bool(double)>([&](double inertial) {
                            double m = 0.0, n = 0.0;
-                           law(I, &m, &n);
+                           law(inertial, &m, &n);
                            return IsWellPosed(m, n);
                          }),
                          lo, hi, points_per_decade);
@@ -67,10 +67,11 @@ std::vector<InertialRange> WellPosedRanges(const std::function<bool(double)>& ok
   bool prev = ok(lo);
   double start = lo;
   for (int k = 1; k < n; ++k) {
-    const double I = k == n - 1 ? hi : lo * std::pow(hi / lo, static_cast<double>(k) / (n - 1));
-    const bool s = ok(I);
+    const double inertial =
+        k == n - 1 ? hi : lo * std::pow(hi / lo, static_cast<double>(k) / (n - 1));
+    const bool s = ok(inertial);
     if (s != prev) {
-      const double e = edge(prev_i, I, prev);
+      const double e = edge(prev_i, inertial, prev);
       if (prev) {
         out.push_back({start, e});
       } else {
@@ -78,7 +79,7 @@ std::vector<InertialRange> WellPosedRanges(const std::function<bool(double)>& ok
       }
     }
     prev = s;
-    prev_i = I;
+    prev_i = inertial;
   }
   if (prev) out.push_back({start, hi});
   return out;

@@ -209,7 +209,7 @@ ContactBatchFn Pick(bool update, bool vector) {
 ContactBatchFn SelectContactBatch(bool friction, bool full, bool update,
                                   constitutive::KernelIsa isa) {
   const bool vector =
-      isa != constitutive::KernelIsa::baseline && constitutive::kernel_isa_supported(isa);
+      isa != constitutive::KernelIsa::kBaseline && constitutive::KernelIsaSupported(isa);
   if (friction) return full ? Pick<true, true>(update, vector) : Pick<true, false>(update, vector);
   return full ? Pick<false, true>(update, vector) : Pick<false, false>(update, vector);
 }

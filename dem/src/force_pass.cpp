@@ -350,7 +350,7 @@ void System::ForcePass(bool sample, bool update, bool kick, bool remap) {
       SelectKernel(friction, options_.contact_velocity == ContactVelocity::kFull, sample, update);
   const detail::ContactBatchFn eval =
       detail::SelectContactBatch(friction, options_.contact_velocity == ContactVelocity::kFull,
-                                 update, constitutive::kernel_isa());
+                                 update, constitutive::GetKernelIsa());
   double* f = Raw(particles_.force);
   double* t = Raw(particles_.torque);
   FinishArgs fa{f,

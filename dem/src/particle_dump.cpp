@@ -149,7 +149,7 @@ void ParticleDumpWriter::WriteVtuFrame(std::int64_t step, double time, const Par
   if (!o) throw std::runtime_error("cannot write particle dump " + file);
   const std::size_t n = p.Size();
   o << "<?xml version=\"1.0\"?>\n";
-  o << "<!-- lode particle dump, code version " << lode::version()
+  o << "<!-- lode particle dump, code version " << lode::Version()
     << "; command, conventions and columns in "
     << std::filesystem::path(StemPath(path_, ".json")).filename().string() << " -->\n";
   o << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
@@ -204,8 +204,8 @@ void ParticleDumpWriter::Finish() {
   j["schema"] = "lode.particle_dump";
   j["schema_version"] = 1;
   j["command"] = command_;
-  j["code_version"] = std::string(lode::version());
-  j["conventions"] = std::string(lode::conventions());
+  j["code_version"] = std::string(lode::Version());
+  j["conventions"] = std::string(lode::Conventions());
   j["velocities"] = "lab velocity v = c + L x (c: peculiar velocity of the engine)";
   j["steps"] = steps_;
   if (format_ == DumpFormat::kLammps) {

@@ -1,5 +1,5 @@
-// Steady-state protocol of docs/conventions.md §3 for simple shear and GKR Lode flows (see protocol.hpp):
-// options, their validation and fingerprint, and the run of the phases
+// Steady-state protocol of docs/conventions.md §3 for simple shear and GKR Lode flows (see
+// protocol.hpp): options, their validation and fingerprint, and the run of the phases
 // (steady_state_run.hpp).
 #include "lode/dem/protocol.hpp"
 
@@ -66,7 +66,7 @@ double RunOptions::StrainRate() const {
 std::string RunOptions::Fingerprint() const {
   std::ostringstream os;
   os << "flow=" << flow.KindName() << "\n";
-  if (flow.IsIrrotational()) os << "theta_deg=" << Num(flow.theta_deg()) << "\n";
+  if (flow.IsIrrotational()) os << "theta_deg=" << Num(flow.ThetaDeg()) << "\n";
   os << "inertial_number=" << Num(inertial_number) << "\n"
      << "mu_s=" << Num(mu_s) << "\n"
      << "particles=" << fidelity.particles << "\n"

@@ -80,7 +80,7 @@ struct Writer {
   static Json Encode(const std::string& v) { return v; }
   static Json Encode(ContactVelocity v) { return ToString(v); }
   static Json Encode(const FlowType& f) {
-    return Json{{"kind", std::string(f.KindName())}, {"theta_deg", f.theta_deg()}};
+    return Json{{"kind", std::string(f.KindName())}, {"theta_deg", f.ThetaDeg()}};
   }
   static Json Encode(const Fidelity& f) {
     Json j = Json::object();
@@ -170,7 +170,7 @@ struct Reader {
   void Decode(const Json& v, const std::string& key, FlowType& out) const {
     if (!v.is_object()) Refuse(*source, key, "must be an object {\"kind\", \"theta_deg\"}");
     std::string kind(out.KindName());
-    double theta = out.theta_deg();
+    double theta = out.ThetaDeg();
     for (const auto& [k, e] : v.items()) {
       if (k == "kind") {
         Decode(e, key + ".kind", kind);

@@ -134,9 +134,9 @@ std::string RunRecordJson(const RunOptions& o, const RunSummary& s, const std::s
   j["continued_from"] =
       s.continued_from.empty() ? nlohmann::json() : nlohmann::json(s.continued_from);
   j["origin_step"] = s.origin_step;
-  j["version"] = std::string(lode::version());
+  j["version"] = std::string(lode::Version());
   j["conventions"] =
-      std::string(lode::conventions()) +
+      std::string(lode::Conventions()) +
       ". Record: angles in degrees where the key ends in _deg, otherwise radians; stress is "
       "the symmetric part of the mean Cauchy stress (tension positive), row-major "
       "[xx,xy,xz,yx,yy,yz,zx,zy,zz] in the flow frame; strains are eps_S = eps_dot_S t "

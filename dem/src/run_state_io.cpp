@@ -155,13 +155,13 @@ void SteadyStateRun::Resume() {
 void SteadyStateRun::WriteState(const std::string& path) const {
   std::ostringstream d;
   d << "flow=" << (lode_ ? "lode" : "simple-shear") << "\n"
-    << "theta_deg=" << o_.flow.theta_deg() << "\n"
+    << "theta_deg=" << o_.flow.ThetaDeg() << "\n"
     << "particles=" << system_->Size() << "\n"
     << "mu_s=" << o_.mu_s << "\n"
     << "inertial_number=" << o_.inertial_number << "\n"
     << "target_pressure=" << o_.fidelity.target_pressure << "\n"
     << "step=" << system_->StepCount() << "\n"
-    << "version=" << lode::version() << "\n";
+    << "version=" << lode::Version() << "\n";
   CheckpointWriter w;
   w.PutString(d.str());
   std::ostringstream engine_bytes;

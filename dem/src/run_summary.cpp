@@ -34,7 +34,7 @@ double PressureOf(const Eigen::VectorXd& v) {
 }
 double MuOf(const Eigen::VectorXd& v) {
   const Eigen::Matrix3d t = Sym(StressOf(v));
-  return lc::shear_magnitude(t) / lc::pressure(t);
+  return lc::ShearMagnitude(t) / lc::Pressure(t);
 }
 double LodeOf(const Eigen::VectorXd& v) {
   return lc::lode_angle_eigen(Sym(StressOf(v)));
@@ -82,21 +82,20 @@ RunSummary SteadyStateRun::Summarize() const {
         });
       }
     }
-    const Eigen::Matrix3d dev = lc::deviator(r.stress);
+    const Eigen::Matrix3d dev = lc::Deviator(r.stress);
     r.stress_antisymmetric_ratio = 0.5 * (t_full - t_full.transpose()).norm() / dev.norm();
-    r.pressure = lc::pressure(r.stress);
+    r.pressure = lc::Pressure(r.stress);
     r.pressure_stderr = averager_.StandardError(PressureOf);
-    r.mu = lc::shear_magnitude(r.stress) / r.pressure;
+    r.mu = lc::ShearMagnitude(r.stress) / r.pressure;
     r.mu_stderr = averager_.StandardError(MuOf);
     r.inertial_number = inertial(r.pressure);
     r.inertial_number_stderr =
         averager_.StandardError([&](const Eigen::VectorXd& v) { return inertial(PressureOf(v)); });
     r.lode_angle_stress = lc::lode_angle_eigen(r.stress);
     r.lode_angle_stress_stderr = averager_.StandardError(LodeOf);
-    r.misalignment = lc::principal_axes_angle(r.stress, r.rate);
-    r.misalignment_stderr = averager_.StandardError([&](const Eigen::VectorXd& v) {
-      return lc::principal_axes_angle(Sym(StressOf(v)), r.rate);
-    });
+    r.misalignment = lc::PrincipalAxesAngle(r.stress, r.rate);
+    r.misalignment_stderr = averager_.StandardError(
+        [&](const Eigen::VectorXd& v) { return lc::PrincipalAxesAngle(Sym(StressOf(v)), r.rate); });
     r.kinetic_share = mean[kRunKineticP] / r.pressure;
     r.volume_fraction = mean[kRunPhi];
     r.coordination = mean[kRunCoordination];
@@ -128,20 +127,20 @@ RunSummary SteadyStateRun::Summarize() const {
         });
       }
     }
-    const Eigen::Matrix3d dev = lc::deviator(r.stress);
+    const Eigen::Matrix3d dev = lc::Deviator(r.stress);
     r.stress_antisymmetric_ratio = 0.5 * (t_full - t_full.transpose()).norm() / dev.norm();
-    r.pressure = lc::pressure(r.stress);
+    r.pressure = lc::Pressure(r.stress);
     r.pressure_stderr = RowError(rows, start, [](const SeriesRow& w) { return w.Pressure(); });
-    r.mu = lc::shear_magnitude(r.stress) / r.pressure;
+    r.mu = lc::ShearMagnitude(r.stress) / r.pressure;
     r.mu_stderr = detected->mu_stderr;
     r.inertial_number = inertial(r.pressure);
     r.inertial_number_stderr =
         RowError(rows, start, [&](const SeriesRow& w) { return inertial(w.Pressure()); });
     r.lode_angle_stress = lc::lode_angle_eigen(r.stress);
     r.lode_angle_stress_stderr = detected->theta_stderr;
-    r.misalignment = lc::principal_axes_angle(r.stress, r.rate);
+    r.misalignment = lc::PrincipalAxesAngle(r.stress, r.rate);
     r.misalignment_stderr = RowError(rows, start, [&](const SeriesRow& w) {
-      return lc::principal_axes_angle(Sym(w.stress), r.rate);
+      return lc::PrincipalAxesAngle(Sym(w.stress), r.rate);
     });
     r.kinetic_share = kin / n / r.pressure;
     r.volume_fraction = phi / n;
@@ -154,10 +153,10 @@ RunSummary SteadyStateRun::Summarize() const {
   }
   r.lode_angle_rate = lc::lode_angle_eigen(r.rate);
   r.lode_angle_difference_stderr = r.lode_angle_stress_stderr;
-  const lc::PrincipalDecomposition ps_stress = lc::principal(r.stress);
+  const lc::PrincipalDecomposition ps_stress = lc::Principal(r.stress);
   r.stress_principal_values = ps_stress.values;
   r.stress_principal_axes = ps_stress.axes;
-  const lc::PrincipalDecomposition ps_rate = lc::principal(r.rate);
+  const lc::PrincipalDecomposition ps_rate = lc::Principal(r.rate);
   r.rate_principal_values = ps_rate.values;
   r.rate_principal_axes = ps_rate.axes;
   r.max_overlap_seen = ps_.max_overlap_seen;
@@ -189,7 +188,7 @@ RunSummary SteadyStateRun::Summarize() const {
     Eigen::Matrix3d t = Eigen::Matrix3d::Zero();
     for (std::size_t i = start; i < rows.size(); ++i) t += rows[i].stress;
     const Eigen::Matrix3d sym = Sym(t / static_cast<double>(rows.size() - start));
-    r.mu_detected = lc::shear_magnitude(sym) / lc::pressure(sym);
+    r.mu_detected = lc::ShearMagnitude(sym) / lc::Pressure(sym);
     r.mu_stderr_detected = detected->mu_stderr;
     r.lode_angle_stress_stderr_detected = detected->theta_stderr;
   }

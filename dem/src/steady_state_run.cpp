@@ -53,7 +53,7 @@ SteadyStateRun::SteadyStateRun(const RunOptions& o, const ProgressCallback& prog
   dt_ = f.timestep;
   // Velocity gradient in the flow frame: diagonal for Lode flows, L_xy = γ̇ for simple shear.
   if (lode_) {
-    principal_ = PrincipalRates(rate_, o.flow.theta_deg() * kDeg);
+    principal_ = PrincipalRates(rate_, o.flow.ThetaDeg() * kDeg);
     l_ = principal_.asDiagonal();
   } else {
     l_(0, 1) = 2.0 * rate_;
@@ -174,9 +174,9 @@ void SteadyStateRun::StepAndSample(System& sys, std::int64_t k, std::int64_t si,
     const double tb = o_.schedule.TimeConstant(ps_.equilibrated, rate_);
     s = barostat_->LinearScale(p, dt_ * static_cast<double>(si), tb, rate_);
     const Eigen::Matrix3d t = st.Cauchy();
-    const double sp = lc::pressure(Sym(t));
+    const double sp = lc::Pressure(Sym(t));
     ps_.last_pressure = p;
-    ps_.last_mu = sp != 0.0 ? lc::shear_magnitude(Sym(t)) / sp : 0.0;
+    ps_.last_mu = sp != 0.0 ? lc::ShearMagnitude(Sym(t)) / sp : 0.0;
     const double phi = sys.VolumeFraction();
     const double kinetic_p = st.kinetic.trace() / 3.0;
     if (ps_.equilibrated && !o_.fidelity.Targeted()) {

@@ -53,12 +53,12 @@ int SeriesStride(double samples_per_strain) {
 }
 
 double SeriesRow::Pressure() const {
-  return lc::pressure(Sym(stress));
+  return lc::Pressure(Sym(stress));
 }
 double SeriesRow::Mu() const {
   const Eigen::Matrix3d s = Sym(stress);
-  const double p = lc::pressure(s);
-  return p != 0.0 ? lc::shear_magnitude(s) / p : 0.0;
+  const double p = lc::Pressure(s);
+  return p != 0.0 ? lc::ShearMagnitude(s) / p : 0.0;
 }
 double SeriesRow::LodeAngle() const {
   return lc::lode_angle_eigen(Sym(stress));
@@ -139,8 +139,8 @@ void TimeSeries::SetState(const std::vector<double>& s) {
 
 std::string TimeSeriesCsv(const TimeSeries& series, const std::string& command) {
   std::ostringstream os;
-  os << "# lode dem run time series, format 1; version " << lode::version()
-     << "; command: " << command << "; conventions: " << lode::conventions() << ". One row per "
+  os << "# lode dem run time series, format 1; version " << lode::Version()
+     << "; command: " << command << "; conventions: " << lode::Conventions() << ". One row per "
      << series.Stride()
      << " stress sample(s) (their mean); strain eps_S, time in tau, theta_sigma in degrees, "
         "mu = sqrt(J2(dev sigma))/P of the row's mean stress; s_ij = symmetric part of the "

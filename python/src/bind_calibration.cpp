@@ -22,12 +22,12 @@ using namespace lode::calibration;
 
 std::vector<EnvelopeKind> Kinds(const std::vector<std::string>& names) {
   std::vector<EnvelopeKind> kinds;
-  for (const auto& n : names) kinds.push_back(constitutive::envelope_kind_from_string(n));
+  for (const auto& n : names) kinds.push_back(constitutive::EnvelopeKindFromString(n));
   return kinds;
 }
 
 const SurfaceFit& SurfaceOf(const FitReport& r, const std::string& kind) {
-  const SurfaceFit* s = r.Surface(constitutive::envelope_kind_from_string(kind));
+  const SurfaceFit* s = r.Surface(constitutive::EnvelopeKindFromString(kind));
   if (s == nullptr) throw py::key_error("no surface fit for model '" + kind + "'");
   if (!s->ok) throw py::value_error("the " + kind + " surface fit failed: " + s->error);
   return *s;
@@ -67,7 +67,7 @@ void BindCalibration(py::module_& m) {
       .def_property_readonly("ranking",
                              [](const FitReport& r) {
                                std::vector<std::string> out;
-                               for (auto k : r.ranking) out.emplace_back(to_string(k));
+                               for (auto k : r.ranking) out.emplace_back(ToString(k));
                                return out;
                              })
       .def_readonly("warnings", &FitReport::warnings)
@@ -112,7 +112,7 @@ void BindCalibration(py::module_& m) {
       .def(
           "surface_rate_law",
           [](const FitReport& r, const std::string& kind) {
-            return std::string(constitutive::to_string(SurfaceOf(r, kind).law));
+            return std::string(constitutive::ToString(SurfaceOf(r, kind).law));
           },
           py::arg("kind"), "the I-law of one model's surface: 'power' or 'jop'")
       .def(
@@ -131,7 +131,7 @@ void BindCalibration(py::module_& m) {
       .def(
           "model",
           [](const FitReport& r, const std::string& kind) {
-            return constitutive::parse_model_json(ModelFileJson(SurfaceOf(r, kind), r, "python"));
+            return constitutive::ParseModelJson(ModelFileJson(SurfaceOf(r, kind), r, "python"));
           },
           py::arg("kind"), "the fitted model as a lode.MaterialModel");
 
@@ -156,7 +156,7 @@ void BindCalibration(py::module_& m) {
         if (rate_law == "auto") {
           o.surface_law_by_criterion = true;
         } else {
-          o.surface_rate_law = constitutive::rate_law_kind_from_string(rate_law);
+          o.surface_rate_law = constitutive::RateLawKindFromString(rate_law);
         }
         o.criterion = information_criterion_from_string(criterion);
         if (well_posed_min != 0.0 || well_posed_max != 0.0) {

@@ -147,7 +147,7 @@ py::dict EvaluateBatch(const TensorialLaw& law, const py::handle& rate_obj,
   std::size_t errors = 0;
   {
     py::gil_scoped_release release;
-    errors = law.evaluate_batch(n, rate.data(), pressure.data(), o);
+    errors = law.EvaluateBatch(n, rate.data(), pressure.data(), o);
   }
   result["errors"] = errors;
   return result;
@@ -156,7 +156,7 @@ py::dict EvaluateBatch(const TensorialLaw& law, const py::handle& rate_obj,
 py::dict EvaluatePoint(const TensorialLaw& law, const Mat3& rate, double pressure) {
   Tangent9 tangent;
   Mat3 dtdp;
-  const PointResult r = law.evaluate(rate, pressure, &tangent, &dtdp);
+  const PointResult r = law.Evaluate(rate, pressure, &tangent, &dtdp);
   py::dict d;
   d["stress"] = r.stress;
   d["tangent"] = tangent;
@@ -167,7 +167,7 @@ py::dict EvaluatePoint(const TensorialLaw& law, const Mat3& rate, double pressur
   d["lode_angle_stress"] = r.lode_angle_stress;
   d["strain_rate_magnitude"] = r.shear_rate;
   d["shear_rate"] = r.shear_rate;  // deprecated alias (docs/python.md)
-  d["status"] = std::string(to_string(r.status));
+  d["status"] = std::string(ToString(r.status));
   return d;
 }
 
@@ -187,30 +187,30 @@ void BindConstitutive(py::module_& m) {
       .def_static(
           "from_mu_txc",
           [](const std::string& kind, double mu_txc, double psi) {
-            return Envelope::FromMuTxc(envelope_kind_from_string(kind), mu_txc, psi);
+            return Envelope::FromMuTxc(EnvelopeKindFromString(kind), mu_txc, psi);
           },
           py::arg("kind"), py::arg("mu_txc"),
           py::arg("psi") = std::numeric_limits<double>::quiet_NaN(),
           "the source's fit protocol: kind 'dp' | 'mc' | 'ww' | 'mn' | 'ld' (psi for ww only)")
       .def_property_readonly("kind",
-                             [](const Envelope& e) { return std::string(to_string(e.kind())); })
-      .def_property_readonly("mu_txc", &Envelope::mu_txc)
-      .def_property_readonly("mu_txe", &Envelope::mu_txe)
-      .def_property_readonly("psi", &Envelope::psi)
-      .def_property_readonly("sin_phi", &Envelope::sin_phi)
-      .def_property_readonly("plane_strain_mu", &Envelope::plane_strain_mu)
-      .def("mu", py::vectorize([](const Envelope* e, double theta) { return e->mu(theta); }),
+                             [](const Envelope& e) { return std::string(ToString(e.Kind())); })
+      .def_property_readonly("mu_txc", &Envelope::MuTxc)
+      .def_property_readonly("mu_txe", &Envelope::MuTxe)
+      .def_property_readonly("psi", &Envelope::Psi)
+      .def_property_readonly("sin_phi", &Envelope::SinPhi)
+      .def_property_readonly("plane_strain_mu", &Envelope::PlaneStrainMu)
+      .def("mu", py::vectorize([](const Envelope* e, double theta) { return e->Mu(theta); }),
            py::arg("theta"), "mu at the Lode angle theta (radians, clamped to [-pi/6, pi/6])")
-      .def("mu_x", py::vectorize([](const Envelope* e, double x) { return e->mu_x(x); }),
+      .def("mu_x", py::vectorize([](const Envelope* e, double x) { return e->MuX(x); }),
            py::arg("x"), "mu at x = sin 3 theta")
       .def("dmu_dtheta",
-           py::vectorize([](const Envelope* e, double theta) { return e->dmu_dtheta(theta); }),
+           py::vectorize([](const Envelope* e, double theta) { return e->DmuDtheta(theta); }),
            py::arg("theta"))
-      .def("yield_function", &Envelope::yield_function, py::arg("stress"),
+      .def("yield_function", &Envelope::YieldFunction, py::arg("stress"),
            "F(T) = sigma_S - mu(theta) P for a 3x3 stress, tension positive")
       .def("__repr__", [](const Envelope& e) {
-        return "<lode.Envelope " + std::string(to_string(e.kind())) +
-               " mu_txc=" + std::to_string(e.mu_txc()) + " psi=" + std::to_string(e.psi()) + ">";
+        return "<lode.Envelope " + std::string(ToString(e.Kind())) +
+               " mu_txc=" + std::to_string(e.MuTxc()) + " psi=" + std::to_string(e.Psi()) + ">";
       });
 
   py::class_<PowerLaw>(m, "PowerLaw", "mu = mu_c + A I^alpha")
@@ -222,12 +222,12 @@ void BindConstitutive(py::module_& m) {
            }),
            py::arg("mu_c"), py::arg("A"), py::arg("alpha"))
       .def_readonly("mu_c", &PowerLaw::mu_c)
-      .def_readonly("A", &PowerLaw::A)
+      .def_readonly("A", &PowerLaw::a)
       .def_readonly("alpha", &PowerLaw::alpha)
-      .def("mu", py::vectorize([](const PowerLaw* p, double i) { return p->mu(i); }),
+      .def("mu", py::vectorize([](const PowerLaw* p, double i) { return p->Mu(i); }),
            py::arg("inertial_number"))
       .def("inertial_number",
-           py::vectorize([](const PowerLaw* p, double mu) { return p->inertial_number(mu); }),
+           py::vectorize([](const PowerLaw* p, double mu) { return p->InertialNumber(mu); }),
            py::arg("mu"));
 
   py::class_<JopLaw>(m, "JopLaw",
@@ -241,11 +241,11 @@ void BindConstitutive(py::module_& m) {
            py::arg("mu_1"), py::arg("mu_2"), py::arg("I_0"))
       .def_readonly("mu_1", &JopLaw::mu_1)
       .def_readonly("mu_2", &JopLaw::mu_2)
-      .def_readonly("I_0", &JopLaw::I_0)
-      .def("mu", py::vectorize([](const JopLaw* j, double i) { return j->mu(i); }),
+      .def_readonly("I_0", &JopLaw::i_0)
+      .def("mu", py::vectorize([](const JopLaw* j, double i) { return j->Mu(i); }),
            py::arg("inertial_number"))
       .def("inertial_number",
-           py::vectorize([](const JopLaw* j, double mu) { return j->inertial_number(mu); }),
+           py::vectorize([](const JopLaw* j, double mu) { return j->InertialNumber(mu); }),
            py::arg("mu"));
 
   py::class_<RheologyModel>(m, "RheologyModel",
@@ -254,7 +254,7 @@ void BindConstitutive(py::module_& m) {
       .def_static(
           "separable",
           [](const std::string& kind, const PowerLaw& txc) {
-            return RheologyModel::Separable(envelope_kind_from_string(kind), txc);
+            return RheologyModel::Separable(EnvelopeKindFromString(kind), txc);
           },
           py::arg("kind"), py::arg("mu_txc"))
       .def_static("separable_willam_warnke", &RheologyModel::SeparableWillamWarnke,
@@ -262,37 +262,37 @@ void BindConstitutive(py::module_& m) {
       .def_static(
           "separable_jop",
           [](const std::string& kind, const JopLaw& txc) {
-            return RheologyModel::SeparableJop(envelope_kind_from_string(kind), txc);
+            return RheologyModel::SeparableJop(EnvelopeKindFromString(kind), txc);
           },
           py::arg("kind"), py::arg("mu_txc"))
       .def_static("separable_willam_warnke_jop", &RheologyModel::SeparableWillamWarnkeJop,
                   py::arg("mu_txc"), py::arg("mu_txe"))
       .def_property_readonly(
           "rate_law",
-          [](const RheologyModel& r) { return std::string(to_string(r.rate_law_kind())); },
+          [](const RheologyModel& r) { return std::string(ToString(r.GetRateLawKind())); },
           "the I-law of a separable model: 'power' or 'jop'")
-      .def_property_readonly(
-          "form", [](const RheologyModel& r) { return std::string(to_string(r.form())); })
+      .def_property_readonly("form",
+                             [](const RheologyModel& r) { return std::string(ToString(r.Form())); })
       .def_property_readonly(
           "envelope_kind",
-          [](const RheologyModel& r) { return std::string(to_string(r.envelope_kind())); })
+          [](const RheologyModel& r) { return std::string(ToString(r.GetEnvelopeKind())); })
       .def("mu", py::vectorize([](const RheologyModel* r, double i, double theta) {
-             return r->mu(i, theta);
+             return r->Mu(i, theta);
            }),
            py::arg("inertial_number"), py::arg("theta"), "mu(I, theta), theta in radians")
       .def("inertial_number", py::vectorize([](const RheologyModel* r, double mu, double theta) {
-             return r->inertial_number(mu, std::sin(3.0 * theta));
+             return r->InertialNumber(mu, std::sin(3.0 * theta));
            }),
            py::arg("mu"), py::arg("theta"), "the I >= 0 with mu(I, theta) = mu (0: no flow)")
-      .def("envelope_at", &RheologyModel::envelope_at, py::arg("inertial_number"))
+      .def("envelope_at", &RheologyModel::EnvelopeAt, py::arg("inertial_number"))
       .def(
           "well_posed_ranges",
           [](const RheologyModel& r, double theta, double i_lo, double i_hi) {
             const double x = std::sin(3.0 * theta);
             MuOfI law = [&r, x](double i, double* mu, double* i_dmu_di) {
-              const RheologyPoint p = r.evaluate(i, x);
+              const RheologyPoint p = r.Evaluate(i, x);
               *mu = p.mu;
-              *i_dmu_di = p.I_dmu_dI;
+              *i_dmu_di = p.i_dmu_di;
             };
             if (!(i_lo > 0.0 && i_hi > i_lo)) throw py::value_error("need 0 < i_min < i_max");
             std::vector<std::pair<double, double>> out;
@@ -314,13 +314,13 @@ void BindConstitutive(py::module_& m) {
       .def_readwrite("grain_density", &TensorialOptions::grain_density)
       .def_property(
           "regularisation",
-          [](const TensorialOptions& o) { return std::string(to_string(o.regularisation)); },
+          [](const TensorialOptions& o) { return std::string(ToString(o.regularisation)); },
           [](TensorialOptions& o, const std::string& v) {
-            o.regularisation = regularisation_from_string(v);
+            o.regularisation = RegularisationFromString(v);
           })
       .def_readwrite("reference_rate", &TensorialOptions::reference_rate)
       .def_property(
-          "lode_map", [](const TensorialOptions& o) { return std::string(to_string(o.lode_map)); },
+          "lode_map", [](const TensorialOptions& o) { return std::string(ToString(o.lode_map)); },
           [](TensorialOptions& o, const std::string& v) { o.lode_map = lode_map_from_string(v); })
       .def_readwrite("lode_map_kappa", &TensorialOptions::lode_map_kappa)
       .def_readwrite("max_inertial_number", &TensorialOptions::max_inertial_number)
@@ -330,8 +330,8 @@ void BindConstitutive(py::module_& m) {
                            "T = -P 1 + mu(I, theta) P d/|d| (docs/constitutive.md); immutable")
       .def(py::init<RheologyModel, TensorialOptions>(), py::arg("rheology"),
            py::arg("options") = TensorialOptions{})
-      .def_property_readonly("rheology", &TensorialLaw::rheology)
-      .def_property_readonly("options", &TensorialLaw::options)
+      .def_property_readonly("rheology", &TensorialLaw::Rheology)
+      .def_property_readonly("options", &TensorialLaw::Options)
       .def("evaluate", &EvaluateBatch, py::arg("rate"), py::arg("pressure"),
            py::arg("tangent") = false, py::arg("mandel") = false,
            py::arg("dstress_dpressure") = false, py::arg("out") = py::none(),
@@ -354,11 +354,11 @@ void BindConstitutive(py::module_& m) {
       .def_readonly("tensorial", &MaterialModel::tensorial)
       .def_readonly("units", &MaterialModel::units)
       .def_readonly("provenance_json", &MaterialModel::provenance_json)
-      .def("law", &make_tensorial_law, "the tensorial law of this model")
+      .def("law", &MakeTensorialLaw, "the tensorial law of this model")
       .def_property_readonly(
           "covariance",
           [](const MaterialModel& mm) -> py::object {
-            if (mm.covariance.empty()) return py::none();
+            if (mm.covariance.Empty()) return py::none();
             const std::size_t n = mm.covariance.parameters.size();
             py::array_t<double> c({n, n});
             auto v = c.mutable_unchecked<2>();
@@ -379,7 +379,7 @@ void BindConstitutive(py::module_& m) {
       .def(
           "uncertainty",
           [](const MaterialModel& mm, double inertial_number, double theta) {
-            if (mm.covariance.empty()) {
+            if (mm.covariance.Empty()) {
               throw py::value_error(
                   "the model file has no parameter_covariance (lode fit writes it)");
             }
@@ -391,11 +391,11 @@ void BindConstitutive(py::module_& m) {
           "(mu, 1-sigma of mu) at (I, theta) by the delta method from the model file's "
           "parameter covariance (as `lode eval --uncertainty` and lode_mu_uncertainty)")
       .def(
-          "to_json", [](const MaterialModel& mm) { return to_json(mm); }, "the model file text");
-  m.def("load_model", &load_model_file, py::arg("path"), "read a model file (lode.model JSON)");
+          "to_json", [](const MaterialModel& mm) { return ToJson(mm); }, "the model file text");
+  m.def("load_model", &LoadModelFile, py::arg("path"), "read a model file (lode.model JSON)");
   m.def(
-      "parse_model", [](const std::string& text) { return parse_model_json(text); },
-      py::arg("text"), "parse model file text");
+      "parse_model", [](const std::string& text) { return ParseModelJson(text); }, py::arg("text"),
+      "parse model file text");
 }
 
 }  // namespace lode::python

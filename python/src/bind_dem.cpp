@@ -49,7 +49,7 @@ void BindDem(py::module_& parent) {
           [](RunOptions& o, const std::string& flow) {
             std::string error;
             const auto parsed = lode::FlowType::Parse(
-                flow, flow == "lode" ? std::optional<double>(o.flow.theta_deg()) : std::nullopt,
+                flow, flow == "lode" ? std::optional<double>(o.flow.ThetaDeg()) : std::nullopt,
                 &error);
             if (!parsed) throw py::value_error(error);
             o.flow = *parsed;
@@ -57,7 +57,7 @@ void BindDem(py::module_& parent) {
           },
           "simple-shear | lode (set theta_deg) | txc | pure-shear | txe")
       .def_property(
-          "theta_deg", [](const RunOptions& o) { return o.flow.theta_deg(); },
+          "theta_deg", [](const RunOptions& o) { return o.flow.ThetaDeg(); },
           [](RunOptions& o, double theta_deg) {
             if (!o.flow.IsIrrotational())
               throw py::value_error(

@@ -10,9 +10,9 @@
 PYBIND11_MODULE(_lode, m) {
   m.doc() = "lode: DEM-calibrated mu(I, theta) rheology (compiled core; use the package `lode`)";
   m.def(
-      "version", [] { return std::string(lode::version()); }, "code version of the library");
+      "version", [] { return std::string(lode::Version()); }, "code version of the library");
   m.def(
-      "conventions", [] { return std::string(lode::conventions()); },
+      "conventions", [] { return std::string(lode::Conventions()); },
       "units, signs and angle conventions of every lode file (docs/conventions.md)");
   lode::python::BindConstitutive(m);
 #ifdef LODE_PYTHON_WITH_CALIBRATION

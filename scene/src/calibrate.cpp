@@ -132,7 +132,7 @@ std::string ReportMarkdown(const Scene& scene, const ScenePlan& plan, const Cali
       "## Result\n\nTolerance %g %% on μ over I %g..%g: **%s** with %s after %d pass(es); "
       "%zu training points, %zu held-out points.\n\n",
       scene.tolerance_pct, scene.inertial_number_min, scene.inertial_number_max,
-      r.met ? "met" : "NOT met", std::string(constitutive::to_string(r.kind)).c_str(), r.passes,
+      r.met ? "met" : "NOT met", std::string(constitutive::ToString(r.kind)).c_str(), r.passes,
       r.training_points, r.held_out_points);
   md += buf;
   std::snprintf(buf, sizeof buf,
@@ -144,13 +144,13 @@ std::string ReportMarkdown(const Scene& scene, const ScenePlan& plan, const Cali
   md += "| model | fitted | max error held out | meets " +
         Pct(plan.budget.tolerance - plan.budget.preset_bias) + " |\n|---|---|---|---|\n";
   for (const auto& c : r.candidates) {
-    md += "| " + std::string(constitutive::to_string(c.kind)) + " | " +
+    md += "| " + std::string(constitutive::ToString(c.kind)) + " | " +
           (c.fitted ? "yes" : "no: " + c.error) + " | " +
           (c.fitted ? Pct(c.max_relative_error) : "–") + " | " + (c.meets ? "yes" : "no") + " |\n";
   }
   for (const auto& c : r.candidates) {
     if (c.kind != r.kind || !c.fitted) continue;
-    md += "\n## Held-out points, model " + std::string(constitutive::to_string(c.kind)) + "\n\n";
+    md += "\n## Held-out points, model " + std::string(constitutive::ToString(c.kind)) + "\n\n";
     md += "| I | flow | μ DEM | μ model | error |\n|---|---|---|---|---|\n";
     for (const auto& h : c.held_out) {
       std::snprintf(buf, sizeof buf, "| %g | %s | %.4f ± %.4f | %.4f ± %.4f | %s |\n",
@@ -179,7 +179,7 @@ std::string CalibrateResult::Summary() const {
       buf, sizeof buf,
       "lode calibrate: tolerance %s with %s after %d pass(es): %zu training and %zu "
       "held-out points, %.3g particle-steps, %.0f run-seconds\n  model: %s\n  report: %s\n",
-      met ? "met" : "NOT met", std::string(constitutive::to_string(kind)).c_str(), passes,
+      met ? "met" : "NOT met", std::string(constitutive::ToString(kind)).c_str(), passes,
       training_points, held_out_points, particle_steps, run_seconds, model_path.c_str(),
       report_path.c_str());
   return buf;
@@ -288,7 +288,7 @@ CalibrateResult Calibrate(const Scene& scene, const CalibrateOptions& options) {
       result.kind = chosen->kind;
       std::snprintf(buf, sizeof buf,
                     "lode calibrate: pass %d: %s meets the tolerance (max error %s held out)", pass,
-                    std::string(constitutive::to_string(chosen->kind)).c_str(),
+                    std::string(constitutive::ToString(chosen->kind)).c_str(),
                     Pct(chosen->max_relative_error).c_str());
       log(buf);
       break;
@@ -304,7 +304,7 @@ CalibrateResult Calibrate(const Scene& scene, const CalibrateOptions& options) {
     result.kind = best->kind;
     std::snprintf(buf, sizeof buf,
                   "lode calibrate: pass %d: tolerance not met (best: %s, max error %s held out)",
-                  pass, std::string(constitutive::to_string(best->kind)).c_str(),
+                  pass, std::string(constitutive::ToString(best->kind)).c_str(),
                   Pct(best->max_relative_error).c_str());
     log(buf);
     if (pass == options.max_passes || best->held_out.empty()) break;
@@ -343,16 +343,16 @@ CalibrateResult Calibrate(const Scene& scene, const CalibrateOptions& options) {
         if (std::abs(t.inertial_number - promoted.inertial_number) >
             1e-6 * promoted.inertial_number)
           continue;
-        const double th = t.flow.theta_deg();
-        if (th < promoted.flow.theta_deg()) lo = std::max(lo, th);
-        if (th > promoted.flow.theta_deg()) hi = std::min(hi, th);
+        const double th = t.flow.ThetaDeg();
+        if (th < promoted.flow.ThetaDeg()) lo = std::max(lo, th);
+        if (th > promoted.flow.ThetaDeg()) hi = std::min(hi, th);
       }
       if (std::isfinite(lo))
         add({promoted.inertial_number,
-             FlowType::Irrotational(0.5 * (lo + promoted.flow.theta_deg()))});
+             FlowType::Irrotational(0.5 * (lo + promoted.flow.ThetaDeg()))});
       if (std::isfinite(hi))
         add({promoted.inertial_number,
-             FlowType::Irrotational(0.5 * (hi + promoted.flow.theta_deg()))});
+             FlowType::Irrotational(0.5 * (hi + promoted.flow.ThetaDeg()))});
     }
     for (const auto& k : fresh) all_keys.push_back(k);
     grids = GridsOf(fresh, "validate");

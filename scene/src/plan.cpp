@@ -44,7 +44,7 @@ std::vector<double> GeometricMidpoints(const std::vector<double>& v) {
 
 Json FlowJson(const FlowType& f) {
   if (f.IsSimpleShear()) return "simple-shear";
-  return f.theta_deg();
+  return f.ThetaDeg();
 }
 
 // The training flows: named flows, or the θ_D range's ends and evenly spaced interior angles.
@@ -223,19 +223,19 @@ ScenePlan PlanScene(const Scene& scene, const PlanOptions& options) {
     PlannedSweep mid{"validate", {train.inertial_numbers[train.inertial_numbers.size() / 2]}, {}};
     for (std::size_t k = 0; k + 1 < train.flows.size(); ++k) {
       mid.flows.push_back(FlowType::Irrotational(
-          0.5 * (train.flows[k].theta_deg() + train.flows[k + 1].theta_deg())));
+          0.5 * (train.flows[k].ThetaDeg() + train.flows[k + 1].ThetaDeg())));
     }
     plan.sweeps.push_back(mid);
   }
 
   // Models.
   if (train.flows.size() == 1) {
-    plan.models = {EnvelopeKind::dp};
+    plan.models = {EnvelopeKind::kDp};
     plan.model_reason = "the scene visits one flow type (" + train.flows.front().Label() +
                         "): DP fitted to it has no Lode-angle dependence to get wrong";
   } else {
-    plan.models = {EnvelopeKind::dp, EnvelopeKind::mc, EnvelopeKind::ww, EnvelopeKind::mn,
-                   EnvelopeKind::ld};
+    plan.models = {EnvelopeKind::kDp, EnvelopeKind::kMc, EnvelopeKind::kWw, EnvelopeKind::kMn,
+                   EnvelopeKind::kLd};
     plan.model_reason = "the scene visits " + std::to_string(train.flows.size()) +
                         " flow types: the cheapest family that meets the tolerance on the held-out "
                         "points is chosen (DP first)";
@@ -367,7 +367,7 @@ std::string ScenePlan::Summary() const {
   out += buf;
   std::string names;
   for (auto k : models)
-    names += (names.empty() ? "" : ", ") + std::string(constitutive::to_string(k));
+    names += (names.empty() ? "" : ", ") + std::string(constitutive::ToString(k));
   out += "  models: " + names + " (" + model_reason + ")\n";
   std::snprintf(buf, sizeof buf,
                 "  cost: %.3g particle-steps, %s CPU (%s %.3g particle-steps/s per run), %s wall\n",
@@ -406,7 +406,7 @@ std::string ScenePlan::ToJson() const {
   }
   j["sweeps"] = sw;
   Json model_names = Json::array();
-  for (auto k : models) model_names.push_back(std::string(constitutive::to_string(k)));
+  for (auto k : models) model_names.push_back(std::string(constitutive::ToString(k)));
   j["models"] = model_names;
   j["model_reason"] = model_reason;
   j["cost"] = {{"particle_steps", particle_steps},

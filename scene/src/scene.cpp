@@ -55,7 +55,7 @@ double Scene::WeightOf(const FlowType& flow) const {
   double w = 0.0;
   for (const auto& s : weights) {
     if (s.flow.IsSimpleShear() != flow.IsSimpleShear()) continue;
-    const double d = std::abs(s.flow.theta_deg() - flow.theta_deg());
+    const double d = std::abs(s.flow.ThetaDeg() - flow.ThetaDeg());
     if (d < best) {
       best = d;
       w = s.weight;
@@ -88,7 +88,8 @@ bool Scene::IsValid(std::string* error) const {
   for (const auto& s : weights) {
     if (!(std::isfinite(s.weight) && s.weight >= 0.0)) return bad("weights must be >= 0");
   }
-  if (!(tolerance_pct > 0.0 && tolerance_pct < 100.0)) return bad("tolerance_pct must lie in (0, 100)");
+  if (!(tolerance_pct > 0.0 && tolerance_pct < 100.0))
+    return bad("tolerance_pct must lie in (0, 100)");
   if (!(std::isfinite(cpu_budget_hours) && cpu_budget_hours >= 0.0)) {
     return bad("cpu_budget_hours must be >= 0");
   }
@@ -154,14 +155,15 @@ Scene ParseScene(const std::string& json_text, const std::string& origin) {
         }
         StateWeight sw;
         sw.flow = w.contains("flow") ? FlowOf(w.at("flow"), "stress_states.weights[].flow", origin)
-                                     : FlowType::Irrotational(
-                                           Number(w, "theta_deg", "stress_states.weights[].", origin));
+                                     : FlowType::Irrotational(Number(
+                                           w, "theta_deg", "stress_states.weights[].", origin));
         sw.weight = Number(w, "weight", "stress_states.weights[].", origin);
         s.weights.push_back(sw);
       }
     }
     s.tolerance_pct = Number(j, "tolerance_pct", "", origin);
-    if (j.contains("cpu_budget_hours")) s.cpu_budget_hours = Number(j, "cpu_budget_hours", "", origin);
+    if (j.contains("cpu_budget_hours"))
+      s.cpu_budget_hours = Number(j, "cpu_budget_hours", "", origin);
     if (j.contains("fidelity")) s.fidelity = j.at("fidelity").get<std::string>();
   } catch (const nlohmann::json::exception& e) {
     Fail(origin, io::WithoutLibraryTag(e.what()));

@@ -288,7 +288,7 @@ bool operator<(const PointKey& a, const PointKey& b) {
   if (int c = CompareValues(a.inertial_number, b.inertial_number)) return c < 0;
   if (a.flow.IsSimpleShear() != b.flow.IsSimpleShear()) return !a.flow.IsSimpleShear();
   if (!a.flow.IsSimpleShear()) {
-    if (int c = CompareValues(a.flow.theta_deg(), b.flow.theta_deg())) return c < 0;
+    if (int c = CompareValues(a.flow.ThetaDeg(), b.flow.ThetaDeg())) return c < 0;
   }
   return a.seed < b.seed;
 }
@@ -333,7 +333,7 @@ std::vector<SweepPoint> ExpandGrid(const SweepConfig& config) {
     SweepPoint& p = points[k];
     p.index = k;
     const std::string flow =
-        p.flow.IsSimpleShear() ? std::string("ss") : "lode" + IdNumber(p.flow.theta_deg());
+        p.flow.IsSimpleShear() ? std::string("ss") : "lode" + IdNumber(p.flow.ThetaDeg());
     p.id = "mu" + IdNumber(p.mu_s) + "_I" + IdNumber(p.inertial_number) + "_" + flow + "_s" +
            std::to_string(p.seed);
   }

@@ -37,7 +37,7 @@ DatasetRow RowOfRecord(const std::string& record_json, const SweepPoint& point,
   row.mu_s = point.mu_s;
   row.inertial_number_target = point.inertial_number;
   row.seed = static_cast<std::int64_t>(point.seed);
-  row.lode_angle_rate_deg = point.flow.theta_deg();
+  row.lode_angle_rate_deg = point.flow.ThetaDeg();
   row.fidelity = fidelity_label;
   row.point_id = point.id;
   std::string column, error;
@@ -58,7 +58,7 @@ DatasetRow FailedRow(const SweepPoint& point, const std::string& fidelity_label,
   // docs/conventions.md §3: eps_S = I sqrt(P_T / rho) / <d> with rho = <d> = 1.
   row.strain_rate = point.inertial_number * std::sqrt(target_pressure);
   row.target_pressure = target_pressure;
-  row.lode_angle_rate_deg = point.flow.theta_deg();
+  row.lode_angle_rate_deg = point.flow.ThetaDeg();
   row.seed = static_cast<std::int64_t>(point.seed);
   row.fidelity = fidelity_label;
   row.status = "failed";

@@ -99,7 +99,7 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
   // <d^3> for d uniform in [0.9, 1.1]: (1.1^4 - 0.9^4) / (4 * 0.2).
   const double mean_d3 = (std::pow(1.1, 4) - std::pow(0.9, 4)) / 0.8;
   const double solid = natoms * kPi / 6.0 * mean_d3;
-  const auto rates = principal_rates(ss ? 0.0 : p.flow.theta_deg(), eps);
+  const auto rates = principal_rates(ss ? 0.0 : p.flow.ThetaDeg(), eps);
   if (!ss) {
     // Conventional box at constant volume: edge i scales as exp(d_i t). Stop when the
     // shortest edge reaches min_box_length.
@@ -148,9 +148,9 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
   deck.window_start = eps * dt * static_cast<double>(npre);
 
   std::ostringstream d;
-  d << "# LAMMPS input deck written by lode " << lode::version() << " (`lode lammps export`)\n"
+  d << "# LAMMPS input deck written by lode " << lode::Version() << " (`lode lammps export`)\n"
     << "# command: " << o.command << "\n"
-    << "# Conventions: " << comment_lines(std::string(lode::conventions())) << "\n"
+    << "# Conventions: " << comment_lines(std::string(lode::Conventions())) << "\n"
     << "# One steady-state point: " << p.Describe() << ", fidelity " << o.fidelity_label << "\n"
     << "# Model of docs/conventions.md §3 (gran/hooke/history kn=kt=1, gamma_n=0.5,\n"
     << "# gamma_t=0.25, dampflag 1, d uniform in [0.9, 1.1]), with LAMMPS density 1 = the DEM's "
@@ -233,7 +233,7 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
     << "fix avg all ave/time " << sample << " " << nb / sample << " " << nb
     << " c_ptot[1] c_ptot[2] c_ptot[3] c_ptot[4] c_ptot[5] c_ptot[6] v_phinow c_cnave\n";
   d << "print \"LODE_INPUT flow=" << (ss ? "simple-shear" : p.flow.Label())
-    << " theta_deg=" << num(ss ? 0.0 : p.flow.theta_deg()) << " mu_s=" << num(p.mu_s)
+    << " theta_deg=" << num(ss ? 0.0 : p.flow.ThetaDeg()) << " mu_s=" << num(p.mu_s)
     << " inertial_number_target=" << num(p.inertial_number) << " strain_rate=" << num(eps)
     << " target_pressure=" << num(f.target_pressure) << " pressure_control=" << pressure_control
     << " seed=" << p.seed << " fidelity=" << o.fidelity_label << " point_id=" << p.id

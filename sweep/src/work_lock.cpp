@@ -12,8 +12,8 @@ io::FileLock WorkDirLock::Acquire(const std::filesystem::path& work) {
   try {
     return io::FileLock((work / "lock").string(), /*wait=*/false);
   } catch (const io::FileError& e) {
-    throw std::runtime_error(e.path() + ": another lode sweep is writing " + work.string() +
-                             " (lock held); wait for it or stop it first (" + e.message() + ")");
+    throw std::runtime_error(e.Path() + ": another lode sweep is writing " + work.string() +
+                             " (lock held); wait for it or stop it first (" + e.Message() + ")");
   }
 }
 

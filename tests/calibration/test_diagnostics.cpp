@@ -41,7 +41,7 @@ Points PowerLawPoints(const std::vector<double>& I, double noise_scale, unsigned
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
   for (double i : I) {
-    const double m = truth.mu(i);
+    const double m = truth.Mu(i);
     const double se = 0.005 * m;
     p.I.push_back(i);
     p.mu.push_back(m + noise_scale * se * n(rng));
@@ -172,10 +172,10 @@ TEST(Diagnostics, SelectionSkipsFitsWithWarnings) {
   lc::SyntheticDatasetOptions so;
   lc::Dataset d;
   d.path = "synthetic.csv";
-  d.rows = lc::MakeSyntheticDataset(so, [&](double I, double th, bool) { return truth.mu(I, th); });
+  d.rows = lc::MakeSyntheticDataset(so, [&](double I, double th, bool) { return truth.Mu(I, th); });
   lc::FitOptions o;
   o.cost_evaluations = 0;
-  o.models = {cst::EnvelopeKind::dp, cst::EnvelopeKind::ww};
+  o.models = {cst::EnvelopeKind::kDp, cst::EnvelopeKind::kWw};
   const auto strict = lc::SelectModel(d, o, 1.0);
   EXPECT_FALSE(strict.ok) << strict.reason;
   EXPECT_NE(strict.reason.find("without a fit warning"), std::string::npos) << strict.reason;

@@ -101,7 +101,7 @@ TEST(FigureBands, MuOfIBandIsTheDeltaMethodSigmaOfThePowerLawFit) {
   ASSERT_EQ(law.estimate.covariance.size(), 3u);
   const std::size_t order[3] = {0, 1, 2};
   const auto cov = Cov(law.estimate.covariance, order);
-  const auto model = cst::RheologyModel::Separable(cst::EnvelopeKind::dp, law.law);
+  const auto model = cst::RheologyModel::Separable(cst::EnvelopeKind::kDp, law.law);
   ASSERT_EQ(line.y_lo.size(), line.x.size());
   ASSERT_EQ(line.y_hi.size(), line.x.size());
   for (std::size_t i = 0; i < line.x.size(); i += 7) {
@@ -109,7 +109,7 @@ TEST(FigureBands, MuOfIBandIsTheDeltaMethodSigmaOfThePowerLawFit) {
     EXPECT_GT(u.stddev, 0.0);
     EXPECT_NEAR(HalfWidth(line, i), u.stddev, 1e-12 * u.mu) << "I = " << line.x[i];
     EXPECT_NEAR(0.5 * (line.y_hi[i] + line.y_lo[i]), line.y[i], 1e-12);  // centred on μ
-    EXPECT_NEAR(line.y[i], law.law.mu(line.x[i]), 1e-15);
+    EXPECT_NEAR(line.y[i], law.law.Mu(line.x[i]), 1e-15);
   }
 }
 
@@ -140,10 +140,10 @@ TEST(FigureBands, MuOfIDrawsTheSharedAlphaFitWithItsBand) {
   EXPECT_EQ(law.alpha, joint.alpha);
   const std::size_t order[3] = {1 + 2 * k, 2 + 2 * k, 0};  // (μ_c[k], A[k], α)
   const auto cov = Cov(joint.estimate.covariance, order);
-  const auto model = cst::RheologyModel::Separable(cst::EnvelopeKind::dp, law);
+  const auto model = cst::RheologyModel::Separable(cst::EnvelopeKind::kDp, law);
   ASSERT_EQ(line.y_lo.size(), line.x.size());
   for (std::size_t i = 0; i < line.x.size(); i += 9) {
-    EXPECT_NEAR(line.y[i], law.mu(line.x[i]), 1e-15);
+    EXPECT_NEAR(line.y[i], law.Mu(line.x[i]), 1e-15);
     const auto u = cst::MuUncertainty(model, cov, line.x[i], 0.0);
     EXPECT_NEAR(HalfWidth(line, i), u.stddev, 1e-12 * u.mu) << "I = " << line.x[i];
   }
@@ -198,7 +198,7 @@ TEST(FigureBands, NoCovarianceNoBand) {
   }
   // The band helpers say "none" rather than σ = 0.
   const auto& law = TxcLaw(*groups.at(0).fit);
-  EXPECT_TRUE(lf::RateLawCovariance(law).empty());
+  EXPECT_TRUE(lf::RateLawCovariance(law).Empty());
   EXPECT_FALSE(lf::PowerLawBand(law.law, lf::RateLawCovariance(law), 0.01).has_value());
 }
 
@@ -223,25 +223,25 @@ TEST(FigureBands, EnvelopeBandIsTheDeltaMethodOfTheEnvelopeFit) {
   // The first curve of each model colour is the lowest I.
   auto curve = [&](const char* color, const char* ls) { return Lines(f, color, ls).at(0); };
 
-  const auto& dp = envelope(cst::EnvelopeKind::dp);
+  const auto& dp = envelope(cst::EnvelopeKind::kDp);
   const auto* dp_line = curve("C0", ":");
   ASSERT_EQ(dp_line->y_lo.size(), dp_line->x.size());
   for (std::size_t i = 0; i < dp_line->x.size(); i += 10)
     EXPECT_NEAR(HalfWidth(*dp_line, i), dp.estimate.parameters[0].stderr_, 1e-9 * dp.mu_txc);
 
-  const auto& mc = envelope(cst::EnvelopeKind::mc);
+  const auto& mc = envelope(cst::EnvelopeKind::kMc);
   const auto* mc_line = curve("C1", "-");
   const double s = mc.sin_phi, se = mc.estimate.parameters[0].stderr_, h = 1e-6;
   ASSERT_GT(se, 0.0);
   for (std::size_t i = 3; i < mc_line->x.size(); i += 10) {
     const double th = mc_line->x[i] * kDeg;
     const double d =
-        (cst::Envelope::MohrCoulomb(s + h).mu(th) - cst::Envelope::MohrCoulomb(s - h).mu(th)) /
+        (cst::Envelope::MohrCoulomb(s + h).Mu(th) - cst::Envelope::MohrCoulomb(s - h).Mu(th)) /
         (2 * h);
     EXPECT_NEAR(HalfWidth(*mc_line, i), std::abs(d) * se, 1e-6 * std::abs(d) * se);
   }
 
-  const auto& ww = envelope(cst::EnvelopeKind::ww);
+  const auto& ww = envelope(cst::EnvelopeKind::kWw);
   ASSERT_EQ(ww.estimate.covariance.size(), 2u);
   const auto* ww_line = curve("C2", "--");
   const double m = ww.mu_txc, psi = ww.psi;
@@ -291,12 +291,12 @@ TEST(FigureBands, PolarWwPaperProtocolHasNoBandAndTheLegendSaysSo) {
 TEST(FigureBands, ModelFileBandIsTheEvalUncertainty) {
   const auto groups = Groups();
   const auto& fit = *groups.at(0).fit;
-  const auto* ww = fit.Surface(cst::EnvelopeKind::ww);
+  const auto* ww = fit.Surface(cst::EnvelopeKind::kWw);
   ASSERT_NE(ww, nullptr);
   ASSERT_TRUE(ww->ok);
-  lf::ModelOverlay overlay{cst::parse_model_json(lc::ModelFileJson(*ww, fit, "test")),
+  lf::ModelOverlay overlay{cst::ParseModelJson(lc::ModelFileJson(*ww, fit, "test")),
                            "model file (ww)", 0.3};
-  ASSERT_FALSE(overlay.model.covariance.empty());
+  ASSERT_FALSE(overlay.model.covariance.Empty());
   const auto figures = lf::BuildFigures(groups, &overlay, lf::FigureOptions{}, "");
   const auto& g = groups[0];
   auto check = [&](const lf::FigureSeries& line, auto point) {

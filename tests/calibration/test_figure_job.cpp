@@ -121,7 +121,7 @@ TEST(FigureJob, FitsEachMuSAndNotesTheProvenance) {
   }
   EXPECT_NE(job.groups[0].mu_s, job.groups[1].mu_s);
   EXPECT_EQ(job.note,
-            "data: two.csv (48 runs, fidelity synthetic) · lode " + std::string(lode::version()));
+            "data: two.csv (48 runs, fidelity synthetic) · lode " + std::string(lode::Version()));
   EXPECT_EQ(job.overlay, nullptr);
 }
 

@@ -29,14 +29,14 @@ lc::Dataset DatasetOf(std::vector<lc::DatasetRow> rows) {
 
 // The truth: a separable model of each kind (WW with two power laws, Psi within [1/2, 1]).
 cst::RheologyModel Truth(EnvelopeKind kind) {
-  if (kind == EnvelopeKind::ww) {
+  if (kind == EnvelopeKind::kWw) {
     return cst::RheologyModel::SeparableWillamWarnke({0.35, 0.7, 0.55}, {0.3, 0.45, 0.6});
   }
   return cst::RheologyModel::Separable(kind, {0.3, 0.6, 0.5});
 }
 
 std::vector<double> TrueParameters(EnvelopeKind kind) {
-  if (kind == EnvelopeKind::ww) return {0.35, 0.7, 0.55, 0.3, 0.45, 0.6};
+  if (kind == EnvelopeKind::kWw) return {0.35, 0.7, 0.55, 0.3, 0.45, 0.6};
   return {0.3, 0.6, 0.5};
 }
 
@@ -48,7 +48,7 @@ std::vector<lc::DatasetRow> SyntheticRows(const cst::RheologyModel& truth, bool 
   o.seed = seed;
   o.replicas = replicas;
   return lc::MakeSyntheticDataset(o,
-                                  [&](double I, double theta, bool) { return truth.mu(I, theta); });
+                                  [&](double I, double theta, bool) { return truth.Mu(I, theta); });
 }
 
 }  // namespace
@@ -57,13 +57,13 @@ TEST(RateLawFit, NoiseFreeRecoveryTo1e8) {
   const cst::PowerLaw truth{0.35, 0.7, 0.6};
   std::vector<double> I{0.001, 0.003, 0.01, 0.03, 0.1, 0.3}, mu, se;
   for (double i : I) {
-    mu.push_back(truth.mu(i));
+    mu.push_back(truth.Mu(i));
     se.push_back(0.005 * mu.back());
   }
   const auto f = lc::FitPowerLaw(I, mu, se, {});
   EXPECT_TRUE(f.estimate.converged);
   EXPECT_NEAR(f.law.mu_c / truth.mu_c, 1.0, 1e-8);
-  EXPECT_NEAR(f.law.A / truth.A, 1.0, 1e-8);
+  EXPECT_NEAR(f.law.a / truth.a, 1.0, 1e-8);
   EXPECT_NEAR(f.law.alpha / truth.alpha, 1.0, 1e-8);
   EXPECT_LT(f.estimate.chi2, 1e-12);
   ASSERT_EQ(f.estimate.correlation.size(), 3u);
@@ -95,7 +95,7 @@ TEST(RateLawFit, NoisyRecoveryWithinThreeStandardErrors) {
     o.relative_mu_stderr = 0.01;
     o.seed = 100 + t;
     const auto rows =
-        lc::MakeSyntheticDataset(o, [&](double i, double, bool) { return truth.mu(i); });
+        lc::MakeSyntheticDataset(o, [&](double i, double, bool) { return truth.Mu(i); });
     std::vector<double> ii, mu, se;
     for (const auto& r : rows) {
       ii.push_back(r.inertial_number);
@@ -103,7 +103,7 @@ TEST(RateLawFit, NoisyRecoveryWithinThreeStandardErrors) {
       se.push_back(r.mu_stderr);
     }
     const auto f = lc::FitPowerLaw(ii, mu, se, {});
-    const double truth_v[3] = {truth.mu_c, truth.A, truth.alpha};
+    const double truth_v[3] = {truth.mu_c, truth.a, truth.alpha};
     for (int k = 0; k < 3; ++k) {
       const auto& p = f.estimate.parameters[k];
       ASSERT_TRUE(std::isfinite(p.stderr_)) << p.name;
@@ -129,7 +129,7 @@ TEST_P(SurfaceRecovery, NoiseFreeTo1e8) {
   EXPECT_LT(s.misfit.max_error, 1e-9);
   // The band is finite and small for noise-free data with 0.5 % errors.
   const auto p = s.Predict(0.03, -kPi / 6);
-  EXPECT_NEAR(p.mu, Truth(kind).mu(0.03, -kPi / 6), 1e-9);
+  EXPECT_NEAR(p.mu, Truth(kind).Mu(0.03, -kPi / 6), 1e-9);
   EXPECT_GT(p.stderr_, 0.0);
   EXPECT_LT(p.stderr_, 0.01 * p.mu);
 }
@@ -145,9 +145,9 @@ TEST_P(SurfaceRecovery, PerIEnvelopesNoiseFreeTo1e8) {
   for (const auto& e : rep.envelopes) {
     if (e.protocol != lc::FitProtocol::least_squares) continue;
     ASSERT_TRUE(e.ok) << e.error;
-    const auto env = truth.envelope_at(e.inertial_number);
-    EXPECT_NEAR(e.mu_txc / env.mu_txc(), 1.0, 1e-8) << "I = " << e.inertial_number;
-    EXPECT_NEAR(e.psi / env.psi(), 1.0, 1e-8) << "I = " << e.inertial_number;
+    const auto env = truth.EnvelopeAt(e.inertial_number);
+    EXPECT_NEAR(e.mu_txc / env.MuTxc(), 1.0, 1e-8) << "I = " << e.inertial_number;
+    EXPECT_NEAR(e.psi / env.Psi(), 1.0, 1e-8) << "I = " << e.inertial_number;
     EXPECT_LT(e.misfit.max_error, 1e-9);
     ++checked;
   }
@@ -155,18 +155,18 @@ TEST_P(SurfaceRecovery, PerIEnvelopesNoiseFreeTo1e8) {
 }
 
 std::string KindLabel(const ::testing::TestParamInfo<EnvelopeKind>& p) {
-  return std::string(cst::to_string(p.param));
+  return std::string(cst::ToString(p.param));
 }
 
 INSTANTIATE_TEST_SUITE_P(AllModels, SurfaceRecovery,
-                         ::testing::Values(EnvelopeKind::dp, EnvelopeKind::mc, EnvelopeKind::ww,
-                                           EnvelopeKind::mn, EnvelopeKind::ld),
+                         ::testing::Values(EnvelopeKind::kDp, EnvelopeKind::kMc, EnvelopeKind::kWw,
+                                           EnvelopeKind::kMn, EnvelopeKind::kLd),
                          KindLabel);
 
 TEST(NoisySurfaceRecovery, WithinThreeStandardErrors) {
   // MN and WW surfaces, noise at the stated error level: each parameter within 3 standard
   // errors in >= 95 % of the trials, and the propagated band covers the true μ as often.
-  for (EnvelopeKind kind : {EnvelopeKind::mn, EnvelopeKind::ww}) {
+  for (EnvelopeKind kind : {EnvelopeKind::kMn, EnvelopeKind::kWw}) {
     const auto truth = Truth(kind);
     const auto tp = TrueParameters(kind);
     const int trials = 20;
@@ -182,12 +182,12 @@ TEST(NoisySurfaceRecovery, WithinThreeStandardErrors) {
         if (std::fabs(p.value - tp[k]) <= 3 * p.stderr_) ++inside[k];
       }
       const auto pr = s.Predict(0.02, 0.1);
-      if (std::fabs(pr.mu - truth.mu(0.02, 0.1)) <= 3 * pr.stderr_) ++band_inside;
+      if (std::fabs(pr.mu - truth.Mu(0.02, 0.1)) <= 3 * pr.stderr_) ++band_inside;
     }
     for (size_t k = 0; k < tp.size(); ++k) {
-      EXPECT_GE(inside[k], 0.95 * trials) << cst::to_string(kind) << " parameter " << k;
+      EXPECT_GE(inside[k], 0.95 * trials) << cst::ToString(kind) << " parameter " << k;
     }
-    EXPECT_GE(band_inside, 0.95 * trials) << cst::to_string(kind);
+    EXPECT_GE(band_inside, 0.95 * trials) << cst::ToString(kind);
   }
 }
 
@@ -201,7 +201,7 @@ TEST(JointRateLaw, SharedAlphaRecovered) {
   const auto rows = lc::MakeSyntheticDataset(
       o, [&](double I, double th, bool) { return mu_c(th) + a(th) * std::pow(I, alpha); });
   lc::FitOptions fo;
-  fo.models = {EnvelopeKind::dp};
+  fo.models = {EnvelopeKind::kDp};
   fo.cost_evaluations = 0;
   const auto rep = lc::Fit(DatasetOf(rows), fo);
   ASSERT_TRUE(rep.joint_rate_law_ok);
@@ -210,7 +210,7 @@ TEST(JointRateLaw, SharedAlphaRecovered) {
   for (const auto& f : rep.joint_rate_law.flow_types) {
     const double th = f.lode_angle_stress_deg_mean * kPi / 180;
     EXPECT_NEAR(f.law.mu_c / mu_c(th), 1.0, 1e-8) << f.flow_type;
-    EXPECT_NEAR(f.law.A / a(th), 1.0, 1e-8) << f.flow_type;
+    EXPECT_NEAR(f.law.a / a(th), 1.0, 1e-8) << f.flow_type;
   }
   // Per flow type fits include simple shear as its own flow type.
   bool have_ss = false;
@@ -218,5 +218,5 @@ TEST(JointRateLaw, SharedAlphaRecovered) {
   EXPECT_TRUE(have_ss);
   // The per-flow-type model reproduces the nodes.
   const auto m = rep.joint_rate_law.Model();
-  EXPECT_NEAR(m.mu(0.01, -kPi / 6), mu_c(-kPi / 6) + a(-kPi / 6) * std::pow(0.01, alpha), 1e-8);
+  EXPECT_NEAR(m.Mu(0.01, -kPi / 6), mu_c(-kPi / 6) + a(-kPi / 6) * std::pow(0.01, alpha), 1e-8);
 }

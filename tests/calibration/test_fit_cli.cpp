@@ -71,7 +71,7 @@ TEST_F(FitCli, FitsWritesLoadableModelAndReports) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("rank model"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("model file: " + model), std::string::npos) << r.output;
-  const auto m = lode::constitutive::load_model_file(model);
+  const auto m = lode::constitutive::LoadModelFile(model);
   EXPECT_NE(m.provenance_json.find("synthetic-dataset"), std::string::npos)
       << "the dataset's command is recorded in the model's provenance";
   EXPECT_NE(m.provenance_json.find("lode fit"), std::string::npos);
@@ -95,7 +95,7 @@ TEST_F(FitCli, ToleranceSelectsAModelForTheScene) {
                       " --tolerance 3 --theta-min-deg -6 --theta-max-deg 0 --protocol paper");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("Model selection:"), std::string::npos) << r.output;
-  EXPECT_NO_THROW(lode::constitutive::load_model_file(model));
+  EXPECT_NO_THROW(lode::constitutive::LoadModelFile(model));
 }
 
 TEST_F(FitCli, BadInputGivesClearErrors) {

@@ -83,25 +83,25 @@ TEST(PaperProtocol, ReproducesMuTxcAndPsiExactly) {
       if (r.lode_angle_rate_deg == 30) mu_txe = r.mu;
     }
     const auto env = e.Envelope();
-    EXPECT_NEAR(env.mu(-kPi / 6), mu_txc, 1e-14 * mu_txc) << cst::to_string(e.kind);
-    if (e.kind == EnvelopeKind::ww) {
-      EXPECT_NEAR(env.psi(), mu_txe / mu_txc, 1e-14) << "I = " << e.inertial_number_target;
-      EXPECT_NEAR(env.mu(kPi / 6), mu_txe, 1e-14 * mu_txe);
+    EXPECT_NEAR(env.Mu(-kPi / 6), mu_txc, 1e-14 * mu_txc) << cst::ToString(e.kind);
+    if (e.kind == EnvelopeKind::kWw) {
+      EXPECT_NEAR(env.Psi(), mu_txe / mu_txc, 1e-14) << "I = " << e.inertial_number_target;
+      EXPECT_NEAR(env.Mu(kPi / 6), mu_txe, 1e-14 * mu_txe);
     }
-    if (e.kind == EnvelopeKind::dp) {
-      EXPECT_EQ(env.psi(), 1.0);
+    if (e.kind == EnvelopeKind::kDp) {
+      EXPECT_EQ(env.Psi(), 1.0);
     }
     // Reported predicted vs measured μ_TXE and Ψ.
     EXPECT_NEAR(e.mu_txe_measured, mu_txe, 1e-15);
-    EXPECT_NEAR(e.psi_predicted, env.psi(), 1e-15);
+    EXPECT_NEAR(e.psi_predicted, env.Psi(), 1e-15);
     ++checked;
   }
   EXPECT_EQ(checked, 20);
   // The paper-protocol surfaces go through the TXC power law: every model has the same μ_TXC(I).
-  const auto* dp = rep.Surface(EnvelopeKind::dp);
-  const auto* mn = rep.Surface(EnvelopeKind::mn);
+  const auto* dp = rep.Surface(EnvelopeKind::kDp);
+  const auto* mn = rep.Surface(EnvelopeKind::kMn);
   ASSERT_TRUE(dp && mn && dp->ok && mn->ok);
-  EXPECT_NEAR(dp->Model().mu(0.02, -kPi / 6), mn->Model().mu(0.02, -kPi / 6), 1e-12);
+  EXPECT_NEAR(dp->Model().Mu(0.02, -kPi / 6), mn->Model().Mu(0.02, -kPi / 6), 1e-12);
 }
 
 TEST(FitErrors, SingleInertialNumber) {
@@ -186,9 +186,9 @@ TEST(FitReport, RankingReportsAndTables) {
               rep.Surface(rep.ranking[i])->misfit.rms_error);
   }
   // Ψ clearly below 1 and a smooth section: a Lode-dependent smooth model beats the circle.
-  EXPECT_NE(rep.ranking.front(), EnvelopeKind::dp);
+  EXPECT_NE(rep.ranking.front(), EnvelopeKind::kDp);
   EXPECT_LT(rep.Surface(rep.ranking.front())->misfit.rms_error,
-            0.5 * rep.Surface(EnvelopeKind::dp)->misfit.rms_error);
+            0.5 * rep.Surface(EnvelopeKind::kDp)->misfit.rms_error);
   if (std::getenv("LODE_PRINT_REPORT")) std::puts(rep.BriefReport().c_str());
   for (const auto& s : rep.surfaces) {
     EXPECT_TRUE(std::isfinite(s.misfit.rms_error_pct_txc));
@@ -212,7 +212,7 @@ TEST(ModelSelection, CheapestWithinTolerance) {
   const auto truth = cst::RheologyModel::SeparableWillamWarnke({0.35, 0.7, 0.55}, {0.3, 0.45, 0.6});
   lc::SyntheticDatasetOptions so;
   const auto rows =
-      lc::MakeSyntheticDataset(so, [&](double I, double th, bool) { return truth.mu(I, th); });
+      lc::MakeSyntheticDataset(so, [&](double I, double th, bool) { return truth.Mu(I, th); });
   const auto d = DatasetOf(rows);
   lc::FitOptions o = FastOptions();
   // Noise-free rows: every fit's chi2 is improbably small (a chi2_too_low warning, see
@@ -221,7 +221,7 @@ TEST(ModelSelection, CheapestWithinTolerance) {
   // Whole range, tight tolerance: only the true model (WW) meets it.
   const auto all = lc::SelectModel(d, o, 1e-4);
   ASSERT_TRUE(all.ok) << all.reason;
-  EXPECT_EQ(all.kind, EnvelopeKind::ww) << all.reason;
+  EXPECT_EQ(all.kind, EnvelopeKind::kWw) << all.reason;
   EXPECT_EQ(all.rows_in_range, static_cast<int>(rows.size()));
   // A scene that only sees plane-strain flow (θ_σ in [−1°, 1°]): a 3-parameter model suffices.
   lc::SceneRange plane;
@@ -229,7 +229,7 @@ TEST(ModelSelection, CheapestWithinTolerance) {
   plane.lode_angle_max_deg = 1;
   const auto ps = lc::SelectModel(d, o, 0.5, plane);
   ASSERT_TRUE(ps.ok) << ps.reason;
-  EXPECT_NE(ps.kind, EnvelopeKind::ww) << ps.reason;
+  EXPECT_NE(ps.kind, EnvelopeKind::kWw) << ps.reason;
   EXPECT_EQ(ps.rows_in_range, 4);
   for (const auto& c : ps.candidates) {
     if (c.kind == ps.kind) {
@@ -257,24 +257,24 @@ TEST(ModelFile, ReadBackGivesFittedMuAtDataPoints) {
   for (const auto& s : rep.surfaces) {
     ASSERT_TRUE(s.ok) << s.error;
     const std::string text = lc::ModelFileJson(s, rep, "lode fit --data d.csv");
-    const std::string path = dir + "/model_" + std::string(cst::to_string(s.kind)) + ".json";
+    const std::string path = dir + "/model_" + std::string(cst::ToString(s.kind)) + ".json";
     std::ofstream(path) << text;
-    const auto model = cst::load_model_file(path);
+    const auto model = cst::LoadModelFile(path);
     EXPECT_NE(model.provenance_json.find("test_fit_report synthetic"), std::string::npos);
     EXPECT_NE(model.provenance_json.find("\"mu_s\""), std::string::npos);
     for (size_t i = 0; i < data.rows.size(); ++i) {
       const auto& r = data.rows[i];
-      const double mu = model.rheology.mu(r.inertial_number, r.lode_angle_stress_deg * kPi / 180);
+      const double mu = model.rheology.Mu(r.inertial_number, r.lode_angle_stress_deg * kPi / 180);
       EXPECT_NEAR(mu, s.model_mu[i], 1e-12 * s.model_mu[i])
-          << cst::to_string(s.kind) << " line " << r.source_line;
+          << cst::ToString(s.kind) << " line " << r.source_line;
     }
     // The testing helper agrees: each fitted model reproduces the data within its own max error.
     lc::testing::ReproductionOptions ro;
     ro.tolerance_pct = s.misfit.max_relative_error_pct * 1.0001 + 1e-9;
-    EXPECT_TRUE(lc::testing::ModelReproducesDataset(path, csv, ro)) << cst::to_string(s.kind);
+    EXPECT_TRUE(lc::testing::ModelReproducesDataset(path, csv, ro)) << cst::ToString(s.kind);
   }
   // ... and fails, naming file:line, I and θ, with a tolerance the worst model cannot meet.
-  const auto* dp = rep.Surface(EnvelopeKind::dp);
+  const auto* dp = rep.Surface(EnvelopeKind::kDp);
   const std::string dp_path = dir + "/model_dp.json";
   const auto res =
       lc::testing::ModelReproducesDataset(dp_path, csv, 0.5 * dp->misfit.max_relative_error_pct);
@@ -282,5 +282,5 @@ TEST(ModelFile, ReadBackGivesFittedMuAtDataPoints) {
   EXPECT_NE(std::string(res.message()).find(csv + ":"), std::string::npos) << res.message();
   EXPECT_NE(std::string(res.message()).find("theta_sigma"), std::string::npos);
   EXPECT_MODEL_REPRODUCES_DATASET(
-      dir + "/model_" + std::string(cst::to_string(rep.ranking[0])) + ".json", csv, 100.0);
+      dir + "/model_" + std::string(cst::ToString(rep.ranking[0])) + ".json", csv, 100.0);
 }

@@ -44,10 +44,10 @@ std::vector<lc::DatasetRow> Rows(const cst::LodeAngleMap* map, bool noise, std::
   o.seed = seed;
   o.replicas = replicas;
   o.lode_angle_stress_stderr_deg = 0.5;
-  if (map) o.lode_angle_stress = [map](double I, double th) { return map->theta_stress(th, I); };
-  const auto truth = cst::RheologyModel::Separable(cst::EnvelopeKind::mn, {0.3, 0.6, 0.5});
+  if (map) o.lode_angle_stress = [map](double I, double th) { return map->ThetaStress(th, I); };
+  const auto truth = cst::RheologyModel::Separable(cst::EnvelopeKind::kMn, {0.3, 0.6, 0.5});
   auto rows =
-      lc::MakeSyntheticDataset(o, [&](double I, double th, bool) { return truth.mu(I, th); });
+      lc::MakeSyntheticDataset(o, [&](double I, double th, bool) { return truth.Mu(I, th); });
   int line = 2;
   for (auto& r : rows) r.source_line = line++;
   return rows;
@@ -58,7 +58,7 @@ double MaxDifferenceDeg(const cst::LodeAngleMap& a, const cst::LodeAngleMap& b) 
   for (double I : {0.003, 0.01, 0.03, 0.1}) {
     for (int i = 0; i <= 60; ++i) {
       const double th = (-30.0 + i) * kDeg;
-      worst = std::max(worst, std::fabs(a.theta_stress(th, I) - b.theta_stress(th, I)) / kDeg);
+      worst = std::max(worst, std::fabs(a.ThetaStress(th, I) - b.ThetaStress(th, I)) / kDeg);
     }
   }
   return worst;
@@ -114,7 +114,7 @@ TEST(LodeMapFit, CodirectionalDataGiveTheIdentity) {
   const lc::LodeMapFit f = lc::FitLodeMap(Rows(nullptr, false, 3), lc::FitOptions{});
   ASSERT_TRUE(f.ok);
   EXPECT_EQ(f.candidates[f.chosen].name, "identity");
-  EXPECT_TRUE(f.map.is_identity());
+  EXPECT_TRUE(f.map.IsIdentity());
   const lc::LodeMapFit g = lc::FitLodeMap(Rows(nullptr, true, 3, 2), lc::FitOptions{});
   EXPECT_LT(MaxDifferenceDeg(g.map, cst::LodeAngleMap{}), 0.5);
 }
@@ -129,13 +129,13 @@ TEST(LodeMapFit, ShippedSmokeDataReproducedWithinError) {
   ASSERT_TRUE(f.ok) << f.error;
   std::printf("%s\n%s", lc::LodeMapBriefReport(f).c_str(), lc::LodeMapMarkdown(f).c_str());
   EXPECT_EQ(f.rows_fitted, 12);
-  EXPECT_FALSE(f.map.is_identity());
+  EXPECT_FALSE(f.map.IsIdentity());
   EXPECT_LT(f.chi2, Chi2Quantile(f.dof, 2.326));
   EXPECT_LT(f.max_abs_z, 3.0);
   // the identity is far off (chi2 > 500 for 12 runs)
   EXPECT_GT(f.candidates[0].estimate.chi2, 100.0);
   // pure shear is shifted towards compression by about the measured amount (-8 to -13 deg)
-  const double g0 = f.map.theta_stress(0.0, 0.1) / kDeg;
+  const double g0 = f.map.ThetaStress(0.0, 0.1) / kDeg;
   EXPECT_LT(g0, -7.0);
   EXPECT_GT(g0, -15.0);
 }
@@ -146,16 +146,16 @@ TEST(LodeMapFit, ModelFileCarriesTheMap) {
   d.path = "synthetic.csv";
   d.rows = Rows(&truth, false, 4);
   lc::FitOptions o;
-  o.models = {cst::EnvelopeKind::mn};
+  o.models = {cst::EnvelopeKind::kMn};
   o.cost_evaluations = 0;
   const lc::FitReport rep = lc::Fit(d, o);
   ASSERT_TRUE(rep.lode_map && rep.lode_map->ok);
   const std::string text = lc::ModelFileJson(rep.surfaces.front(), rep, "test");
-  const cst::MaterialModel m = cst::parse_model_json(text);
-  EXPECT_EQ(m.tensorial.lode_map, cst::LodeMap::polynomial);
-  const cst::TensorialLaw law = cst::make_tensorial_law(m);
-  const auto r = law.evaluate(cst::deviator_from_lode(0.01, 0.0), 1.0);  // I = 0.01
-  EXPECT_NEAR(r.lode_angle_stress, truth.theta_stress(0.0, 0.01), 1e-7);
+  const cst::MaterialModel m = cst::ParseModelJson(text);
+  EXPECT_EQ(m.tensorial.lode_map, cst::LodeMap::kPolynomial);
+  const cst::TensorialLaw law = cst::MakeTensorialLaw(m);
+  const auto r = law.Evaluate(cst::DeviatorFromLode(0.01, 0.0), 1.0);  // I = 0.01
+  EXPECT_NEAR(r.lode_angle_stress, truth.ThetaStress(0.0, 0.01), 1e-7);
   EXPECT_NE(text.find("\"lode_map\""), std::string::npos);
   EXPECT_NE(rep.BriefReport().find("Lode map"), std::string::npos);
   EXPECT_NE(rep.FullReport().find("## Lode map"), std::string::npos);

@@ -182,7 +182,7 @@ TEST(MeasuredPsi, FitAndReportAgreeOnTheSameDataset) {
       EXPECT_EQ(e.mu_txc_measured, p.mu_txc) << "I = " << p.inertial_number_target;
       EXPECT_EQ(e.mu_txe_measured, p.mu_txe) << "I = " << p.inertial_number_target;
       EXPECT_EQ(e.psi_measured, p.psi) << "I = " << p.inertial_number_target;
-      if (e.kind == lc::EnvelopeKind::ww && e.protocol == lc::FitProtocol::paper && e.ok) {
+      if (e.kind == lc::EnvelopeKind::kWw && e.protocol == lc::FitProtocol::paper && e.ok) {
         // The WW paper protocol fits through exactly this Ψ and its propagated error.
         EXPECT_EQ(e.estimate["psi"].value, p.psi);
         EXPECT_EQ(e.estimate["psi"].stderr_, p.psi_stderr);

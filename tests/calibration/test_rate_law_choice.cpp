@@ -32,7 +32,7 @@ Points Sample(const Law& law, const std::vector<double>& I, double noise, unsign
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
   for (double i : I) {
-    const double m = law.mu(i);
+    const double m = law.Mu(i);
     p.I.push_back(i);
     p.se.push_back(0.003 * m);
     p.mu.push_back(m + noise * 0.003 * m * n(rng));
@@ -49,7 +49,7 @@ TEST(JopFit, NoiseFreeRecovery) {
   ASSERT_TRUE(f.ok);
   EXPECT_NEAR(f.law.mu_1 / truth.mu_1, 1.0, 1e-7);
   EXPECT_NEAR(f.law.mu_2 / truth.mu_2, 1.0, 1e-7);
-  EXPECT_NEAR(f.law.I_0 / truth.I_0, 1.0, 1e-6);
+  EXPECT_NEAR(f.law.i_0 / truth.i_0, 1.0, 1e-6);
   EXPECT_EQ(f.estimate.parameters[1].name, "delta_mu");
   EXPECT_THROW(lc::FitJopLaw({0.1, 0.1, 0.2}, {0.4, 0.4, 0.5}, {0.01, 0.01, 0.01}, {}),
                lc::FitError);
@@ -69,12 +69,12 @@ TEST(RateLawChoice, CriterionPicksTheTrueLaw) {
     auto fj = lc::FitPowerLaw(pj.I, pj.mu, pj.se, o);
     fj.jop = lc::FitJopLaw(pj.I, pj.mu, pj.se, o);
     lc::ChooseRateLaw(&fj, o);
-    EXPECT_EQ(fj.chosen, cst::RateLawKind::jop) << fj.choice;
+    EXPECT_EQ(fj.chosen, cst::RateLawKind::kJop) << fj.choice;
     EXPECT_NE(fj.choice.find(std::string(lc::to_string(crit))), std::string::npos) << fj.choice;
     auto fp = lc::FitPowerLaw(pp.I, pp.mu, pp.se, o);
     fp.jop = lc::FitJopLaw(pp.I, pp.mu, pp.se, o);
     lc::ChooseRateLaw(&fp, o);
-    EXPECT_EQ(fp.chosen, cst::RateLawKind::power) << fp.choice;
+    EXPECT_EQ(fp.chosen, cst::RateLawKind::kPower) << fp.choice;
   }
   EXPECT_DOUBLE_EQ(lc::InformationCriterionValue(lc::InformationCriterion::aic, 10.0, 3, 20), 16.0);
   EXPECT_NEAR(lc::InformationCriterionValue(lc::InformationCriterion::bic, 10.0, 3, 20),
@@ -90,11 +90,11 @@ TEST(RateLawChoice, WarningsDecideFirst) {
   f.jop.aic = 20;
   f.estimate.warnings.push_back({lc::FitWarningKind::high_correlation, "x"});
   lc::ChooseRateLaw(&f, o);
-  EXPECT_EQ(f.chosen, cst::RateLawKind::jop) << f.choice;
+  EXPECT_EQ(f.chosen, cst::RateLawKind::kJop) << f.choice;
   EXPECT_NE(f.choice.find("power has fit warnings"), std::string::npos) << f.choice;
   o.allow_warnings = true;
   lc::ChooseRateLaw(&f, o);
-  EXPECT_EQ(f.chosen, cst::RateLawKind::power) << f.choice;
+  EXPECT_EQ(f.chosen, cst::RateLawKind::kPower) << f.choice;
 }
 
 // Joint Jop fit: one I_0 over flow types with their own mu_1, mu_2 (noise-free: exact).
@@ -104,23 +104,23 @@ TEST(JopFit, JointSharedI0Recovered) {
   so.inertial_numbers = {0.002, 0.01, 0.05, 0.2, 0.8};
   auto mu_of = [&](double I, double th, bool) {
     const double m1 = 0.38 + 0.1 * std::sin(3 * th), m2 = 0.65 + 0.05 * std::sin(3 * th);
-    return cst::JopLaw{m1, m2, i0}.mu(I);
+    return cst::JopLaw{m1, m2, i0}.Mu(I);
   };
   lc::Dataset d;
   d.path = "synthetic.csv";
   d.rows = lc::MakeSyntheticDataset(so, mu_of);
   lc::FitOptions o;
   o.cost_evaluations = 0;
-  o.models = {cst::EnvelopeKind::dp};
+  o.models = {cst::EnvelopeKind::kDp};
   const auto rep = lc::Fit(d, o);
   ASSERT_TRUE(rep.joint_jop_rate_law_ok);
   EXPECT_NEAR(rep.joint_jop_rate_law.alpha / i0, 1.0, 1e-6);
-  EXPECT_EQ(rep.joint_jop_rate_law.kind, cst::RateLawKind::jop);
+  EXPECT_EQ(rep.joint_jop_rate_law.kind, cst::RateLawKind::kJop);
   EXPECT_EQ(rep.joint_jop_rate_law.flow_types.size(), 5u);
   EXPECT_NE(rep.joint_choice.find("jop"), std::string::npos) << rep.joint_choice;
   for (const auto& r : rep.rate_laws) {
     if (r.simple_shear) continue;
-    EXPECT_EQ(r.chosen, cst::RateLawKind::jop) << r.flow_type << ": " << r.choice;
+    EXPECT_EQ(r.chosen, cst::RateLawKind::kJop) << r.flow_type << ": " << r.choice;
   }
   EXPECT_NE(rep.BriefReport().find("joint jop"), std::string::npos);
   EXPECT_NE(rep.ToJson().find("\"joint_jop_rate_law\""), std::string::npos);

@@ -26,7 +26,7 @@ std::vector<lc::DatasetRow> WwRows(const cst::PowerLaw& txc, const cst::PowerLaw
   lc::SyntheticDatasetOptions o;
   o.inertial_numbers = std::move(inertial_numbers);
   o.simple_shear = false;
-  return lc::MakeSyntheticDataset(o, [&](double I, double th, bool) { return m.mu(I, th); });
+  return lc::MakeSyntheticDataset(o, [&](double I, double th, bool) { return m.Mu(I, th); });
 }
 
 lc::FitOptions Options(lc::FitProtocol protocol) {
@@ -70,10 +70,10 @@ void ExpectConstrainedCovariance(const lc::SurfaceFit& s, double psi_b) {
 TEST(WwPsiBound, TxeMuCAboveTxcGivesPsiZeroOneAndTheWarning) {
   const cst::PowerLaw txc{0.30, 0.5, 0.5}, txe{0.32, 0.1, 0.5};
   const auto rows = WwRows(txc, txe, {0.003, 0.01, 0.03, 0.1});
-  ASSERT_LT(txe.mu(0.003) / txc.mu(0.003), 1.0);
+  ASSERT_LT(txe.Mu(0.003) / txc.Mu(0.003), 1.0);
   for (auto protocol : {lc::FitProtocol::least_squares, lc::FitProtocol::paper}) {
     SCOPED_TRACE(std::string(lc::to_string(protocol)));
-    const auto s = lc::FitSurface(cst::EnvelopeKind::ww, rows, Options(protocol));
+    const auto s = lc::FitSurface(cst::EnvelopeKind::kWw, rows, Options(protocol));
     ASSERT_TRUE(s.ok) << s.error;
     EXPECT_NEAR(Psi0(s), 1.0, 1e-15);
     EXPECT_TRUE(HasPsiBoundWarning(s.estimate, "upper"));
@@ -89,13 +89,13 @@ TEST(WwPsiBound, TxeMuCAboveTxcGivesPsiZeroOneAndTheWarning) {
     d.path = "ww.csv";
     d.rows = rows;
     lc::FitOptions o = Options(protocol);
-    o.models = {cst::EnvelopeKind::ww};
+    o.models = {cst::EnvelopeKind::kWw};
     o.fit_lode_map = false;
     const auto rep = lc::Fit(d, o);
-    const auto* ww = rep.Surface(cst::EnvelopeKind::ww);
+    const auto* ww = rep.Surface(cst::EnvelopeKind::kWw);
     ASSERT_NE(ww, nullptr);
-    const auto model = cst::parse_model_json(lc::ModelFileJson(*ww, rep, "test"));
-    EXPECT_EQ(model.rheology.txe_law().mu_c, model.rheology.txc_law().mu_c);
+    const auto model = cst::ParseModelJson(lc::ModelFileJson(*ww, rep, "test"));
+    EXPECT_EQ(model.rheology.TxeLaw().mu_c, model.rheology.TxcLaw().mu_c);
     EXPECT_EQ(model.covariance.parameters.size(), 6u);
   }
 }
@@ -105,7 +105,7 @@ TEST(WwPsiBound, PsiZeroBelowOneHalfIsHeldAtOneHalf) {
   const cst::PowerLaw txc{0.30, 0.2, 0.5}, txe{0.10, 1.0, 0.5};
   const auto rows = WwRows(txc, txe, {0.01, 0.02, 0.05, 0.1});
   const auto s =
-      lc::FitSurface(cst::EnvelopeKind::ww, rows, Options(lc::FitProtocol::least_squares));
+      lc::FitSurface(cst::EnvelopeKind::kWw, rows, Options(lc::FitProtocol::least_squares));
   ASSERT_TRUE(s.ok) << s.error;
   EXPECT_NEAR(Psi0(s), 0.5, 1e-15);
   EXPECT_TRUE(HasPsiBoundWarning(s.estimate, "lower"));
@@ -118,7 +118,7 @@ TEST(WwPsiBound, PsiZeroInsideTheRangeIsNotConstrained) {
   const cst::PowerLaw txc{0.30, 0.5, 0.5}, txe{0.27, 0.3, 0.5};
   const auto rows = WwRows(txc, txe, {0.003, 0.01, 0.03, 0.1});
   const auto s =
-      lc::FitSurface(cst::EnvelopeKind::ww, rows, Options(lc::FitProtocol::least_squares));
+      lc::FitSurface(cst::EnvelopeKind::kWw, rows, Options(lc::FitProtocol::least_squares));
   ASSERT_TRUE(s.ok) << s.error;
   EXPECT_NEAR(Psi0(s), 0.9, 1e-7);
   EXPECT_FALSE(HasPsiBoundWarning(s.estimate, "upper"));
@@ -139,19 +139,19 @@ TEST(WwPsiBound, ShippedDataFitAsTheDemoGivesReadableModelFiles) {
     SCOPED_TRACE("mu_s = " + std::to_string(mu_s));
     const auto d = lc::FilterByMuS(all, mu_s);
     const auto rep = lc::Fit(d, o);
-    const auto* ww = rep.Surface(cst::EnvelopeKind::ww);
+    const auto* ww = rep.Surface(cst::EnvelopeKind::kWw);
     ASSERT_NE(ww, nullptr);
     ASSERT_TRUE(ww->ok) << ww->error;
     EXPECT_GE(Psi0(*ww), 0.5);
     EXPECT_LE(Psi0(*ww), 1.0);
     for (const auto& s : rep.surfaces) {
       if (!s.ok) continue;
-      EXPECT_NO_THROW((void)cst::parse_model_json(lc::ModelFileJson(s, rep, "test")))
-          << cst::to_string(s.kind);
+      EXPECT_NO_THROW((void)cst::ParseModelJson(lc::ModelFileJson(s, rep, "test")))
+          << cst::ToString(s.kind);
     }
     const auto sel = lc::SelectModel(d, o, 3.0);
     ASSERT_TRUE(sel.surface.ok);
-    EXPECT_NO_THROW((void)cst::parse_model_json(lc::ModelFileJson(sel.surface, rep, "test")));
+    EXPECT_NO_THROW((void)cst::ParseModelJson(lc::ModelFileJson(sel.surface, rep, "test")));
   }
 }
 

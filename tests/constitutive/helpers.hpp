@@ -25,7 +25,7 @@ inline Mat3 rotated_diag(const Mat3& R, const Vec3& v) {
 
 // Stress with pressure p, shear magnitude sqrt(J2) = mu p and Lode angle theta, principal axes R.
 inline Mat3 stress_from(double p, double mu, double theta, const Mat3& R) {
-  return -p * Mat3::Identity() + rotated_diag(R, principal_deviatoric_rates(mu * p, theta));
+  return -p * Mat3::Identity() + rotated_diag(R, PrincipalDeviatoricRates(mu * p, theta));
 }
 
 // n states (I, x) for the rate laws: I = 0 at every 7th, else log-spread over [1e-6, 3]; x over
@@ -49,7 +49,7 @@ inline double rel_err(double a, double b) {
 inline Mat3 random_rate(std::mt19937_64& rng, double e, double theta) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const Mat3 R = random_rotation(rng);
-  return rotated_diag(R, principal_deviatoric_rates(e, theta)) +
+  return rotated_diag(R, PrincipalDeviatoricRates(e, theta)) +
          (0.3 * e * u(rng)) * Mat3::Identity();
 }
 
@@ -63,7 +63,7 @@ inline Tangent9 fd_tangent(const TensorialLaw& law, const Mat3& D, double P, dou
       dp(l, k) += 0.5 * h;
       dm(k, l) -= 0.5 * h;
       dm(l, k) -= 0.5 * h;
-      const Mat3 d = (law.evaluate(dp, P).stress - law.evaluate(dm, P).stress) / (2 * h);
+      const Mat3 d = (law.Evaluate(dp, P).stress - law.Evaluate(dm, P).stress) / (2 * h);
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) c(3 * i + j, 3 * k + l) = d(i, j);
     }

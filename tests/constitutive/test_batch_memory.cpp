@@ -66,7 +66,7 @@ TEST(BatchMemory, AlignedToCacheLinesAndHugePagesAndWritable) {
                                5 * lc::kHugePageBytes + 3};
   for (const std::size_t bytes : sizes) {
     SCOPED_TRACE(bytes);
-    void* p = lc::allocate_batch_memory(bytes);
+    void* p = lc::AllocateBatchMemory(bytes);
     ASSERT_NE(p, nullptr);
     EXPECT_TRUE(aligned(p, lc::kBatchMemoryAlignment));
     if (bytes >= lc::kHugePageBytes) {
@@ -74,14 +74,14 @@ TEST(BatchMemory, AlignedToCacheLinesAndHugePagesAndWritable) {
     }
     std::memset(p, 0xA5, bytes);  // every requested byte is usable (ASan checks the bounds)
     EXPECT_EQ(static_cast<unsigned char*>(p)[bytes - 1], 0xA5);
-    lc::free_batch_memory(p);
+    lc::FreeBatchMemory(p);
   }
 }
 
 TEST(BatchMemory, ZeroBytesNullAndOverflowThrows) {
-  EXPECT_EQ(lc::allocate_batch_memory(0), nullptr);
-  lc::free_batch_memory(nullptr);  // allowed
-  EXPECT_THROW(lc::allocate_batch_memory(std::numeric_limits<std::size_t>::max()), std::bad_alloc);
+  EXPECT_EQ(lc::AllocateBatchMemory(0), nullptr);
+  lc::FreeBatchMemory(nullptr);  // allowed
+  EXPECT_THROW(lc::AllocateBatchMemory(std::numeric_limits<std::size_t>::max()), std::bad_alloc);
   lc::BatchAllocator<double> a;
   EXPECT_THROW(a.allocate(std::numeric_limits<std::size_t>::max() / 4), std::bad_array_new_length);
 }
@@ -90,8 +90,8 @@ TEST(BatchMemory, ZeroBytesNullAndOverflowThrows) {
 // allocation is eligible for them only because allocate_batch_memory asked: this fails if the
 // advice is not given. (With "always" every mapping is eligible; with "never" none is.)
 TEST(BatchMemory, LargeAllocationsAreAdvisedToHugePages) {
-  if (!lc::huge_pages_advised(lc::kHugePageBytes)) GTEST_SKIP() << "no MADV_HUGEPAGE here";
-  EXPECT_FALSE(lc::huge_pages_advised(lc::kHugePageBytes - 1));
+  if (!lc::HugePagesAdvised(lc::kHugePageBytes)) GTEST_SKIP() << "no MADV_HUGEPAGE here";
+  EXPECT_FALSE(lc::HugePagesAdvised(lc::kHugePageBytes - 1));
   const std::string mode = thp_mode();
   if (mode != "madvise" && mode != "always") GTEST_SKIP() << "transparent huge pages: " << mode;
   lc::BatchVector<double> big(4 * lc::kHugePageBytes / sizeof(double), 1.0);
@@ -107,7 +107,7 @@ TEST(BatchMemory, LargeAllocationsAreAdvisedToHugePages) {
 // The batched law writes into and reads from BatchVector arrays like any others (same bits as
 // into std::vector).
 TEST(BatchMemory, BatchVectorHoldsABatch) {
-  const lc::TensorialLaw law(lc::RheologyModel::Separable(lc::EnvelopeKind::mn, {0.3, 0.6, 0.5}));
+  const lc::TensorialLaw law(lc::RheologyModel::Separable(lc::EnvelopeKind::kMn, {0.3, 0.6, 0.5}));
   const std::size_t n = 100;
   lc::BatchVector<double> rate(9 * n), pressure(n), stress(9 * n), mandel(36 * n);
   std::vector<double> stress_ref(9 * n), mandel_ref(36 * n);
@@ -122,10 +122,10 @@ TEST(BatchMemory, BatchVectorHoldsABatch) {
   out.tangent_mandel = mandel.data();
   ref.stress = stress_ref.data();
   ref.tangent_mandel = mandel_ref.data();
-  EXPECT_EQ(law.evaluate_batch(n, rate.data(), pressure.data(), out), 0u);
+  EXPECT_EQ(law.EvaluateBatch(n, rate.data(), pressure.data(), out), 0u);
   const std::vector<double> rate_copy(rate.begin(), rate.end());
   const std::vector<double> p_copy(pressure.begin(), pressure.end());
-  EXPECT_EQ(law.evaluate_batch(n, rate_copy.data(), p_copy.data(), ref), 0u);
+  EXPECT_EQ(law.EvaluateBatch(n, rate_copy.data(), p_copy.data(), ref), 0u);
   EXPECT_EQ(std::memcmp(stress.data(), stress_ref.data(), 9 * n * sizeof(double)), 0);
   EXPECT_EQ(std::memcmp(mandel.data(), mandel_ref.data(), 36 * n * sizeof(double)), 0);
 }

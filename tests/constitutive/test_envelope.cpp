@@ -25,8 +25,8 @@ using lc::Vec3;
 
 namespace {
 
-const std::array<EnvelopeKind, 5> kAll = {EnvelopeKind::dp, EnvelopeKind::mc, EnvelopeKind::ww,
-                                          EnvelopeKind::mn, EnvelopeKind::ld};
+const std::array<EnvelopeKind, 5> kAll = {EnvelopeKind::kDp, EnvelopeKind::kMc, EnvelopeKind::kWw,
+                                          EnvelopeKind::kMn, EnvelopeKind::kLd};
 
 double deg(double r) {
   return r * 180.0 / kPi;
@@ -37,7 +37,7 @@ struct CompInv {
   double i1, i2, i3;
 };
 CompInv comp_invariants(double p, double mu, double theta) {
-  const Vec3 s = lc::principal_deviatoric_rates(mu * p, theta);
+  const Vec3 s = lc::PrincipalDeviatoricRates(mu * p, theta);
   const Vec3 c = Vec3::Constant(p) - s;  // sigma'_i = P - s_i
   return {c.sum(), c(0) * c(1) + c(1) * c(2) + c(0) * c(2), c.prod()};
 }
@@ -64,16 +64,16 @@ double min_turn(F mu_of_phi, int n = 3600) {
 
 double mu_of_direction(const Envelope& e, double phi) {
   const double x = std::sin(3.0 * phi);
-  return e.mu(lc::lode_angle_from_x(x));
+  return e.Mu(lc::lode_angle_from_x(x));
 }
 
 }  // namespace
 
 TEST(Envelope, KindStrings) {
-  for (EnvelopeKind k : kAll) EXPECT_EQ(lc::envelope_kind_from_string(lc::to_string(k)), k);
-  EXPECT_EQ(lc::to_string(EnvelopeKind::ww), "ww");
-  EXPECT_THROW(lc::envelope_kind_from_string("MN"), std::invalid_argument);
-  EXPECT_THROW(lc::envelope_kind_from_string("vm"), std::invalid_argument);
+  for (EnvelopeKind k : kAll) EXPECT_EQ(lc::EnvelopeKindFromString(lc::ToString(k)), k);
+  EXPECT_EQ(lc::ToString(EnvelopeKind::kWw), "ww");
+  EXPECT_THROW(lc::EnvelopeKindFromString("MN"), std::invalid_argument);
+  EXPECT_THROW(lc::EnvelopeKindFromString("vm"), std::invalid_argument);
 }
 
 TEST(Envelope, EveryModelReturnsMuTxcAtTxc) {
@@ -81,14 +81,14 @@ TEST(Envelope, EveryModelReturnsMuTxcAtTxc) {
     for (EnvelopeKind k : kAll) {
       for (double psi : {0.5, 0.7, 0.9, 1.0, 1.5}) {
         const Envelope e = Envelope::FromMuTxc(k, m, psi);
-        EXPECT_NEAR(e.mu(-kPiOver6), m, 1e-14 * m) << lc::to_string(k) << " " << m;
-        EXPECT_NEAR(e.mu_x(-1.0), m, 1e-14 * m) << lc::to_string(k) << " " << m;
-        EXPECT_DOUBLE_EQ(e.mu_txc(), m);
-        if (k == EnvelopeKind::ww) {
-          EXPECT_NEAR(e.mu(kPiOver6), psi * m, 1e-14 * m);
-          EXPECT_DOUBLE_EQ(e.psi(), psi);
+        EXPECT_NEAR(e.Mu(-kPiOver6), m, 1e-14 * m) << lc::ToString(k) << " " << m;
+        EXPECT_NEAR(e.MuX(-1.0), m, 1e-14 * m) << lc::ToString(k) << " " << m;
+        EXPECT_DOUBLE_EQ(e.MuTxc(), m);
+        if (k == EnvelopeKind::kWw) {
+          EXPECT_NEAR(e.Mu(kPiOver6), psi * m, 1e-14 * m);
+          EXPECT_DOUBLE_EQ(e.Psi(), psi);
         }
-        EXPECT_NEAR(e.mu_txe(), e.mu(kPiOver6), 1e-14 * m);
+        EXPECT_NEAR(e.MuTxe(), e.Mu(kPiOver6), 1e-14 * m);
       }
     }
   }
@@ -100,18 +100,18 @@ TEST(Envelope, PsiTableT1) {
                            {0.50, 22.23, 0.7760, 0.8342}, {0.80, 34.25, 0.6841, 0.7498},
                            {1.20, 50.52, 0.5907, 0.6440}, {1.60, 71.41, 0.5198, 0.5373}};
   for (const auto& row : t1) {
-    const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::mc, row[0]);
-    const Envelope mn = Envelope::FromMuTxc(EnvelopeKind::mn, row[0]);
-    const Envelope ld = Envelope::FromMuTxc(EnvelopeKind::ld, row[0]);
-    EXPECT_NEAR(deg(std::asin(mc.sin_phi())), row[1], 0.006) << row[0];
-    EXPECT_NEAR(mc.psi(), row[2], 6e-5) << row[0];
-    EXPECT_NEAR(mn.psi(), row[2], 6e-5) << row[0];
-    EXPECT_NEAR(ld.psi(), row[3], 6e-5) << row[0];
-    const double s = mc.sin_phi();
-    EXPECT_NEAR(mc.psi(), (3 - s) / (3 + s), 1e-14);
-    EXPECT_NEAR(mn.psi(), mc.psi(), 1e-13);
-    EXPECT_GT(ld.psi(), mc.psi());
-    EXPECT_DOUBLE_EQ(Envelope::FromMuTxc(EnvelopeKind::dp, row[0]).psi(), 1.0);
+    const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::kMc, row[0]);
+    const Envelope mn = Envelope::FromMuTxc(EnvelopeKind::kMn, row[0]);
+    const Envelope ld = Envelope::FromMuTxc(EnvelopeKind::kLd, row[0]);
+    EXPECT_NEAR(deg(std::asin(mc.SinPhi())), row[1], 0.006) << row[0];
+    EXPECT_NEAR(mc.Psi(), row[2], 6e-5) << row[0];
+    EXPECT_NEAR(mn.Psi(), row[2], 6e-5) << row[0];
+    EXPECT_NEAR(ld.Psi(), row[3], 6e-5) << row[0];
+    const double s = mc.SinPhi();
+    EXPECT_NEAR(mc.Psi(), (3 - s) / (3 + s), 1e-14);
+    EXPECT_NEAR(mn.Psi(), mc.Psi(), 1e-13);
+    EXPECT_GT(ld.Psi(), mc.Psi());
+    EXPECT_DOUBLE_EQ(Envelope::FromMuTxc(EnvelopeKind::kDp, row[0]).Psi(), 1.0);
   }
 }
 
@@ -126,12 +126,12 @@ TEST(Envelope, ClosedFormsSatisfyTheDefiningCriteria) {
     const double k_ld = std::pow(3 - s, 3) / ((1 + s) * (1 - s) * (1 - s));
     for (int i = 0; i <= 20; ++i) {
       const double th = -kPiOver6 + i * (2 * kPiOver6) / 20;
-      const CompInv a = comp_invariants(1.0, mn.mu(th), th);
+      const CompInv a = comp_invariants(1.0, mn.Mu(th), th);
       EXPECT_NEAR(a.i1 * a.i2 / a.i3 / k_mn, 1.0, 1e-12) << phi_deg << " " << th;
-      const CompInv b = comp_invariants(1.0, ld.mu(th), th);
+      const CompInv b = comp_invariants(1.0, ld.Mu(th), th);
       EXPECT_NEAR(b.i1 * b.i1 * b.i1 / b.i3 / k_ld, 1.0, 1e-12) << phi_deg << " " << th;
       // MC: sigma'_1 - sigma'_3 = (sigma'_1 + sigma'_3) sin(phi)
-      const Vec3 sd = lc::principal_deviatoric_rates(mc.mu(th), th);
+      const Vec3 sd = lc::PrincipalDeviatoricRates(mc.Mu(th), th);
       const double c1 = 1.0 - sd(2), c3 = 1.0 - sd(0);
       EXPECT_NEAR((c1 - c3) / (c1 + c3), s, 1e-14) << phi_deg << " " << th;
     }
@@ -140,24 +140,24 @@ TEST(Envelope, ClosedFormsSatisfyTheDefiningCriteria) {
 
 TEST(Envelope, OrderingMcMnLdDp) {
   for (double m : {0.05, 0.3, 0.6, 1.0, 1.5, 1.7}) {
-    const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::mc, m);
-    const Envelope mn = Envelope::FromMuTxc(EnvelopeKind::mn, m);
-    const Envelope ld = Envelope::FromMuTxc(EnvelopeKind::ld, m);
-    const Envelope dp = Envelope::FromMuTxc(EnvelopeKind::dp, m);
-    const Envelope ww = Envelope::FromMuTxc(EnvelopeKind::ww, m, mc.psi());
+    const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::kMc, m);
+    const Envelope mn = Envelope::FromMuTxc(EnvelopeKind::kMn, m);
+    const Envelope ld = Envelope::FromMuTxc(EnvelopeKind::kLd, m);
+    const Envelope dp = Envelope::FromMuTxc(EnvelopeKind::kDp, m);
+    const Envelope ww = Envelope::FromMuTxc(EnvelopeKind::kWw, m, mc.Psi());
     for (int i = 0; i <= 60; ++i) {
       const double th = -kPiOver6 + i * (2 * kPiOver6) / 60;
       const double tol = 1e-14 * m;
-      EXPECT_LE(mc.mu(th), mn.mu(th) + tol) << m << " " << th;
-      EXPECT_LE(mn.mu(th), ld.mu(th) + tol) << m << " " << th;
-      EXPECT_LE(ld.mu(th), dp.mu(th) + tol) << m << " " << th;
-      EXPECT_LE(mc.mu(th), ww.mu(th) + tol) << m << " " << th;
-      EXPECT_LE(ww.mu(th), dp.mu(th) + tol) << m << " " << th;
+      EXPECT_LE(mc.Mu(th), mn.Mu(th) + tol) << m << " " << th;
+      EXPECT_LE(mn.Mu(th), ld.Mu(th) + tol) << m << " " << th;
+      EXPECT_LE(ld.Mu(th), dp.Mu(th) + tol) << m << " " << th;
+      EXPECT_LE(mc.Mu(th), ww.Mu(th) + tol) << m << " " << th;
+      EXPECT_LE(ww.Mu(th), dp.Mu(th) + tol) << m << " " << th;
     }
     // strictly inside at pure shear (the models differ)
-    EXPECT_LT(mc.mu(0), mn.mu(0));
-    EXPECT_LT(mn.mu(0), ld.mu(0));
-    EXPECT_LT(ld.mu(0), dp.mu(0));
+    EXPECT_LT(mc.Mu(0), mn.Mu(0));
+    EXPECT_LT(mn.Mu(0), ld.Mu(0));
+    EXPECT_LT(ld.Mu(0), dp.Mu(0));
   }
 }
 
@@ -167,7 +167,7 @@ TEST(Envelope, Convexity) {
     for (const Envelope& e :
          {Envelope::MohrCoulomb(s), Envelope::MatsuokaNakai(s), Envelope::LadeDuncan(s)}) {
       EXPECT_GT(min_turn([&](double phi) { return mu_of_direction(e, phi); }), -1e-9)
-          << lc::to_string(e.kind()) << " phi=" << phi_deg;
+          << lc::ToString(e.Kind()) << " phi=" << phi_deg;
     }
   }
   for (double psi : {0.5, 0.55, 0.7, 0.8, 0.9, 1.0, 1.3, 1.9}) {
@@ -175,50 +175,50 @@ TEST(Envelope, Convexity) {
     EXPECT_GT(min_turn([&](double phi) { return mu_of_direction(e, phi); }), -1e-9) << psi;
   }
   // Negative control (the test can fail): WW below Psi = 1/2 is not convex.
-  EXPECT_LT(min_turn([](double phi) { return kn::ww_mu(0.6, 0.4, std::sin(3 * phi)); }), -1e-6);
+  EXPECT_LT(min_turn([](double phi) { return kn::WwMu(0.6, 0.4, std::sin(3 * phi)); }), -1e-6);
 }
 
 TEST(Envelope, DependsOnlyOnInvariants) {
   std::mt19937_64 rng(5);
-  const Envelope ld = Envelope::FromMuTxc(EnvelopeKind::ld, 0.7);
-  const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::mc, 0.7);
+  const Envelope ld = Envelope::FromMuTxc(EnvelopeKind::kLd, 0.7);
+  const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::kMc, 0.7);
   std::uniform_real_distribution<double> u(-kPiOver6, kPiOver6);
   for (int t = 0; t < 200; ++t) {
     const double th = u(rng);
     const Mat3 T0 = lc::testing::stress_from(2.0, 0.5, th, Mat3::Identity());
     const Mat3 R = lc::testing::random_rotation(rng);
     const Mat3 T1 = R * T0 * R.transpose();
-    EXPECT_NEAR(ld.yield_function(T0), ld.yield_function(T1), 1e-12);
-    EXPECT_NEAR(mc.yield_function(T0), mc.yield_function(T1), 1e-7);
+    EXPECT_NEAR(ld.YieldFunction(T0), ld.YieldFunction(T1), 1e-12);
+    EXPECT_NEAR(mc.YieldFunction(T0), mc.YieldFunction(T1), 1e-7);
     // a permutation of principal values is the same state
-    const Vec3 s = lc::principal_deviatoric_rates(1.0, th);
+    const Vec3 s = lc::PrincipalDeviatoricRates(1.0, th);
     const Mat3 Tp = -2.0 * Mat3::Identity() + Mat3(Vec3(s(2), s(0), s(1)).asDiagonal());
     const Mat3 Tq = -2.0 * Mat3::Identity() + Mat3(s.asDiagonal());
-    EXPECT_NEAR(ld.yield_function(Tp), ld.yield_function(Tq), 1e-12);
+    EXPECT_NEAR(ld.YieldFunction(Tp), ld.YieldFunction(Tq), 1e-12);
     // mu(theta) = mu_x(sin 3 theta)
-    EXPECT_NEAR(ld.mu(th), ld.mu_x(std::sin(3 * th)), 1e-14);
+    EXPECT_NEAR(ld.Mu(th), ld.MuX(std::sin(3 * th)), 1e-14);
   }
   // F = sigma_S - mu P: zero on the envelope
-  const Mat3 on = lc::testing::stress_from(3.0, ld.mu(0.2), 0.2, Mat3::Identity());
-  EXPECT_NEAR(ld.yield_function(on), 0.0, 1e-13);
+  const Mat3 on = lc::testing::stress_from(3.0, ld.Mu(0.2), 0.2, Mat3::Identity());
+  EXPECT_NEAR(ld.YieldFunction(on), 0.0, 1e-13);
 }
 
 TEST(Envelope, PlaneStrainValues) {
   for (double m : {0.2, 0.5, 1.0, 1.5}) {
-    const double s = kn::sin_phi_from_mu_txc(m);
-    EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::mc, m).plane_strain_mu(), s, 1e-14);
-    EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::mn, m).plane_strain_mu(),
+    const double s = kn::SinPhiFromMuTxc(m);
+    EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::kMc, m).PlaneStrainMu(), s, 1e-14);
+    EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::kMn, m).PlaneStrainMu(),
                 2 * s / std::sqrt(3 + s * s), 1e-14);
-    EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::ld, m).plane_strain_mu(),
+    EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::kLd, m).PlaneStrainMu(),
                 2 * s * std::sqrt(9 - 7 * s) / std::pow(3 - s, 1.5), 1e-14);
-    EXPECT_DOUBLE_EQ(Envelope::FromMuTxc(EnvelopeKind::dp, m).plane_strain_mu(), m);
+    EXPECT_DOUBLE_EQ(Envelope::FromMuTxc(EnvelopeKind::kDp, m).PlaneStrainMu(), m);
     for (double e : {0.55, 0.75, 0.95}) {
       // Classical Willam-Warnke radius at alpha* = pi/6 (c = sqrt3/2), written out here.
       const double c = kSqrt3 / 2;
       const double r = (2 * (1 - e * e) * c +
                         (2 * e - 1) * std::sqrt(4 * (1 - e * e) * c * c + 5 * e * e - 4 * e)) /
                        (4 * (1 - e * e) * c * c + (2 * e - 1) * (2 * e - 1));
-      EXPECT_NEAR(Envelope::WillamWarnke(m, e).plane_strain_mu(), m * r, 1e-14);
+      EXPECT_NEAR(Envelope::WillamWarnke(m, e).PlaneStrainMu(), m * r, 1e-14);
     }
   }
 }
@@ -227,8 +227,8 @@ TEST(Envelope, WillamWarnkeGeometryAndLimits) {
   // Psi = 1: Drucker-Prager; Psi = 1/2: mu_TXC / (2 cos(pi/6 - theta)) (a triangle).
   for (int i = 0; i <= 30; ++i) {
     const double th = -kPiOver6 + i * (2 * kPiOver6) / 30;
-    EXPECT_NEAR(Envelope::WillamWarnke(0.8, 1.0).mu(th), 0.8, 1e-15);
-    EXPECT_NEAR(Envelope::WillamWarnke(0.8, 0.5).mu(th), 0.8 / (2 * std::cos(kPiOver6 - th)),
+    EXPECT_NEAR(Envelope::WillamWarnke(0.8, 1.0).Mu(th), 0.8, 1e-15);
+    EXPECT_NEAR(Envelope::WillamWarnke(0.8, 0.5).Mu(th), 0.8 / (2 * std::cos(kPiOver6 - th)),
                 1e-14);
   }
   // For 1/2 < Psi < 1 the section points of one sector lie on one ellipse (envelopes.md §3.6):
@@ -236,7 +236,7 @@ TEST(Envelope, WillamWarnkeGeometryAndLimits) {
   for (double psi : {0.6, 0.8, 0.95}) {
     const Envelope e = Envelope::WillamWarnke(1.0, psi);
     auto point = [&](double th) {
-      const double r = e.mu(th);
+      const double r = e.Mu(th);
       return Eigen::Vector2d(r * std::cos(th), r * std::sin(th));
     };
     Eigen::Matrix<double, 5, 5> A;
@@ -261,66 +261,66 @@ TEST(Envelope, WillamWarnkeGeometryAndLimits) {
     for (double c : {0.5, 0.7, 0.9, 1.0}) {
       const double a1 = 1 - psi * psi, a2 = 2 * psi - 1, a3 = 5 * psi * psi - 4 * psi;
       const double conj = (a2 * std::sqrt(4 * a1 * c * c + a3) - 2 * a1 * c) / a3;
-      EXPECT_NEAR(kn::ww_gamma(c, psi), conj, 1e-12);
+      EXPECT_NEAR(kn::WwGamma(c, psi), conj, 1e-12);
     }
   }
   // envelopes.md §3.6: the ratio form at Psi = 0.8 (A3 = 0) gives 0.866025403784 at theta = 0
-  EXPECT_NEAR(Envelope::WillamWarnke(1.0, 0.8).plane_strain_mu(), 0.866025403784, 1e-12);
+  EXPECT_NEAR(Envelope::WillamWarnke(1.0, 0.8).PlaneStrainMu(), 0.866025403784, 1e-12);
   // Psi in (1, 2): conjugate form, TXE stronger, still Gamma(1/2) = 1, Gamma(1) = 1/Psi
-  EXPECT_NEAR(kn::ww_gamma(0.5, 1.9), 1.0, 1e-14);
-  EXPECT_NEAR(kn::ww_gamma(1.0, 1.9), 1.0 / 1.9, 1e-14);
-  EXPECT_TRUE(std::isfinite(Envelope::WillamWarnke(1.0, 1.999).mu(0.0)));
+  EXPECT_NEAR(kn::WwGamma(0.5, 1.9), 1.0, 1e-14);
+  EXPECT_NEAR(kn::WwGamma(1.0, 1.9), 1.0 / 1.9, 1e-14);
+  EXPECT_TRUE(std::isfinite(Envelope::WillamWarnke(1.0, 1.999).Mu(0.0)));
   // Psi = Psi_MC passes through the MC vertices, differs from MN in between
-  const Envelope mn = Envelope::FromMuTxc(EnvelopeKind::mn, 0.6);
-  const Envelope ww = Envelope::WillamWarnke(0.6, mn.psi());
-  EXPECT_NEAR(ww.mu_txe(), mn.mu_txe(), 1e-13);
-  EXPECT_GT(std::abs(ww.mu(0) - mn.mu(0)) / mn.mu(0), 1e-3);
+  const Envelope mn = Envelope::FromMuTxc(EnvelopeKind::kMn, 0.6);
+  const Envelope ww = Envelope::WillamWarnke(0.6, mn.Psi());
+  EXPECT_NEAR(ww.MuTxe(), mn.MuTxe(), 1e-13);
+  EXPECT_GT(std::abs(ww.Mu(0) - mn.Mu(0)) / mn.Mu(0), 1e-3);
 }
 
 TEST(Envelope, LagioiaPanteghiniUnifiedForm) {
   for (double s : {0.1, 0.4, 0.8}) {
-    const double M = kn::mu_txc_from_sin_phi(s);
+    const double M = kn::MuTxcFromSinPhi(s);
     for (double x : {-1.0, -0.5, 0.0, 0.3, 1.0}) {
       const double a_mn = 2 * std::sqrt(3 + s * s) / (3 - s);
-      EXPECT_NEAR(kn::lagioia_panteghini_mu(M, a_mn, kn::mn_beta(s), 0.0, x),
-                  Envelope::MatsuokaNakai(s).mu_x(x), 1e-13);
+      EXPECT_NEAR(kn::LagioiaPanteghiniMu(M, a_mn, kn::MnBeta(s), 0.0, x),
+                  Envelope::MatsuokaNakai(s).MuX(x), 1e-13);
       const double a_ld = 2 * std::sqrt((3 - s) / (9 - 7 * s));
-      EXPECT_NEAR(kn::lagioia_panteghini_mu(M, a_ld, kn::ld_beta(s), 0.0, x),
-                  Envelope::LadeDuncan(s).mu_x(x), 1e-13);
+      EXPECT_NEAR(kn::LagioiaPanteghiniMu(M, a_ld, kn::LdBeta(s), 0.0, x),
+                  Envelope::LadeDuncan(s).MuX(x), 1e-13);
       const double g_mc = 1 - (6 / kPi) * std::atan(s / kSqrt3);
-      EXPECT_NEAR(kn::lagioia_panteghini_mu(M, a_mn, 1.0, g_mc, x),
-                  Envelope::MohrCoulomb(s).mu_x(x), 1e-12);
+      EXPECT_NEAR(kn::LagioiaPanteghiniMu(M, a_mn, 1.0, g_mc, x), Envelope::MohrCoulomb(s).MuX(x),
+                  1e-12);
     }
-    EXPECT_NEAR(kn::mn_beta(s), std::sin(3 * std::atan(s / kSqrt3)), 1e-14);
+    EXPECT_NEAR(kn::MnBeta(s), std::sin(3 * std::atan(s / kSqrt3)), 1e-14);
     const double k_ld = std::pow(3 - s, 3) / ((1 + s) * (1 - s) * (1 - s));
-    EXPECT_NEAR(kn::ld_beta(s), std::sqrt(1 - 27 / k_ld), 1e-14);
+    EXPECT_NEAR(kn::LdBeta(s), std::sqrt(1 - 27 / k_ld), 1e-14);
   }
 }
 
 TEST(Envelope, DmuDxMatchesFiniteDifferences) {
   std::vector<Envelope> es = {
-      Envelope::FromMuTxc(EnvelopeKind::mn, 0.6), Envelope::FromMuTxc(EnvelopeKind::ld, 0.6),
-      Envelope::FromMuTxc(EnvelopeKind::mc, 0.6), Envelope::WillamWarnke(0.6, 0.6),
-      Envelope::WillamWarnke(0.6, 0.85),          Envelope::WillamWarnke(0.6, 1.4)};
+      Envelope::FromMuTxc(EnvelopeKind::kMn, 0.6), Envelope::FromMuTxc(EnvelopeKind::kLd, 0.6),
+      Envelope::FromMuTxc(EnvelopeKind::kMc, 0.6), Envelope::WillamWarnke(0.6, 0.6),
+      Envelope::WillamWarnke(0.6, 0.85),           Envelope::WillamWarnke(0.6, 1.4)};
   for (const Envelope& e : es) {
     for (double x = -0.95; x <= 0.95; x += 0.1) {
       const double h = 1e-6;
-      const double fd = (e.mu_x(x + h) - e.mu_x(x - h)) / (2 * h);
-      EXPECT_NEAR(e.dmu_dx(x), fd, 1e-7 * std::max(1.0, std::abs(fd)))
-          << lc::to_string(e.kind()) << " x=" << x;
+      const double fd = (e.MuX(x + h) - e.MuX(x - h)) / (2 * h);
+      EXPECT_NEAR(e.DmuDx(x), fd, 1e-7 * std::max(1.0, std::abs(fd)))
+          << lc::ToString(e.Kind()) << " x=" << x;
       const double th = lc::lode_angle_from_x(x);
-      const double fdt = (e.mu(th + h) - e.mu(th - h)) / (2 * h);
-      EXPECT_NEAR(e.dmu_dtheta(th), fdt, 1e-7) << lc::to_string(e.kind()) << " th=" << th;
+      const double fdt = (e.Mu(th + h) - e.Mu(th - h)) / (2 * h);
+      EXPECT_NEAR(e.DmuDtheta(th), fdt, 1e-7) << lc::ToString(e.Kind()) << " th=" << th;
     }
   }
-  EXPECT_EQ(Envelope::DruckerPrager(0.5).dmu_dx(0.3), 0.0);
+  EXPECT_EQ(Envelope::DruckerPrager(0.5).DmuDx(0.3), 0.0);
   // MN/LD: finite at both ends, matching one-sided differences
   for (const Envelope& e : {es[0], es[1]}) {
     for (double x : {-1.0, 1.0}) {
       const double h = 1e-7 * (x > 0 ? -1 : 1);
-      const double fd = (e.mu_x(x + h) - e.mu_x(x)) / h;
-      EXPECT_TRUE(std::isfinite(e.dmu_dx(x)));
-      EXPECT_NEAR(e.dmu_dx(x), fd, 1e-5);
+      const double fd = (e.MuX(x + h) - e.MuX(x)) / h;
+      EXPECT_TRUE(std::isfinite(e.DmuDx(x)));
+      EXPECT_NEAR(e.DmuDx(x), fd, 1e-5);
     }
   }
 }
@@ -331,38 +331,38 @@ TEST(Envelope, WillamWarnkeEndLimits) {
     const Envelope e = Envelope::WillamWarnke(m, psi);
     const double txe = -2 * psi * (1 - psi * psi) / (9 * (2 - psi)) * m;
     const double txc = -(1 - psi * psi) / (3 * (2 * psi - 1) * (2 * psi - 1)) * m;
-    EXPECT_NEAR(e.dmu_dx(1.0), txe, 1e-15);
-    EXPECT_NEAR(e.dmu_dx(-1.0), txc, 1e-15);
+    EXPECT_NEAR(e.DmuDx(1.0), txe, 1e-15);
+    EXPECT_NEAR(e.DmuDx(-1.0), txc, 1e-15);
     // the general formula just outside the end band approaches the limits
-    EXPECT_NEAR(e.dmu_dx(1.0 - 1e-7), txe, 1e-6 * std::abs(txe) + 1e-9);
+    EXPECT_NEAR(e.DmuDx(1.0 - 1e-7), txe, 1e-6 * std::abs(txe) + 1e-9);
     // at TXC the approach is like sqrt(1 + x) (mu not C2 in x there)
-    EXPECT_NEAR(e.dmu_dx(-1.0 + 1e-7), txc, 2e-2 * std::abs(txc));
-    EXPECT_NEAR(e.dmu_dx(-1.0 + 1e-9), txc, 1e-15);  // inside the band: the closed form
+    EXPECT_NEAR(e.DmuDx(-1.0 + 1e-7), txc, 2e-2 * std::abs(txc));
+    EXPECT_NEAR(e.DmuDx(-1.0 + 1e-9), txc, 1e-15);  // inside the band: the closed form
     // one-sided FD at TXE
-    EXPECT_NEAR((e.mu_x(1.0) - e.mu_x(1.0 - 1e-6)) / 1e-6, txe, 1e-5);
+    EXPECT_NEAR((e.MuX(1.0) - e.MuX(1.0 - 1e-6)) / 1e-6, txe, 1e-5);
   }
   // Psi = 1/2: TXC corner, dmu/dx -> -inf there, finite dmu/dtheta = -sqrt3 mu_TXC (T2)
   const Envelope tri = Envelope::WillamWarnke(0.7, 0.5);
-  EXPECT_TRUE(std::isinf(tri.dmu_dx(-1.0)));
-  EXPECT_NEAR(tri.dmu_dtheta(-kPiOver6) / tri.mu_txc(), -kSqrt3, 1e-12);
+  EXPECT_TRUE(std::isinf(tri.DmuDx(-1.0)));
+  EXPECT_NEAR(tri.DmuDtheta(-kPiOver6) / tri.MuTxc(), -kSqrt3, 1e-12);
 }
 
 TEST(Envelope, EndSlopesTableT2) {
   const double s20 = std::sin(20 * kPi / 180), s40 = std::sin(40 * kPi / 180);
   const Envelope mc20 = Envelope::MohrCoulomb(s20), mc40 = Envelope::MohrCoulomb(s40);
-  EXPECT_NEAR(mc20.dmu_dtheta(-kPiOver6) / mc20.mu(-kPiOver6), -0.875, 5e-4);
-  EXPECT_NEAR(mc20.dmu_dtheta(kPiOver6) / mc20.mu(kPiOver6), 0.341, 5e-4);
-  EXPECT_NEAR(mc40.dmu_dtheta(-kPiOver6) / mc40.mu(-kPiOver6), -1.207, 5e-4);
-  EXPECT_NEAR(mc40.dmu_dtheta(kPiOver6) / mc40.mu(kPiOver6), 0.170, 5e-4);
+  EXPECT_NEAR(mc20.DmuDtheta(-kPiOver6) / mc20.Mu(-kPiOver6), -0.875, 5e-4);
+  EXPECT_NEAR(mc20.DmuDtheta(kPiOver6) / mc20.Mu(kPiOver6), 0.341, 5e-4);
+  EXPECT_NEAR(mc40.DmuDtheta(-kPiOver6) / mc40.Mu(-kPiOver6), -1.207, 5e-4);
+  EXPECT_NEAR(mc40.DmuDtheta(kPiOver6) / mc40.Mu(kPiOver6), 0.170, 5e-4);
   // closed forms of §3.2
-  EXPECT_NEAR(mc20.dmu_dtheta(-kPiOver6) / mc20.mu(-kPiOver6), -kSqrt3 * (1 + s20) / (3 - s20),
+  EXPECT_NEAR(mc20.DmuDtheta(-kPiOver6) / mc20.Mu(-kPiOver6), -kSqrt3 * (1 + s20) / (3 - s20),
               1e-13);
-  EXPECT_NEAR(mc20.dmu_dtheta(kPiOver6) / mc20.mu(kPiOver6), kSqrt3 * (1 - s20) / (3 + s20), 1e-13);
+  EXPECT_NEAR(mc20.DmuDtheta(kPiOver6) / mc20.Mu(kPiOver6), kSqrt3 * (1 - s20) / (3 + s20), 1e-13);
   for (const Envelope& e :
-       {Envelope::FromMuTxc(EnvelopeKind::mn, 0.9), Envelope::FromMuTxc(EnvelopeKind::ld, 0.9),
+       {Envelope::FromMuTxc(EnvelopeKind::kMn, 0.9), Envelope::FromMuTxc(EnvelopeKind::kLd, 0.9),
         Envelope::WillamWarnke(0.9, 0.6), Envelope::WillamWarnke(0.9, 1.0)}) {
-    EXPECT_NEAR(e.dmu_dtheta(-kPiOver6), 0.0, 1e-12) << lc::to_string(e.kind());
-    EXPECT_NEAR(e.dmu_dtheta(kPiOver6), 0.0, 1e-12) << lc::to_string(e.kind());
+    EXPECT_NEAR(e.DmuDtheta(-kPiOver6), 0.0, 1e-12) << lc::ToString(e.Kind());
+    EXPECT_NEAR(e.DmuDtheta(kPiOver6), 0.0, 1e-12) << lc::ToString(e.Kind());
   }
 }
 
@@ -370,26 +370,26 @@ TEST(Envelope, YieldGradientMatchesFiniteDifferences) {
   std::mt19937_64 rng(6);
   std::uniform_real_distribution<double> u(-0.95 * kPiOver6, 0.95 * kPiOver6);
   const std::vector<Envelope> es = {
-      Envelope::FromMuTxc(EnvelopeKind::dp, 0.6), Envelope::FromMuTxc(EnvelopeKind::mc, 0.6),
-      Envelope::FromMuTxc(EnvelopeKind::mn, 0.6), Envelope::FromMuTxc(EnvelopeKind::ld, 0.6),
+      Envelope::FromMuTxc(EnvelopeKind::kDp, 0.6), Envelope::FromMuTxc(EnvelopeKind::kMc, 0.6),
+      Envelope::FromMuTxc(EnvelopeKind::kMn, 0.6), Envelope::FromMuTxc(EnvelopeKind::kLd, 0.6),
       Envelope::WillamWarnke(0.6, 0.7)};
   double worst = 0.0;
   for (const Envelope& e : es) {
     for (int t = 0; t < 50; ++t) {
       const Mat3 R = lc::testing::random_rotation(rng);
       const Mat3 T = lc::testing::stress_from(1.5, 0.45, u(rng), R);
-      const lc::YieldGradient g = e.yield_gradient(T);
+      const lc::YieldGradient g = e.ComputeYieldGradient(T);
       EXPECT_FALSE(g.subgradient);
-      EXPECT_NEAR(g.value, e.yield_function(T), 1e-14);
+      EXPECT_NEAR(g.value, e.YieldFunction(T), 1e-14);
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) {
           const double h = 1e-6;
           Mat3 Tp = T, Tm = T;
           Tp(i, j) += h;
           Tm(i, j) -= h;
-          const double fd = (e.yield_function(Tp) - e.yield_function(Tm)) / (2 * h);
+          const double fd = (e.YieldFunction(Tp) - e.YieldFunction(Tm)) / (2 * h);
           worst = std::max(worst, std::abs(fd - g.gradient(i, j)));
-          EXPECT_NEAR(g.gradient(i, j), fd, 1e-7) << lc::to_string(e.kind());
+          EXPECT_NEAR(g.gradient(i, j), fd, 1e-7) << lc::ToString(e.Kind());
         }
       }
     }
@@ -399,28 +399,28 @@ TEST(Envelope, YieldGradientMatchesFiniteDifferences) {
 
 TEST(Envelope, YieldGradientSubgradients) {
   // MC corner: Lode term dropped: radial direction + pressure part.
-  const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::mc, 0.8);
+  const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::kMc, 0.8);
   const Mat3 T = lc::testing::stress_from(2.0, 0.5, -kPiOver6, Mat3::Identity());
-  const lc::YieldGradient g = mc.yield_gradient(T);
+  const lc::YieldGradient g = mc.ComputeYieldGradient(T);
   EXPECT_TRUE(g.subgradient);
-  const Mat3 n = lc::deviator(T) / lc::shear_magnitude(T);
+  const Mat3 n = lc::Deviator(T) / lc::ShearMagnitude(T);
   EXPECT_NEAR((g.gradient - (0.5 * n + (0.8 / 3.0) * Mat3::Identity())).norm(), 0.0, 1e-12);
   // it is the mean of the two one-sided face gradients: check against FD just off the corner
   const double eps = 1e-4;
   const Mat3 Ta = lc::testing::stress_from(2.0, 0.5, -kPiOver6 + eps, Mat3::Identity());
-  const lc::YieldGradient ga = mc.yield_gradient(Ta);
+  const lc::YieldGradient ga = mc.ComputeYieldGradient(Ta);
   EXPECT_FALSE(ga.subgradient);
   EXPECT_TRUE(ga.gradient.allFinite());
   // apex
-  const lc::YieldGradient apex = mc.yield_gradient(-3.0 * Mat3::Identity());
+  const lc::YieldGradient apex = mc.ComputeYieldGradient(-3.0 * Mat3::Identity());
   EXPECT_TRUE(apex.subgradient);
-  EXPECT_NEAR((apex.gradient - (mc.plane_strain_mu() / 3.0) * Mat3::Identity()).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((apex.gradient - (mc.PlaneStrainMu() / 3.0) * Mat3::Identity()).norm(), 0.0, 1e-15);
   // WW Psi = 1/2 at TXC: finite subgradient, no NaN
-  const lc::YieldGradient gw = Envelope::WillamWarnke(0.8, 0.5).yield_gradient(T);
+  const lc::YieldGradient gw = Envelope::WillamWarnke(0.8, 0.5).ComputeYieldGradient(T);
   EXPECT_TRUE(gw.gradient.allFinite());
   EXPECT_TRUE(gw.subgradient);
   // MN at exact TXC: smooth, no subgradient needed, finite
-  const lc::YieldGradient gm = Envelope::FromMuTxc(EnvelopeKind::mn, 0.8).yield_gradient(T);
+  const lc::YieldGradient gm = Envelope::FromMuTxc(EnvelopeKind::kMn, 0.8).ComputeYieldGradient(T);
   EXPECT_FALSE(gm.subgradient);
   EXPECT_TRUE(gm.gradient.allFinite());
 }
@@ -430,9 +430,9 @@ TEST(Envelope, FactoriesValidate) {
   EXPECT_THROW(Envelope::WillamWarnke(0.5, 2.0), std::invalid_argument);
   EXPECT_THROW(Envelope::WillamWarnke(0.5, std::nan("")), std::invalid_argument);
   EXPECT_THROW(Envelope::WillamWarnke(0.0, 0.8), std::invalid_argument);
-  EXPECT_THROW(Envelope::FromMuTxc(EnvelopeKind::ww, 0.5), std::invalid_argument);
-  EXPECT_THROW(Envelope::FromMuTxc(EnvelopeKind::mn, kSqrt3), std::invalid_argument);
-  EXPECT_THROW(Envelope::FromMuTxc(EnvelopeKind::ld, -0.1), std::invalid_argument);
+  EXPECT_THROW(Envelope::FromMuTxc(EnvelopeKind::kWw, 0.5), std::invalid_argument);
+  EXPECT_THROW(Envelope::FromMuTxc(EnvelopeKind::kMn, kSqrt3), std::invalid_argument);
+  EXPECT_THROW(Envelope::FromMuTxc(EnvelopeKind::kLd, -0.1), std::invalid_argument);
   EXPECT_THROW(Envelope::MohrCoulomb(1.0), std::invalid_argument);
   EXPECT_THROW(Envelope::DruckerPrager(-1.0), std::invalid_argument);
   EXPECT_THROW(Envelope::DruckerPrager(INFINITY), std::invalid_argument);
@@ -449,10 +449,10 @@ TEST(Envelope, FactoriesValidate) {
 // and the root of the defining cubic 4c^3 - 3c = y.
 TEST(Envelope, CosThirdAcosMatchesLibm) {
   namespace k = lode::constitutive::kernels;
-  EXPECT_EQ(k::cos_third_acos(-1.0), 0.5);
-  EXPECT_EQ(k::cos_third_acos(1.0), 1.0);
-  EXPECT_EQ(k::cos_third_acos(-1.5), 0.5);
-  EXPECT_EQ(k::cos_third_acos(2.0), 1.0);
+  EXPECT_EQ(k::CosThirdAcos(-1.0), 0.5);
+  EXPECT_EQ(k::CosThirdAcos(1.0), 1.0);
+  EXPECT_EQ(k::CosThirdAcos(-1.5), 0.5);
+  EXPECT_EQ(k::CosThirdAcos(2.0), 1.0);
   double worst = 0.0;
   std::vector<double> ys;
   for (int i = 0; i <= 20000; ++i) ys.push_back(-1.0 + 2.0 * i / 20000.0);
@@ -463,7 +463,7 @@ TEST(Envelope, CosThirdAcosMatchesLibm) {
   ys.push_back(std::nextafter(-1.0, 0.0));
   ys.push_back(std::nextafter(1.0, 0.0));
   for (double y : ys) {
-    const double c = k::cos_third_acos(y);
+    const double c = k::CosThirdAcos(y);
     const double ref = std::cos(std::acos(y) / 3.0);
     worst = std::max(worst, std::abs(c - ref) / ref);
     // residual of the cubic: round-off of its evaluation plus 2 ulp of c times its slope

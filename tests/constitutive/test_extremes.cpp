@@ -28,10 +28,10 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const double kInf = std::numeric_limits<double>::infinity();
 
 std::vector<Envelope> extreme_envelopes() {
-  return {Envelope::FromMuTxc(EnvelopeKind::dp, 0.5),
-          Envelope::FromMuTxc(EnvelopeKind::mc, 0.5),
-          Envelope::FromMuTxc(EnvelopeKind::mn, 0.5),
-          Envelope::FromMuTxc(EnvelopeKind::ld, 0.5),
+  return {Envelope::FromMuTxc(EnvelopeKind::kDp, 0.5),
+          Envelope::FromMuTxc(EnvelopeKind::kMc, 0.5),
+          Envelope::FromMuTxc(EnvelopeKind::kMn, 0.5),
+          Envelope::FromMuTxc(EnvelopeKind::kLd, 0.5),
           Envelope::WillamWarnke(0.5, 0.5),
           Envelope::WillamWarnke(0.5, 1.0),
           Envelope::WillamWarnke(0.5, 0.5 + 1e-12),
@@ -40,9 +40,9 @@ std::vector<Envelope> extreme_envelopes() {
           Envelope::MohrCoulomb(0.0),
           Envelope::MatsuokaNakai(1e-300),
           Envelope::LadeDuncan(1e-12),
-          Envelope::FromMuTxc(EnvelopeKind::mn, std::nextafter(kSqrt3, 0.0)),
-          Envelope::FromMuTxc(EnvelopeKind::ld, std::nextafter(kSqrt3, 0.0)),
-          Envelope::FromMuTxc(EnvelopeKind::mc, std::nextafter(kSqrt3, 0.0)),
+          Envelope::FromMuTxc(EnvelopeKind::kMn, std::nextafter(kSqrt3, 0.0)),
+          Envelope::FromMuTxc(EnvelopeKind::kLd, std::nextafter(kSqrt3, 0.0)),
+          Envelope::FromMuTxc(EnvelopeKind::kMc, std::nextafter(kSqrt3, 0.0)),
           Envelope::MatsuokaNakai(std::nextafter(1.0, 0.0)),
           Envelope::LadeDuncan(std::nextafter(1.0, 0.0))};
 }
@@ -68,29 +68,29 @@ TEST(Extremes, EnvelopesAtAndBeyondTheMeridians) {
                        5.0};
   for (const Envelope& e : extreme_envelopes()) {
     for (double th : thetas) {
-      const double mu = e.mu(th);
-      ASSERT_TRUE(std::isfinite(mu)) << lc::to_string(e.kind()) << " " << th;
+      const double mu = e.Mu(th);
+      ASSERT_TRUE(std::isfinite(mu)) << lc::ToString(e.Kind()) << " " << th;
       ASSERT_GE(mu, 0.0);
-      ASSERT_FALSE(std::isnan(e.dmu_dtheta(th))) << lc::to_string(e.kind()) << " " << th;
+      ASSERT_FALSE(std::isnan(e.DmuDtheta(th))) << lc::ToString(e.Kind()) << " " << th;
     }
     for (double x : xs) {
-      ASSERT_TRUE(std::isfinite(e.mu_x(x))) << lc::to_string(e.kind()) << " " << x;
-      ASSERT_FALSE(std::isnan(e.dmu_dx(x))) << lc::to_string(e.kind()) << " " << x;
+      ASSERT_TRUE(std::isfinite(e.MuX(x))) << lc::ToString(e.Kind()) << " " << x;
+      ASSERT_FALSE(std::isnan(e.DmuDx(x))) << lc::ToString(e.Kind()) << " " << x;
     }
     // one ulp beyond an end gives the end value
-    EXPECT_DOUBLE_EQ(e.mu(std::nextafter(-kPiOver6, -1.0)), e.mu(-kPiOver6));
-    EXPECT_DOUBLE_EQ(e.mu_x(std::nextafter(1.0, 2.0)), e.mu_x(1.0));
+    EXPECT_DOUBLE_EQ(e.Mu(std::nextafter(-kPiOver6, -1.0)), e.Mu(-kPiOver6));
+    EXPECT_DOUBLE_EQ(e.MuX(std::nextafter(1.0, 2.0)), e.MuX(1.0));
     // phi -> 90 deg: beta x -> -1 where acos has infinite slope: ~sqrt(eps) accuracy there
-    const double tol = e.sin_phi() > 0.999999 ? 1e-7 : 1e-12;
-    EXPECT_NEAR(e.mu(-kPiOver6), e.mu_txc(), tol * std::max(e.mu_txc(), 1e-300));
-    EXPECT_TRUE(std::isfinite(e.psi()));
+    const double tol = e.SinPhi() > 0.999999 ? 1e-7 : 1e-12;
+    EXPECT_NEAR(e.Mu(-kPiOver6), e.MuTxc(), tol * std::max(e.MuTxc(), 1e-300));
+    EXPECT_TRUE(std::isfinite(e.Psi()));
   }
   // phi -> 0: everything tends to 0 and Psi -> 1; mu_TXC -> sqrt3: Psi -> 1/2 for MC/MN
-  EXPECT_EQ(Envelope::MohrCoulomb(0.0).mu(0.1), 0.0);
-  EXPECT_EQ(Envelope::MohrCoulomb(0.0).psi(), 1.0);
-  EXPECT_NEAR(Envelope::LadeDuncan(1e-12).psi(), 1.0, 1e-11);
-  EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::mn, std::nextafter(kSqrt3, 0.0)).psi(), 0.5, 1e-9);
-  EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::ld, std::nextafter(kSqrt3, 0.0)).psi(), 0.5, 1e-6);
+  EXPECT_EQ(Envelope::MohrCoulomb(0.0).Mu(0.1), 0.0);
+  EXPECT_EQ(Envelope::MohrCoulomb(0.0).Psi(), 1.0);
+  EXPECT_NEAR(Envelope::LadeDuncan(1e-12).Psi(), 1.0, 1e-11);
+  EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::kMn, std::nextafter(kSqrt3, 0.0)).Psi(), 0.5, 1e-9);
+  EXPECT_NEAR(Envelope::FromMuTxc(EnvelopeKind::kLd, std::nextafter(kSqrt3, 0.0)).Psi(), 0.5, 1e-6);
 }
 
 TEST(Extremes, ExactMeridianTensorsInRandomOrientations) {
@@ -105,10 +105,10 @@ TEST(Extremes, ExactMeridianTensorsInRandomOrientations) {
     const Mat3 T = -3.0 * Mat3::Identity() + 0.4 * lc::testing::rotated_diag(R, v);
     const double th = lc::lode_angle_eigen(T);
     for (const Envelope& e : es) {
-      ASSERT_TRUE(std::isfinite(e.mu(th)));
-      ASSERT_TRUE(std::isfinite(e.yield_function(T)));
-      const lc::YieldGradient g = e.yield_gradient(T);
-      ASSERT_TRUE(g.gradient.allFinite()) << lc::to_string(e.kind()) << " psi=" << e.psi();
+      ASSERT_TRUE(std::isfinite(e.Mu(th)));
+      ASSERT_TRUE(std::isfinite(e.YieldFunction(T)));
+      const lc::YieldGradient g = e.ComputeYieldGradient(T);
+      ASSERT_TRUE(g.gradient.allFinite()) << lc::ToString(e.Kind()) << " psi=" << e.Psi();
     }
   }
 }
@@ -119,24 +119,24 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
   std::uniform_int_distribution<int> pick(0, 1 << 30);
   const lc::PowerLaw c{0.3, 0.6, 0.5};
   std::vector<RheologyModel> models = {
-      RheologyModel::Separable(EnvelopeKind::dp, c),
-      RheologyModel::Separable(EnvelopeKind::mc, c),
-      RheologyModel::Separable(EnvelopeKind::mn, c),
-      RheologyModel::Separable(EnvelopeKind::ld, c),
-      RheologyModel::Separable(EnvelopeKind::mn, {1e-12, 0.0, 1.0}),  // phi -> 0
-      RheologyModel::Separable(EnvelopeKind::ld, {1.7, 0.5, 0.5}),    // mu_TXC -> sqrt3 and beyond
+      RheologyModel::Separable(EnvelopeKind::kDp, c),
+      RheologyModel::Separable(EnvelopeKind::kMc, c),
+      RheologyModel::Separable(EnvelopeKind::kMn, c),
+      RheologyModel::Separable(EnvelopeKind::kLd, c),
+      RheologyModel::Separable(EnvelopeKind::kMn, {1e-12, 0.0, 1.0}),  // phi -> 0
+      RheologyModel::Separable(EnvelopeKind::kLd, {1.7, 0.5, 0.5}),    // mu_TXC -> sqrt3 and beyond
       RheologyModel::SeparableWillamWarnke(c, {0.24, 0.35, 0.6}),
       RheologyModel::SeparableWillamWarnke(c, {0.15, 0.0, 0.5}),  // Psi = 1/2 (clamped)
       RheologyModel::SeparableWillamWarnke(c, {0.3, 0.6, 0.5}),   // Psi = 1
       RheologyModel::PerFlowType(
           {{-kPiOver6, c}, {0.0, {0.26, 0.45, 0.55}}, {kPiOver6, {0.22, 0.3, 0.6}}}),
       RheologyModel::LodeDependentA(Envelope::WillamWarnke(0.3, 0.5), 0.6,
-                                    Envelope::FromMuTxc(EnvelopeKind::mc, 0.4), 0.5)};
+                                    Envelope::FromMuTxc(EnvelopeKind::kMc, 0.4), 0.5)};
   std::vector<lc::TensorialOptions> opts(4);
-  opts[1].regularisation = lc::Regularisation::none;
-  opts[2].regularisation = lc::Regularisation::papanastasiou;
+  opts[1].regularisation = lc::Regularisation::kNone;
+  opts[2].regularisation = lc::Regularisation::kPapanastasiou;
   opts[2].reference_rate = 1e-4;
-  opts[3].lode_map = lc::LodeMap::quadratic;
+  opts[3].lode_map = lc::LodeMap::kQuadratic;
   opts[3].lode_map_kappa = 0.25;
   opts[3].tension_cutoff = true;
 
@@ -173,7 +173,7 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
       const double e =
           (kind / 6) % 3 == 0 ? magnitudes[(kind / 18) % 8] : std::pow(10.0, -8.0 + 8.0 * u01(rng));
       const Mat3 R = lc::testing::random_rotation(rng);
-      Mat3 Dm = lc::testing::rotated_diag(R, lc::principal_deviatoric_rates(e, theta)) +
+      Mat3 Dm = lc::testing::rotated_diag(R, lc::PrincipalDeviatoricRates(e, theta)) +
                 (e * (u01(rng) - 0.5)) * Mat3::Identity();
       double pr = (kind / 144) % 4 == 0 ? pressures[(kind / 576) % 8]
                                         : std::pow(10.0, -8.0 + 10.0 * u01(rng));
@@ -193,7 +193,7 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
       P[p] = pr;
     }
     lc::BatchOutput out{T.data(), C.data(), dP.data(), I.data(), mu.data(), th.data(), st.data()};
-    law.evaluate_batch(n, D.data(), P.data(), out);
+    law.EvaluateBatch(n, D.data(), P.data(), out);
     for (int p = 0; p < n; ++p) {
       ++points;
       bool finite = std::isfinite(I[p]) && std::isfinite(mu[p]) && std::isfinite(th[p]);
@@ -203,7 +203,7 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
       if (!finite && nan_count++ < 3) {
         ADD_FAILURE() << "non-finite output: batch " << batch << " point " << p << " P=" << P[p]
                       << " D00=" << D[9 * p] << " D01=" << D[9 * p + 1]
-                      << " status=" << lc::to_string(st[p]) << " mu=" << mu[p] << " I=" << I[p]
+                      << " status=" << lc::ToString(st[p]) << " mu=" << mu[p] << " I=" << I[p]
                       << " T00=" << T[9 * p] << " C00=" << C[81 * p] << " dP00=" << dP[9 * p];
       }
       // overflow (a finite input whose result is not representable) is only allowed for
@@ -212,17 +212,17 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
       for (int k = 0; k < 9; ++k) dmax = std::max(dmax, std::abs(D[9 * p + k]));
       const double visc =
           P[p] /
-          std::max(dmax, o.regularisation == lc::Regularisation::none ? 0.0 : o.reference_rate);
+          std::max(dmax, o.regularisation == lc::Regularisation::kNone ? 0.0 : o.reference_rate);
       const bool huge = P[p] >= 1e150 || dmax >= 1e150 || visc >= 1e250;
       bool mismatch = false;
-      if (st[p] == PointStatus::overflow) {
+      if (st[p] == PointStatus::kOverflow) {
         ++overflows;
         mismatch = !huge || bad_input[p];
       } else {
-        mismatch = lc::is_error(st[p]) != bad_input[p];
+        mismatch = lc::IsError(st[p]) != bad_input[p];
       }
       if (mismatch && mismatched++ < 3) {
-        ADD_FAILURE() << "status " << lc::to_string(st[p]) << " for P=" << P[p]
+        ADD_FAILURE() << "status " << lc::ToString(st[p]) << " for P=" << P[p]
                       << " D00=" << D[9 * p] << " D01=" << D[9 * p + 1]
                       << " bad_input=" << bad_input[p];
       }
@@ -236,21 +236,21 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
 
 TEST(Extremes, RestAndZeroPressureAcrossModels) {
   const lc::PowerLaw c{0.3, 0.6, 0.5};
-  for (const RheologyModel& m : {RheologyModel::Separable(EnvelopeKind::mc, c),
+  for (const RheologyModel& m : {RheologyModel::Separable(EnvelopeKind::kMc, c),
                                  RheologyModel::SeparableWillamWarnke(c, c)}) {
-    for (auto reg : {lc::Regularisation::none, lc::Regularisation::sqrt_sum,
-                     lc::Regularisation::papanastasiou}) {
+    for (auto reg : {lc::Regularisation::kNone, lc::Regularisation::kSqrtSum,
+                     lc::Regularisation::kPapanastasiou}) {
       lc::TensorialOptions o;
       o.regularisation = reg;
       const lc::TensorialLaw law(m, o);
       lc::Tangent9 C;
-      const lc::PointResult r = law.evaluate(Mat3::Zero(), 1.0, &C);
-      EXPECT_EQ(r.status, PointStatus::rest);
+      const lc::PointResult r = law.Evaluate(Mat3::Zero(), 1.0, &C);
+      EXPECT_EQ(r.status, PointStatus::kRest);
       EXPECT_TRUE(r.stress.allFinite() && C.allFinite());
       EXPECT_EQ(r.inertial_number, 0.0);
       // I = 1e3 (fast flow) is fine too
       const double e = 1e3 / 1.0;  // d = rho = P = 1
-      const lc::PointResult f = law.evaluate(lc::deviator_from_lode(e, 0.3), 1.0, &C);
+      const lc::PointResult f = law.Evaluate(lc::DeviatorFromLode(e, 0.3), 1.0, &C);
       EXPECT_NEAR(f.inertial_number, 1e3, 1e-9);
       EXPECT_TRUE(f.stress.allFinite() && C.allFinite());
     }

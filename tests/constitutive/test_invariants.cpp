@@ -19,16 +19,16 @@ using lc::Vec3;
 TEST(Invariants, BasicValues) {
   Mat3 a;
   a << 1, 2, 0, 2, 3, 0, 0, 0, 5;
-  EXPECT_DOUBLE_EQ(lc::pressure(a), -3.0);
-  const Mat3 d = lc::deviator(a);
+  EXPECT_DOUBLE_EQ(lc::Pressure(a), -3.0);
+  const Mat3 d = lc::Deviator(a);
   EXPECT_NEAR(d.trace(), 0.0, 1e-15);
   EXPECT_DOUBLE_EQ(d(0, 0), -2.0);
   // dev = [[-2,2,0],[2,0,0],[0,0,2]]: J2 = (4 + 0 + 4 + 2*4)/2 = 8, J3 = det = -8.
-  EXPECT_NEAR(lc::j2(a), 8.0, 1e-14);
-  EXPECT_NEAR(lc::j3(a), -8.0, 1e-13);
-  EXPECT_NEAR(lc::shear_magnitude(a), std::sqrt(8.0), 1e-14);
+  EXPECT_NEAR(lc::J2(a), 8.0, 1e-14);
+  EXPECT_NEAR(lc::J3(a), -8.0, 1e-13);
+  EXPECT_NEAR(lc::ShearMagnitude(a), std::sqrt(8.0), 1e-14);
   // x = (3 sqrt3/2) J3 / J2^{3/2}
-  EXPECT_NEAR(lc::sin3theta(a), 1.5 * kSqrt3 * (-8.0) / std::pow(8.0, 1.5), 1e-14);
+  EXPECT_NEAR(lc::Sin3theta(a), 1.5 * kSqrt3 * (-8.0) / std::pow(8.0, 1.5), 1e-14);
 }
 
 TEST(Invariants, ConventionTxcTxe) {
@@ -36,7 +36,7 @@ TEST(Invariants, ConventionTxcTxe) {
   const Mat3 txc_rate = Vec3(1, 1, -2).asDiagonal();
   EXPECT_NEAR(lc::lode_angle(txc_rate), -kPiOver6, 1e-7);
   EXPECT_DOUBLE_EQ(lc::lode_angle_eigen(txc_rate), -kPiOver6);
-  EXPECT_DOUBLE_EQ(lc::sin3theta(txc_rate), -1.0);
+  EXPECT_DOUBLE_EQ(lc::Sin3theta(txc_rate), -1.0);
   // the matching stress: axial the most compressive (envelopes.md §1 unit test)
   const Mat3 txc_stress = Vec3(-0.75, -0.75, -1.5).asDiagonal();
   EXPECT_NEAR(lc::lode_angle(txc_stress), -kPiOver6, 1e-7);
@@ -51,22 +51,22 @@ TEST(Invariants, ConventionTxcTxe) {
   Mat3 L = Mat3::Zero();
   L(0, 1) = 2.0;
   const Mat3 D = 0.5 * (L + L.transpose());
-  EXPECT_NEAR(lc::shear_magnitude(D), 1.0, 1e-15);
+  EXPECT_NEAR(lc::ShearMagnitude(D), 1.0, 1e-15);
   EXPECT_NEAR(lc::lode_angle(D), 0.0, 1e-15);
 }
 
 TEST(Invariants, PrincipalDeviatoricRates) {
-  const Vec3 txc = lc::principal_deviatoric_rates(1.0, -kPiOver6);
+  const Vec3 txc = lc::PrincipalDeviatoricRates(1.0, -kPiOver6);
   EXPECT_NEAR(txc(0), 1.0 / kSqrt3, 1e-15);
   EXPECT_NEAR(txc(1), 1.0 / kSqrt3, 1e-15);
   EXPECT_NEAR(txc(2), -2.0 / kSqrt3, 1e-15);
   for (double th = -kPiOver6; th <= kPiOver6 + 1e-12; th += kPiOver6 / 7) {
-    const Vec3 d = lc::principal_deviatoric_rates(2.5, th);
+    const Vec3 d = lc::PrincipalDeviatoricRates(2.5, th);
     EXPECT_NEAR(d.sum(), 0.0, 1e-14);
     EXPECT_GE(d(0), d(1) - 1e-14);
     EXPECT_GE(d(1), d(2) - 1e-14);
-    const Mat3 m = lc::deviator_from_lode(2.5, th);
-    EXPECT_NEAR(lc::shear_magnitude(m), 2.5, 1e-13);
+    const Mat3 m = lc::DeviatorFromLode(2.5, th);
+    EXPECT_NEAR(lc::ShearMagnitude(m), 2.5, 1e-13);
     EXPECT_NEAR(lc::lode_angle_eigen(m), th, 1e-14);
     EXPECT_NEAR(lc::lode_angle(m), th, 1e-7);
   }
@@ -83,8 +83,8 @@ TEST(Invariants, RoundTripRandomOrientations) {
     // invariant route: accurate to ~1e-12 away from the ends, ~sqrt(eps) at them
     const double tol = std::abs(std::abs(th) - kPiOver6) > 1e-3 ? 1e-11 : 1e-7;
     EXPECT_NEAR(lc::lode_angle(A), th, tol);
-    EXPECT_NEAR(lc::pressure(A), 0.7, 1e-14);
-    EXPECT_NEAR(lc::shear_magnitude(A), 0.28, 1e-14);
+    EXPECT_NEAR(lc::Pressure(A), 0.7, 1e-14);
+    EXPECT_NEAR(lc::ShearMagnitude(A), 0.28, 1e-14);
   }
 }
 
@@ -96,11 +96,11 @@ TEST(Invariants, ExactTxcTxeInRandomOrientationsNeverNaN) {
     const bool txc = t % 2 == 0;
     const Mat3 R = lc::testing::random_rotation(rng);
     const Mat3 A = lc::testing::rotated_diag(R, txc ? Vec3(1, 1, -2) : Vec3(2, -1, -1));
-    const Mat3 s = lc::deviator(A);
+    const Mat3 s = lc::Deviator(A);
     const double raw =
         1.5 * kSqrt3 * s.determinant() / std::pow(0.5 * (s.array() * s.array()).sum(), 1.5);
     if (std::abs(raw) > 1.0) ++outside_before_clamp;
-    const double x = lc::sin3theta(A);
+    const double x = lc::Sin3theta(A);
     ASSERT_TRUE(std::isfinite(x));
     ASSERT_LE(std::abs(x), 1.0);
     const double th1 = lc::lode_angle(A);
@@ -117,12 +117,12 @@ TEST(Invariants, ExactTxcTxeInRandomOrientationsNeverNaN) {
 }
 
 TEST(Invariants, ScaleInvarianceAndIsotropicGuard) {
-  const Mat3 A = lc::deviator_from_lode(1.0, 0.3) + 0.2 * Mat3::Identity();
-  const double x = lc::sin3theta(A);
-  EXPECT_NEAR(lc::sin3theta(1e-200 * A), x, 1e-14);
-  EXPECT_NEAR(lc::sin3theta(1e+200 * A), x, 1e-14);
-  EXPECT_NEAR(lc::shear_magnitude(1e-200 * A) / 1e-200, 1.0, 1e-13);
-  EXPECT_NEAR(lc::shear_magnitude(1e+200 * A) / 1e+200, 1.0, 1e-13);
+  const Mat3 A = lc::DeviatorFromLode(1.0, 0.3) + 0.2 * Mat3::Identity();
+  const double x = lc::Sin3theta(A);
+  EXPECT_NEAR(lc::Sin3theta(1e-200 * A), x, 1e-14);
+  EXPECT_NEAR(lc::Sin3theta(1e+200 * A), x, 1e-14);
+  EXPECT_NEAR(lc::ShearMagnitude(1e-200 * A) / 1e-200, 1.0, 1e-13);
+  EXPECT_NEAR(lc::ShearMagnitude(1e+200 * A) / 1e+200, 1.0, 1e-13);
   // isotropic with round-off noise: theta must be exactly 0, no random angle
   Mat3 iso = 3.0 * Mat3::Identity();
   iso(0, 1) = iso(1, 0) = 1e-16;
@@ -133,7 +133,7 @@ TEST(Invariants, ScaleInvarianceAndIsotropicGuard) {
   EXPECT_EQ(lc::lode_angle(iso), 0.0);
   EXPECT_EQ(lc::lode_angle_eigen(iso), 0.0);
   EXPECT_EQ(lc::lode_angle(Mat3::Zero()), 0.0);
-  EXPECT_EQ(lc::shear_magnitude(Mat3::Zero()), 0.0);
+  EXPECT_EQ(lc::ShearMagnitude(Mat3::Zero()), 0.0);
   EXPECT_FALSE(lc::lode_invariants(A).isotropic);
 }
 
@@ -151,7 +151,7 @@ TEST(Invariants, Principal) {
   for (int t = 0; t < 200; ++t) {
     const Mat3 R = lc::testing::random_rotation(rng);
     const Mat3 A = lc::testing::rotated_diag(R, Vec3(-0.3, 2.0, 0.7));
-    const lc::PrincipalDecomposition p = lc::principal(A);
+    const lc::PrincipalDecomposition p = lc::Principal(A);
     EXPECT_NEAR(p.values(0), 2.0, 1e-13);
     EXPECT_NEAR(p.values(1), 0.7, 1e-13);
     EXPECT_NEAR(p.values(2), -0.3, 1e-13);
@@ -165,24 +165,24 @@ TEST(Invariants, PrincipalAxesAngle) {
   const Mat3 A = Vec3(3, 1, -4).asDiagonal();
   for (double phi : {0.0, 0.1, 0.5, 1.0}) {
     const Mat3 Rz = Eigen::AngleAxisd(phi, Vec3::UnitZ()).toRotationMatrix();
-    EXPECT_NEAR(lc::principal_axes_angle(A, Rz * A * Rz.transpose()), phi, 1e-7) << phi;
+    EXPECT_NEAR(lc::PrincipalAxesAngle(A, Rz * A * Rz.transpose()), phi, 1e-7) << phi;
     // coaxial tensors with other eigenvalues: the angle depends only on the frames
     const Mat3 B = Rz * Mat3(Vec3(5, -2, -3).asDiagonal()) * Rz.transpose();
-    EXPECT_NEAR(lc::principal_axes_angle(A, B), phi, 1e-7) << phi;
+    EXPECT_NEAR(lc::PrincipalAxesAngle(A, B), phi, 1e-7) << phi;
   }
   // a general rotation: angle of the rotation itself
   const Mat3 Rg = Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()).toRotationMatrix();
-  EXPECT_NEAR(lc::principal_axes_angle(A, Rg * A * Rg.transpose()), 0.4, 1e-7);
+  EXPECT_NEAR(lc::PrincipalAxesAngle(A, Rg * A * Rg.transpose()), 0.4, 1e-7);
   // axisymmetric (TXC): rotating about the unique axis changes nothing
   const Mat3 T = Vec3(1, 1, -2).asDiagonal();
   const Mat3 Rz = Eigen::AngleAxisd(0.8, Vec3::UnitZ()).toRotationMatrix();
-  EXPECT_NEAR(lc::principal_axes_angle(T, Rz * T * Rz.transpose()), 0.0, 1e-7);
+  EXPECT_NEAR(lc::PrincipalAxesAngle(T, Rz * T * Rz.transpose()), 0.0, 1e-7);
   // tilting the unique axis by phi
   const Mat3 Rx = Eigen::AngleAxisd(0.3, Vec3::UnitX()).toRotationMatrix();
-  EXPECT_NEAR(lc::principal_axes_angle(T, Rx * T * Rx.transpose()), 0.3, 1e-7);
+  EXPECT_NEAR(lc::PrincipalAxesAngle(T, Rx * T * Rx.transpose()), 0.3, 1e-7);
   // one axisymmetric, one not: angle between unique axis and the matching axis of the other
-  EXPECT_NEAR(lc::principal_axes_angle(T, Rx * A * Rx.transpose()), 0.3, 1e-7);
-  EXPECT_NEAR(lc::principal_axes_angle(Rx * A * Rx.transpose(), T), 0.3, 1e-7);
+  EXPECT_NEAR(lc::PrincipalAxesAngle(T, Rx * A * Rx.transpose()), 0.3, 1e-7);
+  EXPECT_NEAR(lc::PrincipalAxesAngle(Rx * A * Rx.transpose(), T), 0.3, 1e-7);
   // isotropic
-  EXPECT_EQ(lc::principal_axes_angle(Mat3::Identity(), A), 0.0);
+  EXPECT_EQ(lc::PrincipalAxesAngle(Mat3::Identity(), A), 0.0);
 }

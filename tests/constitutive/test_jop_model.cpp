@@ -19,7 +19,7 @@ constexpr double kPi = 3.14159265358979323846;
 std::vector<cst::RheologyModel> JopModels() {
   const cst::JopLaw txc{0.38, 0.65, 0.279};
   std::vector<cst::RheologyModel> v;
-  for (auto k : {EnvelopeKind::dp, EnvelopeKind::mc, EnvelopeKind::mn, EnvelopeKind::ld}) {
+  for (auto k : {EnvelopeKind::kDp, EnvelopeKind::kMc, EnvelopeKind::kMn, EnvelopeKind::kLd}) {
     v.push_back(cst::RheologyModel::SeparableJop(k, txc));
   }
   v.push_back(cst::RheologyModel::SeparableWillamWarnkeJop(txc, cst::JopLaw{0.3, 0.5, 0.35}));
@@ -31,17 +31,17 @@ std::vector<cst::RheologyModel> JopModels() {
 TEST(JopModel, MuIsTheEnvelopeOfTheLaw) {
   const cst::JopLaw txc{0.38, 0.65, 0.279};
   for (const auto& m : JopModels()) {
-    EXPECT_EQ(m.rate_law_kind(), cst::RateLawKind::jop);
+    EXPECT_EQ(m.GetRateLawKind(), cst::RateLawKind::kJop);
     for (double I : {0.0, 1e-4, 0.01, 0.279, 2.0, 1e3}) {
-      const auto env = m.envelope_at(I);
-      EXPECT_NEAR(env.mu_txc(), txc.mu(I), 1e-12);
+      const auto env = m.EnvelopeAt(I);
+      EXPECT_NEAR(env.MuTxc(), txc.Mu(I), 1e-12);
       for (double th : {-kPi / 6, -0.2, 0.0, 0.3, kPi / 6}) {
-        EXPECT_NEAR(m.mu(I, th), env.mu(th), 1e-12) << I << " " << th;
+        EXPECT_NEAR(m.Mu(I, th), env.Mu(th), 1e-12) << I << " " << th;
       }
     }
     // I >> I_0: the plateau mu_2 at TXC.
-    EXPECT_NEAR(m.mu(1e9, -kPi / 6), 0.65, 1e-9);
-    EXPECT_NEAR(m.mu(0.0, -kPi / 6), 0.38, 1e-12);
+    EXPECT_NEAR(m.Mu(1e9, -kPi / 6), 0.65, 1e-9);
+    EXPECT_NEAR(m.Mu(0.0, -kPi / 6), 0.38, 1e-12);
   }
 }
 
@@ -52,17 +52,17 @@ TEST(JopModel, BatchedBitForBitOnEveryIsa) {
     x.push_back(-1.0 + 2.0 * ((i * 7) % 37) / 36.0);
   }
   for (const auto& m : JopModels()) {
-    for (auto isa : {cst::KernelIsa::baseline, cst::KernelIsa::avx2, cst::KernelIsa::avx512}) {
-      if (!cst::kernel_isa_supported(isa)) continue;
+    for (auto isa : {cst::KernelIsa::kBaseline, cst::KernelIsa::kAvx2, cst::KernelIsa::kAvx512}) {
+      if (!cst::KernelIsaSupported(isa)) continue;
       std::vector<cst::RheologyPoint> out(I.size());
-      m.evaluate_n(I.size(), I.data(), x.data(), out.data(), isa);
+      m.EvaluateN(I.size(), I.data(), x.data(), out.data(), isa);
       for (size_t i = 0; i < I.size(); ++i) {
-        const auto r = m.evaluate(I[i], x[i]);
+        const auto r = m.Evaluate(I[i], x[i]);
         EXPECT_EQ(out[i].mu, r.mu);
-        EXPECT_EQ(out[i].I_dmu_dI, r.I_dmu_dI);
+        EXPECT_EQ(out[i].i_dmu_di, r.i_dmu_di);
         EXPECT_EQ(out[i].dmu_dx, r.dmu_dx);
-        if (std::isfinite(r.dmu_dI)) {
-          EXPECT_EQ(out[i].dmu_dI, r.dmu_dI);
+        if (std::isfinite(r.dmu_di)) {
+          EXPECT_EQ(out[i].dmu_di, r.dmu_di);
         }
       }
     }
@@ -73,27 +73,27 @@ TEST(JopModel, DerivativesMatchFiniteDifferences) {
   for (const auto& m : JopModels()) {
     for (double I : {1e-4, 0.01, 0.279, 3.0}) {
       for (double x : {-0.9, 0.0, 0.7}) {
-        const auto r = m.evaluate(I, x);
+        const auto r = m.Evaluate(I, x);
         const double h = 1e-6 * I;
-        const double fd = (m.mu_x(I + h, x) - m.mu_x(I - h, x)) / (2 * h);
-        EXPECT_NEAR(r.dmu_dI, fd, 1e-6 * std::max(1.0, std::fabs(fd))) << I << " " << x;
-        EXPECT_NEAR(r.I_dmu_dI, I * r.dmu_dI, 1e-14);
+        const double fd = (m.MuX(I + h, x) - m.MuX(I - h, x)) / (2 * h);
+        EXPECT_NEAR(r.dmu_di, fd, 1e-6 * std::max(1.0, std::fabs(fd))) << I << " " << x;
+        EXPECT_NEAR(r.i_dmu_di, I * r.dmu_di, 1e-14);
       }
     }
     // At I = 0 the slope is finite: (mu_2 - mu_1)/I_0 through the envelope.
-    const auto r0 = m.evaluate(0.0, 0.0);
-    EXPECT_TRUE(std::isfinite(r0.dmu_dI));
-    EXPECT_GT(r0.dmu_dI, 0.0);
+    const auto r0 = m.Evaluate(0.0, 0.0);
+    EXPECT_TRUE(std::isfinite(r0.dmu_di));
+    EXPECT_GT(r0.dmu_di, 0.0);
   }
 }
 
 TEST(JopModel, FactoriesValidate) {
-  EXPECT_THROW(cst::RheologyModel::SeparableJop(EnvelopeKind::dp, cst::JopLaw{0.0, 0.5, 0.1}),
+  EXPECT_THROW(cst::RheologyModel::SeparableJop(EnvelopeKind::kDp, cst::JopLaw{0.0, 0.5, 0.1}),
                std::invalid_argument);
-  EXPECT_THROW(cst::RheologyModel::SeparableJop(EnvelopeKind::mn, cst::JopLaw{0.5, 0.4, 0.1}),
+  EXPECT_THROW(cst::RheologyModel::SeparableJop(EnvelopeKind::kMn, cst::JopLaw{0.5, 0.4, 0.1}),
                std::invalid_argument);
-  EXPECT_THROW(cst::RheologyModel::SeparableJop(EnvelopeKind::ww, cst::JopLaw{0.3, 0.4, 0.1}),
+  EXPECT_THROW(cst::RheologyModel::SeparableJop(EnvelopeKind::kWw, cst::JopLaw{0.3, 0.4, 0.1}),
                std::invalid_argument);
-  EXPECT_EQ(cst::rate_law_kind_from_string("jop"), cst::RateLawKind::jop);
-  EXPECT_THROW(cst::rate_law_kind_from_string("bingham"), std::invalid_argument);
+  EXPECT_EQ(cst::RateLawKindFromString("jop"), cst::RateLawKind::kJop);
+  EXPECT_THROW(cst::RateLawKindFromString("bingham"), std::invalid_argument);
 }

@@ -25,18 +25,18 @@ using lc::RheologyModel;
 
 namespace {
 
-const KernelIsa kAll[] = {KernelIsa::baseline, KernelIsa::avx2, KernelIsa::avx512};
+const KernelIsa kAll[] = {KernelIsa::kBaseline, KernelIsa::kAvx2, KernelIsa::kAvx512};
 
 std::vector<RheologyModel> models() {
   const PowerLaw c{0.3, 0.6, 0.5};
   return {
-      RheologyModel::Separable(EnvelopeKind::dp, c),
-      RheologyModel::Separable(EnvelopeKind::mc, c),
-      RheologyModel::Separable(EnvelopeKind::mn, c),
-      RheologyModel::Separable(EnvelopeKind::ld, c),
-      RheologyModel::Separable(EnvelopeKind::ld, {0.3, 0.6, 1.0}),   // alpha = 1
-      RheologyModel::Separable(EnvelopeKind::mn, {0.3, 0.6, 0.37}),  // pow
-      RheologyModel::Separable(EnvelopeKind::mn, {1.6, 0.6, 0.5}),   // s capped
+      RheologyModel::Separable(EnvelopeKind::kDp, c),
+      RheologyModel::Separable(EnvelopeKind::kMc, c),
+      RheologyModel::Separable(EnvelopeKind::kMn, c),
+      RheologyModel::Separable(EnvelopeKind::kLd, c),
+      RheologyModel::Separable(EnvelopeKind::kLd, {0.3, 0.6, 1.0}),   // alpha = 1
+      RheologyModel::Separable(EnvelopeKind::kMn, {0.3, 0.6, 0.37}),  // pow
+      RheologyModel::Separable(EnvelopeKind::kMn, {1.6, 0.6, 0.5}),   // s capped
       RheologyModel::SeparableWillamWarnke(c, {0.25, 0.4, 0.55}),
       RheologyModel::SeparableWillamWarnke(c, {0.15, 0.3, 0.5}),  // Psi clamped at 1/2
       RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.8}, {0.24, 0.35, 0.8}),  // one alpha
@@ -57,7 +57,7 @@ void make_inputs(std::size_t n, std::vector<double>* D, std::vector<double>* P) 
     const double th = (2.0 * u(rng) - 1.0) * lc::kPiOver6;
     const double e = std::pow(10.0, -10.0 + 10.0 * u(rng));
     const Mat3 R = lc::testing::random_rotation(rng);
-    const Mat3 d = R * lc::deviator_from_lode(e, th) * R.transpose() +
+    const Mat3 d = R * lc::DeviatorFromLode(e, th) * R.transpose() +
                    (0.2 * e * (u(rng) - 0.5)) * Mat3::Identity();
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) (*D)[9 * p + 3 * i + j] = d(i, j) + (i < j ? 0.1 * e : 0.0);
@@ -102,7 +102,7 @@ Outputs run(const lc::TensorialLaw& law, const std::vector<double>& D, const std
   o.I.assign(n, -7.0);
   o.mu.assign(n, -7.0);
   o.th.assign(n, -7.0);
-  o.st.assign(n, lc::PointStatus::ok);
+  o.st.assign(n, lc::PointStatus::kOk);
   lc::BatchOutput out;
   out.stress = o.T.data();
   out.tangent = o.C.data();
@@ -111,7 +111,7 @@ Outputs run(const lc::TensorialLaw& law, const std::vector<double>& D, const std
   out.mu = o.mu.data();
   out.lode_angle_rate = o.th.data();
   out.status = o.st.data();
-  o.errors = law.evaluate_batch(n, D.data(), P.data(), out, isa);
+  o.errors = law.EvaluateBatch(n, D.data(), P.data(), out, isa);
   return o;
 }
 
@@ -123,11 +123,11 @@ bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
 }  // namespace
 
 TEST(KernelIsa, Names) {
-  for (KernelIsa isa : kAll) EXPECT_EQ(lc::kernel_isa_from_string(lc::to_string(isa)), isa);
-  EXPECT_THROW(lc::kernel_isa_from_string("sse9"), std::invalid_argument);
-  EXPECT_TRUE(lc::kernel_isa_supported(KernelIsa::baseline));
-  EXPECT_TRUE(lc::kernel_isa_supported(lc::best_kernel_isa()));
-  EXPECT_TRUE(lc::kernel_isa_supported(lc::kernel_isa()));
+  for (KernelIsa isa : kAll) EXPECT_EQ(lc::KernelIsaFromString(lc::ToString(isa)), isa);
+  EXPECT_THROW(lc::KernelIsaFromString("sse9"), std::invalid_argument);
+  EXPECT_TRUE(lc::KernelIsaSupported(KernelIsa::kBaseline));
+  EXPECT_TRUE(lc::KernelIsaSupported(lc::BestKernelIsa()));
+  EXPECT_TRUE(lc::KernelIsaSupported(lc::GetKernelIsa()));
 }
 
 TEST(KernelIsa, UnsupportedIsRefused) {
@@ -136,10 +136,10 @@ TEST(KernelIsa, UnsupportedIsRefused) {
   lc::BatchOutput out;
   out.stress = T;
   for (KernelIsa isa : kAll) {
-    if (lc::kernel_isa_supported(isa)) {
-      EXPECT_EQ(law.evaluate_batch(1, D, &P, out, isa), 0u);
+    if (lc::KernelIsaSupported(isa)) {
+      EXPECT_EQ(law.EvaluateBatch(1, D, &P, out, isa), 0u);
     } else {
-      EXPECT_THROW(law.evaluate_batch(1, D, &P, out, isa), std::invalid_argument);
+      EXPECT_THROW(law.EvaluateBatch(1, D, &P, out, isa), std::invalid_argument);
     }
   }
 }
@@ -153,19 +153,19 @@ TEST(KernelIsa, TensorialLawSameBitsOnEveryIsa) {
   const std::vector<RheologyModel> all = models();
   for (std::size_t mi = 0; mi < all.size(); ++mi) {
     const RheologyModel& m = all[mi];
-    for (lc::Regularisation reg : {lc::Regularisation::sqrt_sum, lc::Regularisation::none,
-                                   lc::Regularisation::papanastasiou}) {
+    for (lc::Regularisation reg : {lc::Regularisation::kSqrtSum, lc::Regularisation::kNone,
+                                   lc::Regularisation::kPapanastasiou}) {
       lc::TensorialOptions opt;
       opt.regularisation = reg;
-      opt.reference_rate = reg == lc::Regularisation::none ? 0.0 : 1e-6;
+      opt.reference_rate = reg == lc::Regularisation::kNone ? 0.0 : 1e-6;
       opt.max_inertial_number = 10.0;
       const lc::TensorialLaw law(m, opt);
-      const Outputs ref = run(law, D, P, KernelIsa::baseline);
+      const Outputs ref = run(law, D, P, KernelIsa::kBaseline);
       for (KernelIsa isa : kAll) {
-        if (isa == KernelIsa::baseline || !lc::kernel_isa_supported(isa)) continue;
+        if (isa == KernelIsa::kBaseline || !lc::KernelIsaSupported(isa)) continue;
         const Outputs o = run(law, D, P, isa);
-        const std::string where = std::string(lc::to_string(isa)) + " " +
-                                  std::string(lc::to_string(reg)) + " model " + std::to_string(mi);
+        const std::string where = std::string(lc::ToString(isa)) + " " +
+                                  std::string(lc::ToString(reg)) + " model " + std::to_string(mi);
         EXPECT_TRUE(same_bytes(o.T, ref.T)) << where;
         EXPECT_TRUE(same_bytes(o.C, ref.C)) << where;
         EXPECT_TRUE(same_bytes(o.dP, ref.dP)) << where;
@@ -190,13 +190,13 @@ TEST(KernelIsa, RateLawSameBitsOnEveryIsa) {
   int compared = 0;
   for (const RheologyModel& m : models()) {
     std::vector<lc::RheologyPoint> ref(n), out(n);
-    m.evaluate_n(n, I.data(), x.data(), ref.data(), KernelIsa::baseline);
+    m.EvaluateN(n, I.data(), x.data(), ref.data(), KernelIsa::kBaseline);
     for (KernelIsa isa : kAll) {
-      if (isa == KernelIsa::baseline || !lc::kernel_isa_supported(isa)) continue;
-      m.evaluate_n(n, I.data(), x.data(), out.data(), isa);
+      if (isa == KernelIsa::kBaseline || !lc::KernelIsaSupported(isa)) continue;
+      m.EvaluateN(n, I.data(), x.data(), out.data(), isa);
       for (std::size_t i = 0; i < n; ++i) {
         EXPECT_EQ(std::memcmp(&out[i], &ref[i], sizeof(lc::RheologyPoint)), 0)
-            << lc::to_string(isa) << " point " << i;
+            << lc::ToString(isa) << " point " << i;
       }
       ++compared;
     }
@@ -213,7 +213,7 @@ TEST(KernelIsa, PowerLawMatchesLibm) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (double alpha : {0.003, 0.37, 0.55, 1.7, 2.0, 12.0}) {
     const double mu_c = 0.3, A = 0.6;
-    const RheologyModel m = RheologyModel::Separable(EnvelopeKind::dp, {mu_c, A, alpha});
+    const RheologyModel m = RheologyModel::Separable(EnvelopeKind::kDp, {mu_c, A, alpha});
     const std::size_t n = 4096;
     std::vector<double> I(n), x(n, 0.0);
     for (std::size_t i = 0; i < n; ++i) I[i] = std::pow(10.0, -300.0 + 306.0 * u(rng));
@@ -222,9 +222,9 @@ TEST(KernelIsa, PowerLawMatchesLibm) {
     I[2] = 1e6;
     I[3] = 4e-320;  // subnormal
     for (KernelIsa isa : kAll) {
-      if (!lc::kernel_isa_supported(isa)) continue;
+      if (!lc::KernelIsaSupported(isa)) continue;
       std::vector<lc::RheologyPoint> out(n);
-      m.evaluate_n(n, I.data(), x.data(), out.data(), isa);
+      m.EvaluateN(n, I.data(), x.data(), out.data(), isa);
       EXPECT_EQ(out[0].mu, mu_c);
       EXPECT_EQ(out[1].mu, mu_c + A);
       double worst = 0.0;
@@ -232,12 +232,12 @@ TEST(KernelIsa, PowerLawMatchesLibm) {
         const double ref = A * std::pow(I[i], alpha);
         if (!(ref > 1e-290 && ref < 1e290)) continue;
         // A I^alpha itself, without the cancellation of mu - mu_c: I dmu/dI = alpha A I^alpha
-        const double got = out[i].I_dmu_dI / alpha;
+        const double got = out[i].i_dmu_di / alpha;
         const double tol = 8e-16 * std::max(1.0, alpha * std::abs(std::log(I[i])));
         worst = std::max(worst, std::abs(got - ref) / ref / tol);
         EXPECT_NEAR(out[i].mu, mu_c + ref, 4.5e-16 * (mu_c + ref) + tol * ref) << I[i];
       }
-      EXPECT_LT(worst, 1.0) << "alpha " << alpha << " " << lc::to_string(isa);
+      EXPECT_LT(worst, 1.0) << "alpha " << alpha << " " << lc::ToString(isa);
     }
   }
 }
@@ -255,23 +255,23 @@ TEST(KernelIsa, MandelTangentAndStreamingStores) {
   int compared = 0;
   const std::vector<RheologyModel> all = models();
   for (std::size_t mi = 0; mi < all.size(); ++mi) {
-    for (lc::Regularisation reg : {lc::Regularisation::sqrt_sum, lc::Regularisation::none,
-                                   lc::Regularisation::papanastasiou}) {
+    for (lc::Regularisation reg : {lc::Regularisation::kSqrtSum, lc::Regularisation::kNone,
+                                   lc::Regularisation::kPapanastasiou}) {
       lc::TensorialOptions opt;
       opt.regularisation = reg;
-      opt.reference_rate = reg == lc::Regularisation::none ? 0.0 : 1e-6;
+      opt.reference_rate = reg == lc::Regularisation::kNone ? 0.0 : 1e-6;
       const lc::TensorialLaw law(all[mi], opt);
       for (KernelIsa isa : kAll) {
-        if (!lc::kernel_isa_supported(isa)) continue;
+        if (!lc::KernelIsaSupported(isa)) continue;
         const Outputs ref = run(law, D, P, isa);
         std::vector<double> mandel_ref(36 * n);
         for (std::size_t p = 0; p < n; ++p) {
           const lc::Mandel6 cm =
-              lc::tangent_to_mandel(Eigen::Map<const lc::Tangent9>(ref.C.data() + 81 * p));
+              lc::TangentToMandel(Eigen::Map<const lc::Tangent9>(ref.C.data() + 81 * p));
           std::copy(cm.data(), cm.data() + 36, mandel_ref.begin() + 36 * p);
         }
-        const std::string where = std::string(lc::to_string(isa)) + " " +
-                                  std::string(lc::to_string(reg)) + " model " + std::to_string(mi);
+        const std::string where = std::string(lc::ToString(isa)) + " " +
+                                  std::string(lc::ToString(reg)) + " model " + std::to_string(mi);
         {  // stress only (the rate law skips its partials): the same stress and mu
           std::vector<double> T(9 * n), mu(n);
           std::vector<lc::PointStatus> st(n);
@@ -279,16 +279,16 @@ TEST(KernelIsa, MandelTangentAndStreamingStores) {
           out.stress = T.data();
           out.mu = mu.data();
           out.status = st.data();
-          law.evaluate_batch(n, D.data(), P.data(), out, isa);
+          law.EvaluateBatch(n, D.data(), P.data(), out, isa);
           for (std::size_t p = 0; p < n; ++p) {
             // (a point whose tangent overflows fails with the tangent and not without it)
-            if (ref.st[p] == lc::PointStatus::overflow) continue;
+            if (ref.st[p] == lc::PointStatus::kOverflow) continue;
             EXPECT_EQ(st[p], ref.st[p]) << where << " stress only, point " << p;
             EXPECT_EQ(std::memcmp(&T[9 * p], &ref.T[9 * p], 9 * sizeof(double)), 0)
                 << where << " stress only, point " << p;
             EXPECT_EQ(std::memcmp(&mu[p], &ref.mu[p], sizeof(double)), 0)
                 << where << " stress only, point " << p;
-            const lc::PointResult r = law.evaluate(  // and the single-point API
+            const lc::PointResult r = law.Evaluate(  // and the single-point API
                 Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(D.data() + 9 * p),
                 P[p]);
             EXPECT_EQ(std::memcmp(r.stress.data(), &ref.T[9 * p], 9 * sizeof(double)), 0)
@@ -302,7 +302,7 @@ TEST(KernelIsa, MandelTangentAndStreamingStores) {
             out.stress = T1;
             out.tangent = with9 ? C1 : nullptr;
             out.tangent_mandel = CM1;
-            law.evaluate_batch(1, D.data() + 9 * p, P.data() + p, out, isa);
+            law.EvaluateBatch(1, D.data() + 9 * p, P.data() + p, out, isa);
             const std::string w =
                 where + " one point " + std::to_string(p) + (with9 ? " +9x9" : "");
             EXPECT_EQ(std::memcmp(CM1, &mandel_ref[36 * p], sizeof CM1), 0) << w;
@@ -312,7 +312,7 @@ TEST(KernelIsa, MandelTangentAndStreamingStores) {
             }
           }
         }
-        for (lc::OutputStores stores : {lc::OutputStores::cached, lc::OutputStores::streaming}) {
+        for (lc::OutputStores stores : {lc::OutputStores::kCached, lc::OutputStores::kStreaming}) {
           for (bool with9 : {false, true}) {
             for (std::size_t shift = 0; shift < 8; ++shift) {  // destination offset, doubles
               const double pad = -7.0;
@@ -324,7 +324,7 @@ TEST(KernelIsa, MandelTangentAndStreamingStores) {
               out.tangent_mandel = CM.data() + shift;
               out.dstress_dpressure = dP.data() + shift;
               out.stores = stores;
-              EXPECT_EQ(law.evaluate_batch(n, D.data(), P.data(), out, isa), ref.errors) << where;
+              EXPECT_EQ(law.EvaluateBatch(n, D.data(), P.data(), out, isa), ref.errors) << where;
               const auto same = [&](const std::vector<double>& got, const std::vector<double>& want,
                                     std::size_t per) {
                 return std::memcmp(got.data() + shift, want.data(), per * n * sizeof(double)) ==
@@ -334,7 +334,7 @@ TEST(KernelIsa, MandelTangentAndStreamingStores) {
                        std::all_of(got.begin() + shift + per * n, got.end(),
                                    [&](double v) { return v == pad; });
               };
-              const std::string w = where + " " + std::string(lc::to_string(stores)) +
+              const std::string w = where + " " + std::string(lc::ToString(stores)) +
                                     (with9 ? " with 9x9" : "") + " shift " + std::to_string(shift);
               EXPECT_TRUE(same(CM, mandel_ref, 36)) << w;
               EXPECT_TRUE(same(T, ref.T, 9)) << w;
@@ -354,12 +354,12 @@ TEST(KernelIsa, MandelTangentAndStreamingStores) {
 
 TEST(KernelIsa, OutputStoresNamesAndMandelWeights) {
   for (lc::OutputStores s :
-       {lc::OutputStores::automatic, lc::OutputStores::cached, lc::OutputStores::streaming}) {
-    EXPECT_EQ(lc::output_stores_from_string(lc::to_string(s)), s);
+       {lc::OutputStores::kAutomatic, lc::OutputStores::kCached, lc::OutputStores::kStreaming}) {
+    EXPECT_EQ(lc::OutputStoresFromString(lc::ToString(s)), s);
   }
-  EXPECT_THROW(lc::output_stores_from_string("nontemporal"), std::invalid_argument);
+  EXPECT_THROW(lc::OutputStoresFromString("nontemporal"), std::invalid_argument);
   // w_ab = 1, sqrt2, 2 exactly: every entry of a tangent of ones maps to its weight.
-  const lc::Mandel6 w = lc::tangent_to_mandel(lc::Tangent9::Ones());
+  const lc::Mandel6 w = lc::TangentToMandel(lc::Tangent9::Ones());
   for (int a = 0; a < 6; ++a) {
     for (int b = 0; b < 6; ++b) {
       const double want = a < 3 ? (b < 3 ? 1.0 : std::sqrt(2.0)) : (b < 3 ? std::sqrt(2.0) : 2.0);
@@ -382,11 +382,11 @@ TEST(KernelIsa, InvariantsScaleExactlyByPowersOfTwo) {
     D[9 * p + (p % 3) * 4] = 1.0 + 0.9 * (0.5 + 0.5 * u(rng));  // largest entry in [1, 1.9]
   }
   lc::TensorialOptions opt;  // (sqrt_sum leaves eps_S >= 1e150 to the scalar path)
-  opt.regularisation = lc::Regularisation::none;
+  opt.regularisation = lc::Regularisation::kNone;
   opt.reference_rate = 0.0;
-  const lc::TensorialLaw law(RheologyModel::Separable(EnvelopeKind::mn, {0.3, 0.6, 0.5}), opt);
+  const lc::TensorialLaw law(RheologyModel::Separable(EnvelopeKind::kMn, {0.3, 0.6, 0.5}), opt);
   for (KernelIsa isa : kAll) {
-    if (!lc::kernel_isa_supported(isa)) continue;
+    if (!lc::KernelIsaSupported(isa)) continue;
     auto run_scaled = [&](int j, std::vector<double>* e, std::vector<double>* th) {
       std::vector<double> Dj(D), T(9 * n);
       for (double& v : Dj) v = std::ldexp(v, j);
@@ -396,7 +396,7 @@ TEST(KernelIsa, InvariantsScaleExactlyByPowersOfTwo) {
       out.stress = T.data();
       out.shear_rate = e->data();
       out.lode_angle_rate = th->data();
-      law.evaluate_batch(n, Dj.data(), P.data(), out, isa);
+      law.EvaluateBatch(n, Dj.data(), P.data(), out, isa);
     };
     std::vector<double> e0, th0;
     run_scaled(0, &e0, &th0);
@@ -404,8 +404,8 @@ TEST(KernelIsa, InvariantsScaleExactlyByPowersOfTwo) {
       std::vector<double> e, th;
       run_scaled(j, &e, &th);
       for (std::size_t p = 0; p < n; ++p) {
-        EXPECT_EQ(e[p], std::ldexp(e0[p], j)) << lc::to_string(isa) << " j " << j << " p " << p;
-        EXPECT_EQ(th[p], th0[p]) << lc::to_string(isa) << " j " << j << " p " << p;
+        EXPECT_EQ(e[p], std::ldexp(e0[p], j)) << lc::ToString(isa) << " j " << j << " p " << p;
+        EXPECT_EQ(th[p], th0[p]) << lc::ToString(isa) << " j " << j << " p " << p;
       }
     }
   }
@@ -424,8 +424,8 @@ TEST(KernelIsa, ErrorPointsZeroedOrLeftUntouched) {
   for (std::size_t mi = 0; mi < all.size(); ++mi) {
     const lc::TensorialLaw law(all[mi]);
     for (KernelIsa isa : kAll) {
-      if (!lc::kernel_isa_supported(isa)) continue;
-      for (lc::OutputStores stores : {lc::OutputStores::cached, lc::OutputStores::streaming}) {
+      if (!lc::KernelIsaSupported(isa)) continue;
+      for (lc::OutputStores stores : {lc::OutputStores::kCached, lc::OutputStores::kStreaming}) {
         for (std::size_t count : {n, std::size_t{1}}) {  // a batch, and one point at a time
           const double pad = -7.0;
           std::vector<double> T[2], C[2], CM[2], dP[2];
@@ -444,11 +444,11 @@ TEST(KernelIsa, ErrorPointsZeroedOrLeftUntouched) {
               out.status = st.data() + b;
               out.stores = stores;
               out.zero_at_errors = keep == 0;
-              law.evaluate_batch(count, D.data() + 9 * b, P.data() + b, out, isa);
+              law.EvaluateBatch(count, D.data() + 9 * b, P.data() + b, out, isa);
             }
           }
-          const std::string where = std::string(lc::to_string(isa)) + " " +
-                                    std::string(lc::to_string(stores)) + " model " +
+          const std::string where = std::string(lc::ToString(isa)) + " " +
+                                    std::string(lc::ToString(stores)) + " model " +
                                     std::to_string(mi) + " count " + std::to_string(count);
           auto all_equal = [](const std::vector<double>& v, std::size_t at, std::size_t len,
                               double x) {
@@ -456,7 +456,7 @@ TEST(KernelIsa, ErrorPointsZeroedOrLeftUntouched) {
                                [&](double y) { return std::memcmp(&y, &x, sizeof y) == 0; });
           };
           for (std::size_t p = 0; p < n; ++p) {
-            if (lc::is_error(st[p])) {
+            if (lc::IsError(st[p])) {
               ++errors_seen;
               for (int keep = 0; keep < 2; ++keep) {
                 const double want = keep == 0 ? 0.0 : pad;

@@ -43,16 +43,17 @@ LodeAngleMap test_map() {
 std::vector<RheologyModel> models() {
   const PowerLaw c{0.3, 0.6, 0.5};
   return {
-      RheologyModel::Separable(EnvelopeKind::dp, c), RheologyModel::Separable(EnvelopeKind::mn, c),
-      RheologyModel::Separable(EnvelopeKind::ld, c),
+      RheologyModel::Separable(EnvelopeKind::kDp, c),
+      RheologyModel::Separable(EnvelopeKind::kMn, c),
+      RheologyModel::Separable(EnvelopeKind::kLd, c),
       RheologyModel::SeparableWillamWarnke(c, {0.24, 0.35, 0.6}),
       RheologyModel::PerFlowType(
           {{-kPiOver6, {0.3, 0.6, 0.5}}, {0.0, {0.26, 0.45, 0.55}}, {kPiOver6, {0.22, 0.3, 0.6}}})};
 }
 
-TensorialOptions mapped_options(Regularisation reg = Regularisation::sqrt_sum) {
+TensorialOptions mapped_options(Regularisation reg = Regularisation::kSqrtSum) {
   TensorialOptions o;
-  o.lode_map = lc::LodeMap::polynomial;
+  o.lode_map = lc::LodeMap::kPolynomial;
   o.lode_map_polynomial = test_map();
   o.regularisation = reg;
   o.reference_rate = 1e-3;
@@ -69,10 +70,10 @@ TEST(LodeMap, FixesTxcAndTxeExactlyForAnyCoefficients) {
     m.terms = 1 + t % 3;
     for (int k = 0; k < m.terms; ++k) m.c[k] = u(rng);
     for (double I : {1e-5, 0.01, 10.0}) {
-      EXPECT_EQ(m.x_stress(-1.0, I), -1.0);
-      EXPECT_EQ(m.x_stress(1.0, I), 1.0);
-      EXPECT_NEAR(m.theta_stress(-kPiOver6, I), -kPiOver6, 1e-15);
-      EXPECT_NEAR(m.theta_stress(kPiOver6, I), kPiOver6, 1e-15);
+      EXPECT_EQ(m.XStress(-1.0, I), -1.0);
+      EXPECT_EQ(m.XStress(1.0, I), 1.0);
+      EXPECT_NEAR(m.ThetaStress(-kPiOver6, I), -kPiOver6, 1e-15);
+      EXPECT_NEAR(m.ThetaStress(kPiOver6, I), kPiOver6, 1e-15);
     }
   }
   // the law: axisymmetric rates in random orientations give axisymmetric stress
@@ -80,10 +81,10 @@ TEST(LodeMap, FixesTxcAndTxeExactlyForAnyCoefficients) {
     const TensorialLaw law(rh, mapped_options());
     for (int t = 0; t < 50; ++t) {
       for (double th : {-kPiOver6, kPiOver6}) {
-        const lc::PointResult r = law.evaluate(lc::testing::random_rate(rng, 0.02, th), 0.8);
-        ASSERT_EQ(r.status, lc::PointStatus::ok);
+        const lc::PointResult r = law.Evaluate(lc::testing::random_rate(rng, 0.02, th), 0.8);
+        ASSERT_EQ(r.status, lc::PointStatus::kOk);
         EXPECT_NEAR(r.lode_angle_stress, th, 2e-8);
-        EXPECT_NEAR(lc::lode_angle_eigen(lc::deviator(r.stress)), th, 2e-8);
+        EXPECT_NEAR(lc::lode_angle_eigen(lc::Deviator(r.stress)), th, 2e-8);
       }
     }
   }
@@ -99,25 +100,24 @@ TEST(LodeMap, StressTakesTheMappedLodeAngleCoaxially) {
       const double th = t == 0 ? 0.0 : ut(rng);
       const double e = std::pow(10.0, -3.5 + 3.0 * (t % 7) / 6.0);
       const Mat3 D = lc::testing::random_rate(rng, e, th);
-      const lc::PointResult r = law.evaluate(D, 0.7);
-      ASSERT_FALSE(lc::is_error(r.status));
-      const double ts = m.theta_stress(th, r.inertial_number);
-      const Mat3 s = lc::deviator(r.stress);
+      const lc::PointResult r = law.Evaluate(D, 0.7);
+      ASSERT_FALSE(lc::IsError(r.status));
+      const double ts = m.ThetaStress(th, r.inertial_number);
+      const Mat3 s = lc::Deviator(r.stress);
       EXPECT_NEAR(r.lode_angle_stress, ts, 1e-9) << th;
       EXPECT_NEAR(lc::lode_angle_eigen(s), ts, 1e-8) << th;
-      EXPECT_NEAR(r.mu, rh.mu(r.inertial_number, ts), 1e-9 * r.mu);
+      EXPECT_NEAR(r.mu, rh.Mu(r.inertial_number, ts), 1e-9 * r.mu);
       // |s| = mu P f(e) e (sqrt_sum: f e = e / sqrt(e^2 + er^2))
-      EXPECT_NEAR(lc::shear_magnitude(r.stress), r.mu * 0.7 * e / std::hypot(e, 1e-3),
-                  1e-12 * r.mu);
-      const Mat3 d = lc::deviator(D);
+      EXPECT_NEAR(lc::ShearMagnitude(r.stress), r.mu * 0.7 * e / std::hypot(e, 1e-3), 1e-12 * r.mu);
+      const Mat3 d = lc::Deviator(D);
       EXPECT_NEAR((s * d - d * s).norm() / (s.norm() * d.norm()), 0.0, 1e-10);  // coaxial
       EXPECT_GT((s.array() * d.array()).sum(), 0.0);  // dissipative (|theta_sigma - theta_D| < 60)
     }
   }
   // pure shear is shifted by the fitted amount, the sign the data show
   const TensorialLaw law(models()[1], mapped_options());
-  const lc::PointResult r = law.evaluate(lc::deviator_from_lode(0.01, 0.0), 1.0);
-  EXPECT_NEAR(r.lode_angle_stress, m.theta_stress(0.0, r.inertial_number), 1e-12);
+  const lc::PointResult r = law.Evaluate(lc::DeviatorFromLode(0.01, 0.0), 1.0);
+  EXPECT_NEAR(r.lode_angle_stress, m.ThetaStress(0.0, r.inertial_number), 1e-12);
   EXPECT_LT(r.lode_angle_stress, -0.15);
 }
 
@@ -126,7 +126,7 @@ TEST(LodeMap, TangentMatchesCentralDifferences) {
   std::mt19937_64 rng(33);
   std::uniform_real_distribution<double> ut(-0.97 * kPiOver6, 0.97 * kPiOver6);
   for (Regularisation reg :
-       {Regularisation::none, Regularisation::sqrt_sum, Regularisation::papanastasiou}) {
+       {Regularisation::kNone, Regularisation::kSqrtSum, Regularisation::kPapanastasiou}) {
     for (const RheologyModel& rh : models()) {
       const TensorialLaw law(rh, mapped_options(reg));
       for (int t = 0; t < 10; ++t) {
@@ -136,17 +136,17 @@ TEST(LodeMap, TangentMatchesCentralDifferences) {
         const Mat3 D = lc::testing::random_rate(rng, e, th);
         Tangent9 C;
         Mat3 dTdP;
-        const lc::PointResult r = law.evaluate(D, P, &C, &dTdP);
-        ASSERT_FALSE(lc::is_error(r.status));
+        const lc::PointResult r = law.Evaluate(D, P, &C, &dTdP);
+        ASSERT_FALSE(lc::IsError(r.status));
         const Tangent9 Cfd = lc::testing::fd_tangent(law, D, P, 1e-6 * D.cwiseAbs().maxCoeff());
         EXPECT_LT((C - Cfd).cwiseAbs().maxCoeff() / C.cwiseAbs().maxCoeff(), 2e-6)
-            << lc::to_string(reg) << " e=" << e << " th=" << th;
+            << lc::ToString(reg) << " e=" << e << " th=" << th;
         const double hp = 1e-6 * P;
         const Mat3 fdp =
-            (law.evaluate(D, P + hp).stress - law.evaluate(D, P - hp).stress) / (2 * hp);
+            (law.Evaluate(D, P + hp).stress - law.Evaluate(D, P - hp).stress) / (2 * hp);
         EXPECT_LT((dTdP - fdp).cwiseAbs().maxCoeff(),
                   1e-6 * std::max(1.0, fdp.cwiseAbs().maxCoeff()))
-            << lc::to_string(reg) << " e=" << e;
+            << lc::ToString(reg) << " e=" << e;
       }
     }
   }
@@ -162,8 +162,8 @@ TEST(LodeMap, TangentNearAndAtTxcAndTxe) {
     for (double th : {-kPiOver6 + 1e-6, kPiOver6 - 1e-6, -kPiOver6 + 1e-4, kPiOver6 - 1e-4}) {
       const Mat3 D = lc::testing::random_rate(rng, 0.01, th);
       Tangent9 C;
-      const lc::PointResult r = law.evaluate(D, 1.0, &C);
-      ASSERT_EQ(r.status, lc::PointStatus::ok);
+      const lc::PointResult r = law.Evaluate(D, 1.0, &C);
+      ASSERT_EQ(r.status, lc::PointStatus::kOk);
       ASSERT_TRUE(C.allFinite());
       const Tangent9 Cfd = lc::testing::fd_tangent(law, D, 1.0, 1e-9 * D.cwiseAbs().maxCoeff());
       EXPECT_LT((C - Cfd).cwiseAbs().maxCoeff() / C.cwiseAbs().maxCoeff(), 1e-5) << th;
@@ -171,7 +171,7 @@ TEST(LodeMap, TangentNearAndAtTxcAndTxe) {
     for (double th : {-kPiOver6, kPiOver6}) {
       const Mat3 D = lc::testing::random_rate(rng, 0.01, th);
       Tangent9 C;
-      law.evaluate(D, 1.0, &C);
+      law.Evaluate(D, 1.0, &C);
       ASSERT_TRUE(C.allFinite());
       const Tangent9 Cfd = lc::testing::fd_tangent(law, D, 1.0, 1e-8 * D.cwiseAbs().maxCoeff());
       EXPECT_LT((C - Cfd).cwiseAbs().maxCoeff() / C.cwiseAbs().maxCoeff(), 1e-5) << th;
@@ -182,16 +182,16 @@ TEST(LodeMap, TangentNearAndAtTxcAndTxe) {
 TEST(LodeMap, QuadraticMapIsTheOneTermCase) {
   std::mt19937_64 rng(35);
   TensorialOptions q;
-  q.lode_map = lc::LodeMap::quadratic;
+  q.lode_map = lc::LodeMap::kQuadratic;
   q.lode_map_kappa = -0.4;
   TensorialOptions p;
-  p.lode_map = lc::LodeMap::polynomial;
-  p.lode_map_polynomial = lc::quadratic_lode_map(-0.4);
+  p.lode_map = lc::LodeMap::kPolynomial;
+  p.lode_map_polynomial = lc::QuadraticLodeMap(-0.4);
   const TensorialLaw a(models()[1], q), b(models()[1], p);
   for (int t = 0; t < 20; ++t) {
     const Mat3 D = lc::testing::random_rate(rng, 0.01, -kPiOver6 + 0.05 * t);
     Tangent9 Ca, Cb;
-    const lc::PointResult ra = a.evaluate(D, 1.0, &Ca), rb = b.evaluate(D, 1.0, &Cb);
+    const lc::PointResult ra = a.Evaluate(D, 1.0, &Ca), rb = b.Evaluate(D, 1.0, &Cb);
     EXPECT_EQ(ra.stress, rb.stress);
     EXPECT_EQ(Ca, Cb);
     const double xd = std::sin(3 * ra.lode_angle_rate);
@@ -202,12 +202,12 @@ TEST(LodeMap, QuadraticMapIsTheOneTermCase) {
 TEST(LodeMap, InertialDependenceAndItsRange) {
   const LodeAngleMap m = test_map();
   // coefficients linear in ln I inside the range, constant outside it
-  EXPECT_NE(m.theta_stress(0.0, 1e-3), m.theta_stress(0.0, 0.1));
-  EXPECT_EQ(m.theta_stress(0.0, 1e-6), m.theta_stress(0.0, m.inertial_number_min));
-  EXPECT_EQ(m.theta_stress(0.0, 50.0), m.theta_stress(0.0, m.inertial_number_max));
+  EXPECT_NE(m.ThetaStress(0.0, 1e-3), m.ThetaStress(0.0, 0.1));
+  EXPECT_EQ(m.ThetaStress(0.0, 1e-6), m.ThetaStress(0.0, m.inertial_number_min));
+  EXPECT_EQ(m.ThetaStress(0.0, 50.0), m.ThetaStress(0.0, m.inertial_number_max));
   const double l = std::log(0.1 / 0.017);
   const double h = (m.c[0] + m.c_log_i[0] * l);  // x_D = 0
-  EXPECT_NEAR(m.x_stress(0.0, 0.1), h, 1e-15);
+  EXPECT_NEAR(m.XStress(0.0, 0.1), h, 1e-15);
 }
 
 TEST(LodeMap, Validation) {
@@ -224,13 +224,13 @@ TEST(LodeMap, Validation) {
   m = test_map();
   m.c_log_i[0] = -0.3;  // monotone at I_ref, not at the ends of the range
   EXPECT_FALSE(m.IsValid(&err));
-  EXPECT_TRUE(lc::quadratic_lode_map(0.5).IsValid(&err));
-  EXPECT_FALSE(lc::quadratic_lode_map(0.51).IsValid(&err));
+  EXPECT_TRUE(lc::QuadraticLodeMap(0.5).IsValid(&err));
+  EXPECT_FALSE(lc::QuadraticLodeMap(0.51).IsValid(&err));
   TensorialOptions o = mapped_options();
   o.lode_map_polynomial.c[0] = -1.2;
   EXPECT_FALSE(o.IsValid(&err));
   EXPECT_THROW(TensorialLaw(models()[0], o), std::invalid_argument);
-  EXPECT_EQ(lc::lode_map_from_string("polynomial"), lc::LodeMap::polynomial);
+  EXPECT_EQ(lc::lode_map_from_string("polynomial"), lc::LodeMap::kPolynomial);
 }
 
 TEST(LodeMap, BatchEqualsSinglePoint) {
@@ -249,15 +249,15 @@ TEST(LodeMap, BatchEqualsSinglePoint) {
   out.tangent = C.data();
   out.tangent_mandel = CM.data();
   out.lode_angle_stress = ts.data();
-  EXPECT_EQ(law.evaluate_batch(n, D.data(), P.data(), out), 0u);
+  EXPECT_EQ(law.EvaluateBatch(n, D.data(), P.data(), out), 0u);
   for (std::size_t p = 0; p < n; ++p) {
     Mat3 d;
     for (int k = 0; k < 9; ++k) d(k / 3, k % 3) = D[9 * p + k];
     Tangent9 c;
-    const lc::PointResult r = law.evaluate(d, P[p], &c);
+    const lc::PointResult r = law.Evaluate(d, P[p], &c);
     for (int k = 0; k < 9; ++k) EXPECT_EQ(T[9 * p + k], r.stress(k / 3, k % 3));
     for (int k = 0; k < 81; ++k) EXPECT_EQ(C[81 * p + k], c(k / 9, k % 9));
-    const lc::Mandel6 m = lc::tangent_to_mandel(c);
+    const lc::Mandel6 m = lc::TangentToMandel(c);
     for (int k = 0; k < 36; ++k) EXPECT_EQ(CM[36 * p + k], m(k / 6, k % 6));
     EXPECT_EQ(ts[p], r.lode_angle_stress);
   }

@@ -78,7 +78,7 @@ double SteadyPressure(const lc::MaterialModel& m, double d11, double sigma_c) {
   const double eps_r = m.tensorial.reference_rate;
   auto g = [&](double p) {
     const double i = eps * m.tensorial.grain_diameter * std::sqrt(m.tensorial.grain_density / p);
-    const double mu = m.rheology.mu(i, -M_PI / 6) * eps / std::sqrt(eps * eps + eps_r * eps_r);
+    const double mu = m.rheology.Mu(i, -M_PI / 6) * eps / std::sqrt(eps * eps + eps_r * eps_r);
     return p * (1.0 - mu / std::sqrt(3.0)) - sigma_c;
   };
   double lo = sigma_c, hi = 100 * sigma_c;
@@ -106,7 +106,7 @@ TEST(MaterialPointDriver, DrainedTriaxialReachesTheClosedFormSteadyState) {
     ASSERT_EQ(t.num(r, "T12"), 0.0);
   }
   const std::size_t last = t.rows.size() - 1;
-  const double p_ss = SteadyPressure(lc::load_model_file(kModel), -2e-3, 1e-3);
+  const double p_ss = SteadyPressure(lc::LoadModelFile(kModel), -2e-3, 1e-3);
   EXPECT_NEAR(t.num(last, "P") / p_ss, 1.0, 1e-9) << "P = " << t.num(last, "P");
   EXPECT_NEAR(t.num(last, "D22"), 1e-3, 1e-11);
   EXPECT_NEAR(t.num(last, "D33"), 1e-3, 1e-11);
@@ -179,7 +179,7 @@ TEST(MaterialPointDriver, RateAndStressOfOneComponentIsRefused) {
   std::ofstream(path) << "dt,L12,T12\n0.1,1e-3,\n";  // empty T: the rate is imposed
   const auto rows = lc::ReadDrivePath(path.string());
   ASSERT_EQ(rows.size(), 1u);
-  EXPECT_FALSE(rows[0].mixed());
+  EXPECT_FALSE(rows[0].Mixed());
 }
 
 }  // namespace

@@ -41,10 +41,10 @@ std::string edit(std::string text, const std::string& from, const std::string& t
 // Parse and return the error's field path ("" if no error).
 std::string error_field(const std::string& text, std::string* what = nullptr) {
   try {
-    lc::parse_model_json(text);
+    lc::ParseModelJson(text);
   } catch (const ModelFileError& e) {
     if (what) *what = e.what();
-    return e.field();
+    return e.Field();
   }
   return "<no error>";
 }
@@ -52,7 +52,7 @@ std::string error_field(const std::string& text, std::string* what = nullptr) {
 void expect_same_law(const RheologyModel& a, const RheologyModel& b) {
   for (double I : {0.0, 1e-4, 0.01, 0.3}) {
     for (double th = -kPiOver6; th <= kPiOver6 + 1e-12; th += kPiOver6 / 5) {
-      EXPECT_DOUBLE_EQ(a.mu(I, th), b.mu(I, th)) << I << " " << th;
+      EXPECT_DOUBLE_EQ(a.Mu(I, th), b.Mu(I, th)) << I << " " << th;
     }
   }
 }
@@ -60,39 +60,39 @@ void expect_same_law(const RheologyModel& a, const RheologyModel& b) {
 }  // namespace
 
 TEST(ModelFile, ParseSeparable) {
-  const MaterialModel m = lc::parse_model_json(kSeparableMn);
+  const MaterialModel m = lc::ParseModelJson(kSeparableMn);
   EXPECT_EQ(m.name, "glass beads, mu_s = 0.5");
-  EXPECT_EQ(m.rheology.form(), lc::RateLawForm::separable);
-  EXPECT_EQ(m.rheology.envelope_kind(), EnvelopeKind::mn);
-  EXPECT_DOUBLE_EQ(m.rheology.txc_law().alpha, 0.5);
-  EXPECT_EQ(m.tensorial.regularisation, lc::Regularisation::sqrt_sum);
+  EXPECT_EQ(m.rheology.Form(), lc::RateLawForm::kSeparable);
+  EXPECT_EQ(m.rheology.GetEnvelopeKind(), EnvelopeKind::kMn);
+  EXPECT_DOUBLE_EQ(m.rheology.TxcLaw().alpha, 0.5);
+  EXPECT_EQ(m.tensorial.regularisation, lc::Regularisation::kSqrtSum);
   ASSERT_EQ(m.units.size(), 2u);
   EXPECT_EQ(m.units[0].first, "length");
   EXPECT_NE(m.provenance_json.find("\"rms\""), std::string::npos);
-  EXPECT_NEAR(m.rheology.mu(0.01, -kPiOver6), 0.36, 1e-15);
+  EXPECT_NEAR(m.rheology.Mu(0.01, -kPiOver6), 0.36, 1e-15);
 }
 
 TEST(ModelFile, RoundTripEveryForm) {
   std::vector<MaterialModel> models;
-  models.emplace_back(RheologyModel::Separable(EnvelopeKind::ld, {0.3, 0.6, 0.5}));
-  models.emplace_back(RheologyModel::Separable(EnvelopeKind::dp, {0.31, 0.5, 0.7}));
-  models.emplace_back(RheologyModel::Separable(EnvelopeKind::mc, {0.3, 0.6, 0.5}));
+  models.emplace_back(RheologyModel::Separable(EnvelopeKind::kLd, {0.3, 0.6, 0.5}));
+  models.emplace_back(RheologyModel::Separable(EnvelopeKind::kDp, {0.31, 0.5, 0.7}));
+  models.emplace_back(RheologyModel::Separable(EnvelopeKind::kMc, {0.3, 0.6, 0.5}));
   models.emplace_back(RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.5}, {0.25, 0.4, 0.55}));
   models.emplace_back(RheologyModel::PerFlowType(
       {{-kPiOver6, {0.3, 0.6, 0.5}}, {0.1, {0.27, 0.5, 0.5}}, {kPiOver6, {0.22, 0.3, 0.6}}}));
-  models.emplace_back(RheologyModel::LodeDependentA(Envelope::FromMuTxc(EnvelopeKind::mn, 0.3), 0.6,
-                                                    Envelope::WillamWarnke(1.0, 0.7), 0.5));
+  models.emplace_back(RheologyModel::LodeDependentA(Envelope::FromMuTxc(EnvelopeKind::kMn, 0.3),
+                                                    0.6, Envelope::WillamWarnke(1.0, 0.7), 0.5));
   models.emplace_back(RheologyModel::LodeDependentA(
-      Envelope::WillamWarnke(0.3, 0.8), 0.6, Envelope::FromMuTxc(EnvelopeKind::ld, 0.4), 0.5));
-  models.back().tensorial.regularisation = lc::Regularisation::papanastasiou;
+      Envelope::WillamWarnke(0.3, 0.8), 0.6, Envelope::FromMuTxc(EnvelopeKind::kLd, 0.4), 0.5));
+  models.back().tensorial.regularisation = lc::Regularisation::kPapanastasiou;
   models.back().tensorial.reference_rate = 1e-6;
-  models.back().tensorial.lode_map = lc::LodeMap::quadratic;
+  models.back().tensorial.lode_map = lc::LodeMap::kQuadratic;
   models.back().tensorial.lode_map_kappa = -0.2;
   models.back().tensorial.grain_diameter = 2e-3;
   models.back().tensorial.grain_density = 2500;
   models.back().tensorial.tension_cutoff = true;
   models.back().name = "all options";
-  models.emplace_back(RheologyModel::Separable(EnvelopeKind::mn, {0.3, 0.6, 0.5}));
+  models.emplace_back(RheologyModel::Separable(EnvelopeKind::kMn, {0.3, 0.6, 0.5}));
   {
     lc::LodeAngleMap g;  // the polynomial Lode map (schema version 2)
     g.terms = 2;
@@ -101,13 +101,13 @@ TEST(ModelFile, RoundTripEveryForm) {
     g.reference_inertial_number = 0.017;
     g.inertial_number_min = 0.003;
     g.inertial_number_max = 0.1;
-    models.back().tensorial.lode_map = lc::LodeMap::polynomial;
+    models.back().tensorial.lode_map = lc::LodeMap::kPolynomial;
     models.back().tensorial.lode_map_polynomial = g;
   }
   for (const MaterialModel& m : models) {
-    const std::string text = lc::to_json(m, R"({"made_by": "test"})");
-    const MaterialModel back = lc::parse_model_json(text);
-    EXPECT_EQ(back.rheology.form(), m.rheology.form());
+    const std::string text = lc::ToJson(m, R"({"made_by": "test"})");
+    const MaterialModel back = lc::ParseModelJson(text);
+    EXPECT_EQ(back.rheology.Form(), m.rheology.Form());
     expect_same_law(back.rheology, m.rheology);
     EXPECT_EQ(back.tensorial.regularisation, m.tensorial.regularisation);
     EXPECT_EQ(back.tensorial.reference_rate, m.tensorial.reference_rate);
@@ -128,8 +128,8 @@ TEST(ModelFile, RoundTripEveryForm) {
     EXPECT_EQ(back.units, m.units);
     EXPECT_EQ(back.provenance_json, R"({"made_by":"test"})");
     // idempotent: writing the loaded model again gives the same text
-    EXPECT_EQ(lc::to_json(back), text);
-    EXPECT_NE(text.find(std::string(lode::conventions())), std::string::npos);
+    EXPECT_EQ(lc::ToJson(back), text);
+    EXPECT_NE(text.find(std::string(lode::Conventions())), std::string::npos);
   }
 }
 
@@ -139,9 +139,9 @@ TEST(ModelFile, LoadFromFileAndExample) {
     std::ofstream out(path);
     out << kSeparableMn;
   }
-  EXPECT_EQ(lc::load_model_file(path).rheology.envelope_kind(), EnvelopeKind::mn);
+  EXPECT_EQ(lc::LoadModelFile(path).rheology.GetEnvelopeKind(), EnvelopeKind::kMn);
   try {
-    lc::load_model_file(path + ".missing");
+    lc::LoadModelFile(path + ".missing");
     FAIL();
   } catch (const ModelFileError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
@@ -150,7 +150,7 @@ TEST(ModelFile, LoadFromFileAndExample) {
   for (const char* ex : {"model_mn.json", "model_ww.json", "model_per_flow_type.json",
                          "model_lode_dependent_A.json"}) {
     const std::string p = std::string(LODE_SOURCE_DIR) + "/docs/examples/" + ex;
-    EXPECT_NO_THROW(lc::load_model_file(p)) << p;
+    EXPECT_NO_THROW(lc::LoadModelFile(p)) << p;
   }
 }
 
@@ -197,13 +197,13 @@ TEST(ModelFile, ErrorsNameTheField) {
       edit(ok, "\"tensorial\": {",
            "\"tensorial\": {\"lode_map\": \"quadratic\", \"lode_map_kappa\": -0.3, ");
   EXPECT_EQ(error_field(quad), "<no error>");
-  EXPECT_EQ(lc::parse_model_json(quad).tensorial.lode_map, lc::LodeMap::quadratic);
+  EXPECT_EQ(lc::ParseModelJson(quad).tensorial.lode_map, lc::LodeMap::kQuadratic);
   // (schema version 2 introduced the polynomial map)
   const std::string poly = edit(
       edit(ok, "\"schema_version\": 1", "\"schema_version\": 2"), "\"tensorial\": {",
       "\"tensorial\": {\"lode_map\": \"polynomial\", \"lode_map_coefficients\": [-0.5, -0.3], ");
   EXPECT_EQ(error_field(poly), "<no error>");
-  EXPECT_EQ(lc::parse_model_json(poly).tensorial.lode_map_polynomial.terms, 2);
+  EXPECT_EQ(lc::ParseModelJson(poly).tensorial.lode_map_polynomial.terms, 2);
   EXPECT_EQ(error_field(edit(poly, "[-0.5, -0.3]", "[-1.2, 0.3]")),
             "tensorial.lode_map_coefficients");
   EXPECT_EQ(error_field(edit(poly, "[-0.5, -0.3]", "[-0.1, 0, 0, 0]")),
@@ -237,13 +237,13 @@ TEST(ModelFile, ErrorsNameTheField) {
             "rate_law.A.shape.kind");
   // ModelFileError is what load reports; the message starts with the field path
   try {
-    lc::parse_model_json(edit(ok, "\"alpha\": 0.5", "\"alpha\": 0"));
+    lc::ParseModelJson(edit(ok, "\"alpha\": 0.5", "\"alpha\": 0"));
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()).rfind("rate_law.mu_txc.alpha: ", 0), 0u);
   }
   // provenance must be an object when given to to_json
-  EXPECT_THROW(lc::to_json(lc::parse_model_json(ok), "[1]"), ModelFileError);
+  EXPECT_THROW(lc::ToJson(lc::ParseModelJson(ok), "[1]"), ModelFileError);
 }
 
 // A version-2 file (written before the separable "law" and "parameter_covariance" keys, with the
@@ -259,13 +259,13 @@ TEST(ModelFile, ReadsVersionTwoWithPolynomialLodeMap) {
   ASSERT_NE(text.find("\"schema_version\": 2"), std::string::npos);
   ASSERT_EQ(text.find("\"law\""), std::string::npos);
 
-  const MaterialModel m = lc::parse_model_json(text);
-  EXPECT_EQ(m.rheology.envelope_kind(), EnvelopeKind::ww);
-  EXPECT_EQ(m.rheology.rate_law_kind(), lc::RateLawKind::power);
-  EXPECT_DOUBLE_EQ(m.rheology.txc_law().mu_c, 0.62);
-  EXPECT_DOUBLE_EQ(m.rheology.txe_law().A, 0.55);
-  EXPECT_TRUE(m.covariance.empty());
-  ASSERT_EQ(m.tensorial.lode_map, lc::LodeMap::polynomial);
+  const MaterialModel m = lc::ParseModelJson(text);
+  EXPECT_EQ(m.rheology.GetEnvelopeKind(), EnvelopeKind::kWw);
+  EXPECT_EQ(m.rheology.GetRateLawKind(), lc::RateLawKind::kPower);
+  EXPECT_DOUBLE_EQ(m.rheology.TxcLaw().mu_c, 0.62);
+  EXPECT_DOUBLE_EQ(m.rheology.TxeLaw().a, 0.55);
+  EXPECT_TRUE(m.covariance.Empty());
+  ASSERT_EQ(m.tensorial.lode_map, lc::LodeMap::kPolynomial);
   const lc::LodeAngleMap& g = m.tensorial.lode_map_polynomial;
   EXPECT_EQ(g.terms, 2);
   EXPECT_DOUBLE_EQ(g.c[0], -0.55);
@@ -275,20 +275,20 @@ TEST(ModelFile, ReadsVersionTwoWithPolynomialLodeMap) {
   EXPECT_DOUBLE_EQ(g.inertial_number_min, 0.003);
   EXPECT_DOUBLE_EQ(g.inertial_number_max, 0.1);
   // g(x) = x + (1 - x^2)(c0 + d0 ln(I/I_ref) + c1 x) at I = I_ref, x = 0: c0
-  EXPECT_NEAR(g.x_stress(0.0, 0.0173), -0.55, 1e-15);
+  EXPECT_NEAR(g.XStress(0.0, 0.0173), -0.55, 1e-15);
 
   // written back as version 3 with "law" and the same map; reading that gives the same model
-  const std::string again = lc::to_json(m);
+  const std::string again = lc::ToJson(m);
   EXPECT_NE(again.find("\"schema_version\": " + std::to_string(lc::kModelSchemaVersion)),
             std::string::npos);
   EXPECT_EQ(lc::kModelSchemaVersion, 3);
   EXPECT_NE(again.find("\"law\": \"power\""), std::string::npos);
-  const MaterialModel back = lc::parse_model_json(again);
+  const MaterialModel back = lc::ParseModelJson(again);
   expect_same_law(m.rheology, back.rheology);
-  EXPECT_EQ(back.tensorial.lode_map, lc::LodeMap::polynomial);
+  EXPECT_EQ(back.tensorial.lode_map, lc::LodeMap::kPolynomial);
   EXPECT_EQ(back.tensorial.lode_map_polynomial.c, g.c);
   EXPECT_EQ(back.tensorial.lode_map_polynomial.c_log_i, g.c_log_i);
-  EXPECT_EQ(lc::to_json(back), again);
+  EXPECT_EQ(lc::ToJson(back), again);
 }
 
 // Keys newer than the file's declared version are errors naming the key; the same keys under

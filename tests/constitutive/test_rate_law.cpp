@@ -24,7 +24,8 @@ std::vector<RheologyModel> all_models() {
   const PowerLaw c{0.3, 0.6, 0.5};
   const PowerLaw e{0.24, 0.35, 0.6};
   std::vector<RheologyModel> v;
-  for (EnvelopeKind k : {EnvelopeKind::dp, EnvelopeKind::mc, EnvelopeKind::mn, EnvelopeKind::ld}) {
+  for (EnvelopeKind k :
+       {EnvelopeKind::kDp, EnvelopeKind::kMc, EnvelopeKind::kMn, EnvelopeKind::kLd}) {
     v.push_back(RheologyModel::Separable(k, c));
   }
   v.push_back(RheologyModel::SeparableWillamWarnke(c, e));
@@ -32,7 +33,7 @@ std::vector<RheologyModel> all_models() {
                                           {-0.2, {0.28, 0.5, 0.5}},
                                           {0.0, {0.26, 0.45, 0.55}},
                                           {kPiOver6, {0.22, 0.3, 0.6}}}));
-  v.push_back(RheologyModel::LodeDependentA(Envelope::FromMuTxc(EnvelopeKind::mn, 0.3), 0.6,
+  v.push_back(RheologyModel::LodeDependentA(Envelope::FromMuTxc(EnvelopeKind::kMn, 0.3), 0.6,
                                             Envelope::WillamWarnke(1.0, 0.7), 0.5));
   return v;
 }
@@ -41,23 +42,23 @@ std::vector<RheologyModel> all_models() {
 
 TEST(PowerLaw, ValuesDerivativesInverse) {
   const PowerLaw p{0.3, 0.6, 0.5};
-  EXPECT_DOUBLE_EQ(p.mu(0.0), 0.3);
-  EXPECT_DOUBLE_EQ(p.mu(-1.0), 0.3);
-  EXPECT_NEAR(p.mu(0.01), 0.3 + 0.6 * 0.1, 1e-15);
-  EXPECT_NEAR(p.mu(1e3), 0.3 + 0.6 * std::sqrt(1e3), 1e-12);
+  EXPECT_DOUBLE_EQ(p.Mu(0.0), 0.3);
+  EXPECT_DOUBLE_EQ(p.Mu(-1.0), 0.3);
+  EXPECT_NEAR(p.Mu(0.01), 0.3 + 0.6 * 0.1, 1e-15);
+  EXPECT_NEAR(p.Mu(1e3), 0.3 + 0.6 * std::sqrt(1e3), 1e-12);
   for (double I : {1e-6, 1e-3, 0.1, 1.0, 1e3}) {
     const double h = 1e-6 * I;
-    const double fd = (p.mu(I + h) - p.mu(I - h)) / (2 * h);
-    EXPECT_NEAR(p.dmu_dI(I), fd, 1e-6 * std::abs(fd));
-    EXPECT_NEAR(p.I_dmu_dI(I), I * p.dmu_dI(I), 1e-14 * p.I_dmu_dI(I));
-    EXPECT_NEAR(p.inertial_number(p.mu(I)), I, 1e-10 * I);
+    const double fd = (p.Mu(I + h) - p.Mu(I - h)) / (2 * h);
+    EXPECT_NEAR(p.DmuDi(I), fd, 1e-6 * std::abs(fd));
+    EXPECT_NEAR(p.IDmuDi(I), I * p.DmuDi(I), 1e-14 * p.IDmuDi(I));
+    EXPECT_NEAR(p.InertialNumber(p.Mu(I)), I, 1e-10 * I);
   }
-  EXPECT_TRUE(std::isinf(p.dmu_dI(0.0)));  // alpha < 1
-  EXPECT_EQ(p.I_dmu_dI(0.0), 0.0);
-  EXPECT_DOUBLE_EQ((PowerLaw{0.3, 0.6, 1.0}).dmu_dI(0.0), 0.6);
-  EXPECT_DOUBLE_EQ((PowerLaw{0.3, 0.6, 1.5}).dmu_dI(0.0), 0.0);
-  EXPECT_EQ(p.inertial_number(0.3), 0.0);  // no flow at or below mu_c
-  EXPECT_EQ(p.inertial_number(0.1), 0.0);
+  EXPECT_TRUE(std::isinf(p.DmuDi(0.0)));  // alpha < 1
+  EXPECT_EQ(p.IDmuDi(0.0), 0.0);
+  EXPECT_DOUBLE_EQ((PowerLaw{0.3, 0.6, 1.0}).DmuDi(0.0), 0.6);
+  EXPECT_DOUBLE_EQ((PowerLaw{0.3, 0.6, 1.5}).DmuDi(0.0), 0.0);
+  EXPECT_EQ(p.InertialNumber(0.3), 0.0);  // no flow at or below mu_c
+  EXPECT_EQ(p.InertialNumber(0.1), 0.0);
   std::string err;
   EXPECT_TRUE(p.IsValid(&err));
   EXPECT_FALSE((PowerLaw{0.3, 0.6, 0.0}).IsValid(&err));
@@ -69,9 +70,9 @@ TEST(PowerLaw, ValuesDerivativesInverse) {
 }
 
 TEST(PowerLaw, KernelMatches) {
-  EXPECT_DOUBLE_EQ(lc::kernels::power_law_mu(0.3, 0.6, 0.5, 0.04),
-                   PowerLaw({0.3, 0.6, 0.5}).mu(0.04));
-  EXPECT_DOUBLE_EQ(lc::kernels::power_law_mu(0.3, 0.6, 0.5, 0.0), 0.3);
+  EXPECT_DOUBLE_EQ(lc::kernels::PowerLawMu(0.3, 0.6, 0.5, 0.04),
+                   PowerLaw({0.3, 0.6, 0.5}).Mu(0.04));
+  EXPECT_DOUBLE_EQ(lc::kernels::PowerLawMu(0.3, 0.6, 0.5, 0.0), 0.3);
 }
 
 TEST(RheologyModel, SeparableTableT3) {
@@ -81,42 +82,42 @@ TEST(RheologyModel, SeparableTableT3) {
                            {1e-1, 0.490, 21.81, 0.780, 0.837},
                            {3e-1, 0.629, 27.44, 0.734, 0.797}};
   const PowerLaw law{0.3, 0.6, 0.5};
-  const RheologyModel mc = RheologyModel::Separable(EnvelopeKind::mc, law);
-  const RheologyModel mn = RheologyModel::Separable(EnvelopeKind::mn, law);
-  const RheologyModel ld = RheologyModel::Separable(EnvelopeKind::ld, law);
+  const RheologyModel mc = RheologyModel::Separable(EnvelopeKind::kMc, law);
+  const RheologyModel mn = RheologyModel::Separable(EnvelopeKind::kMn, law);
+  const RheologyModel ld = RheologyModel::Separable(EnvelopeKind::kLd, law);
   for (const auto& r : t3) {
     const double I = r[0];
-    EXPECT_NEAR(mn.mu(I, -kPiOver6), r[1], 6e-4);
-    EXPECT_NEAR(std::asin(mc.envelope_at(I).sin_phi()) * 180 / kPi, r[2], 6e-3);
-    EXPECT_NEAR(mc.envelope_at(I).psi(), r[3], 6e-4);
-    EXPECT_NEAR(mn.mu(I, kPiOver6) / mn.mu(I, -kPiOver6), r[3], 6e-4);
-    EXPECT_NEAR(ld.mu(I, kPiOver6) / ld.mu(I, -kPiOver6), r[4], 6e-4);
+    EXPECT_NEAR(mn.Mu(I, -kPiOver6), r[1], 6e-4);
+    EXPECT_NEAR(std::asin(mc.EnvelopeAt(I).SinPhi()) * 180 / kPi, r[2], 6e-3);
+    EXPECT_NEAR(mc.EnvelopeAt(I).Psi(), r[3], 6e-4);
+    EXPECT_NEAR(mn.Mu(I, kPiOver6) / mn.Mu(I, -kPiOver6), r[3], 6e-4);
+    EXPECT_NEAR(ld.Mu(I, kPiOver6) / ld.Mu(I, -kPiOver6), r[4], 6e-4);
     // every form agrees with the fixed-I envelope
     for (double th : {-kPiOver6, -0.3, 0.0, 0.2, kPiOver6}) {
-      EXPECT_NEAR(mn.mu(I, th), mn.envelope_at(I).mu(th), 1e-14);
-      EXPECT_NEAR(mc.mu(I, th), mc.envelope_at(I).mu(th), 1e-14);
-      EXPECT_NEAR(ld.mu(I, th), ld.envelope_at(I).mu(th), 1e-14);
+      EXPECT_NEAR(mn.Mu(I, th), mn.EnvelopeAt(I).Mu(th), 1e-14);
+      EXPECT_NEAR(mc.Mu(I, th), mc.EnvelopeAt(I).Mu(th), 1e-14);
+      EXPECT_NEAR(ld.Mu(I, th), ld.EnvelopeAt(I).Mu(th), 1e-14);
     }
   }
   // the phi-based models predict a Psi falling with I
-  EXPECT_LT(mn.envelope_at(0.3).psi(), mn.envelope_at(1e-4).psi());
+  EXPECT_LT(mn.EnvelopeAt(0.3).Psi(), mn.EnvelopeAt(1e-4).Psi());
 }
 
 TEST(RheologyModel, PartialsMatchFiniteDifferences) {
   for (const RheologyModel& m : all_models()) {
     for (double I : {1e-5, 1e-3, 0.05, 0.5}) {
       for (double x : {-0.999, -0.6, 0.0, 0.4, 0.97}) {
-        const lc::RheologyPoint p = m.evaluate(I, x);
+        const lc::RheologyPoint p = m.Evaluate(I, x);
         const double hI = 1e-5 * I;
-        const double fdI = (m.mu_x(I + hI, x) - m.mu_x(I - hI, x)) / (2 * hI);
-        EXPECT_NEAR(p.dmu_dI, fdI, 1e-5 * std::abs(fdI) + 1e-9)
-            << lc::to_string(m.form()) << " " << lc::to_string(m.envelope_kind()) << " I=" << I
+        const double fdI = (m.MuX(I + hI, x) - m.MuX(I - hI, x)) / (2 * hI);
+        EXPECT_NEAR(p.dmu_di, fdI, 1e-5 * std::abs(fdI) + 1e-9)
+            << lc::ToString(m.Form()) << " " << lc::ToString(m.GetEnvelopeKind()) << " I=" << I
             << " x=" << x;
-        EXPECT_NEAR(p.I_dmu_dI, I * p.dmu_dI, 1e-12);
+        EXPECT_NEAR(p.i_dmu_di, I * p.dmu_di, 1e-12);
         const double hx = 1e-7;
-        const double fdx = (m.mu_x(I, x + hx) - m.mu_x(I, x - hx)) / (2 * hx);
+        const double fdx = (m.MuX(I, x + hx) - m.MuX(I, x - hx)) / (2 * hx);
         EXPECT_NEAR(p.dmu_dx, fdx, 1e-6 * std::max(1.0, std::abs(fdx)))
-            << lc::to_string(m.form()) << " " << lc::to_string(m.envelope_kind()) << " I=" << I
+            << lc::ToString(m.Form()) << " " << lc::ToString(m.GetEnvelopeKind()) << " I=" << I
             << " x=" << x;
       }
     }
@@ -127,43 +128,43 @@ TEST(RheologyModel, ExtremeInertialNumbers) {
   for (const RheologyModel& m : all_models()) {
     for (double I : {0.0, 1e-300, 1e-12, 1e3, 1e6}) {
       for (double x : {-1.0, -0.5, 0.0, 1.0}) {
-        const lc::RheologyPoint p = m.evaluate(I, x);
+        const lc::RheologyPoint p = m.Evaluate(I, x);
         EXPECT_TRUE(std::isfinite(p.mu)) << I;
         EXPECT_GT(p.mu, 0.0);
-        EXPECT_TRUE(std::isfinite(p.I_dmu_dI)) << I;
-        EXPECT_FALSE(std::isnan(p.dmu_dI)) << lc::to_string(m.form()) << " I=" << I;
-        EXPECT_FALSE(std::isnan(p.dmu_dx)) << lc::to_string(m.form()) << " I=" << I;
+        EXPECT_TRUE(std::isfinite(p.i_dmu_di)) << I;
+        EXPECT_FALSE(std::isnan(p.dmu_di)) << lc::ToString(m.Form()) << " I=" << I;
+        EXPECT_FALSE(std::isnan(p.dmu_dx)) << lc::ToString(m.Form()) << " I=" << I;
       }
     }
   }
   // phi-based separable models saturate below sqrt3 (documented cut-off)
-  const RheologyModel mn = RheologyModel::Separable(EnvelopeKind::mn, {0.3, 0.6, 0.5});
-  EXPECT_NEAR(mn.mu(1e3, -kPiOver6), lc::kernels::mu_txc_from_sin_phi(lc::kMaxSinPhi), 1e-12);
-  EXPECT_EQ(mn.evaluate(1e3, -1.0).dmu_dI, 0.0);
-  EXPECT_LT(mn.mu(1e3, -kPiOver6), lc::kSqrt3);
+  const RheologyModel mn = RheologyModel::Separable(EnvelopeKind::kMn, {0.3, 0.6, 0.5});
+  EXPECT_NEAR(mn.Mu(1e3, -kPiOver6), lc::kernels::MuTxcFromSinPhi(lc::kMaxSinPhi), 1e-12);
+  EXPECT_EQ(mn.Evaluate(1e3, -1.0).dmu_di, 0.0);
+  EXPECT_LT(mn.Mu(1e3, -kPiOver6), lc::kSqrt3);
   // DP is not capped
-  EXPECT_NEAR(RheologyModel::Separable(EnvelopeKind::dp, {0.3, 0.6, 0.5}).mu(1e3, 0.0),
+  EXPECT_NEAR(RheologyModel::Separable(EnvelopeKind::kDp, {0.3, 0.6, 0.5}).Mu(1e3, 0.0),
               0.3 + 0.6 * std::sqrt(1e3), 1e-12);
   // at I = 0 every model gives its quasi-static envelope
-  EXPECT_NEAR(mn.mu(0.0, 0.1), Envelope::FromMuTxc(EnvelopeKind::mn, 0.3).mu(0.1), 1e-15);
+  EXPECT_NEAR(mn.Mu(0.0, 0.1), Envelope::FromMuTxc(EnvelopeKind::kMn, 0.3).Mu(0.1), 1e-15);
 }
 
 TEST(RheologyModel, SeparableWillamWarnkePsiClamped) {
   const RheologyModel ww = RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.5}, {0.25, 0.3, 0.5});
   const double I = 0.04;
   const double mc = 0.3 + 0.6 * 0.2, me = 0.25 + 0.3 * 0.2;
-  EXPECT_NEAR(ww.mu(I, -kPiOver6), mc, 1e-14);
-  EXPECT_NEAR(ww.mu(I, kPiOver6), me, 1e-14);
-  EXPECT_NEAR(ww.envelope_at(I).psi(), me / mc, 1e-14);
+  EXPECT_NEAR(ww.Mu(I, -kPiOver6), mc, 1e-14);
+  EXPECT_NEAR(ww.Mu(I, kPiOver6), me, 1e-14);
+  EXPECT_NEAR(ww.EnvelopeAt(I).Psi(), me / mc, 1e-14);
   // TXE law above TXC law: Psi clamped to 1 (DP), dPsi/dI = 0 there
   const RheologyModel hi = RheologyModel::SeparableWillamWarnke({0.3, 0.1, 0.5}, {0.35, 0.6, 0.5});
-  EXPECT_NEAR(hi.mu(I, kPiOver6), hi.mu(I, -kPiOver6), 1e-14);
+  EXPECT_NEAR(hi.Mu(I, kPiOver6), hi.Mu(I, -kPiOver6), 1e-14);
   // TXE law far below: Psi clamped to 1/2 (triangle)
   const RheologyModel lo = RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.5}, {0.05, 0.0, 0.5});
-  EXPECT_NEAR(lo.mu(I, kPiOver6) / lo.mu(I, -kPiOver6), 0.5, 1e-14);
+  EXPECT_NEAR(lo.Mu(I, kPiOver6) / lo.Mu(I, -kPiOver6), 0.5, 1e-14);
   EXPECT_THROW(RheologyModel::SeparableWillamWarnke({0.0, 0.6, 0.5}, {0.2, 0.3, 0.5}),
                std::invalid_argument);
-  EXPECT_THROW(RheologyModel::Separable(EnvelopeKind::ww, {0.3, 0.6, 0.5}), std::invalid_argument);
+  EXPECT_THROW(RheologyModel::Separable(EnvelopeKind::kWw, {0.3, 0.6, 0.5}), std::invalid_argument);
 }
 
 TEST(RheologyModel, PerFlowTypeInterpolation) {
@@ -171,38 +172,38 @@ TEST(RheologyModel, PerFlowTypeInterpolation) {
       {kPiOver6, {0.22, 0.3, 0.6}}, {-kPiOver6, {0.3, 0.6, 0.5}}, {0.0, {0.26, 0.45, 0.55}}};
   const RheologyModel m = RheologyModel::PerFlowType(laws);  // unsorted on input
   for (double I : {0.0, 1e-3, 0.1}) {
-    for (const auto& l : laws) EXPECT_NEAR(m.mu(I, l.theta), l.law.mu(I), 1e-14);
+    for (const auto& l : laws) EXPECT_NEAR(m.Mu(I, l.theta), l.law.Mu(I), 1e-14);
     // monotone node values -> monotone interpolant, no overshoot
-    double prev = m.mu(I, -kPiOver6);
+    double prev = m.Mu(I, -kPiOver6);
     for (int i = 1; i <= 200; ++i) {
       const double th = -kPiOver6 + i * (2 * kPiOver6) / 200;
-      const double v = m.mu(I, th);
+      const double v = m.Mu(I, th);
       EXPECT_LE(v, prev + 1e-15) << I << " " << th;
       prev = v;
     }
     // dmu/dtheta = 3 cos(3 theta) dmu/dx vanishes at the meridians (smooth section)
     const double h = 1e-6;
-    EXPECT_NEAR((m.mu(I, -kPiOver6 + h) - m.mu(I, -kPiOver6)) / h, 0.0, 1e-4);
-    EXPECT_NEAR((m.mu(I, kPiOver6) - m.mu(I, kPiOver6 - h)) / h, 0.0, 1e-4);
+    EXPECT_NEAR((m.Mu(I, -kPiOver6 + h) - m.Mu(I, -kPiOver6)) / h, 0.0, 1e-4);
+    EXPECT_NEAR((m.Mu(I, kPiOver6) - m.Mu(I, kPiOver6 - h)) / h, 0.0, 1e-4);
   }
   // a local extremum at the middle node is kept (slope 0 there, no overshoot above it)
   const RheologyModel bump = RheologyModel::PerFlowType(
       {{-kPiOver6, {0.3, 0.0, 1.0}}, {0.0, {0.5, 0.0, 1.0}}, {kPiOver6, {0.3, 0.0, 1.0}}});
   for (int i = 0; i <= 100; ++i) {
     const double th = -kPiOver6 + i * (2 * kPiOver6) / 100;
-    EXPECT_LE(bump.mu(0.0, th), 0.5 + 1e-15);
-    EXPECT_GE(bump.mu(0.0, th), 0.3 - 1e-15);
+    EXPECT_LE(bump.Mu(0.0, th), 0.5 + 1e-15);
+    EXPECT_GE(bump.Mu(0.0, th), 0.3 - 1e-15);
   }
   // two nodes: linear in x = sin 3 theta
   const RheologyModel two =
       RheologyModel::PerFlowType({{-kPiOver6, {0.4, 0.0, 1.0}}, {kPiOver6, {0.2, 0.0, 1.0}}});
-  EXPECT_NEAR(two.mu(0.0, 0.0), 0.3, 1e-15);
-  EXPECT_NEAR(two.mu_x(0.0, 0.5), 0.25, 1e-15);
+  EXPECT_NEAR(two.Mu(0.0, 0.0), 0.3, 1e-15);
+  EXPECT_NEAR(two.MuX(0.0, 0.5), 0.25, 1e-15);
   // nodes not covering the range: constant beyond the end nodes
   const RheologyModel part =
       RheologyModel::PerFlowType({{-0.3, {0.4, 0.0, 1.0}}, {0.3, {0.2, 0.0, 1.0}}});
-  EXPECT_NEAR(part.mu(0.0, -kPiOver6), 0.4, 1e-15);
-  EXPECT_NEAR(part.mu(0.0, kPiOver6), 0.2, 1e-15);
+  EXPECT_NEAR(part.Mu(0.0, -kPiOver6), 0.4, 1e-15);
+  EXPECT_NEAR(part.Mu(0.0, kPiOver6), 0.2, 1e-15);
   // validation
   EXPECT_THROW(RheologyModel::PerFlowType({{0.0, {0.3, 0.1, 0.5}}}), std::invalid_argument);
   EXPECT_THROW(RheologyModel::PerFlowType({{0.0, {0.3, 0.1, 0.5}}, {0.0, {0.3, 0.1, 0.5}}}),
@@ -214,16 +215,16 @@ TEST(RheologyModel, PerFlowTypeInterpolation) {
 }
 
 TEST(RheologyModel, LodeDependentA) {
-  const Envelope mu_c = Envelope::FromMuTxc(EnvelopeKind::mn, 0.3);
+  const Envelope mu_c = Envelope::FromMuTxc(EnvelopeKind::kMn, 0.3);
   const Envelope shape = Envelope::WillamWarnke(1.0, 0.7);
   const RheologyModel m = RheologyModel::LodeDependentA(mu_c, 0.6, shape, 0.5);
   const double I = 0.09;
-  EXPECT_NEAR(m.mu(I, -kPiOver6), 0.3 + 0.6 * 0.3, 1e-14);
-  EXPECT_NEAR(m.mu(I, kPiOver6), mu_c.mu_txe() + 0.6 * 0.7 * 0.3, 1e-14);
-  EXPECT_NEAR(m.mu(I, 0.1), mu_c.mu(0.1) + 0.6 * shape.mu(0.1) * 0.3, 1e-14);
-  EXPECT_NEAR(m.mu(0.0, 0.1), mu_c.mu(0.1), 1e-15);
-  EXPECT_EQ(m.a_txc(), 0.6);
-  EXPECT_EQ(m.alpha(), 0.5);
+  EXPECT_NEAR(m.Mu(I, -kPiOver6), 0.3 + 0.6 * 0.3, 1e-14);
+  EXPECT_NEAR(m.Mu(I, kPiOver6), mu_c.MuTxe() + 0.6 * 0.7 * 0.3, 1e-14);
+  EXPECT_NEAR(m.Mu(I, 0.1), mu_c.Mu(0.1) + 0.6 * shape.Mu(0.1) * 0.3, 1e-14);
+  EXPECT_NEAR(m.Mu(0.0, 0.1), mu_c.Mu(0.1), 1e-15);
+  EXPECT_EQ(m.ATxc(), 0.6);
+  EXPECT_EQ(m.Alpha(), 0.5);
   EXPECT_THROW(RheologyModel::LodeDependentA(mu_c, -1.0, shape, 0.5), std::invalid_argument);
   EXPECT_THROW(RheologyModel::LodeDependentA(mu_c, 0.6, shape, 0.0), std::invalid_argument);
   EXPECT_THROW(RheologyModel::LodeDependentA(mu_c, 0.6, Envelope::MatsuokaNakai(0.0), 0.5),
@@ -234,23 +235,23 @@ TEST(RheologyModel, InverseForStressControl) {
   for (const RheologyModel& m : all_models()) {
     for (double I : {1e-6, 1e-3, 0.1, 2.0}) {
       for (double x : {-1.0, 0.0, 0.7}) {
-        const double mu = m.mu_x(I, x);
-        EXPECT_NEAR(m.inertial_number(mu, x), I, 1e-9 * I) << lc::to_string(m.form());
+        const double mu = m.MuX(I, x);
+        EXPECT_NEAR(m.InertialNumber(mu, x), I, 1e-9 * I) << lc::ToString(m.Form());
       }
     }
-    EXPECT_EQ(m.inertial_number(0.01, 0.0), 0.0);  // below mu_c: no flow
+    EXPECT_EQ(m.InertialNumber(0.01, 0.0), 0.0);  // below mu_c: no flow
   }
 }
 
 TEST(RheologyModel, FormStrings) {
-  for (auto f : {lc::RateLawForm::separable, lc::RateLawForm::per_flow_type,
-                 lc::RateLawForm::lode_dependent_a}) {
-    EXPECT_EQ(lc::rate_law_form_from_string(lc::to_string(f)), f);
+  for (auto f : {lc::RateLawForm::kSeparable, lc::RateLawForm::kPerFlowType,
+                 lc::RateLawForm::kLodeDependentA}) {
+    EXPECT_EQ(lc::RateLawFormFromString(lc::ToString(f)), f);
   }
-  EXPECT_EQ(lc::to_string(lc::RateLawForm::lode_dependent_a), "lode_dependent_A");
-  EXPECT_THROW(lc::rate_law_form_from_string("powerlaw"), std::invalid_argument);
+  EXPECT_EQ(lc::ToString(lc::RateLawForm::kLodeDependentA), "lode_dependent_A");
+  EXPECT_THROW(lc::RateLawFormFromString("powerlaw"), std::invalid_argument);
   EXPECT_THROW(
-      RheologyModel::PerFlowType({{0.0, {0.3, 0.1, 0.5}}, {0.2, {0.3, 0.1, 0.5}}}).envelope_at(0.1),
+      RheologyModel::PerFlowType({{0.0, {0.3, 0.1, 0.5}}, {0.2, {0.3, 0.1, 0.5}}}).EnvelopeAt(0.1),
       std::logic_error);
 }
 
@@ -258,9 +259,9 @@ TEST(RheologyModel, FormStrings) {
 // for every form, at random (I, x), the meridians, I = 0 and beyond the x range.
 TEST(RheologyModel, EvaluateNEqualsEvaluate) {
   std::vector<RheologyModel> models = all_models();
-  models.push_back(RheologyModel::Separable(EnvelopeKind::ld, {0.3, 0.6, 1.0}));   // alpha = 1
-  models.push_back(RheologyModel::Separable(EnvelopeKind::mn, {0.3, 0.6, 0.37}));  // pow
-  models.push_back(RheologyModel::Separable(EnvelopeKind::mn, {1.6, 0.6, 0.5}));   // s capped
+  models.push_back(RheologyModel::Separable(EnvelopeKind::kLd, {0.3, 0.6, 1.0}));   // alpha = 1
+  models.push_back(RheologyModel::Separable(EnvelopeKind::kMn, {0.3, 0.6, 0.37}));  // pow
+  models.push_back(RheologyModel::Separable(EnvelopeKind::kMn, {1.6, 0.6, 0.5}));   // s capped
   const std::size_t n = 77;  // more than one internal chunk, not a multiple of it
   std::vector<double> I, x;
   lc::testing::rate_law_states(n, &I, &x);
@@ -268,16 +269,16 @@ TEST(RheologyModel, EvaluateNEqualsEvaluate) {
   x[4] = -1.5;
   std::vector<lc::RheologyPoint> out(n);
   for (const RheologyModel& m : models) {
-    m.evaluate_n(n, I.data(), x.data(), out.data());
+    m.EvaluateN(n, I.data(), x.data(), out.data());
     for (std::size_t i = 0; i < n; ++i) {
-      const lc::RheologyPoint r = m.evaluate(I[i], x[i]);
+      const lc::RheologyPoint r = m.Evaluate(I[i], x[i]);
       EXPECT_EQ(out[i].mu, r.mu) << i;
-      EXPECT_EQ(out[i].I_dmu_dI, r.I_dmu_dI) << i;
+      EXPECT_EQ(out[i].i_dmu_di, r.i_dmu_di) << i;
       EXPECT_EQ(out[i].dmu_dx, r.dmu_dx) << i;
-      if (std::isfinite(r.dmu_dI)) {
-        EXPECT_EQ(out[i].dmu_dI, r.dmu_dI) << i;
+      if (std::isfinite(r.dmu_di)) {
+        EXPECT_EQ(out[i].dmu_di, r.dmu_di) << i;
       } else {
-        EXPECT_EQ(std::isinf(out[i].dmu_dI), std::isinf(r.dmu_dI)) << i;
+        EXPECT_EQ(std::isinf(out[i].dmu_di), std::isinf(r.dmu_di)) << i;
       }
     }
   }
@@ -294,7 +295,7 @@ TEST(RheologyModel, SeparableMatchesEnvelopeOfPowerLaws) {
     PowerLaw txc, txe;
   };
   std::vector<Case> cases;
-  for (EnvelopeKind k : {EnvelopeKind::dp, EnvelopeKind::mn, EnvelopeKind::ld}) {
+  for (EnvelopeKind k : {EnvelopeKind::kDp, EnvelopeKind::kMn, EnvelopeKind::kLd}) {
     cases.push_back({RheologyModel::Separable(k, c), c, c});
   }
   for (const PowerLaw& e : {PowerLaw{0.24, 0.35, 0.6}, PowerLaw{0.24, 0.35, 0.8},
@@ -304,16 +305,16 @@ TEST(RheologyModel, SeparableMatchesEnvelopeOfPowerLaws) {
   const PowerLaw h{0.3, 0.6, 0.5}, he{0.24, 0.35, 0.5};
   cases.push_back({RheologyModel::SeparableWillamWarnke(h, he), h, he});
   for (const Case& k : cases) {
-    const EnvelopeKind kind = k.model.envelope_kind();
+    const EnvelopeKind kind = k.model.GetEnvelopeKind();
     for (double I : {0.0, 1e-6, 1e-3, 0.05, 0.5}) {
-      const double mt = k.txc.mu(I);
-      const double psi = std::clamp(k.txe.mu(I) / mt, 0.5, 1.0);
-      const Envelope env = kind == EnvelopeKind::ww ? Envelope::FromMuTxc(kind, mt, psi)
-                                                    : Envelope::FromMuTxc(kind, mt);
+      const double mt = k.txc.Mu(I);
+      const double psi = std::clamp(k.txe.Mu(I) / mt, 0.5, 1.0);
+      const Envelope env = kind == EnvelopeKind::kWw ? Envelope::FromMuTxc(kind, mt, psi)
+                                                     : Envelope::FromMuTxc(kind, mt);
       for (double x : {-1.0, -0.6, 0.0, 0.4, 1.0}) {
-        const double want = env.mu_x(x);
-        EXPECT_NEAR(k.model.evaluate(I, x).mu, want, 1e-13 * want)
-            << lc::to_string(kind) << " alpha " << k.txe.alpha << " I=" << I << " x=" << x;
+        const double want = env.MuX(x);
+        EXPECT_NEAR(k.model.Evaluate(I, x).mu, want, 1e-13 * want)
+            << lc::ToString(kind) << " alpha " << k.txe.alpha << " I=" << I << " x=" << x;
       }
     }
   }

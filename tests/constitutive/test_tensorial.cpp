@@ -34,22 +34,22 @@ struct Named {
 std::vector<Named> models() {
   const PowerLaw c{0.3, 0.6, 0.5};
   std::vector<Named> v;
-  v.push_back({"dp", RheologyModel::Separable(EnvelopeKind::dp, c)});
-  v.push_back({"mc", RheologyModel::Separable(EnvelopeKind::mc, c)});
-  v.push_back({"mn", RheologyModel::Separable(EnvelopeKind::mn, c)});
-  v.push_back({"ld", RheologyModel::Separable(EnvelopeKind::ld, c)});
+  v.push_back({"dp", RheologyModel::Separable(EnvelopeKind::kDp, c)});
+  v.push_back({"mc", RheologyModel::Separable(EnvelopeKind::kMc, c)});
+  v.push_back({"mn", RheologyModel::Separable(EnvelopeKind::kMn, c)});
+  v.push_back({"ld", RheologyModel::Separable(EnvelopeKind::kLd, c)});
   v.push_back({"ww", RheologyModel::SeparableWillamWarnke(c, {0.24, 0.35, 0.6})});
   v.push_back({"per_flow_type", RheologyModel::PerFlowType({{-kPiOver6, {0.3, 0.6, 0.5}},
                                                             {0.0, {0.26, 0.45, 0.55}},
                                                             {kPiOver6, {0.22, 0.3, 0.6}}})});
   v.push_back({"lode_dependent_A",
-               RheologyModel::LodeDependentA(Envelope::FromMuTxc(EnvelopeKind::ld, 0.3), 0.6,
+               RheologyModel::LodeDependentA(Envelope::FromMuTxc(EnvelopeKind::kLd, 0.3), 0.6,
                                              Envelope::WillamWarnke(1.0, 0.7), 0.5)});
   return v;
 }
 
 double sigma_s(const Mat3& T) {
-  return lc::shear_magnitude(T);
+  return lc::ShearMagnitude(T);
 }
 
 }  // namespace
@@ -58,7 +58,7 @@ TEST(TensorialLaw, CodirectionalMagnitudeAndDissipation) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> ut(-kPiOver6, kPiOver6);
   TensorialOptions o;
-  o.regularisation = Regularisation::none;
+  o.regularisation = Regularisation::kNone;
   o.grain_diameter = 1.3;
   o.grain_density = 2.0;
   for (const Named& m : models()) {
@@ -68,16 +68,16 @@ TEST(TensorialLaw, CodirectionalMagnitudeAndDissipation) {
       const double e = std::pow(10.0, -4.0 + 3.0 * (t % 7) / 6.0);
       const double P = 0.5 + (t % 5);
       const Mat3 D = lc::testing::random_rate(rng, e, th);
-      const lc::PointResult r = law.evaluate(D, P);
-      ASSERT_EQ(r.status, PointStatus::ok) << m.name;
+      const lc::PointResult r = law.Evaluate(D, P);
+      ASSERT_EQ(r.status, PointStatus::kOk) << m.name;
       const double I = e * 1.3 * std::sqrt(2.0 / P);
       EXPECT_NEAR(r.inertial_number, I, 1e-12 * I);
       EXPECT_NEAR(r.shear_rate, e, 1e-12 * e);
-      EXPECT_NEAR(r.mu, m.model.mu(I, th), 1e-7 * r.mu) << m.name;  // theta_D ~1e-8 accurate
-      EXPECT_NEAR(lc::pressure(r.stress), P, 1e-13 * P);
+      EXPECT_NEAR(r.mu, m.model.Mu(I, th), 1e-7 * r.mu) << m.name;  // theta_D ~1e-8 accurate
+      EXPECT_NEAR(lc::Pressure(r.stress), P, 1e-13 * P);
       EXPECT_NEAR(sigma_s(r.stress), r.mu * P, 1e-12 * r.mu * P) << m.name;  // sigma_S = mu P
       // theta_sigma = theta_D (eigenvalue routes), and coaxial (commuting) tensors
-      const Mat3 s = lc::deviator(r.stress), d = lc::deviator(D);
+      const Mat3 s = lc::Deviator(r.stress), d = lc::Deviator(D);
       EXPECT_NEAR(lc::lode_angle_eigen(s), lc::lode_angle_eigen(d), 1e-11) << m.name;
       EXPECT_NEAR((s * d - d * s).norm() / (s.norm() * d.norm()), 0.0, 1e-12);
       EXPECT_NEAR(r.lode_angle_rate, th, 1e-7);
@@ -94,7 +94,7 @@ TEST(TensorialLaw, CodirectionalMagnitudeAndDissipation) {
 
 TEST(TensorialLaw, RegularisationTableT4) {
   // mu independent of I (A = 0) so sqrt(J2(sigma))/(mu P) isolates the regulariser.
-  const RheologyModel dp = RheologyModel::Separable(EnvelopeKind::dp, {0.5, 0.0, 1.0});
+  const RheologyModel dp = RheologyModel::Separable(EnvelopeKind::kDp, {0.5, 0.0, 1.0});
   const double er = 1e-3;
   const double rates[4] = {1e-6, 1e-4, 1e-3, 1e-2};
   const double sq[4] = {0.0010, 0.0995, 0.707, 0.995};
@@ -102,25 +102,25 @@ TEST(TensorialLaw, RegularisationTableT4) {
   for (int i = 0; i < 4; ++i) {
     TensorialOptions o;
     o.reference_rate = er;
-    o.regularisation = Regularisation::sqrt_sum;
-    const Mat3 D = lc::deviator_from_lode(rates[i], 0.1);
-    const double r1 = sigma_s(TensorialLaw(dp, o).evaluate(D, 2.0).stress) / (0.5 * 2.0);
+    o.regularisation = Regularisation::kSqrtSum;
+    const Mat3 D = lc::DeviatorFromLode(rates[i], 0.1);
+    const double r1 = sigma_s(TensorialLaw(dp, o).Evaluate(D, 2.0).stress) / (0.5 * 2.0);
     EXPECT_NEAR(r1, sq[i], 6e-4) << rates[i];
     EXPECT_NEAR(r1, rates[i] / std::hypot(rates[i], er), 1e-12);
-    o.regularisation = Regularisation::papanastasiou;
-    const double r2 = sigma_s(TensorialLaw(dp, o).evaluate(D, 2.0).stress) / (0.5 * 2.0);
+    o.regularisation = Regularisation::kPapanastasiou;
+    const double r2 = sigma_s(TensorialLaw(dp, o).Evaluate(D, 2.0).stress) / (0.5 * 2.0);
     EXPECT_NEAR(r2, pa[i], 6e-4) << rates[i];
     EXPECT_NEAR(r2, -std::expm1(-rates[i] / er), 1e-12);
-    o.regularisation = Regularisation::none;
-    EXPECT_NEAR(sigma_s(TensorialLaw(dp, o).evaluate(D, 2.0).stress) / (0.5 * 2.0), 1.0, 1e-13);
+    o.regularisation = Regularisation::kNone;
+    EXPECT_NEAR(sigma_s(TensorialLaw(dp, o).Evaluate(D, 2.0).stress) / (0.5 * 2.0), 1.0, 1e-13);
   }
   // status: rest below the reference rate, ok above
   TensorialOptions o;
   o.reference_rate = er;
-  EXPECT_EQ(TensorialLaw(dp, o).evaluate(lc::deviator_from_lode(1e-4, 0.0), 1.0).status,
-            PointStatus::rest);
-  EXPECT_EQ(TensorialLaw(dp, o).evaluate(lc::deviator_from_lode(1e-2, 0.0), 1.0).status,
-            PointStatus::ok);
+  EXPECT_EQ(TensorialLaw(dp, o).Evaluate(lc::DeviatorFromLode(1e-4, 0.0), 1.0).status,
+            PointStatus::kRest);
+  EXPECT_EQ(TensorialLaw(dp, o).Evaluate(lc::DeviatorFromLode(1e-2, 0.0), 1.0).status,
+            PointStatus::kOk);
 }
 
 TEST(TensorialLaw, TangentMatchesCentralDifferences) {
@@ -129,7 +129,7 @@ TEST(TensorialLaw, TangentMatchesCentralDifferences) {
   std::uniform_real_distribution<double> ut(-0.97 * kPiOver6, 0.97 * kPiOver6);
   double worst = 0.0;
   for (Regularisation reg :
-       {Regularisation::none, Regularisation::sqrt_sum, Regularisation::papanastasiou}) {
+       {Regularisation::kNone, Regularisation::kSqrtSum, Regularisation::kPapanastasiou}) {
     for (const Named& m : models()) {
       TensorialOptions o;
       o.regularisation = reg;
@@ -141,15 +141,15 @@ TEST(TensorialLaw, TangentMatchesCentralDifferences) {
         const Mat3 D = lc::testing::random_rate(rng, e, ut(rng));
         Tangent9 C;
         Mat3 dTdP;
-        const lc::PointResult r = law.evaluate(D, P, &C, &dTdP);
-        ASSERT_FALSE(lc::is_error(r.status));
+        const lc::PointResult r = law.Evaluate(D, P, &C, &dTdP);
+        ASSERT_FALSE(lc::IsError(r.status));
         const Tangent9 Cfd = lc::testing::fd_tangent(law, D, P, 1e-6 * D.cwiseAbs().maxCoeff());
         const double err = (C - Cfd).cwiseAbs().maxCoeff() / C.cwiseAbs().maxCoeff();
         worst = std::max(worst, err);
-        EXPECT_LT(err, 2e-6) << m.name << " reg=" << lc::to_string(reg) << " e=" << e;
+        EXPECT_LT(err, 2e-6) << m.name << " reg=" << lc::ToString(reg) << " e=" << e;
         const double hp = 1e-6 * P;
         const Mat3 fdp =
-            (law.evaluate(D, P + hp).stress - law.evaluate(D, P - hp).stress) / (2 * hp);
+            (law.Evaluate(D, P + hp).stress - law.Evaluate(D, P - hp).stress) / (2 * hp);
         EXPECT_LT((dTdP - fdp).cwiseAbs().maxCoeff(),
                   1e-6 * std::max(1.0, fdp.cwiseAbs().maxCoeff()))
             << m.name;
@@ -168,8 +168,8 @@ TEST(TensorialLaw, TangentNearAndAtTheMeridians) {
     for (double th : {-kPiOver6, kPiOver6, -kPiOver6 + 1e-6, kPiOver6 - 1e-6, -kPiOver6 + 1e-3}) {
       const Mat3 D = lc::testing::random_rate(rng, 0.01, th);
       Tangent9 C;
-      const lc::PointResult r = law.evaluate(D, 1.0, &C);
-      ASSERT_EQ(r.status, PointStatus::ok);
+      const lc::PointResult r = law.Evaluate(D, 1.0, &C);
+      ASSERT_EQ(r.status, PointStatus::kOk);
       ASSERT_TRUE(C.allFinite()) << m.name << " " << th;
       if (std::abs(std::abs(th) - kPiOver6) > 1e-4) {
         const Tangent9 Cfd = lc::testing::fd_tangent(law, D, 1.0, 1e-7 * D.cwiseAbs().maxCoeff());
@@ -181,9 +181,9 @@ TEST(TensorialLaw, TangentNearAndAtTheMeridians) {
   // MC at an exact corner: finite tangent (Lode term dropped), stress exact.
   const TensorialLaw mc(models()[1].model);
   Tangent9 C;
-  const lc::PointResult r = mc.evaluate(lc::deviator_from_lode(0.01, -kPiOver6), 1.0, &C);
+  const lc::PointResult r = mc.Evaluate(lc::DeviatorFromLode(0.01, -kPiOver6), 1.0, &C);
   EXPECT_TRUE(C.allFinite());
-  EXPECT_NEAR(r.mu, models()[1].model.mu(r.inertial_number, -kPiOver6), 1e-7);
+  EXPECT_NEAR(r.mu, models()[1].model.Mu(r.inertial_number, -kPiOver6), 1e-7);
 }
 
 TEST(TensorialLaw, TangentSymmetriesAndMandel) {
@@ -191,7 +191,7 @@ TEST(TensorialLaw, TangentSymmetriesAndMandel) {
   const TensorialLaw law(models()[2].model);
   const Mat3 D = lc::testing::random_rate(rng, 0.02, 0.2);
   Tangent9 C;
-  law.evaluate(D, 1.5, &C);
+  law.Evaluate(D, 1.5, &C);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k)
@@ -212,77 +212,77 @@ TEST(TensorialLaw, TangentSymmetriesAndMandel) {
   Eigen::Matrix<double, 6, 1> dDm, dTm;
   dDm << dD(0, 0), dD(1, 1), dD(2, 2), r2 * dD(0, 1), r2 * dD(0, 2), r2 * dD(1, 2);
   dTm << dT(0), dT(4), dT(8), r2 * dT(1), r2 * dT(2), r2 * dT(5);
-  EXPECT_NEAR((lc::tangent_to_mandel(C) * dDm - dTm).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((lc::TangentToMandel(C) * dDm - dTm).norm(), 0.0, 1e-12);
 }
 
 TEST(TensorialLaw, StatusesAndExtremes) {
   const RheologyModel mn = models()[2].model;
   const TensorialLaw law(mn);
-  const Mat3 D = lc::deviator_from_lode(0.01, 0.1) + 0.001 * Mat3::Identity();
+  const Mat3 D = lc::DeviatorFromLode(0.01, 0.1) + 0.001 * Mat3::Identity();
   Tangent9 C;
   Mat3 dTdP;
   // eps_S = 0 (zero and purely volumetric rates): rest, T = -P 1, finite tangent
   for (const Mat3& D0 : {Mat3(Mat3::Zero()), Mat3(0.3 * Mat3::Identity())}) {
-    const lc::PointResult r = law.evaluate(D0, 2.0, &C, &dTdP);
-    EXPECT_EQ(r.status, PointStatus::rest);
+    const lc::PointResult r = law.Evaluate(D0, 2.0, &C, &dTdP);
+    EXPECT_EQ(r.status, PointStatus::kRest);
     EXPECT_NEAR((r.stress + 2.0 * Mat3::Identity()).norm(), 0.0, 1e-12);
     EXPECT_TRUE(C.allFinite());
     EXPECT_TRUE(dTdP.allFinite());
     EXPECT_EQ(r.lode_angle_rate, 0.0);
   }
   TensorialOptions none;
-  none.regularisation = Regularisation::none;
-  const lc::PointResult rn = TensorialLaw(mn, none).evaluate(Mat3::Zero(), 2.0, &C);
-  EXPECT_EQ(rn.status, PointStatus::rest);
+  none.regularisation = Regularisation::kNone;
+  const lc::PointResult rn = TensorialLaw(mn, none).Evaluate(Mat3::Zero(), 2.0, &C);
+  EXPECT_EQ(rn.status, PointStatus::kRest);
   EXPECT_NEAR((rn.stress + 2.0 * Mat3::Identity()).norm(), 0.0, 1e-15);
   EXPECT_TRUE(C.allFinite());
   // P == 0: stress-free state
-  lc::PointResult r = law.evaluate(D, 0.0, &C);
-  EXPECT_EQ(r.status, PointStatus::zero_pressure);
+  lc::PointResult r = law.Evaluate(D, 0.0, &C);
+  EXPECT_EQ(r.status, PointStatus::kZeroPressure);
   EXPECT_EQ(r.stress.norm(), 0.0);
-  EXPECT_FALSE(lc::is_error(r.status));
+  EXPECT_FALSE(lc::IsError(r.status));
   // P -> 0+: I capped at max_inertial_number, everything finite, stress -> 0
   for (double P : {1e-12, 1e-100, 1e-300, std::numeric_limits<double>::denorm_min()}) {
-    r = law.evaluate(D, P, &C, &dTdP);
-    EXPECT_EQ(r.status, PointStatus::ok) << P;
+    r = law.Evaluate(D, P, &C, &dTdP);
+    EXPECT_EQ(r.status, PointStatus::kOk) << P;
     EXPECT_TRUE(r.stress.allFinite() && C.allFinite() && dTdP.allFinite()) << P;
-    EXPECT_LE(r.inertial_number, law.options().max_inertial_number);
+    EXPECT_LE(r.inertial_number, law.Options().max_inertial_number);
     EXPECT_LT(r.stress.norm(), 1e-9);
   }
   // P < 0: clear error, or the documented tension cut-off
-  r = law.evaluate(D, -1.0, &C);
-  EXPECT_EQ(r.status, PointStatus::negative_pressure);
-  EXPECT_TRUE(lc::is_error(r.status));
+  r = law.Evaluate(D, -1.0, &C);
+  EXPECT_EQ(r.status, PointStatus::kNegativePressure);
+  EXPECT_TRUE(lc::IsError(r.status));
   EXPECT_EQ(r.stress.norm(), 0.0);
   EXPECT_EQ(C.norm(), 0.0);
   TensorialOptions cut;
   cut.tension_cutoff = true;
-  r = TensorialLaw(mn, cut).evaluate(D, -1.0);
-  EXPECT_EQ(r.status, PointStatus::tension_cutoff);
-  EXPECT_FALSE(lc::is_error(r.status));
+  r = TensorialLaw(mn, cut).Evaluate(D, -1.0);
+  EXPECT_EQ(r.status, PointStatus::kTensionCutoff);
+  EXPECT_FALSE(lc::IsError(r.status));
   EXPECT_EQ(r.stress.norm(), 0.0);
   // NaN / Inf inputs: error statuses, never NaN outputs
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   for (double P : {nan, inf, -inf}) {
-    r = law.evaluate(D, P, &C);
-    EXPECT_EQ(r.status, PointStatus::nonfinite_pressure) << P;
+    r = law.Evaluate(D, P, &C);
+    EXPECT_EQ(r.status, PointStatus::kNonfinitePressure) << P;
     EXPECT_TRUE(r.stress.allFinite() && C.allFinite());
   }
   for (double bad : {nan, inf}) {
     Mat3 Db = D;
     Db(1, 2) = bad;
-    r = law.evaluate(Db, 1.0, &C);
-    EXPECT_EQ(r.status, PointStatus::nonfinite_rate);
+    r = law.Evaluate(Db, 1.0, &C);
+    EXPECT_EQ(r.status, PointStatus::kNonfiniteRate);
     EXPECT_TRUE(r.stress.allFinite() && C.allFinite());
   }
   // huge and tiny rates: finite
   for (double s : {1e-300, 1e-150, 1e150, 1e300}) {
-    r = law.evaluate(s * D, 1.0, &C);
+    r = law.Evaluate(s * D, 1.0, &C);
     EXPECT_TRUE(r.stress.allFinite()) << s;
     EXPECT_TRUE(C.allFinite()) << s;
   }
-  EXPECT_EQ(lc::to_string(PointStatus::negative_pressure), "negative_pressure");
+  EXPECT_EQ(lc::ToString(PointStatus::kNegativePressure), "negative_pressure");
 }
 
 TEST(TensorialLaw, BatchEqualsSinglePoint) {
@@ -308,14 +308,14 @@ TEST(TensorialLaw, BatchEqualsSinglePoint) {
   out.mu = mu.data();
   out.lode_angle_rate = th.data();
   out.status = st.data();
-  EXPECT_EQ(law.evaluate_batch(n, D.data(), P.data(), out), 3u);
+  EXPECT_EQ(law.EvaluateBatch(n, D.data(), P.data(), out), 3u);
   for (std::size_t p = 0; p < n; ++p) {
     Mat3 d;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) d(i, j) = D[9 * p + 3 * i + j];
     Tangent9 c;
     Mat3 dtdp;
-    const lc::PointResult r = law.evaluate(d, P[p], &c, &dtdp);
+    const lc::PointResult r = law.Evaluate(d, P[p], &c, &dtdp);
     EXPECT_EQ(st[p], r.status);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) {
@@ -327,51 +327,51 @@ TEST(TensorialLaw, BatchEqualsSinglePoint) {
     EXPECT_EQ(mu[p], r.mu);
     EXPECT_EQ(th[p], r.lode_angle_rate);
   }
-  EXPECT_EQ(st[3], PointStatus::negative_pressure);
-  EXPECT_EQ(st[7], PointStatus::nonfinite_pressure);
-  EXPECT_EQ(st[9], PointStatus::nonfinite_rate);
+  EXPECT_EQ(st[3], PointStatus::kNegativePressure);
+  EXPECT_EQ(st[7], PointStatus::kNonfinitePressure);
+  EXPECT_EQ(st[9], PointStatus::kNonfiniteRate);
   // stress only
   lc::BatchOutput only;
   only.stress = T.data();
-  EXPECT_EQ(law.evaluate_batch(n, D.data(), P.data(), only), 3u);
-  EXPECT_THROW(law.evaluate_batch(n, D.data(), P.data(), lc::BatchOutput{}), std::invalid_argument);
+  EXPECT_EQ(law.EvaluateBatch(n, D.data(), P.data(), only), 3u);
+  EXPECT_THROW(law.EvaluateBatch(n, D.data(), P.data(), lc::BatchOutput{}), std::invalid_argument);
 }
 
 TEST(TensorialLaw, QuadraticLodeMap) {
   std::mt19937_64 rng(16);
   TensorialOptions o;
-  o.lode_map = lc::LodeMap::quadratic;
+  o.lode_map = lc::LodeMap::kQuadratic;
   o.lode_map_kappa = -0.3;
-  o.regularisation = Regularisation::none;
+  o.regularisation = Regularisation::kNone;
   const RheologyModel mn = models()[2].model;
   const TensorialLaw law(mn, o);
   std::uniform_real_distribution<double> ut(-kPiOver6, kPiOver6);
   for (int t = 0; t < 200; ++t) {
     const double th = ut(rng);
     const Mat3 D = lc::testing::random_rate(rng, 0.05, th);
-    const lc::PointResult r = law.evaluate(D, 1.0);
+    const lc::PointResult r = law.Evaluate(D, 1.0);
     const double xd = std::sin(3 * th);
     const double ts = std::asin(xd - 0.3 * (1 - xd * xd)) / 3;
-    const Mat3 s = lc::deviator(r.stress);
+    const Mat3 s = lc::Deviator(r.stress);
     EXPECT_NEAR(lc::lode_angle_eigen(s), ts, 1e-7) << th;
     EXPECT_NEAR(r.lode_angle_stress, ts, 1e-7);
     EXPECT_NEAR(sigma_s(r.stress), r.mu * 1.0, 1e-12);
-    EXPECT_NEAR(r.mu, mn.mu(r.inertial_number, ts), 1e-6 * r.mu);
-    const Mat3 d = lc::deviator(D);
+    EXPECT_NEAR(r.mu, mn.Mu(r.inertial_number, ts), 1e-6 * r.mu);
+    const Mat3 d = lc::Deviator(D);
     EXPECT_NEAR((s * d - d * s).norm() / (s.norm() * d.norm()), 0.0, 1e-10);  // coaxial
     EXPECT_GT((s.array() * d.array()).sum(), 0.0);                            // dissipative
   }
   // meridians are fixed, pure shear moves to asin(kappa)/3
-  EXPECT_NEAR(law.evaluate(lc::deviator_from_lode(0.05, -kPiOver6), 1.0).lode_angle_stress,
-              -kPiOver6, 1e-7);
-  EXPECT_NEAR(law.evaluate(lc::deviator_from_lode(0.05, kPiOver6), 1.0).lode_angle_stress, kPiOver6,
+  EXPECT_NEAR(law.Evaluate(lc::DeviatorFromLode(0.05, -kPiOver6), 1.0).lode_angle_stress, -kPiOver6,
               1e-7);
-  EXPECT_NEAR(law.evaluate(lc::deviator_from_lode(0.05, 0.0), 1.0).lode_angle_stress,
+  EXPECT_NEAR(law.Evaluate(lc::DeviatorFromLode(0.05, kPiOver6), 1.0).lode_angle_stress, kPiOver6,
+              1e-7);
+  EXPECT_NEAR(law.Evaluate(lc::DeviatorFromLode(0.05, 0.0), 1.0).lode_angle_stress,
               std::asin(-0.3) / 3, 1e-12);
   // the (finite-difference) tangent is consistent with the stress
   const Mat3 D = lc::testing::random_rate(rng, 0.05, 0.2);
   Tangent9 C;
-  law.evaluate(D, 1.0, &C);
+  law.Evaluate(D, 1.0, &C);
   const Tangent9 Cfd = lc::testing::fd_tangent(law, D, 1.0, 1e-5 * D.cwiseAbs().maxCoeff());
   EXPECT_LT((C - Cfd).cwiseAbs().maxCoeff() / C.cwiseAbs().maxCoeff(), 1e-5);
 }
@@ -387,13 +387,13 @@ TEST(TensorialLaw, OptionsValidate) {
   o.reference_rate = 0.0;
   EXPECT_FALSE(o.IsValid(&err));
   EXPECT_NE(err.find("reference_rate"), std::string::npos);
-  o.regularisation = Regularisation::none;
+  o.regularisation = Regularisation::kNone;
   EXPECT_TRUE(o.IsValid(&err));
   o.lode_map_kappa = 0.6;
   EXPECT_FALSE(o.IsValid(&err));
   EXPECT_NE(err.find("lode_map_kappa"), std::string::npos);
   EXPECT_THROW(TensorialLaw(models()[0].model, o), std::invalid_argument);
-  EXPECT_EQ(lc::regularisation_from_string("papanastasiou"), Regularisation::papanastasiou);
-  EXPECT_THROW(lc::regularisation_from_string("bingham"), std::invalid_argument);
+  EXPECT_EQ(lc::RegularisationFromString("papanastasiou"), Regularisation::kPapanastasiou);
+  EXPECT_THROW(lc::RegularisationFromString("bingham"), std::invalid_argument);
   EXPECT_THROW(lc::lode_map_from_string("cubic"), std::invalid_argument);
 }

@@ -57,7 +57,7 @@ double SampledStddev(const cst::RheologyModel& m, const cst::ParameterCovariance
     const Eigen::VectorXd q = L * e;
     std::vector<double> pk = p;
     for (int i = 0; i < n; ++i) pk[i] += q(i);
-    const double mu = cst::WithSeparableParameters(m, pk).mu(I, theta);
+    const double mu = cst::WithSeparableParameters(m, pk).Mu(I, theta);
     s += mu;
     ss += mu * mu;
   }
@@ -75,8 +75,8 @@ TEST(Uncertainty, DeltaMethodMatchesSampling) {
   const double tol = 5.0 / std::sqrt(2.0 * (N - 1));
   const std::vector<cst::RheologyModel> models{
       cst::RheologyModel::SeparableWillamWarnke({0.35, 0.7, 0.55}, {0.3, 0.45, 0.6}),
-      cst::RheologyModel::Separable(cst::EnvelopeKind::mn, cst::PowerLaw{0.3, 0.6, 0.5}),
-      cst::RheologyModel::SeparableJop(cst::EnvelopeKind::dp, cst::JopLaw{0.38, 0.65, 0.279}),
+      cst::RheologyModel::Separable(cst::EnvelopeKind::kMn, cst::PowerLaw{0.3, 0.6, 0.5}),
+      cst::RheologyModel::SeparableJop(cst::EnvelopeKind::kDp, cst::JopLaw{0.38, 0.65, 0.279}),
       cst::RheologyModel::SeparableWillamWarnkeJop(cst::JopLaw{0.4, 0.7, 0.2},
                                                    cst::JopLaw{0.33, 0.55, 0.3})};
   int k = 0;
@@ -85,7 +85,7 @@ TEST(Uncertainty, DeltaMethodMatchesSampling) {
     for (double I : {0.003, 0.05}) {
       for (double th : {-kPi / 6, 0.1, kPi / 6}) {
         const auto u = cst::MuUncertainty(m, c, I, th);
-        EXPECT_DOUBLE_EQ(u.mu, m.mu(I, th));
+        EXPECT_DOUBLE_EQ(u.mu, m.Mu(I, th));
         ASSERT_GT(u.stddev, 0.0);
         const double sampled = SampledStddev(m, c, I, th, N, 1000 + k++);
         EXPECT_NEAR(u.stddev / sampled, 1.0, tol) << "model " << k << " I " << I << " th " << th;
@@ -96,13 +96,14 @@ TEST(Uncertainty, DeltaMethodMatchesSampling) {
 
 // A zero covariance gives 0; a covariance of another model is rejected.
 TEST(Uncertainty, ZeroAndMismatchedCovariance) {
-  const auto m = cst::RheologyModel::Separable(cst::EnvelopeKind::dp, cst::PowerLaw{0.3, 0.6, 0.5});
+  const auto m =
+      cst::RheologyModel::Separable(cst::EnvelopeKind::kDp, cst::PowerLaw{0.3, 0.6, 0.5});
   cst::ParameterCovariance c;
   c.parameters = cst::SeparableParameterNames(m);
   c.matrix.assign(9, 0.0);
   EXPECT_EQ(cst::MuUncertainty(m, c, 0.01, 0.0).stddev, 0.0);
   const auto jop =
-      cst::RheologyModel::SeparableJop(cst::EnvelopeKind::dp, cst::JopLaw{0.3, 0.6, 0.3});
+      cst::RheologyModel::SeparableJop(cst::EnvelopeKind::kDp, cst::JopLaw{0.3, 0.6, 0.3});
   EXPECT_THROW(cst::MuUncertainty(jop, c, 0.01, 0.0), std::invalid_argument);
   c.matrix[1] = 1e-4;  // not symmetric
   EXPECT_THROW(cst::MuUncertainty(m, c, 0.01, 0.0), std::invalid_argument);
@@ -114,14 +115,14 @@ TEST(Uncertainty, ModelFileRoundTrip) {
                                                               cst::JopLaw{0.33, 0.55, 0.3});
   cst::MaterialModel m(r);
   m.covariance = CovarianceFor(r, 0.02);
-  const std::string text = cst::to_json(m);
+  const std::string text = cst::ToJson(m);
   EXPECT_NE(text.find("\"law\": \"jop\""), std::string::npos);
-  const auto back = cst::parse_model_json(text);
-  EXPECT_EQ(back.rheology.rate_law_kind(), cst::RateLawKind::jop);
+  const auto back = cst::ParseModelJson(text);
+  EXPECT_EQ(back.rheology.GetRateLawKind(), cst::RateLawKind::kJop);
   EXPECT_EQ(back.covariance.parameters, m.covariance.parameters);
   EXPECT_EQ(back.covariance.matrix, m.covariance.matrix);
   for (double I : {0.0, 1e-3, 0.1, 3.0}) {
-    EXPECT_EQ(back.rheology.mu(I, 0.2), r.mu(I, 0.2));
+    EXPECT_EQ(back.rheology.Mu(I, 0.2), r.Mu(I, 0.2));
   }
   // A covariance that names other parameters is an error naming the field.
   std::string bad = text;
@@ -129,9 +130,9 @@ TEST(Uncertainty, ModelFileRoundTrip) {
   ASSERT_NE(pos, std::string::npos);
   bad.replace(pos, 11, "mu_txc.mu_9");
   try {
-    cst::parse_model_json(bad);
+    cst::ParseModelJson(bad);
     FAIL() << "accepted a covariance with wrong names";
   } catch (const cst::ModelFileError& e) {
-    EXPECT_EQ(e.field(), "parameter_covariance.parameters");
+    EXPECT_EQ(e.Field(), "parameter_covariance.parameters");
   }
 }

@@ -21,8 +21,8 @@ cst::JopLaw GlassBeads() {
 }
 
 void Eval(const cst::JopLaw& l, double I, double* mu, double* n) {
-  *mu = l.mu(I);
-  *n = l.I_dmu_dI(I);
+  *mu = l.Mu(I);
+  *n = l.IDmuDi(I);
 }
 
 }  // namespace
@@ -106,26 +106,26 @@ TEST(WellPosedness, RangesEdgeCases) {
 TEST(JopLaw, Extremes) {
   const auto l = GlassBeads();
   const double dm = l.mu_2 - l.mu_1;
-  EXPECT_EQ(l.mu(0.0), l.mu_1);
-  EXPECT_EQ(l.mu(-1.0), l.mu_1);
-  EXPECT_NEAR(l.dmu_dI(0.0), dm / l.I_0, 1e-15);
-  EXPECT_EQ(l.I_dmu_dI(0.0), 0.0);
-  EXPECT_NEAR(l.mu(1e-12), l.mu_1 + dm * 1e-12 / l.I_0, 1e-18);
-  EXPECT_NEAR(l.mu(1e12), l.mu_2, 1e-12);
-  EXPECT_NEAR(l.I_dmu_dI(1e12) * 1e12, dm * l.I_0, 1e-6);
-  EXPECT_EQ(l.mu(std::numeric_limits<double>::infinity()), l.mu_2);
-  EXPECT_EQ(l.dmu_dI(std::numeric_limits<double>::infinity()), 0.0);
+  EXPECT_EQ(l.Mu(0.0), l.mu_1);
+  EXPECT_EQ(l.Mu(-1.0), l.mu_1);
+  EXPECT_NEAR(l.DmuDi(0.0), dm / l.i_0, 1e-15);
+  EXPECT_EQ(l.IDmuDi(0.0), 0.0);
+  EXPECT_NEAR(l.Mu(1e-12), l.mu_1 + dm * 1e-12 / l.i_0, 1e-18);
+  EXPECT_NEAR(l.Mu(1e12), l.mu_2, 1e-12);
+  EXPECT_NEAR(l.IDmuDi(1e12) * 1e12, dm * l.i_0, 1e-6);
+  EXPECT_EQ(l.Mu(std::numeric_limits<double>::infinity()), l.mu_2);
+  EXPECT_EQ(l.DmuDi(std::numeric_limits<double>::infinity()), 0.0);
   // I_0 -> 0: a step from mu_1 to mu_2 at I = 0+, derivatives finite.
   const cst::JopLaw step{0.3, 0.6, 1e-300};
-  EXPECT_DOUBLE_EQ(step.mu(1e-10), 0.6);
-  EXPECT_TRUE(std::isfinite(step.I_dmu_dI(1e-10)));
-  EXPECT_LT(step.I_dmu_dI(1e-10), 1e-280);
+  EXPECT_DOUBLE_EQ(step.Mu(1e-10), 0.6);
+  EXPECT_TRUE(std::isfinite(step.IDmuDi(1e-10)));
+  EXPECT_LT(step.IDmuDi(1e-10), 1e-280);
   // inverse
   for (double I : {1e-6, 1e-3, 0.1, 0.279, 3.0, 100.0}) {
-    EXPECT_NEAR(l.inertial_number(l.mu(I)) / I, 1.0, 1e-9) << I;
+    EXPECT_NEAR(l.InertialNumber(l.Mu(I)) / I, 1.0, 1e-9) << I;
   }
-  EXPECT_EQ(l.inertial_number(l.mu_1), 0.0);
-  EXPECT_TRUE(std::isinf(l.inertial_number(l.mu_2)));
+  EXPECT_EQ(l.InertialNumber(l.mu_1), 0.0);
+  EXPECT_TRUE(std::isinf(l.InertialNumber(l.mu_2)));
   std::string err;
   EXPECT_TRUE(l.IsValid(&err));
   EXPECT_FALSE((cst::JopLaw{0.5, 0.4, 0.1}.IsValid(&err)));
@@ -138,8 +138,8 @@ TEST(JopLaw, DerivativesMatchFiniteDifferences) {
   const auto l = GlassBeads();
   for (double I : {1e-5, 1e-3, 0.05, 0.279, 2.0, 50.0}) {
     const double h = 1e-4 * std::max(I, 1e-2);  // roundoff ~1e-16 mu/(h mu') below 1e-9
-    const double fd = (l.mu(I + h) - l.mu(I - h)) / (2 * h);
-    EXPECT_NEAR(l.dmu_dI(I) / fd, 1.0, 1e-6) << I;
-    EXPECT_NEAR(l.I_dmu_dI(I), I * l.dmu_dI(I), 1e-15) << I;
+    const double fd = (l.Mu(I + h) - l.Mu(I - h)) / (2 * h);
+    EXPECT_NEAR(l.DmuDi(I) / fd, 1.0, 1e-6) << I;
+    EXPECT_NEAR(l.IDmuDi(I), I * l.DmuDi(I), 1e-15) << I;
   }
 }

@@ -60,8 +60,8 @@ TEST(ContactBatch, EveryInstructionSetGivesTheScalarBits) {
   const d::ContactCoefficients law{1.0, 1.0, 0.5, 0.25, 0.1, 0.02, 0.25};
   const double l[9] = {0, 3e-4, 0, 0, 0, 0, 0, 0, 0};
   int compared = 0;
-  for (const KernelIsa isa : {KernelIsa::avx2, KernelIsa::avx512}) {
-    if (!lode::constitutive::kernel_isa_supported(isa)) continue;
+  for (const KernelIsa isa : {KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+    if (!lode::constitutive::KernelIsaSupported(isa)) continue;
     for (int mask = 0; mask < 8; ++mask) {
       const bool friction = mask & 1, full = mask & 2, update = mask & 4;
       std::mt19937_64 rng(17 + mask);
@@ -69,7 +69,7 @@ TEST(ContactBatch, EveryInstructionSetGivesTheScalarBits) {
         d::ContactBatch ref, vec;
         Fill(ref, n, rng);
         std::memcpy(static_cast<void*>(&vec), &ref, sizeof(ref));
-        d::SelectContactBatch(friction, full, update, KernelIsa::baseline)(law, l, ref);
+        d::SelectContactBatch(friction, full, update, KernelIsa::kBaseline)(law, l, ref);
         d::SelectContactBatch(friction, full, update, isa)(law, l, vec);
         SCOPED_TRACE(testing::Message() << "friction " << friction << " full " << full << " update "
                                         << update << " n " << n);
@@ -100,7 +100,7 @@ TEST(ContactBatch, TheRandomContactsCoverTheCap) {
   d::ContactBatch b;
   Fill(b, d::kContactBatch, rng);
   d::ContactBatch before = b;
-  d::SelectContactBatch(true, false, false, KernelIsa::baseline)(law, l, b);
+  d::SelectContactBatch(true, false, false, KernelIsa::kBaseline)(law, l, b);
   int capped_spring = 0, capped_zero = 0, stuck = 0;
   for (int e = 0; e < b.n; ++e) {
     const bool zero = before.s0[e] == 0.0 && before.s1[e] == 0.0 && before.s2[e] == 0.0;

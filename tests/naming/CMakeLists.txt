@@ -5,7 +5,7 @@
 if(NOT CMAKE_EXPORT_COMPILE_COMMANDS)
   return()
 endif()
-foreach(_module IN ITEMS dem)
+foreach(_module IN ITEMS constitutive dem)
   if(TARGET lode_${_module})
     add_test(NAME naming.${_module}
       COMMAND sh "${PROJECT_SOURCE_DIR}/tools/check-naming.sh" "${PROJECT_BINARY_DIR}"

@@ -54,13 +54,13 @@ struct SyntheticDem {
           throw std::runtime_error("synthetic DEM interrupted");
         }
         const bool ss = p.flow.IsSimpleShear();
-        const double mu = law(p.inertial_number, p.flow.theta_deg(), ss);
+        const double mu = law(p.inertial_number, p.flow.ThetaDeg(), ss);
         std::seed_seq seq(p.id.begin(), p.id.end());
         std::mt19937_64 rng(seq);
         std::normal_distribution<double> noise(0.0, target * mu);
         calibration::DatasetRow r = calibration::MakeSyntheticRow(
-            mu + noise(rng), target * mu, ss ? 0.0 : p.flow.theta_deg(), 1e-4, p.inertial_number,
-            p.flow.theta_deg(), ss, p.mu_s, 7);
+            mu + noise(rng), target * mu, ss ? 0.0 : p.flow.ThetaDeg(), 1e-4, p.inertial_number,
+            p.flow.ThetaDeg(), ss, p.mu_s, 7);
         r.point_id = p.id;
         r.wall_seconds = 1.0;
         rows.push_back(r);

@@ -24,7 +24,9 @@ const char* kChute = R"({"name": "chute", "material": {"mu_s": 0.3},
   "inertial_number": {"min": 1e-3, "max": 0.3},
   "stress_states": {"flows": ["simple-shear"]}, "tolerance_pct": 5})";
 
-double PowerLaw(double i, double, bool) { return 0.38 + 0.6 * std::pow(i, 0.7); }
+double PowerLaw(double i, double, bool) {
+  return 0.38 + 0.6 * std::pow(i, 0.7);
+}
 
 fs::path Fresh(const std::string& name) {
   const fs::path d = fs::path(LODE_TEST_BINARY_DIR) / "scene_tmp" / name;
@@ -55,7 +57,7 @@ TEST(SceneCalibrate, StopsWhenTheToleranceIsMet) {
   const auto r = Calibrate(ParseScene(kChute, "chute"), Options(dir, dem));
   EXPECT_TRUE(r.met);
   EXPECT_EQ(r.passes, 1);
-  EXPECT_EQ(r.kind, lode::constitutive::EnvelopeKind::dp);
+  EXPECT_EQ(r.kind, lode::constitutive::EnvelopeKind::kDp);
   EXPECT_GE(r.training_points, 4u);
   EXPECT_GE(r.held_out_points, 3u);
   EXPECT_TRUE(fs::exists(dir / "model.json"));
@@ -92,15 +94,16 @@ TEST(SceneCalibrate, LodeAngleDependenceRulesOutDp) {
   }};
   const auto scene = ParseScene(R"({"name": "silo", "material": {"mu_s": 0.3},
     "inertial_number": {"min": 1e-3, "max": 0.1},
-    "stress_states": {"theta_deg": {"min": -30, "max": 30}}, "tolerance_pct": 3})", "silo");
+    "stress_states": {"theta_deg": {"min": -30, "max": 30}}, "tolerance_pct": 3})",
+                                "silo");
   CalibrateOptions o = Options(dir, dem);
   o.max_passes = 1;
   const auto r = Calibrate(scene, o);
   ASSERT_FALSE(r.candidates.empty());
-  EXPECT_EQ(r.candidates.front().kind, lode::constitutive::EnvelopeKind::dp);
+  EXPECT_EQ(r.candidates.front().kind, lode::constitutive::EnvelopeKind::kDp);
   EXPECT_FALSE(r.candidates.front().meets);
   EXPECT_GT(r.candidates.front().max_relative_error, 0.03);
-  EXPECT_NE(r.kind, lode::constitutive::EnvelopeKind::dp);
+  EXPECT_NE(r.kind, lode::constitutive::EnvelopeKind::kDp);
 }
 
 TEST(SceneCalibrate, InterruptedCalibrateResumes) {

@@ -55,12 +55,12 @@ TEST(ScenePlan, ThetaRangeIsCoveredEndToEnd) {
   EXPECT_TRUE(flows.back().IsTxe());
   // Consecutive training angles at most 30 degrees apart; held-out angles between them.
   for (std::size_t k = 0; k + 1 < flows.size(); ++k) {
-    EXPECT_LE(flows[k + 1].theta_deg() - flows[k].theta_deg(), 30.0 + 1e-9);
+    EXPECT_LE(flows[k + 1].ThetaDeg() - flows[k].ThetaDeg(), 30.0 + 1e-9);
   }
   ASSERT_EQ(plan.sweeps.size(), 3u);
   for (const auto& f : plan.sweeps[2].flows) {
-    EXPECT_GT(f.theta_deg(), -30.0);
-    EXPECT_LT(f.theta_deg(), 30.0);
+    EXPECT_GT(f.ThetaDeg(), -30.0);
+    EXPECT_LT(f.ThetaDeg(), 30.0);
   }
   EXPECT_EQ(plan.models.size(), 5u);  // several flow types: every family competes
 }
@@ -96,7 +96,7 @@ TEST(ScenePlan, OneFlowTypePlansNoOtherAndPicksDp) {
       for (const auto& f : s.flows) EXPECT_TRUE(f == scene.flows.front()) << f.Label();
     }
     ASSERT_EQ(plan.models.size(), 1u);
-    EXPECT_EQ(plan.models.front(), lode::constitutive::EnvelopeKind::dp);
+    EXPECT_EQ(plan.models.front(), lode::constitutive::EnvelopeKind::kDp);
   }
 }
 
@@ -121,7 +121,8 @@ TEST(ScenePlan, SweepConfigsAreValidAndCarryTheTarget) {
   for (const auto& s : plan.sweeps) {
     const auto c = lode::sweep::ParseSweepConfig(plan.SweepConfigJson(s), "planned");
     EXPECT_EQ(lode::sweep::ExpandGrid(c).size(), s.Points());
-    EXPECT_NEAR(c.resolved_fidelity.target_error_mu, plan.budget.point_target, 1e-3 * plan.budget.point_target);
+    EXPECT_NEAR(c.resolved_fidelity.target_error_mu, plan.budget.point_target,
+                1e-3 * plan.budget.point_target);
     EXPECT_GT(c.resolved_fidelity.max_strain, 0.0);
   }
   // A tighter tolerance runs every point to a tighter target and costs more.
@@ -177,8 +178,10 @@ TEST(ScenePlan, RefusesBadScenes) {
           "stress_states": {"flows": ["sideways"]}, "tolerance_pct": 5})");
   // At or below the preset's measured bias: refused, naming the preset.
   try {
-    (void)PlanScene(ParseScene(R"({"material": {"mu_s": 0.3}, "inertial_number": {"min": 1e-3, "max": 0.3},
-          "stress_states": {"flows": ["txc"]}, "tolerance_pct": 0.1})", "tight"));
+    (void)PlanScene(
+        ParseScene(R"({"material": {"mu_s": 0.3}, "inertial_number": {"min": 1e-3, "max": 0.3},
+          "stress_states": {"flows": ["txc"]}, "tolerance_pct": 0.1})",
+                   "tight"));
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("bias"), std::string::npos) << e.what();
@@ -187,8 +190,8 @@ TEST(ScenePlan, RefusesBadScenes) {
 
 TEST(ScenePlan, ExampleScenesPlan) {
   for (const char* name : {"chute", "triaxial", "silo"}) {
-    const std::filesystem::path p =
-        std::filesystem::path(LODE_SOURCE_DIR) / "docs/examples/scenes" / (std::string(name) + ".json");
+    const std::filesystem::path p = std::filesystem::path(LODE_SOURCE_DIR) /
+                                    "docs/examples/scenes" / (std::string(name) + ".json");
     EXPECT_NO_THROW((void)PlanScene(lode::scene::LoadScene(p))) << p;
   }
 }

@@ -21,7 +21,7 @@ int count_lines(const std::string& s) {
 TEST(Cli, VersionPrintsTheLibraryVersion) {
   const auto r = run_command(lode_command() + " --version");
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_NE(r.out.find(std::string(lode::version())), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(std::string(lode::Version())), std::string::npos) << r.out;
 }
 
 TEST(Cli, HelpListsSubcommands) {

@@ -36,13 +36,13 @@ TEST(CliEnvelope, PrintsCsvMatchingTheLibrary) {
     std::string line;
     std::getline(in, line);
     EXPECT_EQ(line, "theta_deg,mu");
-    const lc::Envelope e = lc::Envelope::FromMuTxc(lc::envelope_kind_from_string(model), 0.6, 0.75);
+    const lc::Envelope e = lc::Envelope::FromMuTxc(lc::EnvelopeKindFromString(model), 0.6, 0.75);
     int rows = 0;
     while (std::getline(in, line)) {
       const auto comma = line.find(',');
       const double t = std::stod(line.substr(0, comma));
       const double mu = std::stod(line.substr(comma + 1));
-      EXPECT_NEAR(mu, e.mu(t * lc::kPi / 180.0), 1e-11) << model << " " << t;
+      EXPECT_NEAR(mu, e.Mu(t * lc::kPi / 180.0), 1e-11) << model << " " << t;
       ++rows;
     }
     EXPECT_EQ(rows, 4);
@@ -68,17 +68,17 @@ TEST(CliEval, JsonMatchesTheLibrary) {
                   " --strain-rate 0.002,-0.001,-0.001,0.0005,0,0 --pressure 0.5 --tangent");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  const lc::MaterialModel m = lc::load_model_file(kExample);
+  const lc::MaterialModel m = lc::LoadModelFile(kExample);
   lc::Mat3 D;
   D << 0.002, 0.0005, 0, 0.0005, -0.001, 0, 0, 0, -0.001;
   lc::Tangent9 C;
-  const lc::PointResult p = lc::make_tensorial_law(m).evaluate(D, 0.5, &C);
+  const lc::PointResult p = lc::MakeTensorialLaw(m).Evaluate(D, 0.5, &C);
   ASSERT_EQ(j["stress"].size(), 9u);
   for (int i = 0; i < 9; ++i)
     EXPECT_DOUBLE_EQ(j["stress"][i].get<double>(), p.stress(i / 3, i % 3));
   ASSERT_EQ(j["tangent"].size(), 81u);
   for (int i = 0; i < 81; ++i) EXPECT_DOUBLE_EQ(j["tangent"][i].get<double>(), C.data()[i]);
-  const lc::Mandel6 M = lc::tangent_to_mandel(C);
+  const lc::Mandel6 M = lc::TangentToMandel(C);
   ASSERT_EQ(j["tangent_mandel"].size(), 36u);
   for (int i = 0; i < 36; ++i) EXPECT_DOUBLE_EQ(j["tangent_mandel"][i].get<double>(), M.data()[i]);
   EXPECT_DOUBLE_EQ(j["inertial_number"].get<double>(), p.inertial_number);
@@ -115,7 +115,7 @@ TEST(CliEval, ModelWithALodeMapGivesTheMappedStressLodeAngle) {
   lc::Mat3 D;
   D << 0.01, 0, 0, 0, 0, 0, 0, 0, -0.01;
   lc::Tangent9 C;
-  const lc::PointResult p = lc::make_tensorial_law(lc::load_model_file(model)).evaluate(D, 1.0, &C);
+  const lc::PointResult p = lc::MakeTensorialLaw(lc::LoadModelFile(model)).Evaluate(D, 1.0, &C);
   for (int i = 0; i < 9; ++i)
     EXPECT_DOUBLE_EQ(j["stress"][i].get<double>(), p.stress(i / 3, i % 3));
   for (int i = 0; i < 81; ++i) EXPECT_DOUBLE_EQ(j["tangent"][i].get<double>(), C.data()[i]);

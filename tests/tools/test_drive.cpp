@@ -151,7 +151,7 @@ TEST_F(DriveTest, StressEqualsTheLawAtEveryStep) {
   const Table t = read_table(out_);
   ASSERT_EQ(t.rows.size(), 4u);
   const auto law =
-      lode::constitutive::make_tensorial_law(lode::constitutive::load_model_file(kModelWW));
+      lode::constitutive::MakeTensorialLaw(lode::constitutive::LoadModelFile(kModelWW));
   lode::constitutive::Mat3 D;
   D << 1e-4, 3e-4, 0, 3e-4, 2e-4, 0, 0, 0, -6e-4;
   D /= 0.02;
@@ -159,7 +159,7 @@ TEST_F(DriveTest, StressEqualsTheLawAtEveryStep) {
   for (std::size_t i = 0; i < 4; ++i) {
     p -= 50.0 * (1e-4 + 2e-4 - 6e-4);
     EXPECT_NEAR(t.num(i, "P"), p, 1e-13);
-    const auto e = law.evaluate(D, p);
+    const auto e = law.Evaluate(D, p);
     EXPECT_NEAR(t.num(i, "T11"), e.stress(0, 0), 1e-13);
     EXPECT_NEAR(t.num(i, "T33"), e.stress(2, 2), 1e-13);
     EXPECT_NEAR(t.num(i, "T12"), e.stress(0, 1), 1e-13);
@@ -182,7 +182,7 @@ TEST_F(DriveTest, ModelWithALodeMapFollowsTheMappedLaw) {
     T(1, 1) = t.num(i, "T22");
     T(2, 2) = t.num(i, "T33");
     const double I = t.num(i, "I");
-    EXPECT_NEAR(lode::constitutive::lode_angle_eigen(lode::constitutive::deviator(T)),
+    EXPECT_NEAR(lode::constitutive::lode_angle_eigen(lode::constitutive::Deviator(T)),
                 std::asin(-0.55 - 0.034 * std::log(I / 0.0173)) / 3, 1e-9);
   }
 }

@@ -64,7 +64,7 @@ TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
           const std::string where = std::string(env) + " K " + std::to_string(K) + " point " +
                                     std::to_string(i) + (want_tangent ? " tangent" : "");
           ASSERT_EQ(status[i], static_cast<int>(r.status)) << where;
-          if (r.status == lk::PointStatus::failed) {  // outputs untouched
+          if (r.status == lk::PointStatus::kFailed) {  // outputs untouched
             if (failed_single++ == 0) why_single = r.error;
             EXPECT_EQ(std::memcmp(&p[i], &P0[i], sizeof(double)), 0) << where;
             for (int q = 0; q < 6; ++q) EXPECT_EQ(stress[6 * i + q], -7.0) << where;
@@ -72,7 +72,7 @@ TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
             continue;
           }
           EXPECT_EQ(std::memcmp(&p[i], &r.pressure, sizeof(double)), 0) << where;
-          const lk::Vec6 s = lk::to_mandel(r.stress);
+          const lk::Vec6 s = lk::ToMandel(r.stress);
           EXPECT_EQ(std::memcmp(&stress[6 * i], s.data(), 6 * sizeof(double)), 0) << where;
           if (want_tangent) {
             const Eigen::Matrix<double, 6, 6, Eigen::RowMajor> t = r.tangent * tscale;
@@ -81,10 +81,10 @@ TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
         }
         EXPECT_EQ(failed, failed_single);
         EXPECT_GE(failed, 2u);  // the NaN rate and the NaN pressure at least
-        EXPECT_EQ(status[100], static_cast<int>(lk::PointStatus::failed));
+        EXPECT_EQ(status[100], static_cast<int>(lk::PointStatus::kFailed));
         if (want_tangent) {  // and a failure inside the law (whose P_{n+1} differs when K > 0)
-          EXPECT_EQ(status[8], static_cast<int>(lk::PointStatus::failed));
-          EXPECT_EQ(status[130], static_cast<int>(lk::PointStatus::failed));
+          EXPECT_EQ(status[8], static_cast<int>(lk::PointStatus::kFailed));
+          EXPECT_EQ(status[130], static_cast<int>(lk::PointStatus::kFailed));
         }
         EXPECT_EQ(first, 3u);
         EXPECT_EQ(why, why_single);

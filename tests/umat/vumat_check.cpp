@@ -133,7 +133,7 @@ void law_steps(const lode::linking::LinkedModel& model, int nshr, std::mt19937_6
     }
     const double p0 = -(c.so(k, 0) + c.so(k, 1) + c.so(k, 2)) / 3.0;
     const lode::linking::PointUpdate r = model.Update(D, c.dt, c.props[2], p0, false);
-    if (r.status == lode::linking::PointStatus::failed) {
+    if (r.status == lode::linking::PointStatus::kFailed) {
       check(k == 7, where + ": unexpected failure " + r.error);
       expect_kept(c, k, where);
       check(c.state_new[k] == -1.0, where + ": status -1");

@@ -200,7 +200,7 @@ void RunBench(const BenchArgs& a) {
   const Eigen::Matrix3d cauchy = st.Cauchy();
   nlohmann::json j;
   j["command"] = lode::tools::invocation();
-  j["version"] = lode::version();
+  j["version"] = lode::Version();
   j["conventions"] =
       "stress: Cauchy, tension positive (T = -Pi); pressure_tensor: Pi, compression positive; "
       "row-major 9 components (Pi[a][b] = sum r_a F_b / V + kinetic)";

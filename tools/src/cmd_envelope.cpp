@@ -37,11 +37,11 @@ std::vector<double> parse_degrees(const std::string& list) {
 void run(const EnvelopeArgs& a) {
   lc::EnvelopeKind kind;
   try {
-    kind = lc::envelope_kind_from_string(a.envelope);
+    kind = lc::EnvelopeKindFromString(a.envelope);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--envelope: ") + e.what());
   }
-  if (kind == lc::EnvelopeKind::ww && std::isnan(a.psi)) {
+  if (kind == lc::EnvelopeKind::kWw && std::isnan(a.psi)) {
     throw UsageError("--psi is required for --envelope ww");
   }
   const std::vector<double> thetas = parse_degrees(a.theta_list);
@@ -52,7 +52,7 @@ void run(const EnvelopeArgs& a) {
     throw UsageError(e.what());
   }
   std::printf("theta_deg,mu\n");
-  for (double t : thetas) std::printf("%.10g,%.12g\n", t, env.mu(t * lc::kPi / 180.0));
+  for (double t : thetas) std::printf("%.10g,%.12g\n", t, env.Mu(t * lc::kPi / 180.0));
 }
 
 void setup(CLI::App& parent) {

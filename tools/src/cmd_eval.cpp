@@ -59,13 +59,13 @@ void run(const EvalArgs& a) {
   if (!std::isfinite(a.pressure)) throw UsageError("--pressure: must be a finite number");
   if (a.pressure < 0.0) throw UsageError("--pressure: must be >= 0 (compression positive)");
 
-  const lc::MaterialModel model = lc::load_model_file(a.model_path);  // ModelFileError: exit 1
-  const lc::TensorialLaw law = lc::make_tensorial_law(model);
+  const lc::MaterialModel model = lc::LoadModelFile(a.model_path);  // ModelFileError: exit 1
+  const lc::TensorialLaw law = lc::MakeTensorialLaw(model);
   lc::Tangent9 C;
   lc::Mat3 dTdP;
-  const lc::PointResult r = law.evaluate(D, a.pressure, a.tangent ? &C : nullptr, &dTdP);
-  if (lc::is_error(r.status)) {
-    throw std::runtime_error("evaluation failed: status " + std::string(lc::to_string(r.status)));
+  const lc::PointResult r = law.Evaluate(D, a.pressure, a.tangent ? &C : nullptr, &dTdP);
+  if (lc::IsError(r.status)) {
+    throw std::runtime_error("evaluation failed: status " + std::string(lc::ToString(r.status)));
   }
   auto flat = [](const lc::Mat3& m) {
     std::vector<double> v;
@@ -76,12 +76,12 @@ void run(const EvalArgs& a) {
   const double deg = 180.0 / lc::kPi;
   nlohmann::ordered_json j;
   j["command"] = invocation();
-  j["version"] = std::string(lode::version());
-  j["conventions"] = std::string(lode::conventions());
+  j["version"] = std::string(lode::Version());
+  j["conventions"] = std::string(lode::Conventions());
   j["model_file"] = a.model_path;
   j["strain_rate_tensor"] = flat(0.5 * (D + D.transpose()));
   j["pressure"] = a.pressure;
-  j["status"] = std::string(lc::to_string(r.status));
+  j["status"] = std::string(lc::ToString(r.status));
   j["stress"] = flat(r.stress);
   j["inertial_number"] = r.inertial_number;
   j["strain_rate_magnitude"] = r.shear_rate;  // ε̇_S = sqrt(J2(dev D)), docs/conventions.md
@@ -91,7 +91,7 @@ void run(const EvalArgs& a) {
   j["lode_angle_stress_deg"] = r.lode_angle_stress * deg;
   j["mu"] = r.mu;
   if (a.uncertainty) {
-    if (model.covariance.empty()) {
+    if (model.covariance.Empty()) {
       throw std::runtime_error(a.model_path +
                                ": no parameter_covariance in the model file (lode fit writes it); "
                                "--uncertainty needs it");
@@ -109,7 +109,7 @@ void run(const EvalArgs& a) {
   if (a.tangent) {
     j["tangent_layout"] = "9x9 row-major: entry [9*(3i+j) + 3k+l] = dT_ij/dD_kl of T(sym D)";
     j["tangent"] = std::vector<double>(C.data(), C.data() + 81);
-    const lc::Mandel6 M = lc::tangent_to_mandel(C);  // row-major
+    const lc::Mandel6 M = lc::TangentToMandel(C);  // row-major
     j["tangent_mandel_layout"] =
         "6x6 row-major Mandel (xx, yy, zz, sqrt2 xy, sqrt2 xz, sqrt2 yz): dT/dD as FEM codes use "
         "it";

@@ -58,7 +58,7 @@ void RunFit(const FitCliOptions& c) {
   o.models.clear();
   for (const std::string& m : lode::io::SplitList(c.models)) {
     try {
-      o.models.push_back(con::envelope_kind_from_string(m));
+      o.models.push_back(con::EnvelopeKindFromString(m));
     } catch (const std::invalid_argument&) {
       throw UsageError("--models: unknown model '" + lode::io::Excerpt(m) +
                        "' (valid: dp, mc, ww, mn, ld)");
@@ -82,7 +82,7 @@ void RunFit(const FitCliOptions& c) {
     o.surface_law_by_criterion = true;
   } else {
     try {
-      o.surface_rate_law = con::rate_law_kind_from_string(c.rate_law);
+      o.surface_rate_law = con::RateLawKindFromString(c.rate_law);
     } catch (const std::invalid_argument&) {
       throw UsageError("--rate-law: must be power, jop or auto");
     }
@@ -166,7 +166,7 @@ void RunFit(const FitCliOptions& c) {
   }
   WriteFile(c.out, cal::ModelFileJson(*chosen, rep, lode::tools::invocation()));
   std::printf("model file: %s (%s, %s; %s)\n", c.out.c_str(),
-              std::string(con::to_string(chosen->kind)).c_str(),
+              std::string(con::ToString(chosen->kind)).c_str(),
               std::string(cal::to_string(chosen->protocol)).c_str(),
               chosen->estimate.BlockingWarnings() == 0
                   ? (chosen->estimate.warnings.empty() ? "no fit warning"

@@ -80,7 +80,7 @@ void Run(const SyntheticOptions& o) {
     for (double inertial : o.inertial_numbers) {
       auto add = [&](double theta_d, double theta_s, bool simple_shear) {
         const std::uint64_t key = Mix(o.seed * 1000003ull + counter++);
-        const double mu_true = material.mu(inertial, theta_s * std::numbers::pi / 180.0);
+        const double mu_true = material.Mu(inertial, theta_s * std::numbers::pi / 180.0);
         const double se = o.relative_mu_stderr * mu_true;
         const double mu = o.noise ? mu_true + se * Normal(key) : mu_true;
         auto row = cal::MakeSyntheticRow(mu, se, theta_s, kPressure, inertial, theta_d,
@@ -118,7 +118,7 @@ void Run(const SyntheticOptions& o) {
     std::ostringstream prov;
     prov << "{\"synthetic\": true, \"mu_s\": " << o.mu_s.front() << ", \"command\": \""
          << lode::tools::invocation() << "\"}";
-    lode::io::WriteFileAtomic(o.model_out, con::to_json(model, prov.str()) + '\n');
+    lode::io::WriteFileAtomic(o.model_out, con::ToJson(model, prov.str()) + '\n');
   }
 }
 

@@ -66,9 +66,9 @@ int main(int argc, char** argv) {
       "lode: discrete-element simulations of granular flow turned into calibrated, "
       "Lode-angle-dependent mu(I, theta) constitutive models.\n"
       "Conventions: " +
-      std::string(lode::conventions())};
+      std::string(lode::Conventions())};
   app.name("lode");
-  app.set_version_flag("--version", std::string("lode ") + std::string(lode::version()));
+  app.set_version_flag("--version", std::string("lode ") + std::string(lode::Version()));
   // The subcommand requirement is checked after parsing, so an unknown option is reported
   // by name rather than as a missing subcommand.
   app.require_subcommand(0, 1);

@@ -20,15 +20,15 @@ ParameterCovariance PowerLawCovariance(const double c[3][3]) {
 constitutive::Envelope EnvelopeOf(EnvelopeKind kind, const std::vector<double>& p) {
   using E = constitutive::Envelope;
   switch (kind) {
-    case EnvelopeKind::dp:
+    case EnvelopeKind::kDp:
       return E::DruckerPrager(p.at(0));
-    case EnvelopeKind::mc:
+    case EnvelopeKind::kMc:
       return E::MohrCoulomb(p.at(0));
-    case EnvelopeKind::mn:
+    case EnvelopeKind::kMn:
       return E::MatsuokaNakai(p.at(0));
-    case EnvelopeKind::ld:
+    case EnvelopeKind::kLd:
       return E::LadeDuncan(p.at(0));
-    case EnvelopeKind::ww:
+    case EnvelopeKind::kWw:
       return E::WillamWarnke(p.at(0), p.at(1));
   }
   throw std::logic_error("unknown envelope kind");
@@ -51,7 +51,7 @@ ParameterCovariance JointRateLawCovariance(const JointRateLawFit& joint, std::si
   }
   const auto& cov = joint.estimate.covariance;
   const std::size_t n = 1 + 2 * joint.flow_types.size();
-  if (joint.kind != RateLawKind::power || cov.size() != n) return {};
+  if (joint.kind != RateLawKind::kPower || cov.size() != n) return {};
   // (μ_c[k], A[k], α) in the joint order (α, μ_c[0], A[0], μ_c[1], A[1], ...).
   const std::size_t idx[3] = {1 + 2 * k, 2 + 2 * k, 0};
   double c[3][3];
@@ -63,8 +63,8 @@ ParameterCovariance JointRateLawCovariance(const JointRateLawFit& joint, std::si
 std::optional<constitutive::MuWithUncertainty> PowerLawBand(const constitutive::PowerLaw& law,
                                                             const ParameterCovariance& covariance,
                                                             double inertial_number) {
-  if (covariance.empty()) return std::nullopt;
-  return constitutive::MuUncertainty(constitutive::RheologyModel::Separable(EnvelopeKind::dp, law),
+  if (covariance.Empty()) return std::nullopt;
+  return constitutive::MuUncertainty(constitutive::RheologyModel::Separable(EnvelopeKind::kDp, law),
                                      covariance, inertial_number, 0.0);
 }
 
@@ -83,16 +83,16 @@ std::optional<constitutive::MuWithUncertainty> EnvelopeBand(const EnvelopeFitAtI
     return std::nullopt;
   }
   constitutive::MuWithUncertainty out;
-  out.mu = fit.Envelope().mu(lode_angle);
+  out.mu = fit.Envelope().Mu(lode_angle);
   out.stddev = constitutive::DeltaMethodStddev(
-      [&](const std::vector<double>& q) { return EnvelopeOf(fit.kind, q).mu(lode_angle); }, p, cov);
+      [&](const std::vector<double>& q) { return EnvelopeOf(fit.kind, q).Mu(lode_angle); }, p, cov);
   return out;
 }
 
 std::optional<constitutive::MuWithUncertainty> ModelBand(const constitutive::MaterialModel& model,
                                                          double inertial_number,
                                                          double lode_angle) {
-  if (model.covariance.empty()) return std::nullopt;
+  if (model.covariance.Empty()) return std::nullopt;
   return constitutive::MuUncertainty(model.rheology, model.covariance, inertial_number, lode_angle);
 }
 

@@ -64,14 +64,14 @@ FigureJob PrepareFigures(const FigureJobOptions& options) {
   if (fidelity.empty()) fidelity = job.dataset.rows.front().fidelity;
   job.note = "data: " + std::filesystem::path(options.data_path).filename().string() + " (" +
              std::to_string(job.dataset.rows.size()) + " runs, fidelity " + fidelity + ") · lode " +
-             std::string(lode::version());
+             std::string(lode::Version());
 
   if (!options.model_path.empty()) {
-    auto model = constitutive::load_model_file(options.model_path);
+    auto model = constitutive::LoadModelFile(options.model_path);
     const double mu_s = OverlayMuS(options, model, job.groups);
     std::string label = "model file";
-    if (model.rheology.form() == constitutive::RateLawForm::separable)
-      label += " (" + std::string(constitutive::to_string(model.rheology.envelope_kind())) + ")";
+    if (model.rheology.Form() == constitutive::RateLawForm::kSeparable)
+      label += " (" + std::string(constitutive::ToString(model.rheology.GetEnvelopeKind())) + ")";
     job.overlay = std::make_unique<ModelOverlay>(ModelOverlay{std::move(model), label, mu_s});
   }
   return job;

@@ -103,10 +103,10 @@ void PsiTable(std::ostringstream& md, const MuSGroup& g) {
     double ww = NAN, mc = NAN;
     if (g.fit) {
       if (const auto* e =
-              Find(g, EnvelopeKind::ww, FitProtocol::least_squares, p.inertial_number_target);
+              Find(g, EnvelopeKind::kWw, FitProtocol::least_squares, p.inertial_number_target);
           e && e->ok)
         ww = e->psi;
-      if (const auto* e = Find(g, EnvelopeKind::mc, FitProtocol::paper, p.inertial_number_target);
+      if (const auto* e = Find(g, EnvelopeKind::kMc, FitProtocol::paper, p.inertial_number_target);
           e && e->ok)
         mc = e->psi_predicted;
     }
@@ -130,7 +130,7 @@ void EnvelopeTable(std::ostringstream& md, const MuSGroup& g, FitProtocol protoc
     for (EnvelopeKind kind : g.fit->options.models) {
       const auto* e = Find(g, kind, protocol, b);
       if (e == nullptr) continue;
-      md << "| " << G(b, 4) << " | " << Upper(constitutive::to_string(kind)) << " | ";
+      md << "| " << G(b, 4) << " | " << Upper(constitutive::ToString(kind)) << " | ";
       if (!e->ok) {
         md << "not fitted: " << Escape(e->error) << " | | | | | | |\n";
         continue;
@@ -152,7 +152,7 @@ void SurfaceTable(std::ostringstream& md, const MuSGroup& g) {
         "well-posed I (Barker et al. 2015) | fit warnings |\n"
         "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : g.fit->surfaces) {
-    md << "| " << Upper(constitutive::to_string(s.kind)) << " | ";
+    md << "| " << Upper(constitutive::ToString(s.kind)) << " | ";
     if (!s.ok) {
       md << "not fitted: " << Escape(s.error) << " | | | | | | | |\n";
       continue;
@@ -170,7 +170,7 @@ void SurfaceTable(std::ostringstream& md, const MuSGroup& g) {
   }
   if (!g.fit->ranking.empty()) {
     md << "\nRanking by RMS error (best first):";
-    for (auto k : g.fit->ranking) md << ' ' << Upper(constitutive::to_string(k));
+    for (auto k : g.fit->ranking) md << ' ' << Upper(constitutive::ToString(k));
     md << ".\n";
   }
   md << '\n';
@@ -181,32 +181,32 @@ std::string ModelSection(const constitutive::MaterialModel& m, const std::string
   std::ostringstream md;
   const auto& r = m.rheology;
   auto law = [](const constitutive::PowerLaw& p) {
-    return "μ_c = " + G(p.mu_c) + ", A = " + G(p.A) + ", α = " + G(p.alpha);
+    return "μ_c = " + G(p.mu_c) + ", A = " + G(p.a) + ", α = " + G(p.alpha);
   };
   md << "## Model file\n\n| | |\n|---|---|\n| file | `" << path << "` |\n";
   if (!m.name.empty()) md << "| name | " << Escape(m.name) << " |\n";
-  md << "| rate-law form | " << constitutive::to_string(r.form()) << " |\n";
-  switch (r.form()) {
-    case RateLawForm::separable: {
+  md << "| rate-law form | " << constitutive::ToString(r.Form()) << " |\n";
+  switch (r.Form()) {
+    case RateLawForm::kSeparable: {
       auto jop = [](const constitutive::JopLaw& p) {
-        return "Jop law: μ_1 = " + G(p.mu_1) + ", μ_2 = " + G(p.mu_2) + ", I_0 = " + G(p.I_0);
+        return "Jop law: μ_1 = " + G(p.mu_1) + ", μ_2 = " + G(p.mu_2) + ", I_0 = " + G(p.i_0);
       };
-      const bool j = r.rate_law_kind() == constitutive::RateLawKind::jop;
-      md << "| envelope | " << Upper(constitutive::to_string(r.envelope_kind())) << " |\n"
-         << "| μ_TXC(I) | " << (j ? jop(r.txc_jop()) : law(r.txc_law())) << " |\n";
-      if (r.envelope_kind() == EnvelopeKind::ww)
-        md << "| μ_TXE(I) | " << (j ? jop(r.txe_jop()) : law(r.txe_law())) << " |\n";
+      const bool j = r.GetRateLawKind() == constitutive::RateLawKind::kJop;
+      md << "| envelope | " << Upper(constitutive::ToString(r.GetEnvelopeKind())) << " |\n"
+         << "| μ_TXC(I) | " << (j ? jop(r.TxcJop()) : law(r.TxcLaw())) << " |\n";
+      if (r.GetEnvelopeKind() == EnvelopeKind::kWw)
+        md << "| μ_TXE(I) | " << (j ? jop(r.TxeJop()) : law(r.TxeLaw())) << " |\n";
       break;
     }
-    case RateLawForm::per_flow_type:
-      for (const auto& n : r.flow_type_laws())
+    case RateLawForm::kPerFlowType:
+      for (const auto& n : r.FlowTypeLaws())
         md << "| θ = " << G(n.theta * 180.0 / M_PI, 4) << "° | " << law(n.law) << " |\n";
       break;
-    case RateLawForm::lode_dependent_a:
-      md << "| μ_c(θ) | " << Upper(constitutive::to_string(r.mu_c_envelope().kind()))
-         << ", μ_TXC = " << G(r.mu_c_envelope().mu_txc()) << ", Ψ = " << G(r.mu_c_envelope().psi())
-         << " |\n| A(θ) | A_TXC = " << G(r.a_txc()) << ", shape "
-         << Upper(constitutive::to_string(r.a_shape().kind())) << " |\n| α | " << G(r.alpha())
+    case RateLawForm::kLodeDependentA:
+      md << "| μ_c(θ) | " << Upper(constitutive::ToString(r.MuCEnvelope().Kind()))
+         << ", μ_TXC = " << G(r.MuCEnvelope().MuTxc()) << ", Ψ = " << G(r.MuCEnvelope().Psi())
+         << " |\n| A(θ) | A_TXC = " << G(r.ATxc()) << ", shape "
+         << Upper(constitutive::ToString(r.AShape().Kind())) << " |\n| α | " << G(r.Alpha())
          << " |\n";
       break;
   }
@@ -245,7 +245,7 @@ std::string ReportMarkdown(const ReportInputs& in) {
   const std::vector<MuSGroup>& groups = *in.groups;
   std::ostringstream md;
   md << "# lode reproduction report\n\n"
-     << "Generated by `" << in.command << "` with lode " << lode::version()
+     << "Generated by `" << in.command << "` with lode " << lode::Version()
      << ". Regenerate with the same command (see docs/figures.md).\n\n";
 
   md << "## Dataset and provenance\n\n| | |\n|---|---|\n"
@@ -281,7 +281,7 @@ std::string ReportMarkdown(const ReportInputs& in) {
   md << '\n';
 
   md << "## Conventions\n\n"
-     << lode::conventions() << "\n\n"
+     << lode::Conventions() << "\n\n"
      << "In this report angles are in degrees (files store radians in models, degrees in datasets, "
         "as their column names say). θ = −30° is TXC (axisymmetric compression), 0 pure shear, "
         "+30° TXE. I = ε̇_S⟨d⟩√(ρ/P) for every flow; in simple shear ε̇_S = γ̇/2, so I is half of "
@@ -299,7 +299,7 @@ std::string ReportMarkdown(const ReportInputs& in) {
         "legend names it.";
     std::string overlay_text;
     if (in.overlay != nullptr) {
-      overlay_text = in.overlay->model.covariance.empty()
+      overlay_text = in.overlay->model.covariance.Empty()
                          ? " Dotted: the model file; it has no parameter_covariance, so it is "
                            "drawn without band."
                          : " Dotted: the model file, with the 1σ band of its "

@@ -103,45 +103,45 @@ std::string CycleColor(std::size_t k) {
 
 std::string ModelColor(EnvelopeKind k) {
   switch (k) {
-    case EnvelopeKind::dp:
+    case EnvelopeKind::kDp:
       return "C0";
-    case EnvelopeKind::mc:
+    case EnvelopeKind::kMc:
       return "C1";
-    case EnvelopeKind::ww:
+    case EnvelopeKind::kWw:
       return "C2";
-    case EnvelopeKind::mn:
+    case EnvelopeKind::kMn:
       return "C3";
-    case EnvelopeKind::ld:
+    case EnvelopeKind::kLd:
       return "C4";
   }
   return "k";
 }
 std::string ModelLineStyle(EnvelopeKind k) {
   switch (k) {
-    case EnvelopeKind::dp:
+    case EnvelopeKind::kDp:
       return ":";
-    case EnvelopeKind::mc:
+    case EnvelopeKind::kMc:
       return "-";
-    case EnvelopeKind::ww:
+    case EnvelopeKind::kWw:
       return "--";
-    case EnvelopeKind::mn:
+    case EnvelopeKind::kMn:
       return "-.";
-    case EnvelopeKind::ld:
+    case EnvelopeKind::kLd:
       return "-";
   }
   return "-";
 }
 std::string ModelName(EnvelopeKind k) {
   switch (k) {
-    case EnvelopeKind::dp:
+    case EnvelopeKind::kDp:
       return "DP";
-    case EnvelopeKind::mc:
+    case EnvelopeKind::kMc:
       return "MC";
-    case EnvelopeKind::ww:
+    case EnvelopeKind::kWw:
       return "WW";
-    case EnvelopeKind::mn:
+    case EnvelopeKind::kMn:
       return "MN";
-    case EnvelopeKind::ld:
+    case EnvelopeKind::kLd:
       return "LD";
   }
   return "?";
@@ -258,11 +258,11 @@ FigureSpec EnvelopePolar(const MuSGroup& g, const std::string& note) {
       EnvelopeKind kind;
       const char* linestyle;
     };
-    const ModelLine models[] = {{EnvelopeKind::dp, "--"},
-                                {EnvelopeKind::mc, "-"},
-                                {EnvelopeKind::ww, "-."},
-                                {EnvelopeKind::mn, ":"},
-                                {EnvelopeKind::ld, "dashdotdot"}};
+    const ModelLine models[] = {{EnvelopeKind::kDp, "--"},
+                                {EnvelopeKind::kMc, "-"},
+                                {EnvelopeKind::kWw, "-."},
+                                {EnvelopeKind::kMn, ":"},
+                                {EnvelopeKind::kLd, "dashdotdot"}};
     for (const ModelLine& ml : models) {
       const EnvelopeKind kind = ml.kind;
       const auto* e = FindEnvelope(*g.fit, kind, FitProtocol::paper, bins[b]);
@@ -279,7 +279,7 @@ FigureSpec EnvelopePolar(const MuSGroup& g, const std::string& note) {
         const double phi = 0.5 * i;
         const double theta = LodeAngleAtPolar(phi) * kDeg;
         line.x.push_back(phi * kDeg);
-        line.y.push_back(env.mu(theta));
+        line.y.push_back(env.Mu(theta));
         rmax = std::max(rmax, line.y.back());
         if (has_band) AddBandPoint(&line, EnvelopeBand(*e, theta), &has_band);
       }
@@ -372,7 +372,7 @@ FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::stri
         bool has_band = true;
         for (double i : grid) {
           line.x.push_back(i);
-          line.y.push_back(law->law.mu(i));
+          line.y.push_back(law->law.Mu(i));
           extend(line.y.back());
           if (has_band) AddBandPoint(&line, PowerLawBand(law->law, cov, i), &has_band);
         }
@@ -394,7 +394,7 @@ FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::stri
       bool has_band = true;
       for (double i : grid) {
         line.x.push_back(i);
-        line.y.push_back(law.mu(i));
+        line.y.push_back(law.Mu(i));
         extend(line.y.back());
         if (has_band) AddBandPoint(&line, PowerLawBand(law, cov, i), &has_band);
       }
@@ -414,7 +414,7 @@ FigureSpec MuOfI(const MuSGroup& g, const ModelOverlay* overlay, const std::stri
       bool has_band = true;
       for (double i : grid) {
         line.x.push_back(i);
-        line.y.push_back(overlay->model.rheology.mu(i, theta));
+        line.y.push_back(overlay->model.rheology.Mu(i, theta));
         extend(line.y.back());
         if (has_band) AddBandPoint(&line, ModelBand(overlay->model, i, theta), &has_band);
       }
@@ -495,7 +495,7 @@ FigureSpec PsiOfI(const std::vector<MuSGroup>& groups, const std::string& note) 
         line.linewidth = 0.9;
         for (double i : LogGrid(imin / 1.5, imax * 1.5, 60)) {
           line.x.push_back(i);
-          line.y.push_back(txe->law.mu(i) / txc->law.mu(i));
+          line.y.push_back(txe->law.Mu(i) / txc->law.Mu(i));
           lo = std::min(lo, line.y.back());
           hi = std::max(hi, line.y.back());
         }
@@ -609,13 +609,13 @@ FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const Figur
         line.style = "line";
         line.color = ModelColor(kind);
         line.linestyle = ModelLineStyle(kind);
-        line.linewidth = kind == EnvelopeKind::ld ? 0.7 : 1.0;
+        line.linewidth = kind == EnvelopeKind::kLd ? 0.7 : 1.0;
         if (b == 0) line.label = ModelName(kind);
         bool has_band = true;
         for (int i = 0; i <= 120; ++i) {
           const double th = -30.0 + 0.5 * i;
           line.x.push_back(th);
-          line.y.push_back(env.mu(th * kDeg));
+          line.y.push_back(env.Mu(th * kDeg));
           if (has_band) AddBandPoint(&line, EnvelopeBand(*e, th * kDeg), &has_band);
         }
         FinishBand(&line, has_band, ModelName(kind), &without_band);
@@ -634,7 +634,7 @@ FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const Figur
       for (int i = 0; i <= 120; ++i) {
         const double th = -30.0 + 0.5 * i;
         line.x.push_back(th);
-        line.y.push_back(overlay->model.rheology.mu(i_mean, th * kDeg));
+        line.y.push_back(overlay->model.rheology.Mu(i_mean, th * kDeg));
         if (has_band) AddBandPoint(&line, ModelBand(overlay->model, i_mean, th * kDeg), &has_band);
       }
       FinishBand(&line, has_band, "model file", &without_band);

@@ -12,7 +12,7 @@
 
 namespace lode::abaqus {
 
-void report_once(const std::string& message, const char* who) {
+void ReportOnce(const std::string& message, const char* who) {
   static std::mutex mutex;
   static std::set<std::string> seen;
   std::lock_guard<std::mutex> lock(mutex);
@@ -21,7 +21,7 @@ void report_once(const std::string& message, const char* who) {
   std::fflush(stderr);
 }
 
-std::string check_props(const double* props, int nprops) {
+std::string CheckProps(const double* props, int nprops) {
   if (nprops < 3 || props[0] != kPropsLayout) {
     return "PROPS(1) must be the layout version 1 and NPROPS >= 3 (layout, model slot, bulk "
            "modulus), got NPROPS = " +
@@ -38,7 +38,7 @@ std::string check_props(const double* props, int nprops) {
   return std::string();
 }
 
-CachedModel find_model(const double* props, int nprops) {
+CachedModel FindModel(const double* props, int nprops) {
   const int slot = static_cast<int>(props[1]);
   const double grain_diameter = nprops >= 4 ? props[3] : 0.0;
   const double grain_density = nprops >= 5 ? props[4] : 0.0;
@@ -57,7 +57,7 @@ CachedModel find_model(const double* props, int nprops) {
                   " (model file of PROPS(2) = " + std::to_string(slot) + ") is not set";
   } else {
     try {
-      constitutive::MaterialModel material = linking::LinkedModel::load_material_model(path);
+      constitutive::MaterialModel material = linking::LinkedModel::LoadMaterialModel(path);
       if (grain_diameter > 0.0) material.tensorial.grain_diameter = grain_diameter;
       if (grain_density > 0.0) material.tensorial.grain_density = grain_density;
       entry.model = std::make_shared<const linking::LinkedModel>(std::move(material));

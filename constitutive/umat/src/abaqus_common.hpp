@@ -17,10 +17,10 @@ inline constexpr int kPropsLayout = 1;
 
 // Prints "lode <who>: <message>" on stderr, each distinct message once per process (a solver
 // calls the entry points millions of times; at most 64 distinct messages).
-void report_once(const std::string& message, const char* who = "umat");
+void ReportOnce(const std::string& message, const char* who = "umat");
 
 // Why PROPS is refused (layout, slot, bulk modulus), or "" when it is usable.
-std::string check_props(const double* props, int nprops);
+std::string CheckProps(const double* props, int nprops);
 
 struct CachedModel {
   std::shared_ptr<const linking::LinkedModel> model;
@@ -30,6 +30,6 @@ struct CachedModel {
 // The model of a checked PROPS: one LinkedModel per (slot, grain diameter, grain density),
 // loaded on first use and shared by all threads (lookups take a mutex; the model itself is
 // immutable and used without locking).
-CachedModel find_model(const double* props, int nprops);
+CachedModel FindModel(const double* props, int nprops);
 
 }  // namespace lode::abaqus

@@ -31,56 +31,56 @@
 namespace {
 
 using lode::abaqus::CachedModel;
-using lode::abaqus::check_props;
-using lode::abaqus::find_model;
-using lode::abaqus::report_once;
+using lode::abaqus::CheckProps;
+using lode::abaqus::FindModel;
+using lode::abaqus::ReportOnce;
 using lode::linking::Mat3;
 using lode::linking::Mat6;
 using lode::linking::PointStatus;
 
 // Volumetric-only stiffness K 1(x)1 on the direct block: what DDSDDE holds when the law gives
 // none (failure, separation), so the host's Newton matrix stays regular.
-void volumetric_ddsdde(double* ddsdde, int ntens, double bulk) {
+void VolumetricDdsdde(double* ddsdde, int ntens, double bulk) {
   for (int j = 0; j < ntens; ++j) {
     for (int i = 0; i < ntens; ++i) ddsdde[i + ntens * j] = (i < 3 && j < 3) ? bulk : 0.0;
   }
 }
 
-void fail(const std::string& message, double* pnewdt, double* ddsdde, int ntens, double bulk) {
-  report_once(message);
-  if (ntens > 0 && ntens <= 6) volumetric_ddsdde(ddsdde, ntens, bulk);
+void Fail(const std::string& message, double* pnewdt, double* ddsdde, int ntens, double bulk) {
+  ReportOnce(message);
+  if (ntens > 0 && ntens <= 6) VolumetricDdsdde(ddsdde, ntens, bulk);
   if (*pnewdt > 0.5) *pnewdt = 0.5;
 }
 
-void umat_impl(double* stress, double* statev, double* ddsdde, double* sse, double* spd,
-               const double* dstran, double dtime, int ndi, int nshr, int ntens, int nstatv,
-               const double* props, int nprops, double* pnewdt) {
+void UmatImpl(double* stress, double* statev, double* ddsdde, double* sse, double* spd,
+              const double* dstran, double dtime, int ndi, int nshr, int ntens, int nstatv,
+              const double* props, int nprops, double* pnewdt) {
   if (ntens != 6 && ntens != 4) {
-    fail("NTENS = " + std::to_string(ntens) + " is not supported (6: 3D, 4: plane strain or " +
+    Fail("NTENS = " + std::to_string(ntens) + " is not supported (6: 3D, 4: plane strain or " +
              "axisymmetric; plane stress needs NTENS = 3 and is not supported)",
          pnewdt, ddsdde, 0, 0.0);
     return;
   }
   const double bulk = nprops >= 3 ? props[2] : 0.0;
   if (ndi != 3 || nshr != ntens - 3) {
-    fail("NDI = " + std::to_string(ndi) + ", NSHR = " + std::to_string(nshr) +
+    Fail("NDI = " + std::to_string(ndi) + ", NSHR = " + std::to_string(nshr) +
              ": only NDI = 3 (3D, plane strain, axisymmetric) is supported",
          pnewdt, ddsdde, ntens, bulk);
     return;
   }
-  if (const std::string why = check_props(props, nprops); !why.empty()) {
-    fail(why, pnewdt, ddsdde, ntens, 0.0);
+  if (const std::string why = CheckProps(props, nprops); !why.empty()) {
+    Fail(why, pnewdt, ddsdde, ntens, 0.0);
     return;
   }
-  const CachedModel cached = find_model(props, nprops);
+  const CachedModel cached = FindModel(props, nprops);
   if (!cached.model) {
-    fail(cached.error, pnewdt, ddsdde, ntens, bulk);
+    Fail(cached.error, pnewdt, ddsdde, ntens, bulk);
     return;
   }
   if (!(dtime > 0.0)) {
     // Zero time increment (e.g. an initial equilibrium call): D is undefined, so the stress
     // is returned unchanged with the volumetric stiffness only.
-    volumetric_ddsdde(ddsdde, ntens, bulk);
+    VolumetricDdsdde(ddsdde, ntens, bulk);
     return;
   }
 
@@ -97,34 +97,34 @@ void umat_impl(double* stress, double* statev, double* ddsdde, double* sse, doub
   const double p_start = -(stress[0] + stress[1] + stress[2]) / 3.0;
   const lode::linking::PointUpdate u =
       cached.model->Update(deps / dtime, dtime, bulk, p_start, true);
-  if (u.status == PointStatus::failed) {
-    fail(u.error, pnewdt, ddsdde, ntens, bulk);
+  if (u.status == PointStatus::kFailed) {
+    Fail(u.error, pnewdt, ddsdde, ntens, bulk);
     return;
   }
 
   // Abaqus index -> (i, j) of the tensor; identical order for the Mandel index.
   static constexpr int kI[6] = {0, 1, 2, 0, 0, 1};
   static constexpr int kJ[6] = {0, 1, 2, 1, 2, 2};
-  const Mat3& T = u.stress;
+  const Mat3& t = u.stress;
   // Deviatoric dissipation of the step (everything deviatoric is viscous) and the stored
   // volumetric energy; both per unit volume.
-  const Mat3 sigma = lode::constitutive::deviator(T);
+  const Mat3 sigma = lode::constitutive::Deviator(t);
   *spd += (sigma.array() * deps.array()).sum();
   *sse = bulk > 0.0 && u.pressure > 0.0 ? u.pressure * u.pressure / (2.0 * bulk) : 0.0;
-  for (int a = 0; a < ntens; ++a) stress[a] = T(kI[a], kJ[a]);
+  for (int a = 0; a < ntens; ++a) stress[a] = t(kI[a], kJ[a]);
 
-  if (u.status == PointStatus::separated) {
-    volumetric_ddsdde(ddsdde, ntens, bulk);
+  if (u.status == PointStatus::kSeparated) {
+    VolumetricDdsdde(ddsdde, ntens, bulk);
   } else {
     // Mandel dT/dD -> engineering dSTRESS/dDSTRAN: a shear stress row carries 1/sqrt2 (Mandel
     // stores sqrt2 sigma_12), a shear strain column 1/sqrt2 (Mandel sqrt2 eps_12 = gamma/sqrt2);
     // 1/DTIME from D = DSTRAN/DTIME.
-    const Mat6& C = u.tangent;
+    const Mat6& c = u.tangent;
     for (int b = 0; b < ntens; ++b) {
       const double wb = b < 3 ? 1.0 : 1.0 / lode::linking::kSqrt2;
       for (int a = 0; a < ntens; ++a) {
         const double wa = a < 3 ? 1.0 : 1.0 / lode::linking::kSqrt2;
-        ddsdde[a + ntens * b] = C(a, b) * wa * wb / dtime;
+        ddsdde[a + ntens * b] = c(a, b) * wa * wb / dtime;
       }
     }
   }
@@ -153,13 +153,13 @@ extern "C" __attribute__((visibility("default"))) void umat_(
     const int* /*layer*/, const int* /*kspt*/, const int* /*jstep*/, const int* /*kinc*/,
     std::size_t /*cmname_len*/) noexcept {
   try {
-    umat_impl(stress, statev, ddsdde, sse, spd, dstran, *dtime, *ndi, *nshr, *ntens, *nstatv, props,
-              *nprops, pnewdt);
+    UmatImpl(stress, statev, ddsdde, sse, spd, dstran, *dtime, *ndi, *nshr, *ntens, *nstatv, props,
+             *nprops, pnewdt);
   } catch (const std::exception& e) {
-    report_once(std::string("internal error: ") + e.what());
+    ReportOnce(std::string("internal error: ") + e.what());
     if (*pnewdt > 0.5) *pnewdt = 0.5;
   } catch (...) {
-    report_once("internal error: unknown exception");
+    ReportOnce("internal error: unknown exception");
     if (*pnewdt > 0.5) *pnewdt = 0.5;
   }
 }

@@ -37,7 +37,7 @@
 
 namespace {
 
-using lode::abaqus::report_once;
+using lode::abaqus::ReportOnce;
 
 constexpr double kInvSqrt2 = 0.70710678118654752440;
 // VUMAT component c -> (i, j) of the symmetric tensor (11, 22, 33, 12, 23, 31).
@@ -58,31 +58,31 @@ struct Block {
   double* ener_intern_new;
   double* ener_inelas_new;
 
-  double old_s(int k, int c) const { return stress_old[k + nblock * c]; }
-  double de(int k, int c) const { return strain_inc[k + nblock * c]; }
-  double& new_s(int k, int c) const { return stress_new[k + nblock * c]; }
+  double OldS(int k, int c) const { return stress_old[k + nblock * c]; }
+  double De(int k, int c) const { return strain_inc[k + nblock * c]; }
+  double& NewS(int k, int c) const { return stress_new[k + nblock * c]; }
 
   // Point k keeps its old stress and energies; state (status, P) when asked for.
-  void keep(int k, int status, double pressure) const {
-    for (int c = 0; c < ncomp; ++c) new_s(k, c) = old_s(k, c);
+  void Keep(int k, int status, double pressure) const {
+    for (int c = 0; c < ncomp; ++c) NewS(k, c) = OldS(k, c);
     ener_intern_new[k] = ener_intern_old[k];
     ener_inelas_new[k] = ener_inelas_old[k];
-    state(k, status, pressure);
+    State(k, status, pressure);
   }
-  void state(int k, int status, double pressure) const {
+  void State(int k, int status, double pressure) const {
     if (nstatev >= 1) state_new[k] = status;
     if (nstatev >= 2) state_new[k + nblock] = pressure;
   }
-  double pressure_old(int k) const { return -(old_s(k, 0) + old_s(k, 1) + old_s(k, 2)) / 3.0; }
+  double PressureOld(int k) const { return -(OldS(k, 0) + OldS(k, 1) + OldS(k, 2)) / 3.0; }
 
   // The energies of point k from its old and new stress (midpoint rule, per unit mass).
-  void energies(int k) const {
+  void Energies(int k) const {
     double w = 0.0;
     for (int c = 0; c < ncomp; ++c) {
-      w += (c < 3 ? 0.5 : 1.0) * (old_s(k, c) + new_s(k, c)) * de(k, c);  // shears count twice
+      w += (c < 3 ? 0.5 : 1.0) * (OldS(k, c) + NewS(k, c)) * De(k, c);  // shears count twice
     }
-    const double tr_de = de(k, 0) + de(k, 1) + de(k, 2);
-    const double p_mid = 0.5 * (pressure_old(k) - (new_s(k, 0) + new_s(k, 1) + new_s(k, 2)) / 3.0);
+    const double tr_de = De(k, 0) + De(k, 1) + De(k, 2);
+    const double p_mid = 0.5 * (PressureOld(k) - (NewS(k, 0) + NewS(k, 1) + NewS(k, 2)) / 3.0);
     const double w_dev = w + p_mid * tr_de;  // dev(sigma):de = sigma:de + P tr(de)
     const double rho = density[k];
     const bool ok = rho > 0.0 && std::isfinite(rho);
@@ -91,101 +91,102 @@ struct Block {
   }
 };
 
-void keep_all(const Block& b, int status) {
-  for (int k = 0; k < b.nblock; ++k) b.keep(k, status, b.pressure_old(k));
+void KeepAll(const Block& b, int status) {
+  for (int k = 0; k < b.nblock; ++k) b.Keep(k, status, b.PressureOld(k));
 }
 
 // sigma_new = sigma_old + K tr(de) 1 + 2 G dev(de) (tensor shears: 2 G de_ij).
-void elastic(const Block& b, double bulk, double shear) {
+void Elastic(const Block& b, double bulk, double shear) {
   for (int k = 0; k < b.nblock; ++k) {
-    const double tr = b.de(k, 0) + b.de(k, 1) + b.de(k, 2);
+    const double tr = b.De(k, 0) + b.De(k, 1) + b.De(k, 2);
     for (int c = 0; c < b.ncomp; ++c) {
-      const double dev = c < 3 ? b.de(k, c) - tr / 3.0 : b.de(k, c);
-      b.new_s(k, c) = b.old_s(k, c) + (c < 3 ? bulk * tr : 0.0) + 2.0 * shear * dev;
+      const double dev = c < 3 ? b.De(k, c) - tr / 3.0 : b.De(k, c);
+      b.NewS(k, c) = b.OldS(k, c) + (c < 3 ? bulk * tr : 0.0) + 2.0 * shear * dev;
     }
-    b.energies(k);
-    b.state(k, 0, -(b.new_s(k, 0) + b.new_s(k, 1) + b.new_s(k, 2)) / 3.0);
+    b.Energies(k);
+    b.State(k, 0, -(b.NewS(k, 0) + b.NewS(k, 1) + b.NewS(k, 2)) / 3.0);
   }
 }
 
-void vumat_impl(const Block& b, int ndir, int nshr, int nprops, int lanneal, double step_time,
-                double total_time, double dt, const double* props) {
+void VumatImpl(const Block& b, int ndir, int nshr, int nprops, int lanneal, double step_time,
+               double total_time, double dt, const double* props) {
   using lode::linking::PointStatus;
-  const int failed = static_cast<int>(PointStatus::failed);
+  const int failed = static_cast<int>(PointStatus::kFailed);
   if (b.nblock <= 0) return;
   if (ndir != 3 || (nshr != 3 && nshr != 1)) {
-    report_once("NDIR = " + std::to_string(ndir) + ", NSHR = " + std::to_string(nshr) +
-                    ": only NDIR = 3 with NSHR = 3 (3D) or 1 (plane strain, axisymmetric) is "
-                    "supported",
-                "vumat");
-    keep_all(b, failed);
+    ReportOnce("NDIR = " + std::to_string(ndir) + ", NSHR = " + std::to_string(nshr) +
+                   ": only NDIR = 3 with NSHR = 3 (3D) or 1 (plane strain, axisymmetric) is "
+                   "supported",
+               "vumat");
+    KeepAll(b, failed);
     return;
   }
-  if (const std::string why = lode::abaqus::check_props(props, nprops); !why.empty()) {
-    report_once(why, "vumat");
-    keep_all(b, failed);
+  if (const std::string why = lode::abaqus::CheckProps(props, nprops); !why.empty()) {
+    ReportOnce(why, "vumat");
+    KeepAll(b, failed);
     return;
   }
   const double bulk = props[2];
   const double g_in = nprops >= 6 ? props[5] : 0.0;
   if (!(g_in >= 0.0) || !std::isfinite(g_in)) {
-    report_once("PROPS(6) (data-check shear modulus) must be finite and >= 0", "vumat");
-    keep_all(b, failed);
+    ReportOnce("PROPS(6) (data-check shear modulus) must be finite and >= 0", "vumat");
+    KeepAll(b, failed);
     return;
   }
   if (lanneal == 1) {
-    keep_all(b, 0);
+    KeepAll(b, 0);
     return;
   }
   if ((step_time == 0.0 && total_time == 0.0) || !(dt > 0.0)) {
-    elastic(b, bulk, g_in > 0.0 ? g_in : 0.6 * bulk);
+    Elastic(b, bulk, g_in > 0.0 ? g_in : 0.6 * bulk);
     return;
   }
-  const lode::abaqus::CachedModel cached = lode::abaqus::find_model(props, nprops);
+  const lode::abaqus::CachedModel cached = lode::abaqus::FindModel(props, nprops);
   if (!cached.model) {
-    report_once(cached.error, "vumat");
-    keep_all(b, failed);
+    ReportOnce(cached.error, "vumat");
+    KeepAll(b, failed);
     return;
   }
   // Blocks of kChunk points through the array update (scratch on the stack, 19 KB).
   constexpr int kChunk = 128;
-  double D[9 * kChunk], P[kChunk], S[6 * kChunk];
+  double rates[9 * kChunk], pressures[kChunk], stresses[6 * kChunk];
   int status[kChunk];
   for (int k0 = 0; k0 < b.nblock; k0 += kChunk) {
     const int m = std::min(kChunk, b.nblock - k0);
     for (int j = 0; j < m; ++j) {
       const int k = k0 + j;
-      double* d = D + 9 * j;
+      double* d = rates + 9 * j;
       std::fill(d, d + 9, 0.0);
       for (int c = 0; c < b.ncomp; ++c) {
-        const double v = b.de(k, c) / dt;  // (as the UMAT: D = DSTRAN / DTIME)
+        const double v = b.De(k, c) / dt;  // (as the UMAT: D = DSTRAN / DTIME)
         d[3 * kI[c] + kJ[c]] = v;
         d[3 * kJ[c] + kI[c]] = v;
       }
-      P[j] = b.pressure_old(k);
+      pressures[j] = b.PressureOld(k);
     }
     std::size_t first = 0;
     std::string why;
-    const std::size_t n_failed = cached.model->UpdateArrays(
-        static_cast<std::size_t>(m), D, dt, bulk, P, S, nullptr, 1.0, status, &first, &why);
+    const std::size_t n_failed =
+        cached.model->UpdateArrays(static_cast<std::size_t>(m), rates, dt, bulk, pressures,
+                                   stresses, nullptr, 1.0, status, &first, &why);
     if (n_failed > 0) {
-      report_once(why +
-                      " (the point keeps its old stress; further failures of this kind are "
-                      "not reported)",
-                  "vumat");
+      ReportOnce(why +
+                     " (the point keeps its old stress; further failures of this kind are "
+                     "not reported)",
+                 "vumat");
     }
     for (int j = 0; j < m; ++j) {
       const int k = k0 + j;
       if (status[j] == failed) {
-        b.keep(k, failed, b.pressure_old(k));
+        b.Keep(k, failed, b.PressureOld(k));
         continue;
       }
       for (int c = 0; c < b.ncomp; ++c) {
-        const double s = S[6 * j + kMandel[c]];
-        b.new_s(k, c) = c < 3 ? s : kInvSqrt2 * s;
+        const double s = stresses[6 * j + kMandel[c]];
+        b.NewS(k, c) = c < 3 ? s : kInvSqrt2 * s;
       }
-      b.energies(k);
-      b.state(k, status[j], P[j]);
+      b.Energies(k);
+      b.State(k, status[j], pressures[j]);
     }
   }
 }
@@ -210,12 +211,12 @@ extern "C" __attribute__((visibility("default"))) void vumat_(
                 strain_inc, stress_old,    ener_intern_old, ener_inelas_old,
                 stress_new, state_new,     ener_intern_new, ener_inelas_new};
   try {
-    vumat_impl(b, *ndir, *nshr, *nprops, *lanneal, *step_time, *total_time, *dt, props);
+    VumatImpl(b, *ndir, *nshr, *nprops, *lanneal, *step_time, *total_time, *dt, props);
   } catch (const std::exception& e) {
-    report_once(std::string("internal error: ") + e.what(), "vumat");
-    if (*ndir + *nshr <= 6) keep_all(b, static_cast<int>(lode::linking::PointStatus::failed));
+    ReportOnce(std::string("internal error: ") + e.what(), "vumat");
+    if (*ndir + *nshr <= 6) KeepAll(b, static_cast<int>(lode::linking::PointStatus::kFailed));
   } catch (...) {
-    report_once("internal error: unknown exception", "vumat");
-    if (*ndir + *nshr <= 6) keep_all(b, static_cast<int>(lode::linking::PointStatus::failed));
+    ReportOnce("internal error: unknown exception", "vumat");
+    if (*ndir + *nshr <= 6) KeepAll(b, static_cast<int>(lode::linking::PointStatus::kFailed));
   }
 }

@@ -14,6 +14,6 @@ int main() {
     return 1;
   } catch (const std::invalid_argument&) {
   }
-  std::printf("lode %s with dem, calibration and sweep\n", std::string(lode::version()).c_str());
+  std::printf("lode %s with dem, calibration and sweep\n", std::string(lode::Version()).c_str());
   return 0;
 }

@@ -58,8 +58,8 @@ InformationCriterion information_criterion_from_string(std::string_view name);  
 using constitutive::RateLawKind;
 
 struct FitOptions {
-  std::vector<EnvelopeKind> models{EnvelopeKind::dp, EnvelopeKind::mc, EnvelopeKind::ww,
-                                   EnvelopeKind::mn, EnvelopeKind::ld};
+  std::vector<EnvelopeKind> models{EnvelopeKind::kDp, EnvelopeKind::kMc, EnvelopeKind::kWw,
+                                   EnvelopeKind::kMn, EnvelopeKind::kLd};
   // Protocol of the joint surfaces (the model files). Per-I envelope fits report both.
   FitProtocol protocol = FitProtocol::least_squares;
 
@@ -86,12 +86,12 @@ struct FitOptions {
 
   // Rate laws fitted per flow type (and jointly); the information criterion chooses one and
   // the reports say which and why.
-  std::vector<RateLawKind> rate_laws{RateLawKind::power, RateLawKind::jop};
+  std::vector<RateLawKind> rate_laws{RateLawKind::kPower, RateLawKind::kJop};
   InformationCriterion criterion = InformationCriterion::aic;
   // The I-law of the μ(I, θ) surfaces (the model files): power (the source study's, the
   // default for reproduction) or jop; with surface_law_by_criterion, each envelope model is
   // fitted with both and the criterion picks one.
-  RateLawKind surface_rate_law = RateLawKind::power;
+  RateLawKind surface_rate_law = RateLawKind::kPower;
   bool surface_law_by_criterion = false;
 
   // Rows whose inertial_number_target agree to this relative tolerance form one I bin.
@@ -233,14 +233,14 @@ struct RateLawFit {
   double aic = std::numeric_limits<double>::quiet_NaN();
   double bic = std::numeric_limits<double>::quiet_NaN();
   JopFit jop;  // ok == false when not asked for (FitOptions::rate_laws) or not fitted
-  RateLawKind chosen = RateLawKind::power;
+  RateLawKind chosen = RateLawKind::kPower;
   std::string choice;  // e.g. "jop: AIC 12.1 < 15.3 (power)"
 };
 
 // μ = μ_c(θ_k) + A(θ_k) I^α with one α over the irrotational flow types k (kind power), or
 // μ = μ_1(θ_k) + Δμ(θ_k) I/(I + I_0) with one I_0 (kind jop; flow_types[k].jop holds the laws).
 struct JointRateLawFit {
-  RateLawKind kind = RateLawKind::power;
+  RateLawKind kind = RateLawKind::kPower;
   double alpha = 0.0;  // the shared parameter: α (power) or I_0 (jop)
   double alpha_stderr = std::numeric_limits<double>::quiet_NaN();
   double aic = std::numeric_limits<double>::quiet_NaN();
@@ -269,7 +269,7 @@ void ChooseRateLaw(RateLawFit* fit, const FitOptions& options);
 // ---- 2. envelope at one I ------------------------------------------------------------------
 
 struct EnvelopeFitAtI {
-  EnvelopeKind kind = EnvelopeKind::dp;
+  EnvelopeKind kind = EnvelopeKind::kDp;
   FitProtocol protocol = FitProtocol::paper;
   double inertial_number_target = 0.0;
   double inertial_number = 0.0;  // mean measured I of the bin
@@ -298,11 +298,11 @@ struct Prediction {
 };
 
 struct SurfaceFit {
-  EnvelopeKind kind = EnvelopeKind::dp;
+  EnvelopeKind kind = EnvelopeKind::kDp;
   FitProtocol protocol = FitProtocol::least_squares;
   // The I-law of μ_TXC(I) (and μ_TXE(I)); parameters named by it (power: mu_c, A, alpha;
   // jop: mu_1, delta_mu, I_0; WW adds the same with suffix _txe).
-  RateLawKind law = RateLawKind::power;
+  RateLawKind law = RateLawKind::kPower;
   double aic = std::numeric_limits<double>::quiet_NaN();
   double bic = std::numeric_limits<double>::quiet_NaN();
   std::string law_choice;  // with surface_law_by_criterion: which law and why
@@ -335,7 +335,7 @@ struct SceneRange {
 struct ModelSelection {
   bool ok = false;
   std::string reason;  // why this model, or why none qualifies
-  EnvelopeKind kind = EnvelopeKind::dp;
+  EnvelopeKind kind = EnvelopeKind::kDp;
   double tolerance_pct = 0.0;
   SceneRange range;
   int rows_in_range = 0;

@@ -48,7 +48,7 @@ inline ::testing::AssertionResult ModelReproducesRows(const constitutive::Materi
     if (!std::isnan(o.mu_s) && std::fabs(r.mu_s - o.mu_s) > 1e-9 * std::max(1.0, o.mu_s)) continue;
     const double theta =
         (o.use_rate_lode_angle ? r.lode_angle_rate_deg : r.lode_angle_stress_deg) * kDegToRad;
-    const double mu_model = model.rheology.mu(r.inertial_number, theta);
+    const double mu_model = model.rheology.Mu(r.inertial_number, theta);
     const double err = std::fabs(mu_model - r.mu);
     const double rel = r.mu > 0 ? 100.0 * err / r.mu : (err > 0 ? INFINITY : 0.0);
     ++checked;
@@ -84,7 +84,7 @@ inline ::testing::AssertionResult ModelReproducesDataset(const std::string& mode
                                                          const std::string& dataset_path,
                                                          const ReproductionOptions& o) {
   try {
-    const auto model = constitutive::load_model_file(model_path);
+    const auto model = constitutive::LoadModelFile(model_path);
     const auto data = LoadDataset(dataset_path, o.load);
     return ModelReproducesRows(model, data, o);
   } catch (const std::exception& e) {

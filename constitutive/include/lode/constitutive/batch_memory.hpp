@@ -35,22 +35,25 @@ namespace lode::constitutive {
 inline constexpr std::size_t kBatchMemoryAlignment = 64;
 inline constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;  // 2 MiB (x86-64, arm64)
 
-void* allocate_batch_memory(std::size_t bytes);
-void free_batch_memory(void* p) noexcept;
-bool huge_pages_advised(std::size_t bytes) noexcept;
+void* AllocateBatchMemory(std::size_t bytes);
+void FreeBatchMemory(void* p) noexcept;
+bool HugePagesAdvised(std::size_t bytes) noexcept;
 
 template <typename T>
 class BatchAllocator {
  public:
-  using value_type = T;
+  // The Allocator requirements name value_type, allocate and deallocate.
+  using value_type = T;  // NOLINT(readability-identifier-naming)
   BatchAllocator() noexcept = default;
   template <typename U>
   BatchAllocator(const BatchAllocator<U>&) noexcept {}  // NOLINT: allocator conversion
-  T* allocate(std::size_t n) {
+  T* allocate(std::size_t n) {                          // NOLINT(readability-identifier-naming)
     if (n > std::numeric_limits<std::size_t>::max() / sizeof(T)) throw std::bad_array_new_length();
-    return static_cast<T*>(allocate_batch_memory(n * sizeof(T)));
+    return static_cast<T*>(AllocateBatchMemory(n * sizeof(T)));
   }
-  void deallocate(T* p, std::size_t) noexcept { free_batch_memory(p); }
+  void deallocate(T* p, std::size_t) noexcept {  // NOLINT(readability-identifier-naming)
+    FreeBatchMemory(p);
+  }
   template <typename U>
   bool operator==(const BatchAllocator<U>&) const noexcept {
     return true;

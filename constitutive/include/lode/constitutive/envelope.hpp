@@ -43,11 +43,11 @@
 
 namespace lode::constitutive {
 
-enum class EnvelopeKind { dp, mc, ww, mn, ld };
+enum class EnvelopeKind { kDp, kMc, kWw, kMn, kLd };
 
-std::string_view to_string(EnvelopeKind kind);
+std::string_view ToString(EnvelopeKind kind);
 // Accepts exactly "dp", "mc", "ww", "mn", "ld"; throws std::invalid_argument otherwise.
-EnvelopeKind envelope_kind_from_string(std::string_view name);
+EnvelopeKind EnvelopeKindFromString(std::string_view name);
 
 // 1 - |x| below this counts as a corner for the MC subgradient.
 inline constexpr double kCornerBand = 1e-8;
@@ -69,28 +69,28 @@ class Envelope {
   static Envelope FromMuTxc(EnvelopeKind kind, double mu_txc,
                             double psi = std::numeric_limits<double>::quiet_NaN());
 
-  EnvelopeKind kind() const { return kind_; }
+  EnvelopeKind Kind() const { return kind_; }
 
-  double mu(double theta) const;  // theta in radians, clamped to [-pi/6, pi/6]
-  double mu_x(double x) const;    // x = sin 3 theta, clamped to [-1, 1]
-  double dmu_dx(double x) const;
-  double dmu_dtheta(double theta) const;
+  double Mu(double theta) const;  // theta in radians, clamped to [-pi/6, pi/6]
+  double MuX(double x) const;     // x = sin 3 theta, clamped to [-1, 1]
+  double DmuDx(double x) const;
+  double DmuDtheta(double theta) const;
 
-  double mu_txc() const { return mu_txc_; }
-  double mu_txe() const { return mu_txe_; }
+  double MuTxc() const { return mu_txc_; }
+  double MuTxe() const { return mu_txe_; }
   // mu_TXE/mu_TXC (exactly the parameter for WW; 1 when mu_TXC = 0, i.e. phi = 0)
-  double psi() const;
-  double plane_strain_mu() const { return mu_x(0.0); }
-  double sin_phi() const { return s_; }  // NaN for DP and WW
+  double Psi() const;
+  double PlaneStrainMu() const { return MuX(0.0); }
+  double SinPhi() const { return s_; }  // NaN for DP and WW
 
-  double yield_function(const Mat3& T) const;
-  YieldGradient yield_gradient(const Mat3& T) const;
+  double YieldFunction(const Mat3& t) const;
+  YieldGradient ComputeYieldGradient(const Mat3& t) const;
 
  private:
   Envelope() = default;
-  void finish();  // computes mu_txe_
+  void Finish();  // computes mu_txe_
 
-  EnvelopeKind kind_ = EnvelopeKind::dp;
+  EnvelopeKind kind_ = EnvelopeKind::kDp;
   double mu_txc_ = 0.0;
   double mu_txe_ = 0.0;
   double s_ = std::numeric_limits<double>::quiet_NaN();

@@ -28,13 +28,13 @@ inline constexpr double kPi = 3.14159265358979323846;
 // Clamp to [-1, 1] (value-only: for autodiff types the derivative of a clamped value is
 // that of the bound, i.e. zero).
 template <typename T>
-T clamp_unit(const T& v) {
+T ClampUnit(const T& v) {
   if (v > T(1.0)) return T(1.0);
   if (v < T(-1.0)) return T(-1.0);
   return v;
 }
 
-inline double clamp_unit_x(double x) {
+inline double ClampUnitX(double x) {
   return x > 1.0 ? 1.0 : (x < -1.0 ? -1.0 : x);
 }
 
@@ -42,29 +42,29 @@ inline double clamp_unit_x(double x) {
 
 // s = sin(phi) = 3 mu_TXC / (2 sqrt3 + mu_TXC); valid for 0 <= mu_TXC < sqrt3.
 template <typename T>
-T sin_phi_from_mu_txc(const T& mu_txc) {
+T SinPhiFromMuTxc(const T& mu_txc) {
   return T(3.0) * mu_txc / (T(2.0 * kSqrt3) + mu_txc);
 }
 // Inverse: mu_TXC = 2 sqrt3 s / (3 - s).
 template <typename T>
-T mu_txc_from_sin_phi(const T& s) {
+T MuTxcFromSinPhi(const T& s) {
   return T(2.0 * kSqrt3) * s / (T(3.0) - s);
 }
 // Psi of MC and MN: (3 - s)/(3 + s).
 template <typename T>
-T psi_mohr_coulomb(const T& s) {
+T PsiMohrCoulomb(const T& s) {
   return (T(3.0) - s) / (T(3.0) + s);
 }
 
 // ---- Drucker-Prager ------------------------------------------------------------------
 template <typename T>
-T dp_mu(const T& mu_txc) {
+T DpMu(const T& mu_txc) {
   return mu_txc;
 }
 
 // ---- Mohr-Coulomb (envelopes.md §3.2): mu = s / (cos theta + (s/sqrt3) sin theta) -----
 template <typename T>
-T mc_mu(const T& s, double theta) {
+T McMu(const T& s, double theta) {
   using std::cos;
   using std::sin;
   return s / (T(cos(theta)) + s * T(sin(theta) / kSqrt3));
@@ -72,7 +72,7 @@ T mc_mu(const T& s, double theta) {
 // dmu/dtheta = s (sin theta - (s/sqrt3) cos theta) / (cos theta + (s/sqrt3) sin theta)^2
 // (finite for all theta; one-sided at the corners theta = +-pi/6).
 template <typename T>
-T mc_dmu_dtheta(const T& s, double theta) {
+T McDmuDtheta(const T& s, double theta) {
   using std::cos;
   using std::sin;
   const T den = T(cos(theta)) + s * T(sin(theta) / kSqrt3);
@@ -84,14 +84,14 @@ T mc_dmu_dtheta(const T& s, double theta) {
 
 // beta_MN = s (9 - s^2) / (3 + s^2)^{3/2}
 template <typename T>
-T mn_beta(const T& s) {
+T MnBeta(const T& s) {
   using std::sqrt;
   const T q = T(3.0) + s * s;
   return s * (T(9.0) - s * s) / (q * sqrt(q));
 }
 // beta_LD = 2 s sqrt(9 - 7 s) / (3 - s)^{3/2}
 template <typename T>
-T ld_beta(const T& s) {
+T LdBeta(const T& s) {
   using std::sqrt;
   const T q = T(3.0) - s;
   return T(2.0) * s * sqrt(T(9.0) - T(7.0) * s) / (q * sqrt(q));
@@ -101,19 +101,19 @@ T ld_beta(const T& s) {
 template <typename T>
 T lode_omega(const T& beta, double x) {
   using std::acos;
-  return acos(clamp_unit(T(beta * T(x)))) / T(3.0);
+  return acos(ClampUnit(T(beta * T(x)))) / T(3.0);
 }
 
 template <typename T>
-T mn_mu(const T& s, double x) {
+T MnMu(const T& s, double x) {
   using std::cos;
   using std::sqrt;
-  return T(kSqrt3) * s / (sqrt(T(3.0) + s * s) * cos(lode_omega(mn_beta(s), x)));
+  return T(kSqrt3) * s / (sqrt(T(3.0) + s * s) * cos(lode_omega(MnBeta(s), x)));
 }
 template <typename T>
-T ld_mu(const T& s, double x) {
+T LdMu(const T& s, double x) {
   using std::cos;
-  const T beta = ld_beta(s);
+  const T beta = LdBeta(s);
   return T(0.5 * kSqrt3) * beta / cos(lode_omega(beta, x));
 }
 
@@ -122,26 +122,26 @@ T ld_mu(const T& s, double x) {
 //          = -(beta mu / 3) / (cos(omega) (4 cos^2(omega) - 1))       (no 0/0 anywhere)
 // Finite for |beta x| < 1, which holds for every s < 1.
 template <typename T>
-T cosine_form_dmu_dx(const T& beta, const T& mu, double x) {
+T CosineFormDmuDx(const T& beta, const T& mu, double x) {
   using std::cos;
   const T c = cos(lode_omega(beta, x));
   return -(beta * mu / T(3.0)) / (c * (T(4.0) * c * c - T(1.0)));
 }
 template <typename T>
-T mn_dmu_dx(const T& s, double x) {
-  return cosine_form_dmu_dx(mn_beta(s), mn_mu(s, x), x);
+T MnDmuDx(const T& s, double x) {
+  return CosineFormDmuDx(MnBeta(s), MnMu(s, x), x);
 }
 template <typename T>
-T ld_dmu_dx(const T& s, double x) {
-  return cosine_form_dmu_dx(ld_beta(s), ld_mu(s, x), x);
+T LdDmuDx(const T& s, double x) {
+  return CosineFormDmuDx(LdBeta(s), LdMu(s, x), x);
 }
 
 // Lagioia-Panteghini form (envelopes.md §3.5): mu = M / (alpha cos(acos(beta x)/3 - gamma pi/6)).
 // Provided for cross-checks; MC must not be differentiated through it (beta = 1).
 template <typename T>
-T lagioia_panteghini_mu(const T& M, const T& alpha, const T& beta, const T& gamma, double x) {
+T LagioiaPanteghiniMu(const T& m_law, const T& alpha, const T& beta, const T& gamma, double x) {
   using std::cos;
-  return M / (alpha * cos(lode_omega(beta, x) - gamma * T(kPi / 6.0)));
+  return m_law / (alpha * cos(lode_omega(beta, x) - gamma * T(kPi / 6.0)));
 }
 
 // cos(acos(y)/3) for y in [-1, 1] (clamped), the largest root of 4c^3 - 3c = y, without
@@ -151,8 +151,8 @@ T lagioia_panteghini_mu(const T& M, const T& alpha, const T& beta, const T& gamm
 // unlike the cubic in c, which has a double root at y = -1. A degree-6 fit of v(t) (error
 // < 3e-7) and one Halley step (cubic convergence) give c within 2 ulp of the exact value
 // (libm's cos(acos(y)/3): 1.7 ulp), exactly 1/2 at y = -1 and 1 at y = 1.
-inline double cos_third_acos(double y) {
-  const double t = std::sqrt(0.5 + 0.5 * clamp_unit_x(y));
+inline double CosThirdAcos(double y) {
+  const double t = std::sqrt(0.5 + 0.5 * ClampUnitX(y));
   double v = 0.0015379675736719508;
   v = v * t - 0.007450809333680393;
   v = v * t + 0.01781077774604101;
@@ -170,14 +170,14 @@ inline double cos_third_acos(double y) {
 
 // ---- Willam-Warnke, Fossum-Brannon form (envelopes.md §3.6) --------------------------
 // c = cos(alpha*) = cos(acos(x)/3): 1/2 at TXC, 1 at TXE. Pure double (x is data).
-inline double ww_c_from_x(double x) {
-  return cos_third_acos(x);
+inline double WwCFromX(double x) {
+  return CosThirdAcos(x);
 }
 
 // Gamma(c; Psi): ratio form for Psi <= 1, conjugate form for 1 < Psi < 2; R clamped >= 0
 // (at Psi = 1/2 the radicand is exactly zero at TXC). Gamma(1/2) = 1, Gamma(1) = 1/Psi.
 template <typename T>
-T ww_gamma(double c, const T& psi) {
+T WwGamma(double c, const T& psi) {
   using std::sqrt;
   const T a1 = T(1.0) - psi * psi;
   const T a2 = T(2.0) * psi - T(1.0);
@@ -193,7 +193,7 @@ T ww_gamma(double c, const T& psi) {
 // dGamma/dc (envelopes.md §3.6). Finite for c in [1/2, 1]: since R >= A2^2 for c >= 1/2, R = 0
 // only at Psi = 1/2, c = 1/2, where A2 = 0 and the A2 dsqrt(R)/dc term is 0 (Gamma = 2c).
 template <typename T>
-T ww_dgamma_dc(double c, const T& psi) {
+T WwDgammaDc(double c, const T& psi) {
   using std::sqrt;
   const T a1 = T(1.0) - psi * psi;
   const T a2 = T(2.0) * psi - T(1.0);
@@ -213,8 +213,8 @@ T ww_dgamma_dc(double c, const T& psi) {
 }
 
 template <typename T>
-T ww_mu(const T& mu_txc, const T& psi, double x) {
-  return mu_txc / ww_gamma(ww_c_from_x(x), psi);
+T WwMu(const T& mu_txc, const T& psi, double x) {
+  return mu_txc / WwGamma(WwCFromX(x), psi);
 }
 
 // Closed-form end limits of dmu/dx (envelopes.md §3.6), used where 1 - |x| < kWwEndBand:
@@ -222,31 +222,31 @@ T ww_mu(const T& mu_txc, const T& psi, double x) {
 //   TXC: -(1 - Psi^2) / (3 (2 Psi - 1)^2) mu_TXC    (-infinity at Psi = 1/2)
 inline constexpr double kWwEndBand = 1e-8;
 template <typename T>
-T ww_dmu_dx_txe(const T& mu_txc, const T& psi) {
+T WwDmuDxTxe(const T& mu_txc, const T& psi) {
   return -T(2.0) * psi * (T(1.0) - psi * psi) / (T(9.0) * (T(2.0) - psi)) * mu_txc;
 }
 template <typename T>
-T ww_dmu_dx_txc(const T& mu_txc, const T& psi) {
+T WwDmuDxTxc(const T& mu_txc, const T& psi) {
   const T a2 = T(2.0) * psi - T(1.0);
   return -(T(1.0) - psi * psi) / (T(3.0) * a2 * a2) * mu_txc;
 }
 
 // dmu/dx = -(mu_TXC / Gamma^2) Gamma'(c) dc/dx with dc/dx = 1 / (3 (4 c^2 - 1)).
 template <typename T>
-T ww_dmu_dx(const T& mu_txc, const T& psi, double x) {
-  const double xc = clamp_unit_x(x);
-  if (1.0 - xc < kWwEndBand) return ww_dmu_dx_txe(mu_txc, psi);
-  if (1.0 + xc < kWwEndBand) return ww_dmu_dx_txc(mu_txc, psi);
-  const double c = ww_c_from_x(xc);
-  const T g = ww_gamma(c, psi);
+T WwDmuDx(const T& mu_txc, const T& psi, double x) {
+  const double xc = ClampUnitX(x);
+  if (1.0 - xc < kWwEndBand) return WwDmuDxTxe(mu_txc, psi);
+  if (1.0 + xc < kWwEndBand) return WwDmuDxTxc(mu_txc, psi);
+  const double c = WwCFromX(xc);
+  const T g = WwGamma(c, psi);
   const double dc_dx = 1.0 / (3.0 * (4.0 * c * c - 1.0));
-  return -(mu_txc / (g * g)) * ww_dgamma_dc(c, psi) * T(dc_dx);
+  return -(mu_txc / (g * g)) * WwDgammaDc(c, psi) * T(dc_dx);
 }
 
 // ---- rate law mu = mu_c + A I^alpha (envelopes.md §6) --------------------------------
 // I is data (double). I <= 0 returns mu_c without touching log(0).
 template <typename T>
-T power_law_mu(const T& mu_c, const T& a, const T& alpha, double inertial_number) {
+T PowerLawMu(const T& mu_c, const T& a, const T& alpha, double inertial_number) {
   using std::exp;
   if (!(inertial_number > 0.0)) return mu_c;
   return mu_c + a * exp(alpha * T(std::log(inertial_number)));

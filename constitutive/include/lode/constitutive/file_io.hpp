@@ -30,8 +30,8 @@ namespace lode::io {
 class FileError : public std::runtime_error {
  public:
   FileError(const std::string& path, const std::string& message);
-  const std::string& path() const { return path_; }
-  const std::string& message() const { return message_; }
+  const std::string& Path() const { return path_; }
+  const std::string& Message() const { return message_; }
 
  private:
   std::string path_;

@@ -50,11 +50,11 @@ class FlowType {
   // The flow of a dataset row (see top of file).
   static FlowType FromDatasetColumns(std::string_view flow, double lode_angle_rate_deg);
 
-  Kind kind() const { return kind_; }
+  Kind GetKind() const { return kind_; }
   bool IsSimpleShear() const { return kind_ == Kind::kSimpleShear; }
   bool IsIrrotational() const { return kind_ == Kind::kIrrotational; }
   // θ_D in degrees; 0 for simple shear (whose D has θ_D = 0 as well).
-  double theta_deg() const { return theta_deg_; }
+  double ThetaDeg() const { return theta_deg_; }
 
   bool IsTxc() const { return IsIrrotationalAt(-30.0); }
   bool IsTxe() const { return IsIrrotationalAt(30.0); }

@@ -37,11 +37,11 @@ inline constexpr double kSqrt3 = 1.73205080756887729353;
 // sqrt(J2(dev A)) below this fraction of max|A_ij| counts as an isotropic tensor.
 inline constexpr double kIsotropicTolerance = 1e-13;
 
-double pressure(const Mat3& T);
-Mat3 deviator(const Mat3& A);
-double j2(const Mat3& A);
-double j3(const Mat3& A);
-double shear_magnitude(const Mat3& A);
+double Pressure(const Mat3& t);
+Mat3 Deviator(const Mat3& a);
+double J2(const Mat3& a);
+double J3(const Mat3& a);
+double ShearMagnitude(const Mat3& a);
 
 // Lode invariants of dev(A) computed together (one pass, scale-normalised so that tensors
 // with entries near 1e-200 or 1e+200 give the same x as at unit scale).
@@ -50,11 +50,11 @@ struct LodeInvariants {
   double x = 0.0;          // sin 3 theta, clamped to [-1, 1]; 0 when isotropic
   bool isotropic = true;   // true when the deviator counts as zero (see the header note)
 };
-LodeInvariants lode_invariants(const Mat3& A);
+LodeInvariants lode_invariants(const Mat3& a);
 
-double sin3theta(const Mat3& A);
-double lode_angle(const Mat3& A);        // invariant route (~1e-8 rad accurate at the ends)
-double lode_angle_eigen(const Mat3& A);  // eigenvalue route (~1e-15 rad everywhere)
+double Sin3theta(const Mat3& a);
+double lode_angle(const Mat3& a);        // invariant route (~1e-8 rad accurate at the ends)
+double lode_angle_eigen(const Mat3& a);  // eigenvalue route (~1e-15 rad everywhere)
 // theta = asin(x)/3 with x clamped first: never NaN for finite x.
 double lode_angle_from_x(double x);
 
@@ -62,15 +62,15 @@ struct PrincipalDecomposition {
   Vec3 values;  // sorted descending: values(0) >= values(1) >= values(2)
   Mat3 axes;    // column k is the unit axis of values(k); a right-handed frame (det = +1)
 };
-PrincipalDecomposition principal(const Mat3& A);
+PrincipalDecomposition Principal(const Mat3& a);
 
 // Principal deviatoric values for Lode angle theta and magnitude sqrt(J2) = magnitude:
 //   d1 = (2/sqrt3) m cos(theta - pi/6), d2 = -(2/sqrt3) m sin(theta), d3 = -(2/sqrt3) m cos(theta +
 //   pi/6)
 // For theta in [-pi/6, pi/6] they are sorted d1 >= d2 >= d3. theta = -pi/6 gives
 // m (1, 1, -2)/sqrt3 (TXC: the third axis shortens fastest).
-Vec3 principal_deviatoric_rates(double magnitude, double theta);
-Mat3 deviator_from_lode(double magnitude, double theta);
+Vec3 PrincipalDeviatoricRates(double magnitude, double theta);
+Mat3 DeviatorFromLode(double magnitude, double theta);
 
 // Angle (radians) between the principal frames of two symmetric tensors,
 // matching axes by sorted eigenvalue order. Degenerate eigenvalues (relative gap below
@@ -84,6 +84,6 @@ Mat3 deviator_from_lode(double magnitude, double theta);
 //                                                axisymmetric one (sorted index k) and the
 //                                                other's axis with index k (in [0, pi/2]);
 //   * both axisymmetric                       -> the angle between the two unique axes.
-double principal_axes_angle(const Mat3& A, const Mat3& B, double tolerance = 1e-9);
+double PrincipalAxesAngle(const Mat3& a, const Mat3& b, double tolerance = 1e-9);
 
 }  // namespace lode::constitutive

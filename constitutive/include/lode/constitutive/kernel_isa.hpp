@@ -25,12 +25,12 @@
 
 namespace lode::constitutive {
 
-enum class KernelIsa { baseline, avx2, avx512 };
+enum class KernelIsa { kBaseline, kAvx2, kAvx512 };
 
-std::string_view to_string(KernelIsa isa);
-KernelIsa kernel_isa_from_string(std::string_view name);
-bool kernel_isa_supported(KernelIsa isa);
-KernelIsa best_kernel_isa();
-KernelIsa kernel_isa();
+std::string_view ToString(KernelIsa isa);
+KernelIsa KernelIsaFromString(std::string_view name);
+bool KernelIsaSupported(KernelIsa isa);
+KernelIsa BestKernelIsa();
+KernelIsa GetKernelIsa();
 
 }  // namespace lode::constitutive

@@ -60,17 +60,17 @@ struct LodeAngleMap {
   double inertial_number_min = 0.0;        // the coefficients are constant below ...
   double inertial_number_max = std::numeric_limits<double>::infinity();  // ... and above
 
-  bool is_identity() const;
-  bool depends_on_inertial_number() const;
+  bool IsIdentity() const;
+  bool DependsOnInertialNumber() const;
   bool IsValid(std::string* error) const;
-  double ell(double inertial_number) const;
+  double Ell(double inertial_number) const;
   // Whether ell varies with I at this I (I-dependent and strictly inside the range).
-  bool ell_varies(double inertial_number) const;
-  double x_stress(double x, double inertial_number) const;
-  double theta_stress(double theta, double inertial_number) const;
-  double slope(double x, double inertial_number) const;
+  bool EllVaries(double inertial_number) const;
+  double XStress(double x, double inertial_number) const;
+  double ThetaStress(double theta, double inertial_number) const;
+  double Slope(double x, double inertial_number) const;
 };
 
-LodeAngleMap quadratic_lode_map(double kappa);
+LodeAngleMap QuadraticLodeMap(double kappa);
 
 }  // namespace lode::constitutive

@@ -44,7 +44,7 @@ struct DriveSegment {
   Mat3 stress = Mat3::Zero();  // the imposed T_ij (symmetric; read where stress_controlled)
   bool has_pressure = false;
   double pressure = 0.0;
-  bool mixed() const;
+  bool Mixed() const;
 };
 
 std::vector<DriveSegment> ReadDrivePath(const std::string& path);

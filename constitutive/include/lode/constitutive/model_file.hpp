@@ -72,7 +72,7 @@ class ModelFileError : public std::runtime_error {
   ModelFileError(std::string field, const std::string& reason)
       : std::runtime_error(field.empty() ? reason : field + ": " + reason),
         field_(std::move(field)) {}
-  const std::string& field() const { return field_; }
+  const std::string& Field() const { return field_; }
 
  private:
   std::string field_;
@@ -95,10 +95,10 @@ struct MaterialModel {
   ParameterCovariance covariance;
 };
 
-MaterialModel parse_model_json(std::string_view text);
-MaterialModel load_model_file(const std::string& path);
+MaterialModel ParseModelJson(std::string_view text);
+MaterialModel LoadModelFile(const std::string& path);
 // provenance_json (a JSON object's text) overrides model.provenance_json when non-empty.
-std::string to_json(const MaterialModel& model, std::string_view provenance_json = {});
-TensorialLaw make_tensorial_law(const MaterialModel& model);
+std::string ToJson(const MaterialModel& model, std::string_view provenance_json = {});
+TensorialLaw MakeTensorialLaw(const MaterialModel& model);
 
 }  // namespace lode::constitutive

@@ -43,17 +43,17 @@ namespace lode::constitutive {
 
 struct PowerLaw {
   double mu_c = 0.0;
-  double A = 0.0;
+  double a = 0.0;
   double alpha = 1.0;
 
-  double mu(double inertial_number) const;  // mu_c + A I^alpha; mu_c for I <= 0
+  double Mu(double inertial_number) const;  // mu_c + A I^alpha; mu_c for I <= 0
   // +infinity at I = 0 when alpha < 1 (prefer I_dmu_dI in products with I).
-  double dmu_dI(double inertial_number) const;
+  double DmuDi(double inertial_number) const;
   // I dmu/dI = alpha A I^alpha: finite, 0 at I = 0.
-  double I_dmu_dI(double inertial_number) const;
+  double IDmuDi(double inertial_number) const;
   // Inverse for stress-controlled use: ((mu - mu_c)/A)^(1/alpha); 0 (no flow) for mu <= mu_c
   // or A == 0.
-  double inertial_number(double mu) const;
+  double InertialNumber(double mu) const;
   // mu_c >= 0, A >= 0, alpha > 0, all finite.
   bool IsValid(std::string* error) const;
 };
@@ -65,28 +65,28 @@ struct PowerLaw {
 struct JopLaw {
   double mu_1 = 0.0;
   double mu_2 = 0.0;
-  double I_0 = 1.0;
+  double i_0 = 1.0;
 
-  double mu(double inertial_number) const;  // mu_1 for I <= 0
+  double Mu(double inertial_number) const;  // mu_1 for I <= 0
   // (mu_2 - mu_1) I_0 / (I + I_0)^2: finite everywhere, (mu_2 - mu_1)/I_0 at I = 0.
-  double dmu_dI(double inertial_number) const;
+  double DmuDi(double inertial_number) const;
   // I dmu/dI = (mu_2 - mu_1) I I_0 / (I + I_0)^2: 0 at I = 0, -> (mu_2 - mu_1) I_0 / I for
   // I >> I_0.
-  double I_dmu_dI(double inertial_number) const;
+  double IDmuDi(double inertial_number) const;
   // Inverse: I_0 (mu - mu_1)/(mu_2 - mu); 0 for mu <= mu_1, +infinity for mu >= mu_2.
-  double inertial_number(double mu) const;
+  double InertialNumber(double mu) const;
   // mu_1 >= 0, mu_2 >= mu_1, I_0 > 0, all finite.
   bool IsValid(std::string* error) const;
 };
 
 // Which I-law a separable model uses for mu_TXC(I) (and mu_TXE(I) for WW).
-enum class RateLawKind { power, jop };
-std::string_view to_string(RateLawKind kind);                  // "power" | "jop"
-RateLawKind rate_law_kind_from_string(std::string_view name);  // throws std::invalid_argument
+enum class RateLawKind { kPower, kJop };
+std::string_view ToString(RateLawKind kind);               // "power" | "jop"
+RateLawKind RateLawKindFromString(std::string_view name);  // throws std::invalid_argument
 
-enum class RateLawForm { separable, per_flow_type, lode_dependent_a };
-std::string_view to_string(RateLawForm form);
-RateLawForm rate_law_form_from_string(std::string_view name);  // throws std::invalid_argument
+enum class RateLawForm { kSeparable, kPerFlowType, kLodeDependentA };
+std::string_view ToString(RateLawForm form);
+RateLawForm RateLawFormFromString(std::string_view name);  // throws std::invalid_argument
 
 // Cap on sin(phi) for the separable phi-based models (phi ~ 87.4 deg, mu_TXC ~ 1.7291).
 inline constexpr double kMaxSinPhi = 0.999;
@@ -99,8 +99,8 @@ struct FlowTypeLaw {
 // mu and its partial derivatives at (I, x).
 struct RheologyPoint {
   double mu = 0.0;
-  double dmu_dI = 0.0;    // may be +inf at I = 0 (alpha < 1)
-  double I_dmu_dI = 0.0;  // I dmu/dI, always finite
+  double dmu_di = 0.0;    // may be +inf at I = 0 (alpha < 1)
+  double i_dmu_di = 0.0;  // I dmu/dI, always finite
   double dmu_dx = 0.0;    // partial at fixed I; +-inf only at MC corners / WW Psi = 1/2 at TXC
 };
 
@@ -121,65 +121,65 @@ class RheologyModel {
   static RheologyModel LodeDependentA(const Envelope& mu_c, double a_txc, const Envelope& a_shape,
                                       double alpha);
 
-  RateLawForm form() const { return form_; }
+  RateLawForm Form() const { return form_; }
   // separable: the envelope kind; lode_dependent_a: the kind of mu_c_envelope();
   // per_flow_type: not meaningful (returns dp).
-  EnvelopeKind envelope_kind() const { return kind_; }
+  EnvelopeKind GetEnvelopeKind() const { return kind_; }
 
   // separable: the law of mu_TXC(I) (power for the other forms).
-  RateLawKind rate_law_kind() const { return law_kind_; }
+  RateLawKind GetRateLawKind() const { return law_kind_; }
   // Accessors for the parameters of each form (valid for the form that has them).
-  const JopLaw& txc_jop() const { return txc_jop_; }  // separable, rate_law_kind() == jop
-  const JopLaw& txe_jop() const { return txe_jop_; }  // separable WW, jop
-  const PowerLaw& txc_law() const { return txc_; }    // separable, power
-  const PowerLaw& txe_law() const { return txe_; }    // separable WW
-  const std::vector<FlowTypeLaw>& flow_type_laws() const { return nodes_; }
-  const Envelope& mu_c_envelope() const { return mu_c_env_; }  // lode_dependent_a
-  const Envelope& a_shape() const { return a_shape_; }         // lode_dependent_a
-  double a_txc() const { return a_txc_; }                      // lode_dependent_a
-  double alpha() const { return txc_.alpha; }                  // lode_dependent_a
+  const JopLaw& TxcJop() const { return txc_jop_; }  // separable, rate_law_kind() == jop
+  const JopLaw& TxeJop() const { return txe_jop_; }  // separable WW, jop
+  const PowerLaw& TxcLaw() const { return txc_; }    // separable, power
+  const PowerLaw& TxeLaw() const { return txe_; }    // separable WW
+  const std::vector<FlowTypeLaw>& FlowTypeLaws() const { return nodes_; }
+  const Envelope& MuCEnvelope() const { return mu_c_env_; }  // lode_dependent_a
+  const Envelope& AShape() const { return a_shape_; }        // lode_dependent_a
+  double ATxc() const { return a_txc_; }                     // lode_dependent_a
+  double Alpha() const { return txc_.alpha; }                // lode_dependent_a
 
-  double mu(double inertial_number, double theta) const;
-  double mu_x(double inertial_number, double x) const;
-  RheologyPoint evaluate(double inertial_number, double x) const;
+  double Mu(double inertial_number, double theta) const;
+  double MuX(double inertial_number, double x) const;
+  RheologyPoint Evaluate(double inertial_number, double x) const;
   // evaluate() at n points: out[i] = evaluate(inertial_number[i], x[i]), bit for bit. The
   // separable forms run stage by stage over the points (faster per point than a loop of
   // evaluate(): the batched tensorial API uses this).
-  void evaluate_n(std::size_t n, const double* inertial_number, const double* x,
-                  RheologyPoint* out) const;
+  void EvaluateN(std::size_t n, const double* inertial_number, const double* x,
+                 RheologyPoint* out) const;
   // The same on a chosen instruction set (kernel_isa.hpp; the same bits on every one).
   // Throws std::invalid_argument if !kernel_isa_supported(isa).
-  void evaluate_n(std::size_t n, const double* inertial_number, const double* x, RheologyPoint* out,
-                  KernelIsa isa) const;
+  void EvaluateN(std::size_t n, const double* inertial_number, const double* x, RheologyPoint* out,
+                 KernelIsa isa) const;
 
   // separable only: the fixed-I envelope (throws std::logic_error for other forms).
-  Envelope envelope_at(double inertial_number) const;
+  Envelope EnvelopeAt(double inertial_number) const;
 
   // Inverse for stress-controlled use: the I >= 0 with mu(I, x) = mu (0 if mu <= mu(0, x),
   // i.e. no flow). Safeguarded Newton/bisection in log I up to i_max; returns i_max if mu
   // is above mu(i_max, x).
-  double inertial_number(double mu, double x, double i_max = 1e6) const;
+  double InertialNumber(double mu, double x, double i_max = 1e6) const;
 
  private:
   RheologyModel() = default;
-  void evaluate_separable(std::size_t n, const double* inertial_number, const double* x,
-                          RheologyPoint* out, KernelIsa isa) const;
+  void EvaluateSeparable(std::size_t n, const double* inertial_number, const double* x,
+                         RheologyPoint* out, KernelIsa isa) const;
 
   // mu and I dmu/dI of the separable form's TXC (TXE) law, and dmu/dI at I = 0.
-  void txc_eval(double I, double* mu, double* nu) const;
-  double txc_mu(double I) const;
-  double txe_mu(double I) const;
-  double txc_dmu_dI0() const;
-  double txe_dmu_dI0() const;
-  double txc_mu0() const { return law_kind_ == RateLawKind::jop ? txc_jop_.mu_1 : txc_.mu_c; }
-  double txe_mu0() const { return law_kind_ == RateLawKind::jop ? txe_jop_.mu_1 : txe_.mu_c; }
-  bool txc_rate_dependent() const {
-    return law_kind_ == RateLawKind::jop ? txc_jop_.mu_2 > txc_jop_.mu_1 : txc_.A > 0.0;
+  void TxcEval(double inertial, double* mu, double* nu) const;
+  double TxcMu(double inertial) const;
+  double TxeMu(double inertial) const;
+  double TxcDmuDi0() const;
+  double TxeDmuDi0() const;
+  double TxcMu0() const { return law_kind_ == RateLawKind::kJop ? txc_jop_.mu_1 : txc_.mu_c; }
+  double TxeMu0() const { return law_kind_ == RateLawKind::kJop ? txe_jop_.mu_1 : txe_.mu_c; }
+  bool TxcRateDependent() const {
+    return law_kind_ == RateLawKind::kJop ? txc_jop_.mu_2 > txc_jop_.mu_1 : txc_.a > 0.0;
   }
 
-  RateLawForm form_ = RateLawForm::separable;
-  RateLawKind law_kind_ = RateLawKind::power;
-  EnvelopeKind kind_ = EnvelopeKind::dp;
+  RateLawForm form_ = RateLawForm::kSeparable;
+  RateLawKind law_kind_ = RateLawKind::kPower;
+  EnvelopeKind kind_ = EnvelopeKind::kDp;
   JopLaw txc_jop_;
   JopLaw txe_jop_;
   PowerLaw txc_;

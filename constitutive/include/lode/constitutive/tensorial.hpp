@@ -81,20 +81,20 @@ namespace lode::constitutive {
 using Tangent9 = Eigen::Matrix<double, 9, 9, Eigen::RowMajor>;
 using Mandel6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
 
-enum class Regularisation { none, sqrt_sum, papanastasiou };
-std::string_view to_string(Regularisation r);
-Regularisation regularisation_from_string(std::string_view name);  // throws std::invalid_argument
+enum class Regularisation { kNone, kSqrtSum, kPapanastasiou };
+std::string_view ToString(Regularisation r);
+Regularisation RegularisationFromString(std::string_view name);  // throws std::invalid_argument
 
-enum class LodeMap { identity, quadratic, polynomial };
-std::string_view to_string(LodeMap m);
+enum class LodeMap { kIdentity, kQuadratic, kPolynomial };
+std::string_view ToString(LodeMap m);
 LodeMap lode_map_from_string(std::string_view name);  // throws std::invalid_argument
 
 struct TensorialOptions {
   double grain_diameter = 1.0;  // d_g (docs/conventions.md §1: mean diameter a = 1)
   double grain_density = 1.0;   // rho (docs/conventions.md §1 units)
-  Regularisation regularisation = Regularisation::sqrt_sum;
+  Regularisation regularisation = Regularisation::kSqrtSum;
   double reference_rate = 1e-9;  // eps_r (same time unit as D); > 0 unless regularisation none
-  LodeMap lode_map = LodeMap::identity;
+  LodeMap lode_map = LodeMap::kIdentity;
   double lode_map_kappa = 0.0;       // quadratic map parameter, |kappa| <= 1/2
   LodeAngleMap lode_map_polynomial;  // used when lode_map == polynomial
   double max_inertial_number = 1e6;
@@ -103,22 +103,22 @@ struct TensorialOptions {
   bool IsValid(std::string* error) const;
   // Whether theta_sigma differs from theta_D anywhere (a non-identity quadratic or polynomial
   // map), and the map as a LodeAngleMap (identity: terms = 0).
-  bool has_lode_map() const;
-  LodeAngleMap effective_lode_map() const;
+  bool HasLodeMap() const;
+  LodeAngleMap EffectiveLodeMap() const;
 };
 
 enum class PointStatus : int {
-  ok = 0,
-  rest = 1,
-  tension_cutoff = 2,
-  zero_pressure = 3,
-  negative_pressure = -1,
-  nonfinite_pressure = -2,
-  nonfinite_rate = -3,
-  overflow = -4,  // finite inputs but the result is not representable (e.g. P ~ 1e300)
+  kOk = 0,
+  kRest = 1,
+  kTensionCutoff = 2,
+  kZeroPressure = 3,
+  kNegativePressure = -1,
+  kNonfinitePressure = -2,
+  kNonfiniteRate = -3,
+  kOverflow = -4,  // finite inputs but the result is not representable (e.g. P ~ 1e300)
 };
-std::string_view to_string(PointStatus s);
-inline bool is_error(PointStatus s) {
+std::string_view ToString(PointStatus s);
+inline bool IsError(PointStatus s) {
   return static_cast<int>(s) < 0;
 }
 
@@ -129,7 +129,7 @@ struct PointResult {
   double lode_angle_stress = 0.0;  // theta_sigma = g(theta_D), radians
   double mu = 0.0;                 // mu(I, theta_sigma)
   double shear_rate = 0.0;         // eps_S = sqrt(J2(d))
-  PointStatus status = PointStatus::ok;
+  PointStatus status = PointStatus::kOk;
 };
 
 // How evaluate_batch writes its per-point arrays (stress, tangent, tangent_mandel,
@@ -142,9 +142,9 @@ struct PointResult {
 //   automatic  (default) streaming when one call writes more than kStreamingThresholdBytes of
 //              those arrays, cached otherwise.
 // The values written are the same bits either way.
-enum class OutputStores { automatic, cached, streaming };
-std::string_view to_string(OutputStores s);
-OutputStores output_stores_from_string(std::string_view name);  // throws std::invalid_argument
+enum class OutputStores { kAutomatic, kCached, kStreaming };
+std::string_view ToString(OutputStores s);
+OutputStores OutputStoresFromString(std::string_view name);  // throws std::invalid_argument
 inline constexpr std::size_t kStreamingThresholdBytes = std::size_t{16} << 20;  // 16 MiB
 
 struct BatchOutput {
@@ -162,7 +162,7 @@ struct BatchOutput {
   // tangent_to_mandel of the 9x9 tangent, bit for bit, at 36 stores instead of 81 (FEM codes
   // use this form). Either tangent, both or neither may be asked for.
   double* tangent_mandel = nullptr;  // 36 n or null
-  OutputStores stores = OutputStores::automatic;
+  OutputStores stores = OutputStores::kAutomatic;
   // At an error point (is_error(status)): true sets its stress, tangents and dT/dP to 0 (as
   // evaluate() does); false leaves those entries of the arrays as they were, for callers whose
   // own contract is to leave failed points untouched (the C ABI). Scalar outputs are written
@@ -174,18 +174,18 @@ class TensorialLaw {
  public:
   TensorialLaw(RheologyModel rheology, TensorialOptions options = {});
 
-  const RheologyModel& rheology() const { return rheology_; }
-  const TensorialOptions& options() const { return options_; }
+  const RheologyModel& Rheology() const { return rheology_; }
+  const TensorialOptions& Options() const { return options_; }
 
-  PointResult evaluate(const Mat3& rate, double pressure, Tangent9* tangent = nullptr,
+  PointResult Evaluate(const Mat3& rate, double pressure, Tangent9* tangent = nullptr,
                        Mat3* dstress_dpressure = nullptr) const;
 
-  std::size_t evaluate_batch(std::size_t n, const double* rate, const double* pressure,
-                             const BatchOutput& out) const;
+  std::size_t EvaluateBatch(std::size_t n, const double* rate, const double* pressure,
+                            const BatchOutput& out) const;
   // The same on a chosen instruction set (kernel_isa.hpp; the bits are the same on every
   // one). Throws std::invalid_argument if !kernel_isa_supported(isa).
-  std::size_t evaluate_batch(std::size_t n, const double* rate, const double* pressure,
-                             const BatchOutput& out, KernelIsa isa) const;
+  std::size_t EvaluateBatch(std::size_t n, const double* rate, const double* pressure,
+                            const BatchOutput& out, KernelIsa isa) const;
 
  private:
   RheologyModel rheology_;
@@ -194,6 +194,6 @@ class TensorialLaw {
 
 // 9x9 (minor-symmetric, as above) -> 6x6 Mandel: C_M(a, b) = w_ab C(ij(a), kl(b)) with
 // w_ab = 1, sqrt2 or exactly 2 for normal-normal, normal-shear and shear-shear entries.
-Mandel6 tangent_to_mandel(const Tangent9& c);
+Mandel6 TangentToMandel(const Tangent9& c);
 
 }  // namespace lode::constitutive

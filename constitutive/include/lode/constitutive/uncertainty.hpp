@@ -19,7 +19,7 @@ namespace lode::constitutive {
 struct ParameterCovariance {
   std::vector<std::string> parameters;  // names as above
   std::vector<double> matrix;           // n x n, row-major, symmetric
-  bool empty() const { return parameters.empty(); }
+  bool Empty() const { return parameters.empty(); }
   // n names, n² finite entries, symmetric to 1e-12 relative, non-negative diagonal.
   bool IsValid(std::string* error) const;
 };

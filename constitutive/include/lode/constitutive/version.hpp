@@ -6,9 +6,9 @@
 namespace lode {
 
 // Project version plus `git describe` of the source tree at configure time.
-std::string_view version();
+std::string_view Version();
 
 // One-paragraph statement of lode's sign and angle conventions, for output headers.
-std::string_view conventions();
+std::string_view Conventions();
 
 }  // namespace lode

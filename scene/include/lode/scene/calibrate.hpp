@@ -54,7 +54,7 @@ struct HeldOutPoint {
 };
 
 struct CandidateResult {
-  constitutive::EnvelopeKind kind = constitutive::EnvelopeKind::dp;
+  constitutive::EnvelopeKind kind = constitutive::EnvelopeKind::kDp;
   bool fitted = false;
   std::string error;  // why the fit failed
   double max_relative_error = 0.0;
@@ -64,7 +64,7 @@ struct CandidateResult {
 
 struct CalibrateResult {
   bool met = false;
-  constitutive::EnvelopeKind kind = constitutive::EnvelopeKind::dp;
+  constitutive::EnvelopeKind kind = constitutive::EnvelopeKind::kDp;
   int passes = 0;
   std::size_t training_points = 0;
   std::size_t held_out_points = 0;
