@@ -127,8 +127,10 @@ def main():
                                              "largest error of $\\theta_\\sigma$ (deg)")):
         for n, (name, wall, *errs) in enumerate(summary):
             value, se = errs[k]
-            ax.errorbar([wall], [value], yerr=[se], fmt=markers[n % len(markers)],
-                        color="C%d" % (n % 10), capsize=2, elinewidth=0.8, label=name)
+            # An error is >= 0: the bar stops at the axis, and a point on it is drawn whole.
+            ax.errorbar([wall], [value], yerr=[[min(se, value)], [se]],
+                        fmt=markers[n % len(markers)], color="C%d" % (n % 10), capsize=2,
+                        elinewidth=0.8, label=name, clip_on=False, zorder=3)
         ax.set_xscale("log")
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())  # no crowded labels
         ax.margins(x=0.25)

@@ -126,8 +126,27 @@ def draw_polar(ax, fig_spec):
     ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
     ax.set_rlabel_position(90)
     ax.tick_params(axis="y", labelsize=5.5, labelcolor="0.35")
-    if fig_spec.get("ylabel"):
-        ax.set_title(fig_spec["ylabel"], fontsize=7, loc="left")
+
+
+def lift_radial_labels(fig, ax):
+    """Redraws the radial tick labels as text above the data, on white (an axis draws its
+    labels together with its grid, under the markers)."""
+    fig.canvas.draw()
+    lo, hi = ax.get_ylim()
+    theta = ax.get_rlabel_position() * 3.141592653589793 / 180
+    for r, label in zip(ax.get_yticks(), ax.get_yticklabels()):
+        if lo <= r <= hi and label.get_text():
+            ax.text(theta, r, label.get_text(), fontsize=5.5, color="0.35", ha="center",
+                    va="center", zorder=10,
+                    bbox=dict(facecolor="white", edgecolor="none", alpha=0.85, pad=0.6))
+    ax.yaxis.set_major_formatter(matplotlib.ticker.NullFormatter())
+
+
+def figure_box(fig, artist):
+    """The artist's drawn extent (with its tick labels for an axes) in figure coordinates."""
+    fig.canvas.draw()
+    box = artist.get_tightbbox(fig.canvas.get_renderer())
+    return box.transformed(fig.transFigure.inverted())
 
 
 def main(argv):
@@ -154,28 +173,31 @@ def main(argv):
         fig = plt.figure(figsize=(COLUMN_WIDTH_IN, height))
         ax = fig.add_subplot(111, projection="polar" if polar else None)
         (draw_polar if polar else draw_xy)(ax, fig_spec)
-        if fig_spec.get("title"):
-            fig.suptitle(fig_spec["title"], fontsize=7.5)
-        if below:
-            fig.tight_layout(rect=[0, (legend_in + note_in) / height, 1, 1])
-            handles, labels = ax.get_legend_handles_labels()
-            fig.legend(handles, labels, loc="lower center", ncol=ncol, frameon=False,
-                       bbox_to_anchor=(0.5, note_in / height), columnspacing=1.0,
-                       handlelength=1.8)
-        else:
-            if labelled:
-                ax.legend(loc=fig_spec.get("legend", "best"), frameon=False, ncol=ncol)
-            fig.tight_layout(rect=[0, note_in / height, 1, 1])
-        if fig_spec.get("note"):
-            fig.text(0.01, 0.005, fig_spec["note"], fontsize=5, color="0.35", va="bottom")
-        path = os.path.join(out_dir, "%s.%s" % (fig_spec["name"], fmt))
+        title = fig_spec.get("title", "")
+        if polar and fig_spec.get("ylabel"):  # the radius, under the title (no axis to label)
+            title = (title + "\n" if title else "") + fig_spec["ylabel"]
+        fig.tight_layout(rect=[0, (legend_in + note_in) / height, 1, 1])
         if polar:
-            # Keep the radial tick labels legible over markers and lines: on top, on white
-            # (after a draw, when the final tick labels exist).
-            fig.canvas.draw()
-            for label in ax.get_yticklabels():
-                label.set_bbox(dict(facecolor="white", edgecolor="none", alpha=0.85, pad=0.6))
-                label.set_zorder(10)
+            lift_radial_labels(fig, ax)
+        # The title goes above, the legend (below) and the note under everything drawn before
+        # them, tick labels included (a polar axes' angle labels lie outside its box, where
+        # tight_layout does not see them), so that they cover nothing; the tight bounding box
+        # then takes in all of it.
+        box = figure_box(fig, ax)
+        if title:
+            fig.suptitle(title, fontsize=7.5, y=box.y1 + 0.01, va="bottom")
+        bottom = box.y0
+        if below:
+            handles, labels = ax.get_legend_handles_labels()
+            legend = fig.legend(handles, labels, loc="upper center", ncol=ncol, frameon=False,
+                                bbox_to_anchor=(0.5, bottom - 0.01), columnspacing=1.0,
+                                handlelength=1.8)
+            bottom = figure_box(fig, legend).y0
+        elif labelled:
+            ax.legend(loc=fig_spec.get("legend", "best"), frameon=False, ncol=ncol)
+        if fig_spec.get("note"):
+            fig.text(0.01, bottom - 0.01, fig_spec["note"], fontsize=5, color="0.35", va="top")
+        path = os.path.join(out_dir, "%s.%s" % (fig_spec["name"], fmt))
         # Tight bounding box: no title, legend or note is clipped at the figure's edge.
         fig.savefig(path, format=fmt, bbox_inches="tight", pad_inches=0.03)
         plt.close(fig)
