@@ -68,7 +68,7 @@ std::string WriteModel(const fs::path& dir, double provenance_mu_s) {
                                ? std::string("{\"synthetic\": true}")
                                : "{\"mu_s\": " + std::to_string(provenance_mu_s) + "}";
   const std::string path = (dir / "model.json").string();
-  lode::io::WriteFileAtomic(path, con::to_json(model, prov) + '\n');
+  lode::io::WriteFileAtomic(path, con::ToJson(model, prov) + '\n');
   return path;
 }
 
