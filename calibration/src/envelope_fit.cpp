@@ -162,6 +162,14 @@ EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
       }
       p = {mu_txc, psi};
       se = {mu_txc_se, measured.psi_stderr};
+      // Ψ = μ_TXE/μ_TXC shares μ_TXC's error: with independent TXC and TXE means the delta
+      // method gives cov(μ_TXC, Ψ) = ∂Ψ/∂μ_TXC σ²_TXC = −(Ψ/μ_TXC) σ²_TXC, beside
+      // var(Ψ) = psi_stderr² (measured_psi.cpp), a closed form like the standard errors.
+      if (std::isfinite(mu_txc_se) && std::isfinite(measured.psi_stderr) && mu_txc > 0.0) {
+        const double var_c = mu_txc_se * mu_txc_se;
+        const double cov = -(psi / mu_txc) * var_c;
+        f.estimate.covariance = {{var_c, cov}, {cov, measured.psi_stderr * measured.psi_stderr}};
+      }
     } else {
       if (!(mu_txc < k::kSqrt3)) {
         f.error =
@@ -177,7 +185,7 @@ EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
     f.estimate.chi2 = Chi2(model, p, pts);
     f.estimate.dof = static_cast<int>(pts.size() - p.size());
     f.estimate.converged = true;
-    FitOptions closed_form = o;  // standard errors by propagation, no covariance matrix
+    FitOptions closed_form = o;  // closed forms by propagation, no Ceres covariance
     closed_form.compute_covariance = false;
     Diagnose(&f.estimate, closed_form);
   } else {

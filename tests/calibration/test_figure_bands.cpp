@@ -266,24 +266,42 @@ TEST(FigureBands, EnvelopeBandIsTheDeltaMethodOfTheEnvelopeFit) {
   }
 }
 
-// The polar figure (paper protocol): DP, MC, MN, LD have a band from their one standard error;
-// WW's paper-protocol fit has no covariance, so it has none and the legend says so.
-TEST(FigureBands, PolarWwPaperProtocolHasNoBandAndTheLegendSaysSo) {
+// The polar figure (paper protocol): DP, MC, MN, LD have a band from their one standard error,
+// WW from the closed-form covariance of (μ_TXC, Ψ); no curve is listed as drawn without one.
+// At TXC the WW band is σ(μ_TXC) alone, at TXE it is σ(μ_TXE) = σ(Ψ μ_TXC).
+TEST(FigureBands, PolarWwPaperProtocolBandFromTheClosedFormCovariance) {
   const auto groups = Groups();
   const auto figures = lf::BuildFigures(groups, nullptr, lf::FigureOptions{}, "");
   const auto& f = Named(figures, "envelope_polar_mus0.3");
-  int with = 0, without = 0;
-  std::string key;
+  int with = 0;
   for (const auto& s : f.series) {
-    if (s.style == "key") key = s.label;
+    EXPECT_NE(s.style, "key") << s.label;
     if (s.style != "line") continue;
-    const bool ww = s.label.rfind("WW", 0) == 0;
-    (s.y_lo.empty() ? without : with) += 1;
-    EXPECT_EQ(s.y_lo.empty(), ww) << s.label;
+    EXPECT_FALSE(s.y_lo.empty()) << s.label;
+    with += s.y_lo.empty() ? 0 : 1;
   }
-  EXPECT_EQ(with, 8);
-  EXPECT_EQ(without, 2);
-  EXPECT_EQ(key, "no band (no covariance): WW");
+  EXPECT_EQ(with, 10);
+
+  // Every paper-protocol WW fit of the report, against the measured μ_TXC and μ_TXE it uses.
+  const auto paper = Groups(true, lc::FitProtocol::paper);
+  const auto& g = paper.at(0);
+  int checked = 0;
+  for (const auto& ww : g.fit->envelopes) {
+    if (ww.kind != cst::EnvelopeKind::kWw || ww.protocol != lc::FitProtocol::paper) continue;
+    ASSERT_TRUE(ww.ok) << ww.error;
+    ASSERT_EQ(ww.estimate.covariance.size(), 2u);
+    const auto measured = std::find_if(g.psi.begin(), g.psi.end(), [&](const auto& m) {
+      return m.inertial_number_target == ww.inertial_number_target;
+    });
+    ASSERT_NE(measured, g.psi.end());
+    const auto at_txc = lf::EnvelopeBand(ww, -std::numbers::pi / 6);
+    const auto at_txe = lf::EnvelopeBand(ww, std::numbers::pi / 6);
+    ASSERT_TRUE(at_txc && at_txe);
+    EXPECT_NEAR(at_txc->stddev, measured->mu_txc_stderr, 1e-9);
+    EXPECT_NEAR(at_txe->stddev, measured->mu_txe_stderr, 1e-9);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);  // one per I
 }
 
 // A model file with parameter_covariance gets the band of `lode eval --uncertainty`; the same

@@ -32,10 +32,10 @@ std::optional<constitutive::MuWithUncertainty> PowerLawBand(
 
 // μ(θ) and its 1σ of an envelope fitted at one I (EnvelopeFitAtI::estimate: DP mu_txc; MC, MN,
 // LD sin_phi; WW mu_txc, psi), θ in radians: constitutive::DeltaMethodStddev over the fitted
-// parameters. The covariance is the estimate's matrix or, for a one-parameter estimate without
-// one (the paper protocol's closed forms), its standard error squared, which is the whole
-// 1 x 1 covariance. std::nullopt otherwise (the WW paper protocol: Ψ = μ_TXE/μ_TXC is correlated
-// with μ_TXC and only the standard errors are propagated) and when !fit.ok.
+// parameters. The covariance is the estimate's matrix (Ceres', or the WW paper protocol's
+// closed form for μ_TXC and Ψ = μ_TXE/μ_TXC, which share μ_TXC's error) or, for a one-parameter
+// estimate without one (the other paper-protocol closed forms), its standard error squared,
+// which is the whole 1 x 1 covariance. std::nullopt otherwise and when !fit.ok.
 std::optional<constitutive::MuWithUncertainty> EnvelopeBand(const EnvelopeFitAtI& fit,
                                                             double lode_angle);
 
