@@ -908,13 +908,16 @@ void AppendDatasetRow(const std::string& csv_path, const DatasetRow& row) {
   AtomicWrite(csv_path, content);
 }
 
-void WriteDatasetCsv(const std::string& csv_path, const std::vector<DatasetRow>& rows) {
+std::vector<std::string> DatasetColumns(const std::vector<DatasetRow>& rows) {
   std::set<std::string> extras_set;
   for (const auto& r : rows) {
     for (const auto& e : r.extra) extras_set.insert(e.first);
   }
-  std::vector<std::string> extras(extras_set.begin(), extras_set.end());
-  const auto header = DefaultHeader(extras);
+  return DefaultHeader(std::vector<std::string>(extras_set.begin(), extras_set.end()));
+}
+
+void WriteDatasetCsv(const std::string& csv_path, const std::vector<DatasetRow>& rows) {
+  const auto header = DatasetColumns(rows);
   std::string content = JoinHeader(header);
   for (const auto& r : rows) {
     std::string column, message;

@@ -80,6 +80,22 @@ const std::map<std::string, std::string, std::less<>>& Units() {
       {"barostat_tb_late_factor", "1"},
       {"barostat_max_rate_factor", "1"},
       {"barostat_max_linear_step", "1 (relative per step)"},
+      {"mu_stderr_detected", "1 (1-sigma standard error)"},
+      {"max_strain", "eps_S"},
+      {"target_error_theta_deg", "deg (1-sigma)"},
+      // The fidelity knobs of each row's run (dem/fidelity.hpp).
+      {"fidelity_knobs_particles", "count"},
+      {"fidelity_knobs_target_pressure", "k/a"},
+      {"fidelity_knobs_timestep", "tau"},
+      {"fidelity_knobs_equilibration_strain", "eps_S"},
+      {"fidelity_knobs_equilibration_time", "tau"},
+      {"fidelity_knobs_window_start", "eps_S"},
+      {"fidelity_knobs_window_end", "eps_S"},
+      {"fidelity_knobs_blocks", "count"},
+      {"fidelity_knobs_sample_interval", "steps"},
+      {"fidelity_knobs_target_error_mu", "1 (relative 1-sigma)"},
+      {"fidelity_knobs_target_error_theta_deg", "deg (1-sigma)"},
+      {"fidelity_knobs_max_strain", "eps_S"},
   };
   return units;
 }

@@ -96,6 +96,7 @@ void WriteSweepDataset(const std::string& csv_path, std::vector<DatasetRow> rows
   SortRows(rows);
   calibration::DatasetSidecar named = sidecar;
   named.dataset_file = std::filesystem::path(csv_path).filename().string();
+  named.columns = calibration::DatasetColumns(rows);  // every column of the CSV, with its unit
   calibration::WriteDatasetSidecar(calibration::SidecarPath(csv_path), named);
   calibration::WriteDatasetCsv(csv_path, rows);
 }

@@ -107,7 +107,7 @@ void Run(const SyntheticOptions& o) {
       << (o.noise ? "true" : "false") << ", \"seed\": " << o.seed << "}";
   sidecar.config_json = config.str();
   sidecar.command = lode::tools::invocation();
-  sidecar.columns = {};
+  sidecar.columns = cal::DatasetColumns(rows);
   sidecar.FillMachineInfo();
   cal::WriteDatasetSidecar(cal::SidecarPath(o.out), sidecar);
   std::fprintf(stderr, "synthetic-dataset: %zu rows -> %s\n", rows.size(), o.out.c_str());

@@ -245,7 +245,11 @@ std::string FormatDatasetRow(const DatasetRow& row,
 void AppendDatasetRow(const std::string& csv_path, const DatasetRow& row);
 
 // Writes a whole dataset atomically (temporary file + rename), e.g. after a merge of shards.
+// Its header is DatasetColumns(rows).
 void WriteDatasetCsv(const std::string& csv_path, const std::vector<DatasetRow>& rows);
+// The columns WriteDatasetCsv writes for `rows`: required, optional, then every extra column of
+// any row in name order. What a sidecar's `columns` (and `column_units`) should list.
+std::vector<std::string> DatasetColumns(const std::vector<DatasetRow>& rows);
 
 // P, mu and θ_σ (radians) of a tension-positive stress given by its 6 components (Voigt order),
 // θ_σ by the eigenvalue route (docs/reference/envelopes.md §2.1), clamped to [-π/6, π/6].
