@@ -44,8 +44,9 @@ JSON
 
 NAMES=""
 for p in $PRESETS; do config "$p" "$p" '{}'; NAMES="$NAMES $p"; done
-config reference "$REF_PRESET" "$REF_OVERRIDES"
-NAMES="$NAMES reference"
+# The reference's own config is named "baseline", so that the preset `reference` can be compared.
+config baseline "$REF_PRESET" "$REF_OVERRIDES"
+NAMES="$NAMES baseline"
 
 # Run the cheap presets first, alternating nothing: each sweep uses all the jobs.
 for n in $NAMES; do
@@ -57,5 +58,5 @@ for n in $NAMES; do
   fi
 done
 [[ -n "$DRY" ]] && exit 0
-/usr/bin/python3 "$ROOT/bench/fidelity_table.py" --reference "$OUT/reference.csv" \
+/usr/bin/python3 "$ROOT/bench/fidelity_table.py" --reference "$OUT/baseline.csv" \
   --out "$OUT/fidelity" $(for p in $PRESETS; do echo "$OUT/$p.csv"; done)

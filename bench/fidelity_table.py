@@ -1,10 +1,11 @@
 #!/usr/bin/python3
-"""Table and plot of the fidelity trade (bench/fidelity.sh): per preset, the wall time of its
-points and the error of mu, Psi = mu_TXE/mu_TXC and theta_sigma against a reference dataset.
+"""Table and plot of the fidelity trade (bench/fidelity.sh): per preset, the cost of its points
+(particle-steps, which do not depend on the machine's load, and wall time) and the error of
+mu, Psi = mu_TXE/mu_TXC and theta_sigma against a reference dataset.
 
     /usr/bin/python3 bench/fidelity_table.py --reference REF.csv --out PREFIX A.csv B.csv ...
 
-Writes PREFIX.md (markdown table) and PREFIX.png (wall time vs error). Errors: mu and Psi in
+Writes PREFIX.md (markdown table) and PREFIX.png (particle-steps vs error). Errors: mu and Psi in
 % of the reference value (largest over the points, and the mean); theta_sigma in degrees
 (largest absolute difference). The reference's own standard error is printed next to it, so a
 difference below ~2 reference standard errors is not resolved.
@@ -52,14 +53,15 @@ def main():
     a = ap.parse_args()
     ref_side, ref = load(a.reference)
     lines = []
-    lines.append("| preset | N | P_T | points | wall time (s, sum) | max err mu (%) | mean err mu (%) "
+    lines.append("| preset | N | P_T | points | particle-steps | wall time (s, sum) | max err mu (%) | mean err mu (%) "
                  "| err Psi (%) | max err theta_sigma (deg) |")
-    lines.append("|---|---|---|---|---|---|---|---|---|")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|")
     summary = []
     for path in a.datasets + [a.reference]:
         side, pts = load(path)
         knobs = json.loads(side["fidelity_knobs"]) if isinstance(side["fidelity_knobs"], str) else side["fidelity_knobs"]
         wall = sum(float(r["wall_seconds"]) for r in pts.values())
+        psteps = sum(float(r["steps"]) * float(r["particles"]) for r in pts.values())
         # Each error with the standard error of the difference (the run's and the reference's
         # block standard errors combined), for the error bars of the figure.
         emu, eth, epsi = [], [], []
@@ -84,8 +86,9 @@ def main():
         is_ref = path == a.reference
         name = side["fidelity"] + (" (reference)" if is_ref else "")
         f = lambda v: "%.2f" % v
-        lines.append("| %s | %s | %g | %d | %.1f | %s | %s | %s | %s |" % (
-            name, knobs.get("particles", "?"), knobs.get("target_pressure", float("nan")), len(pts), wall,
+        lines.append("| %s | %s | %g | %d | %.3g | %.1f | %s | %s | %s | %s |" % (
+            name, knobs.get("particles", "?"), knobs.get("target_pressure", float("nan")), len(pts),
+            psteps, wall,
             f(max(emu)) if emu and not is_ref else "-", f(sum(emu) / len(emu)) if emu and not is_ref else "-",
             f(max(epsi)) if epsi and not is_ref else "-", f(max(eth)) if eth and not is_ref else "-"))
         if not is_ref:
@@ -94,7 +97,7 @@ def main():
                     return float("nan"), float("nan")
                 k = max(range(len(err)), key=lambda i: err[i])
                 return err[k], se[k]
-            summary.append((name, wall, worst(emu, smu), worst(epsi, spsi), worst(eth, sth)))
+            summary.append((name, psteps, worst(emu, smu), worst(epsi, spsi), worst(eth, sth)))
     # The reference's own noise, for reading the table.
     se = [100.0 * float(r["mu_stderr"]) / float(r["mu"]) for r in ref.values()]
     lines.append("")
@@ -125,16 +128,16 @@ def main():
     for ax, k, label in zip(axes, range(3), ("largest error of $\\mu$ (%)",
                                              "largest error of $\\Psi$ (%)",
                                              "largest error of $\\theta_\\sigma$ (deg)")):
-        for n, (name, wall, *errs) in enumerate(summary):
+        for n, (name, psteps, *errs) in enumerate(summary):
             value, se = errs[k]
             # An error is >= 0: the bar stops at the axis, and a point on it is drawn whole.
-            ax.errorbar([wall], [value], yerr=[[min(se, value)], [se]],
+            ax.errorbar([psteps], [value], yerr=[[min(se, value)], [se]],
                         fmt=markers[n % len(markers)], color="C%d" % (n % 10), capsize=2,
                         elinewidth=0.8, label=name, clip_on=False, zorder=3)
         ax.set_xscale("log")
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())  # no crowded labels
         ax.margins(x=0.25)
-        ax.set_xlabel("wall time of the points (s)")
+        ax.set_xlabel("particle-steps of the points")
         ax.set_ylabel(label)
         ax.set_ylim(bottom=0)
         ax.grid(True, lw=0.3, alpha=0.5)

@@ -40,6 +40,10 @@ target_link_libraries(lode_fuzz_readers PUBLIC Eigen3::Eigen nlohmann_json::nloh
 target_compile_options(lode_fuzz_readers PUBLIC
   -fsanitize=${_sanitizers},fuzzer-no-link -fno-sanitize-recover=all -fno-omit-frame-pointer)
 
+# The material-point driver includes the linking kit's internal header, as in constitutive/.
+set_source_files_properties("${LODE_ROOT}/constitutive/src/material_point_driver.cpp" PROPERTIES
+  INCLUDE_DIRECTORIES "${LODE_ROOT}/constitutive/capi/src")
+
 # The blocked envelope kernels are linked but never run by a reader: compiled plainly (with
 # sanitizers and optimisation clang takes over an hour on this file).
 set_source_files_properties("${LODE_ROOT}/constitutive/src/block_kernels.cpp" PROPERTIES
