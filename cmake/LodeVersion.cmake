@@ -1,5 +1,6 @@
 # Code version recorded in every output: the project version plus `git describe` when the
-# source tree is a git checkout (with "-dirty" for uncommitted changes).
+# source tree is a git checkout, with "-dirty" when a tracked file outside data/ and docs/ has
+# uncommitted changes (a sweep writing its dataset into data/ does not make the code dirty).
 #
 # Used two ways: included at configure time (sets LODE_VERSION_STRING for messages), and run as
 # a script at every build (`cmake -P`, target lode_version_file) to regenerate version.cpp, so
@@ -16,11 +17,21 @@ endif()
 set(LODE_GIT_DESCRIBE "")
 if(GIT_EXECUTABLE AND EXISTS "${LODE_SOURCE_DIR}/.git")
   execute_process(
-    COMMAND "${GIT_EXECUTABLE}" describe --always --dirty --abbrev=12
+    COMMAND "${GIT_EXECUTABLE}" describe --always --abbrev=12
     WORKING_DIRECTORY "${LODE_SOURCE_DIR}"
     OUTPUT_VARIABLE LODE_GIT_DESCRIBE
     OUTPUT_STRIP_TRAILING_WHITESPACE
     ERROR_QUIET)
+  execute_process(
+    COMMAND "${GIT_EXECUTABLE}" status --porcelain --untracked-files=no -- .
+            ":(exclude)data" ":(exclude)docs"
+    WORKING_DIRECTORY "${LODE_SOURCE_DIR}"
+    OUTPUT_VARIABLE _lode_git_changes
+    OUTPUT_STRIP_TRAILING_WHITESPACE
+    ERROR_QUIET)
+  if(LODE_GIT_DESCRIBE AND _lode_git_changes)
+    string(APPEND LODE_GIT_DESCRIBE "-dirty")
+  endif()
 endif()
 if(LODE_GIT_DESCRIBE)
   set(LODE_VERSION_STRING "${LODE_PROJECT_VERSION}+g${LODE_GIT_DESCRIBE}")

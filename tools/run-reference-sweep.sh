@@ -8,26 +8,34 @@
 # leaves whole envelopes at the higher inertial numbers; -o longest-first keeps every job busy
 # to the end instead.
 #
-#   tools/run-reference-sweep.sh [-l LODE] [-j JOBS] [-o ORDER] [MU_S | CHECK ...]
+#   tools/run-reference-sweep.sh [-l LODE] [-j JOBS] [-o ORDER] [-d] [MU_S | CHECK ...]
 #                                                      (default: 0.3 0.1 0.03 0)
 #
 # CHECK names a config data/reference/configs/CHECK.json other than an envelope's, written to
 # data/reference/CHECK.csv: ptcheck_pt1e-4, ptcheck_pt1e-6 and ptcheck_full_velocity are the
 # P_T and contact-velocity checks beside the mu_s = 0.1 envelope (docs/sweeps.md, "P_T check").
-set -euo pipefail
+# A lode built from uncommitted code (version ending in -dirty) is refused: the rows record the
+# version, and it must name code that others can check out (-d allows it, for trials).
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 LODE="${ROOT}/build/release/tools/lode"
 JOBS=2
 ORDER=cheapest-first
-while getopts "l:j:o:" opt; do
+ALLOW_DIRTY=0
+while getopts "l:j:o:d" opt; do
   case "$opt" in
-    l) LODE="$OPTARG" ;; j) JOBS="$OPTARG" ;; o) ORDER="$OPTARG" ;; *) sed -n 2,17p "$0"; exit 2 ;;
+    l) LODE="$OPTARG" ;; j) JOBS="$OPTARG" ;; o) ORDER="$OPTARG" ;; d) ALLOW_DIRTY=1 ;;
+    *) sed -n 2,19p "$0"; exit 2 ;;
   esac
 done
 shift $((OPTIND - 1))
 MUS=("$@")
 ((${#MUS[@]})) || MUS=(0.3 0.1 0.03 0)
 [[ -x "$LODE" ]] || { echo "run-reference-sweep.sh: no lode at $LODE (build it, or use -l)" >&2; exit 2; }
+version="$("$LODE" --version)"
+if [[ "$version" == *-dirty* && $ALLOW_DIRTY == 0 ]]; then
+  echo "run-reference-sweep.sh: $LODE is $version, built from uncommitted code; commit and rebuild (or -d)" >&2
+  exit 2
+fi
 cd "$ROOT"
 run_one() {  # CONFIG OUT
   local config=$1 out=$2 resume=()
