@@ -29,6 +29,7 @@ set(_readers
     "${LODE_ROOT}/calibration/src/dataset.cpp" "${LODE_ROOT}/calibration/src/dataset_columns.cpp"
     "${LODE_ROOT}/sweep/src/config.cpp" "${LODE_ROOT}/sweep/src/override.cpp"
     "${LODE_ROOT}/sweep/src/lammps_log.cpp" "${LODE_ROOT}/sweep/src/cost.cpp"
+    "${LODE_ROOT}/sweep/src/continuation.cpp"
     "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_targets.cpp")
 set(_sanitizers "address,undefined")
 add_library(lode_fuzz_readers STATIC ${_readers})
