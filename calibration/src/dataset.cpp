@@ -945,7 +945,7 @@ DatasetRow DatasetRowFromRunRecord(std::string_view record_json, const std::stri
   } catch (const nlohmann::json::parse_error& e) {
     int col = 0;
     const int line = LineColumnOfOffset(record_json, e.byte > 0 ? e.byte - 1 : 0, &col);
-    throw DatasetError(source, line, col, "", std::string("invalid JSON: ") + e.what());
+    throw DatasetError(source, line, col, "", "invalid JSON: " + io::WithoutLibraryTag(e.what()));
   }
   if (!j.is_object()) throw DatasetError(source, 0, 0, "", "run record must be a JSON object");
   DatasetRow row;

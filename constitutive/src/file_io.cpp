@@ -326,6 +326,15 @@ std::string WithoutLibraryTag(std::string_view what) {
       what.remove_prefix(close + 2);
     }
   }
+  // nlohmann's parse errors end with "; last read: '<the input read so far of the token>'",
+  // which can be the whole of a long string value: cut like any echoed input.
+  constexpr std::string_view kLastRead = "last read: '";
+  const auto at = what.find(kLastRead);
+  if (at != std::string_view::npos && what.size() > at + kLastRead.size() && what.back() == '\'') {
+    const std::size_t from = at + kLastRead.size();
+    const std::string_view token = what.substr(from, what.size() - 1 - from);
+    return std::string(what.substr(0, from)) + Excerpt(token) + "'";
+  }
   return std::string(what);
 }
 

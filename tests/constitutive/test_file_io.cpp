@@ -216,3 +216,21 @@ TEST(FileIo, ExcerptCutsAtEightyCharacters) {
   EXPECT_LT(e.size(), 120u);
   EXPECT_EQ(lode::io::Excerpt(std::string("a\nb\0c", 5)), "a?b?c");
 }
+
+// nlohmann quotes the token it was reading when it failed ("last read: '...'"), which can be a
+// whole long string value of the input (a fuzzing finding of the sidecar reader): the quote is
+// cut like any echoed input, the rest of the message kept.
+TEST(FileIo, LibraryMessageQuotesAtMostEightyCharactersOfTheInput) {
+  const std::string head =
+      "[json.exception.parse_error.101] parse error at line 10, column 0: syntax error while "
+      "parsing value - invalid string: control character U+000A (LF) must be escaped; last read: '";
+  const std::string what = head + "\"" + std::string(5000, 'x') + "<U+000A>'";
+  const std::string clean = lode::io::WithoutLibraryTag(what);
+  EXPECT_EQ(clean.rfind("parse error at line 10, column 0: syntax error", 0), 0u) << clean;
+  EXPECT_LT(clean.size(), 300u) << clean;
+  EXPECT_NE(clean.find("last read: '\"xxxx"), std::string::npos) << clean;
+  EXPECT_NE(clean.find("(5009 characters)'"), std::string::npos) << clean;
+  // A message without a quote is only untagged.
+  EXPECT_EQ(lode::io::WithoutLibraryTag("[json.exception.type_error.302] type must be number"),
+            "type must be number");
+}

@@ -107,7 +107,8 @@ bool ParseNumber(std::string_view text, double* value, std::string* why = nullpt
 std::string Excerpt(std::string_view value, std::size_t max_chars = 80);
 
 // A library's exception text without its internal tag: nlohmann's "[json.exception.parse_error.101]
-// parse error at line 1, ..." becomes "parse error at line 1, ...".
+// parse error at line 1, ..." becomes "parse error at line 1, ...". The input it quotes after
+// "last read: '" is cut as by Excerpt.
 std::string WithoutLibraryTag(std::string_view what);
 
 }  // namespace lode::io
