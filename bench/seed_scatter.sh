@@ -41,8 +41,7 @@ cat > "$OUT/seeds.json" <<JSON
  "seeds": [$(echo $SEEDS | tr ' ' ',')]}
 JSON
 nice -n 10 "$LODE" sweep --config "$OUT/seeds.json" --out "$OUT/seeds.csv" --jobs "$JOBS" --resume
-args=("$OUT/seeds.csv")
-# The base dataset is one more seed only when its runs had the same knobs.
-[[ -f "$BASE" && "$OVERRIDES" == "{}" ]] && args+=("$BASE")
-/usr/bin/python3 "${ROOT}/bench/seed_scatter.py" --mu-s "$MU" --fidelity "$PRESET" "${args[@]}" |
-  tee "$OUT/seed_scatter.md"
+args=(--mu-s "$MU" "$OUT/seeds.csv")
+# The base dataset is one more seed only when its runs had the same knobs (the preset's).
+[[ -f "$BASE" && "$OVERRIDES" == "{}" ]] && args+=(--fidelity "$PRESET" "$BASE")
+/usr/bin/python3 "${ROOT}/bench/seed_scatter.py" "${args[@]}" | tee "$OUT/seed_scatter.md"
