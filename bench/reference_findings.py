@@ -139,7 +139,7 @@ def main():
     say("|---|---|---|---|---|---|")
     for law in sorted(fit["rate_laws"], key=lambda l: flow_order(l["flow_type"])):
         est = law["estimate"]
-        say("| %s | %g–%g | %s | %s | %s | %.2f |" % (
+        say("| %s | %.3g–%.3g | %s | %s | %s | %.2f |" % (
             flow_label(law["flow_type"]), law["inertial_number_min"], law["inertial_number_max"],
             fmt(param(est, "mu_c")), fmt(param(est, "A"), 3), fmt(param(est, "alpha"), 3),
             est["reduced_chi2"]))
