@@ -205,9 +205,24 @@ calibration::DatasetRow ImportLammpsLog(const std::string& log_path) {
   row.coordination = mean_stderr([](const Block& b) {
                        return b.v.count("coordination") ? b.v.at("coordination") : 0.0;
                      }).first;
-  row.particles =
-      static_cast<std::int64_t>(blocks.back().v.count("natoms") ? blocks.back().v.at("natoms") : 0);
-  row.steps = static_cast<std::int64_t>(blocks.back().v.at("step"));
+  // Counts of the last block: a non-negative whole number that fits an int64 (a missing
+  // natoms is 0; a missing step is refused).
+  auto last_count = [&](const char* key, bool required) -> std::int64_t {
+    const Block& b = blocks.back();
+    const auto it = b.v.find(key);
+    if (it == b.v.end()) {
+      if (!required) return 0;
+      throw std::runtime_error(log_path + ":" + std::to_string(b.line) + ": block lacks " + key);
+    }
+    const double v = it->second;
+    if (!(v >= 0.0 && v <= 9.0e15 && v == std::floor(v))) {
+      throw std::runtime_error(log_path + ":" + std::to_string(b.line) + ": block " + key +
+                               " must be a non-negative whole number");
+    }
+    return static_cast<std::int64_t>(v);
+  };
+  row.particles = last_count("natoms", false);
+  row.steps = last_count("step", true);
   const double block_steps = in_num("block_steps");
   row.strain_window = row.strain_rate * in_num("dt") * block_steps * nb;
   row.wall_seconds = wall;

@@ -134,6 +134,34 @@ TEST(Lammps, ImportRejectsAnUnfinishedLogNamingIt) {
   EXPECT_FALSE(fs::exists(dir / "d.csv"));
 }
 
+// The last block's step and natoms become the row's step and particle counts: a block without
+// a step, or a count that is not a whole number, is refused with the line (a fuzzing finding:
+// a missing step threw std::out_of_range from a map look-up).
+TEST(Lammps, ImportRefusesABlockWithoutAStepOrWithABadCount) {
+  const auto dir = fresh_dir("bad_counts");
+  const std::string head =
+      "LODE_INPUT flow=simple-shear theta_deg=0 mu_s=0.1 inertial_number_target=0.1"
+      " strain_rate=0.001 target_pressure=0.0001 seed=1 fidelity=quick point_id=x blocks=2"
+      " block_steps=10 dt=0.02\n"
+      "LODE_BLOCK block=1 step=10 strain=0.1 natoms=8 pxx=1 pyy=1 pzz=1 pxy=0 pxz=0 pyz=0\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"no_step", "LODE_BLOCK block=2 strain=0.2 natoms=8 pxx=1 pyy=1 pzz=1 pxy=0 pxz=0 pyz=0\n"},
+      {"huge_natoms",
+       "LODE_BLOCK block=2 step=20 strain=0.2 natoms=1e300 pxx=1 pyy=1 pzz=1 pxy=0 pxz=0 pyz=0\n"},
+      {"negative_step",
+       "LODE_BLOCK block=2 step=-20 strain=0.2 natoms=8 pxx=1 pyy=1 pzz=1 pxy=0 pxz=0 pyz=0\n"}};
+  for (const auto& [name, last] : cases) {
+    const fs::path log = dir / (name + ".lammps");
+    std::ofstream(log) << head << last << "LODE_END step=20\nTotal wall time: 0:00:01\n";
+    const auto r = run_command(lode_command() + " lammps import '" + log.string() + "' --out '" +
+                               (dir / (name + ".csv")).string() + "'");
+    EXPECT_EQ(r.exit_code, 1) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(name + ".lammps:3: block"), std::string::npos) << name << ": " << r.err;
+    EXPECT_EQ(r.err.find("map::at"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / (name + ".csv"))) << name;
+  }
+}
+
 using Row = std::map<std::string, std::string>;
 
 // Runs `lmp` on the deck dir/in.lode (log to `log`), imports the log into the dataset `out`
