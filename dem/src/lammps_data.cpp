@@ -156,6 +156,15 @@ LammpsData ParseLammpsData(const std::string& text, const std::string& path,
             Fail(path, lineno, os.str());
           }
           const Eigen::Vector3d fl = s.array().floor();
+          // The image flags stay ints (read within +-1e6): an atom more than 1e6 box lengths
+          // out is refused, not wrapped.
+          constexpr double kMaxBoxesOut = 1e6;
+          if (!(fl.cwiseAbs().maxCoeff() <= kMaxBoxesOut)) {
+            std::ostringstream os;
+            os << std::setprecision(17) << "atom " << id << " at (" << x << ", " << y << ", " << z
+               << ") is more than 1e6 box lengths outside the box";
+            Fail(path, lineno, os.str());
+          }
           const Eigen::Vector3d shifted = box_cell * fl;
           x -= shifted[0];
           y -= shifted[1];

@@ -101,6 +101,35 @@ TEST(LammpsDataLimits, AtomsOutsideTheBoxAreRefusedUnlessWrapped) {
   EXPECT_NE(Refusal(Lattice(3, "", "1.0 0 0")).find("is outside the box"), std::string::npos);
 }
 
+// A fuzzing finding: wrapping an atom 1e20 box lengths out converted the count of boxes to an
+// int (undefined behaviour). An atom more than 1e6 box lengths out is refused; one a few boxes
+// out is still wrapped.
+TEST(LammpsDataLimits, AtomsTooFarOutToWrapAreRefused) {
+  LammpsReadOptions wrap;
+  wrap.wrap_atoms = true;
+  const std::string first = "1 1 1 1.909859 0.600000 0.600000 0.600000";
+  auto with_first_atom = [&](const std::string& line) {
+    std::string text = Lattice(3);
+    text.replace(text.find(first), first.size(), line);
+    return text;
+  };
+  for (const std::string far : {"1 1 1 1.909859 3.6e20 0.6 0.6", "1 1 1 1.909859 -7.0e6 0.6 0.6",
+                                "1 1 1 1.909859 0.6 inf 0.6"}) {
+    const std::string m = Refusal(with_first_atom(far), wrap);
+    if (far.find("inf") != std::string::npos) {  // not a number for the stream
+      EXPECT_EQ(m.rfind("f.data:", 0), 0u) << m;
+      continue;
+    }
+    EXPECT_NE(m.find("is more than 1e6 box lengths outside the box"), std::string::npos) << m;
+    EXPECT_EQ(m.rfind("f.data:", 0), 0u) << m;
+  }
+  // Seven boxes out: wrapped, with image flag 7.
+  const auto d = ParseLammpsData(with_first_atom("1 1 1 1.909859 25.8 0.6 0.6"), "f.data", wrap);
+  ASSERT_EQ(d.particles.Size(), 27u);
+  EXPECT_EQ(d.particles.image[0][0], 7);
+  EXPECT_NEAR(d.particles.position[0][0], 0.6, 1e-9);
+}
+
 TEST(LammpsDataLimits, BadAtomLinesNameTheirLine) {
   std::string text = Lattice(2);
   text.replace(text.find("0.600000 0.600000 0.600000"), 8, "nan     ");
