@@ -50,7 +50,7 @@ struct Column {
 };
 
 const std::vector<Column>& Columns() {
-  static const std::vector<Column> columns = [] {
+  static const std::vector<Column> kColumns = [] {
     std::vector<Column> c;
     auto s = [&](const char* name, Need need, bool input, std::string DatasetRow::*m) {
       c.push_back({name, Kind::kString, need, input, [m](DatasetRow& r) { return &(r.*m); },
@@ -64,46 +64,46 @@ const std::vector<Column>& Columns() {
       c.push_back({name, Kind::kInteger, need, input, nullptr, nullptr,
                    [m](DatasetRow& r) { return &(r.*m); }});
     };
-    const Need R = Need::kRequired;
-    const Need O = Need::kOptional;
-    s("flow", R, true, &DatasetRow::flow);
-    d("mu_s", R, true, &DatasetRow::mu_s);
-    d("inertial_number_target", R, true, &DatasetRow::inertial_number_target);
-    d("strain_rate", R, true, &DatasetRow::strain_rate);
-    d("target_pressure", R, true, &DatasetRow::target_pressure);
-    d("lode_angle_rate_deg", R, true, &DatasetRow::lode_angle_rate_deg);
-    d("mu", R, false, &DatasetRow::mu);
-    d("mu_stderr", R, false, &DatasetRow::mu_stderr);
-    d("pressure", R, false, &DatasetRow::pressure);
-    d("pressure_stderr", R, false, &DatasetRow::pressure_stderr);
-    d("inertial_number", R, false, &DatasetRow::inertial_number);
-    d("inertial_number_gamma", O, false, &DatasetRow::inertial_number_gamma);
-    d("lode_angle_stress_deg", R, false, &DatasetRow::lode_angle_stress_deg);
-    d("lode_angle_stress_stderr_deg", R, false, &DatasetRow::lode_angle_stress_stderr_deg);
-    d("misalignment_deg", R, false, &DatasetRow::misalignment_deg);
-    d("volume_fraction", R, false, &DatasetRow::volume_fraction);
-    d("coordination", R, false, &DatasetRow::coordination);
+    const Need req = Need::kRequired;
+    const Need opt = Need::kOptional;
+    s("flow", req, true, &DatasetRow::flow);
+    d("mu_s", req, true, &DatasetRow::mu_s);
+    d("inertial_number_target", req, true, &DatasetRow::inertial_number_target);
+    d("strain_rate", req, true, &DatasetRow::strain_rate);
+    d("target_pressure", req, true, &DatasetRow::target_pressure);
+    d("lode_angle_rate_deg", req, true, &DatasetRow::lode_angle_rate_deg);
+    d("mu", req, false, &DatasetRow::mu);
+    d("mu_stderr", req, false, &DatasetRow::mu_stderr);
+    d("pressure", req, false, &DatasetRow::pressure);
+    d("pressure_stderr", req, false, &DatasetRow::pressure_stderr);
+    d("inertial_number", req, false, &DatasetRow::inertial_number);
+    d("inertial_number_gamma", opt, false, &DatasetRow::inertial_number_gamma);
+    d("lode_angle_stress_deg", req, false, &DatasetRow::lode_angle_stress_deg);
+    d("lode_angle_stress_stderr_deg", req, false, &DatasetRow::lode_angle_stress_stderr_deg);
+    d("misalignment_deg", req, false, &DatasetRow::misalignment_deg);
+    d("volume_fraction", req, false, &DatasetRow::volume_fraction);
+    d("coordination", req, false, &DatasetRow::coordination);
     for (int k = 0; k < 6; ++k) {
-      c.push_back({std::string("stress_") + kStressSuffix[k], Kind::kReal, R, false, nullptr,
+      c.push_back({std::string("stress_") + kStressSuffix[k], Kind::kReal, req, false, nullptr,
                    [k](DatasetRow& r) { return &r.stress[k]; }, nullptr});
     }
     for (int k = 0; k < 6; ++k) {
-      c.push_back({std::string("stress_") + kStressSuffix[k] + "_stderr", Kind::kReal, R, false,
+      c.push_back({std::string("stress_") + kStressSuffix[k] + "_stderr", Kind::kReal, req, false,
                    nullptr, [k](DatasetRow& r) { return &r.stress_stderr[k]; }, nullptr});
     }
-    n("particles", R, false, &DatasetRow::particles);
-    n("steps", R, false, &DatasetRow::steps);
-    d("strain_window", R, false, &DatasetRow::strain_window);
-    d("wall_seconds", R, false, &DatasetRow::wall_seconds);
-    d("particle_steps_per_second", R, false, &DatasetRow::particle_steps_per_second);
-    n("seed", R, true, &DatasetRow::seed);
-    s("fidelity", R, true, &DatasetRow::fidelity);
-    s("status", O, true, &DatasetRow::status);
-    s("error", O, false, &DatasetRow::error);
-    s("point_id", O, false, &DatasetRow::point_id);
+    n("particles", req, false, &DatasetRow::particles);
+    n("steps", req, false, &DatasetRow::steps);
+    d("strain_window", req, false, &DatasetRow::strain_window);
+    d("wall_seconds", req, false, &DatasetRow::wall_seconds);
+    d("particle_steps_per_second", req, false, &DatasetRow::particle_steps_per_second);
+    n("seed", req, true, &DatasetRow::seed);
+    s("fidelity", req, true, &DatasetRow::fidelity);
+    s("status", opt, true, &DatasetRow::status);
+    s("error", opt, false, &DatasetRow::error);
+    s("point_id", opt, false, &DatasetRow::point_id);
     return c;
   }();
-  return columns;
+  return kColumns;
 }
 
 // Shortest "%.*g" text (6 to 17 digits) that reads back as the same double.
@@ -390,25 +390,25 @@ std::string Num(double v) {
 // ---------------------------------------------------------------------------------------------
 
 const std::vector<std::string>& DatasetRequiredColumns() {
-  static const std::vector<std::string> names = [] {
+  static const std::vector<std::string> kNames = [] {
     std::vector<std::string> v;
     for (const auto& c : Columns()) {
       if (c.need == Need::kRequired) v.push_back(c.name);
     }
     return v;
   }();
-  return names;
+  return kNames;
 }
 
 const std::vector<std::string>& DatasetOptionalColumns() {
-  static const std::vector<std::string> names = [] {
+  static const std::vector<std::string> kNames = [] {
     std::vector<std::string> v;
     for (const auto& c : Columns()) {
       if (c.need == Need::kOptional) v.push_back(c.name);
     }
     return v;
   }();
-  return names;
+  return kNames;
 }
 
 DatasetError::DatasetError(std::string file, int line, int column, std::string column_name,
@@ -449,10 +449,10 @@ std::string SidecarPath(const std::string& csv_path) {
 
 StressInvariants InvariantsOfStress(const std::array<double, 6>& t) {
   StressInvariants out;
-  Eigen::Matrix3d T;
-  T << t[kXX], t[kXY], t[kXZ], t[kXY], t[kYY], t[kYZ], t[kXZ], t[kYZ], t[kZZ];
-  out.pressure = -T.trace() / 3.0;
-  Eigen::Matrix3d s = T + out.pressure * Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d stress;
+  stress << t[kXX], t[kXY], t[kXZ], t[kXY], t[kYY], t[kYZ], t[kXZ], t[kYZ], t[kZZ];
+  out.pressure = -stress.trace() / 3.0;
+  Eigen::Matrix3d s = stress + out.pressure * Eigen::Matrix3d::Identity();
   const double j2 = 0.5 * (s.array() * s.array()).sum();
   out.mu = std::sqrt(j2) / out.pressure;
   // Eigenvalue route (docs/reference/envelopes.md §2.1): θ = atan2(−√3 s2, s1 − s3), clamped.

@@ -16,7 +16,7 @@ bool EndsWith(std::string_view s, std::string_view tail) {
 }
 
 const std::map<std::string, std::string, std::less<>>& Units() {
-  static const std::map<std::string, std::string, std::less<>> units = {
+  static const std::map<std::string, std::string, std::less<>> kUnits = {
       // Columns of the format.
       {"flow", "name (simple-shear, lode)"},
       {"mu_s", "1"},
@@ -97,7 +97,7 @@ const std::map<std::string, std::string, std::less<>>& Units() {
       {"fidelity_knobs_target_error_theta_deg", "deg (1-sigma)"},
       {"fidelity_knobs_max_strain", "eps_S"},
   };
-  return units;
+  return kUnits;
 }
 
 }  // namespace

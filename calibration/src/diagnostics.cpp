@@ -13,30 +13,30 @@ namespace lode::calibration {
 
 using internal::Fmt;
 
-std::string_view to_string(FitWarningKind kind) {
+std::string_view ToString(FitWarningKind kind) {
   switch (kind) {
-    case FitWarningKind::at_bound:
+    case FitWarningKind::kAtBound:
       return "at_bound";
-    case FitWarningKind::high_correlation:
+    case FitWarningKind::kHighCorrelation:
       return "high_correlation";
-    case FitWarningKind::large_relative_stderr:
+    case FitWarningKind::kLargeRelativeStderr:
       return "large_relative_stderr";
-    case FitWarningKind::chi2_too_low:
+    case FitWarningKind::kChi2TooLow:
       return "chi2_too_low";
-    case FitWarningKind::chi2_too_high:
+    case FitWarningKind::kChi2TooHigh:
       return "chi2_too_high";
-    case FitWarningKind::not_converged:
+    case FitWarningKind::kNotConverged:
       return "not_converged";
-    case FitWarningKind::no_covariance:
+    case FitWarningKind::kNoCovariance:
       return "no_covariance";
-    case FitWarningKind::ill_posed:
+    case FitWarningKind::kIllPosed:
       return "ill_posed";
   }
   return "?";
 }
 
 bool BlocksSelection(FitWarningKind kind) {
-  return kind != FitWarningKind::ill_posed;
+  return kind != FitWarningKind::kIllPosed;
 }
 
 int ParameterEstimate::BlockingWarnings() const {
@@ -56,7 +56,7 @@ Chi2Interval Chi2Quantiles(int dof, double q) {
 void Diagnose(ParameterEstimate* e, const FitOptions& o) {
   auto& w = e->warnings;
   // Keep warnings added by others (ill_posed); recompute the estimate's own.
-  std::erase_if(w, [](const FitWarning& x) { return x.kind != FitWarningKind::ill_posed; });
+  std::erase_if(w, [](const FitWarning& x) { return x.kind != FitWarningKind::kIllPosed; });
   const size_t n = e->parameters.size();
   for (size_t i = 0; i < n; ++i) {
     const auto& p = e->parameters[i];
@@ -65,7 +65,7 @@ void Diagnose(ParameterEstimate* e, const FitOptions& o) {
       if (bounds.size() != n || !std::isfinite(bounds[i])) continue;
       const double b = bounds[i];
       if (std::fabs(p.value - b) <= o.bound_tolerance * std::max(1.0, std::fabs(b))) {
-        w.push_back({FitWarningKind::at_bound, p.name + " = " + Fmt(p.value, 6) + " is at its " +
+        w.push_back({FitWarningKind::kAtBound, p.name + " = " + Fmt(p.value, 6) + " is at its " +
                                                    (side == 0 ? "lower" : "upper") + " bound " +
                                                    Fmt(b, 6)});
       }
@@ -76,7 +76,7 @@ void Diagnose(ParameterEstimate* e, const FitOptions& o) {
       for (size_t j = i + 1; j < n; ++j) {
         const double r = e->correlation[i][j];
         if (std::fabs(r) > o.correlation_limit) {
-          w.push_back({FitWarningKind::high_correlation,
+          w.push_back({FitWarningKind::kHighCorrelation,
                        "corr(" + e->parameters[i].name + ", " + e->parameters[j].name +
                            ") = " + internal::FmtFixed(r, 4) + " (|corr| > " +
                            Fmt(o.correlation_limit, 4) + ")"});
@@ -85,11 +85,13 @@ void Diagnose(ParameterEstimate* e, const FitOptions& o) {
     }
   }
   for (const auto& p : e->parameters) {
-    if (std::isfinite(p.stderr_) && p.stderr_ > o.relative_stderr_limit * std::fabs(p.value)) {
-      const std::string rel =
-          p.value != 0.0 ? Fmt(100.0 * p.stderr_ / std::fabs(p.value), 3) + " %" : "infinite";
-      w.push_back({FitWarningKind::large_relative_stderr,
-                   p.name + " = " + Fmt(p.value, 5) + " ± " + Fmt(p.stderr_, 3) +
+    if (std::isfinite(p.standard_error) &&
+        p.standard_error > o.relative_stderr_limit * std::fabs(p.value)) {
+      const std::string rel = p.value != 0.0
+                                  ? Fmt(100.0 * p.standard_error / std::fabs(p.value), 3) + " %"
+                                  : "infinite";
+      w.push_back({FitWarningKind::kLargeRelativeStderr,
+                   p.name + " = " + Fmt(p.value, 5) + " ± " + Fmt(p.standard_error, 3) +
                        " (relative standard error " + rel + " > " +
                        Fmt(100.0 * o.relative_stderr_limit, 3) + " %)"});
     }
@@ -97,19 +99,19 @@ void Diagnose(ParameterEstimate* e, const FitOptions& o) {
   if (e->dof >= 1 && std::isfinite(e->chi2)) {
     const auto q = Chi2Quantiles(e->dof, o.chi2_quantile);
     const std::string where = "chi2 = " + Fmt(e->chi2, 4) + " for " + std::to_string(e->dof) +
-                              " dof (reduced " + Fmt(e->reduced_chi2(), 3) + ") outside [" +
+                              " dof (reduced " + Fmt(e->ReducedChi2(), 3) + ") outside [" +
                               Fmt(q.lower, 4) + ", " + Fmt(q.upper, 4) + "], the " +
                               Fmt(100.0 * o.chi2_quantile, 3) + " %-" +
                               Fmt(100.0 * (1.0 - o.chi2_quantile), 4) + " % quantiles";
-    if (e->chi2 < q.lower) w.push_back({FitWarningKind::chi2_too_low, where});
-    if (e->chi2 > q.upper) w.push_back({FitWarningKind::chi2_too_high, where});
+    if (e->chi2 < q.lower) w.push_back({FitWarningKind::kChi2TooLow, where});
+    if (e->chi2 > q.upper) w.push_back({FitWarningKind::kChi2TooHigh, where});
   }
   if (!e->converged) {
-    w.push_back({FitWarningKind::not_converged, "the solver stopped without convergence after " +
+    w.push_back({FitWarningKind::kNotConverged, "the solver stopped without convergence after " +
                                                     std::to_string(e->iterations) + " iterations"});
   }
   if (o.compute_covariance && e->dof > 0 && e->covariance.empty() && n > 0) {
-    w.push_back({FitWarningKind::no_covariance,
+    w.push_back({FitWarningKind::kNoCovariance,
                  "no covariance: the weighted Jacobian is rank deficient (a parameter "
                  "combination is not identified by the data)"});
   }
@@ -117,18 +119,18 @@ void Diagnose(ParameterEstimate* e, const FitOptions& o) {
 
 std::vector<constitutive::InertialRange> WellPosedRangesOf(const constitutive::PowerLaw& law) {
   return constitutive::WellPosedRanges(
-      [&](double I, double* mu, double* n) {
-        *mu = law.Mu(I);
-        *n = law.IDmuDi(I);
+      [&](double i, double* mu, double* n) {
+        *mu = law.Mu(i);
+        *n = law.IDmuDi(i);
       },
       kWellPosedScanMin, kWellPosedScanMax);
 }
 
 std::vector<constitutive::InertialRange> WellPosedRangesOf(const constitutive::JopLaw& law) {
   return constitutive::WellPosedRanges(
-      [&](double I, double* mu, double* n) {
-        *mu = law.Mu(I);
-        *n = law.IDmuDi(I);
+      [&](double i, double* mu, double* n) {
+        *mu = law.Mu(i);
+        *n = law.IDmuDi(i);
       },
       kWellPosedScanMin, kWellPosedScanMax);
 }
@@ -138,21 +140,21 @@ std::vector<constitutive::InertialRange> WellPosedRangesOf(const SurfaceFit& s) 
   std::vector<double> p;
   for (const auto& q : s.estimate.parameters) p.push_back(q.value);
   const auto model = internal::SurfaceModelFunction(s.kind, s.law);
-  auto ok = [&](double I) {
+  auto ok = [&](double i) {
     for (double th : {-internal::kPi / 6, 0.0, internal::kPi / 6}) {
       // I μ' by a central difference in log I (the surface has kinks only where the sin φ cap
       // or the Ψ clamp engage).
-      constexpr double h = 1e-5;
+      constexpr double kStep = 1e-5;
       internal::Point pt;
       pt.theta = th;
       pt.x = std::clamp(std::sin(3.0 * th), -1.0, 1.0);
-      pt.I = I;
+      pt.inertial_number = i;
       const double m0 = model.value(p.data(), pt);
-      pt.I = I * std::exp(h);
+      pt.inertial_number = i * std::exp(kStep);
       const double mp = model.value(p.data(), pt);
-      pt.I = I * std::exp(-h);
+      pt.inertial_number = i * std::exp(-kStep);
       const double mm = model.value(p.data(), pt);
-      if (!constitutive::IsWellPosed(m0, (mp - mm) / (2.0 * h))) return false;
+      if (!constitutive::IsWellPosed(m0, (mp - mm) / (2.0 * kStep))) return false;
     }
     return true;
   };
@@ -167,7 +169,7 @@ bool CheckWellPosed(ParameterEstimate* e, const std::vector<constitutive::Inerti
                                 ? "well-posed nowhere in I in [" + Fmt(kWellPosedScanMin, 3) +
                                       ", " + Fmt(kWellPosedScanMax, 3) + "]"
                                 : "well-posed for I in " + constitutive::FormatRanges(ranges);
-  e->warnings.push_back({FitWarningKind::ill_posed, "ill-posed (Barker et al. 2015) somewhere in " +
+  e->warnings.push_back({FitWarningKind::kIllPosed, "ill-posed (Barker et al. 2015) somewhere in " +
                                                         what + " I in [" + Fmt(lo, 3) + ", " +
                                                         Fmt(hi, 3) + "]; " + where});
   return false;
@@ -175,7 +177,7 @@ bool CheckWellPosed(ParameterEstimate* e, const std::vector<constitutive::Inerti
 
 std::vector<std::string> WarningLines(const ParameterEstimate& e) {
   std::vector<std::string> out;
-  for (const auto& x : e.warnings) out.push_back(std::string(to_string(x.kind)) + ": " + x.message);
+  for (const auto& x : e.warnings) out.push_back(std::string(ToString(x.kind)) + ": " + x.message);
   return out;
 }
 

@@ -25,8 +25,8 @@ int DistinctFlowTypes(const std::vector<DatasetRow>& rows) {
   return static_cast<int>(s.size());
 }
 
-std::string IText(double I) {
-  return internal::Fmt(I, 4);
+std::string IText(double i) {
+  return internal::Fmt(i, 4);
 }
 
 std::vector<double> ModelValues(const internal::ModelFunction& m, const std::vector<double>& p,
@@ -56,13 +56,13 @@ std::vector<std::string> EnvelopeNames(EnvelopeKind kind) {
 
 }  // namespace
 
-std::string_view to_string(FitProtocol p) {
-  return p == FitProtocol::paper ? "paper" : "least-squares";
+std::string_view ToString(FitProtocol p) {
+  return p == FitProtocol::kPaper ? "paper" : "least-squares";
 }
 
-FitProtocol fit_protocol_from_string(std::string_view name) {
-  if (name == "paper") return FitProtocol::paper;
-  if (name == "least-squares" || name == "least_squares") return FitProtocol::least_squares;
+FitProtocol FitProtocolFromString(std::string_view name) {
+  if (name == "paper") return FitProtocol::kPaper;
+  if (name == "least-squares" || name == "least_squares") return FitProtocol::kLeastSquares;
   throw std::invalid_argument("unknown fit protocol '" + std::string(name) +
                               "' (valid: paper, least-squares)");
 }
@@ -118,19 +118,19 @@ namespace internal {
 
 // One model, one I bin, one protocol. `rows` are the bin's rows, `pts` their points.
 EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
-                              const std::vector<DatasetRow>& rows, double I_target,
+                              const std::vector<DatasetRow>& rows, double i_target,
                               const FitOptions& o) {
   EnvelopeFitAtI f;
   f.kind = kind;
   f.protocol = protocol;
-  f.inertial_number_target = I_target;
+  f.inertial_number_target = i_target;
   f.rows = static_cast<int>(rows.size());
   const auto pts = PointsOf(rows, o);
-  double Isum = 0;
-  for (const auto& p : pts) Isum += p.I;
-  f.inertial_number = pts.empty() ? I_target : Isum / static_cast<double>(pts.size());
+  double i_sum = 0;
+  for (const auto& p : pts) i_sum += p.inertial_number;
+  f.inertial_number = pts.empty() ? i_target : i_sum / static_cast<double>(pts.size());
   // μ_TXC, μ_TXE and Ψ by the one rule of measured_psi.hpp (shared with lode report).
-  const MeasuredPsi measured = MeasurePsiAtI(rows, I_target, o);
+  const MeasuredPsi measured = MeasurePsiAtI(rows, i_target, o);
   const bool has_txc = measured.HasTxc(), has_txe = measured.HasTxe();
   f.mu_txc_measured = measured.mu_txc;
   f.mu_txe_measured = measured.mu_txe;
@@ -138,9 +138,9 @@ EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
   const double mu_txc = measured.mu_txc, mu_txc_se = measured.mu_txc_stderr;
   const auto names = EnvelopeNames(kind);
   const auto model = EnvelopeModelFunction(kind);
-  const std::string at = " at I = " + IText(I_target);
+  const std::string at = " at I = " + IText(i_target);
 
-  if (protocol == FitProtocol::paper) {
+  if (protocol == FitProtocol::kPaper) {
     if (!has_txc) {
       f.error = "no TXC run (theta_D = -30 deg)" + at + ": the paper protocol fits through mu_TXC";
       return f;

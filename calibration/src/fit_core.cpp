@@ -15,7 +15,7 @@ std::vector<Point> PointsOf(const std::vector<DatasetRow>& rows, const FitOption
   for (size_t i = 0; i < rows.size(); ++i) {
     const auto& r = rows[i];
     Point p;
-    p.I = r.inertial_number;
+    p.inertial_number = r.inertial_number;
     p.theta = std::clamp(r.lode_angle_stress_deg * kDeg, -kPi / 6, kPi / 6);
     p.x = std::clamp(std::sin(3.0 * p.theta), -1.0, 1.0);
     p.mu = r.mu;
@@ -46,7 +46,7 @@ struct SurfaceResidual {
   Point pt;
   template <typename T>
   bool operator()(const T* p, T* r) const {
-    r[0] = (SurfaceMu(kind, law, p, pt.I, pt.theta, pt.x) - T(pt.mu)) / T(pt.se);
+    r[0] = (SurfaceMu(kind, law, p, pt.inertial_number, pt.theta, pt.x) - T(pt.mu)) / T(pt.se);
     return true;
   }
 };
@@ -54,8 +54,8 @@ struct SurfaceResidual {
 struct LawMu {
   RateLawKind law;
   template <typename T>
-  T operator()(const T* p, double I) const {
-    return RateLawMu(law, p[0], p[1], p[2], I);
+  T operator()(const T* p, double i) const {
+    return RateLawMu(law, p[0], p[1], p[2], i);
   }
 };
 
@@ -65,8 +65,8 @@ struct SurfaceMuAt {
   double theta;
   double x;
   template <typename T>
-  T operator()(const T* p, double I) const {
-    return SurfaceMu(kind, law, p, I, theta, x);
+  T operator()(const T* p, double i) const {
+    return SurfaceMu(kind, law, p, i, theta, x);
   }
 };
 
@@ -75,7 +75,7 @@ struct RateLawResidual {
   Point pt;
   template <typename T>
   bool operator()(const T* p, T* r) const {
-    r[0] = (RateLawMu(law, p[0], p[1], p[2], pt.I) - T(pt.mu)) / T(pt.se);
+    r[0] = (RateLawMu(law, p[0], p[1], p[2], pt.inertial_number) - T(pt.mu)) / T(pt.se);
     return true;
   }
 };
@@ -112,7 +112,7 @@ ModelFunction SurfaceModelFunction(EnvelopeKind kind, RateLawKind law) {
   ModelFunction m;
   m.parameters = SurfaceParameterCount(kind);
   m.value = [kind, law](const double* p, const Point& pt) {
-    return SurfaceMu(kind, law, p, pt.I, pt.theta, pt.x);
+    return SurfaceMu(kind, law, p, pt.inertial_number, pt.theta, pt.x);
   };
   m.penalty_thetas = {-kPi / 6, 0.0, kPi / 6};
   if (kind == EnvelopeKind::kWw) {
@@ -126,13 +126,13 @@ ModelFunction SurfaceModelFunction(EnvelopeKind kind, RateLawKind law) {
           new SurfaceResidual<3>{kind, law, pt});
     };
   }
-  m.well_posed_penalty = [kind, law](double I, double theta) -> ceres::CostFunction* {
+  m.well_posed_penalty = [kind, law](double i, double theta) -> ceres::CostFunction* {
     using P = WellPosedPenalty<SurfaceMuAt>;
     const SurfaceMuAt f{kind, law, theta, std::clamp(std::sin(3.0 * theta), -1.0, 1.0)};
     if (kind == EnvelopeKind::kWw) {
-      return new ceres::AutoDiffCostFunction<P, 1, 6>(new P{f, I});
+      return new ceres::AutoDiffCostFunction<P, 1, 6>(new P{f, i});
     }
-    return new ceres::AutoDiffCostFunction<P, 1, 3>(new P{f, I});
+    return new ceres::AutoDiffCostFunction<P, 1, 3>(new P{f, i});
   };
   return m;
 }
@@ -141,14 +141,14 @@ ModelFunction RateLawModelFunction(RateLawKind law) {
   ModelFunction m;
   m.parameters = 3;
   m.value = [law](const double* p, const Point& pt) {
-    return RateLawMu(law, p[0], p[1], p[2], pt.I);
+    return RateLawMu(law, p[0], p[1], p[2], pt.inertial_number);
   };
   m.cost = [law](const Point& pt) -> ceres::CostFunction* {
     return new ceres::AutoDiffCostFunction<RateLawResidual, 1, 3>(new RateLawResidual{law, pt});
   };
-  m.well_posed_penalty = [law](double I, double) -> ceres::CostFunction* {
+  m.well_posed_penalty = [law](double i, double) -> ceres::CostFunction* {
     using P = WellPosedPenalty<LawMu>;
-    return new ceres::AutoDiffCostFunction<P, 1, 3>(new P{LawMu{law}, I});
+    return new ceres::AutoDiffCostFunction<P, 1, 3>(new P{LawMu{law}, i});
   };
   return m;
 }
@@ -185,12 +185,12 @@ bool JacobianWellConditioned(ceres::Problem* problem) {
   ceres::Problem::EvaluateOptions eo;
   eo.apply_loss_function = true;
   if (!problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return false;
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
   for (int r = 0; r < crs.num_rows; ++r) {
-    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) jacobian(r, crs.cols[k]) = crs.values[k];
   }
-  if (J.rows() < J.cols() || !J.allFinite()) return false;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
+  if (jacobian.rows() < jacobian.cols() || !jacobian.allFinite()) return false;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian);
   const auto& sv = svd.singularValues();
   if (sv.size() == 0 || !(sv(0) > 0)) return false;
   // Ceres' default min_reciprocal_condition_number (1e-14) applies to J^T J, i.e. to sv^2.
@@ -207,17 +207,18 @@ ParameterEstimate CeresFit(const ModelFunction& model, const std::vector<Point>&
   for (int i = 0; i < n; ++i) p[i] = std::clamp(p[i], lower[i], upper[i]);
   ceres::Problem problem;
   ceres::LossFunction* loss = nullptr;
-  if (options.robust_loss == RobustLoss::huber) loss = new ceres::HuberLoss(options.robust_scale);
-  if (options.robust_loss == RobustLoss::cauchy) loss = new ceres::CauchyLoss(options.robust_scale);
+  if (options.robust_loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(options.robust_scale);
+  if (options.robust_loss == RobustLoss::kCauchy)
+    loss = new ceres::CauchyLoss(options.robust_scale);
   for (const auto& pt : points) problem.AddResidualBlock(model.cost(pt), loss, p.data());
   // The penalty blocks are not part of the data: χ², dof and the covariance use a second
   // problem without them (below).
   const auto wp = WellPosedPoints(options);
   const bool penalised = !wp.empty() && model.well_posed_penalty;
   if (penalised) {
-    for (double I : wp) {
+    for (double i : wp) {
       for (double th : model.penalty_thetas) {
-        problem.AddResidualBlock(model.well_posed_penalty(I, th), nullptr, p.data());
+        problem.AddResidualBlock(model.well_posed_penalty(i, th), nullptr, p.data());
       }
     }
   }
@@ -266,7 +267,7 @@ ParameterEstimate CeresFit(const ModelFunction& model, const std::vector<Point>&
         for (int j = 0; j < n; ++j) est.covariance[i][j] = c[i * n + j];
       }
       for (int i = 0; i < n; ++i) {
-        est.parameters[i].stderr_ = std::sqrt(std::max(0.0, c[i * n + i]));
+        est.parameters[i].standard_error = std::sqrt(std::max(0.0, c[i * n + i]));
         for (int j = 0; j < n; ++j) {
           const double d = std::sqrt(c[i * n + i] * c[j * n + j]);
           est.correlation[i][j] = d > 0 ? c[i * n + j] / d : (i == j ? 1.0 : 0.0);

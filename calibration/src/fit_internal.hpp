@@ -21,9 +21,9 @@ constexpr double kDeg = kPi / 180.0;
 
 // One measured point as the fits see it.
 struct Point {
-  double I = 0.0;      // measured inertial number
-  double theta = 0.0;  // measured θ_σ, radians
-  double x = 0.0;      // sin 3θ_σ
+  double inertial_number = 0.0;  // measured inertial number
+  double theta = 0.0;            // measured θ_σ, radians
+  double x = 0.0;                // sin 3θ_σ
   double mu = 0.0;
   double se = 1.0;  // weight 1/se
   int row = -1;     // index into the row list the point came from
@@ -71,14 +71,14 @@ using constitutive::RateLawKind;
 // A rate law as μ = c + a g(I; s): power, g = I^s (c = μ_c, a = A, s = α); jop, g = I/(I + s)
 // (c = μ_1, a = μ_2 − μ_1, s = I_0). For a fixed s both are linear in (c, a).
 template <typename T>
-T RateLawMu(RateLawKind law, const T& c, const T& a, const T& s, double I) {
-  if (law == RateLawKind::kPower) return k::PowerLawMu(c, a, s, I);
-  if (!(I > 0.0)) return c;
-  return c + a * (T(I) / (T(I) + s));
+T RateLawMu(RateLawKind law, const T& c, const T& a, const T& s, double i) {
+  if (law == RateLawKind::kPower) return k::PowerLawMu(c, a, s, i);
+  if (!(i > 0.0)) return c;
+  return c + a * (T(i) / (T(i) + s));
 }
-inline double RateLawShape(RateLawKind law, double s, double I) {
-  if (!(I > 0.0)) return 0.0;
-  return law == RateLawKind::kPower ? std::pow(I, s) : I / (I + s);
+inline double RateLawShape(RateLawKind law, double s, double i) {
+  if (!(i > 0.0)) return 0.0;
+  return law == RateLawKind::kPower ? std::pow(i, s) : i / (i + s);
 }
 // Parameter names of a law ({c, a, s}) and with a suffix (e.g. "_txe").
 std::vector<std::string> RateLawNames(RateLawKind law, const std::string& suffix = "");
@@ -86,8 +86,8 @@ std::vector<std::string> RateLawNames(RateLawKind law, const std::string& suffix
 // Separable surface (RheologyModel::Separable / SeparableWillamWarnke), parameters
 // {c, a, s} of μ_TXC(I) [+ {c, a, s} of μ_TXE(I) for WW, Ψ clamped to [½, 1]].
 template <typename T>
-T SurfaceMu(EnvelopeKind kind, RateLawKind law, const T* p, double I, double theta, double x) {
-  const T m = RateLawMu(law, p[0], p[1], p[2], I);
+T SurfaceMu(EnvelopeKind kind, RateLawKind law, const T* p, double i, double theta, double x) {
+  const T m = RateLawMu(law, p[0], p[1], p[2], i);
   switch (kind) {
     case EnvelopeKind::kDp:
       return m;
@@ -98,7 +98,7 @@ T SurfaceMu(EnvelopeKind kind, RateLawKind law, const T* p, double I, double the
     case EnvelopeKind::kLd:
       return k::LdMu(CappedSinPhi(m), x);
     case EnvelopeKind::kWw: {
-      const T e = RateLawMu(law, p[3], p[4], p[5], I);
+      const T e = RateLawMu(law, p[3], p[4], p[5], i);
       T psi = e / m;
       if (psi > T(1.0)) psi = T(1.0);
       if (psi < T(0.5)) psi = T(0.5);
@@ -111,20 +111,20 @@ T SurfaceMu(EnvelopeKind kind, RateLawKind law, const T* p, double I, double the
 // Penalty residual that vanishes where μ(I) (at fixed Lode angle) is well-posed by the
 // criterion of Barker et al. (2015) (lode/constitutive/well_posedness.hpp):
 // r = weight · max(0, D + margin), D = 4c² − 4c + μ²(1 − c/2)², c = I μ'/μ by a central
-// difference in log I (step h). Mu: a functor T operator()(const T* p, double I).
+// difference in log I (step kStep). Mu: a functor T operator()(const T* p, double i).
 template <class Mu>
 struct WellPosedPenalty {
   Mu mu;
-  double I = 0.0;
+  double inertial_number = 0.0;
   double weight = 1e6;
   double margin = 1e-4;
   template <typename T>
   bool operator()(const T* p, T* r) const {
-    constexpr double h = 1e-4;
-    const T m0 = mu(p, I);
-    const T mp = mu(p, I * std::exp(h));
-    const T mm = mu(p, I * std::exp(-h));
-    const T c = (mp - mm) / (T(2.0 * h) * m0);
+    constexpr double kStep = 1e-4;
+    const T m0 = mu(p, inertial_number);
+    const T mp = mu(p, inertial_number * std::exp(kStep));
+    const T mm = mu(p, inertial_number * std::exp(-kStep));
+    const T c = (mp - mm) / (T(2.0 * kStep) * m0);
     const T g = T(1.0) - T(0.5) * c;
     const T d = T(4.0) * c * c - T(4.0) * c + m0 * m0 * g * g + T(margin);
     r[0] = d > T(0.0) ? T(weight) * d : T(0.0);
@@ -139,7 +139,7 @@ struct ModelFunction {
   // Residual functor factory: builds a Ceres cost function for one point.
   std::function<ceres::CostFunction*(const Point&)> cost;
   // Well-posedness penalty at (I, θ) (WellPosedPenalty); empty for models without an I law.
-  std::function<ceres::CostFunction*(double I, double theta)> well_posed_penalty;
+  std::function<ceres::CostFunction*(double i, double theta)> well_posed_penalty;
   std::vector<double> penalty_thetas{0.0};  // Lode angles of the penalised sections
 };
 
@@ -151,7 +151,8 @@ std::string CeresLine(const ceres::Solver::Summary& summary);
 
 ModelFunction EnvelopeModelFunction(EnvelopeKind kind);
 ModelFunction SurfaceModelFunction(EnvelopeKind kind, RateLawKind law = RateLawKind::kPower);
-ModelFunction RateLawModelFunction(RateLawKind law);  // parameters {c, a, s} on Point::I
+// Parameters {c, a, s} on Point::inertial_number.
+ModelFunction RateLawModelFunction(RateLawKind law);
 
 // Bounded weighted least squares with Ceres; fills values, chi2, dof, covariance/correlation.
 ParameterEstimate CeresFit(const ModelFunction& model, const std::vector<Point>& points,

@@ -15,19 +15,19 @@ using internal::FmtFixed;
 using internal::kDeg;
 using internal::Point;
 
-double LodeMapFit::reduced_chi2() const {
+double LodeMapFit::ReducedChi2() const {
   return dof > 0 ? chi2 / dof : std::numeric_limits<double>::quiet_NaN();
 }
 
 namespace {
 
-// The map's shape on a point (Point::x = sin 3 theta_D, Point::I = measured I, Point::mu =
-// measured theta_sigma in radians, Point::se its standard error).
+// The map's shape on a point (Point::x = sin 3 theta_D, Point::inertial_number = measured I,
+// Point::mu = measured theta_sigma in radians, Point::se its standard error).
 struct Shape {
   int terms = 0, log_terms = 0;
   double i_min = 0, i_max = 0, i_ref = 1;
-  double ell(double I) const {
-    return log_terms > 0 ? std::log(std::clamp(I, i_min, i_max) / i_ref) : 0.0;
+  double Ell(double i) const {
+    return log_terms > 0 ? std::log(std::clamp(i, i_min, i_max) / i_ref) : 0.0;
   }
 };
 
@@ -38,7 +38,7 @@ T ThetaStress(const Shape& s, const T* p, const Point& pt) {
     c[k] = p[k];
     d[k] = k < s.log_terms ? p[s.terms + k] : T(0.0);
   }
-  T xs = constitutive::lode_map_x_stress(pt.x, c, d, s.terms, s.ell(pt.I));
+  T xs = constitutive::lode_map_x_stress(pt.x, c, d, s.terms, s.Ell(pt.inertial_number));
   // A trial beyond the meridians (a non-monotone map) is held just inside, where asin has a
   // finite slope (the clamped value carries no derivative).
   constexpr double kEdge = 1.0 - 1e-12;
@@ -128,15 +128,15 @@ LodeMapFit FitLodeMap(const std::vector<DatasetRow>& rows, const FitOptions& o) 
     const DatasetRow& r = rows[i];
     if (!fitted(r)) continue;
     Point p;
-    p.I = r.inertial_number;
+    p.inertial_number = r.inertial_number;
     p.theta = r.lode_angle_rate_deg * kDeg;
     p.x = std::clamp(std::sin(3.0 * p.theta), -1.0, 1.0);
     p.mu = r.lode_angle_stress_deg * kDeg;
     p.se = se_of(r);
     p.row = static_cast<int>(i);
     pts.push_back(p);
-    range.i_min = std::min(range.i_min, p.I);
-    range.i_max = std::max(range.i_max, p.I);
+    range.i_min = std::min(range.i_min, p.inertial_number);
+    range.i_max = std::max(range.i_max, p.inertial_number);
   }
   f.rows_fitted = static_cast<int>(pts.size());
   if (pts.empty()) {
@@ -287,13 +287,13 @@ std::string LodeMapBriefReport(const LodeMapFit& f) {
   const auto& c = f.candidates[f.chosen];
   o << "Lode map theta_sigma = g(theta_D; I), chosen by " << f.criterion << " among "
     << f.candidates.size() << " candidates (" << c.name << "): " << MapFormula(f.map) << "\n";
-  o << "  chi2/dof = " << Fmt(f.chi2, 4) << "/" << f.dof << " = " << Fmt(f.reduced_chi2(), 3)
+  o << "  chi2/dof = " << Fmt(f.chi2, 4) << "/" << f.dof << " = " << Fmt(f.ReducedChi2(), 3)
     << " over " << f.rows_fitted << " non-axisymmetric irrotational runs, max |residual| "
     << FmtFixed(f.max_abs_z, 2) << " sigma";
   if (!f.map.IsIdentity()) {
-    const double I = f.map.DependsOnInertialNumber() ? f.map.reference_inertial_number : 0.01;
-    o << "; g(0) = " << FmtFixed(f.map.ThetaStress(0.0, I) / kDeg, 2)
-      << " deg at I = " << Fmt(I, 3);
+    const double i = f.map.DependsOnInertialNumber() ? f.map.reference_inertial_number : 0.01;
+    o << "; g(0) = " << FmtFixed(f.map.ThetaStress(0.0, i) / kDeg, 2)
+      << " deg at I = " << Fmt(i, 3);
   }
   o << "\n";
   if (f.rows_axisymmetric + f.rows_simple_shear > 0) {
@@ -321,7 +321,8 @@ std::string LodeMapMarkdown(const LodeMapFit& f) {
     o << "| " << c.name << " | ";
     for (size_t k = 0; k < c.estimate.parameters.size(); ++k) {
       const auto& p = c.estimate.parameters[k];
-      o << (k ? ", " : "") << p.name << " = " << Fmt(p.value, 4) << " ± " << Fmt(p.stderr_, 2);
+      o << (k ? ", " : "") << p.name << " = " << Fmt(p.value, 4) << " ± "
+        << Fmt(p.standard_error, 2);
     }
     const bool fitted = c.ok || !c.estimate.parameters.empty() || c.terms == 0;
     o << " | " << (fitted ? Fmt(c.estimate.chi2, 4) : "-") << " | " << f.rows_fitted - c.parameters
@@ -331,7 +332,7 @@ std::string LodeMapMarkdown(const LodeMapFit& f) {
       << (static_cast<int>(i) == f.chosen ? "**chosen**" : (c.ok ? "" : c.note)) << " |\n";
   }
   o << "\nChosen: " << MapFormula(f.map) << "; chi2/dof = " << Fmt(f.chi2, 4) << "/" << f.dof
-    << " = " << Fmt(f.reduced_chi2(), 3) << ".\n\n";
+    << " = " << Fmt(f.ReducedChi2(), 3) << ".\n\n";
   o << "Residuals (z = (measured - model)/stderr; TXC/TXE and simple-shear runs are checks, not "
        "fitted):\n\n| line | flow type | I | theta_D | theta_sigma | stderr | model | z | fitted "
        "|\n|---|---|---|---|---|---|---|---|---|\n";
@@ -360,7 +361,7 @@ std::string LodeMapJsonText(const LodeMapFit& f) {
     j["chosen"] = f.candidates[f.chosen].name;
     j["chi2"] = f.chi2;
     j["dof"] = f.dof;
-    j["reduced_chi2"] = num(f.reduced_chi2());
+    j["reduced_chi2"] = num(f.ReducedChi2());
     j["max_abs_residual_sigma"] = f.max_abs_z;
     j["chi2_axisymmetric"] = f.chi2_axisymmetric;
     j["rows_axisymmetric"] = f.rows_axisymmetric;
@@ -382,7 +383,7 @@ std::string LodeMapJsonText(const LodeMapFit& f) {
     x["stderrs"] = json::array();
     for (const auto& p : c.estimate.parameters) {
       x["values"].push_back(p.value);
-      x["stderrs"].push_back(num(p.stderr_));
+      x["stderrs"].push_back(num(p.standard_error));
     }
     x["covariance"] = c.estimate.covariance;
     j["candidates"].push_back(x);

@@ -25,7 +25,7 @@ WeightedMu WeightedMeanMu(const std::vector<const DatasetRow*>& rows, const FitO
     sum_i += r->inertial_number;
   }
   w.mean = sum_wmu / sum_w;
-  w.stderr_ = 1.0 / std::sqrt(sum_w);
+  w.standard_error = 1.0 / std::sqrt(sum_w);
   w.inertial_number = sum_i / static_cast<double>(rows.size());
   return w;
 }
@@ -45,13 +45,14 @@ MeasuredPsi MeasurePsiAtI(const std::vector<DatasetRow>& bin_rows, double inerti
   p.txc_rows = c.rows;
   p.txe_rows = e.rows;
   p.mu_txc = c.mean;
-  p.mu_txc_stderr = c.stderr_;
+  p.mu_txc_stderr = c.standard_error;
   p.mu_txe = e.mean;
-  p.mu_txe_stderr = e.stderr_;
+  p.mu_txe_stderr = e.standard_error;
   if (p.HasPsi()) {
     p.inertial_number = 0.5 * (c.inertial_number + e.inertial_number);
     p.psi = e.mean / c.mean;
-    p.psi_stderr = std::hypot(e.stderr_ / c.mean, e.mean * c.stderr_ / (c.mean * c.mean));
+    p.psi_stderr =
+        std::hypot(e.standard_error / c.mean, e.mean * c.standard_error / (c.mean * c.mean));
   } else if (p.HasTxc()) {
     p.inertial_number = c.inertial_number;
   } else if (p.HasTxe()) {

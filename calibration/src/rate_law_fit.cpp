@@ -42,7 +42,7 @@ double ProfileLinear(RateLawKind law, const std::vector<Point>& pts, double shap
   double sw = 0, sx = 0, sxx = 0, sy = 0, sxy = 0;
   for (const auto& p : pts) {
     const double w = 1.0 / (p.se * p.se);
-    const double x = RateLawShape(law, shape, p.I);
+    const double x = RateLawShape(law, shape, p.inertial_number);
     sw += w;
     sx += w * x;
     sxx += w * x * x;
@@ -52,7 +52,7 @@ double ProfileLinear(RateLawKind law, const std::vector<Point>& pts, double shap
   auto cost = [&](double c, double aa) {
     double s = 0;
     for (const auto& p : pts) {
-      const double r = (c + aa * RateLawShape(law, shape, p.I) - p.mu) / p.se;
+      const double r = (c + aa * RateLawShape(law, shape, p.inertial_number) - p.mu) / p.se;
       s += r * r;
     }
     return s;
@@ -93,7 +93,7 @@ struct JointResidual {
   Point pt;
   template <typename T>
   bool operator()(const T* sh, const T* c, T* r) const {
-    r[0] = (internal::RateLawMu(law, c[0], c[1], sh[0], pt.I) - T(pt.mu)) / T(pt.se);
+    r[0] = (internal::RateLawMu(law, c[0], c[1], sh[0], pt.inertial_number) - T(pt.mu)) / T(pt.se);
     return true;
   }
 };
@@ -153,7 +153,7 @@ double GlobalShape(RateLawKind law, const std::vector<std::vector<Point>>& group
 
 int DistinctI(const std::vector<Point>& pts) {
   std::vector<double> v;
-  for (const auto& p : pts) v.push_back(p.I);
+  for (const auto& p : pts) v.push_back(p.inertial_number);
   std::sort(v.begin(), v.end());
   int n = 0;
   for (size_t i = 0; i < v.size(); ++i) {
@@ -207,8 +207,8 @@ RateLawFit FitPowerLawPoints(const std::vector<Point>& pts, const FitOptions& o)
   fit.law = {f.c, f.a, f.s};
   fit.misfit = f.misfit;
   const int n = static_cast<int>(pts.size());
-  fit.aic = InformationCriterionValue(InformationCriterion::aic, fit.estimate.chi2, 3, n);
-  fit.bic = InformationCriterionValue(InformationCriterion::bic, fit.estimate.chi2, 3, n);
+  fit.aic = InformationCriterionValue(InformationCriterion::kAic, fit.estimate.chi2, 3, n);
+  fit.bic = InformationCriterionValue(InformationCriterion::kBic, fit.estimate.chi2, 3, n);
   return fit;
 }
 
@@ -220,25 +220,26 @@ JopFit FitJopPoints(const std::vector<Point>& pts, const FitOptions& o) {
   fit.law = {f.c, f.c + f.a, f.s};
   fit.misfit = f.misfit;
   const int n = static_cast<int>(pts.size());
-  fit.aic = InformationCriterionValue(InformationCriterion::aic, fit.estimate.chi2, 3, n);
-  fit.bic = InformationCriterionValue(InformationCriterion::bic, fit.estimate.chi2, 3, n);
+  fit.aic = InformationCriterionValue(InformationCriterion::kAic, fit.estimate.chi2, 3, n);
+  fit.bic = InformationCriterionValue(InformationCriterion::kBic, fit.estimate.chi2, 3, n);
   return fit;
 }
 
-std::vector<Point> PointsFrom(const std::vector<double>& I, const std::vector<double>& mu,
-                              const std::vector<double>& se, const char* who) {
-  if (I.size() != mu.size() || I.size() != se.size()) {
+std::vector<Point> PointsFrom(const std::vector<double>& inertial_numbers,
+                              const std::vector<double>& mu, const std::vector<double>& se,
+                              const char* who) {
+  if (inertial_numbers.size() != mu.size() || inertial_numbers.size() != se.size()) {
     throw std::invalid_argument(std::string(who) +
                                 ": inertial_numbers, mu and stderrs differ in size");
   }
   std::vector<Point> pts;
-  for (size_t i = 0; i < I.size(); ++i) {
-    if (!(I[i] > 0) || !std::isfinite(mu[i]) || !(se[i] > 0)) {
+  for (size_t i = 0; i < inertial_numbers.size(); ++i) {
+    if (!(inertial_numbers[i] > 0) || !std::isfinite(mu[i]) || !(se[i] > 0)) {
       throw FitError(std::string(who) + ": point " + std::to_string(i) +
                      " needs I > 0, finite mu and stderr > 0");
     }
     Point p;
-    p.I = I[i];
+    p.inertial_number = inertial_numbers[i];
     p.mu = mu[i];
     p.se = se[i];
     p.row = static_cast<int>(i);
@@ -252,20 +253,20 @@ JointRateLawFit FitJoint(RateLawKind law, const std::vector<std::vector<Point>>&
                          const std::vector<RateLawFit>& meta, const FitOptions& o) {
   std::string nlopt_log;
   const double s0 = GlobalShape(law, groups, o, &nlopt_log);
-  const size_t K = groups.size();
+  const size_t num_groups = groups.size();
   double shared = s0;
-  std::vector<std::array<double, 2>> ca(K);
-  for (size_t g = 0; g < K; ++g) {
+  std::vector<std::array<double, 2>> ca(num_groups);
+  for (size_t g = 0; g < num_groups; ++g) {
     ProfileLinear(law, groups[g], s0, &ca[g][0], &ca[g][1]);
     ca[g][0] = std::max(ca[g][0], kMinPositive);
     ca[g][1] = std::max(ca[g][1], 1e-12);
   }
   ceres::Problem problem;
   ceres::LossFunction* loss = nullptr;
-  if (o.robust_loss == RobustLoss::huber) loss = new ceres::HuberLoss(o.robust_scale);
-  if (o.robust_loss == RobustLoss::cauchy) loss = new ceres::CauchyLoss(o.robust_scale);
+  if (o.robust_loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(o.robust_scale);
+  if (o.robust_loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(o.robust_scale);
   int npts = 0;
-  for (size_t g = 0; g < K; ++g) {
+  for (size_t g = 0; g < num_groups; ++g) {
     for (const auto& p : groups[g]) {
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<JointResidual, 1, 1, 2>(new JointResidual{law, p}), loss,
@@ -287,16 +288,16 @@ JointRateLawFit FitJoint(RateLawKind law, const std::vector<std::vector<Point>>&
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
 
-  JointRateLawFit J;
-  J.kind = law;
-  J.alpha = shared;
-  J.estimate.converged = summary.termination_type == ceres::CONVERGENCE;
-  J.estimate.iterations = static_cast<int>(summary.iterations.size());
-  J.estimate.solver_log = nlopt_log + internal::CeresLine(summary);
-  const int n = static_cast<int>(1 + 2 * K);
+  JointRateLawFit joint;
+  joint.kind = law;
+  joint.alpha = shared;
+  joint.estimate.converged = summary.termination_type == ceres::CONVERGENCE;
+  joint.estimate.iterations = static_cast<int>(summary.iterations.size());
+  joint.estimate.solver_log = nlopt_log + internal::CeresLine(summary);
+  const int n = static_cast<int>(1 + 2 * num_groups);
   std::vector<double*> blocks{&shared};
   std::vector<int> sizes{1};
-  for (size_t g = 0; g < K; ++g) {
+  for (size_t g = 0; g < num_groups; ++g) {
     blocks.push_back(ca[g].data());
     sizes.push_back(2);
   }
@@ -330,11 +331,11 @@ JointRateLawFit FitJoint(RateLawKind law, const std::vector<std::vector<Point>>&
     return full_cov.empty() ? kNotAvailable : std::sqrt(std::max(0.0, full_cov[i * n + i]));
   };
   const auto names = internal::RateLawNames(law);
-  J.alpha_stderr = se_of(0);
-  J.estimate.parameters.push_back({names[2], shared, se_of(0)});
+  joint.alpha_stderr = se_of(0);
+  joint.estimate.parameters.push_back({names[2], shared, se_of(0)});
   std::vector<double> mm;
   std::vector<Point> flat;
-  for (size_t g = 0; g < K; ++g) {
+  for (size_t g = 0; g < num_groups; ++g) {
     RateLawFit f = meta[g];
     const int gi = static_cast<int>(g);
     ParameterEstimate e;
@@ -351,11 +352,11 @@ JointRateLawFit FitJoint(RateLawKind law, const std::vector<std::vector<Point>>&
       f.estimate = e;
     }
     const std::string t = f.flow_type;
-    J.estimate.parameters.push_back({names[0] + "[" + t + "]", ca[g][0], se_of(1 + 2 * gi)});
-    J.estimate.parameters.push_back({names[1] + "[" + t + "]", ca[g][1], se_of(2 + 2 * gi)});
+    joint.estimate.parameters.push_back({names[0] + "[" + t + "]", ca[g][0], se_of(1 + 2 * gi)});
+    joint.estimate.parameters.push_back({names[1] + "[" + t + "]", ca[g][1], se_of(2 + 2 * gi)});
     std::vector<double> gm;
     for (const auto& p : groups[g]) {
-      gm.push_back(internal::RateLawMu(law, ca[g][0], ca[g][1], shared, p.I));
+      gm.push_back(internal::RateLawMu(law, ca[g][0], ca[g][1], shared, p.inertial_number));
       mm.push_back(gm.back());
       flat.push_back(p);
     }
@@ -364,63 +365,63 @@ JointRateLawFit FitJoint(RateLawKind law, const std::vector<std::vector<Point>>&
     } else {
       f.misfit = internal::MisfitOf(gm, groups[g], 0.0);
     }
-    J.flow_types.push_back(f);
+    joint.flow_types.push_back(f);
   }
   if (!full_cov.empty()) {
-    J.estimate.covariance.assign(n, std::vector<double>(n));
-    J.estimate.correlation.assign(n, std::vector<double>(n));
+    joint.estimate.covariance.assign(n, std::vector<double>(n));
+    joint.estimate.correlation.assign(n, std::vector<double>(n));
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
-        J.estimate.covariance[i][j] = full_cov[i * n + j];
+        joint.estimate.covariance[i][j] = full_cov[i * n + j];
         const double d = std::sqrt(full_cov[i * n + i] * full_cov[j * n + j]);
-        J.estimate.correlation[i][j] = d > 0 ? full_cov[i * n + j] / d : (i == j ? 1.0 : 0.0);
+        joint.estimate.correlation[i][j] = d > 0 ? full_cov[i * n + j] / d : (i == j ? 1.0 : 0.0);
       }
     }
   }
-  J.estimate.dof = npts - n;
+  joint.estimate.dof = npts - n;
   double chi2 = 0;
   for (size_t i = 0; i < flat.size(); ++i) {
     const double r = (mm[i] - flat[i].mu) / flat[i].se;
     chi2 += r * r;
   }
-  J.estimate.chi2 = chi2;
-  J.estimate.lower.push_back(SharedMin(law, o));
-  J.estimate.upper.push_back(SharedMax(law, o));
-  for (size_t g = 0; g < K; ++g) {
-    J.estimate.lower.insert(J.estimate.lower.end(), {kMinPositive, 0.0});
-    J.estimate.upper.insert(J.estimate.upper.end(), {kInfinity, kInfinity});
+  joint.estimate.chi2 = chi2;
+  joint.estimate.lower.push_back(SharedMin(law, o));
+  joint.estimate.upper.push_back(SharedMax(law, o));
+  for (size_t g = 0; g < num_groups; ++g) {
+    joint.estimate.lower.insert(joint.estimate.lower.end(), {kMinPositive, 0.0});
+    joint.estimate.upper.insert(joint.estimate.upper.end(), {kInfinity, kInfinity});
   }
-  Diagnose(&J.estimate, o);
-  J.misfit = internal::MisfitOf(mm, flat, 0.0);
-  J.aic = InformationCriterionValue(InformationCriterion::aic, chi2, n, npts);
-  J.bic = InformationCriterionValue(InformationCriterion::bic, chi2, n, npts);
-  return J;
+  Diagnose(&joint.estimate, o);
+  joint.misfit = internal::MisfitOf(mm, flat, 0.0);
+  joint.aic = InformationCriterionValue(InformationCriterion::kAic, chi2, n, npts);
+  joint.bic = InformationCriterionValue(InformationCriterion::kBic, chi2, n, npts);
+  return joint;
 }
 
 }  // namespace
 
-std::string_view to_string(InformationCriterion c) {
-  return c == InformationCriterion::bic ? "BIC" : "AIC";
+std::string_view ToString(InformationCriterion c) {
+  return c == InformationCriterion::kBic ? "BIC" : "AIC";
 }
 
-InformationCriterion information_criterion_from_string(std::string_view name) {
-  if (name == "aic" || name == "AIC") return InformationCriterion::aic;
-  if (name == "bic" || name == "BIC") return InformationCriterion::bic;
+InformationCriterion InformationCriterionFromString(std::string_view name) {
+  if (name == "aic" || name == "AIC") return InformationCriterion::kAic;
+  if (name == "bic" || name == "BIC") return InformationCriterion::kBic;
   throw std::invalid_argument("unknown information criterion '" + std::string(name) +
                               "' (expected aic or bic)");
 }
 
 double InformationCriterionValue(InformationCriterion c, double chi2, int parameters, int points) {
-  if (c == InformationCriterion::bic) {
+  if (c == InformationCriterion::kBic) {
     return chi2 + parameters * std::log(static_cast<double>(std::max(1, points)));
   }
   return chi2 + 2.0 * parameters;
 }
 
 void ChooseRateLaw(RateLawFit* f, const FitOptions& o) {
-  const bool bic = o.criterion == InformationCriterion::bic;
+  const bool bic = o.criterion == InformationCriterion::kBic;
   const double vp = bic ? f->bic : f->aic;
-  const std::string name(to_string(o.criterion));
+  const std::string name(ToString(o.criterion));
   if (std::find(o.rate_laws.begin(), o.rate_laws.end(), RateLawKind::kPower) == o.rate_laws.end() &&
       f->jop.ok) {
     f->chosen = RateLawKind::kJop;
@@ -449,14 +450,14 @@ void ChooseRateLaw(RateLawFit* f, const FitOptions& o) {
               (jop ? "power" : "jop") + ")" + note;
 }
 
-RateLawFit FitPowerLaw(const std::vector<double>& I, const std::vector<double>& mu,
+RateLawFit FitPowerLaw(const std::vector<double>& inertial_numbers, const std::vector<double>& mu,
                        const std::vector<double>& se, const FitOptions& o) {
-  return FitPowerLawPoints(PointsFrom(I, mu, se, "FitPowerLaw"), o);
+  return FitPowerLawPoints(PointsFrom(inertial_numbers, mu, se, "FitPowerLaw"), o);
 }
 
-JopFit FitJopLaw(const std::vector<double>& I, const std::vector<double>& mu,
+JopFit FitJopLaw(const std::vector<double>& inertial_numbers, const std::vector<double>& mu,
                  const std::vector<double>& se, const FitOptions& o) {
-  return FitJopPoints(PointsFrom(I, mu, se, "FitJopLaw"), o);
+  return FitJopPoints(PointsFrom(inertial_numbers, mu, se, "FitJopLaw"), o);
 }
 
 namespace internal {

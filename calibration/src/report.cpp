@@ -17,7 +17,7 @@ namespace lode::calibration {
 
 namespace internal {
 EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
-                              const std::vector<DatasetRow>& rows, double I_target,
+                              const std::vector<DatasetRow>& rows, double i_target,
                               const FitOptions& o);
 }  // namespace internal
 
@@ -42,7 +42,7 @@ std::string FlowTypeLabel(const RateLawFit& r) {
 }
 
 std::string PlusMinus(const FittedParameter& p, int sig = 5) {
-  return Fmt(p.value, sig) + " ± " + Fmt(p.stderr_, 2);
+  return Fmt(p.value, sig) + " ± " + Fmt(p.standard_error, 2);
 }
 
 std::string ParamList(const ParameterEstimate& e, int sig = 5) {
@@ -71,17 +71,17 @@ nlohmann::json ToJ(const ParameterEstimate& e) {
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   for (const auto& p : e.parameters) {
     j["parameters"].push_back(
-        {{"name", p.name}, {"value", num(p.value)}, {"stderr", num(p.stderr_)}});
+        {{"name", p.name}, {"value", num(p.value)}, {"stderr", num(p.standard_error)}});
   }
   j["correlation"] = e.correlation;
   j["covariance"] = e.covariance;
   j["chi2"] = num(e.chi2);
   j["dof"] = e.dof;
-  j["reduced_chi2"] = num(e.reduced_chi2());
+  j["reduced_chi2"] = num(e.ReducedChi2());
   j["converged"] = e.converged;
   j["warnings"] = nlohmann::json::array();
   for (const auto& w : e.warnings) {
-    j["warnings"].push_back({{"kind", std::string(to_string(w.kind))}, {"message", w.message}});
+    j["warnings"].push_back({{"kind", std::string(ToString(w.kind))}, {"message", w.message}});
   }
   return j;
 }
@@ -96,7 +96,7 @@ nlohmann::json RangesJ(const std::vector<constitutive::InertialRange>& r) {
 std::string WarningNames(const ParameterEstimate& e) {
   if (e.warnings.empty()) return "-";
   std::string s;
-  for (const auto& w : e.warnings) s += (s.empty() ? "" : ", ") + std::string(to_string(w.kind));
+  for (const auto& w : e.warnings) s += (s.empty() ? "" : ", ") + std::string(ToString(w.kind));
   return s;
 }
 
@@ -142,7 +142,7 @@ void WellPosedChecks(RateLawFit* r, const std::vector<DatasetRow>& rows, const F
 std::string JointChoice(const FitReport& rep) {
   if (!rep.joint_rate_law_ok) return "";
   if (!rep.joint_jop_rate_law_ok) return "power (the only joint law fitted)";
-  const bool bic = rep.options.criterion == InformationCriterion::bic;
+  const bool bic = rep.options.criterion == InformationCriterion::kBic;
   const auto& p = rep.joint_rate_law;
   const auto& j = rep.joint_jop_rate_law;
   const double vp = bic ? p.bic : p.aic, vj = bic ? j.bic : j.aic;
@@ -157,7 +157,7 @@ std::string JointChoice(const FitReport& rep) {
     note = std::string("; ") + (jop ? "power" : "jop") + " has fit warnings";
   }
   return std::string(jop ? "jop (shared I_0)" : "power (shared alpha)") + ": " +
-         std::string(to_string(rep.options.criterion)) + " " + Fmt(jop ? vj : vp, 5) + " vs " +
+         std::string(ToString(rep.options.criterion)) + " " + Fmt(jop ? vj : vp, 5) + " vs " +
          Fmt(jop ? vp : vj, 5) + note;
 }
 
@@ -319,11 +319,11 @@ FitReport Fit(const Dataset& dataset, const FitOptions& o) {
     std::vector<DatasetRow> bin_rows;
     for (int i : idx) bin_rows.push_back(rows[i]);
     for (auto kind : o.models) {
-      for (auto protocol : {FitProtocol::paper, FitProtocol::least_squares}) {
+      for (auto protocol : {FitProtocol::kPaper, FitProtocol::kLeastSquares}) {
         rep.envelopes.push_back(internal::FitEnvelopeAtI(kind, protocol, bin_rows, target, o));
         const auto& f = rep.envelopes.back();
         if (!f.ok) {
-          rep.warnings.push_back(KindName(kind) + " " + std::string(to_string(protocol)) +
+          rep.warnings.push_back(KindName(kind) + " " + std::string(ToString(protocol)) +
                                  " envelope (" + LineRange(rows, idx) + "): " + f.error);
         }
       }
@@ -374,7 +374,7 @@ ModelSelection SelectModel(const Dataset& dataset, const FitOptions& options, do
   // The scene's fit is least squares over the rows it will see (the paper protocol needs TXC
   // and TXE runs, which a restricted range may not contain).
   FitOptions o = options;
-  o.protocol = FitProtocol::least_squares;
+  o.protocol = FitProtocol::kLeastSquares;
   if (rows.empty()) {
     sel.reason = "no dataset rows inside the scene's range";
     return sel;
@@ -473,7 +473,7 @@ std::string FitReport::BriefReport() const {
   std::set<std::string> types;
   o << "lode fit: " << dataset_path << ", mu_s = " << Fmt(mu_s, 4) << " (" << rows << " runs, "
     << failed_rows << " failed, " << inertial_bins.size() << " inertial numbers); surfaces by "
-    << to_string(options.protocol) << "\n";
+    << ToString(options.protocol) << "\n";
   o << "mu(I, theta_sigma) surfaces, errors over all runs (mu units; % of the model's "
        "mu_TXC(I)):\n";
   o << "  rank model  RMS err    RMS %   max err    max %   red.chi2   ns/eval  parameters\n";
@@ -488,7 +488,7 @@ std::string FitReport::BriefReport() const {
       o << "  " << Pad(std::to_string(++rank), 5) << Pad(KindName(s->kind), 7)
         << Pad(Fmt(s->misfit.rms_error, 3), 11) << Pad(FmtFixed(s->misfit.rms_error_pct_txc, 2), 8)
         << Pad(Fmt(s->misfit.max_error, 3), 11) << Pad(FmtFixed(s->misfit.max_error_pct_txc, 2), 8)
-        << Pad(Fmt(s->estimate.reduced_chi2(), 3), 11)
+        << Pad(Fmt(s->estimate.ReducedChi2(), 3), 11)
         << Pad(FmtFixed(s->cost_ns_per_evaluation, 1), 10) << ParamList(s->estimate, 4) << "\n";
     } else {
       o << "  -    " << Pad(KindName(s->kind), 7) << "not fitted: " << s->error << "\n";
@@ -519,7 +519,7 @@ std::string FitReport::BriefReport() const {
     for (auto k : options.models) {
       const EnvelopeFitAtI* f = nullptr;
       for (const auto& e : envelopes) {
-        if (e.kind == k && e.protocol == FitProtocol::least_squares &&
+        if (e.kind == k && e.protocol == FitProtocol::kLeastSquares &&
             e.inertial_number_target == t)
           f = &e;
       }
@@ -554,28 +554,29 @@ std::string FitReport::BriefReport() const {
     o << "  joint (shared alpha over " << joint_rate_law.flow_types.size()
       << " irrotational flow types): alpha = " << Fmt(joint_rate_law.alpha, 5) << " ± "
       << Fmt(joint_rate_law.alpha_stderr, 2) << ", red.chi2 "
-      << Fmt(joint_rate_law.estimate.reduced_chi2(), 3) << "\n";
+      << Fmt(joint_rate_law.estimate.ReducedChi2(), 3) << "\n";
     IndentedWarnings(o, joint_rate_law.estimate, "    ");
     for (const auto& f : joint_rate_law.flow_types) {
       o << "    " << Pad(FlowTypeLabel(f), 22) << "well-posed I in "
         << constitutive::FormatRanges(f.well_posed) << "\n";
       for (const auto& w : f.estimate.warnings) {
-        if (w.kind == FitWarningKind::ill_posed)
+        if (w.kind == FitWarningKind::kIllPosed)
           o << "      warning ill_posed: " << w.message << "\n";
       }
     }
   }
   if (joint_jop_rate_law_ok) {
-    const auto& J = joint_jop_rate_law;
-    o << "  joint jop (shared I_0 over " << J.flow_types.size()
-      << " irrotational flow types): I_0 = " << Fmt(J.alpha, 5) << " ± " << Fmt(J.alpha_stderr, 2)
-      << ", red.chi2 " << Fmt(J.estimate.reduced_chi2(), 3) << "\n";
-    IndentedWarnings(o, J.estimate, "    ");
-    for (const auto& f : J.flow_types) {
+    const auto& joint = joint_jop_rate_law;
+    o << "  joint jop (shared I_0 over " << joint.flow_types.size()
+      << " irrotational flow types): I_0 = " << Fmt(joint.alpha, 5) << " ± "
+      << Fmt(joint.alpha_stderr, 2) << ", red.chi2 " << Fmt(joint.estimate.ReducedChi2(), 3)
+      << "\n";
+    IndentedWarnings(o, joint.estimate, "    ");
+    for (const auto& f : joint.flow_types) {
       o << "    " << Pad(FlowTypeLabel(f), 22) << "well-posed I in "
         << constitutive::FormatRanges(f.jop.well_posed) << "\n";
       for (const auto& w : f.jop.estimate.warnings) {
-        if (w.kind == FitWarningKind::ill_posed)
+        if (w.kind == FitWarningKind::kIllPosed)
           o << "      warning ill_posed: " << w.message << "\n";
       }
     }
@@ -595,8 +596,7 @@ std::string FitReport::FullReport() const {
   o << "- dataset: `" << dataset_path << "` (" << rows << " runs used, " << failed_rows
     << " failed runs ignored), mu_s = " << Fmt(mu_s, 6) << "\n";
   if (!dataset_command.empty()) o << "- dataset command: `" << dataset_command << "`\n";
-  o << "- surface protocol: " << to_string(options.protocol) << "; lode " << lode::Version()
-    << "\n";
+  o << "- surface protocol: " << ToString(options.protocol) << "; lode " << lode::Version() << "\n";
   o << "- conventions: " << lode::Conventions() << "\n";
   o << "- Lode angle used in every envelope/surface fit: the measured stress Lode angle "
        "theta_sigma "
@@ -658,7 +658,7 @@ std::string FitReport::FullReport() const {
       o << "| " << Fmt(t, 4) << " |";
       for (double th : {-internal::kPi / 6, 0.0, internal::kPi / 6}) {
         const auto p = s.Predict(t, th);
-        o << " " << Fmt(p.mu, 5) << " ± " << Fmt(p.stderr_, 2) << " |";
+        o << " " << Fmt(p.mu, 5) << " ± " << Fmt(p.standard_error, 2) << " |";
       }
       o << "\n";
     }
@@ -670,7 +670,7 @@ std::string FitReport::FullReport() const {
   o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& e : envelopes) {
     o << "| " << Fmt(e.inertial_number_target, 4) << " | " << KindName(e.kind) << " | "
-      << to_string(e.protocol) << " | ";
+      << ToString(e.protocol) << " | ";
     if (!e.ok) {
       o << "not fitted: " << e.error << " | | | | | | | | |\n";
       continue;
@@ -695,7 +695,7 @@ std::string FitReport::FullReport() const {
   for (const auto& r : rate_laws) have_jop = have_jop || r.jop.ok;
   if (have_jop) {
     o << "\nJop law mu = mu_1 + (mu_2 - mu_1)/(1 + I_0/I) per flow type, and the choice by "
-      << to_string(options.criterion)
+      << ToString(options.criterion)
       << ":\n\n| flow type | mu_1 | mu_2 | I_0 | chi2/dof | well-posed I | warnings | AIC power | "
          "AIC jop | BIC power | BIC jop | chosen "
          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -723,48 +723,48 @@ std::string FitReport::FullReport() const {
   }
   if (!any) o << "- none\n";
   if (joint_rate_law_ok) {
-    const auto& J = joint_rate_law;
-    o << "\nJoint fit with a theta-dependent mu_c, A and one shared alpha = " << Fmt(J.alpha, 6)
-      << " ± " << Fmt(J.alpha_stderr, 2) << " (chi2/dof " << Fmt(J.estimate.chi2, 4) << "/"
-      << J.estimate.dof
+    const auto& joint = joint_rate_law;
+    o << "\nJoint fit with a theta-dependent mu_c, A and one shared alpha = " << Fmt(joint.alpha, 6)
+      << " ± " << Fmt(joint.alpha_stderr, 2) << " (chi2/dof " << Fmt(joint.estimate.chi2, 4) << "/"
+      << joint.estimate.dof
       << "):\n\n| flow type | theta_sigma [deg] | mu_c | A | well-posed I "
          "|\n|---|---|---|---|---|\n";
-    for (const auto& f : J.flow_types) {
+    for (const auto& f : joint.flow_types) {
       o << "| " << FlowTypeLabel(f) << " | " << FmtFixed(f.lode_angle_stress_deg_mean, 3) << " | "
         << PlusMinus(f.estimate["mu_c"], 6) << " | " << PlusMinus(f.estimate["A"], 6) << " | "
         << constitutive::FormatRanges(f.well_posed) << " |\n";
     }
     o << "\nWarnings of the joint fit:\n\n";
-    if (J.estimate.warnings.empty()) o << "- none\n";
-    for (const auto& line : WarningLines(J.estimate)) o << "- " << line << "\n";
-    for (const auto& f : J.flow_types) {
+    if (joint.estimate.warnings.empty()) o << "- none\n";
+    for (const auto& line : WarningLines(joint.estimate)) o << "- " << line << "\n";
+    for (const auto& f : joint.flow_types) {
       for (const auto& line : WarningLines(f.estimate))
         o << "- " << FlowTypeLabel(f) << ": " << line << "\n";
     }
   }
   if (joint_jop_rate_law_ok) {
-    const auto& J = joint_jop_rate_law;
+    const auto& joint = joint_jop_rate_law;
     o << "\nJoint Jop fit with a theta-dependent mu_1, mu_2 and one shared I_0 = "
-      << Fmt(J.alpha, 6) << " ± " << Fmt(J.alpha_stderr, 2) << " (chi2/dof "
-      << Fmt(J.estimate.chi2, 4) << "/" << J.estimate.dof << ", AIC " << Fmt(J.aic, 5) << ", BIC "
-      << Fmt(J.bic, 5)
+      << Fmt(joint.alpha, 6) << " ± " << Fmt(joint.alpha_stderr, 2) << " (chi2/dof "
+      << Fmt(joint.estimate.chi2, 4) << "/" << joint.estimate.dof << ", AIC " << Fmt(joint.aic, 5)
+      << ", BIC " << Fmt(joint.bic, 5)
       << "):\n\n| flow type | theta_sigma [deg] | mu_1 | mu_2 | well-posed I "
          "|\n|---|---|---|---|---|\n";
-    for (const auto& f : J.flow_types) {
+    for (const auto& f : joint.flow_types) {
       o << "| " << FlowTypeLabel(f) << " | " << FmtFixed(f.lode_angle_stress_deg_mean, 3) << " | "
         << PlusMinus(f.jop.estimate.parameters[0], 6) << " | " << Fmt(f.jop.law.mu_2, 6) << " | "
         << constitutive::FormatRanges(f.jop.well_posed) << " |\n";
     }
     o << "\nWarnings of the joint Jop fit:\n\n";
-    if (J.estimate.warnings.empty()) o << "- none\n";
-    for (const auto& line : WarningLines(J.estimate)) o << "- " << line << "\n";
-    for (const auto& f : J.flow_types) {
+    if (joint.estimate.warnings.empty()) o << "- none\n";
+    for (const auto& line : WarningLines(joint.estimate)) o << "- " << line << "\n";
+    for (const auto& f : joint.flow_types) {
       for (const auto& line : WarningLines(f.jop.estimate))
         o << "- " << FlowTypeLabel(f) << ": " << line << "\n";
     }
   }
   if (!joint_choice.empty()) {
-    o << "\nJoint law chosen by " << to_string(options.criterion) << ": " << joint_choice << "\n";
+    o << "\nJoint law chosen by " << ToString(options.criterion) << ": " << joint_choice << "\n";
   }
   if (lode_map) o << "\n" << LodeMapMarkdown(*lode_map);
   if (has_selection) {
@@ -805,7 +805,7 @@ std::string FitReport::ToJson() const {
   j["conventions"] = std::string(lode::Conventions());
   j["dataset"] = dataset_path;
   j["dataset_command"] = dataset_command;
-  j["protocol"] = std::string(to_string(options.protocol));
+  j["protocol"] = std::string(ToString(options.protocol));
   j["mu_s"] = mu_s;
   j["rows"] = rows;
   j["failed_rows"] = failed_rows;
@@ -832,7 +832,7 @@ std::string FitReport::ToJson() const {
   j["envelopes"] = nlohmann::json::array();
   for (const auto& e : envelopes) {
     nlohmann::json x{{"model", KindName(e.kind)},
-                     {"protocol", std::string(to_string(e.protocol))},
+                     {"protocol", std::string(ToString(e.protocol))},
                      {"inertial_number_target", e.inertial_number_target},
                      {"inertial_number", e.inertial_number},
                      {"rows", e.rows},
@@ -901,7 +901,7 @@ std::string FitReport::ToJson() const {
                                {"flow_types", ft}};
   }
   if (!joint_choice.empty()) j["joint_choice"] = joint_choice;
-  j["information_criterion"] = std::string(to_string(options.criterion));
+  j["information_criterion"] = std::string(ToString(options.criterion));
   if (has_selection) {
     nlohmann::json c = nlohmann::json::array();
     for (const auto& x : selection.candidates) {
@@ -949,12 +949,12 @@ std::string FitReport::SolverLog() const {
   if (joint_rate_law_ok) block("joint rate law (shared alpha)", joint_rate_law.estimate);
   for (const auto& s : surfaces) {
     if (s.ok)
-      block(KindName(s.kind) + " surface (" + std::string(to_string(s.protocol)) + ")", s.estimate);
+      block(KindName(s.kind) + " surface (" + std::string(ToString(s.protocol)) + ")", s.estimate);
   }
   for (const auto& e : envelopes) {
     if (e.ok) {
       block(KindName(e.kind) + " envelope at I = " + Fmt(e.inertial_number_target, 4) + " (" +
-                std::string(to_string(e.protocol)) + ")",
+                std::string(ToString(e.protocol)) + ")",
             e.estimate);
     }
   }
@@ -974,10 +974,10 @@ std::string ModelFileJson(const SurfaceFit& surface, const FitReport& report,
   const auto& cov = surface.estimate.covariance;
   const size_t n = surface.estimate.parameters.size();
   if (cov.size() == n && n > 0) {
-    std::vector<std::vector<double>> J(n, std::vector<double>(n, 0.0));
-    for (size_t i = 0; i < n; ++i) J[i][i] = 1.0;
+    std::vector<std::vector<double>> jacobian(n, std::vector<double>(n, 0.0));
+    for (size_t i = 0; i < n; ++i) jacobian[i][i] = 1.0;
     if (surface.law == RateLawKind::kJop) {
-      for (size_t b = 0; b + 2 < n; b += 3) J[b + 1][b] = 1.0;
+      for (size_t b = 0; b + 2 < n; b += 3) jacobian[b + 1][b] = 1.0;
     }
     m.covariance.parameters = constitutive::SeparableParameterNames(m.rheology);
     m.covariance.matrix.assign(n * n, 0.0);
@@ -985,7 +985,7 @@ std::string ModelFileJson(const SurfaceFit& surface, const FitReport& report,
       for (size_t j = 0; j < n; ++j) {
         double v = 0;
         for (size_t a = 0; a < n; ++a) {
-          for (size_t b = 0; b < n; ++b) v += J[i][a] * cov[a][b] * J[j][b];
+          for (size_t b = 0; b < n; ++b) v += jacobian[i][a] * cov[a][b] * jacobian[j][b];
         }
         m.covariance.matrix[i * n + j] = v;
       }
@@ -999,12 +999,12 @@ std::string ModelFileJson(const SurfaceFit& surface, const FitReport& report,
     }
   }
   m.name =
-      "lode fit " + KindName(surface.kind) + " (" + std::string(to_string(surface.protocol)) + ")";
+      "lode fit " + KindName(surface.kind) + " (" + std::string(ToString(surface.protocol)) + ")";
   nlohmann::json prov;
   prov["generator"] = "lode fit";
   prov["lode_version"] = std::string(lode::Version());
   prov["fit_command"] = fit_command;
-  prov["fit_protocol"] = std::string(to_string(surface.protocol));
+  prov["fit_protocol"] = std::string(ToString(surface.protocol));
   prov["dataset"] = report.dataset_path;
   prov["dataset_command"] = report.dataset_command;
   prov["dataset_rows"] = report.rows;

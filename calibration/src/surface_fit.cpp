@@ -18,7 +18,7 @@ namespace k = constitutive::kernels;
 namespace internal {
 
 EnvelopeFitAtI FitEnvelopeAtI(EnvelopeKind kind, FitProtocol protocol,
-                              const std::vector<DatasetRow>& rows, double I_target,
+                              const std::vector<DatasetRow>& rows, double i_target,
                               const FitOptions& o);
 
 constitutive::RheologyModel SurfaceModelOf(const SurfaceFit& s);
@@ -40,24 +40,24 @@ std::vector<std::string> SurfaceNames(EnvelopeKind kind, RateLawKind law) {
 }
 
 template <int N>
-Prediction PredictN(EnvelopeKind kind, RateLawKind law, const ParameterEstimate& e, double I,
-                    double theta) {
+Prediction PredictN(EnvelopeKind kind, RateLawKind law, const ParameterEstimate& e,
+                    double inertial_number, double theta) {
   using J = ceres::Jet<double, N>;
   J p[N];
   for (int i = 0; i < N; ++i) p[i] = J(e.parameters[i].value, i);
   const double x = std::clamp(std::sin(3.0 * theta), -1.0, 1.0);
-  const J mu = internal::SurfaceMu(kind, law, p, I, theta, x);
+  const J mu = internal::SurfaceMu(kind, law, p, inertial_number, theta, x);
   Prediction out;
   out.mu = mu.a;
   if (e.covariance.size() != static_cast<size_t>(N)) {
-    out.stderr_ = kNotAvailable;
+    out.standard_error = kNotAvailable;
     return out;
   }
   double var = 0;
   for (int i = 0; i < N; ++i) {
     for (int j = 0; j < N; ++j) var += mu.v[i] * e.covariance[i][j] * mu.v[j];
   }
-  out.stderr_ = std::sqrt(std::max(0.0, var));
+  out.standard_error = std::sqrt(std::max(0.0, var));
   return out;
 }
 
@@ -71,7 +71,7 @@ double TimeModel(const constitutive::RheologyModel& m, const std::vector<Point>&
     const auto t0 = std::chrono::steady_clock::now();
     for (int i = 0; i < block; ++i) {
       const auto& p = pts[static_cast<size_t>(i) % pts.size()];
-      sink = sink + m.Mu(p.I, p.theta);
+      sink = sink + m.Mu(p.inertial_number, p.theta);
     }
     const auto t1 = std::chrono::steady_clock::now();
     best = std::min(best, std::chrono::duration<double, std::nano>(t1 - t0).count() / block);
@@ -85,9 +85,9 @@ ParameterEstimate Combine(const ParameterEstimate& a, const ParameterEstimate& b
                           const std::vector<std::string>& names) {
   ParameterEstimate e;
   for (size_t i = 0; i < 3; ++i)
-    e.parameters.push_back({names[i], a.parameters[i].value, a.parameters[i].stderr_});
+    e.parameters.push_back({names[i], a.parameters[i].value, a.parameters[i].standard_error});
   for (size_t i = 0; i < 3; ++i)
-    e.parameters.push_back({names[i + 3], b.parameters[i].value, b.parameters[i].stderr_});
+    e.parameters.push_back({names[i + 3], b.parameters[i].value, b.parameters[i].standard_error});
   if (a.covariance.size() == 3 && b.covariance.size() == 3) {
     e.covariance.assign(6, std::vector<double>(6, 0.0));
     e.correlation.assign(6, std::vector<double>(6, 0.0));
@@ -111,14 +111,14 @@ ParameterEstimate Combine(const ParameterEstimate& a, const ParameterEstimate& b
 }
 
 // The law's {c, a, s} fitted to (I, μ, se), as a starting point.
-std::vector<double> LawStart(RateLawKind law, const std::vector<double>& I,
+std::vector<double> LawStart(RateLawKind law, const std::vector<double>& inertial_numbers,
                              const std::vector<double>& m, const std::vector<double>& se,
                              const FitOptions& o) {
   if (law == RateLawKind::kJop) {
-    const auto f = FitJopLaw(I, m, se, o);
+    const auto f = FitJopLaw(inertial_numbers, m, se, o);
     return {f.law.mu_1, f.law.mu_2 - f.law.mu_1, f.law.i_0};
   }
-  const auto f = FitPowerLaw(I, m, se, o);
+  const auto f = FitPowerLaw(inertial_numbers, m, se, o);
   return {f.law.mu_c, f.law.a, f.law.alpha};
 }
 
@@ -134,7 +134,7 @@ SurfaceFit FitSurface(EnvelopeKind kind, const std::vector<DatasetRow>& rows, co
                    " (the other law could not be fitted: " + (p.ok ? j.error : p.error) + ")";
     return r;
   }
-  const bool bic = o.criterion == InformationCriterion::bic;
+  const bool bic = o.criterion == InformationCriterion::kBic;
   const double vp = bic ? p.bic : p.aic, vj = bic ? j.bic : j.aic;
   const bool wp = p.estimate.BlockingWarnings() == 0, wj = j.estimate.BlockingWarnings() == 0;
   bool jop;
@@ -147,7 +147,7 @@ SurfaceFit FitSurface(EnvelopeKind kind, const std::vector<DatasetRow>& rows, co
     note = std::string("; ") + (jop ? "power" : "jop") + " has fit warnings";
   }
   SurfaceFit& r = jop ? j : p;
-  r.law_choice = std::string(jop ? "jop" : "power") + ": " + std::string(to_string(o.criterion)) +
+  r.law_choice = std::string(jop ? "jop" : "power") + ": " + std::string(ToString(o.criterion)) +
                  " " + internal::Fmt(jop ? vj : vp, 5) + " vs " + internal::Fmt(jop ? vp : vj, 5) +
                  " (" + (jop ? "power" : "jop") + ")" + note;
   return r;
@@ -169,20 +169,21 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
     return s;
   }
   try {
-    if (o.protocol == FitProtocol::paper) {
+    if (o.protocol == FitProtocol::kPaper) {
       auto law_of = [&](double theta_d, const char* name) {
-        std::vector<double> I, mu, se;
+        std::vector<double> inertial_numbers, mu, se;
         for (const auto& p : pts) {
           const auto& r = rows[p.row];
           if (r.Flow().IsIrrotationalAt(theta_d)) {
-            I.push_back(p.I);
+            inertial_numbers.push_back(p.inertial_number);
             mu.push_back(p.mu);
             se.push_back(p.se);
           }
         }
-        if (I.empty()) throw FitError(std::string("no ") + name + " runs for the paper protocol");
-        if (law == RateLawKind::kJop) return FitJopLaw(I, mu, se, o).estimate;
-        return FitPowerLaw(I, mu, se, o).estimate;
+        if (inertial_numbers.empty())
+          throw FitError(std::string("no ") + name + " runs for the paper protocol");
+        if (law == RateLawKind::kJop) return FitJopLaw(inertial_numbers, mu, se, o).estimate;
+        return FitPowerLaw(inertial_numbers, mu, se, o).estimate;
       };
       const ParameterEstimate txc = law_of(-30.0, "TXC (theta_D = -30 deg)");
       if (kind == EnvelopeKind::kWw) {
@@ -206,17 +207,17 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
       // (b) one power law through every row. Ceres from each; the lower χ² wins.
       std::vector<std::vector<double>> starts;
       {
-        std::vector<double> I, m, se, e, se_e;
+        std::vector<double> inertial_numbers, m, se, e, se_e;
         for (const auto& [target, idx] : bins) {
           std::vector<DatasetRow> bin_rows;
           for (int i : idx) bin_rows.push_back(rows[i]);
           const auto f =
-              internal::FitEnvelopeAtI(kind, FitProtocol::least_squares, bin_rows, target, o);
+              internal::FitEnvelopeAtI(kind, FitProtocol::kLeastSquares, bin_rows, target, o);
           if (!f.ok) continue;
-          I.push_back(f.inertial_number);
+          inertial_numbers.push_back(f.inertial_number);
           m.push_back(f.mu_txc);
           double se_m = 0.01 * f.mu_txc;
-          const double se0 = f.estimate.parameters[0].stderr_;
+          const double se0 = f.estimate.parameters[0].standard_error;
           if (kind == EnvelopeKind::kDp || kind == EnvelopeKind::kWw) {
             if (se0 > 0) se_m = se0;
           } else if (se0 > 0) {
@@ -227,10 +228,10 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
           se_e.push_back(se_m);
         }
         try {
-          if (I.size() >= 3) {
-            std::vector<double> st = LawStart(law, I, m, se, o);
+          if (inertial_numbers.size() >= 3) {
+            std::vector<double> st = LawStart(law, inertial_numbers, m, se, o);
             if (kind == EnvelopeKind::kWw) {
-              const auto le = LawStart(law, I, e, se_e, o);
+              const auto le = LawStart(law, inertial_numbers, e, se_e, o);
               st.insert(st.end(), le.begin(), le.end());
             }
             starts.push_back(st);
@@ -240,13 +241,13 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
         }
       }
       {
-        std::vector<double> I, m, se;
+        std::vector<double> inertial_numbers, m, se;
         for (const auto& p : pts) {
-          I.push_back(p.I);
+          inertial_numbers.push_back(p.inertial_number);
           m.push_back(p.mu);
           se.push_back(p.se);
         }
-        const auto l = LawStart(law, I, m, se, o);
+        const auto l = LawStart(law, inertial_numbers, m, se, o);
         std::vector<double> st{l[0] * 1.1, l[1] * 1.1, l[2]};
         if (kind == EnvelopeKind::kWw) st.insert(st.end(), {l[0] * 0.9, l[1] * 0.9, l[2]});
         starts.push_back(st);
@@ -276,7 +277,7 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
         std::vector<int> sections;
         for (const auto& pt : pts) {
           int section = 0;
-          if (o.protocol == FitProtocol::paper) {
+          if (o.protocol == FitProtocol::kPaper) {
             const auto flow = rows[pt.row].Flow();
             if (!flow.IsIrrotationalAt(-30.0) && !flow.IsIrrotationalAt(30.0)) continue;
             section = flow.IsIrrotationalAt(-30.0) ? -1 : 1;
@@ -300,14 +301,14 @@ SurfaceFit FitSurface(EnvelopeKind kind, RateLawKind law, const std::vector<Data
   std::vector<double> refs;
   for (const auto& pt : pts) {
     s.model_mu.push_back(model.value(p.data(), pt));
-    refs.push_back(internal::RateLawMu(law, p[0], p[1], p[2], pt.I));
+    refs.push_back(internal::RateLawMu(law, p[0], p[1], p[2], pt.inertial_number));
   }
   s.misfit = internal::MisfitOf(s.model_mu, pts, refs);
   const int np = static_cast<int>(pts.size());
   // Free parameters: the model's, less one where Ψ(0) is held at its bound.
   const int free = np - s.estimate.dof;
-  s.aic = InformationCriterionValue(InformationCriterion::aic, s.estimate.chi2, free, np);
-  s.bic = InformationCriterionValue(InformationCriterion::bic, s.estimate.chi2, free, np);
+  s.aic = InformationCriterionValue(InformationCriterion::kAic, s.estimate.chi2, free, np);
+  s.bic = InformationCriterionValue(InformationCriterion::kBic, s.estimate.chi2, free, np);
   try {
     const auto m = internal::SurfaceModelOf(s);
     s.ok = true;

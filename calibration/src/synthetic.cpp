@@ -81,10 +81,10 @@ DatasetRow MakeSyntheticRow(double mu, double mu_stderr, double lode_angle_stres
   Eigen::Quaterniond q(Gaussian(orientation_seed * 4 + 0), Gaussian(orientation_seed * 4 + 1),
                        Gaussian(orientation_seed * 4 + 2), Gaussian(orientation_seed * 4 + 3));
   q.normalize();
-  const Eigen::Matrix3d R = q.toRotationMatrix();
-  const Eigen::Matrix3d T =
-      R * s.asDiagonal() * R.transpose() - pressure * Eigen::Matrix3d::Identity();
-  r.stress = {T(0, 0), T(1, 1), T(2, 2), T(1, 2), T(0, 2), T(0, 1)};
+  const Eigen::Matrix3d rotation = q.toRotationMatrix();
+  const Eigen::Matrix3d t =
+      rotation * s.asDiagonal() * rotation.transpose() - pressure * Eigen::Matrix3d::Identity();
+  r.stress = {t(0, 0), t(1, 1), t(2, 2), t(1, 2), t(0, 2), t(0, 1)};
   for (auto& e : r.stress_stderr) e = mu_stderr * pressure;
   r.particles = 1000;
   r.steps = 100000;
@@ -100,30 +100,30 @@ std::vector<DatasetRow> MakeSyntheticDataset(const SyntheticDatasetOptions& o,
   if (!o.IsValid(&err)) throw std::invalid_argument("SyntheticDatasetOptions: " + err);
   std::vector<DatasetRow> rows;
   std::uint64_t counter = 0;
-  auto add = [&](double I, double theta_rate_deg, double theta_stress_deg, bool ss) {
+  auto add = [&](double i, double theta_rate_deg, double theta_stress_deg, bool ss) {
     for (int rep = 0; rep < o.replicas; ++rep) {
       const std::uint64_t key = Mix(o.seed * 1000003ull + counter++);
       double ts_deg = theta_stress_deg;
       if (!ss && o.lode_angle_stress) {
-        ts_deg = o.lode_angle_stress(I, theta_rate_deg * kPi / 180.0) * 180.0 / kPi;
+        ts_deg = o.lode_angle_stress(i, theta_rate_deg * kPi / 180.0) * 180.0 / kPi;
         if (o.noise && std::fabs(theta_rate_deg) < 30.0 - 1e-9) {
           ts_deg += o.lode_angle_stress_stderr_deg * Gaussian(key ^ 0x27d4eb2full);
         }
         ts_deg = std::clamp(ts_deg, -30.0, 30.0);
       }
-      const double mu_true = mu_of(I, ts_deg * kPi / 180.0, ss);
+      const double mu_true = mu_of(i, ts_deg * kPi / 180.0, ss);
       const double se = o.relative_mu_stderr * mu_true;
       const double mu = o.noise ? mu_true + se * Gaussian(key ^ 0x5bd1e995ull) : mu_true;
       DatasetRow r =
-          MakeSyntheticRow(mu, se, ts_deg, o.pressure, I, theta_rate_deg, ss, o.mu_s, key);
+          MakeSyntheticRow(mu, se, ts_deg, o.pressure, i, theta_rate_deg, ss, o.mu_s, key);
       r.lode_angle_stress_stderr_deg = o.lode_angle_stress_stderr_deg;
       r.seed = static_cast<std::int64_t>(o.seed) + rep;
       rows.push_back(std::move(r));
     }
   };
-  for (double I : o.inertial_numbers) {
-    for (double t : o.lode_angles_deg) add(I, t, t, false);
-    if (o.simple_shear) add(I, 0.0, o.simple_shear_lode_angle_stress_deg, true);
+  for (double i : o.inertial_numbers) {
+    for (double t : o.lode_angles_deg) add(i, t, t, false);
+    if (o.simple_shear) add(i, 0.0, o.simple_shear_lode_angle_stress_deg, true);
   }
   return rows;
 }

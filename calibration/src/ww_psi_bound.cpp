@@ -27,9 +27,9 @@ void Expand(const T* q, double psi0, T* p) {
 // μ of one point: the TXC law (section −1), the TXE law (+1) or the WW surface (0).
 template <typename T>
 T SectionMu(RateLawKind law, const T* p, const Point& pt, int section) {
-  if (section < 0) return RateLawMu(law, p[0], p[1], p[2], pt.I);
-  if (section > 0) return RateLawMu(law, p[3], p[4], p[5], pt.I);
-  return SurfaceMu(EnvelopeKind::kWw, law, p, pt.I, pt.theta, pt.x);
+  if (section < 0) return RateLawMu(law, p[0], p[1], p[2], pt.inertial_number);
+  if (section > 0) return RateLawMu(law, p[3], p[4], p[5], pt.inertial_number);
+  return SurfaceMu(EnvelopeKind::kWw, law, p, pt.inertial_number, pt.theta, pt.x);
 }
 
 struct BoundResidual {
@@ -52,10 +52,10 @@ struct BoundSurfaceAt {
   double theta;
   double x;
   template <typename T>
-  T operator()(const T* q, double I) const {
+  T operator()(const T* q, double i) const {
     T p[6];
     Expand(q, psi0, p);
-    return SurfaceMu(EnvelopeKind::kWw, law, p, I, theta, x);
+    return SurfaceMu(EnvelopeKind::kWw, law, p, i, theta, x);
   }
 };
 
@@ -90,10 +90,10 @@ ParameterEstimate FitWwAtPsiBound(RateLawKind law, double psi0, double psi0_unco
         new BoundResidual{law, psi0, pt, sections[static_cast<std::size_t>(pt.row)]});
   };
   m.penalty_thetas = {-kPi / 6, 0.0, kPi / 6};
-  m.well_posed_penalty = [law, psi0](double I, double theta) -> ceres::CostFunction* {
+  m.well_posed_penalty = [law, psi0](double i, double theta) -> ceres::CostFunction* {
     using P = WellPosedPenalty<BoundSurfaceAt>;
     const BoundSurfaceAt f{law, psi0, theta, std::clamp(std::sin(3.0 * theta), -1.0, 1.0)};
-    return new ceres::AutoDiffCostFunction<P, 1, 5>(new P{f, I});
+    return new ceres::AutoDiffCostFunction<P, 1, 5>(new P{f, i});
   };
   const bool jop = law == RateLawKind::kJop;
   const double s_min = jop ? o.i0_min : o.alpha_min, s_max = jop ? o.i0_max : o.alpha_max;
@@ -134,7 +134,7 @@ ParameterEstimate FitWwAtPsiBound(RateLawKind law, double psi0, double psi0_unco
     e.covariance.assign(6, std::vector<double>(6));
     e.correlation.assign(6, std::vector<double>(6));
     for (int i = 0; i < 6; ++i) {
-      e.parameters[i].stderr_ = std::sqrt(std::max(0.0, c6(i, i)));
+      e.parameters[i].standard_error = std::sqrt(std::max(0.0, c6(i, i)));
       for (int j = 0; j < 6; ++j) {
         e.covariance[i][j] = c6(i, j);
         const double d = std::sqrt(c6(i, i) * c6(j, j));
@@ -147,7 +147,7 @@ ParameterEstimate FitWwAtPsiBound(RateLawKind law, double psi0, double psi0_unco
   e.warnings = e5.warnings;
   const bool upper = psi0 >= kWwPsiMax;
   e.warnings.push_back(
-      {FitWarningKind::at_bound, "Psi(0) = " + names[3] + " / " + names[0] + " = " + Fmt(psi0, 6) +
+      {FitWarningKind::kAtBound, "Psi(0) = " + names[3] + " / " + names[0] + " = " + Fmt(psi0, 6) +
                                      " is at its " + (upper ? "upper" : "lower") + " bound " +
                                      Fmt(upper ? kWwPsiMax : kWwPsiMin, 3) +
                                      " (the unconstrained fit gave " + Fmt(psi0_unconstrained, 6) +

@@ -79,7 +79,7 @@ void BindCalibration(py::module_& m) {
           [](const FitReport& r, const std::string& kind) {
             py::dict d;
             for (const auto& p : SurfaceOf(r, kind).estimate.parameters) {
-              d[py::str(p.name)] = py::make_tuple(p.value, p.stderr_);
+              d[py::str(p.name)] = py::make_tuple(p.value, p.standard_error);
             }
             return d;
           },
@@ -89,7 +89,7 @@ void BindCalibration(py::module_& m) {
           [](const FitReport& r, const std::string& kind) {
             std::vector<std::pair<std::string, std::string>> out;
             for (const auto& w : SurfaceOf(r, kind).estimate.warnings) {
-              out.emplace_back(std::string(to_string(w.kind)), w.message);
+              out.emplace_back(std::string(ToString(w.kind)), w.message);
             }
             return out;
           },
@@ -152,13 +152,13 @@ void BindCalibration(py::module_& m) {
         }
         FitOptions o;
         o.models = Kinds(models);
-        o.protocol = fit_protocol_from_string(protocol);
+        o.protocol = FitProtocolFromString(protocol);
         if (rate_law == "auto") {
           o.surface_law_by_criterion = true;
         } else {
           o.surface_rate_law = constitutive::RateLawKindFromString(rate_law);
         }
-        o.criterion = information_criterion_from_string(criterion);
+        o.criterion = InformationCriterionFromString(criterion);
         if (well_posed_min != 0.0 || well_posed_max != 0.0) {
           if (!(well_posed_min > 0.0 && well_posed_max > well_posed_min)) {
             throw py::value_error("well_posed_min/well_posed_max: need 0 < min < max");

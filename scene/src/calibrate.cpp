@@ -100,7 +100,7 @@ std::vector<CandidateResult> Judge(const std::vector<EnvelopeKind>& models,
         const cal::Prediction p =
             s.Predict(r.inertial_number, r.lode_angle_stress_deg * kPi / 180.0);
         h.mu_model = p.mu;
-        h.model_stderr = p.stderr_;
+        h.model_stderr = p.standard_error;
         h.relative_error = std::abs(p.mu - r.mu) / r.mu;
         c.max_relative_error = std::max(c.max_relative_error, h.relative_error);
         c.held_out.push_back(h);

@@ -98,12 +98,12 @@ void ExpectError(const std::string& csv, int line, int column, const std::string
     lc::LoadDataset(csv);
     FAIL() << "no error for " << fragment;
   } catch (const lc::DatasetError& e) {
-    EXPECT_EQ(e.file(), csv);
-    EXPECT_EQ(e.line(), line) << e.what();
+    EXPECT_EQ(e.File(), csv);
+    EXPECT_EQ(e.Line(), line) << e.what();
     if (column >= 0) {
-      EXPECT_EQ(e.column(), column) << e.what();
+      EXPECT_EQ(e.Column(), column) << e.what();
     }
-    EXPECT_EQ(e.column_name(), column_name) << e.what();
+    EXPECT_EQ(e.ColumnName(), column_name) << e.what();
     EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
     EXPECT_EQ(std::string(e.what()).rfind(csv + ":" + std::to_string(line), 0), 0u) << e.what();
   }
@@ -319,10 +319,10 @@ TEST(DatasetErrors, WrongSchemaVersion) {
     lc::LoadDataset(csv);
     FAIL();
   } catch (const lc::DatasetError& e) {
-    EXPECT_EQ(e.file(), sc);
-    EXPECT_EQ(e.line(), line) << e.what();
-    EXPECT_GT(e.column(), 0);
-    EXPECT_EQ(e.column_name(), "schema_version");
+    EXPECT_EQ(e.File(), sc);
+    EXPECT_EQ(e.Line(), line) << e.what();
+    EXPECT_GT(e.Column(), 0);
+    EXPECT_EQ(e.ColumnName(), "schema_version");
     EXPECT_NE(std::string(e.what()).find("unsupported dataset schema version 7"),
               std::string::npos);
   }
@@ -338,7 +338,7 @@ TEST(DatasetErrors, MissingOrBrokenSidecar) {
     lc::LoadDataset(csv);
     FAIL();
   } catch (const lc::DatasetError& e) {
-    EXPECT_EQ(e.line(), 3) << e.what();
+    EXPECT_EQ(e.Line(), 3) << e.what();
     EXPECT_NE(std::string(e.what()).find("invalid JSON"), std::string::npos);
   }
   EXPECT_THROW(lc::LoadDataset(dir + "/absent.csv"), lc::DatasetError);
@@ -379,7 +379,7 @@ TEST(Dataset, RowFromRunRecord) {
     lc::DatasetRowFromRunRecord(bad, "record.json");
     FAIL();
   } catch (const lc::DatasetError& e) {
-    EXPECT_EQ(e.column_name(), "mu_stderr");
+    EXPECT_EQ(e.ColumnName(), "mu_stderr");
   }
 }
 

@@ -82,15 +82,15 @@ TEST(Diagnostics, WellConstrainedFitHasNoWarning) {
 TEST(Diagnostics, NarrowInertialRangeWarnsCorrelationAndStderr) {
   const auto p = PowerLawPoints(LogSpaced(0.02, 0.03, 6), 1.0, 3);
   const auto f = lc::FitPowerLaw(p.I, p.mu, p.se, {});
-  EXPECT_TRUE(Has(f.estimate, FitWarningKind::high_correlation)) << Lines(f.estimate);
-  EXPECT_TRUE(Has(f.estimate, FitWarningKind::large_relative_stderr)) << Lines(f.estimate);
+  EXPECT_TRUE(Has(f.estimate, FitWarningKind::kHighCorrelation)) << Lines(f.estimate);
+  EXPECT_TRUE(Has(f.estimate, FitWarningKind::kLargeRelativeStderr)) << Lines(f.estimate);
   // The same thresholds, loosened past what the fit shows, give no such warning.
   lc::FitOptions loose;
   loose.correlation_limit = 1.0;
   loose.relative_stderr_limit = 1e30;
   const auto g = lc::FitPowerLaw(p.I, p.mu, p.se, loose);
-  EXPECT_FALSE(Has(g.estimate, FitWarningKind::high_correlation)) << Lines(g.estimate);
-  EXPECT_FALSE(Has(g.estimate, FitWarningKind::large_relative_stderr)) << Lines(g.estimate);
+  EXPECT_FALSE(Has(g.estimate, FitWarningKind::kHighCorrelation)) << Lines(g.estimate);
+  EXPECT_FALSE(Has(g.estimate, FitWarningKind::kLargeRelativeStderr)) << Lines(g.estimate);
 }
 
 // The data want α = 2 but the search box stops at α = 1: α is pinned at its bound.
@@ -100,16 +100,16 @@ TEST(Diagnostics, ParameterPinnedAtBound) {
   o.alpha_max = 1.0;
   const auto f = lc::FitPowerLaw(p.I, p.mu, p.se, o);
   EXPECT_DOUBLE_EQ(f.law.alpha, 1.0);
-  ASSERT_TRUE(Has(f.estimate, FitWarningKind::at_bound)) << Lines(f.estimate);
+  ASSERT_TRUE(Has(f.estimate, FitWarningKind::kAtBound)) << Lines(f.estimate);
   bool names_alpha = false;
   for (const auto& w : f.estimate.warnings) {
-    if (w.kind == FitWarningKind::at_bound && w.message.find("alpha") != std::string::npos &&
+    if (w.kind == FitWarningKind::kAtBound && w.message.find("alpha") != std::string::npos &&
         w.message.find("upper") != std::string::npos)
       names_alpha = true;
   }
   EXPECT_TRUE(names_alpha) << Lines(f.estimate);
   // The model misses the data too: χ² far above its 99.9 % quantile.
-  EXPECT_TRUE(Has(f.estimate, FitWarningKind::chi2_too_high)) << Lines(f.estimate);
+  EXPECT_TRUE(Has(f.estimate, FitWarningKind::kChi2TooHigh)) << Lines(f.estimate);
 }
 
 // Errors overstated (noise-free data) and understated (noise 10x the stated error).
@@ -117,12 +117,12 @@ TEST(Diagnostics, ReducedChi2FarFromOne) {
   const auto I = LogSpaced(1e-4, 1.0, 16);
   const auto exact = PowerLawPoints(I, 0.0, 1);
   const auto f = lc::FitPowerLaw(exact.I, exact.mu, exact.se, {});
-  EXPECT_TRUE(Has(f.estimate, FitWarningKind::chi2_too_low)) << Lines(f.estimate);
-  EXPECT_FALSE(Has(f.estimate, FitWarningKind::chi2_too_high));
+  EXPECT_TRUE(Has(f.estimate, FitWarningKind::kChi2TooLow)) << Lines(f.estimate);
+  EXPECT_FALSE(Has(f.estimate, FitWarningKind::kChi2TooHigh));
   const auto loud = PowerLawPoints(I, 10.0, 1);
   const auto g = lc::FitPowerLaw(loud.I, loud.mu, loud.se, {});
-  EXPECT_TRUE(Has(g.estimate, FitWarningKind::chi2_too_high)) << Lines(g.estimate);
-  EXPECT_FALSE(Has(g.estimate, FitWarningKind::chi2_too_low));
+  EXPECT_TRUE(Has(g.estimate, FitWarningKind::kChi2TooHigh)) << Lines(g.estimate);
+  EXPECT_FALSE(Has(g.estimate, FitWarningKind::kChi2TooLow));
 }
 
 TEST(Diagnostics, NotConverged) {
@@ -132,7 +132,7 @@ TEST(Diagnostics, NotConverged) {
   o.alpha_global_evaluations = 10;
   const auto f = lc::FitPowerLaw(p.I, p.mu, p.se, o);
   EXPECT_FALSE(f.estimate.converged);
-  EXPECT_TRUE(Has(f.estimate, FitWarningKind::not_converged)) << Lines(f.estimate);
+  EXPECT_TRUE(Has(f.estimate, FitWarningKind::kNotConverged)) << Lines(f.estimate);
 }
 
 // Diagnose alone, on a hand-made estimate: every rule and its threshold.
@@ -150,9 +150,9 @@ TEST(Diagnostics, RulesOnAHandMadeEstimate) {
   // b at its lower bound (0), |corr(a, c)| = 0.995, c: 75 % and b: infinite relative stderr.
   int bound = 0, corr = 0, rel = 0;
   for (const auto& w : e.warnings) {
-    bound += w.kind == FitWarningKind::at_bound;
-    corr += w.kind == FitWarningKind::high_correlation;
-    rel += w.kind == FitWarningKind::large_relative_stderr;
+    bound += w.kind == FitWarningKind::kAtBound;
+    corr += w.kind == FitWarningKind::kHighCorrelation;
+    rel += w.kind == FitWarningKind::kLargeRelativeStderr;
   }
   EXPECT_EQ(bound, 1) << Lines(e);
   EXPECT_EQ(corr, 1) << Lines(e);
@@ -162,7 +162,7 @@ TEST(Diagnostics, RulesOnAHandMadeEstimate) {
   e.covariance.clear();
   e.correlation.clear();
   lc::Diagnose(&e, {});
-  EXPECT_TRUE(Has(e, FitWarningKind::no_covariance)) << Lines(e);
+  EXPECT_TRUE(Has(e, FitWarningKind::kNoCovariance)) << Lines(e);
 }
 
 // Model selection skips fits with a warning unless allowed: noise-free data make every fit's

@@ -44,7 +44,7 @@ lc::Dataset Data() {
 }
 
 std::vector<lf::MuSGroup> Groups(bool covariance = true,
-                                 lc::FitProtocol protocol = lc::FitProtocol::least_squares) {
+                                 lc::FitProtocol protocol = lc::FitProtocol::kLeastSquares) {
   lc::FitOptions o;
   o.cost_evaluations = 0;
   o.compute_covariance = covariance;
@@ -178,7 +178,7 @@ TEST(FigureBands, PowerLawBandWidensOutsideTheDataRange) {
 TEST(FigureBands, NoCovarianceNoBand) {
   const auto groups = Groups(/*covariance=*/false);
   lf::FigureOptions options;
-  options.protocol = lc::FitProtocol::least_squares;
+  options.protocol = lc::FitProtocol::kLeastSquares;
   const auto figures = lf::BuildFigures(groups, nullptr, options, "");
   for (const char* name : {"mu_of_I_mus0.3", "mu_of_theta_mus0.3"}) {
     const auto& f = Named(figures, name);
@@ -210,12 +210,12 @@ TEST(FigureBands, EnvelopeBandIsTheDeltaMethodOfTheEnvelopeFit) {
   const auto groups = Groups();
   const auto& g = groups.at(0);
   lf::FigureOptions options;
-  options.protocol = lc::FitProtocol::least_squares;
+  options.protocol = lc::FitProtocol::kLeastSquares;
   const auto figures = lf::BuildFigures(groups, nullptr, options, "");
   const auto& f = Named(figures, "mu_of_theta_mus0.3");
   auto envelope = [&](cst::EnvelopeKind kind) -> const lc::EnvelopeFitAtI& {
     for (const auto& e : g.fit->envelopes)
-      if (e.kind == kind && e.protocol == lc::FitProtocol::least_squares &&
+      if (e.kind == kind && e.protocol == lc::FitProtocol::kLeastSquares &&
           e.inertial_number_target == g.inertial_bins.front())
         return e;
     throw std::runtime_error("no envelope");
@@ -227,11 +227,11 @@ TEST(FigureBands, EnvelopeBandIsTheDeltaMethodOfTheEnvelopeFit) {
   const auto* dp_line = curve("C0", ":");
   ASSERT_EQ(dp_line->y_lo.size(), dp_line->x.size());
   for (std::size_t i = 0; i < dp_line->x.size(); i += 10)
-    EXPECT_NEAR(HalfWidth(*dp_line, i), dp.estimate.parameters[0].stderr_, 1e-9 * dp.mu_txc);
+    EXPECT_NEAR(HalfWidth(*dp_line, i), dp.estimate.parameters[0].standard_error, 1e-9 * dp.mu_txc);
 
   const auto& mc = envelope(cst::EnvelopeKind::kMc);
   const auto* mc_line = curve("C1", "-");
-  const double s = mc.sin_phi, se = mc.estimate.parameters[0].stderr_, h = 1e-6;
+  const double s = mc.sin_phi, se = mc.estimate.parameters[0].standard_error, h = 1e-6;
   ASSERT_GT(se, 0.0);
   for (std::size_t i = 3; i < mc_line->x.size(); i += 10) {
     const double th = mc_line->x[i] * kDeg;
@@ -283,11 +283,11 @@ TEST(FigureBands, PolarWwPaperProtocolBandFromTheClosedFormCovariance) {
   EXPECT_EQ(with, 10);
 
   // Every paper-protocol WW fit of the report, against the measured μ_TXC and μ_TXE it uses.
-  const auto paper = Groups(true, lc::FitProtocol::paper);
+  const auto paper = Groups(true, lc::FitProtocol::kPaper);
   const auto& g = paper.at(0);
   int checked = 0;
   for (const auto& ww : g.fit->envelopes) {
-    if (ww.kind != cst::EnvelopeKind::kWw || ww.protocol != lc::FitProtocol::paper) continue;
+    if (ww.kind != cst::EnvelopeKind::kWw || ww.protocol != lc::FitProtocol::kPaper) continue;
     ASSERT_TRUE(ww.ok) << ww.error;
     ASSERT_EQ(ww.estimate.covariance.size(), 2u);
     const auto measured = std::find_if(g.psi.begin(), g.psi.end(), [&](const auto& m) {

@@ -106,8 +106,8 @@ TEST(RateLawFit, NoisyRecoveryWithinThreeStandardErrors) {
     const double truth_v[3] = {truth.mu_c, truth.a, truth.alpha};
     for (int k = 0; k < 3; ++k) {
       const auto& p = f.estimate.parameters[k];
-      ASSERT_TRUE(std::isfinite(p.stderr_)) << p.name;
-      if (std::fabs(p.value - truth_v[k]) <= 3 * p.stderr_) ++inside[k];
+      ASSERT_TRUE(std::isfinite(p.standard_error)) << p.name;
+      if (std::fabs(p.value - truth_v[k]) <= 3 * p.standard_error) ++inside[k];
     }
   }
   for (int k = 0; k < 3; ++k) EXPECT_GE(inside[k], 0.95 * trials) << "parameter " << k;
@@ -130,8 +130,8 @@ TEST_P(SurfaceRecovery, NoiseFreeTo1e8) {
   // The band is finite and small for noise-free data with 0.5 % errors.
   const auto p = s.Predict(0.03, -kPi / 6);
   EXPECT_NEAR(p.mu, Truth(kind).Mu(0.03, -kPi / 6), 1e-9);
-  EXPECT_GT(p.stderr_, 0.0);
-  EXPECT_LT(p.stderr_, 0.01 * p.mu);
+  EXPECT_GT(p.standard_error, 0.0);
+  EXPECT_LT(p.standard_error, 0.01 * p.mu);
 }
 
 TEST_P(SurfaceRecovery, PerIEnvelopesNoiseFreeTo1e8) {
@@ -143,7 +143,7 @@ TEST_P(SurfaceRecovery, PerIEnvelopesNoiseFreeTo1e8) {
   const auto rep = lc::Fit(DatasetOf(SyntheticRows(truth, false, 2)), o);
   int checked = 0;
   for (const auto& e : rep.envelopes) {
-    if (e.protocol != lc::FitProtocol::least_squares) continue;
+    if (e.protocol != lc::FitProtocol::kLeastSquares) continue;
     ASSERT_TRUE(e.ok) << e.error;
     const auto env = truth.EnvelopeAt(e.inertial_number);
     EXPECT_NEAR(e.mu_txc / env.MuTxc(), 1.0, 1e-8) << "I = " << e.inertial_number;
@@ -179,10 +179,10 @@ TEST(NoisySurfaceRecovery, WithinThreeStandardErrors) {
       ASSERT_TRUE(s.ok) << s.error;
       for (size_t k = 0; k < tp.size(); ++k) {
         const auto& p = s.estimate.parameters[k];
-        if (std::fabs(p.value - tp[k]) <= 3 * p.stderr_) ++inside[k];
+        if (std::fabs(p.value - tp[k]) <= 3 * p.standard_error) ++inside[k];
       }
       const auto pr = s.Predict(0.02, 0.1);
-      if (std::fabs(pr.mu - truth.Mu(0.02, 0.1)) <= 3 * pr.stderr_) ++band_inside;
+      if (std::fabs(pr.mu - truth.Mu(0.02, 0.1)) <= 3 * pr.standard_error) ++band_inside;
     }
     for (size_t k = 0; k < tp.size(); ++k) {
       EXPECT_GE(inside[k], 0.95 * trials) << cst::ToString(kind) << " parameter " << k;

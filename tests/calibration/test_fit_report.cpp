@@ -69,11 +69,11 @@ std::string TempDir(const std::string& name) {
 TEST(PaperProtocol, ReproducesMuTxcAndPsiExactly) {
   const auto rows = MaterialRows(true, 9);
   lc::FitOptions o = FastOptions();
-  o.protocol = lc::FitProtocol::paper;
+  o.protocol = lc::FitProtocol::kPaper;
   const auto rep = lc::Fit(DatasetOf(rows), o);
   int checked = 0;
   for (const auto& e : rep.envelopes) {
-    if (e.protocol != lc::FitProtocol::paper) continue;
+    if (e.protocol != lc::FitProtocol::kPaper) continue;
     ASSERT_TRUE(e.ok) << e.error;
     // The measured μ of the TXC (θ_D = −30°) run at this I.
     double mu_txc = NAN, mu_txe = NAN;
@@ -171,9 +171,9 @@ TEST(FitErrors, BadDatasetFileGivesFileLineColumn) {
     lc::LoadDataset(csv);
     FAIL();
   } catch (const lc::DatasetError& e) {
-    EXPECT_EQ(e.line(), 5);
-    EXPECT_GT(e.column(), 0);
-    EXPECT_EQ(e.column_name(), "mu");
+    EXPECT_EQ(e.Line(), 5);
+    EXPECT_GT(e.Column(), 0);
+    EXPECT_EQ(e.ColumnName(), "mu");
   }
 }
 

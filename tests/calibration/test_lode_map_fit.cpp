@@ -104,7 +104,7 @@ TEST(LodeMapFit, RecoversAKnownMapWithinItsErrors) {
       for (int k = 0; k < 3; ++k) {
         const double t = k < 2 ? truth.c[k] : truth.c_log_i[0];
         const auto& p = c.estimate.parameters[k];
-        EXPECT_LT(std::fabs(p.value - t), 4 * p.stderr_) << p.name << " seed " << seed;
+        EXPECT_LT(std::fabs(p.value - t), 4 * p.standard_error) << p.name << " seed " << seed;
       }
     }
   }

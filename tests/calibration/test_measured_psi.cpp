@@ -51,7 +51,7 @@ TEST(MeasuredPsi, WeightedMeanIsInverseVariance) {
   const lc::WeightedMu w = lc::WeightedMeanMu(Pointers(rows), o);
   EXPECT_EQ(w.rows, 2);
   EXPECT_NEAR(w.mean, 1.2, 1e-15);
-  EXPECT_NEAR(w.stderr_, 1.0 / std::sqrt(125.0), 1e-15);
+  EXPECT_NEAR(w.standard_error, 1.0 / std::sqrt(125.0), 1e-15);
   EXPECT_NEAR(w.inertial_number, 0.0101, 1e-15);
   // No rows: NaN, not 0.
   const lc::WeightedMu none = lc::WeightedMeanMu({}, o);
@@ -66,7 +66,7 @@ TEST(MeasuredPsi, AZeroErrorRowDominatesLikeInTheFits) {
                                          Row(0.40, 0.01, 0.01, -30, -30)};
   const lc::WeightedMu w = lc::WeightedMeanMu(Pointers(rows), o);
   EXPECT_NEAR(w.mean, 0.30, 1e-8);
-  EXPECT_NEAR(w.stderr_, 0.3e-6, 1e-12);
+  EXPECT_NEAR(w.standard_error, 0.3e-6, 1e-12);
 }
 
 TEST(MeasuredPsi, OnlyTheTxcAndTxeFlowsCountWhateverTheirStressLodeAngle) {
@@ -182,11 +182,11 @@ TEST(MeasuredPsi, FitAndReportAgreeOnTheSameDataset) {
       EXPECT_EQ(e.mu_txc_measured, p.mu_txc) << "I = " << p.inertial_number_target;
       EXPECT_EQ(e.mu_txe_measured, p.mu_txe) << "I = " << p.inertial_number_target;
       EXPECT_EQ(e.psi_measured, p.psi) << "I = " << p.inertial_number_target;
-      if (e.kind == lc::EnvelopeKind::kWw && e.protocol == lc::FitProtocol::paper && e.ok) {
+      if (e.kind == lc::EnvelopeKind::kWw && e.protocol == lc::FitProtocol::kPaper && e.ok) {
         // The WW paper protocol fits through exactly this Ψ and its propagated error.
         EXPECT_EQ(e.estimate["psi"].value, p.psi);
-        EXPECT_EQ(e.estimate["psi"].stderr_, p.psi_stderr);
-        EXPECT_EQ(e.estimate["mu_txc"].stderr_, p.mu_txc_stderr);
+        EXPECT_EQ(e.estimate["psi"].standard_error, p.psi_stderr);
+        EXPECT_EQ(e.estimate["mu_txc"].standard_error, p.mu_txc_stderr);
       }
       ++compared;
     }

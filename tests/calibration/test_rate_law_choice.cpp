@@ -62,7 +62,7 @@ TEST(RateLawChoice, CriterionPicksTheTrueLaw) {
   const auto I = LogSpaced(1e-3, 1.0, 16);
   const auto pj = Sample(cst::JopLaw{0.38, 0.65, 0.1}, I, 1.0, 5);
   const auto pp = Sample(cst::PowerLaw{0.3, 0.6, 0.5}, I, 1.0, 5);
-  for (auto crit : {lc::InformationCriterion::aic, lc::InformationCriterion::bic}) {
+  for (auto crit : {lc::InformationCriterion::kAic, lc::InformationCriterion::kBic}) {
     lc::FitOptions o;
     o.criterion = crit;
     o.allow_warnings = true;  // the choice rule alone
@@ -70,14 +70,15 @@ TEST(RateLawChoice, CriterionPicksTheTrueLaw) {
     fj.jop = lc::FitJopLaw(pj.I, pj.mu, pj.se, o);
     lc::ChooseRateLaw(&fj, o);
     EXPECT_EQ(fj.chosen, cst::RateLawKind::kJop) << fj.choice;
-    EXPECT_NE(fj.choice.find(std::string(lc::to_string(crit))), std::string::npos) << fj.choice;
+    EXPECT_NE(fj.choice.find(std::string(lc::ToString(crit))), std::string::npos) << fj.choice;
     auto fp = lc::FitPowerLaw(pp.I, pp.mu, pp.se, o);
     fp.jop = lc::FitJopLaw(pp.I, pp.mu, pp.se, o);
     lc::ChooseRateLaw(&fp, o);
     EXPECT_EQ(fp.chosen, cst::RateLawKind::kPower) << fp.choice;
   }
-  EXPECT_DOUBLE_EQ(lc::InformationCriterionValue(lc::InformationCriterion::aic, 10.0, 3, 20), 16.0);
-  EXPECT_NEAR(lc::InformationCriterionValue(lc::InformationCriterion::bic, 10.0, 3, 20),
+  EXPECT_DOUBLE_EQ(lc::InformationCriterionValue(lc::InformationCriterion::kAic, 10.0, 3, 20),
+                   16.0);
+  EXPECT_NEAR(lc::InformationCriterionValue(lc::InformationCriterion::kBic, 10.0, 3, 20),
               10.0 + 3 * std::log(20.0), 1e-12);
 }
 
@@ -88,7 +89,7 @@ TEST(RateLawChoice, WarningsDecideFirst) {
   f.aic = 10;
   f.jop.ok = true;
   f.jop.aic = 20;
-  f.estimate.warnings.push_back({lc::FitWarningKind::high_correlation, "x"});
+  f.estimate.warnings.push_back({lc::FitWarningKind::kHighCorrelation, "x"});
   lc::ChooseRateLaw(&f, o);
   EXPECT_EQ(f.chosen, cst::RateLawKind::kJop) << f.choice;
   EXPECT_NE(f.choice.find("power has fit warnings"), std::string::npos) << f.choice;

@@ -38,7 +38,7 @@ lc::FitOptions Options(lc::FitProtocol protocol) {
 
 bool HasPsiBoundWarning(const lc::ParameterEstimate& e, const std::string& side) {
   for (const auto& w : e.warnings)
-    if (w.kind == lc::FitWarningKind::at_bound && w.message.rfind("Psi(0) = ", 0) == 0 &&
+    if (w.kind == lc::FitWarningKind::kAtBound && w.message.rfind("Psi(0) = ", 0) == 0 &&
         w.message.find(side + " bound") != std::string::npos)
       return true;
   return false;
@@ -59,8 +59,9 @@ void ExpectConstrainedCovariance(const lc::SurfaceFit& s, double psi_b) {
     EXPECT_NEAR(c[3][j], expected, 1e-12 * std::abs(c[0][0])) << j;
     EXPECT_EQ(c[3][j], c[j][3]);
   }
-  EXPECT_NEAR(s.estimate.parameters[3].stderr_, psi_b * s.estimate.parameters[0].stderr_,
-              1e-12 * s.estimate.parameters[0].stderr_);
+  EXPECT_NEAR(s.estimate.parameters[3].standard_error,
+              psi_b * s.estimate.parameters[0].standard_error,
+              1e-12 * s.estimate.parameters[0].standard_error);
   EXPECT_EQ(s.estimate.dof, static_cast<int>(s.model_mu.size()) - 5);
 }
 
@@ -71,8 +72,8 @@ TEST(WwPsiBound, TxeMuCAboveTxcGivesPsiZeroOneAndTheWarning) {
   const cst::PowerLaw txc{0.30, 0.5, 0.5}, txe{0.32, 0.1, 0.5};
   const auto rows = WwRows(txc, txe, {0.003, 0.01, 0.03, 0.1});
   ASSERT_LT(txe.Mu(0.003) / txc.Mu(0.003), 1.0);
-  for (auto protocol : {lc::FitProtocol::least_squares, lc::FitProtocol::paper}) {
-    SCOPED_TRACE(std::string(lc::to_string(protocol)));
+  for (auto protocol : {lc::FitProtocol::kLeastSquares, lc::FitProtocol::kPaper}) {
+    SCOPED_TRACE(std::string(lc::ToString(protocol)));
     const auto s = lc::FitSurface(cst::EnvelopeKind::kWw, rows, Options(protocol));
     ASSERT_TRUE(s.ok) << s.error;
     EXPECT_NEAR(Psi0(s), 1.0, 1e-15);
@@ -105,7 +106,7 @@ TEST(WwPsiBound, PsiZeroBelowOneHalfIsHeldAtOneHalf) {
   const cst::PowerLaw txc{0.30, 0.2, 0.5}, txe{0.10, 1.0, 0.5};
   const auto rows = WwRows(txc, txe, {0.01, 0.02, 0.05, 0.1});
   const auto s =
-      lc::FitSurface(cst::EnvelopeKind::kWw, rows, Options(lc::FitProtocol::least_squares));
+      lc::FitSurface(cst::EnvelopeKind::kWw, rows, Options(lc::FitProtocol::kLeastSquares));
   ASSERT_TRUE(s.ok) << s.error;
   EXPECT_NEAR(Psi0(s), 0.5, 1e-15);
   EXPECT_TRUE(HasPsiBoundWarning(s.estimate, "lower"));
@@ -118,7 +119,7 @@ TEST(WwPsiBound, PsiZeroInsideTheRangeIsNotConstrained) {
   const cst::PowerLaw txc{0.30, 0.5, 0.5}, txe{0.27, 0.3, 0.5};
   const auto rows = WwRows(txc, txe, {0.003, 0.01, 0.03, 0.1});
   const auto s =
-      lc::FitSurface(cst::EnvelopeKind::kWw, rows, Options(lc::FitProtocol::least_squares));
+      lc::FitSurface(cst::EnvelopeKind::kWw, rows, Options(lc::FitProtocol::kLeastSquares));
   ASSERT_TRUE(s.ok) << s.error;
   EXPECT_NEAR(Psi0(s), 0.9, 1e-7);
   EXPECT_FALSE(HasPsiBoundWarning(s.estimate, "upper"));
@@ -132,7 +133,7 @@ TEST(WwPsiBound, PsiZeroInsideTheRangeIsNotConstrained) {
 TEST(WwPsiBound, ShippedDataFitAsTheDemoGivesReadableModelFiles) {
   const lc::Dataset all =
       lc::LoadDataset(std::string(LODE_SOURCE_DIR) + "/data/envelopes_smoke.csv");
-  lc::FitOptions o = Options(lc::FitProtocol::least_squares);
+  lc::FitOptions o = Options(lc::FitProtocol::kLeastSquares);
   o.surface_law_by_criterion = true;
   o.allow_warnings = true;
   for (double mu_s : lc::DistinctMuS(all)) {

@@ -65,14 +65,14 @@ void RunFit(const FitCliOptions& c) {
     }
   }
   try {
-    o.protocol = cal::fit_protocol_from_string(c.protocol);
+    o.protocol = cal::FitProtocolFromString(c.protocol);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--protocol: ") + e.what());
   }
   if (c.robust == "huber") {
-    o.robust_loss = cal::RobustLoss::huber;
+    o.robust_loss = cal::RobustLoss::kHuber;
   } else if (c.robust == "cauchy") {
-    o.robust_loss = cal::RobustLoss::cauchy;
+    o.robust_loss = cal::RobustLoss::kCauchy;
   } else if (c.robust != "none") {
     throw UsageError("--robust-loss: must be none, huber or cauchy");
   }
@@ -88,7 +88,7 @@ void RunFit(const FitCliOptions& c) {
     }
   }
   try {
-    o.criterion = cal::information_criterion_from_string(c.criterion);
+    o.criterion = cal::InformationCriterionFromString(c.criterion);
   } catch (const std::invalid_argument&) {
     throw UsageError("--criterion: must be aic or bic");
   }
@@ -167,7 +167,7 @@ void RunFit(const FitCliOptions& c) {
   WriteFile(c.out, cal::ModelFileJson(*chosen, rep, lode::tools::invocation()));
   std::printf("model file: %s (%s, %s; %s)\n", c.out.c_str(),
               std::string(con::ToString(chosen->kind)).c_str(),
-              std::string(cal::to_string(chosen->protocol)).c_str(),
+              std::string(cal::ToString(chosen->protocol)).c_str(),
               chosen->estimate.BlockingWarnings() == 0
                   ? (chosen->estimate.warnings.empty() ? "no fit warning"
                                                        : "ill-posed somewhere, see above")

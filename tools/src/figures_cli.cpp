@@ -32,7 +32,7 @@ void AddFigureCliOptions(CLI::App* cmd, const std::shared_ptr<FigureJobOptions>&
 void FinishFigureCliOptions(FigureJobOptions& opts, const std::string& protocol,
                             double model_mu_s) {
   try {
-    opts.figures.protocol = calibration::fit_protocol_from_string(protocol);
+    opts.figures.protocol = calibration::FitProtocolFromString(protocol);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--protocol: ") + e.what());
   }

@@ -77,8 +77,8 @@ std::optional<constitutive::MuWithUncertainty> EnvelopeBand(const EnvelopeFitAtI
   for (const auto& q : est.parameters) p.push_back(q.value);
   if (est.covariance.size() == n && n > 0) {
     for (const auto& row : est.covariance) cov.insert(cov.end(), row.begin(), row.end());
-  } else if (n == 1 && std::isfinite(est.parameters[0].stderr_)) {
-    cov = {est.parameters[0].stderr_ * est.parameters[0].stderr_};
+  } else if (n == 1 && std::isfinite(est.parameters[0].standard_error)) {
+    cov = {est.parameters[0].standard_error * est.parameters[0].standard_error};
   } else {
     return std::nullopt;
   }

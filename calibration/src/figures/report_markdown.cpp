@@ -30,7 +30,7 @@ std::string Params(const ParameterEstimate& est) {
   std::string s;
   for (const auto& p : est.parameters) {
     if (!s.empty()) s += "; ";
-    s += p.name + " = " + Pm(p.value, p.stderr_);
+    s += p.name + " = " + Pm(p.value, p.standard_error);
   }
   return s;
 }
@@ -67,16 +67,16 @@ void RateLawTable(std::ostringstream& md, const MuSGroup& g) {
     for (const char* name : {"mu_c", "A", "alpha"}) {
       std::string cell = "–";
       for (const auto& p : r.estimate.parameters)
-        if (p.name == name) cell = Pm(p.value, p.stderr_);
+        if (p.name == name) cell = Pm(p.value, p.standard_error);
       md << " | " << cell;
     }
-    md << " | " << G(r.estimate.reduced_chi2(), 4) << " | " << G(r.misfit.rms_error, 4) << " | "
+    md << " | " << G(r.estimate.ReducedChi2(), 4) << " | " << G(r.misfit.rms_error, 4) << " | "
        << G(r.misfit.max_error, 4) << " |\n";
   }
   if (g.fit->joint_rate_law_ok) {
     const auto& j = g.fit->joint_rate_law;
     md << "\nJoint fit over the irrotational flows with one α: α = " << Pm(j.alpha, j.alpha_stderr)
-       << ", RMS " << G(j.misfit.rms_error, 4) << ", χ²/dof " << G(j.estimate.reduced_chi2(), 4)
+       << ", RMS " << G(j.misfit.rms_error, 4) << ", χ²/dof " << G(j.estimate.ReducedChi2(), 4)
        << ".\n";
   }
   md << '\n';
@@ -103,10 +103,10 @@ void PsiTable(std::ostringstream& md, const MuSGroup& g) {
     double ww = NAN, mc = NAN;
     if (g.fit) {
       if (const auto* e =
-              Find(g, EnvelopeKind::kWw, FitProtocol::least_squares, p.inertial_number_target);
+              Find(g, EnvelopeKind::kWw, FitProtocol::kLeastSquares, p.inertial_number_target);
           e && e->ok)
         ww = e->psi;
-      if (const auto* e = Find(g, EnvelopeKind::kMc, FitProtocol::paper, p.inertial_number_target);
+      if (const auto* e = Find(g, EnvelopeKind::kMc, FitProtocol::kPaper, p.inertial_number_target);
           e && e->ok)
         mc = e->psi_predicted;
     }
@@ -118,8 +118,8 @@ void PsiTable(std::ostringstream& md, const MuSGroup& g) {
 }
 
 void EnvelopeTable(std::ostringstream& md, const MuSGroup& g, FitProtocol protocol) {
-  md << "#### Envelope models at each I — protocol " << to_string(protocol) << "\n\n"
-     << (protocol == FitProtocol::paper
+  md << "#### Envelope models at each I — protocol " << ToString(protocol) << "\n\n"
+     << (protocol == FitProtocol::kPaper
              ? "The source's protocol: DP = μ_TXC; MC, MN, LD through sin φ from μ_TXC; WW from "
                "μ_TXC and Ψ.\n\n"
              : "Least squares over all stress Lode angles of the I bin.\n\n")
@@ -145,7 +145,7 @@ void EnvelopeTable(std::ostringstream& md, const MuSGroup& g, FitProtocol protoc
 }
 
 void SurfaceTable(std::ostringstream& md, const MuSGroup& g) {
-  md << "#### Joint surfaces μ(I, θ) — protocol " << to_string(g.fit->options.protocol)
+  md << "#### Joint surfaces μ(I, θ) — protocol " << ToString(g.fit->options.protocol)
      << "\n\nEnvelope parameters as power laws of I (WW: μ_TXC(I) and μ_TXE(I)), fitted to every "
         "run of this μ_s.\n\n"
         "| model | parameters | RMS | RMS (% of μ_TXC) | max error | max relative (%) | χ²/dof | "
@@ -159,11 +159,11 @@ void SurfaceTable(std::ostringstream& md, const MuSGroup& g) {
     }
     md << Params(s.estimate) << " | " << G(s.misfit.rms_error, 4) << " | "
        << G(s.misfit.rms_error_pct_txc, 3) << " | " << G(s.misfit.max_error, 4) << " | "
-       << G(s.misfit.max_relative_error_pct, 3) << " | " << G(s.estimate.reduced_chi2(), 4) << " | "
+       << G(s.misfit.max_relative_error_pct, 3) << " | " << G(s.estimate.ReducedChi2(), 4) << " | "
        << constitutive::FormatRanges(s.well_posed) << " | ";
     if (s.estimate.warnings.empty()) md << "none";
     for (size_t i = 0; i < s.estimate.warnings.size(); ++i) {
-      md << (i ? "; " : "") << to_string(s.estimate.warnings[i].kind) << ": "
+      md << (i ? "; " : "") << ToString(s.estimate.warnings[i].kind) << ": "
          << Escape(s.estimate.warnings[i].message);
     }
     md << " |\n";
@@ -230,8 +230,8 @@ std::string ReportTables(const std::vector<MuSGroup>& groups) {
     }
     RateLawTable(md, g);
     PsiTable(md, g);
-    EnvelopeTable(md, g, FitProtocol::paper);
-    EnvelopeTable(md, g, FitProtocol::least_squares);
+    EnvelopeTable(md, g, FitProtocol::kPaper);
+    EnvelopeTable(md, g, FitProtocol::kLeastSquares);
     SurfaceTable(md, g);
     for (const auto& w : g.fit->warnings) md << "- warning: " << Escape(w) << '\n';
     if (!g.fit->warnings.empty()) md << '\n';

@@ -265,7 +265,7 @@ FigureSpec EnvelopePolar(const MuSGroup& g, const std::string& note) {
                                 {EnvelopeKind::kLd, "dashdotdot"}};
     for (const ModelLine& ml : models) {
       const EnvelopeKind kind = ml.kind;
-      const auto* e = FindEnvelope(*g.fit, kind, FitProtocol::paper, bins[b]);
+      const auto* e = FindEnvelope(*g.fit, kind, FitProtocol::kPaper, bins[b]);
       if (e == nullptr) continue;
       const auto env = e->Envelope();
       FigureSeries line;
@@ -570,8 +570,8 @@ FigureSpec MuOfTheta(const MuSGroup& g, const ModelOverlay* overlay, const Figur
                      const std::string& note) {
   FigureSpec f;
   f.name = "mu_of_theta_" + MuSTag(g.mu_s);
-  f.title = "Envelope models at fixed $I$ (" + std::string(to_string(options.protocol)) +
-            " fit), " + MuS(g.mu_s);
+  f.title = "Envelope models at fixed $I$ (" + std::string(ToString(options.protocol)) + " fit), " +
+            MuS(g.mu_s);
   f.xlabel = kThetaSigmaLabel;
   f.ylabel = kMuLabel;
   f.note = note;

@@ -166,11 +166,11 @@ class DatasetError : public std::runtime_error {
  public:
   DatasetError(std::string file, int line, int column, std::string column_name,
                const std::string& message);
-  const std::string& file() const { return file_; }
-  int line() const { return line_; }
-  int column() const { return column_; }
-  const std::string& column_name() const { return column_name_; }
-  const std::string& message() const { return message_; }
+  const std::string& File() const { return file_; }
+  int Line() const { return line_; }
+  int Column() const { return column_; }
+  const std::string& ColumnName() const { return column_name_; }
+  const std::string& Message() const { return message_; }
 
  private:
   std::string file_;

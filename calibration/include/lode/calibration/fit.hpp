@@ -42,18 +42,18 @@ namespace lode::calibration {
 
 using constitutive::EnvelopeKind;
 
-enum class FitProtocol { paper, least_squares };
-std::string_view to_string(FitProtocol protocol);             // "paper" | "least-squares"
-FitProtocol fit_protocol_from_string(std::string_view name);  // throws std::invalid_argument
+enum class FitProtocol { kPaper, kLeastSquares };
+std::string_view ToString(FitProtocol protocol);           // "paper" | "least-squares"
+FitProtocol FitProtocolFromString(std::string_view name);  // throws std::invalid_argument
 
-enum class RobustLoss { none, huber, cauchy };
+enum class RobustLoss { kNone, kHuber, kCauchy };
 
 // Information criterion that chooses between rate laws: AIC = χ² + 2k, BIC = χ² + k ln n
 // (Gaussian errors with the stated standard errors, k parameters, n points; the constant
 // terms are the same for every law and dropped).
-enum class InformationCriterion { aic, bic };
-std::string_view to_string(InformationCriterion c);                             // "AIC" | "BIC"
-InformationCriterion information_criterion_from_string(std::string_view name);  // aic | bic
+enum class InformationCriterion { kAic, kBic };
+std::string_view ToString(InformationCriterion c);                           // "AIC" | "BIC"
+InformationCriterion InformationCriterionFromString(std::string_view name);  // aic | bic
 
 using constitutive::RateLawKind;
 
@@ -61,7 +61,7 @@ struct FitOptions {
   std::vector<EnvelopeKind> models{EnvelopeKind::kDp, EnvelopeKind::kMc, EnvelopeKind::kWw,
                                    EnvelopeKind::kMn, EnvelopeKind::kLd};
   // Protocol of the joint surfaces (the model files). Per-I envelope fits report both.
-  FitProtocol protocol = FitProtocol::least_squares;
+  FitProtocol protocol = FitProtocol::kLeastSquares;
 
   // Ceres stopping rules. Defaults are tight enough to recover noise-free parameters to 1e-8
   // relative (Ceres' own defaults stop near 1e-6).
@@ -70,7 +70,7 @@ struct FitOptions {
   double parameter_tolerance = 1e-14;
   int max_iterations = 500;
 
-  RobustLoss robust_loss = RobustLoss::none;
+  RobustLoss robust_loss = RobustLoss::kNone;
   double robust_scale = 3.0;  // in standard errors
 
   // Weights: se = max(mu_stderr, min_relative_stderr · μ) so a zero error cannot blow up.
@@ -87,7 +87,7 @@ struct FitOptions {
   // Rate laws fitted per flow type (and jointly); the information criterion chooses one and
   // the reports say which and why.
   std::vector<RateLawKind> rate_laws{RateLawKind::kPower, RateLawKind::kJop};
-  InformationCriterion criterion = InformationCriterion::aic;
+  InformationCriterion criterion = InformationCriterion::kAic;
   // The I-law of the μ(I, θ) surfaces (the model files): power (the source study's, the
   // default for reproduction) or jop; with surface_law_by_criterion, each envelope model is
   // fitted with both and the criterion picks one.
@@ -142,19 +142,19 @@ class FitError : public std::runtime_error {
 
 // A named diagnostic of one fit (FitOptions documents the thresholds).
 enum class FitWarningKind {
-  at_bound,               // a parameter sits on a bound of the search box
-  high_correlation,       // |correlation| of two parameters above the limit
-  large_relative_stderr,  // standard error above the limit times |value|
-  chi2_too_low,           // χ² below the lower quantile: errors overestimated or overfit
-  chi2_too_high,          // χ² above the upper quantile: the model misses the data
-  not_converged,          // the solver stopped without meeting its tolerances
-  no_covariance,          // the Jacobian is rank deficient: some parameter is not identified
-  ill_posed,              // the law is ill-posed (Barker et al. 2015) somewhere in a range
+  kAtBound,              // a parameter sits on a bound of the search box
+  kHighCorrelation,      // |correlation| of two parameters above the limit
+  kLargeRelativeStderr,  // standard error above the limit times |value|
+  kChi2TooLow,           // χ² below the lower quantile: errors overestimated or overfit
+  kChi2TooHigh,          // χ² above the upper quantile: the model misses the data
+  kNotConverged,         // the solver stopped without meeting its tolerances
+  kNoCovariance,         // the Jacobian is rank deficient: some parameter is not identified
+  kIllPosed,             // the law is ill-posed (Barker et al. 2015) somewhere in a range
 };
-std::string_view to_string(FitWarningKind kind);  // "at_bound", "high_correlation", ...
+std::string_view ToString(FitWarningKind kind);  // "at_bound", "high_correlation", ...
 
 struct FitWarning {
-  FitWarningKind kind = FitWarningKind::at_bound;
+  FitWarningKind kind = FitWarningKind::kAtBound;
   std::string message;  // names the parameter(s) and the numbers
 };
 // Warnings that keep a fit out of model selection (every kind but ill_posed: the μ(I) laws
@@ -165,7 +165,7 @@ bool BlocksSelection(FitWarningKind kind);
 struct FittedParameter {
   std::string name;
   double value = 0.0;
-  double stderr_ = std::numeric_limits<double>::quiet_NaN();  // NaN when not computed
+  double standard_error = std::numeric_limits<double>::quiet_NaN();  // NaN when not computed
 };
 
 struct ParameterEstimate {
@@ -174,7 +174,7 @@ struct ParameterEstimate {
   std::vector<std::vector<double>> correlation;  // empty when not computed
   double chi2 = 0.0;                             // Σ r², r = (μ_model − μ)/se
   int dof = 0;                                   // rows − parameters
-  double reduced_chi2() const {
+  double ReducedChi2() const {
     return dof > 0 ? chi2 / dof : std::numeric_limits<double>::quiet_NaN();
   }
   bool converged = false;
@@ -187,7 +187,7 @@ struct ParameterEstimate {
   // The solvers' own account: Ceres' Summary::BriefReport() and NLopt's result, one per line.
   std::string solver_log;
   const FittedParameter& operator[](const std::string& name) const;  // throws if absent
-  double value(const std::string& name) const { return (*this)[name].value; }
+  double Value(const std::string& name) const { return (*this)[name].value; }
 };
 
 // Misfit over a set of rows (μ units; pct values are relative to the measured μ_TXC, which for
@@ -270,7 +270,7 @@ void ChooseRateLaw(RateLawFit* fit, const FitOptions& options);
 
 struct EnvelopeFitAtI {
   EnvelopeKind kind = EnvelopeKind::kDp;
-  FitProtocol protocol = FitProtocol::paper;
+  FitProtocol protocol = FitProtocol::kPaper;
   double inertial_number_target = 0.0;
   double inertial_number = 0.0;  // mean measured I of the bin
   int rows = 0;
@@ -294,12 +294,12 @@ struct EnvelopeFitAtI {
 
 struct Prediction {
   double mu = 0.0;
-  double stderr_ = 0.0;  // linear propagation of the parameter covariance
+  double standard_error = 0.0;  // linear propagation of the parameter covariance
 };
 
 struct SurfaceFit {
   EnvelopeKind kind = EnvelopeKind::kDp;
-  FitProtocol protocol = FitProtocol::least_squares;
+  FitProtocol protocol = FitProtocol::kLeastSquares;
   // The I-law of μ_TXC(I) (and μ_TXE(I)); parameters named by it (power: mu_c, A, alpha;
   // jop: mu_1, delta_mu, I_0; WW adds the same with suffix _txe).
   RateLawKind law = RateLawKind::kPower;

@@ -67,7 +67,7 @@ struct LodeMapFit {
   constitutive::LodeAngleMap map;            // the chosen map (identity: terms = 0)
   double chi2 = 0.0;                         // of the chosen map over the fitted runs
   int dof = 0;
-  double reduced_chi2() const;
+  double ReducedChi2() const;
   double max_abs_z = 0.0;  // over the fitted runs
   // Checks on the runs not fitted: chi2 and count.
   double chi2_axisymmetric = 0.0;

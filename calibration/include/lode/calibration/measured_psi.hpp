@@ -31,7 +31,7 @@ double MuStandardError(const DatasetRow& row, const FitOptions& options);
 // Inverse-variance weighted mean of μ over rows (the rule above).
 struct WeightedMu {
   double mean = std::numeric_limits<double>::quiet_NaN();
-  double stderr_ = std::numeric_limits<double>::quiet_NaN();          // 1/√Σw
+  double standard_error = std::numeric_limits<double>::quiet_NaN();   // 1/√Σw
   double inertial_number = std::numeric_limits<double>::quiet_NaN();  // plain mean measured I
   int rows = 0;
 };

@@ -23,7 +23,7 @@ struct ModelOverlay {
 struct FigureOptions {
   // Protocol of the per-I envelope fits drawn in mu_of_theta (envelope_polar always draws the
   // MC and DP envelopes fitted at TXC, the source's protocol).
-  FitProtocol protocol = FitProtocol::paper;
+  FitProtocol protocol = FitProtocol::kPaper;
   bool IsValid(std::string* error) const;
 };
 
