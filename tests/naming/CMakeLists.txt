@@ -5,8 +5,12 @@
 if(NOT CMAKE_EXPORT_COMPILE_COMMANDS)
   return()
 endif()
-foreach(_module IN ITEMS constitutive dem)
-  if(TARGET lode_${_module})
+# MODULE:TARGET, the target that exists when the module is built.
+foreach(_entry IN ITEMS constitutive:lode_constitutive dem:lode_dem calibration:lode_calibration)
+  string(REPLACE ":" ";" _entry "${_entry}")
+  list(GET _entry 0 _module)
+  list(GET _entry 1 _target)
+  if(TARGET ${_target})
     add_test(NAME naming.${_module}
       COMMAND sh "${PROJECT_SOURCE_DIR}/tools/check-naming.sh" "${PROJECT_BINARY_DIR}"
               -v -m ${_module} --strict)
