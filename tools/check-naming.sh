@@ -8,9 +8,13 @@
 # configure it first, CMake writes the file), with the project's headers included. Each
 # violation is counted once (by file, line and column, however many translation units include
 # it) and attributed to the module of the file it is in. Prints the count per module and the
-# total; with -v also every violation. JOBS (default 2) clang-tidy processes run at once;
-# CONFIG names another configuration file (default: the root .clang-tidy). Exit status 0: the
-# count is a report, not a gate.
+# total; with -v also every violation. JOBS (default 2) clang-tidy processes run at once.
+# The configuration is the root .clang-tidy plus, in the directories of the C and Fortran ABIs
+# (constitutive/capi, constitutive/umat, tests/umat), a .clang-tidy that exempts their C names
+# (lode_*, umat_, vumat_) and inherits the rest; CONFIG names one configuration file to use
+# for every file instead. In those C-ABI directories a function with a C name that is not
+# extern "C" is a violation too (found with clang-query). Exit status 0: the count is a report,
+# not a gate.
 # -m MODULE: only that module's translation units, and only its count (much faster).
 # --strict: a gate: exit status 1 when the count printed is not zero, 77 (ctest's skip) when
 # clang-tidy is not installed. tests/naming/CMakeLists.txt runs `-m constitutive --strict` and
@@ -29,7 +33,7 @@ while [ $# -gt 0 ]; do
     -v) VERBOSE=1 ;;
     -m) MODULE=${1:?-m needs a module}; shift ;;
     --strict) STRICT=1 ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) BUILD=$a ;;
   esac
 done
@@ -46,7 +50,9 @@ if [ -z "$TIDY" ]; then
   exit 2
 fi
 JOBS=${JOBS:-2}
-CONFIG=${CONFIG:-$ROOT/.clang-tidy}
+CONFIG_ARG=
+if [ -n "${CONFIG:-}" ]; then CONFIG_ARG=--config-file=$CONFIG; fi
+QUERY=$(command -v clang-query-14 || command -v clang-query || true)
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 
@@ -76,8 +82,34 @@ while read -r f; do
   echo "$f" > "$OUT/tu.$n"
 done < "$OUT/files"
 ls "$OUT"/tu.* | xargs -P "$JOBS" -I{} sh -c \
-  '"$0" -p "$1" --quiet --checks="-*,readability-identifier-naming" --config-file="$2" --extra-arg=-w \
-     "$(cat "{}")" > "{}.log" 2>/dev/null || true' "$TIDY" "$BUILD" "$CONFIG"
+  '"$0" -p "$1" --quiet --checks="-*,readability-identifier-naming" $2 --extra-arg=-w \
+     "$(cat "{}")" > "{}.log" 2>/dev/null || true' "$TIDY" "$BUILD" "$CONFIG_ARG"
+
+# The C names are exempt only where a .clang-tidy below the root says so (the C-ABI
+# directories); there every function with such a name must have C language linkage. Each
+# match is written as a clang-tidy-style warning line, so it is counted with the others.
+find "$ROOT" -path "$ROOT/build" -prune -o -name .clang-tidy -print | while read -r c; do
+  d=$(dirname "$c")
+  if [ "$d" != "$ROOT" ]; then echo "$d/"; fi
+done > "$OUT/cabi_dirs"
+if [ -s "$OUT/cabi_dirs" ]; then
+  if [ -z "$QUERY" ]; then
+    echo "check-naming: clang-query not found (apt-get install clang-tools)" >&2
+    if [ "$STRICT" = 1 ]; then exit 77; fi
+    exit 2
+  fi
+  grep -F -f "$OUT/cabi_dirs" "$OUT/files" > "$OUT/cabi_files" || true
+  n=0
+  while read -r f; do
+    n=$((n + 1))
+    "$QUERY" -p "$BUILD" --extra-arg=-w \
+      -c 'set output diag' \
+      -c 'match functionDecl(matchesName("::(lode_[a-z0-9_]+|umat_|vumat_)$"), unless(isExternC())).bind("f")' \
+      "$f" 2>/dev/null |
+      sed -n 's/^\(\/[^:]*:[0-9]*:[0-9]*\): note: "f" binds here$/\1: warning: function with a C-ABI name (lode_*, umat_, vumat_) that is not extern "C" [readability-identifier-naming]/p' \
+      > "$OUT/tu.q$n.log" || true
+  done < "$OUT/cabi_files"
+fi
 
 cat "$OUT"/tu.*.log | /usr/bin/python3 -c '
 import os, re, sys, collections

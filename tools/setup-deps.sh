@@ -11,7 +11,8 @@ PACKAGES=(
   gfortran libopenmpi-dev openmpi-bin
   python3-matplotlib python3-numpy
   python3-dev pybind11-dev python3-pybind11 python3-pytest
-  clang-tidy  # ctest label naming (tests/naming, tools/check-naming.sh); Debian 12: clang-tidy 14
+  clang-tidy  # ctest label naming (tests/naming, tools/check-naming.sh); Debian 12: clang-tidy 14,
+              # which depends on clang-tools-14 (clang-query, for the C-ABI names)
 )
 if [[ "${LODE_WITH_LAMMPS:-0}" == 1 ]]; then PACKAGES+=(lammps); fi
 PACKAGES+=("$@")

@@ -38,7 +38,7 @@ T ThetaStress(const Shape& s, const T* p, const Point& pt) {
     c[k] = p[k];
     d[k] = k < s.log_terms ? p[s.terms + k] : T(0.0);
   }
-  T xs = constitutive::lode_map_x_stress(pt.x, c, d, s.terms, s.Ell(pt.inertial_number));
+  T xs = constitutive::LodeMapXStress(pt.x, c, d, s.terms, s.Ell(pt.inertial_number));
   // A trial beyond the meridians (a non-monotone map) is held just inside, where asin has a
   // finite slope (the clamped value carries no derivative).
   constexpr double kEdge = 1.0 - 1e-12;

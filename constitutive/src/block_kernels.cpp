@@ -129,7 +129,7 @@ LODE_ALWAYS_INLINE void invariants_body(const TensorialOptions& o, std::size_t m
 
 // ---- separable rate laws ---------------------------------------------------------------
 
-// x^a for x >= 0 and a > 0 as exp(a log x) (the form of kernels::power_law_mu), in operations
+// x^a for x >= 0 and a > 0 as exp(a log x) (the form of kernels::PowerLawMu), in operations
 // that vectorise: libm's pow is a scalar call of ~20 ns per point. log: x = 2^k m with m in
 // [sqrt(1/2), sqrt2), log m = 2 atanh(s), s = (m - 1)/(m + 1), |s| <= 0.172, by its series to
 // s^23; exp: y = n ln2 + r, |r| <= ln2/2 (Cody-Waite split of ln2), e^r by its Taylor series to
@@ -371,7 +371,7 @@ LODE_ALWAYS_INLINE void WwEnvelopeBody(std::size_t m, const double* LODE_RESTRIC
       continue;
     }
     i_dmu_di[i] = (nc[i] - mv * gd) * ig;
-    // dmu/dx = -(mu_TXC / Gamma^2) dGamma/dc / (3 (4c^2 - 1)) (kernels::ww_dgamma_dc); its
+    // dmu/dx = -(mu_TXC / Gamma^2) dGamma/dc / (3 (4c^2 - 1)) (kernels::WwDgammaDc); its
     // limits at the meridians are set below.
     const double a2_dsr = sr > 0.0 ? 4.0 * c * a1 * a2 * isr : 0.0;
     const double dgdc = ((8.0 * c) * a1 * den - num * (2.0 * a1 + a2_dsr)) * (iden * iden);

@@ -157,7 +157,7 @@ double Envelope::MuX(double x) const {
     case EnvelopeKind::kDp:
       return mu_txc_;
     case EnvelopeKind::kMc:
-      return k::McMu(s_, lode_angle_from_x(x));
+      return k::McMu(s_, LodeAngleFromX(x));
     case EnvelopeKind::kMn:
     case EnvelopeKind::kLd:
       // cos(acos(beta x)/3) as in RheologyModel, so both give the same bits.
@@ -182,7 +182,7 @@ double Envelope::DmuDx(double x) const {
     case EnvelopeKind::kMc: {
       if (s_ == 0.0) return 0.0;
       // dmu/dtheta / (3 cos 3theta): +-inf at the corners, where only dmu_dtheta is finite.
-      return k::McDmuDtheta(s_, lode_angle_from_x(x)) / (3.0 * std::sqrt(1.0 - x * x));
+      return k::McDmuDtheta(s_, LodeAngleFromX(x)) / (3.0 * std::sqrt(1.0 - x * x));
     }
     case EnvelopeKind::kMn:
     case EnvelopeKind::kLd:
@@ -218,9 +218,9 @@ double Envelope::DmuDtheta(double theta) const {
 }
 
 double Envelope::YieldFunction(const Mat3& t) const {
-  const LodeInvariants inv = lode_invariants(t);
+  const LodeInvariants inv = ComputeLodeInvariants(t);
   // MC needs theta itself: the eigenvalue route is exact at the corners (envelopes.md §5 item 3).
-  const double mu = kind_ == EnvelopeKind::kMc ? this->Mu(lode_angle_eigen(t)) : MuX(inv.x);
+  const double mu = kind_ == EnvelopeKind::kMc ? this->Mu(LodeAngleEigen(t)) : MuX(inv.x);
   return inv.magnitude - mu * Pressure(t);
 }
 
@@ -228,8 +228,8 @@ YieldGradient Envelope::ComputeYieldGradient(const Mat3& t) const {
   YieldGradient out;
   const double p = Pressure(t);
   const Mat3 sym = 0.5 * (t + t.transpose());
-  const LodeInvariants inv = lode_invariants(sym);
-  const double mu = kind_ == EnvelopeKind::kMc ? this->Mu(lode_angle_eigen(sym)) : MuX(inv.x);
+  const LodeInvariants inv = ComputeLodeInvariants(sym);
+  const double mu = kind_ == EnvelopeKind::kMc ? this->Mu(LodeAngleEigen(sym)) : MuX(inv.x);
   out.value = inv.magnitude - mu * p;
   if (inv.isotropic) {
     // Apex: pick the centre of the deviatoric subdifferential.

@@ -36,7 +36,7 @@ double J3(const Mat3& a) {
   return Deviator(SymmetricPart(a)).determinant();
 }
 
-LodeInvariants lode_invariants(const Mat3& a) {
+LodeInvariants ComputeLodeInvariants(const Mat3& a) {
   LodeInvariants out;
   const Mat3 sym = SymmetricPart(a);
   const double m = MaxAbs(sym);
@@ -61,19 +61,19 @@ LodeInvariants lode_invariants(const Mat3& a) {
 }
 
 double ShearMagnitude(const Mat3& a) {
-  return lode_invariants(a).magnitude;
+  return ComputeLodeInvariants(a).magnitude;
 }
 
 double Sin3theta(const Mat3& a) {
-  return lode_invariants(a).x;
+  return ComputeLodeInvariants(a).x;
 }
 
-double lode_angle_from_x(double x) {
+double LodeAngleFromX(double x) {
   return std::asin(std::clamp(x, -1.0, 1.0)) / 3.0;
 }
 
-double lode_angle(const Mat3& a) {
-  return lode_angle_from_x(Sin3theta(a));
+double LodeAngle(const Mat3& a) {
+  return LodeAngleFromX(Sin3theta(a));
 }
 
 PrincipalDecomposition Principal(const Mat3& a) {
@@ -88,7 +88,7 @@ PrincipalDecomposition Principal(const Mat3& a) {
   return out;
 }
 
-double lode_angle_eigen(const Mat3& a) {
+double LodeAngleEigen(const Mat3& a) {
   const Mat3 sym = SymmetricPart(a);
   const double m = MaxAbs(sym);
   if (!(m > 0.0) || !std::isfinite(m)) return 0.0;

@@ -36,7 +36,7 @@ bool LodeAngleMap::EllVaries(double inertial_number) const {
 }
 
 double LodeAngleMap::XStress(double x, double inertial_number) const {
-  const double xs = lode_map_x_stress(x, c.data(), c_log_i.data(), terms, Ell(inertial_number));
+  const double xs = LodeMapXStress(x, c.data(), c_log_i.data(), terms, Ell(inertial_number));
   return std::clamp(xs, -1.0, 1.0);
 }
 

@@ -365,7 +365,7 @@ TensorialOptions ParseTensorial(const Json& root) {
   }
   if (t.contains("lode_map")) {
     try {
-      o.lode_map = lode_map_from_string(RequireString(t, path, "lode_map"));
+      o.lode_map = LodeMapFromString(RequireString(t, path, "lode_map"));
     } catch (const std::invalid_argument& e) {
       Fail("tensorial.lode_map", e.what());
     }

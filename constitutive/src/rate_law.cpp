@@ -447,7 +447,7 @@ void RheologyModel::EvaluateN(std::size_t n, const double* inertial_number, cons
 // The separable forms over chunks of points. DP, MN, LD and WW run the vectorised kernel
 // (block_kernels.cpp: stage by stage, branch-free, one lane per point); MC (which needs theta,
 // through asin, cos and sin) runs stage by stage here. Either way the arithmetic per point
-// does not depend on n or on the instruction set, so evaluate() (n = 1) and evaluate_n()
+// does not depend on n or on the instruction set, so Evaluate() (n = 1) and EvaluateN()
 // agree bit for bit.
 void RheologyModel::EvaluateSeparable(std::size_t n, const double* inertial_number,
                                       const double* x_in, RheologyPoint* out, KernelIsa isa) const {
@@ -509,7 +509,7 @@ void RheologyModel::EvaluateSeparable(std::size_t n, const double* inertial_numb
       }
     }
     double ev_mu[kChunk], ev_ds[kChunk], ev_dx[kChunk], th[kChunk];
-    for (std::size_t i = 0; i < m; ++i) th[i] = lode_angle_from_x(x[i]);
+    for (std::size_t i = 0; i < m; ++i) th[i] = LodeAngleFromX(x[i]);
     for (std::size_t i = 0; i < m; ++i) {
       const double ct = std::cos(th[i]), st = std::sin(th[i]);
       const double si = s[i];

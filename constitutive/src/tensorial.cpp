@@ -48,7 +48,7 @@ std::string_view ToString(LodeMap m) {
   return "?";
 }
 
-LodeMap lode_map_from_string(std::string_view name) {
+LodeMap LodeMapFromString(std::string_view name) {
   if (name == "identity") return LodeMap::kIdentity;
   if (name == "quadratic") return LodeMap::kQuadratic;
   if (name == "polynomial") return LodeMap::kPolynomial;
@@ -191,7 +191,7 @@ bool PreparePoint(const RheologyModel& rh, const TensorialOptions& o, const doub
   if (p == 0.0) return fail(PointStatus::kZeroPressure);  // stress-free granular state
 
   // sym(D), scaled by (a power of two near) its largest entry so that J2^{3/2} cannot
-  // under/overflow (as in lode_invariants, invariants.hpp: same isotropic criterion).
+  // under/overflow (as in ComputeLodeInvariants, invariants.hpp: same isotropic criterion).
   const double a[6] = {
       dp[0], dp[4], dp[8], 0.5 * (dp[1] + dp[3]), 0.5 * (dp[2] + dp[6]), 0.5 * (dp[5] + dp[7])};
   double m = 0.0;
@@ -303,7 +303,7 @@ bool FinishMapped(const TensorialOptions& o, const PointState& ps, const Rheolog
   const Mat3 ns = mp.cd * n + mp.beta * q;
   const double mux = std::isfinite(rp.dmu_dx) ? rp.dmu_dx : 0.0;
   // Outputs from the upper triangles, so that they are symmetric bit for bit (and the same in
-  // row- and column-major storage, as evaluate() relies on).
+  // row- and column-major storage, as Evaluate() relies on).
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) tp[3 * i + j] = s * Upper(ns, i, j) - (i == j ? p : 0.0);
   if (dt_dp_p) {
@@ -446,8 +446,8 @@ void FinishStatuses(const RheologyModel& rh, const TensorialOptions& o, const Bl
 // A block of up to kBlock points: the hot path of both APIs. Generic points (finite, P > 0, d
 // not isotropic, identity Lode map, largest rate entry > 1e-290) go through the vectorised
 // block kernels (block_kernels.cpp): the invariants and I, mu(I, x) (separable_envelope, or
-// RheologyModel::evaluate_n for the other forms), then stress and tangents; a block of one
-// (evaluate()) runs the same kernel bodies as one straight-line function (evaluate_point), so
+// RheologyModel::EvaluateN for the other forms), then stress and tangents; a block of one
+// (Evaluate()) runs the same kernel bodies as one straight-line function (EvaluatePoint), so
 // single point and batch agree bit for bit. The formulas are prepare_point/finish_point's,
 // arranged for vectors; every other point (and a generic point whose result overflows) goes
 // through evaluate_core. CM (Mandel, 36 per point) may be asked for beside or instead of C.
@@ -517,9 +517,8 @@ PointResult TensorialLaw::Evaluate(const Mat3& rate, double pressure_value, Tang
                 r.stress.data(), tangent ? tangent->data() : nullptr, nullptr,
                 dstress_dpressure ? dstress_dpressure->data() : nullptr, &ex, &r.status, true);
   r.inertial_number = ex.inertial_number;
-  r.lode_angle_rate = lode_angle_from_x(ex.x_rate);
-  r.lode_angle_stress =
-      ex.x_stress == ex.x_rate ? r.lode_angle_rate : lode_angle_from_x(ex.x_stress);
+  r.lode_angle_rate = LodeAngleFromX(ex.x_rate);
+  r.lode_angle_stress = ex.x_stress == ex.x_rate ? r.lode_angle_rate : LodeAngleFromX(ex.x_stress);
   r.mu = ex.mu;
   r.shear_rate = ex.shear_rate;
   return r;
@@ -559,12 +558,12 @@ std::size_t TensorialLaw::EvaluateBatch(std::size_t n, const double* rate, const
       if (out.inertial_number) out.inertial_number[i] = ex[j].inertial_number;
       if (out.mu) out.mu[i] = ex[j].mu;
       if (out.lode_angle_rate || out.lode_angle_stress) {
-        // as evaluate(): theta_sigma is theta_D unless the Lode map moved it
-        const double td = lode_angle_from_x(ex[j].x_rate);
+        // as Evaluate(): theta_sigma is theta_D unless the Lode map moved it
+        const double td = LodeAngleFromX(ex[j].x_rate);
         if (out.lode_angle_rate) out.lode_angle_rate[i] = td;
         if (out.lode_angle_stress) {
           out.lode_angle_stress[i] =
-              ex[j].x_stress == ex[j].x_rate ? td : lode_angle_from_x(ex[j].x_stress);
+              ex[j].x_stress == ex[j].x_rate ? td : LodeAngleFromX(ex[j].x_stress);
         }
       }
       if (out.shear_rate) out.shear_rate[i] = ex[j].shear_rate;

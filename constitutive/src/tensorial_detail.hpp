@@ -7,7 +7,7 @@
 //   block_invariants  rate and pressure -> BlockState (unit deviator n, eps_S, x, J3(n), I,
 //                     generic flag)
 //   separable_envelope  mu, I dmu/dI, dmu/dx (and dmu/dM) of the separable DP/MN/LD/WW rate
-//                     laws at (I, x) (RheologyModel::evaluate_n uses it too)
+//                     laws at (I, x) (RheologyModel::EvaluateN uses it too)
 //   block_finish      stress, dT/dP and tangent of the generic points whose result is finite;
 //                     sets BlockState::done.
 // The formulas are those of the scalar prepare_point/finish_point (tensorial.cpp), arranged for
@@ -357,7 +357,7 @@ struct BlockStateN {
 using BlockState = BlockStateN<kBlock>;
 
 // One point through the same arithmetic as the blocked kernels (the same bits), as one
-// straight-line function: what TensorialLaw::evaluate() runs (a block of one pays for the
+// straight-line function: what TensorialLaw::Evaluate() runs (a block of one pays for the
 // stage-to-stage round trips through memory and for the vector loops' set-up).
 // The state is a local of the function (so that the compiler keeps it in registers); what
 // the caller needs of it comes back in *out.
@@ -393,7 +393,7 @@ void BlockFinish(KernelIsa isa, const TensorialOptions& o, std::size_t m, BlockS
                  double* c, double* cm, double* dt_dp);
 
 // dst[0, n) = src[0, n) with non-temporal stores where dst is aligned to the vector width
-// (ordinary stores at the unaligned ends). The caller issues stream_fence() before the data
+// (ordinary stores at the unaligned ends). The caller issues StreamFence() before the data
 // is handed over.
 void StreamCopy(KernelIsa isa, double* dst, const double* src, std::size_t n);
 void StreamFence();

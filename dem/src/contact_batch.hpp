@@ -11,7 +11,7 @@
 // operations of the scalar law in the same order, without contraction (contact_batch.cpp is
 // compiled with -ffp-contract=off) and without reassociation; square roots and divisions are
 // correctly rounded in every width. The set is chosen once per process by
-// lode::constitutive::kernel_isa() (environment variable LODE_KERNEL_ISA: baseline, avx2,
+// lode::constitutive::GetKernelIsa() (environment variable LODE_KERNEL_ISA: baseline, avx2,
 // avx512, auto); avx512 runs the AVX2 kernel (no 8-wide kernel yet).
 
 #include "contact_law.hpp"

@@ -37,7 +37,7 @@ double MuOf(const Eigen::VectorXd& v) {
   return lc::ShearMagnitude(t) / lc::Pressure(t);
 }
 double LodeOf(const Eigen::VectorXd& v) {
-  return lc::lode_angle_eigen(Sym(StressOf(v)));
+  return lc::LodeAngleEigen(Sym(StressOf(v)));
 }
 
 // Standard error of the mean of f over rows [start, n) with its own inefficiency.
@@ -91,7 +91,7 @@ RunSummary SteadyStateRun::Summarize() const {
     r.inertial_number = inertial(r.pressure);
     r.inertial_number_stderr =
         averager_.StandardError([&](const Eigen::VectorXd& v) { return inertial(PressureOf(v)); });
-    r.lode_angle_stress = lc::lode_angle_eigen(r.stress);
+    r.lode_angle_stress = lc::LodeAngleEigen(r.stress);
     r.lode_angle_stress_stderr = averager_.StandardError(LodeOf);
     r.misalignment = lc::PrincipalAxesAngle(r.stress, r.rate);
     r.misalignment_stderr = averager_.StandardError(
@@ -136,7 +136,7 @@ RunSummary SteadyStateRun::Summarize() const {
     r.inertial_number = inertial(r.pressure);
     r.inertial_number_stderr =
         RowError(rows, start, [&](const SeriesRow& w) { return inertial(w.Pressure()); });
-    r.lode_angle_stress = lc::lode_angle_eigen(r.stress);
+    r.lode_angle_stress = lc::LodeAngleEigen(r.stress);
     r.lode_angle_stress_stderr = detected->theta_stderr;
     r.misalignment = lc::PrincipalAxesAngle(r.stress, r.rate);
     r.misalignment_stderr = RowError(rows, start, [&](const SeriesRow& w) {
@@ -151,7 +151,7 @@ RunSummary SteadyStateRun::Summarize() const {
     r.averaging = "detected-window";
     r.stop_reason = ps_.stop == 1 ? "targets-met" : "max-strain";
   }
-  r.lode_angle_rate = lc::lode_angle_eigen(r.rate);
+  r.lode_angle_rate = lc::LodeAngleEigen(r.rate);
   r.lode_angle_difference_stderr = r.lode_angle_stress_stderr;
   const lc::PrincipalDecomposition ps_stress = lc::Principal(r.stress);
   r.stress_principal_values = ps_stress.values;

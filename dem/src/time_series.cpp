@@ -61,7 +61,7 @@ double SeriesRow::Mu() const {
   return p != 0.0 ? lc::ShearMagnitude(s) / p : 0.0;
 }
 double SeriesRow::LodeAngle() const {
-  return lc::lode_angle_eigen(Sym(stress));
+  return lc::LodeAngleEigen(Sym(stress));
 }
 
 TimeSeries::TimeSeries(int stride) : stride_(stride) {

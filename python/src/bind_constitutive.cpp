@@ -321,7 +321,7 @@ void BindConstitutive(py::module_& m) {
       .def_readwrite("reference_rate", &TensorialOptions::reference_rate)
       .def_property(
           "lode_map", [](const TensorialOptions& o) { return std::string(ToString(o.lode_map)); },
-          [](TensorialOptions& o, const std::string& v) { o.lode_map = lode_map_from_string(v); })
+          [](TensorialOptions& o, const std::string& v) { o.lode_map = LodeMapFromString(v); })
       .def_readwrite("lode_map_kappa", &TensorialOptions::lode_map_kappa)
       .def_readwrite("max_inertial_number", &TensorialOptions::max_inertial_number)
       .def_readwrite("tension_cutoff", &TensorialOptions::tension_cutoff);

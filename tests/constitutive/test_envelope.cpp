@@ -64,7 +64,7 @@ double min_turn(F mu_of_phi, int n = 3600) {
 
 double mu_of_direction(const Envelope& e, double phi) {
   const double x = std::sin(3.0 * phi);
-  return e.Mu(lc::lode_angle_from_x(x));
+  return e.Mu(lc::LodeAngleFromX(x));
 }
 
 }  // namespace
@@ -195,7 +195,7 @@ TEST(Envelope, DependsOnlyOnInvariants) {
     const Mat3 Tp = -2.0 * Mat3::Identity() + Mat3(Vec3(s(2), s(0), s(1)).asDiagonal());
     const Mat3 Tq = -2.0 * Mat3::Identity() + Mat3(s.asDiagonal());
     EXPECT_NEAR(ld.YieldFunction(Tp), ld.YieldFunction(Tq), 1e-12);
-    // mu(theta) = mu_x(sin 3 theta)
+    // Mu(theta) = MuX(sin 3 theta)
     EXPECT_NEAR(ld.Mu(th), ld.MuX(std::sin(3 * th)), 1e-14);
   }
   // F = sigma_S - mu P: zero on the envelope
@@ -308,7 +308,7 @@ TEST(Envelope, DmuDxMatchesFiniteDifferences) {
       const double fd = (e.MuX(x + h) - e.MuX(x - h)) / (2 * h);
       EXPECT_NEAR(e.DmuDx(x), fd, 1e-7 * std::max(1.0, std::abs(fd)))
           << lc::ToString(e.Kind()) << " x=" << x;
-      const double th = lc::lode_angle_from_x(x);
+      const double th = lc::LodeAngleFromX(x);
       const double fdt = (e.Mu(th + h) - e.Mu(th - h)) / (2 * h);
       EXPECT_NEAR(e.DmuDtheta(th), fdt, 1e-7) << lc::ToString(e.Kind()) << " th=" << th;
     }

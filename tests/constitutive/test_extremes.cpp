@@ -103,7 +103,7 @@ TEST(Extremes, ExactMeridianTensorsInRandomOrientations) {
     const Mat3 R = lc::testing::random_rotation(rng);
     const Vec3 v = t % 2 ? Vec3(1, 1, -2) : Vec3(2, -1, -1);
     const Mat3 T = -3.0 * Mat3::Identity() + 0.4 * lc::testing::rotated_diag(R, v);
-    const double th = lc::lode_angle_eigen(T);
+    const double th = lc::LodeAngleEigen(T);
     for (const Envelope& e : es) {
       ASSERT_TRUE(std::isfinite(e.Mu(th)));
       ASSERT_TRUE(std::isfinite(e.YieldFunction(T)));

@@ -34,25 +34,25 @@ TEST(Invariants, BasicValues) {
 TEST(Invariants, ConventionTxcTxe) {
   // docs/conventions.md §2: diag(1, 1, -2) (rates) gives theta = -pi/6 (TXC); TXE +pi/6.
   const Mat3 txc_rate = Vec3(1, 1, -2).asDiagonal();
-  EXPECT_NEAR(lc::lode_angle(txc_rate), -kPiOver6, 1e-7);
-  EXPECT_DOUBLE_EQ(lc::lode_angle_eigen(txc_rate), -kPiOver6);
+  EXPECT_NEAR(lc::LodeAngle(txc_rate), -kPiOver6, 1e-7);
+  EXPECT_DOUBLE_EQ(lc::LodeAngleEigen(txc_rate), -kPiOver6);
   EXPECT_DOUBLE_EQ(lc::Sin3theta(txc_rate), -1.0);
   // the matching stress: axial the most compressive (envelopes.md §1 unit test)
   const Mat3 txc_stress = Vec3(-0.75, -0.75, -1.5).asDiagonal();
-  EXPECT_NEAR(lc::lode_angle(txc_stress), -kPiOver6, 1e-7);
-  EXPECT_NEAR(lc::lode_angle_eigen(txc_stress), -kPiOver6, 1e-15);
+  EXPECT_NEAR(lc::LodeAngle(txc_stress), -kPiOver6, 1e-7);
+  EXPECT_NEAR(lc::LodeAngleEigen(txc_stress), -kPiOver6, 1e-15);
   const Mat3 txe_rate = Vec3(2, -1, -1).asDiagonal();
-  EXPECT_NEAR(lc::lode_angle(txe_rate), kPiOver6, 1e-7);
-  EXPECT_NEAR(lc::lode_angle_eigen(txe_rate), kPiOver6, 1e-15);
+  EXPECT_NEAR(lc::LodeAngle(txe_rate), kPiOver6, 1e-7);
+  EXPECT_NEAR(lc::LodeAngleEigen(txe_rate), kPiOver6, 1e-15);
   const Mat3 shear = Vec3(1, -1, 0).asDiagonal();
-  EXPECT_NEAR(lc::lode_angle(shear), 0.0, 1e-15);
-  EXPECT_NEAR(lc::lode_angle_eigen(shear), 0.0, 1e-15);
+  EXPECT_NEAR(lc::LodeAngle(shear), 0.0, 1e-15);
+  EXPECT_NEAR(lc::LodeAngleEigen(shear), 0.0, 1e-15);
   // simple shear velocity gradient v_x = gdot y: D = sym(L) is pure shear, eps_S = gdot/2
   Mat3 L = Mat3::Zero();
   L(0, 1) = 2.0;
   const Mat3 D = 0.5 * (L + L.transpose());
   EXPECT_NEAR(lc::ShearMagnitude(D), 1.0, 1e-15);
-  EXPECT_NEAR(lc::lode_angle(D), 0.0, 1e-15);
+  EXPECT_NEAR(lc::LodeAngle(D), 0.0, 1e-15);
 }
 
 TEST(Invariants, PrincipalDeviatoricRates) {
@@ -67,8 +67,8 @@ TEST(Invariants, PrincipalDeviatoricRates) {
     EXPECT_GE(d(1), d(2) - 1e-14);
     const Mat3 m = lc::DeviatorFromLode(2.5, th);
     EXPECT_NEAR(lc::ShearMagnitude(m), 2.5, 1e-13);
-    EXPECT_NEAR(lc::lode_angle_eigen(m), th, 1e-14);
-    EXPECT_NEAR(lc::lode_angle(m), th, 1e-7);
+    EXPECT_NEAR(lc::LodeAngleEigen(m), th, 1e-14);
+    EXPECT_NEAR(lc::LodeAngle(m), th, 1e-7);
   }
 }
 
@@ -79,10 +79,10 @@ TEST(Invariants, RoundTripRandomOrientations) {
     const double th = u(rng);
     const Mat3 R = lc::testing::random_rotation(rng);
     const Mat3 A = lc::testing::stress_from(0.7, 0.4, th, R);
-    EXPECT_NEAR(lc::lode_angle_eigen(A), th, 2e-14);
+    EXPECT_NEAR(lc::LodeAngleEigen(A), th, 2e-14);
     // invariant route: accurate to ~1e-12 away from the ends, ~sqrt(eps) at them
     const double tol = std::abs(std::abs(th) - kPiOver6) > 1e-3 ? 1e-11 : 1e-7;
-    EXPECT_NEAR(lc::lode_angle(A), th, tol);
+    EXPECT_NEAR(lc::LodeAngle(A), th, tol);
     EXPECT_NEAR(lc::Pressure(A), 0.7, 1e-14);
     EXPECT_NEAR(lc::ShearMagnitude(A), 0.28, 1e-14);
   }
@@ -103,8 +103,8 @@ TEST(Invariants, ExactTxcTxeInRandomOrientationsNeverNaN) {
     const double x = lc::Sin3theta(A);
     ASSERT_TRUE(std::isfinite(x));
     ASSERT_LE(std::abs(x), 1.0);
-    const double th1 = lc::lode_angle(A);
-    const double th2 = lc::lode_angle_eigen(A);
+    const double th1 = lc::LodeAngle(A);
+    const double th2 = lc::LodeAngleEigen(A);
     ASSERT_TRUE(std::isfinite(th1) && std::isfinite(th2));
     ASSERT_LE(std::abs(th1), kPiOver6);
     ASSERT_LE(std::abs(th2), kPiOver6);
@@ -127,14 +127,14 @@ TEST(Invariants, ScaleInvarianceAndIsotropicGuard) {
   Mat3 iso = 3.0 * Mat3::Identity();
   iso(0, 1) = iso(1, 0) = 1e-16;
   iso(2, 2) += 4e-16;
-  const lc::LodeInvariants inv = lc::lode_invariants(iso);
+  const lc::LodeInvariants inv = lc::ComputeLodeInvariants(iso);
   EXPECT_TRUE(inv.isotropic);
   EXPECT_EQ(inv.x, 0.0);
-  EXPECT_EQ(lc::lode_angle(iso), 0.0);
-  EXPECT_EQ(lc::lode_angle_eigen(iso), 0.0);
-  EXPECT_EQ(lc::lode_angle(Mat3::Zero()), 0.0);
+  EXPECT_EQ(lc::LodeAngle(iso), 0.0);
+  EXPECT_EQ(lc::LodeAngleEigen(iso), 0.0);
+  EXPECT_EQ(lc::LodeAngle(Mat3::Zero()), 0.0);
   EXPECT_EQ(lc::ShearMagnitude(Mat3::Zero()), 0.0);
-  EXPECT_FALSE(lc::lode_invariants(A).isotropic);
+  EXPECT_FALSE(lc::ComputeLodeInvariants(A).isotropic);
 }
 
 TEST(Invariants, OddUnderNegation) {
@@ -142,7 +142,7 @@ TEST(Invariants, OddUnderNegation) {
   for (int t = 0; t < 100; ++t) {
     const Mat3 R = lc::testing::random_rotation(rng);
     const Mat3 A = lc::testing::stress_from(1.0, 0.5, 0.37 * kPiOver6, R);
-    EXPECT_NEAR(lc::lode_angle_eigen(-A), -lc::lode_angle_eigen(A), 1e-14);
+    EXPECT_NEAR(lc::LodeAngleEigen(-A), -lc::LodeAngleEigen(A), 1e-14);
   }
 }
 

@@ -1,5 +1,5 @@
 // The blocked kernels give the same bits on every instruction set this machine supports
-// (kernel_isa.hpp): every output of the batched tensorial law and of RheologyModel::evaluate_n,
+// (kernel_isa.hpp): every output of the batched tensorial law and of RheologyModel::EvaluateN,
 // compared byte for byte with the baseline build's, over random states and the extremes.
 #include <gtest/gtest.h>
 

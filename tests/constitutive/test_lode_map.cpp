@@ -84,7 +84,7 @@ TEST(LodeMap, FixesTxcAndTxeExactlyForAnyCoefficients) {
         const lc::PointResult r = law.Evaluate(lc::testing::random_rate(rng, 0.02, th), 0.8);
         ASSERT_EQ(r.status, lc::PointStatus::kOk);
         EXPECT_NEAR(r.lode_angle_stress, th, 2e-8);
-        EXPECT_NEAR(lc::lode_angle_eigen(lc::Deviator(r.stress)), th, 2e-8);
+        EXPECT_NEAR(lc::LodeAngleEigen(lc::Deviator(r.stress)), th, 2e-8);
       }
     }
   }
@@ -105,7 +105,7 @@ TEST(LodeMap, StressTakesTheMappedLodeAngleCoaxially) {
       const double ts = m.ThetaStress(th, r.inertial_number);
       const Mat3 s = lc::Deviator(r.stress);
       EXPECT_NEAR(r.lode_angle_stress, ts, 1e-9) << th;
-      EXPECT_NEAR(lc::lode_angle_eigen(s), ts, 1e-8) << th;
+      EXPECT_NEAR(lc::LodeAngleEigen(s), ts, 1e-8) << th;
       EXPECT_NEAR(r.mu, rh.Mu(r.inertial_number, ts), 1e-9 * r.mu);
       // |s| = mu P f(e) e (sqrt_sum: f e = e / sqrt(e^2 + er^2))
       EXPECT_NEAR(lc::ShearMagnitude(r.stress), r.mu * 0.7 * e / std::hypot(e, 1e-3), 1e-12 * r.mu);
@@ -230,7 +230,7 @@ TEST(LodeMap, Validation) {
   o.lode_map_polynomial.c[0] = -1.2;
   EXPECT_FALSE(o.IsValid(&err));
   EXPECT_THROW(TensorialLaw(models()[0], o), std::invalid_argument);
-  EXPECT_EQ(lc::lode_map_from_string("polynomial"), lc::LodeMap::kPolynomial);
+  EXPECT_EQ(lc::LodeMapFromString("polynomial"), lc::LodeMap::kPolynomial);
 }
 
 TEST(LodeMap, BatchEqualsSinglePoint) {

@@ -78,7 +78,7 @@ TEST(TensorialLaw, CodirectionalMagnitudeAndDissipation) {
       EXPECT_NEAR(sigma_s(r.stress), r.mu * P, 1e-12 * r.mu * P) << m.name;  // sigma_S = mu P
       // theta_sigma = theta_D (eigenvalue routes), and coaxial (commuting) tensors
       const Mat3 s = lc::Deviator(r.stress), d = lc::Deviator(D);
-      EXPECT_NEAR(lc::lode_angle_eigen(s), lc::lode_angle_eigen(d), 1e-11) << m.name;
+      EXPECT_NEAR(lc::LodeAngleEigen(s), lc::LodeAngleEigen(d), 1e-11) << m.name;
       EXPECT_NEAR((s * d - d * s).norm() / (s.norm() * d.norm()), 0.0, 1e-12);
       EXPECT_NEAR(r.lode_angle_rate, th, 1e-7);
       EXPECT_EQ(r.lode_angle_stress, r.lode_angle_rate);
@@ -353,7 +353,7 @@ TEST(TensorialLaw, QuadraticLodeMap) {
     const double xd = std::sin(3 * th);
     const double ts = std::asin(xd - 0.3 * (1 - xd * xd)) / 3;
     const Mat3 s = lc::Deviator(r.stress);
-    EXPECT_NEAR(lc::lode_angle_eigen(s), ts, 1e-7) << th;
+    EXPECT_NEAR(lc::LodeAngleEigen(s), ts, 1e-7) << th;
     EXPECT_NEAR(r.lode_angle_stress, ts, 1e-7);
     EXPECT_NEAR(sigma_s(r.stress), r.mu * 1.0, 1e-12);
     EXPECT_NEAR(r.mu, mn.Mu(r.inertial_number, ts), 1e-6 * r.mu);
@@ -395,5 +395,5 @@ TEST(TensorialLaw, OptionsValidate) {
   EXPECT_THROW(TensorialLaw(models()[0].model, o), std::invalid_argument);
   EXPECT_EQ(lc::RegularisationFromString("papanastasiou"), Regularisation::kPapanastasiou);
   EXPECT_THROW(lc::RegularisationFromString("bingham"), std::invalid_argument);
-  EXPECT_THROW(lc::lode_map_from_string("cubic"), std::invalid_argument);
+  EXPECT_THROW(lc::LodeMapFromString("cubic"), std::invalid_argument);
 }

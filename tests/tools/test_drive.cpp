@@ -182,7 +182,7 @@ TEST_F(DriveTest, ModelWithALodeMapFollowsTheMappedLaw) {
     T(1, 1) = t.num(i, "T22");
     T(2, 2) = t.num(i, "T33");
     const double I = t.num(i, "I");
-    EXPECT_NEAR(lode::constitutive::lode_angle_eigen(lode::constitutive::Deviator(T)),
+    EXPECT_NEAR(lode::constitutive::LodeAngleEigen(lode::constitutive::Deviator(T)),
                 std::asin(-0.55 - 0.034 * std::log(I / 0.0173)) / 3, 1e-9);
   }
 }

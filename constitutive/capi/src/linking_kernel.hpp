@@ -155,7 +155,7 @@ class LinkedModel {
   //   tangent    out     36n or null: Update's tangent times tangent_scale, row-major
   //   status     out     n or null: PointStatus values
   // Per point the values are Update(D, dt, K, P_n, tangent != null)'s, bit for bit (the same
-  // helpers below; TensorialLaw::evaluate_batch and evaluate agree bit for bit). Returns the
+  // helpers below; TensorialLaw::EvaluateBatch and Evaluate agree bit for bit). Returns the
   // number of failed points; for the first one, *first_failed and *first_error (Update's text).
   std::size_t UpdateArrays(std::size_t n, const double* rate, double dt, double bulk_modulus,
                            double* pressure, double* stress, double* tangent, double tangent_scale,

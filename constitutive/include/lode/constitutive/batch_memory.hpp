@@ -10,15 +10,15 @@
 // The library cannot choose the pages of arrays that the caller owns; these functions let a
 // caller do it in one line.
 //
-//   allocate_batch_memory(bytes)  aligned to kBatchMemoryAlignment (one cache line, the
+//   AllocateBatchMemory(bytes)  aligned to kBatchMemoryAlignment (one cache line, the
 //     widest vector) and, from kHugePageBytes up, to a huge page, with the size rounded up to
 //     whole huge pages and the kernel advised to back it with huge pages (Linux
 //     madvise(MADV_HUGEPAGE); honoured when /sys/kernel/mm/transparent_hugepage/enabled is
 //     "always" or "madvise", and when the kernel finds free 2 MiB frames; elsewhere the
 //     memory is ordinary, just aligned). bytes = 0 gives nullptr. Throws std::bad_alloc.
-//   free_batch_memory(p)  releases it (p may be null).
+//   FreeBatchMemory(p)  releases it (p may be null).
 //   BatchAllocator<T>, BatchVector<T>  the same as a standard allocator, for std::vector.
-//   huge_pages_advised(bytes)  whether an allocation of that size is advised to huge pages on
+//   HugePagesAdvised(bytes)  whether an allocation of that size is advised to huge pages on
 //     this build (Linux with MADV_HUGEPAGE); whether the kernel honours the advice is its
 //     own decision (AnonHugePages in /proc/self/smaps shows it).
 //

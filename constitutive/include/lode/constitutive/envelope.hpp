@@ -4,8 +4,8 @@
 // Matsuoka-Nakai, Lade-Duncan.
 //
 // API summary (namespace lode::constitutive):
-//   enum class EnvelopeKind {dp, mc, ww, mn, ld}; to_string(kind) -> "dp" | "mc" | ...;
-//   envelope_kind_from_string("mn") (throws std::invalid_argument naming the valid values).
+//   enum class EnvelopeKind {kDp, kMc, kWw, kMn, kLd}; ToString(kind) -> "dp" | "mc" | ...;
+//   EnvelopeKindFromString("mn") (throws std::invalid_argument naming the valid values).
 //   class Envelope: a small value type (kind + precomputed constants, switch on kind, no
 //   virtual calls), immutable after construction and thread-safe.
 //     Factories from natural parameters:  DruckerPrager(mu_txc), MohrCoulomb(sin_phi),
@@ -16,11 +16,11 @@
 //     valid range: mu_txc > 0 (and < sqrt3 for MC/MN/LD), 0 <= sin_phi < 1,
 //     1/2 <= psi < 2 for WW (the granular range is [1/2, 1]; 1 < psi < 2 uses the conjugate
 //     form and stays convex, envelopes.md §3.6). s = 0 (phi = 0) is allowed and gives mu = 0.
-//   mu(theta), mu_x(x = sin 3 theta), dmu_dx(x), dmu_dtheta(theta), mu_txc(), mu_txe(), psi(),
-//   plane_strain_mu(), sin_phi() (NaN for DP and WW), yield_function(T), yield_gradient(T).
+//   Mu(theta), MuX(x = sin 3 theta), DmuDx(x), DmuDtheta(theta), MuTxc(), MuTxe(), Psi(),
+//   PlaneStrainMu(), SinPhi() (NaN for DP and WW), YieldFunction(T), ComputeYieldGradient(T).
 //
 // Derivatives:
-//   dmu_dx: DP 0; MN, LD closed form (finite for s < 1); WW closed form with the end limits
+//   DmuDx: DP 0; MN, LD closed form (finite for s < 1); WW closed form with the end limits
 //   of envelopes.md §3.6 where 1 - |x| < 1e-8 (-inf at Psi = 1/2 at TXC, the triangle's corner);
 //   MC: dmu/dtheta / (3 cos 3 theta), which is +-infinite at the corners x = +-1 (returned as
 //   such; use dmu_dtheta, which is finite and one-sided there).

@@ -99,7 +99,7 @@ T LdBeta(const T& s) {
 
 // omega = acos(beta x)/3 with beta x clamped (envelopes.md §5 item 5).
 template <typename T>
-T lode_omega(const T& beta, double x) {
+T LodeOmega(const T& beta, double x) {
   using std::acos;
   return acos(ClampUnit(T(beta * T(x)))) / T(3.0);
 }
@@ -108,13 +108,13 @@ template <typename T>
 T MnMu(const T& s, double x) {
   using std::cos;
   using std::sqrt;
-  return T(kSqrt3) * s / (sqrt(T(3.0) + s * s) * cos(lode_omega(MnBeta(s), x)));
+  return T(kSqrt3) * s / (sqrt(T(3.0) + s * s) * cos(LodeOmega(MnBeta(s), x)));
 }
 template <typename T>
 T LdMu(const T& s, double x) {
   using std::cos;
   const T beta = LdBeta(s);
-  return T(0.5 * kSqrt3) * beta / cos(lode_omega(beta, x));
+  return T(0.5 * kSqrt3) * beta / cos(LodeOmega(beta, x));
 }
 
 // dmu/dx for mu = K / cos(omega), omega = acos(beta x)/3:
@@ -124,7 +124,7 @@ T LdMu(const T& s, double x) {
 template <typename T>
 T CosineFormDmuDx(const T& beta, const T& mu, double x) {
   using std::cos;
-  const T c = cos(lode_omega(beta, x));
+  const T c = cos(LodeOmega(beta, x));
   return -(beta * mu / T(3.0)) / (c * (T(4.0) * c * c - T(1.0)));
 }
 template <typename T>
@@ -141,7 +141,7 @@ T LdDmuDx(const T& s, double x) {
 template <typename T>
 T LagioiaPanteghiniMu(const T& m_law, const T& alpha, const T& beta, const T& gamma, double x) {
   using std::cos;
-  return m_law / (alpha * cos(lode_omega(beta, x) - gamma * T(kPi / 6.0)));
+  return m_law / (alpha * cos(LodeOmega(beta, x) - gamma * T(kPi / 6.0)));
 }
 
 // cos(acos(y)/3) for y in [-1, 1] (clamped), the largest root of 4c^3 - 3c = y, without

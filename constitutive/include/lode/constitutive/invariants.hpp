@@ -4,18 +4,18 @@
 //
 // API summary (namespace lode::constitutive):
 //   Mat3, Vec3                      Eigen::Matrix3d / Eigen::Vector3d
-//   pressure(T)                     P = -tr(T)/3 (positive in compression for a stress)
-//   deviator(A)                     A - tr(A)/3 * 1
-//   j2(A), j3(A)                    J2 = s:s/2, J3 = det s of s = dev(A) (scale-robust)
-//   shear_magnitude(A)              sqrt(J2(dev A)): sigma_S for a stress, eps_S for a rate
-//   sin3theta(A)                    (3 sqrt3/2) J3/J2^{3/2} clamped to [-1, 1]; 0 when J2 tiny
-//   lode_angle(A)                   invariant route: asin(sin3theta)/3 in [-pi/6, pi/6]
-//   lode_angle_eigen(A)             eigenvalue route: atan2(-sqrt3 s2, s1 - s3), clamped
-//   principal(A)                    eigenvalues sorted descending + matching unit axes
-//   principal_deviatoric_rates(eS, theta)  (d1, d2, d3) of docs/conventions.md §2 (also the
+//   Pressure(T)                     P = -tr(T)/3 (positive in compression for a stress)
+//   Deviator(A)                     A - tr(A)/3 * 1
+//   J2(A), J3(A)                    J2 = s:s/2, J3 = det s of s = dev(A) (scale-robust)
+//   ShearMagnitude(A)               sqrt(J2(dev A)): sigma_S for a stress, eps_S for a rate
+//   Sin3theta(A)                    (3 sqrt3/2) J3/J2^{3/2} clamped to [-1, 1]; 0 when J2 tiny
+//   LodeAngle(A)                    invariant route: asin(Sin3theta)/3 in [-pi/6, pi/6]
+//   LodeAngleEigen(A)               eigenvalue route: atan2(-sqrt3 s2, s1 - s3), clamped
+//   Principal(A)                    eigenvalues sorted descending + matching unit axes
+//   PrincipalDeviatoricRates(eS, theta)  (d1, d2, d3) of docs/conventions.md §2 (also the
 //                                   deviatoric principal values of any tensor with sqrt(J2) = eS)
-//   deviator_from_lode(magnitude, theta)   diag(d1, d2, d3) as a Mat3
-//   principal_axes_angle(A, B)      misalignment angle of the principal frames, see below
+//   DeviatorFromLode(magnitude, theta)   diag(d1, d2, d3) as a Mat3
+//   PrincipalAxesAngle(A, B)        misalignment angle of the principal frames, see below
 //
 // All functions accept any symmetric tensor (only the symmetric part is meaningful; the
 // upper triangle is what the eigen solver reads). Degenerate (isotropic) deviators: a
@@ -50,13 +50,13 @@ struct LodeInvariants {
   double x = 0.0;          // sin 3 theta, clamped to [-1, 1]; 0 when isotropic
   bool isotropic = true;   // true when the deviator counts as zero (see the header note)
 };
-LodeInvariants lode_invariants(const Mat3& a);
+LodeInvariants ComputeLodeInvariants(const Mat3& a);
 
 double Sin3theta(const Mat3& a);
-double lode_angle(const Mat3& a);        // invariant route (~1e-8 rad accurate at the ends)
-double lode_angle_eigen(const Mat3& a);  // eigenvalue route (~1e-15 rad everywhere)
+double LodeAngle(const Mat3& a);       // invariant route (~1e-8 rad accurate at the ends)
+double LodeAngleEigen(const Mat3& a);  // eigenvalue route (~1e-15 rad everywhere)
 // theta = asin(x)/3 with x clamped first: never NaN for finite x.
-double lode_angle_from_x(double x);
+double LodeAngleFromX(double x);
 
 struct PrincipalDecomposition {
   Vec3 values;  // sorted descending: values(0) >= values(1) >= values(2)

@@ -14,22 +14,22 @@
 // [I_min, I_max] (the calibrated range), so a map that is monotone at both ends of the range
 // is monotone for every I (dx_sigma/dx_D is linear in the coefficients, which are linear in
 // ell). Monotone: dx_sigma/dx_D >= 0 on [-1, 1], checked on a grid of 2001 points at
-// ell(I_min) and ell(I_max) by IsValid. A monotone map keeps x_sigma in [-1, 1].
+// Ell(I_min) and Ell(I_max) by IsValid. A monotone map keeps x_sigma in [-1, 1].
 //
 // API summary (namespace lode::constitutive):
 //   kMaxLodeMapTerms = 3
-//   template <T> T lode_map_x_stress(x, const T* c, const T* c_log_i, terms, ell)
+//   template <T> T LodeMapXStress(x, const T* c, const T* c_log_i, terms, ell)
 //     x_sigma for Jet-ready fits (calibration); c_log_i may be null (no I-dependence).
 //   struct LodeAngleMap {terms, c, c_log_i, reference_inertial_number, inertial_number_min,
 //     inertial_number_max}
 //     bool IsValid(std::string* error) const   finite, ranges, monotone
-//     bool is_identity() const                 terms == 0 or every coefficient 0
-//     bool depends_on_inertial_number() const
-//     double ell(double I) const               ln(clamp(I)/I_ref) (0 without I-dependence)
-//     double x_stress(double x, double I) const
-//     double theta_stress(double theta, double I) const   radians
-//     double slope(double x, double I) const   dx_sigma/dx_D
-//   LodeAngleMap quadratic_lode_map(double kappa)  the older map as this form
+//     bool IsIdentity() const                   terms == 0 or every coefficient 0
+//     bool DependsOnInertialNumber() const
+//     double Ell(double i) const               ln(clamp(I)/I_ref) (0 without I-dependence)
+//     double XStress(double x, double i) const
+//     double ThetaStress(double theta, double i) const   radians
+//     double Slope(double x, double i) const   dx_sigma/dx_D
+//   LodeAngleMap QuadraticLodeMap(double kappa)  the older map as this form
 
 #include <algorithm>
 #include <array>
@@ -42,7 +42,7 @@ namespace lode::constitutive {
 inline constexpr int kMaxLodeMapTerms = 3;
 
 template <typename T>
-T lode_map_x_stress(double x, const T* c, const T* c_log_i, int terms, double ell) {
+T LodeMapXStress(double x, const T* c, const T* c_log_i, int terms, double ell) {
   T h = T(0.0);
   for (int k = terms - 1; k >= 0; --k) {
     T ck = c[k];

@@ -3,13 +3,13 @@
 //
 // API summary (namespace lode::constitutive):
 //   struct MaterialModel {name, rheology, tensorial, units, provenance_json}
-//   MaterialModel parse_model_json(std::string_view text)     throws ModelFileError
-//   MaterialModel load_model_file(const std::string& path)     throws ModelFileError
-//   std::string   to_json(const MaterialModel&, std::string_view provenance_json = {})
-//   TensorialLaw  make_tensorial_law(const MaterialModel&)
+//   MaterialModel ParseModelJson(std::string_view text)       throws ModelFileError
+//   MaterialModel LoadModelFile(const std::string& path)       throws ModelFileError
+//   std::string   ToJson(const MaterialModel&, std::string_view provenance_json = {})
+//   TensorialLaw  MakeTensorialLaw(const MaterialModel&)
 //   class ModelFileError : std::runtime_error — what() is "<field>: <reason>" where <field> is
 //     the dotted JSON path of the offending field (e.g. "rate_law.mu_txc.alpha: must be > 0",
-//     "rate_law.laws[2].theta: must be in [-pi/6, pi/6]"); field() returns the path alone
+//     "rate_law.laws[2].theta: must be in [-pi/6, pi/6]"); Field() returns the path alone
 //     ("" for whole-file problems: unreadable file, JSON syntax error with byte offset).
 //
 // Schema "lode.model", schema_version 3 (1 and 2 are read too; angles in radians; unknown keys

@@ -3,12 +3,12 @@
 // mu(I, theta) (docs/conventions.md §4, docs/reference/envelopes.md §6).
 //
 // API summary (namespace lode::constitutive):
-//   struct PowerLaw {mu_c, A, alpha}: mu(I), dmu_dI(I), I_dmu_dI(I), inertial_number(mu).
+//   struct PowerLaw {mu_c, A, alpha}: Mu(I), DmuDi(I), IDmuDi(I), InertialNumber(mu).
 //   struct JopLaw {mu_1, mu_2, I_0}: the same for mu_1 + (mu_2 - mu_1)/(1 + I_0/I).
-//   enum class RateLawKind {power, jop}: the I-law of a separable model.
-//   enum class RateLawForm {separable, per_flow_type, lode_dependent_a}
-//     strings "separable", "per_flow_type", "lode_dependent_A" (to_string / ..._from_string).
-//   class RheologyModel: value type, immutable, thread-safe; evaluate(I, x) returns mu and its
+//   enum class RateLawKind {kPower, kJop}: the I-law of a separable model.
+//   enum class RateLawForm {kSeparable, kPerFlowType, kLodeDependentA}
+//     strings "separable", "per_flow_type", "lode_dependent_A" (ToString / ...FromString).
+//   class RheologyModel: value type, immutable, thread-safe; Evaluate(I, x) returns mu and its
 //   partials. Three forms:
 //   (a) separable: the envelope's parameters are functions of I.
 //       DP/MC/MN/LD: mu_TXC(I) = power law (or Jop law), then s(I) = 3 mu_TXC/(2 sqrt3 + mu_TXC)
@@ -122,14 +122,14 @@ class RheologyModel {
                                       double alpha);
 
   RateLawForm Form() const { return form_; }
-  // separable: the envelope kind; lode_dependent_a: the kind of mu_c_envelope();
+  // separable: the envelope kind; lode_dependent_a: the kind of MuCEnvelope();
   // per_flow_type: not meaningful (returns dp).
   EnvelopeKind GetEnvelopeKind() const { return kind_; }
 
   // separable: the law of mu_TXC(I) (power for the other forms).
   RateLawKind GetRateLawKind() const { return law_kind_; }
   // Accessors for the parameters of each form (valid for the form that has them).
-  const JopLaw& TxcJop() const { return txc_jop_; }  // separable, rate_law_kind() == jop
+  const JopLaw& TxcJop() const { return txc_jop_; }  // separable, GetRateLawKind() == kJop
   const JopLaw& TxeJop() const { return txe_jop_; }  // separable WW, jop
   const PowerLaw& TxcLaw() const { return txc_; }    // separable, power
   const PowerLaw& TxeLaw() const { return txe_; }    // separable WW
@@ -142,13 +142,13 @@ class RheologyModel {
   double Mu(double inertial_number, double theta) const;
   double MuX(double inertial_number, double x) const;
   RheologyPoint Evaluate(double inertial_number, double x) const;
-  // evaluate() at n points: out[i] = evaluate(inertial_number[i], x[i]), bit for bit. The
+  // Evaluate() at n points: out[i] = Evaluate(inertial_number[i], x[i]), bit for bit. The
   // separable forms run stage by stage over the points (faster per point than a loop of
-  // evaluate(): the batched tensorial API uses this).
+  // Evaluate(): the batched tensorial API uses this).
   void EvaluateN(std::size_t n, const double* inertial_number, const double* x,
                  RheologyPoint* out) const;
   // The same on a chosen instruction set (kernel_isa.hpp; the same bits on every one).
-  // Throws std::invalid_argument if !kernel_isa_supported(isa).
+  // Throws std::invalid_argument if !KernelIsaSupported(isa).
   void EvaluateN(std::size_t n, const double* inertial_number, const double* x, RheologyPoint* out,
                  KernelIsa isa) const;
 

@@ -9,7 +9,8 @@
 // LodeMap for the other choice, and f_reg the regularisation below.
 //
 // API summary (namespace lode::constitutive):
-//   enum class Regularisation {none, sqrt_sum, papanastasiou} ("none", "sqrt_sum", "papanastasiou")
+//   enum class Regularisation {kNone, kSqrtSum, kPapanastasiou} ("none", "sqrt_sum",
+//     "papanastasiou")
 //     none          sigma = mu P d / eps_S; at eps_S = 0 (d counts as zero) the deviatoric
 //                   stress is set to 0 and the status is `rest` (the true law is set-valued
 //                   there: any stress inside the envelope); the tangent there is 0 + the
@@ -19,7 +20,8 @@
 //     papanastasiou sigma = mu P d (1 - exp(-eps_S/eps_r)) / eps_S.
 //     I always uses the true eps_S. With either smooth regulariser the law is continuous at
 //     D = 0 and the status there is `rest` too (informational; stress and tangent are valid).
-//   enum class LodeMap {identity, quadratic, polynomial} ("identity", "quadratic", "polynomial")
+//   enum class LodeMap {kIdentity, kQuadratic, kPolynomial} ("identity", "quadratic",
+//     "polynomial")
 //     identity      theta_sigma = theta_D (codirectional).
 //     quadratic     x_sigma = x_D + kappa (1 - x_D^2), |kappa| <= 1/2 (lode_map_kappa): the
 //                   one-term, I-independent case of the polynomial map (older model files).
@@ -30,33 +32,33 @@
 //     is theta_sigma, n_sigma = cos(theta_sigma - theta_D) n + beta q (q = dev(n^2) -
 //     (x_D/sqrt3) n, lode_map_detail.hpp), and the tangent is analytic: it carries
 //     dx_sigma/dx_D, the x_D(D) chain and, for I-dependent maps, dx_sigma/d ln I. Mapped
-//     models run the scalar path (evaluate_core) in batches too.
+//     models run the scalar path (EvaluateCore) in batches too.
 //   struct TensorialOptions {grain_diameter = 1, grain_density = 1 (docs/conventions.md §2 units),
 //     regularisation = sqrt_sum, reference_rate eps_r = 1e-9, lode_map = identity,
 //     lode_map_kappa = 0, lode_map_polynomial = {} (identity), max_inertial_number = 1e6 (I is
 //     capped there: documented cut-off
 //     for P -> 0), tension_cutoff = false}; IsValid(&error).
-//   enum class PointStatus: ok = 0, rest = 1, tension_cutoff = 2, zero_pressure = 3 (P == 0:
+//   enum class PointStatus: kOk = 0, kRest = 1, kTensionCutoff = 2, kZeroPressure = 3 (P == 0:
 //     T = 0, a stress-free granular state), and errors (negative values):
-//     negative_pressure = -1 (P < 0 without tension_cutoff), nonfinite_pressure = -2,
-//     nonfinite_rate = -3, overflow = -4 (finite inputs whose stress or tangent would not be
+//     kNegativePressure = -1 (P < 0 without tension_cutoff), kNonfinitePressure = -2,
+//     kNonfiniteRate = -3, kOverflow = -4 (finite inputs whose stress or tangent would not be
 //     representable, e.g. P = 1e300 with eps_S ~ eps_r). On an error status the stress and tangent
 //     are set to 0 (never NaN); the status is the only signal, so callers must check it
-//     (is_error(status)). tension_cutoff (P < 0 with the option on): T = 0 and tangent = 0.
+//     (IsError(status)). tension_cutoff (P < 0 with the option on): T = 0 and tangent = 0.
 //   class TensorialLaw(RheologyModel, TensorialOptions) (throws std::invalid_argument if the
 //     options are invalid). Immutable, thread-safe:
-//     PointResult evaluate(D, P, Tangent9* tangent = nullptr, Mat3* dstress_dpressure = nullptr)
-//     std::size_t evaluate_batch(n, rate, pressure, BatchOutput [, KernelIsa]) -> number of
-//     error points. evaluate_batch runs blocks of 32 points through vectorised kernels
-//     (kernel_isa.hpp); evaluate() runs the same arithmetic for one point as scalar code, so
+//     PointResult Evaluate(D, P, Tangent9* tangent = nullptr, Mat3* dstress_dpressure = nullptr)
+//     std::size_t EvaluateBatch(n, rate, pressure, BatchOutput [, KernelIsa]) -> number of
+//     error points. EvaluateBatch runs blocks of 32 points through vectorised kernels
+//     (kernel_isa.hpp); Evaluate() runs the same arithmetic for one point as scalar code, so
 //     the two agree bit for bit; per point a batch costs 3-4x less (docs/constitutive.md).
 //
 // Tangent layout: Tangent9 is 9x9 row-major over index pairs, row 3*i + j for T_ij and column
 // 3*k + l for D_kl: C(3i+j, 3k+l) = dT_ij/dD_kl of the map D -> T(sym D). Hence the tangent
 // has minor symmetry C_ijkl = C_ijlk and contracting it with a symmetric increment dD gives
 // dT. To convert to a 6x6 Mandel matrix (xx, yy, zz, sqrt2 xy, sqrt2 xz, sqrt2 yz) use
-// tangent_to_mandel: C_M(a, b) = w_a w_b C(ij(a), kl(b)), w = 1 for normal, sqrt2 for shear
-// (w_a w_b taken as exactly 2 for two shear indices); evaluate_batch can write this form
+// TangentToMandel: C_M(a, b) = w_a w_b C(ij(a), kl(b)), w = 1 for normal, sqrt2 for shear
+// (w_a w_b taken as exactly 2 for two shear indices); EvaluateBatch can write this form
 // directly (BatchOutput::tangent_mandel).
 // dstress_dpressure is dT/dP at fixed D (for solvers that treat P as an unknown).
 //
@@ -87,7 +89,7 @@ Regularisation RegularisationFromString(std::string_view name);  // throws std::
 
 enum class LodeMap { kIdentity, kQuadratic, kPolynomial };
 std::string_view ToString(LodeMap m);
-LodeMap lode_map_from_string(std::string_view name);  // throws std::invalid_argument
+LodeMap LodeMapFromString(std::string_view name);  // throws std::invalid_argument
 
 struct TensorialOptions {
   double grain_diameter = 1.0;  // d_g (docs/conventions.md §1: mean diameter a = 1)
@@ -163,8 +165,8 @@ struct BatchOutput {
   // use this form). Either tangent, both or neither may be asked for.
   double* tangent_mandel = nullptr;  // 36 n or null
   OutputStores stores = OutputStores::kAutomatic;
-  // At an error point (is_error(status)): true sets its stress, tangents and dT/dP to 0 (as
-  // evaluate() does); false leaves those entries of the arrays as they were, for callers whose
+  // At an error point (IsError(status)): true sets its stress, tangents and dT/dP to 0 (as
+  // Evaluate() does); false leaves those entries of the arrays as they were, for callers whose
   // own contract is to leave failed points untouched (the C ABI). Scalar outputs are written
   // either way.
   bool zero_at_errors = true;
@@ -183,7 +185,7 @@ class TensorialLaw {
   std::size_t EvaluateBatch(std::size_t n, const double* rate, const double* pressure,
                             const BatchOutput& out) const;
   // The same on a chosen instruction set (kernel_isa.hpp; the bits are the same on every
-  // one). Throws std::invalid_argument if !kernel_isa_supported(isa).
+  // one). Throws std::invalid_argument if !KernelIsaSupported(isa).
   std::size_t EvaluateBatch(std::size_t n, const double* rate, const double* pressure,
                             const BatchOutput& out, KernelIsa isa) const;
 

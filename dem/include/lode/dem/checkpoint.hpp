@@ -2,7 +2,7 @@
 // Checkpoint files of a steady-state run and atomic file output.
 //
 // A checkpoint holds, bit for bit, everything later arithmetic depends on: the run's option
-// fingerprint (a resumed run must be the same run), the engine state (System::save_state:
+// fingerprint (a resumed run must be the same run), the engine state (System::SaveState:
 // particles, forces, cell, neighbour list and histories), the GKR cell state, the protocol
 // phase and the block accumulators. Doubles are stored as raw IEEE-754 bytes, so a resumed
 // run continues bit-identically for the same thread count.
