@@ -104,7 +104,7 @@ if [ -s "$OUT/cabi_dirs" ]; then
     n=$((n + 1))
     "$QUERY" -p "$BUILD" --extra-arg=-w \
       -c 'set output diag' \
-      -c 'match functionDecl(matchesName("::(lode_[a-z0-9_]+|umat_|vumat_)$"), unless(isExternC())).bind("f")' \
+      -c 'match functionDecl(unless(cxxMethodDecl()), matchesName("::(lode_[a-z0-9_]+|umat_|vumat_)$"), unless(isExternC())).bind("f")' \
       "$f" 2>/dev/null |
       sed -n 's/^\(\/[^:]*:[0-9]*:[0-9]*\): note: "f" binds here$/\1: warning: function with a C-ABI name (lode_*, umat_, vumat_) that is not extern "C" [readability-identifier-naming]/p' \
       > "$OUT/tu.q$n.log" || true
