@@ -87,7 +87,8 @@ ls "$OUT"/tu.* | xargs -P "$JOBS" -I{} sh -c \
 
 # The C names are exempt only where a .clang-tidy below the root says so (the C-ABI
 # directories); there every function with such a name must have C language linkage. Each
-# match is written as a clang-tidy-style warning line, so it is counted with the others.
+# match in those directories (not in the headers they include, which clang-tidy checks) is
+# written as a clang-tidy-style warning line, so it is counted with the others.
 find "$ROOT" -path "$ROOT/build" -prune -o -name .clang-tidy -print | while read -r c; do
   d=$(dirname "$c")
   if [ "$d" != "$ROOT" ]; then echo "$d/"; fi
@@ -107,7 +108,8 @@ if [ -s "$OUT/cabi_dirs" ]; then
       -c 'match functionDecl(unless(cxxMethodDecl()), matchesName("::(lode_[a-z0-9_]+|umat_|vumat_)$"), unless(isExternC())).bind("f")' \
       "$f" 2>/dev/null |
       sed -n 's/^\(\/[^:]*:[0-9]*:[0-9]*\): note: "f" binds here$/\1: warning: function with a C-ABI name (lode_*, umat_, vumat_) that is not extern "C" [readability-identifier-naming]/p' \
-      > "$OUT/tu.q$n.log" || true
+      > "$OUT/q.$n" || true
+    grep -F -f "$OUT/cabi_dirs" "$OUT/q.$n" > "$OUT/tu.q$n.log" || true
   done < "$OUT/cabi_files"
 fi
 

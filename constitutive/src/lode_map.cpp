@@ -188,7 +188,7 @@ void MapEval(const LodeAngleMap& m, const Dual& x, const Dual& ell, Dual* xs, Du
 
 }  // namespace
 
-LodeMapPartials lode_map_partials(const LodeAngleMap& map, double x, double inertial_number) {
+LodeMapPartials ComputeLodeMapPartials(const LodeAngleMap& map, double x, double inertial_number) {
   const double xc = std::clamp(x, -1.0, 1.0);
   const double l = map.Ell(inertial_number);
   LodeMapPartials p;

@@ -20,6 +20,6 @@ struct LodeMapPartials {
 };
 
 // At x (clamped to [-1, 1]) and inertial number I (ell = map.ell(I)).
-LodeMapPartials lode_map_partials(const LodeAngleMap& map, double x, double inertial_number);
+LodeMapPartials ComputeLodeMapPartials(const LodeAngleMap& map, double x, double inertial_number);
 
 }  // namespace lode::constitutive::detail

@@ -296,7 +296,7 @@ bool FinishMapped(const TensorialOptions& o, const PointState& ps, const Rheolog
                   double* dt_dp_p) {
   const LodeAngleMap map = o.EffectiveLodeMap();
   const double x = ps.x, e = ps.e, p = ps.p;
-  const LodeMapPartials mp = lode_map_partials(map, x, ps.inertial);
+  const LodeMapPartials mp = ComputeLodeMapPartials(map, x, ps.inertial);
   const double lv = (!ps.capped && map.EllVaries(ps.inertial)) ? 1.0 : 0.0;
   const Mat3 n = SymOf(ps.n);
   const Mat3 q = DevOf(n * n) - (x / kSqrt3) * n;
