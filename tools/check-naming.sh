@@ -17,8 +17,8 @@
 # not a gate.
 # -m MODULE: only that module's translation units, and only its count (much faster).
 # --strict: a gate: exit status 1 when the count printed is not zero, 77 (ctest's skip) when
-# clang-tidy is not installed. tests/naming/CMakeLists.txt runs `-m constitutive --strict` and
-# `-m dem --strict` (label naming).
+# clang-tidy is not installed. tests/naming/CMakeLists.txt runs `-m MODULE --strict` for each
+# module at zero (label naming).
 set -eu
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
