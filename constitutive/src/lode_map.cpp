@@ -36,7 +36,7 @@ bool LodeAngleMap::EllVaries(double inertial_number) const {
 }
 
 double LodeAngleMap::XStress(double x, double inertial_number) const {
-  const double xs = lode_map_x_stress(x, c.data(), c_log_i.data(), terms, Ell(inertial_number));
+  const double xs = LodeMapXStress(x, c.data(), c_log_i.data(), terms, Ell(inertial_number));
   return std::clamp(xs, -1.0, 1.0);
 }
 
@@ -188,7 +188,7 @@ void MapEval(const LodeAngleMap& m, const Dual& x, const Dual& ell, Dual* xs, Du
 
 }  // namespace
 
-LodeMapPartials lode_map_partials(const LodeAngleMap& map, double x, double inertial_number) {
+LodeMapPartials ComputeLodeMapPartials(const LodeAngleMap& map, double x, double inertial_number) {
   const double xc = std::clamp(x, -1.0, 1.0);
   const double l = map.Ell(inertial_number);
   LodeMapPartials p;
