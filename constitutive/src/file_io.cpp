@@ -326,14 +326,19 @@ std::string WithoutLibraryTag(std::string_view what) {
       what.remove_prefix(close + 2);
     }
   }
-  // nlohmann's parse errors end with "; last read: '<the input read so far of the token>'",
-  // which can be the whole of a long string value: cut like any echoed input.
+  // nlohmann's parse errors quote "last read: '<the input read so far of the token>'", which
+  // can be the whole of a long string value, and may add "; expected <token>" after it: the
+  // quote is cut like any echoed input, the rest kept.
   constexpr std::string_view kLastRead = "last read: '";
   const auto at = what.find(kLastRead);
-  if (at != std::string_view::npos && what.size() > at + kLastRead.size() && what.back() == '\'') {
+  if (at != std::string_view::npos) {
     const std::size_t from = at + kLastRead.size();
-    const std::string_view token = what.substr(from, what.size() - 1 - from);
-    return std::string(what.substr(0, from)) + Excerpt(token) + "'";
+    std::size_t end = what.rfind("'; expected ");
+    if (end == std::string_view::npos || end < from) {
+      end = (what.size() > from && what.back() == '\'') ? what.size() - 1 : what.size();
+    }
+    return std::string(what.substr(0, from)) + Excerpt(what.substr(from, end - from)) +
+           std::string(what.substr(end));
   }
   return std::string(what);
 }

@@ -230,6 +230,12 @@ TEST(FileIo, LibraryMessageQuotesAtMostEightyCharactersOfTheInput) {
   EXPECT_LT(clean.size(), 300u) << clean;
   EXPECT_NE(clean.find("last read: '\"xxxx"), std::string::npos) << clean;
   EXPECT_NE(clean.find("(5009 characters)'"), std::string::npos) << clean;
+  // The quote may be followed by what the parser expected (a second fuzzing finding).
+  const std::string expected = head + std::string(3000, 'y') + "'; expected string literal";
+  const std::string clean2 = lode::io::WithoutLibraryTag(expected);
+  EXPECT_LT(clean2.size(), 320u) << clean2;
+  EXPECT_NE(clean2.find("(3000 characters)'; expected string literal"), std::string::npos)
+      << clean2;
   // A message without a quote is only untagged.
   EXPECT_EQ(lode::io::WithoutLibraryTag("[json.exception.type_error.302] type must be number"),
             "type must be number");
