@@ -785,6 +785,10 @@ DatasetSidecar ParseDatasetSidecar(std::string_view text, const std::string& pat
   }
   s.fidelity_knobs_json = j.contains("fidelity_knobs") ? j["fidelity_knobs"].dump() : "{}";
   s.config_json = j.contains("config") && !j["config"].is_null() ? j["config"].dump() : "";
+  if (j.contains("progress")) {
+    if (!j["progress"].is_object()) throw fail("progress", "must be an object");
+    s.progress_json = j["progress"].dump();
+  }
   if (j.contains("columns")) {
     if (!j["columns"].is_array()) throw fail("columns", "must be an array of strings");
     for (const auto& c : j["columns"]) {
@@ -824,6 +828,7 @@ void WriteDatasetSidecar(const std::string& path, const DatasetSidecar& s) {
                             ? nlohmann::ordered_json::object()
                             : parse_obj(s.fidelity_knobs_json, "fidelity_knobs");
   j["config"] = parse_obj(s.config_json, "config");
+  if (!s.progress_json.empty()) j["progress"] = parse_obj(s.progress_json, "progress");
   const std::vector<std::string> columns = s.columns.empty() ? DefaultHeader({}) : s.columns;
   j["columns"] = columns;
   // Every column with its unit (angles: degrees in *_deg columns, radians otherwise).

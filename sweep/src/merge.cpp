@@ -59,6 +59,7 @@ std::size_t MergeDatasets(const std::vector<std::string>& inputs, const std::str
   if (!config.is_object()) config = nlohmann::json{{"config", config}};
   config["merged_from"] = shards;
   sc.config_json = config.dump();
+  sc.progress_json.clear();  // a shard's progress is not the merged dataset's
   for (auto& row : merged) row.source_line = 0;
   WriteSweepDataset(out_path, merged, sc);
   return merged.size();

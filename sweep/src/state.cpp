@@ -71,6 +71,21 @@ void SweepState::WriteSidecarAndDataset() {
     sc.FillMachineInfo();
     sidecar_ = sc;
   }
+  // How far the grid has got, so that a committed, unfinished dataset says so itself.
+  std::size_t ok = 0, failed = 0;
+  for (const auto& [index, point] : by_index_) {
+    const auto it = std::find_if(rows_.begin(), rows_.end(),
+                                 [&](const DatasetRow& r) { return KeyOf(r) == point.Key(); });
+    if (it == rows_.end()) continue;
+    ++(it->IsFailed() ? failed : ok);
+  }
+  nlohmann::ordered_json progress;
+  progress["points"] = by_index_.size();
+  progress["rows_ok"] = ok;
+  progress["rows_failed"] = failed;
+  progress["points_to_run"] = by_index_.size() - ok;
+  progress["complete"] = ok == by_index_.size();
+  sidecar_->progress_json = progress.dump();
   WriteSweepDataset(out_, rows_, *sidecar_);
 }
 

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "lode/calibration/dataset.hpp"
 #include "lode/sweep/run.hpp"
 
@@ -117,6 +119,49 @@ TEST(SweepModes, InProcessAndChildProcessesGiveTheSameDataset) {
   EXPECT_EQ(ds.rows[0].extra.at("flow_name"), "lode");
   EXPECT_GT(ds.rows[0].mu, 0.0);
 #endif
+}
+
+// The sidecar says how far the sweep has got (issue 20: a committed, unfinished dataset states
+// it itself): after a run whose points all failed (a runner that exits 1), then after a resume
+// that runs them; and the reader keeps it.
+TEST(SweepModes, SidecarSaysHowFarTheSweepHasGot) {
+  const fs::path dir = FreshDir("progress");
+  const fs::path config = WriteConfig(dir);
+  const fs::path out = dir / "p.csv";
+  lode::sweep::SweepOptions o;
+  o.config_path = config.string();
+  o.out = out.string();
+  o.jobs = 2;
+  o.mode = lode::sweep::RunMode::kChildProcess;
+  o.runner = "/bin/false";
+  o.progress_interval = 1e9;
+  o.command = "test_sweep_modes";
+  o.log = [](const std::string&) {};
+  const auto failed = lode::sweep::RunSweep(o);
+  ASSERT_EQ(failed.failed, 2u);
+  auto progress = [&] {
+    const auto j = nlohmann::json::parse(Slurp(lode::calibration::SidecarPath(out.string())));
+    return j.at("progress");
+  };
+  auto p = progress();
+  EXPECT_EQ(p.at("points"), 2);
+  EXPECT_EQ(p.at("rows_ok"), 0);
+  EXPECT_EQ(p.at("rows_failed"), 2);
+  EXPECT_EQ(p.at("points_to_run"), 2);
+  EXPECT_EQ(p.at("complete"), false);
+
+  o.mode = lode::sweep::RunMode::kInProcess;
+  o.runner.clear();
+  o.resume = true;
+  const auto done = lode::sweep::RunSweep(o);
+  ASSERT_EQ(done.completed, 2u);
+  p = progress();
+  EXPECT_EQ(p.at("rows_ok"), 2);
+  EXPECT_EQ(p.at("rows_failed"), 0);
+  EXPECT_EQ(p.at("points_to_run"), 0);
+  EXPECT_EQ(p.at("complete"), true);
+  const auto ds = lode::calibration::LoadDataset(out.string());
+  EXPECT_EQ(nlohmann::json::parse(ds.sidecar->progress_json), p);
 }
 
 }  // namespace

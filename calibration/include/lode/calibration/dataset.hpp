@@ -147,9 +147,12 @@ struct DatasetSidecar {
   std::string machine_cpu;
   int machine_cores = 0;
   std::string machine_os;
-  std::string fidelity;              // preset name
-  std::string fidelity_knobs_json;   // JSON object text with every knob's value ("{}" if none)
-  std::string config_json;           // JSON text of the producing config (e.g. SWEEP.json), or ""
+  std::string fidelity;             // preset name
+  std::string fidelity_knobs_json;  // JSON object text with every knob's value ("{}" if none)
+  std::string config_json;          // JSON text of the producing config (e.g. SWEEP.json), or ""
+  // How far the producing sweep has got, as a JSON object text ("" = not recorded): `points`
+  // (of its grid), `rows_ok`, `rows_failed`, `points_to_run` and `complete`.
+  std::string progress_json;
   std::string command;               // exact command line that produced the dataset
   std::string created_utc;           // ISO 8601, e.g. 2026-12-14T02:30:00Z
   std::vector<std::string> columns;  // header of the CSV (informational; the CSV header rules)
