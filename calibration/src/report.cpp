@@ -440,9 +440,9 @@ ModelSelection SelectModel(const Dataset& dataset, const FitOptions& options, do
     sel.surface = fits[best];
     sel.reason = KindName(sel.kind) + " is the cheapest model (" +
                  Fmt(sel.candidates[best].cost_ns_per_evaluation, 3) +
-                 " ns/evaluation) whose max error over the " + std::to_string(rows.size()) +
-                 " runs in range is within " + Fmt(tolerance_pct, 3) + " % (" +
-                 Fmt(sel.candidates[best].max_relative_error_pct, 3) + " %)" +
+                 " ns/evaluation) whose max error (relative to each run's own mu) over the " +
+                 std::to_string(rows.size()) + " runs in range is within " + Fmt(tolerance_pct, 3) +
+                 " % (" + Fmt(sel.candidates[best].max_relative_error_pct, 3) + " %)" +
                  (o.allow_warnings ? " (fits with warnings allowed)" : " and that has no warning");
   } else {
     int acc = -1;
@@ -460,7 +460,8 @@ ModelSelection SelectModel(const Dataset& dataset, const FitOptions& options, do
                    std::to_string(rows.size()) + " runs in range" +
                    (o.allow_warnings ? "" : " without a fit warning") + "; the most accurate is " +
                    KindName(sel.kind) + " (max error " +
-                   Fmt(sel.candidates[acc].max_relative_error_pct, 3) + " %)";
+                   Fmt(sel.candidates[acc].max_relative_error_pct, 3) +
+                   " % of the run's own mu; the surface table's % are of mu_TXC)";
     } else {
       sel.reason = "no model could be fitted to the runs in range";
     }
