@@ -6,7 +6,8 @@ if(NOT CMAKE_EXPORT_COMPILE_COMMANDS)
   return()
 endif()
 # MODULE:TARGET, the target that exists when the module is built.
-foreach(_entry IN ITEMS constitutive:lode_constitutive dem:lode_dem calibration:lode_calibration)
+foreach(_entry IN ITEMS constitutive:lode_constitutive dem:lode_dem calibration:lode_calibration
+                       tools:lode)
   string(REPLACE ":" ";" _entry "${_entry}")
   list(GET _entry 0 _module)
   list(GET _entry 1 _target)

@@ -12,7 +12,7 @@ namespace {
 
 using lode::tools::UsageError;
 
-void setup(CLI::App& parent) {
+void Setup(CLI::App& parent) {
   auto scene = std::make_shared<std::string>();
   auto o = std::make_shared<lode::scene::CalibrateOptions>();
   auto in_process = std::make_shared<bool>(false);
@@ -37,7 +37,7 @@ void setup(CLI::App& parent) {
   cmd->add_flag("--in-process", *in_process, "Run the DEM points in this process (threads)");
   cmd->callback([scene, o, in_process]() {
     o->mode = *in_process ? lode::sweep::RunMode::kInProcess : lode::sweep::RunMode::kChildProcess;
-    o->command = lode::tools::invocation();
+    o->command = lode::tools::Invocation();
     o->plan.jobs = o->jobs > 0 ? o->jobs : 1;
     lode::scene::CalibrateResult r;
     try {
@@ -53,4 +53,4 @@ void setup(CLI::App& parent) {
 
 }  // namespace
 
-LODE_REGISTER_COMMAND(setup, 46);
+LODE_REGISTER_COMMAND(Setup, 46);

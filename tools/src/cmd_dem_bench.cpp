@@ -199,7 +199,7 @@ void RunBench(const BenchArgs& a) {
   const lode::dem::StressSample& st = sys.LastStress();
   const Eigen::Matrix3d cauchy = st.Cauchy();
   nlohmann::json j;
-  j["command"] = lode::tools::invocation();
+  j["command"] = lode::tools::Invocation();
   j["version"] = lode::Version();
   j["conventions"] =
       "stress: Cauchy, tension positive (T = -Pi); pressure_tensor: Pi, compression positive; "

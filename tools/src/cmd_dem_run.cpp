@@ -234,7 +234,7 @@ void Run(const DemRunCli& c, const CLI::App& run) {
     if (!format) throw UsageError("--dump-format must be lammps or vtu");
   }
   std::unique_ptr<dem::ParticleDumpWriter> dump;
-  if (format) dump = std::make_unique<dem::ParticleDumpWriter>(c.dump, *format, invocation());
+  if (format) dump = std::make_unique<dem::ParticleDumpWriter>(c.dump, *format, Invocation());
   dem::StepObserver observer;
   if (dump || !c.write_data.empty()) {
     observer = [&](std::int64_t step, double, const dem::System& sys, bool final) {
@@ -249,7 +249,7 @@ void Run(const DemRunCli& c, const CLI::App& run) {
   }
   const dem::RunSummary s = dem::RunSteadyState(o, progress, observer);
   if (dump) dump->Finish();
-  dem::WriteRunRecord(o, s, invocation(), c.out);
+  dem::WriteRunRecord(o, s, Invocation(), c.out);
   if (!c.keep_checkpoint && !o.checkpoint_path.empty()) {
     std::error_code ec;
     std::filesystem::remove(o.checkpoint_path, ec);

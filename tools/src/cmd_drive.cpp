@@ -16,7 +16,7 @@ namespace {
 void RunDrive(constitutive::DriveOptions o) {
   std::string error;
   if (!o.IsValid(&error)) throw UsageError(error);
-  o.command = invocation();
+  o.command = Invocation();
   const constitutive::DriveSummary s = constitutive::DriveMaterialPoint(o);
   std::fprintf(stderr,
                "lode drive: %ld steps -> %s (rest %ld, corner %ld, separated %ld, "

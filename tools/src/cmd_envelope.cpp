@@ -24,8 +24,8 @@ struct EnvelopeArgs {
   std::string theta_list;
 };
 
-std::vector<double> parse_degrees(const std::string& list) {
-  return parse_number_list(
+std::vector<double> ParseDegrees(const std::string& list) {
+  return ParseNumberList(
       "--theta-deg", list, " (expected e.g. -30,0,30)", true,
       [](const std::string& item, double v) {
         if (v < -30.0 || v > 30.0) {
@@ -34,7 +34,7 @@ std::vector<double> parse_degrees(const std::string& list) {
       });
 }
 
-void run(const EnvelopeArgs& a) {
+void Run(const EnvelopeArgs& a) {
   lc::EnvelopeKind kind;
   try {
     kind = lc::EnvelopeKindFromString(a.envelope);
@@ -44,7 +44,7 @@ void run(const EnvelopeArgs& a) {
   if (kind == lc::EnvelopeKind::kWw && std::isnan(a.psi)) {
     throw UsageError("--psi is required for --envelope ww");
   }
-  const std::vector<double> thetas = parse_degrees(a.theta_list);
+  const std::vector<double> thetas = ParseDegrees(a.theta_list);
   lc::Envelope env = lc::Envelope::DruckerPrager(1.0);
   try {
     env = lc::Envelope::FromMuTxc(kind, a.mu_txc, a.psi);
@@ -55,7 +55,7 @@ void run(const EnvelopeArgs& a) {
   for (double t : thetas) std::printf("%.10g,%.12g\n", t, env.Mu(t * lc::kPi / 180.0));
 }
 
-void setup(CLI::App& parent) {
+void Setup(CLI::App& parent) {
   auto args = std::make_shared<EnvelopeArgs>();
   CLI::App* cmd = parent.add_subcommand(
       "envelope",
@@ -74,11 +74,11 @@ void setup(CLI::App& parent) {
                   "Comma-separated Lode angles in degrees within [-30, 30] (use "
                   "--theta-deg=-30,0,30 for a leading minus sign)")
       ->required();
-  cmd->callback([args]() { run(*args); });
+  cmd->callback([args]() { Run(*args); });
 }
 
 }  // namespace
 
-LODE_REGISTER_COMMAND(setup, 20);
+LODE_REGISTER_COMMAND(Setup, 20);
 
 }  // namespace lode::tools

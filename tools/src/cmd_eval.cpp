@@ -31,9 +31,9 @@ struct EvalArgs {
   bool uncertainty = false;
 };
 
-std::vector<double> parse_numbers(const std::string& flag, const std::string& list,
-                                  std::size_t expected) {
-  const std::vector<double> out = parse_number_list(flag, list);
+std::vector<double> ParseNumbers(const std::string& flag, const std::string& list,
+                                 std::size_t expected) {
+  const std::vector<double> out = ParseNumberList(flag, list);
   if (out.size() != expected) {
     throw UsageError(flag + ": expected " + std::to_string(expected) +
                      " comma-separated numbers, got " + std::to_string(out.size()));
@@ -41,29 +41,29 @@ std::vector<double> parse_numbers(const std::string& flag, const std::string& li
   return out;
 }
 
-void run(const EvalArgs& a) {
+void Run(const EvalArgs& a) {
   if (a.strain_rate.empty() == a.velocity_gradient.empty()) {
     throw UsageError(
         "give exactly one of --strain-rate (6 components) and --velocity-gradient (9 components)");
   }
-  lc::Mat3 D;
+  lc::Mat3 rate;
   if (!a.strain_rate.empty()) {
-    const auto v = parse_numbers("--strain-rate", a.strain_rate, 6);
-    D << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+    const auto v = ParseNumbers("--strain-rate", a.strain_rate, 6);
+    rate << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
   } else {
-    const auto v = parse_numbers("--velocity-gradient", a.velocity_gradient, 9);
-    D << v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8];
+    const auto v = ParseNumbers("--velocity-gradient", a.velocity_gradient, 9);
+    rate << v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8];
   }
-  if (!D.allFinite())
+  if (!rate.allFinite())
     throw UsageError("--strain-rate/--velocity-gradient: components must be finite");
   if (!std::isfinite(a.pressure)) throw UsageError("--pressure: must be a finite number");
   if (a.pressure < 0.0) throw UsageError("--pressure: must be >= 0 (compression positive)");
 
   const lc::MaterialModel model = lc::LoadModelFile(a.model_path);  // ModelFileError: exit 1
   const lc::TensorialLaw law = lc::MakeTensorialLaw(model);
-  lc::Tangent9 C;
-  lc::Mat3 dTdP;
-  const lc::PointResult r = law.Evaluate(D, a.pressure, a.tangent ? &C : nullptr, &dTdP);
+  lc::Tangent9 tangent;
+  lc::Mat3 dt_dp;
+  const lc::PointResult r = law.Evaluate(rate, a.pressure, a.tangent ? &tangent : nullptr, &dt_dp);
   if (lc::IsError(r.status)) {
     throw std::runtime_error("evaluation failed: status " + std::string(lc::ToString(r.status)));
   }
@@ -75,11 +75,11 @@ void run(const EvalArgs& a) {
   };
   const double deg = 180.0 / lc::kPi;
   nlohmann::ordered_json j;
-  j["command"] = invocation();
+  j["command"] = Invocation();
   j["version"] = std::string(lode::Version());
   j["conventions"] = std::string(lode::Conventions());
   j["model_file"] = a.model_path;
-  j["strain_rate_tensor"] = flat(0.5 * (D + D.transpose()));
+  j["strain_rate_tensor"] = flat(0.5 * (rate + rate.transpose()));
   j["pressure"] = a.pressure;
   j["status"] = std::string(lc::ToString(r.status));
   j["stress"] = flat(r.stress);
@@ -105,15 +105,15 @@ void run(const EvalArgs& a) {
         "delta method: linear propagation of the model file's parameter_covariance through "
         "mu(I, theta_sigma) of the rate law";
   }
-  j["dstress_dpressure"] = flat(dTdP);
+  j["dstress_dpressure"] = flat(dt_dp);
   if (a.tangent) {
     j["tangent_layout"] = "9x9 row-major: entry [9*(3i+j) + 3k+l] = dT_ij/dD_kl of T(sym D)";
-    j["tangent"] = std::vector<double>(C.data(), C.data() + 81);
-    const lc::Mandel6 M = lc::TangentToMandel(C);  // row-major
+    j["tangent"] = std::vector<double>(tangent.data(), tangent.data() + 81);
+    const lc::Mandel6 mandel = lc::TangentToMandel(tangent);  // row-major
     j["tangent_mandel_layout"] =
         "6x6 row-major Mandel (xx, yy, zz, sqrt2 xy, sqrt2 xz, sqrt2 yz): dT/dD as FEM codes use "
         "it";
-    j["tangent_mandel"] = std::vector<double>(M.data(), M.data() + 36);
+    j["tangent_mandel"] = std::vector<double>(mandel.data(), mandel.data() + 36);
   }
   // The keys of the previous release, for one release (docs/cli.md "Deprecated spellings").
   j["model"] = a.model_path;
@@ -125,7 +125,7 @@ void run(const EvalArgs& a) {
   std::printf("%s\n", j.dump(2).c_str());
 }
 
-void setup(CLI::App& parent) {
+void Setup(CLI::App& parent) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* cmd = parent.add_subcommand(
       "eval",
@@ -151,11 +151,11 @@ void setup(CLI::App& parent) {
   cmd->add_flag("--uncertainty", args->uncertainty,
                 "Also print mu_stddev, the 1-sigma of mu(I, theta_sigma) from the model file's "
                 "parameter covariance (delta method)");
-  cmd->callback([args]() { run(*args); });
+  cmd->callback([args]() { Run(*args); });
 }
 
 }  // namespace
 
-LODE_REGISTER_COMMAND(setup, 21);
+LODE_REGISTER_COMMAND(Setup, 21);
 
 }  // namespace lode::tools

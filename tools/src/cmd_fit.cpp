@@ -164,7 +164,7 @@ void RunFit(const FitCliOptions& c) {
             : "every fitted model has a warning (listed above); nothing written to " + c.out +
                   " (--allow-warnings writes the best-ranked one anyway)");
   }
-  WriteFile(c.out, cal::ModelFileJson(*chosen, rep, lode::tools::invocation()));
+  WriteFile(c.out, cal::ModelFileJson(*chosen, rep, lode::tools::Invocation()));
   std::printf("model file: %s (%s, %s; %s)\n", c.out.c_str(),
               std::string(con::ToString(chosen->kind)).c_str(),
               std::string(cal::ToString(chosen->protocol)).c_str(),
@@ -175,7 +175,7 @@ void RunFit(const FitCliOptions& c) {
                      " fit warning(s), written because of --allow-warnings")
                         .c_str());
   if (!c.report.empty()) {
-    WriteFile(c.report, rep.FullReport() + "\nCommand: `" + lode::tools::invocation() + "`\n");
+    WriteFile(c.report, rep.FullReport() + "\nCommand: `" + lode::tools::Invocation() + "`\n");
     std::printf("report: %s\n", c.report.c_str());
   }
   if (!c.json.empty()) {

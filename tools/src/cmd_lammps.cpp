@@ -33,7 +33,7 @@ struct ExportArgs {
   sw::LammpsExportOptions options;
 };
 
-CLI::App* find_or_add_lammps(CLI::App& parent) {
+CLI::App* FindOrAddLammps(CLI::App& parent) {
   for (auto* s : parent.get_subcommands([](CLI::App* a) { return a->get_name() == "lammps"; })) {
     return s;
   }
@@ -43,8 +43,8 @@ CLI::App* find_or_add_lammps(CLI::App& parent) {
   return l;
 }
 
-void setup(CLI::App& parent) {
-  auto* lammps = find_or_add_lammps(parent);
+void Setup(CLI::App& parent) {
+  auto* lammps = FindOrAddLammps(parent);
   auto a = std::make_shared<ExportArgs>();
   auto knob_values = std::make_shared<std::map<std::string, std::string>>();
   auto* ex = lammps->add_subcommand(
@@ -100,7 +100,7 @@ void setup(CLI::App& parent) {
       a->options.point = point.point;
       a->options.fidelity = point.fidelity;
       a->options.fidelity_label = point.fidelity_label;
-      a->options.command = lode::tools::invocation();
+      a->options.command = lode::tools::Invocation();
       std::string error;
       if (!a->options.IsValid(&error)) throw UsageError(error);
       deck = sw::ExportLammpsDeck(a->options);
@@ -128,7 +128,7 @@ void setup(CLI::App& parent) {
   im->callback([logs, dataset, append]() {
     std::vector<lode::calibration::DatasetRow> rows;
     try {
-      rows = sw::ImportLammpsLogs(*logs, *dataset, *append, lode::tools::invocation());
+      rows = sw::ImportLammpsLogs(*logs, *dataset, *append, lode::tools::Invocation());
     } catch (const std::invalid_argument& e) {
       throw UsageError(e.what());
     }
@@ -143,4 +143,4 @@ void setup(CLI::App& parent) {
 
 }  // namespace
 
-LODE_REGISTER_COMMAND(setup, 60);
+LODE_REGISTER_COMMAND(Setup, 60);

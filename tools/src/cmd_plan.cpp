@@ -18,7 +18,7 @@ struct PlanCli {
   lode::scene::PlanOptions options;
 };
 
-void setup(CLI::App& parent) {
+void Setup(CLI::App& parent) {
   auto c = std::make_shared<PlanCli>();
   auto* cmd = parent.add_subcommand(
       "plan",
@@ -54,4 +54,4 @@ void setup(CLI::App& parent) {
 
 }  // namespace
 
-LODE_REGISTER_COMMAND(setup, 45);
+LODE_REGISTER_COMMAND(Setup, 45);

@@ -11,7 +11,7 @@ namespace {
 
 using lode::tools::FigureJobOptions;
 
-void setup(CLI::App& parent) {
+void Setup(CLI::App& parent) {
   auto opts = std::make_shared<FigureJobOptions>();
   auto out_dir = std::make_shared<std::string>();
   auto protocol = std::make_shared<std::string>("paper");
@@ -38,4 +38,4 @@ void setup(CLI::App& parent) {
 
 }  // namespace
 
-LODE_REGISTER_COMMAND(setup, 80);
+LODE_REGISTER_COMMAND(Setup, 80);

@@ -13,7 +13,7 @@ namespace {
 
 using lode::tools::FigureJobOptions;
 
-void setup(CLI::App& parent) {
+void Setup(CLI::App& parent) {
   auto opts = std::make_shared<FigureJobOptions>();
   auto out_dir = std::make_shared<std::string>();
   auto protocol = std::make_shared<std::string>("paper");
@@ -32,7 +32,7 @@ void setup(CLI::App& parent) {
     lode::tools::FinishFigureCliOptions(*opts, *protocol, *model_mu_s);
     const auto job = lode::tools::PrepareFigures(*opts);
     lode::calibration::figures::ReportFolderOptions report;
-    report.command = lode::tools::invocation();
+    report.command = lode::tools::Invocation();
     report.draw_figures = !*no_figures;
     const auto path = lode::calibration::figures::WriteReportFolder(job, *opts, *out_dir, report);
     std::printf("%s\n", path.c_str());
@@ -41,4 +41,4 @@ void setup(CLI::App& parent) {
 
 }  // namespace
 
-LODE_REGISTER_COMMAND(setup, 85);
+LODE_REGISTER_COMMAND(Setup, 85);

@@ -18,7 +18,7 @@ using lode::tools::AddDeprecatedAlias;
 using lode::tools::InputFile;
 using lode::tools::UsageError;
 
-void setup(CLI::App& parent) {
+void Setup(CLI::App& parent) {
   auto opts = std::make_shared<lode::sweep::SweepOptions>();
   auto shard = std::make_shared<std::string>();
   auto in_process = std::make_shared<bool>(false);
@@ -78,7 +78,7 @@ void setup(CLI::App& parent) {
   merge->add_option("--out", *merge_out, "Merged dataset CSV")->required();
   merge->callback([merge_inputs, merge_out]() {
     const std::size_t n =
-        lode::sweep::MergeDatasets(*merge_inputs, *merge_out, lode::tools::invocation());
+        lode::sweep::MergeDatasets(*merge_inputs, *merge_out, lode::tools::Invocation());
     std::fprintf(stderr, "sweep merge: %zu rows from %zu datasets -> %s\n", n, merge_inputs->size(),
                  merge_out->c_str());
   });
@@ -106,16 +106,16 @@ void setup(CLI::App& parent) {
     if (merge->parsed() || status->parsed()) return;
     if (opts->config_path.empty()) throw UsageError("sweep: --config is required");
     if (!shard->empty()) {
-      static const std::regex re(R"(^(\d+)/(\d+)$)");
+      static const std::regex kShardPattern(R"(^(\d+)/(\d+)$)");
       std::smatch m;
-      if (!std::regex_match(*shard, m, re))
+      if (!std::regex_match(*shard, m, kShardPattern))
         throw UsageError("--shard must look like i/n, e.g. 0/4");
       opts->shard = std::stoi(m[1]);
       opts->shards = std::stoi(m[2]);
     }
     opts->mode =
         *in_process ? lode::sweep::RunMode::kInProcess : lode::sweep::RunMode::kChildProcess;
-    opts->command = lode::tools::invocation();
+    opts->command = lode::tools::Invocation();
     lode::sweep::SweepSummary summary;
     try {
       summary = lode::sweep::RunSweep(*opts);
@@ -137,4 +137,4 @@ void setup(CLI::App& parent) {
 
 }  // namespace
 
-LODE_REGISTER_COMMAND(setup, 40);
+LODE_REGISTER_COMMAND(Setup, 40);

@@ -106,7 +106,7 @@ void Run(const SyntheticOptions& o) {
          "\"noise\": "
       << (o.noise ? "true" : "false") << ", \"seed\": " << o.seed << "}";
   sidecar.config_json = config.str();
-  sidecar.command = lode::tools::invocation();
+  sidecar.command = lode::tools::Invocation();
   sidecar.columns = cal::DatasetColumns(rows);
   sidecar.FillMachineInfo();
   cal::WriteDatasetSidecar(cal::SidecarPath(o.out), sidecar);
@@ -117,12 +117,12 @@ void Run(const SyntheticOptions& o) {
         "synthetic material (lode synthetic-dataset), mu_s = " + std::to_string(o.mu_s.front());
     std::ostringstream prov;
     prov << "{\"synthetic\": true, \"mu_s\": " << o.mu_s.front() << ", \"command\": \""
-         << lode::tools::invocation() << "\"}";
+         << lode::tools::Invocation() << "\"}";
     lode::io::WriteFileAtomic(o.model_out, con::ToJson(model, prov.str()) + '\n');
   }
 }
 
-void setup(CLI::App& parent) {
+void Setup(CLI::App& parent) {
   auto o = std::make_shared<SyntheticOptions>();
   auto* cmd = parent.add_subcommand(
       "synthetic-dataset",
@@ -146,4 +146,4 @@ void setup(CLI::App& parent) {
 
 }  // namespace
 
-LODE_REGISTER_COMMAND(setup, 95);
+LODE_REGISTER_COMMAND(Setup, 95);

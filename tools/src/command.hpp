@@ -1,10 +1,10 @@
 #pragma once
 // Subcommand registry of the `lode` program. Each tools/src/cmd_<name>.cpp defines
 //
-//   static void setup(CLI::App& parent);          // adds its subcommand(s) to `parent`
-//   LODE_REGISTER_COMMAND(setup, <order>);         // order: position in `lode --help`
+//   static void Setup(CLI::App& parent);          // adds its subcommand(s) to `parent`
+//   LODE_REGISTER_COMMAND(Setup, <order>);         // order: position in `lode --help`
 //
-// setup() creates the subcommand, its options and a callback, following the grammar of
+// Setup() creates the subcommand, its options and a callback, following the grammar of
 // docs/cli.md (input files checked with InputFile(), renamed flags kept with
 // AddDeprecatedAlias(), cli_grammar.hpp). A callback reports a usage problem by throwing
 // lode::tools::UsageError (exit code 2, one line on stderr ending with the subcommand's help)
@@ -31,19 +31,19 @@ struct CommandEntry {
   CommandSetup setup;
 };
 
-inline std::vector<CommandEntry>& command_registry() {
+inline std::vector<CommandEntry>& CommandRegistry() {
   static std::vector<CommandEntry> registry;
   return registry;
 }
 
 struct CommandRegistrar {
   CommandRegistrar(CommandSetup setup, int order) {
-    command_registry().push_back({order, std::move(setup)});
+    CommandRegistry().push_back({order, std::move(setup)});
   }
 };
 
 // The full command line of this invocation, for the "command" field of every output.
-const std::string& invocation();
+const std::string& Invocation();
 
 }  // namespace lode::tools
 
@@ -51,4 +51,6 @@ const std::string& invocation();
 #define LODE_REGISTER_COMMAND_CAT(a, b) LODE_REGISTER_COMMAND_CAT2(a, b)
 #define LODE_REGISTER_COMMAND(setup_fn, order)                                                    \
   static const ::lode::tools::CommandRegistrar LODE_REGISTER_COMMAND_CAT(lode_command_registrar_, \
-                                                                         __LINE__){setup_fn, order}
+                                                                         __LINE__) {              \
+    setup_fn, order                                                                               \
+  }

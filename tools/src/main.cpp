@@ -17,7 +17,7 @@ namespace {
 std::string g_invocation;
 }
 
-const std::string& invocation() {
+const std::string& Invocation() {
   return g_invocation;
 }
 
@@ -25,7 +25,7 @@ const std::string& invocation() {
 
 namespace {
 
-std::string quote_arg(const std::string& arg) {
+std::string QuoteArg(const std::string& arg) {
   if (!arg.empty() && arg.find_first_of(" \t\n'\"\\$`*?[]{}();&|<>!#") == std::string::npos) {
     return arg;
   }
@@ -59,7 +59,7 @@ std::string OneLine(std::string message) {
 int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     if (i > 0) lode::tools::g_invocation += ' ';
-    lode::tools::g_invocation += quote_arg(i == 0 ? std::string("lode") : std::string(argv[i]));
+    lode::tools::g_invocation += QuoteArg(i == 0 ? std::string("lode") : std::string(argv[i]));
   }
 
   CLI::App app{
@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   app.fallthrough(false);
 
-  auto& registry = lode::tools::command_registry();
+  auto& registry = lode::tools::CommandRegistry();
   std::stable_sort(registry.begin(), registry.end(),
                    [](const auto& a, const auto& b) { return a.order < b.order; });
   for (const auto& entry : registry) entry.setup(app);

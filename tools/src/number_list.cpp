@@ -7,7 +7,7 @@
 
 namespace lode::tools {
 
-std::vector<double> parse_number_list(
+std::vector<double> ParseNumberList(
     const std::string& flag, const std::string& list, const std::string& hint, bool finite_only,
     const std::function<void(const std::string& item, double value)>& check) {
   std::vector<double> out;

@@ -12,7 +12,7 @@ namespace lode::tools {
 // whole number (or, with `finite_only`, is inf/nan) throws UsageError
 // "<flag>: '<item>' is not a number<hint>". `check(item, value)`, when given, runs on each
 // accepted item and may throw its own UsageError.
-std::vector<double> parse_number_list(
+std::vector<double> ParseNumberList(
     const std::string& flag, const std::string& list, const std::string& hint = "",
     bool finite_only = false,
     const std::function<void(const std::string& item, double value)>& check = nullptr);
