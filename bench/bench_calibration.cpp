@@ -25,9 +25,9 @@ lc::Dataset Dataset200() {
   o.seed = 7;
   lc::Dataset d;
   d.path = "synthetic-200";
-  d.rows = lc::MakeSyntheticDataset(o, [](double I, double theta, bool) {
-    const double mu_txc = 0.32 + 0.65 * std::pow(I, 0.55);
-    const double psi = 0.86 - 0.5 * std::pow(I, 0.7);
+  d.rows = lc::MakeSyntheticDataset(o, [](double i, double theta, bool) {
+    const double mu_txc = 0.32 + 0.65 * std::pow(i, 0.55);
+    const double psi = 0.86 - 0.5 * std::pow(i, 0.7);
     const double c = (1 + std::sin(3 * theta)) / 2;
     return mu_txc * (1 - (1 - psi) * c);
   });
@@ -60,14 +60,14 @@ void BM_FitSurface(benchmark::State& state) {
 BENCHMARK(BM_FitSurface)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 void BM_FitPowerLaw(benchmark::State& state) {
-  const std::vector<double> I{0.001, 0.003, 0.01, 0.03, 0.1, 0.3};
+  const std::vector<double> inertial_numbers{0.001, 0.003, 0.01, 0.03, 0.1, 0.3};
   std::vector<double> mu, se;
-  for (double i : I) {
+  for (double i : inertial_numbers) {
     mu.push_back(0.35 + 0.7 * std::pow(i, 0.6));
     se.push_back(0.005 * mu.back());
   }
   for (auto _ : state) {
-    auto f = lc::FitPowerLaw(I, mu, se, {});
+    auto f = lc::FitPowerLaw(inertial_numbers, mu, se, {});
     benchmark::DoNotOptimize(f.law);
   }
 }

@@ -24,7 +24,7 @@ namespace {
 constexpr int kModels = 5;
 const char* const kNames[kModels] = {"dp", "mc", "ww", "mn", "ld"};
 
-lc::Envelope envelope(int m) {
+lc::Envelope MakeEnvelope(int m) {
   switch (m) {
     case 0:
       return lc::Envelope::FromMuTxc(lc::EnvelopeKind::kDp, 0.5);
@@ -40,7 +40,7 @@ lc::Envelope envelope(int m) {
 }
 
 // Separable rate law with each envelope (illustrative parameters of envelopes.md §10 T3).
-lc::TensorialLaw law(int m) {
+lc::TensorialLaw MakeLaw(int m) {
   const lc::PowerLaw c{0.3, 0.6, 0.5};
   switch (m) {
     case 0:
@@ -58,8 +58,8 @@ lc::TensorialLaw law(int m) {
 
 // The same law with a polynomial Lode map of the size the DEM data show (the fit of
 // docs/calibration.md, rounded): the scalar per-point path with the analytic tangent.
-lc::TensorialLaw mapped_law(int m) {
-  const lc::TensorialLaw base = law(m);
+lc::TensorialLaw MakeMappedLaw(int m) {
+  const lc::TensorialLaw base = MakeLaw(m);
   lc::TensorialOptions o = base.Options();
   o.lode_map = lc::LodeMap::kPolynomial;
   o.lode_map_polynomial.terms = 2;
@@ -81,7 +81,7 @@ struct Inputs {
 // n random states: Lode angle uniform, eps_S log-uniform in [1e-4, 1e-1], P in [0.5, 2],
 // random principal axes and a small volumetric part.
 template <typename Vec = std::vector<double>>
-const Inputs<Vec>& inputs(std::size_t n) {
+const Inputs<Vec>& GetInputs(std::size_t n) {
   static std::vector<std::pair<std::size_t, Inputs<Vec>>> cache;
   for (const auto& c : cache)
     if (c.first == n) return c.second;
@@ -98,11 +98,11 @@ const Inputs<Vec>& inputs(std::size_t n) {
     const double e = std::pow(10.0, -4.0 + 3.0 * u(rng));
     Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
     q.normalize();
-    const lc::Mat3 R = q.toRotationMatrix();
-    const lc::Mat3 D = R * lc::DeviatorFromLode(e, th) * R.transpose() +
-                       (0.1 * e * (u(rng) - 0.5)) * lc::Mat3::Identity();
+    const lc::Mat3 rotation = q.toRotationMatrix();
+    const lc::Mat3 rate = rotation * lc::DeviatorFromLode(e, th) * rotation.transpose() +
+                          (0.1 * e * (u(rng) - 0.5)) * lc::Mat3::Identity();
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) in.rate[9 * p + 3 * i + j] = D(i, j);
+      for (int j = 0; j < 3; ++j) in.rate[9 * p + 3 * i + j] = rate(i, j);
     in.pressure[p] = 0.5 + 1.5 * u(rng);
   }
   cache.emplace_back(n, std::move(in));
@@ -120,8 +120,8 @@ void LabelAndTimePerPoint(benchmark::State& state, std::size_t points) {
 }
 
 void BM_MuTheta(benchmark::State& state) {
-  const lc::Envelope e = envelope(static_cast<int>(state.range(0)));
-  const Inputs<std::vector<double>>& in = inputs(kSmall);
+  const lc::Envelope e = MakeEnvelope(static_cast<int>(state.range(0)));
+  const Inputs<std::vector<double>>& in = GetInputs(kSmall);
   for (auto _ : state) {
     double acc = 0.0;
     for (std::size_t p = 0; p < kSmall; ++p) acc += e.Mu(in.theta[p]);
@@ -130,47 +130,47 @@ void BM_MuTheta(benchmark::State& state) {
   LabelAndTimePerPoint(state, kSmall);
 }
 
-template <bool kTangent, bool kMapped = false>
+template <bool Tangent, bool Mapped = false>
 void BM_SinglePoint(benchmark::State& state) {
-  const lc::TensorialLaw l = kMapped ? mapped_law(static_cast<int>(state.range(0)))
-                                     : law(static_cast<int>(state.range(0)));
-  const Inputs<std::vector<double>>& in = inputs(kSmall);
-  lc::Tangent9 C;
+  const lc::TensorialLaw l = Mapped ? MakeMappedLaw(static_cast<int>(state.range(0)))
+                                    : MakeLaw(static_cast<int>(state.range(0)));
+  const Inputs<std::vector<double>>& in = GetInputs(kSmall);
+  lc::Tangent9 tangent;
   for (auto _ : state) {
     double acc = 0.0;
     for (std::size_t p = 0; p < kSmall; ++p) {
-      const lc::Mat3 D =
+      const lc::Mat3 rate =
           Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&in.rate[9 * p]);
-      const lc::PointResult r = l.Evaluate(D, in.pressure[p], kTangent ? &C : nullptr);
-      acc += r.stress(0, 0) + (kTangent ? C(0, 0) : 0.0);
+      const lc::PointResult r = l.Evaluate(rate, in.pressure[p], Tangent ? &tangent : nullptr);
+      acc += r.stress(0, 0) + (Tangent ? tangent(0, 0) : 0.0);
     }
     benchmark::DoNotOptimize(acc);
   }
   LabelAndTimePerPoint(state, kSmall);
 }
 
-// Batched API. range(1) = number of points; the tangent (kTangent: 0 none, 9 the 9x9 with 81
+// Batched API. range(1) = number of points; the tangent (Tangent: 0 none, 9 the 9x9 with 81
 // doubles per point, 6 the Mandel 6x6 with 36) is written in chunks of 1024 points into one
 // reused buffer, as a caller that consumes each chunk (assembly) would: 1e6 points need
 // 152 MB, not 800 MB. Cached stores (the outputs are read next). BM_BatchFull below writes the
 // whole tangent instead. Vec holds the rates, pressures and stresses (the *_hugepages rows:
 // lc::BatchVector).
-template <int kTangent, typename Vec = std::vector<double>, bool kMapped = false>
+template <int Tangent, typename Vec = std::vector<double>, bool Mapped = false>
 void BM_Batch(benchmark::State& state) {
-  const lc::TensorialLaw l = kMapped ? mapped_law(static_cast<int>(state.range(0)))
-                                     : law(static_cast<int>(state.range(0)));
+  const lc::TensorialLaw l = Mapped ? MakeMappedLaw(static_cast<int>(state.range(0)))
+                                    : MakeLaw(static_cast<int>(state.range(0)));
   const std::size_t n = static_cast<std::size_t>(state.range(1));
-  const Inputs<Vec>& in = inputs<Vec>(n);
+  const Inputs<Vec>& in = GetInputs<Vec>(n);
   Vec stress(9 * n);
   constexpr std::size_t kChunk = 1024;
-  std::vector<double> tangent(kChunk * (kTangent == 9 ? 81 : kTangent == 6 ? 36 : 0));
+  std::vector<double> tangent(kChunk * (Tangent == 9 ? 81 : Tangent == 6 ? 36 : 0));
   for (auto _ : state) {
     for (std::size_t start = 0; start < n; start += kChunk) {
       const std::size_t m = std::min(kChunk, n - start);
       lc::BatchOutput out;
       out.stress = stress.data() + 9 * start;
-      out.tangent = kTangent == 9 ? tangent.data() : nullptr;
-      out.tangent_mandel = kTangent == 6 ? tangent.data() : nullptr;
+      out.tangent = Tangent == 9 ? tangent.data() : nullptr;
+      out.tangent_mandel = Tangent == 6 ? tangent.data() : nullptr;
       out.stores = lc::OutputStores::kCached;
       l.EvaluateBatch(m, in.rate.data() + 9 * start, in.pressure.data() + start, out);
     }
@@ -182,20 +182,20 @@ void BM_Batch(benchmark::State& state) {
 }
 
 // One call over all n points writing every output, with cached or streaming
-// (non-temporal) stores: 1e6 points write 648 MB of 9x9 tangent (kTangent 9) or 288 MB of
+// (non-temporal) stores: 1e6 points write 648 MB of 9x9 tangent (Tangent 9) or 288 MB of
 // Mandel tangent (6), so the stores' memory traffic is part of the cost.
-template <int kTangent, lc::OutputStores kStores>
+template <int Tangent, lc::OutputStores Stores>
 void BM_BatchFull(benchmark::State& state) {
-  const lc::TensorialLaw l = law(static_cast<int>(state.range(0)));
+  const lc::TensorialLaw l = MakeLaw(static_cast<int>(state.range(0)));
   const std::size_t n = static_cast<std::size_t>(state.range(1));
-  const Inputs<std::vector<double>>& in = inputs(n);
-  std::vector<double> stress(9 * n), tangent(n * (kTangent == 9 ? 81 : 36));  // (touched)
+  const Inputs<std::vector<double>>& in = GetInputs(n);
+  std::vector<double> stress(9 * n), tangent(n * (Tangent == 9 ? 81 : 36));  // (touched)
   for (auto _ : state) {
     lc::BatchOutput out;
     out.stress = stress.data();
-    out.tangent = kTangent == 9 ? tangent.data() : nullptr;
-    out.tangent_mandel = kTangent == 6 ? tangent.data() : nullptr;
-    out.stores = kStores;
+    out.tangent = Tangent == 9 ? tangent.data() : nullptr;
+    out.tangent_mandel = Tangent == 6 ? tangent.data() : nullptr;
+    out.stores = Stores;
     l.EvaluateBatch(n, in.rate.data(), in.pressure.data(), out);
     benchmark::DoNotOptimize(stress.data());
     benchmark::DoNotOptimize(tangent.data());

@@ -36,38 +36,43 @@ namespace {
 constexpr std::size_t kPoints = 4096, kBlocks = kPoints / ld::kBlock, kTangentPoints = 1024;
 
 struct Fixture {
-  std::vector<double> D, P, T, C;
+  std::vector<double> rate, pressure, stress, tangent;
   std::vector<ld::BlockState> st;
   lc::RheologyModel mn = lc::RheologyModel::Separable(lc::EnvelopeKind::kMn, {0.3, 0.6, 0.5});
   lc::RheologyModel ww =
       lc::RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.5}, {0.25, 0.4, 0.55});
   lc::TensorialOptions options;
-  Fixture() : D(9 * kPoints), P(kPoints), T(9 * kPoints), C(81 * kTangentPoints), st(kBlocks) {
+  Fixture()
+      : rate(9 * kPoints),
+        pressure(kPoints),
+        stress(9 * kPoints),
+        tangent(81 * kTangentPoints),
+        st(kBlocks) {
     std::mt19937_64 rng(42);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     std::normal_distribution<double> g(0.0, 1.0);
     for (std::size_t p = 0; p < kPoints; ++p) {
       Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
       q.normalize();
-      const lc::Mat3 R = q.toRotationMatrix();
+      const lc::Mat3 rotation = q.toRotationMatrix();
       const double e = std::pow(10.0, -4.0 + 3.0 * u(rng));
-      const lc::Mat3 d =
-          R * lc::DeviatorFromLode(e, (2.0 * u(rng) - 1.0) * lc::kPiOver6) * R.transpose();
-      for (int i = 0; i < 9; ++i) D[9 * p + i] = d.data()[i];
-      P[p] = 0.5 + 1.5 * u(rng);
+      const lc::Mat3 d = rotation * lc::DeviatorFromLode(e, (2.0 * u(rng) - 1.0) * lc::kPiOver6) *
+                         rotation.transpose();
+      for (int i = 0; i < 9; ++i) rate[9 * p + i] = d.data()[i];
+      pressure[p] = 0.5 + 1.5 * u(rng);
     }
-    for (std::size_t b = 0; b < kBlocks; ++b) prepare(b, mn);
+    for (std::size_t b = 0; b < kBlocks; ++b) Prepare(b, mn);
   }
-  void prepare(std::size_t b, const lc::RheologyModel& rh) {
+  void Prepare(std::size_t b, const lc::RheologyModel& rh) {
     const lc::KernelIsa isa = lc::GetKernelIsa();
-    ld::BlockInvariants(isa, options, ld::kBlock, &D[9 * ld::kBlock * b], &P[ld::kBlock * b],
-                        &st[b]);
+    ld::BlockInvariants(isa, options, ld::kBlock, &rate[9 * ld::kBlock * b],
+                        &pressure[ld::kBlock * b], &st[b]);
     ld::SeparableEnvelope(isa, rh, ld::kBlock, st[b].env_i, st[b].env_x, st[b].mu, st[b].i_dmu_di,
                           st[b].dmu_dx, nullptr);
   }
 };
 
-Fixture& fixture() {
+Fixture& GetFixture() {
   static Fixture f;
   return f;
 }
@@ -80,11 +85,11 @@ void PerPoint(benchmark::State& state) {
 }
 
 void BM_Invariants(benchmark::State& state) {
-  Fixture& f = fixture();
+  Fixture& f = GetFixture();
   for (auto _ : state) {
     for (std::size_t b = 0; b < kBlocks; ++b) {
-      ld::BlockInvariants(lc::GetKernelIsa(), f.options, ld::kBlock, &f.D[9 * ld::kBlock * b],
-                          &f.P[ld::kBlock * b], &f.st[b]);
+      ld::BlockInvariants(lc::GetKernelIsa(), f.options, ld::kBlock, &f.rate[9 * ld::kBlock * b],
+                          &f.pressure[ld::kBlock * b], &f.st[b]);
     }
     benchmark::ClobberMemory();
   }
@@ -92,7 +97,7 @@ void BM_Invariants(benchmark::State& state) {
 }
 
 void BM_RateLaw(benchmark::State& state) {
-  Fixture& f = fixture();
+  Fixture& f = GetFixture();
   const lc::RheologyModel& rh = state.range(0) == 0 ? f.mn : f.ww;
   for (auto _ : state) {
     for (std::size_t b = 0; b < kBlocks; ++b) {
@@ -108,32 +113,32 @@ void BM_RateLaw(benchmark::State& state) {
 }
 
 // Tangent: 0 none, 1 the 9x9 (81 per point), 2 the Mandel 6x6 (36 per point).
-template <int kTangent>
+template <int Tangent>
 void BM_Finish(benchmark::State& state) {
-  Fixture& f = fixture();
+  Fixture& f = GetFixture();
   for (auto _ : state) {
     for (std::size_t b = 0; b < kBlocks; ++b) {
       const std::size_t slot = b % (kTangentPoints / ld::kBlock);
-      double* C = kTangent == 1 ? &f.C[81 * ld::kBlock * slot] : nullptr;
-      double* CM = kTangent == 2 ? &f.C[36 * ld::kBlock * slot] : nullptr;
-      ld::BlockFinish(lc::GetKernelIsa(), f.options, ld::kBlock, &f.st[b], &f.T[9 * ld::kBlock * b],
-                      C, CM, nullptr);
+      double* tangent = Tangent == 1 ? &f.tangent[81 * ld::kBlock * slot] : nullptr;
+      double* tangent_mandel = Tangent == 2 ? &f.tangent[36 * ld::kBlock * slot] : nullptr;
+      ld::BlockFinish(lc::GetKernelIsa(), f.options, ld::kBlock, &f.st[b],
+                      &f.stress[9 * ld::kBlock * b], tangent, tangent_mandel, nullptr);
     }
     benchmark::ClobberMemory();
   }
   PerPoint(state);
 }
 
-// kEntries 81 (9x9) or 36 (Mandel) doubles per point.
-template <int kEntries>
+// Entries 81 (9x9) or 36 (Mandel) doubles per point.
+template <int Entries>
 void BM_TangentStoreFloor(benchmark::State& state) {
-  Fixture& f = fixture();
-  double src[kEntries];
-  for (int k = 0; k < kEntries; ++k) src[k] = 1.0 + k;
+  Fixture& f = GetFixture();
+  double src[Entries];
+  for (int k = 0; k < Entries; ++k) src[k] = 1.0 + k;
   for (auto _ : state) {
     for (std::size_t p = 0; p < kPoints; ++p) {
-      src[0] = f.P[p];  // (a dependency on the point, so that the copies stay)
-      std::memcpy(&f.C[kEntries * (p % kTangentPoints)], src, sizeof(src));  // libc: widest
+      src[0] = f.pressure[p];  // (a dependency on the point, so that the copies stay)
+      std::memcpy(&f.tangent[Entries * (p % kTangentPoints)], src, sizeof(src));  // libc: widest
     }
     benchmark::ClobberMemory();
   }
@@ -144,7 +149,7 @@ void BM_TangentStoreFloor(benchmark::State& state) {
 // (81 doubles each, 20.7 KB) copied into one 648 MB array per pass, with memcpy (cached
 // stores: each line is read for ownership first) or with the kernels' non-temporal copy
 // (OutputStores::streaming's).
-template <bool kStreaming>
+template <bool Streaming>
 void BM_TangentWriteFloor(benchmark::State& state) {
   constexpr std::size_t kN = 1000000;
   static std::vector<double> big(81 * kN, 0.0);  // (touched: no page faults in the loop)
@@ -153,13 +158,13 @@ void BM_TangentWriteFloor(benchmark::State& state) {
     for (std::size_t b = 0; b < kN; b += ld::kBlock) {
       const std::size_t m = std::min(ld::kBlock, kN - b);
       block[0] = static_cast<double>(b);
-      if (kStreaming) {
+      if (Streaming) {
         ld::StreamCopy(lc::GetKernelIsa(), &big[81 * b], block.data(), 81 * m);
       } else {
         std::memcpy(&big[81 * b], block.data(), 81 * m * sizeof(double));
       }
     }
-    if (kStreaming) ld::StreamFence();
+    if (Streaming) ld::StreamFence();
     benchmark::ClobberMemory();
   }
   state.SetLabel(std::string(lc::ToString(lc::GetKernelIsa())));

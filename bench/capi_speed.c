@@ -10,14 +10,14 @@
 
 #include "lode/lode.h"
 
-static double now(void) {
+static double Now(void) {
   struct timespec t;
   clock_gettime(CLOCK_MONOTONIC, &t);
   return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 enum { kN = 20000, kRounds = 7 };
-static double L[9 * kN], p[kN], s[6 * kN], c[36 * kN];
+static double velocity_gradient[9 * kN], p[kN], s[6 * kN], c[36 * kN];
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -33,23 +33,24 @@ int main(int argc, char** argv) {
   unsigned long long seed = 1;
   for (int i = 0; i < 9 * kN; ++i) {
     seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-    L[i] = 0.02 * ((double)(seed >> 11) / 9007199254740992.0 - 0.5);
+    velocity_gradient[i] = 0.02 * ((double)(seed >> 11) / 9007199254740992.0 - 0.5);
   }
   double best_n = 1e30, best_1 = 1e30;
   for (int r = 0; r < kRounds; ++r) {
     for (int i = 0; i < kN; ++i) p[i] = 1.0;
-    const double t0 = now();
-    st = lode_update_rate(m, kN, 0.01, L, 0.0, p, s, c, NULL, NULL);
-    const double t1 = now();
+    const double t0 = Now();
+    st = lode_update_rate(m, kN, 0.01, velocity_gradient, 0.0, p, s, c, NULL, NULL);
+    const double t1 = Now();
     if (st.code != LODE_OK) {
       fprintf(stderr, "%s\n", st.message);
       return 1;
     }
     for (int i = 0; i < kN; ++i) p[i] = 1.0;
     for (int i = 0; i < kN; ++i) {
-      lode_update_rate(m, 1, 0.01, L + 9 * i, 0.0, p + i, s + 6 * i, c + 36 * i, NULL, NULL);
+      lode_update_rate(m, 1, 0.01, velocity_gradient + 9 * i, 0.0, p + i, s + 6 * i, c + 36 * i,
+                       NULL, NULL);
     }
-    const double t2 = now();
+    const double t2 = Now();
     if (t1 - t0 < best_n) best_n = t1 - t0;
     if (t2 - t1 < best_1) best_1 = t2 - t1;
   }

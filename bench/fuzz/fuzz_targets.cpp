@@ -124,18 +124,18 @@ void Checkpoint(std::string_view input) {
 
 void SweepConfig(std::string_view input) {
   // Through the file reader, as `lode sweep --config` reads it.
-  static const std::string path = [] {
+  static const std::string kPath = [] {
     const char* shm = std::getenv("LODE_FUZZ_TMP");
     return std::string(shm ? shm : "/tmp") + "/lode_fuzz_sweep_config." +
            std::to_string(::getpid()) + ".json";
   }();
-  io::WriteFileAtomic(path, input);
+  io::WriteFileAtomic(kPath, input);
   try {
-    const sweep::SweepConfig c = sweep::LoadSweepConfig(path);
+    const sweep::SweepConfig c = sweep::LoadSweepConfig(kPath);
     const auto points = sweep::ExpandGrid(c);
     if (points.empty()) Finding("sweep_config", "accepted config with an empty grid");
   } catch (const std::invalid_argument& e) {
-    ExpectNamed("sweep_config", path, e.what());
+    ExpectNamed("sweep_config", kPath, e.what());
   }
 }
 
@@ -143,17 +143,17 @@ void SweepConfig(std::string_view input) {
 // A refusal names the log; an accepted log gives a row that a dataset holds and gives back: its
 // CSV line, with the header of its extra columns, parses again as one row.
 void LammpsLog(std::string_view input) {
-  static const std::string path = [] {
+  static const std::string kPath = [] {
     const char* shm = std::getenv("LODE_FUZZ_TMP");
     return std::string(shm ? shm : "/tmp") + "/lode_fuzz_lammps_log." + std::to_string(::getpid()) +
            ".lammps";
   }();
-  io::WriteFileAtomic(path, input);
+  io::WriteFileAtomic(kPath, input);
   std::optional<calibration::DatasetRow> row;
   try {
-    row.emplace(sweep::ImportLammpsLog(path));
+    row.emplace(sweep::ImportLammpsLog(kPath));
   } catch (const std::runtime_error& e) {
-    ExpectNamed("lammps_log", path, e.what());
+    ExpectNamed("lammps_log", kPath, e.what());
     return;
   }
   std::vector<std::string> extras;
@@ -171,12 +171,12 @@ void LammpsLog(std::string_view input) {
 }  // namespace
 
 const std::vector<Target>& Targets() {
-  static const std::vector<Target> targets = {
+  static const std::vector<Target> kTargets = {
       {"dataset_csv", DatasetCsv}, {"sidecar", Sidecar},       {"model_file", ModelFile},
       {"lammps_data", LammpsData}, {"checkpoint", Checkpoint}, {"sweep_config", SweepConfig},
       {"lammps_log", LammpsLog},
   };
-  return targets;
+  return kTargets;
 }
 
 }  // namespace lode::fuzz

@@ -5,17 +5,25 @@
 if(NOT CMAKE_EXPORT_COMPILE_COMMANDS)
   return()
 endif()
-# MODULE:TARGET, the target that exists when the module is built.
+# The modules at zero whose translation units this build has: a module's library target, or
+# for bench (added after tests/) the option that builds it.
+set(_naming_modules)
 foreach(_entry IN ITEMS constitutive:lode_constitutive dem:lode_dem calibration:lode_calibration
                        tools:lode)
   string(REPLACE ":" ";" _entry "${_entry}")
   list(GET _entry 0 _module)
   list(GET _entry 1 _target)
   if(TARGET ${_target})
-    add_test(NAME naming.${_module}
-      COMMAND sh "${PROJECT_SOURCE_DIR}/tools/check-naming.sh" "${PROJECT_BINARY_DIR}"
-              -v -m ${_module} --strict)
-    set_tests_properties(naming.${_module} PROPERTIES
-      LABELS naming SKIP_RETURN_CODE 77 TIMEOUT 1500)
+    list(APPEND _naming_modules ${_module})
   endif()
+endforeach()
+if(LODE_BUILD_BENCH)
+  list(APPEND _naming_modules bench)
+endif()
+foreach(_module IN LISTS _naming_modules)
+  add_test(NAME naming.${_module}
+    COMMAND sh "${PROJECT_SOURCE_DIR}/tools/check-naming.sh" "${PROJECT_BINARY_DIR}"
+            -v -m ${_module} --strict)
+  set_tests_properties(naming.${_module} PROPERTIES
+    LABELS naming SKIP_RETURN_CODE 77 TIMEOUT 1500)
 endforeach()
