@@ -86,12 +86,14 @@ ls "$OUT"/tu.* | xargs -P "$JOBS" -I{} sh -c \
      "$(cat "{}")" > "{}.log" 2>/dev/null || true' "$TIDY" "$BUILD" "$CONFIG_ARG"
 
 # The C names are exempt only where a .clang-tidy below the root says so (the C-ABI
-# directories); there every function with such a name must have C language linkage. Each
+# directories: those whose FunctionIgnoredRegexp names lode_ or umat_); there every function with such a name must have C language linkage. Each
 # match in those directories (not in the headers they include, which clang-tidy checks) is
 # written as a clang-tidy-style warning line, so it is counted with the others.
 find "$ROOT" -path "$ROOT/build" -prune -o -name .clang-tidy -print | while read -r c; do
   d=$(dirname "$c")
-  if [ "$d" != "$ROOT" ]; then echo "$d/"; fi
+  if [ "$d" != "$ROOT" ] && grep -q 'FunctionIgnoredRegexp.*\(lode_\|umat_\)' "$c"; then
+    echo "$d/"
+  fi
 done > "$OUT/cabi_dirs"
 if [ -s "$OUT/cabi_dirs" ]; then
   if [ -z "$QUERY" ]; then
