@@ -66,7 +66,7 @@ for e in json.load(open(db)):
     rel = os.path.relpath(f, root)
     if rel.startswith("..") or rel.startswith("build"):
         continue
-    if rel.split("/")[0] not in ("calibration", "constitutive", "dem", "tools", "tests", "bench"):
+    if rel.split("/")[0] not in ("calibration", "constitutive", "dem", "sweep", "scene", "tools", "python", "tests", "bench"):
         continue
     if only and rel.split("/")[0] != only:
         continue
@@ -138,7 +138,7 @@ if verbose:
     for k in sorted(seen):
         print("%s:%d:%d: %s" % (k[0], k[1], k[2], seen[k]))
 print("naming violations per module (readability-identifier-naming, .clang-tidy):")
-for mod in (only,) if only else ("constitutive", "dem", "calibration", "tools", "tests", "bench"):
+for mod in (only,) if only else ("constitutive", "dem", "calibration", "sweep", "scene", "tools", "python", "tests", "bench"):
     print("  %-13s %6d" % (mod, per.get(mod, 0)))
 print("  %-13s %6d" % ("total", sum(per.values())))
 sys.exit(1 if strict and seen else 0)
