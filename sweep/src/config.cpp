@@ -156,12 +156,12 @@ SweepConfig ParseSweepConfig(const std::string& json_text, const std::string& or
     Fail(origin, std::string("not valid JSON: ") + io::WithoutLibraryTag(e.what()));
   }
   if (!j.is_object()) Fail(origin, "the config must be a JSON object");
-  static const std::set<std::string> known = {
+  static const std::set<std::string> kKnown = {
       "name",         "mu_s",     "inertial_number", "flows",           "theta_deg",
       "seeds",        "fidelity", "overrides",       "threads_per_run", "checkpoint_every",
       "continuation", "comment"};
   for (const auto& [k, v] : j.items()) {
-    if (!known.count(k)) Fail(origin, "unknown key \"" + io::Excerpt(k) + "\"");
+    if (!kKnown.count(k)) Fail(origin, "unknown key \"" + io::Excerpt(k) + "\"");
   }
   SweepConfig c;
   try {

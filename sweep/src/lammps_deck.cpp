@@ -19,20 +19,20 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string num(double v) {
+std::string Num(double v) {
   return FormatNumber(v);
 }
 
 // docs/conventions.md §2 principal deviatoric rates (x, y, z) of a flow of type theta and magnitude
 // eps_S.
-std::array<double, 3> principal_rates(double theta_deg, double eps) {
+std::array<double, 3> PrincipalRates(double theta_deg, double eps) {
   const double t = theta_deg * kPi / 180.0;
   const double c = 2.0 / std::sqrt(3.0) * eps;
   return {c * std::cos(t - kPi / 6), -c * std::sin(t), -c * std::cos(t + kPi / 6)};
 }
 
 // Continues a '#' comment over the line breaks of `text`.
-std::string comment_lines(std::string text) {
+std::string CommentLines(std::string text) {
   std::string out;
   for (char c : text) {
     out += c;
@@ -99,7 +99,7 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
   // <d^3> for d uniform in [0.9, 1.1]: (1.1^4 - 0.9^4) / (4 * 0.2).
   const double mean_d3 = (std::pow(1.1, 4) - std::pow(0.9, 4)) / 0.8;
   const double solid = natoms * kPi / 6.0 * mean_d3;
-  const auto rates = principal_rates(ss ? 0.0 : p.flow.ThetaDeg(), eps);
+  const auto rates = PrincipalRates(ss ? 0.0 : p.flow.ThetaDeg(), eps);
   if (!ss) {
     // Conventional box at constant volume: edge i scales as exp(d_i t). Stop when the
     // shortest edge reaches min_box_length.
@@ -108,7 +108,7 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
     const double max_strain =
         l0 > o.min_box_length ? std::log(l0 / o.min_box_length) / -d_min * eps : 0.0;
     if (max_strain <= 0.0) {
-      throw std::invalid_argument("the box (edge " + num(l0) +
+      throw std::invalid_argument("the box (edge " + Num(l0) +
                                   ") is already below --min-box-length");
     }
     if (w.end > max_strain) {
@@ -130,7 +130,7 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
     deck.warnings.push_back(
         "LAMMPS cannot control the pressure of this flow together with fix deform: it runs at "
         "constant volume fraction " +
-        num(o.volume_fraction) + ", so P (and the measured I) follow from phi, not from P_T");
+        Num(o.volume_fraction) + ", so P (and the measured I) follow from phi, not from P_T");
   }
   const double dt = f.timestep;
   const long long n_total = static_cast<long long>(std::ceil(w.end / eps / dt));
@@ -150,7 +150,7 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
   std::ostringstream d;
   d << "# LAMMPS input deck written by lode " << lode::Version() << " (`lode lammps export`)\n"
     << "# command: " << o.command << "\n"
-    << "# Conventions: " << comment_lines(std::string(lode::Conventions())) << "\n"
+    << "# Conventions: " << CommentLines(std::string(lode::Conventions())) << "\n"
     << "# One steady-state point: " << p.Describe() << ", fidelity " << o.fidelity_label << "\n"
     << "# Model of docs/conventions.md §3 (gran/hooke/history kn=kt=1, gamma_n=0.5,\n"
     << "# gamma_t=0.25, dampflag 1, d uniform in [0.9, 1.1]), with LAMMPS density 1 = the DEM's "
@@ -163,9 +163,9 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
        "D.csv)\n\n";
 
   d << "variable seed equal " << p.seed % 900000000 + 1 << "\n"
-    << "variable dt equal " << num(dt) << "\n"
-    << "variable mu equal " << num(p.mu_s) << "\n"
-    << "variable edot equal " << num(eps) << "   # eps_S = I sqrt(P_T/rho)/<d>\n\n"
+    << "variable dt equal " << Num(dt) << "\n"
+    << "variable mu equal " << Num(p.mu_s) << "\n"
+    << "variable edot equal " << Num(eps) << "   # eps_S = I sqrt(P_T/rho)/<d>\n\n"
     << "units lj\natom_style sphere\ndimension 3\nboundary p p p\ncomm_modify vel yes\nnewton "
        "off\n";
   if (!o.lammps_data.empty()) {
@@ -196,7 +196,7 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
       << "run " << o.setup_steps << "\nunfix comp\nrun " << o.setup_steps / 2 << "\n";
     if (!ss) {
       d << "# stage 2: to the flow's volume fraction\n"
-        << "variable L1 equal (c_vsum/" << num(o.volume_fraction) << ")^(1.0/3.0)\n"
+        << "variable L1 equal (c_vsum/" << Num(o.volume_fraction) << ")^(1.0/3.0)\n"
         << "variable L1f equal ${L1}\n"
         << "fix comp all deform 1 x final 0 ${L1f} y final 0 ${L1f} z final 0 ${L1f} remap x units "
            "box\n"
@@ -208,19 +208,19 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
   std::string pressure_control;
   if (ss) {
     const double gamma_dot = 2.0 * eps;  // eps_S = gamma_dot / 2 in simple shear
-    d << "variable gdot equal " << num(gamma_dot) << "\n"
+    d << "variable gdot equal " << Num(gamma_dot) << "\n"
       << "velocity all ramp vx 0.0 $(v_gdot*ly) y $(ylo) $(yhi) sum yes units box\n"
       << "fix flow all deform 1 xy erate ${gdot} remap v flip yes\n"
       << "unfix integ\n"
       << "# pressure: Nose-Hoover (fix nph/sphere iso), not the DEM's Berendsen barostat, which\n"
       << "# LAMMPS refuses on a triclinic box (fix press/berendsen)\n"
-      << "fix integ all nph/sphere iso " << num(f.target_pressure) << " " << num(f.target_pressure)
-      << " " << num(o.barostat_damping) << " dilate all\n"
+      << "fix integ all nph/sphere iso " << Num(f.target_pressure) << " " << Num(f.target_pressure)
+      << " " << Num(o.barostat_damping) << " dilate all\n"
       << "fix_modify integ temp tdef press ptot\n";
     pressure_control = "nph-iso";
   } else {
-    d << "variable ex equal " << num(rates[0]) << "\nvariable ey equal " << num(rates[1])
-      << "\nvariable ez equal " << num(rates[2]) << "\n"
+    d << "variable ex equal " << Num(rates[0]) << "\nvariable ey equal " << Num(rates[1])
+      << "\nvariable ez equal " << Num(rates[2]) << "\n"
       << "velocity all ramp vx $(-v_ex*lx/2) $(v_ex*lx/2) x $(xlo) $(xhi) sum yes units box\n"
       << "velocity all ramp vy $(-v_ey*ly/2) $(v_ey*ly/2) y $(ylo) $(yhi) sum yes units box\n"
       << "velocity all ramp vz $(-v_ez*lz/2) $(v_ez*lz/2) z $(zlo) $(zhi) sum yes units box\n"
@@ -233,12 +233,12 @@ LammpsDeck ExportLammpsDeck(const LammpsExportOptions& o) {
     << "fix avg all ave/time " << sample << " " << nb / sample << " " << nb
     << " c_ptot[1] c_ptot[2] c_ptot[3] c_ptot[4] c_ptot[5] c_ptot[6] v_phinow c_cnave\n";
   d << "print \"LODE_INPUT flow=" << (ss ? "simple-shear" : p.flow.Label())
-    << " theta_deg=" << num(ss ? 0.0 : p.flow.ThetaDeg()) << " mu_s=" << num(p.mu_s)
-    << " inertial_number_target=" << num(p.inertial_number) << " strain_rate=" << num(eps)
-    << " target_pressure=" << num(f.target_pressure) << " pressure_control=" << pressure_control
+    << " theta_deg=" << Num(ss ? 0.0 : p.flow.ThetaDeg()) << " mu_s=" << Num(p.mu_s)
+    << " inertial_number_target=" << Num(p.inertial_number) << " strain_rate=" << Num(eps)
+    << " target_pressure=" << Num(f.target_pressure) << " pressure_control=" << pressure_control
     << " seed=" << p.seed << " fidelity=" << o.fidelity_label << " point_id=" << p.id
-    << " blocks=" << f.blocks << " block_steps=" << nb << " dt=" << num(dt)
-    << " phi_flow=" << (ss ? std::string("barostat") : num(o.volume_fraction)) << "\"\n";
+    << " blocks=" << f.blocks << " block_steps=" << nb << " dt=" << Num(dt)
+    << " phi_flow=" << (ss ? std::string("barostat") : Num(o.volume_fraction)) << "\"\n";
   if (npre > 0) d << "run " << npre << "\n";
   d << "variable b loop " << f.blocks << "\nlabel lode_block\nrun " << nb << "\n"
     << "print \"LODE_BLOCK block=$b step=$(step) strain=$(v_epsS:%.10g) natoms=$(atoms) "

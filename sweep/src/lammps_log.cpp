@@ -20,7 +20,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::map<std::string, std::string> parse_key_values(const std::string& line) {
+std::map<std::string, std::string> ParseKeyValues(const std::string& line) {
   std::map<std::string, std::string> kv;
   std::istringstream in(line);
   std::string tok;
@@ -34,7 +34,7 @@ std::map<std::string, std::string> parse_key_values(const std::string& line) {
 
 // docs/conventions.md §2 principal deviatoric rates (x, y, z) of a flow of type theta and magnitude
 // eps_S.
-std::array<double, 3> principal_rates(double theta_deg, double eps) {
+std::array<double, 3> PrincipalRates(double theta_deg, double eps) {
   const double t = theta_deg * kPi / 180.0;
   const double c = 2.0 / std::sqrt(3.0) * eps;
   return {c * std::cos(t - kPi / 6), -c * std::sin(t), -c * std::cos(t + kPi / 6)};
@@ -66,12 +66,12 @@ calibration::DatasetRow ImportLammpsLog(const std::string& log_path) {
                                  std::to_string(input_line) +
                                  "): one log must hold one run of one exported deck");
       }
-      input = parse_key_values(line);
+      input = ParseKeyValues(line);
       input_line = line_no;
     } else if (line.rfind("LODE_BLOCK ", 0) == 0) {
       Block b;
       b.line = line_no;
-      for (const auto& [k, v] : parse_key_values(line)) {
+      for (const auto& [k, v] : ParseKeyValues(line)) {
         std::string why;
         if (!lode::io::ParseNumber(v, &b.v[k], &why)) {
           throw std::runtime_error(log_path + ":" + std::to_string(line_no) + ": '" +
@@ -182,7 +182,7 @@ calibration::DatasetRow ImportLammpsLog(const std::string& log_path) {
   if (ss) {
     dmat(0, 1) = dmat(1, 0) = row.strain_rate;  // v_x = gamma_dot y: D_xy = gamma_dot/2 = eps_S
   } else {
-    const auto r = principal_rates(row.lode_angle_rate_deg, row.strain_rate);
+    const auto r = PrincipalRates(row.lode_angle_rate_deg, row.strain_rate);
     dmat.diagonal() << r[0], r[1], r[2];
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(t), ed(dmat);

@@ -78,10 +78,10 @@ MpiSweep::~MpiSweep() {
   if (state_->owns) MPI_Finalize();
 }
 
-int MpiSweep::rank() const {
+int MpiSweep::Rank() const {
   return state_->rank;
 }
-int MpiSweep::size() const {
+int MpiSweep::Size() const {
   return state_->size;
 }
 
@@ -187,10 +187,10 @@ MpiSweep::MpiSweep() {
   NoMpi();
 }
 MpiSweep::~MpiSweep() = default;
-int MpiSweep::rank() const {
+int MpiSweep::Rank() const {
   return 0;
 }
-int MpiSweep::size() const {
+int MpiSweep::Size() const {
   return 1;
 }
 SweepSummary MpiSweep::RunWorker(const SweepConfig&, const std::vector<SweepPoint>&,

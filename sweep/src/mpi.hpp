@@ -30,8 +30,8 @@ class MpiSweep {
   MpiSweep(const MpiSweep&) = delete;
   MpiSweep& operator=(const MpiSweep&) = delete;
 
-  int rank() const;
-  int size() const;
+  int Rank() const;
+  int Size() const;
 
   // Worker (rank > 0): waits for the checkpoint interval, then runs what rank 0 hands out
   // until it says there is no more. Returns what this rank ran.

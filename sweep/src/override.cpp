@@ -19,7 +19,7 @@ using Json = nlohmann::ordered_json;
 
 // `lode dem run` option names -> RunOptions JSON paths.
 const std::map<std::string, std::string>& CliNames() {
-  static const std::map<std::string, std::string> names = {
+  static const std::map<std::string, std::string> kNames = {
       {"particles", "fidelity.particles"},
       {"target-pressure", "fidelity.target_pressure"},
       {"dt", "fidelity.timestep"},
@@ -40,29 +40,29 @@ const std::map<std::string, std::string>& CliNames() {
       {"barostat-max-step", "barostat_max_step"},
       {"progress-interval", "progress_interval"},
   };
-  return names;
+  return kNames;
 }
 
 // What the sweep sets for every point itself, by either spelling.
 bool OwnedBySweep(const std::string& path) {
-  static const std::set<std::string> owned = {"flow",
-                                              "theta-deg",
-                                              "inertial-number",
-                                              "mu-s",
-                                              "seed",
-                                              "out",
-                                              "resume",
-                                              "fidelity",
-                                              "threads",
-                                              "checkpoint",
-                                              "checkpoint-every",
-                                              "flow_name",
-                                              "inertial_number",
-                                              "mu_s",
-                                              "checkpoint_path",
-                                              "checkpoint_every",
-                                              "fidelity.name"};
-  return owned.count(path) > 0 || path.rfind("flow.", 0) == 0;
+  static const std::set<std::string> kOwned = {"flow",
+                                               "theta-deg",
+                                               "inertial-number",
+                                               "mu-s",
+                                               "seed",
+                                               "out",
+                                               "resume",
+                                               "fidelity",
+                                               "threads",
+                                               "checkpoint",
+                                               "checkpoint-every",
+                                               "flow_name",
+                                               "inertial_number",
+                                               "mu_s",
+                                               "checkpoint_path",
+                                               "checkpoint_every",
+                                               "fidelity.name"};
+  return kOwned.count(path) > 0 || path.rfind("flow.", 0) == 0;
 }
 
 std::string ValueText(const Json& v) {

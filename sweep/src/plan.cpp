@@ -84,13 +84,13 @@ std::int64_t CheckpointInterval(const SweepConfig& config, const ThroughputModel
 
 std::string DryRunTable(const std::vector<SweepPoint>& points, const SweepState& state,
                         const ThroughputModel& model, int jobs, int threads, int cores) {
-  const dem::Fidelity& f = state.fidelity();
+  const dem::Fidelity& f = state.GetFidelity();
   std::string out;
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "# lode sweep --dry-run: fidelity %s (N=%d, P_T=%g, dt=%g, window eps_S %g..%g, "
                 "equilibration eps_S>=%g and t>=%g tau)\n",
-                state.label().c_str(), f.particles, f.target_pressure, f.timestep, f.window_start,
+                state.Label().c_str(), f.particles, f.target_pressure, f.timestep, f.window_start,
                 f.window_end, f.equilibration_strain, f.equilibration_time);
   out += buf;
   std::snprintf(buf, sizeof buf, "# throughput %.3g particle-steps/s per run (%s%s)\n",
@@ -140,7 +140,7 @@ std::string LongPointWarnings(const std::vector<SweepPoint>& points, const Sweep
   for (const auto& p : points) {
     if (state.IsDone(p)) continue;
     const double s =
-        model.Seconds(EstimatePointCost(state.fidelity(), p.inertial_number).particle_steps);
+        model.Seconds(EstimatePointCost(state.GetFidelity(), p.inertial_number).particle_steps);
     if (s <= hours * 3600.0) continue;
     if (++long_points > kNamed) continue;
     char buf[512];
@@ -170,7 +170,7 @@ std::vector<SweepPoint> PendingQueue(const std::vector<SweepPoint>& points, cons
       continue;
     }
     (*estimate)[p.index] =
-        model.Seconds(EstimatePointCost(state.fidelity(), p.inertial_number).particle_steps);
+        model.Seconds(EstimatePointCost(state.GetFidelity(), p.inertial_number).particle_steps);
     queue.push_back(p);
   }
   const bool longest = order == QueueOrder::kLongestFirst;

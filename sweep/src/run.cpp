@@ -191,7 +191,7 @@ SweepSummary Coordinator::Run() {
   const double interval = options.progress_interval > 0 ? options.progress_interval
                           : ::isatty(STDERR_FILENO)     ? 2.0
                                                         : 30.0;
-  const int ranks = mpi ? mpi->size() : 1;
+  const int ranks = mpi ? mpi->Size() : 1;
   SweepProgress progress(points.size(), jobs * ranks, interval, log);
   char buf[512];
   std::snprintf(buf, sizeof buf,
@@ -199,7 +199,7 @@ SweepSummary Coordinator::Run() {
                 "fidelity %s; throughput %.3g p-steps/s (%s)",
                 points.size(), summary.already_done + recovered, queue.size(), jobs,
                 mpi ? (" x " + std::to_string(ranks) + " MPI ranks").c_str() : "",
-                QueueOrderName(options.order), state.label().c_str(),
+                QueueOrderName(options.order), state.Label().c_str(),
                 model.particle_steps_per_second, model.source.c_str());
   log(buf);
 
@@ -350,7 +350,7 @@ SweepSummary RunSweep(const SweepOptions& options) {
     std::fprintf(stderr, "%s\n", line.c_str());
   };
 
-  if (mpi && mpi->rank() != 0) {
+  if (mpi && mpi->Rank() != 0) {
     SweepSummary summary = mpi->RunWorker(config, points, runner, jobs);
     summary.wall_seconds = SecondsSince(t0);
     return summary;

@@ -29,7 +29,7 @@ void SweepState::LoadExisting() {
   if (!std::filesystem::exists(out_)) return;
   const calibration::Dataset ds = calibration::LoadDataset(out_);
   const auto& sc = *ds.sidecar;
-  const std::string knobs = FidelityKnobsJson(fidelity());
+  const std::string knobs = FidelityKnobsJson(GetFidelity());
   // Compared as JSON values: the sidecar writer may reorder the keys.
   const auto same_knobs = [&] {
     try {
@@ -65,7 +65,7 @@ void SweepState::WriteSidecarAndDataset() {
   if (!sidecar_) {
     calibration::DatasetSidecar sc;
     sc.fidelity = label_;
-    sc.fidelity_knobs_json = FidelityKnobsJson(fidelity());
+    sc.fidelity_knobs_json = FidelityKnobsJson(GetFidelity());
     sc.config_json = config_.source_json;
     sc.command = command_;
     sc.FillMachineInfo();
@@ -83,11 +83,11 @@ std::string SweepState::Accept(const PointResult& f, bool* ok) {
       row = RowOfRecord(f.record_text, p, label_);
       *ok = true;
     } catch (const std::exception& e) {
-      row = FailedRow(p, label_, fidelity().target_pressure,
+      row = FailedRow(p, label_, GetFidelity().target_pressure,
                       std::string("unusable run record: ") + e.what());
     }
   } else {
-    row = FailedRow(p, label_, fidelity().target_pressure, f.error);
+    row = FailedRow(p, label_, GetFidelity().target_pressure, f.error);
   }
   rows_.erase(std::remove_if(rows_.begin(), rows_.end(),
                              [&](const DatasetRow& r) { return KeyOf(r) == p.Key(); }),

@@ -18,8 +18,8 @@ class SweepState {
   SweepState(std::string out, std::string command, const SweepConfig& config,
              const std::vector<SweepPoint>& points);
 
-  const std::string& label() const { return label_; }
-  const dem::Fidelity& fidelity() const { return config_.resolved_fidelity; }
+  const std::string& Label() const { return label_; }
+  const dem::Fidelity& GetFidelity() const { return config_.resolved_fidelity; }
 
   // Loads the dataset at `out` if it exists (resume); refuses one of another fidelity.
   void LoadExisting();

@@ -9,7 +9,7 @@ endif()
 # for bench (added after tests/) the option that builds it.
 set(_naming_modules)
 foreach(_entry IN ITEMS constitutive:lode_constitutive dem:lode_dem calibration:lode_calibration
-                       tools:lode)
+                       sweep:lode_sweep scene:lode_scene tools:lode python:lode_python)
   string(REPLACE ":" ";" _entry "${_entry}")
   list(GET _entry 0 _module)
   list(GET _entry 1 _target)

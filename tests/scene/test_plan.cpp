@@ -147,10 +147,10 @@ TEST(ScenePlan, TooSmallBudgetSaysWhatItBuys) {
     const std::string what = e.what();
     EXPECT_NE(what.find("budget"), std::string::npos) << what;
     EXPECT_NE(what.find("buys a tolerance"), std::string::npos) << what;
-    EXPECT_GT(e.affordable_tolerance_pct(), 2.0);
-    EXPECT_LT(e.affordable_tolerance_pct(), 5.0);
+    EXPECT_GT(e.AffordableTolerancePct(), 2.0);
+    EXPECT_LT(e.AffordableTolerancePct(), 5.0);
     // That tolerance does fit the budget.
-    scene.tolerance_pct = e.affordable_tolerance_pct() * 1.001;
+    scene.tolerance_pct = e.AffordableTolerancePct() * 1.001;
     EXPECT_NO_THROW((void)PlanScene(scene));
   }
   // Even the minimum windows do not fit a tiny budget: a different message.
@@ -160,7 +160,7 @@ TEST(ScenePlan, TooSmallBudgetSaysWhatItBuys) {
     FAIL();
   } catch (const lode::scene::BudgetError& e) {
     EXPECT_NE(std::string(e.what()).find("minimum windows"), std::string::npos) << e.what();
-    EXPECT_TRUE(std::isnan(e.affordable_tolerance_pct()));
+    EXPECT_TRUE(std::isnan(e.AffordableTolerancePct()));
   }
 }
 

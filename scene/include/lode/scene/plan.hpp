@@ -109,7 +109,7 @@ class BudgetError : public std::runtime_error {
   BudgetError(const std::string& what, double affordable_tolerance_pct)
       : std::runtime_error(what), affordable_tolerance_pct_(affordable_tolerance_pct) {}
   // The smallest tolerance the budget buys (NaN if none does).
-  double affordable_tolerance_pct() const { return affordable_tolerance_pct_; }
+  double AffordableTolerancePct() const { return affordable_tolerance_pct_; }
 
  private:
   double affordable_tolerance_pct_;

@@ -30,7 +30,7 @@ class ChildProcess {
   // Non-blocking: the exit status once the child has ended, else nullopt.
   std::optional<ChildExit> Poll();
   void Kill(int signal_number);
-  pid_t pid() const { return pid_; }
+  pid_t Pid() const { return pid_; }
 
  private:
   pid_t pid_ = -1;
