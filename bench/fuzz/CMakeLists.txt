@@ -29,6 +29,7 @@ set(_readers
     "${LODE_ROOT}/calibration/src/dataset.cpp" "${LODE_ROOT}/calibration/src/dataset_columns.cpp"
     "${LODE_ROOT}/sweep/src/config.cpp" "${LODE_ROOT}/sweep/src/override.cpp"
     "${LODE_ROOT}/sweep/src/lammps_log.cpp" "${LODE_ROOT}/sweep/src/cost.cpp"
+    "${LODE_ROOT}/sweep/src/continuation.cpp"
     "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_targets.cpp")
 set(_sanitizers "address,undefined")
 add_library(lode_fuzz_readers STATIC ${_readers})
@@ -39,6 +40,10 @@ target_link_libraries(lode_fuzz_readers PUBLIC Eigen3::Eigen nlohmann_json::nloh
                                                OpenMP::OpenMP_CXX)
 target_compile_options(lode_fuzz_readers PUBLIC
   -fsanitize=${_sanitizers},fuzzer-no-link -fno-sanitize-recover=all -fno-omit-frame-pointer)
+
+# The material-point driver includes the linking kit's internal header, as in constitutive/.
+set_source_files_properties("${LODE_ROOT}/constitutive/src/material_point_driver.cpp" PROPERTIES
+  INCLUDE_DIRECTORIES "${LODE_ROOT}/constitutive/capi/src")
 
 # The blocked envelope kernels are linked but never run by a reader: compiled plainly (with
 # sanitizers and optimisation clang takes over an hour on this file).
