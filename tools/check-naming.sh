@@ -66,7 +66,7 @@ for e in json.load(open(db)):
     rel = os.path.relpath(f, root)
     if rel.startswith("..") or rel.startswith("build"):
         continue
-    if rel.split("/")[0] not in ("calibration", "constitutive", "dem", "tools", "tests", "bench"):
+    if rel.split("/")[0] not in ("calibration", "constitutive", "dem", "sweep", "scene", "tools", "python", "tests", "bench"):
         continue
     if only and rel.split("/")[0] != only:
         continue
@@ -86,12 +86,14 @@ ls "$OUT"/tu.* | xargs -P "$JOBS" -I{} sh -c \
      "$(cat "{}")" > "{}.log" 2>/dev/null || true' "$TIDY" "$BUILD" "$CONFIG_ARG"
 
 # The C names are exempt only where a .clang-tidy below the root says so (the C-ABI
-# directories); there every function with such a name must have C language linkage. Each
+# directories: those whose FunctionIgnoredRegexp names lode_ or umat_); there every function with such a name must have C language linkage. Each
 # match in those directories (not in the headers they include, which clang-tidy checks) is
 # written as a clang-tidy-style warning line, so it is counted with the others.
 find "$ROOT" -path "$ROOT/build" -prune -o -name .clang-tidy -print | while read -r c; do
   d=$(dirname "$c")
-  if [ "$d" != "$ROOT" ]; then echo "$d/"; fi
+  if [ "$d" != "$ROOT" ] && grep -q 'FunctionIgnoredRegexp.*\(lode_\|umat_\)' "$c"; then
+    echo "$d/"
+  fi
 done > "$OUT/cabi_dirs"
 if [ -s "$OUT/cabi_dirs" ]; then
   if [ -z "$QUERY" ]; then
@@ -136,7 +138,7 @@ if verbose:
     for k in sorted(seen):
         print("%s:%d:%d: %s" % (k[0], k[1], k[2], seen[k]))
 print("naming violations per module (readability-identifier-naming, .clang-tidy):")
-for mod in (only,) if only else ("constitutive", "dem", "calibration", "tools", "tests", "bench"):
+for mod in (only,) if only else ("constitutive", "dem", "calibration", "sweep", "scene", "tools", "python", "tests", "bench"):
     print("  %-13s %6d" % (mod, per.get(mod, 0)))
 print("  %-13s %6d" % ("total", sum(per.values())))
 sys.exit(1 if strict and seen else 0)
