@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 
 #include "lode/constitutive/angle_label.hpp"
@@ -72,12 +73,13 @@ void SweepState::WriteSidecarAndDataset() {
     sidecar_ = sc;
   }
   // How far the grid has got, so that a committed, unfinished dataset says so itself.
+  std::map<PointKey, bool> row_failed;  // one row per key (Accept replaces a point's row)
+  for (const auto& r : rows_) row_failed[KeyOf(r)] = r.IsFailed();
   std::size_t ok = 0, failed = 0;
   for (const auto& [index, point] : by_index_) {
-    const auto it = std::find_if(rows_.begin(), rows_.end(),
-                                 [&](const DatasetRow& r) { return KeyOf(r) == point.Key(); });
-    if (it == rows_.end()) continue;
-    ++(it->IsFailed() ? failed : ok);
+    const auto it = row_failed.find(point.Key());
+    if (it == row_failed.end()) continue;
+    ++(it->second ? failed : ok);
   }
   nlohmann::ordered_json progress;
   progress["points"] = by_index_.size();
