@@ -108,8 +108,8 @@ TEST(CliGrammar, AFolderGivenAsAnInputFileIsAUsageError) {
                    "/tmp: is a directory");
 }
 
-// An unknown option (after the required ones, which CLI11 checks first), a missing required
-// option and a bad value, per subcommand.
+// An unknown option (with the required ones given), a missing required option and a bad
+// value, per subcommand.
 TEST(CliGrammar, UsageErrorsOfEverySubcommandExitTwoNamingItsHelp) {
   const std::string m = "'" + kModel + "'";
   const std::vector<Case> cases = {
@@ -142,6 +142,21 @@ TEST(CliGrammar, UsageErrorsOfEverySubcommandExitTwoNamingItsHelp) {
     ExpectUsageError("synthetic-dataset", "--out x.csv --relative-stderr 0", "--relative-stderr");
   }
   if (Built("dem run")) ExpectUsageError("dem run", "--out x.json", "--inertial-number");
+}
+
+// A misspelt flag is named even when a required one is missing too (CLI11 checks requiredness
+// first; the message must not send the user after the wrong flag).
+TEST(CliGrammar, AnUnknownFlagIsReportedBeforeAMissingRequiredOne) {
+  for (const std::string sub : {"fit", "drive", "sweep", "plan", "synthetic-dataset", "dem run"}) {
+    if (!Built(sub)) continue;
+    const CommandResult r = run_command(lode_command() + " " + sub + " --no-such-flag");
+    EXPECT_EQ(r.exit_code, 2) << sub << ": " << r.err;
+    EXPECT_NE(r.err.find("not expected: --no-such-flag"), std::string::npos)
+        << sub << ": " << r.err;
+    EXPECT_EQ(r.err.find("required"), std::string::npos) << sub << ": " << r.err;
+  }
+  // With no unknown flag, the missing one is named as before.
+  ExpectUsageError("drive", "--path '" + kPath + "' --out x.csv", "--model-file is required");
 }
 
 TEST(CliGrammar, AMissingSubcommandNamesTheParentsHelp) {
@@ -300,6 +315,34 @@ TEST(CliGrammar, FitReportLabelsFlowTypesByTheirAngle) {
     EXPECT_EQ(text.find("θ_D = -0"), std::string::npos) << text;
     EXPECT_EQ(text.find("θ_D = \u22120°"), std::string::npos) << text;
   }
+}
+
+// A deprecated spelling of a list flag takes the whole list.
+TEST(CliGrammar, DeprecatedListSpellingsOfSyntheticDatasetWorkAndWarn) {
+  if (!Built("synthetic-dataset")) GTEST_SKIP() << "synthetic-dataset not built";
+  const fs::path dir = FreshDir("synthetic_alias");
+  const std::string lists = " --mu-s 0.1,0.3 --relative-stderr 0.01";
+  const auto now =
+      run_command(lode_command() + " synthetic-dataset --out '" + (dir / "a.csv").string() + "'" +
+                  lists + " --inertial-number 0.01,0.1 --theta-deg=-30,0,30");
+  ASSERT_EQ(now.exit_code, 0) << now.err;
+  EXPECT_EQ(now.err.find("warning"), std::string::npos) << now.err;  // its summary only
+  const auto old =
+      run_command(lode_command() + " synthetic-dataset --out '" + (dir / "b.csv").string() + "'" +
+                  lists + " --inertial-numbers 0.01,0.1 --lode-angles=-30,0,30");
+  ASSERT_EQ(old.exit_code, 0) << old.err;
+  EXPECT_EQ(old.err.rfind(Warning("--inertial-numbers", "synthetic-dataset", "--inertial-number") +
+                              Warning("--lode-angles", "synthetic-dataset", "--theta-deg"),
+                          0),
+            0u)
+      << old.err;
+  // 2 mu_s x 2 I x (3 theta_D + simple shear) rows, the same in both; only the sidecars'
+  // commands differ.
+  const std::string a = read_text_file(dir / "a.csv"), b = read_text_file(dir / "b.csv");
+  EXPECT_EQ(CountLines(a), 1 + 2 * 2 * 4);
+  EXPECT_EQ(a, b);
+  ExpectUsageError("synthetic-dataset", "--out x.csv --theta-deg=0 --lode-angles=0",
+                   "give only --theta-deg");
 }
 
 }  // namespace

@@ -26,8 +26,8 @@ using nlohmann::json;
 fs::path make_dataset(const fs::path& dir, const std::string& extra = "") {
   const fs::path csv = dir / "data.csv";
   const auto r = run_command(lode_command() + " synthetic-dataset --out " + quoted(csv) +
-                             " --mu-s 0.2,0.4 --inertial-numbers 0.004,0.02,0.1 "
-                             "--lode-angles -30,-15,0,15,30 --model-out " +
+                             " --mu-s 0.2,0.4 --inertial-number 0.004,0.02,0.1 "
+                             "--theta-deg -30,-15,0,15,30 --model-out " +
                              quoted(dir / "model.json") + " " + extra);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return csv;

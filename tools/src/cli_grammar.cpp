@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 namespace lode::tools {
 
@@ -27,6 +28,20 @@ const CLI::App& InnermostSubcommand(const CLI::App& root) {
 
 std::string HelpHint(const CLI::App& root) {
   return " (run '" + CommandPath(InnermostSubcommand(root)) + " --help')";
+}
+
+std::string ParseErrorMessage(const CLI::App& root, const CLI::ParseError& error) {
+  if (dynamic_cast<const CLI::RequiredError*>(&error) != nullptr) {
+    const std::vector<std::string> extras = InnermostSubcommand(root).remaining();
+    if (!extras.empty()) {
+      std::string list;
+      for (const std::string& arg : extras) list += (list.empty() ? "" : " ") + arg;
+      return (extras.size() == 1 ? "The following argument was not expected: "
+                                 : "The following arguments were not expected: ") +
+             list;
+    }
+  }
+  return error.what();
 }
 
 CLI::Validator InputFile() {
@@ -60,6 +75,8 @@ void AddDeprecatedAlias(CLI::App* cmd, CLI::Option* current, const std::string& 
       },
       "deprecated spelling of " + new_name);
   alias->type_name(current->get_type_name());
+  alias->expected(current->get_expected_min(), current->get_expected_max());
+  alias->delimiter(current->get_delimiter());
   alias->group("");
 }
 

@@ -18,6 +18,11 @@ const CLI::App& InnermostSubcommand(const CLI::App& root);
 // " (run 'lode eval --help')": the hint every usage error ends with.
 std::string HelpHint(const CLI::App& root);
 
+// The message of a parse error of the command line parsed by `root`. Arguments that no option
+// takes are named first: CLI11 checks required options before it reports extras, so a
+// misspelt flag would otherwise be reported as "--data is required".
+std::string ParseErrorMessage(const CLI::App& root, const CLI::ParseError& error);
+
 // Check for a flag or argument naming an input file: the path must exist, not be a folder and
 // be readable. Otherwise a usage error (exit code 2), "PATH: No such file or directory".
 CLI::Validator InputFile();
@@ -25,7 +30,7 @@ CLI::Validator InputFile();
 // Adds `old_name` to `cmd` as the deprecated spelling of `current` for one release: hidden from
 // --help, it sets `current` (its checks, its requiredness) and prints
 // "lode: warning: OLD is deprecated for SUBCOMMAND, use NEW" on stderr. Both given: usage error.
-// For options that take one value.
+// It takes as many values as `current`, split at the same delimiter.
 void AddDeprecatedAlias(CLI::App* cmd, CLI::Option* current, const std::string& old_name);
 
 // "lode: warning: MESSAGE" on stderr.

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_grammar.hpp"
 #include "command.hpp"
 #include "lode/calibration/dataset.hpp"
 #include "lode/calibration/synthetic.hpp"
@@ -25,6 +26,7 @@
 
 namespace {
 
+using lode::tools::AddDeprecatedAlias;
 using lode::tools::UsageError;
 namespace cal = lode::calibration;
 namespace con = lode::constitutive;
@@ -68,9 +70,9 @@ void Run(const SyntheticOptions& o) {
   for (double m : o.mu_s)
     if (!(m >= 0)) throw UsageError("--mu-s values must be >= 0");
   for (double i : o.inertial_numbers)
-    if (!(i > 0)) throw UsageError("--inertial-numbers must be > 0");
+    if (!(i > 0)) throw UsageError("--inertial-number must be > 0");
   for (double t : o.lode_angles_deg)
-    if (!(std::abs(t) <= 30)) throw UsageError("--lode-angles must lie in [-30, 30] deg");
+    if (!(std::abs(t) <= 30)) throw UsageError("--theta-deg must lie in [-30, 30] deg");
   if (!(o.relative_mu_stderr > 0)) throw UsageError("--relative-stderr must be > 0");
   constexpr double kPressure = 1e-4;
   std::vector<cal::DatasetRow> rows;
@@ -132,12 +134,16 @@ void Setup(CLI::App& parent) {
   cmd->add_option("--model-out", o->model_out,
                   "Also write the generating rheology of the first mu_s as a model file");
   cmd->add_option("--mu-s", o->mu_s, "Sliding friction values")->delimiter(',')->default_str("0.3");
-  cmd->add_option("--inertial-numbers", o->inertial_numbers, "Target I values")
-      ->delimiter(',')
-      ->default_str("0.003,0.01,0.03,0.1");
-  cmd->add_option("--lode-angles", o->lode_angles_deg, "theta_D of the irrotational flows (deg)")
-      ->delimiter(',')
-      ->default_str("-30,-15,0,15,30");
+  CLI::Option* inertial =
+      cmd->add_option("--inertial-number", o->inertial_numbers, "Target I values (a list)")
+          ->delimiter(',')
+          ->default_str("0.003,0.01,0.03,0.1");
+  AddDeprecatedAlias(cmd, inertial, "--inertial-numbers");
+  CLI::Option* theta = cmd->add_option("--theta-deg", o->lode_angles_deg,
+                                       "theta_D of the irrotational flows (deg, a list)")
+                           ->delimiter(',')
+                           ->default_str("-30,-15,0,15,30");
+  AddDeprecatedAlias(cmd, theta, "--lode-angles");
   cmd->add_option("--relative-stderr", o->relative_mu_stderr, "mu_stderr / mu")->default_val(0.005);
   cmd->add_flag("--noise", o->noise, "Add Gaussian noise N(0, mu_stderr) to mu (seeded)");
   cmd->add_option("--seed", o->seed, "Noise seed")->default_val(1);

@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // Usage errors (docs/cli.md): exit code 2, one line that names the subcommand's help.
-    std::fprintf(stderr, "lode: %s%s\n", OneLine(e.what()).c_str(),
+    std::fprintf(stderr, "lode: %s%s\n", OneLine(lode::tools::ParseErrorMessage(app, e)).c_str(),
                  lode::tools::HelpHint(app).c_str());
     return 2;
   } catch (const lode::tools::UsageError& e) {
