@@ -2,7 +2,8 @@
 """The scatter of mu across seeds against the standard errors the runs state
 (bench/seed_scatter.sh, docs/accuracy.md).
 
-    /usr/bin/python3 bench/seed_scatter.py [--mu-s M] [--fidelity NAME] A.csv [B.csv ...]
+    /usr/bin/python3 bench/seed_scatter.py [--mu-s M] [--fidelity NAME] [--window A:B]
+                                           A.csv [B.csv ...]
 
 Rows of the datasets with status ok (and the given mu_s and fidelity) are grouped by (flow,
 theta_D, I target); a group needs two or more seeds. Per group: the inverse-variance mean, the
@@ -10,19 +11,85 @@ chi-square of the seeds about it with their stated errors (dof = seeds - 1), the
 standard deviation of mu and the root-mean-square stated error. If the stated errors are
 right, chi2/dof is 1 on average, and the pooled sqrt(chi2/dof) (the factor by which the stated
 errors would have to grow) is 1 within about 1/sqrt(2 dof). The same is given for theta_sigma.
+
+--window A:B re-averages every run over the fixed strain window eps_S in [A, B] of its own time
+series (B may be "end") instead of taking the values its record states: mu and theta_sigma of
+the mean stress of the series rows in the window, with standard errors from the statistical
+inefficiency of the row values (Geyer's initial monotone sequence, as lode's runs compute it,
+dem/include/lode/dem/equilibration.hpp). The series is found as a sweep leaves it,
+DATASET.csv.work/POINT_ID/record.series.csv. This separates what the averaging window does
+from what the detected start does.
 """
 import argparse
 import csv
 import math
+import os
 import sys
+
+
+def inefficiency(x):
+    """Statistical inefficiency g >= 1 (Geyer's initial monotone positive sequence)."""
+    import numpy as np
+    x = np.asarray(x, float) - np.mean(x)
+    n = len(x)
+    if n < 4:
+        return 1.0
+    f = np.fft.rfft(x, 2 * n)
+    c = np.fft.irfft(f * np.conj(f))[:n] / n
+    if c[0] <= 0:
+        return 1.0
+    rho = c / c[0]
+    total, cap = 0.0, float("inf")
+    for k in range((n - 1) // 2):
+        pair = min(rho[2 * k] + rho[2 * k + 1], cap)
+        if pair <= 0:
+            break
+        cap = pair
+        total += pair
+    return max(1.0, 2.0 * total - 1.0)
+
+
+def window_values(dataset, row, start, end):
+    """mu, its error, theta_sigma (deg) and its error over [start, end] of a run's series."""
+    import numpy as np
+    path = os.path.join(dataset + ".work", row["point_id"], "record.series.csv")
+    with open(path) as f:
+        lines = [line for line in f if not line.startswith("#")]
+    header = lines[0].strip().split(",")
+    data = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    col = {h: data[:, i] for i, h in enumerate(header)}
+    keep = (col["strain"] >= start) & (col["strain"] <= end)
+    if keep.sum() < 8:
+        raise SystemExit("%s: fewer than 8 series rows in the window %g-%g" % (path, start, end))
+
+    def mean_and_error(x):
+        x = x[keep]
+        return math.sqrt(np.var(x, ddof=1) * inefficiency(x) / len(x))
+
+    s = {k: col["s_" + k][keep].mean() for k in ("xx", "yy", "zz", "xy", "xz", "yz")}
+    t = np.array([[s["xx"], s["xy"], s["xz"]], [s["xy"], s["yy"], s["yz"]],
+                  [s["xz"], s["yz"], s["zz"]]])
+    pressure = -np.trace(t) / 3.0
+    dev = t + pressure * np.eye(3)
+    j2 = 0.5 * np.sum(dev * dev)
+    j3 = np.linalg.det(dev)
+    sin3 = max(-1.0, min(1.0, 1.5 * math.sqrt(3.0) * j3 / j2 ** 1.5)) if j2 > 0 else 0.0
+    theta = math.degrees(math.asin(sin3) / 3.0)
+    return (math.sqrt(j2) / pressure, mean_and_error(col["mu"]), theta,
+            mean_and_error(col["theta_sigma_deg"]))
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--mu-s", type=float)
     ap.add_argument("--fidelity")
+    ap.add_argument("--window", help="A:B, re-average each run over eps_S in [A, B] (B: end)")
     ap.add_argument("datasets", nargs="+")
     a = ap.parse_args()
+    window = None
+    if a.window:
+        lo, hi = a.window.split(":")
+        window = (float(lo), float("inf") if hi == "end" else float(hi))
     groups = {}
     for path in a.datasets:
         with open(path, newline="") as f:
@@ -36,6 +103,10 @@ def main():
                 shear = r["flow"] == "simple-shear"
                 key = (1 if shear else 0, float(r["lode_angle_rate_deg"]),
                        float(r["inertial_number_target"]))
+                if window:
+                    mu, mu_err, theta, theta_err = window_values(path, r, *window)
+                    r = dict(r, mu=mu, mu_stderr=mu_err, lode_angle_stress_deg=theta,
+                             lode_angle_stress_stderr_deg=theta_err)
                 groups.setdefault(key, {})[int(r["seed"])] = r  # one row per seed
     print("| flow | I | seeds | μ (weighted mean) | sample sd of μ | rms stated σ | χ²/dof (μ) "
           "| χ²/dof (θ_σ) |")
