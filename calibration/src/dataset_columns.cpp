@@ -96,6 +96,7 @@ const std::map<std::string, std::string, std::less<>>& Units() {
       {"fidelity_knobs_target_error_mu", "1 (relative 1-sigma)"},
       {"fidelity_knobs_target_error_theta_deg", "deg (1-sigma)"},
       {"fidelity_knobs_max_strain", "eps_S"},
+      {"fidelity_knobs_detect_start", "true/false"},
   };
   return kUnits;
 }

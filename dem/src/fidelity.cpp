@@ -45,19 +45,22 @@ bool Fidelity::IsValid(std::string* error) const {
 
 namespace {
 
-// Defined by its targets: quick's N and P_T; at least 0.5 strain of phase 2 and a minimum
-// window to ε_S = 2, then until μ is known to 1 % (1σ, detected window and statistical
-// inefficiency), capped at ε_S = 20 (docs/accuracy.md).
+// Defined by its targets: quick's N and P_T; phase 2 to ε_S = 2, then averaging from ε_S = 2
+// (the floor, not a detected start) over at least 2 strain units, until μ is known to 1 % (1σ,
+// the window's statistical inefficiency), capped at ε_S = 20. Measured across seeds, this is
+// the protocol whose stated errors match the scatter (docs/accuracy.md, "Error bars against
+// the scatter across seeds"); phase 2 to 0.5 with a detected start stated them 2× too small.
 Fidelity Targeted() {
   return Fidelity{.name = "targeted",
                   .particles = 1000,
                   .target_pressure = 1e-4,
-                  .equilibration_strain = 0.5,
-                  .window_start = 1.0,
-                  .window_end = 2.0,
+                  .equilibration_strain = 2.0,
+                  .window_start = 2.0,
+                  .window_end = 4.0,
                   .blocks = 10,
                   .target_error_mu = 0.01,
-                  .max_strain = 20.0};
+                  .max_strain = 20.0,
+                  .detect_start = false};
 }
 
 // The presets in the order listed; knobs not named keep the Fidelity defaults.

@@ -98,6 +98,7 @@ std::string RunOptions::Fingerprint() const {
     os << "target_error_theta_deg=" << Num(fidelity.target_error_theta_deg) << "\n";
   }
   if (fidelity.max_strain > 0.0) os << "max_strain=" << Num(fidelity.max_strain) << "\n";
+  if (!fidelity.detect_start) os << "detect_start=false\n";
   if (!from_state_path.empty()) os << "from_state=" << from_state_path << "\n";
   return os.str();
 }

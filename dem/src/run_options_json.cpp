@@ -30,6 +30,7 @@ void VisitFidelity(F& f, V&& v) {
   v("target_error_mu", f.target_error_mu);
   v("target_error_theta_deg", f.target_error_theta_deg);
   v("max_strain", f.max_strain);
+  v("detect_start", f.detect_start);
 }
 
 template <class S, class V>

@@ -148,7 +148,7 @@ RunSummary SteadyStateRun::Summarize() const {
     r.window_start = rows[start].strain;
     r.window_end = Strain(sys.StepCount());
     r.samples = static_cast<long>(rows.size() - start) * series_.Stride();
-    r.averaging = "detected-window";
+    r.averaging = f.detect_start ? "detected-window" : "floor-window";
     r.stop_reason = ps_.stop == 1 ? "targets-met" : "max-strain";
   }
   r.lode_angle_rate = lc::LodeAngleEigen(r.rate);
@@ -174,23 +174,27 @@ RunSummary SteadyStateRun::Summarize() const {
   // Steady state detected from the series (both modes).
   r.steady_state_method = "chodera2016-geyer";
   r.series_stride = series_.Stride();
+  // g and the effective samples are those of the window averaged (targeted runs) or of the
+  // detected window (fixed-window runs, whose errors come from blocks); the *_detected values
+  // are always those of the detected window.
   if (detected) {
     const std::size_t start = detected->start_row;
-    r.window_start_detected = rows[start].strain;
     r.statistical_inefficiency = detected->g;
     const double span = rows.back().strain - rows[start].strain;
     const double per_row =
         rows.size() - start > 1 ? span / static_cast<double>(rows.size() - start - 1) : 0.0;
     r.statistical_inefficiency_strain = detected->g * per_row;
     r.effective_samples = detected->effective_samples;
+    const std::size_t found = detected->detected_row;
+    r.window_start_detected = rows[found].strain;
     // μ of the mean stress over the detected window (the mean of the row μ is biased upward
     // by the fluctuations of |dev σ|).
     Eigen::Matrix3d t = Eigen::Matrix3d::Zero();
-    for (std::size_t i = start; i < rows.size(); ++i) t += rows[i].stress;
-    const Eigen::Matrix3d sym = Sym(t / static_cast<double>(rows.size() - start));
+    for (std::size_t i = found; i < rows.size(); ++i) t += rows[i].stress;
+    const Eigen::Matrix3d sym = Sym(t / static_cast<double>(rows.size() - found));
     r.mu_detected = lc::ShearMagnitude(sym) / lc::Pressure(sym);
-    r.mu_stderr_detected = detected->mu_stderr;
-    r.lode_angle_stress_stderr_detected = detected->theta_stderr;
+    r.mu_stderr_detected = detected->detected_mu_stderr;
+    r.lode_angle_stress_stderr_detected = detected->detected_theta_stderr;
   }
   r.series = series_;
   r.continued_from = o_.from_state_path;

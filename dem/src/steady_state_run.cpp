@@ -293,13 +293,26 @@ std::optional<SteadyStateRun::DetectedErrors> SteadyStateRun::Detect() const {
   d.first_row = series_.FirstRowAtOrAfter(ps_.equilibration_end_strain);
   const std::vector<double> mu = series_.Mu();
   if (mu.size() < d.first_row + 4) return std::nullopt;
-  const EquilibrationResult r = DetectEquilibration(mu, d.first_row);
-  d.start_row = r.start;
-  d.g = r.inefficiency;
-  d.effective_samples = r.effective_samples;
-  d.mu = r.mean;
-  d.mu_stderr = r.standard_error;
-  d.theta_stderr = WindowStatistics(series_.LodeAngle(), r.start).standard_error;
+  const std::vector<double> theta = series_.LodeAngle();
+  const EquilibrationResult detected = DetectEquilibration(mu, d.first_row);
+  d.detected_row = detected.start;
+  d.detected_mu_stderr = detected.standard_error;
+  d.detected_theta_stderr = WindowStatistics(theta, detected.start).standard_error;
+  EquilibrationResult used = detected;
+  if (o_.fidelity.Targeted() && !o_.fidelity.detect_start) {
+    // The protocol's floor (the effective window start) instead of the detected start.
+    const std::size_t floor_row = series_.FirstRowAtOrAfter(ps_.window_start);
+    if (mu.size() < floor_row + 4) return std::nullopt;
+    used = WindowStatistics(mu, floor_row);
+  }
+  d.start_row = used.start;
+  d.g = used.inefficiency;
+  d.effective_samples = used.effective_samples;
+  d.mu = used.mean;
+  d.mu_stderr = used.standard_error;
+  d.theta_stderr = used.start == detected.start
+                       ? d.detected_theta_stderr
+                       : WindowStatistics(theta, used.start).standard_error;
   return d;
 }
 

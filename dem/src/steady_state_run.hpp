@@ -90,13 +90,15 @@ class SteadyStateRun {
   double Strain(std::int64_t step) const;
   double WallNow() const;
 
-  // Errors reached on the detected window (targeted rule and summary).
+  // Errors reached on the averaging window (targeted rule and summary), and the detection.
   struct DetectedErrors {
     std::size_t first_row = 0;  // first row at or after the equilibration end
-    std::size_t start_row = 0;  // detected start
+    std::size_t start_row = 0;  // first row averaged: detected_row, or the floor's row
     double g = 1.0, effective_samples = 0.0;
     double mu = 0.0, mu_stderr = 0.0;  // mean and error of the row μ
     double theta_stderr = 0.0;         // radians
+    std::size_t detected_row = 0;      // start detected from the μ series
+    double detected_mu_stderr = 0.0, detected_theta_stderr = 0.0;  // on the detected window
   };
   std::optional<DetectedErrors> Detect() const;
 

@@ -32,6 +32,7 @@ const std::map<std::string, std::string>& CliNames() {
       {"target-error-mu", "fidelity.target_error_mu"},
       {"target-error-theta-deg", "fidelity.target_error_theta_deg"},
       {"max-strain", "fidelity.max_strain"},
+      {"detect-start", "fidelity.detect_start"},
       {"contact-velocity", "contact_velocity"},
       {"skin", "skin"},
       {"near-skin", "near_skin"},

@@ -280,6 +280,48 @@ TEST(DemRunCli, TargetedRunStopsWhenTheTargetIsMetOrAtTheCap) {
   EXPECT_NE(err.find("--max-strain"), std::string::npos) << err;
 }
 
+// --detect-start false: the window starts at the protocol's floor (here --window-start 0.5,
+// after smoke's phase 2 to 0.3, where the detection starts looking), not at the detected start,
+// which is still reported. The record's μ is that of the mean stress of the series rows from
+// the floor on.
+TEST(DemRunCli, TargetedRunCanAverageFromTheFloorInsteadOfTheDetectedStart) {
+  const std::string out = TempDir() + "/floor.json";
+  const nlohmann::json j =
+      RunRecord({"--window-start", "0.5", "--window-end", "0.8", "--target-error-mu", "0.05",
+                 "--max-strain", "2", "--detect-start", "false"},
+                out);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j.at("averaging"), "floor-window");
+  EXPECT_EQ(j.at("fidelity_knobs").at("detect_start"), false);
+  const double start = j.at("strain_window")[0].get<double>();
+  EXPECT_GE(start, 0.5);
+  EXPECT_LT(start, 0.502);  // within a few series rows (0.0006 apart) of the floor
+  EXPECT_GE(j.at("window_start_detected").get<double>(),
+            j.at("equilibration_end_strain").get<double>());
+  EXPECT_TRUE(j.at("mu_detected").is_number());
+  // μ from the series rows at or after the window's start.
+  std::istringstream csv(Slurp(TempDir() + "/floor.series.csv"));
+  std::string line;
+  double s[6] = {0, 0, 0, 0, 0, 0};
+  int n = 0;
+  while (std::getline(csv, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 's') continue;
+    std::vector<double> c;
+    std::istringstream row(line);
+    std::string cell;
+    while (std::getline(row, cell, ',')) c.push_back(std::stod(cell));
+    if (c[1] < start - 1e-6) continue;  // the CSV holds 10 significant digits
+    for (int k = 0; k < 6; ++k) s[k] += c[9 + k];
+    ++n;
+  }
+  ASSERT_GT(n, 4);
+  for (double& v : s) v /= n;
+  const double p = -(s[0] + s[1] + s[2]) / 3.0;
+  const double d0 = s[0] + p, d1 = s[1] + p, d2 = s[2] + p;
+  const double j2 = 0.5 * (d0 * d0 + d1 * d1 + d2 * d2) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
+  EXPECT_NEAR(j.at("mu").get<double>(), std::sqrt(j2) / p, 1e-7);
+}
+
 TEST(DemRunCli, ContinuedRunGivesTheSameMuAsAFreshOne) {
   const std::string dir = TempDir();
   const std::string state = dir + "/first.state";

@@ -53,6 +53,7 @@ RunOptions AllNonDefault() {
   o.fidelity.target_error_mu = 0.01;
   o.fidelity.target_error_theta_deg = 0.5;
   o.fidelity.max_strain = 20.0;
+  o.fidelity.detect_start = false;
   o.seed = 18446744073709551557ull;  // needs all 64 bits
   o.threads = 3;
   o.contact_velocity = lode::dem::ContactVelocity::kFull;

@@ -36,6 +36,7 @@ struct DemRunCli {
       window_end;
   std::optional<int> blocks, sample_interval;
   std::optional<double> target_error_mu, target_error_theta_deg, max_strain;
+  std::optional<bool> detect_start;
   std::string from_state, write_state;
   std::uint64_t seed = 1;
   int threads = 1;
@@ -74,6 +75,7 @@ CLI::App* FindOrCreateDem(CLI::App& parent) {
 constexpr const char* kRunOptionFlags[] = {"--target-error-mu",
                                            "--target-error-theta-deg",
                                            "--max-strain",
+                                           "--detect-start",
                                            "--from-state",
                                            "--write-state",
                                            "--flow",
@@ -167,6 +169,7 @@ dem::RunOptions ToRunOptions(const DemRunCli& c, const CLI::App& run) {
   take(c.target_error_mu, f.target_error_mu);
   take(c.target_error_theta_deg, f.target_error_theta_deg);
   take(c.max_strain, f.max_strain);
+  take(c.detect_start, f.detect_start);
   if (overridden) f.name = c.fidelity + "+overrides";
   o.seed = c.seed;
   o.threads = c.threads;
@@ -295,11 +298,15 @@ void Setup(CLI::App& parent) {
                   "override: steps between stress samples / barostat updates");
   run->add_option("--target-error-mu", c->target_error_mu,
                   "override: run until the relative 1-sigma error of mu is at most this "
-                  "(detected window; needs --max-strain)");
+                  "(averaging window, see --detect-start; needs --max-strain)");
   run->add_option("--target-error-theta-deg", c->target_error_theta_deg,
                   "override: run until the 1-sigma error of theta_sigma (degrees) is at most this");
   run->add_option("--max-strain", c->max_strain,
                   "override: strain cap eps_S of a run with target errors");
+  run->add_option("--detect-start", c->detect_start,
+                  "override: a run with target errors averages from the start detected from its "
+                  "mu series (true) or from --window-start (false; the detection is only "
+                  "reported)");
   run->add_option("--from-state", c->from_state,
                   "continue from the final state of another run (file of --write-state)")
       ->check(InputFile());

@@ -15,12 +15,18 @@
 //   target_error_mu           --target-error-mu        relative 1σ of μ (0: no target)
 //   target_error_theta_deg    --target-error-theta-deg 1σ of θ_σ in degrees (0: no target)
 //   max_strain                --max-strain             ε_S cap of a run with targets
+//   detect_start              --detect-start           true/false (where a targeted run's
+//                                                      window starts, below)
 //
 // A run with a target (target_error_mu or target_error_theta_deg > 0) is "targeted": it
 // runs at least to the end of the window below, then goes on until every target is met on
-// the detected steady-state window (equilibration.hpp) or ε_S reaches max_strain
-// (docs/accuracy.md). The three target knobs are listed by ForEachKnob only when set, so the
-// knob lists of fixed-window runs are those of earlier versions.
+// its averaging window or ε_S reaches max_strain (docs/accuracy.md). That window starts at the
+// start detected from the μ series (equilibration.hpp; detect_start true) or at the protocol's
+// floor, window_start (detect_start false: the detected start is then only reported). Measured
+// across seeds, errors stated on a detected start of a short series are too small by about 2,
+// those on the floor's window are right (docs/accuracy.md, "Error bars against the scatter
+// across seeds"). The three target knobs and detect_start are listed by ForEachKnob only when
+// they differ from their defaults, so the knob lists of earlier runs stay as they were.
 //
 // When the equilibration time floor ends phase 2 after window_start, the window is shifted
 // so that it starts (window_start − equilibration_strain) after the end of phase 2 and keeps
@@ -47,6 +53,7 @@ struct Fidelity {
   double target_error_mu = 0.0;
   double target_error_theta_deg = 0.0;
   double max_strain = 0.0;
+  bool detect_start = true;
 
   bool Targeted() const { return target_error_mu > 0.0 || target_error_theta_deg > 0.0; }
   bool IsValid(std::string* error) const;
@@ -69,6 +76,7 @@ void ForEachKnob(const Fidelity& f, Visit&& visit) {
   if (f.target_error_mu > 0.0) visit("target_error_mu", f.target_error_mu);
   if (f.target_error_theta_deg > 0.0) visit("target_error_theta_deg", f.target_error_theta_deg);
   if (f.max_strain > 0.0) visit("max_strain", f.max_strain);
+  if (!f.detect_start) visit("detect_start", f.detect_start);
 }
 
 // The named presets: "smoke" (seconds, used by the tests), "quick", "standard", "paper", and

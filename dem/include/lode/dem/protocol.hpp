@@ -125,18 +125,21 @@ struct RunSummary {
   std::int64_t list_builds = 0;
   bool resumed = false;
   std::int64_t resumed_from_step = 0;
-  // Averaging and stopping: "fixed-window" (block averages over window_start…window_end) or
+  // Averaging and stopping: "fixed-window" (block averages over window_start…window_end),
   // "detected-window" (targeted runs: series rows from window_start_detected to the end, errors
-  // from each quantity's statistical inefficiency); stop_reason "window-end", "targets-met" or
-  // "max-strain".
+  // from each quantity's statistical inefficiency) or "floor-window" (targeted runs with
+  // detect_start false: the same from the protocol's window start); stop_reason "window-end",
+  // "targets-met" or "max-strain".
   std::string averaging;
   std::string stop_reason;
-  // Steady state detected from the μ series after phase 2 (both kinds of run):
+  // Steady state detected from the μ series after phase 2 (both kinds of run). g and the
+  // effective samples are of the window averaged in a targeted run ("detected-window" or
+  // "floor-window"), of the detected window in a fixed-window run:
   std::string steady_state_method;                     // "chodera2016-geyer" (equilibration.hpp)
   double window_start_detected = 0.0;                  // ε_S of the detected start
   double statistical_inefficiency = 1.0;               // g of μ, in series rows
   double statistical_inefficiency_strain = 0.0;        // g × ε_S per row
-  double effective_samples = 0.0;                      // rows / g over the detected window
+  double effective_samples = 0.0;                      // rows / g
   double mu_detected = 0.0, mu_stderr_detected = 0.0;  // μ of the mean stress there, error
   double lode_angle_stress_stderr_detected = 0.0;      // of θ_σ there (radians)
   int series_stride = 1;                               // stress samples per series row
