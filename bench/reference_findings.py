@@ -9,10 +9,12 @@ Tables (every number with its 1-sigma error):
   - Psi(I) = mu_TXE / mu_TXC, measured (runs at theta_D = +-30 deg);
   - the exponent alpha of mu = mu_c + A I^alpha per flow type, and shared across the
     irrotational flow types (`lode fit --rate-law power`, its JSON report);
-  - theta_D - theta_sigma against theta_D at the lowest and the highest I;
+  - theta_D - theta_sigma against theta_D at the lowest and the highest I at which every flow
+    type of the data was run (a complete envelope);
   - simple shear against pure shear at equal I (mu and theta_sigma);
-  - the envelope models ranked at each I (least squares over theta_sigma at that I, RMS error
-    in % of mu_TXC, from the same JSON report).
+  - the envelope models ranked at each I with a complete envelope (least squares over
+    theta_sigma at that I, RMS error in % of mu_TXC, from the same JSON report).
+Rows of Psi and of simple against pure shear are given where both flows were run.
 Rows of one (flow, theta_D, I) from several seeds are combined by inverse-variance weights.
 Without --update the Markdown goes to stdout; with it, the text between the markers
 `<!-- reference-findings:begin -->` and `<!-- reference-findings:end -->` of FILE is replaced.
@@ -110,6 +112,10 @@ def main():
     mu_s = a.mu_s if a.mu_s is not None else float(rows[0]["mu_s"])
     fit = run_fit(a.lode, a.data, a.mu_s)
     inertial = sorted({k[1] for k in points})
+    flows = {k[0] for k in points}
+    complete = [i for i in inertial if all((f, i) in points for f in flows)]
+    if not complete:
+        sys.exit("reference_findings.py: no I with every flow type of the data")
     mu = {k: combine(v, "mu", "mu_stderr") for k, v in points.items()}
     theta = {k: combine(v, "lode_angle_stress_deg", "lode_angle_stress_stderr_deg")
              for k, v in points.items()}
@@ -128,6 +134,8 @@ def main():
     say("|---|---|---|---|")
     for i in inertial:
         txc, txe = mu.get((-30.0, i)), mu.get((30.0, i))
+        if txc is None or txe is None:
+            continue
         say("| %g | %s | %s | %s |" % (i, fmt(txc), fmt(txe), fmt(ratio(txe, txc))))
     say("")
     say("#### The exponent α of μ = μ_c + A I^α")
@@ -147,7 +155,7 @@ def main():
     say("| shared α (irrotational) | | | | %s | %.2f |" % (
         fmt((joint["alpha"], joint["alpha_stderr"]), 3), joint["estimate"]["reduced_chi2"]))
     say("")
-    lo, hi = inertial[0], inertial[-1]
+    lo, hi = complete[0], complete[-1]
     say("#### θ_D − θ_σ against θ_D (degrees)")
     say("")
     say("| θ_D | I = %g | I = %g |" % (lo, hi))
@@ -170,13 +178,16 @@ def main():
     say("|---|---|---|---|---|---|")
     for i in inertial:
         ss, ps = mu.get(("ss", i)), mu.get((0.0, i))
+        if ss is None or ps is None:
+            continue
         say("| %g | %s | %s | %s | %s | %s |" % (i, fmt(ss), fmt(ps), fmt(ratio(ss, ps)),
                                                   fmt(theta.get(("ss", i)), 2),
                                                   fmt(theta.get((0.0, i)), 2)))
     say("")
     say("#### Envelope models ranked at each I")
     say("")
-    say("Least squares over θ_σ at each I (`lode fit`); RMS error in % of μ_TXC, best first.")
+    say("Least squares over θ_σ at each I with a complete envelope (`lode fit`); RMS error in %"
+        " of μ_TXC, best first.")
     say("")
     say("| I | ranking (RMS %) |")
     say("|---|---|")
@@ -186,6 +197,8 @@ def main():
             by_i.setdefault(e["inertial_number_target"], []).append(
                 (e["misfit"]["rms_error_pct_txc"], e["model"].upper()))
     for i in sorted(by_i):
+        if i not in complete:
+            continue
         say("| %g | %s |" % (i, ", ".join("%s %.2f" % (m, r) for r, m in sorted(by_i[i]))))
     say("")
     say("Joint surfaces μ(I, θ) over every run, ranked by RMS error: %s." %

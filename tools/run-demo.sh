@@ -4,8 +4,10 @@
 # law against DEM data, one interparticle friction at a time, printing the report tables.
 #
 #   tools/run-demo.sh              calibrate from the datasets shipped in data/: for each mu_s the
-#                                  reference envelope (data/reference/envelopes_mu<mu_s>.csv, every
-#                                  mu within 1 %) where it exists, else the smoke dataset
+#                                  reference envelope with the most rows, of
+#                                  data/reference/envelopes_mu<mu_s>.csv (every mu within 1 %) and
+#                                  data/reference/earlier_protocol/ (errors stated 2x too small, its
+#                                  README), where one exists, else the smoke dataset
 #                                  (data/envelopes_smoke.csv, N = 300, a few strain units)
 #   tools/run-demo.sh --fresh-dem  first run a fresh DEM sweep (docs/examples/sweeps/shipped-smoke.json,
 #                                  72 points at the smoke preset: about half an hour on 2 cores)
@@ -46,20 +48,31 @@ sidecar_field() {  # CSV FIELD: a field of the dataset's sidecar
 mu_s_values() {  # CSV: its mu_s values
   awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="mu_s") c=i; next} c{print $c}' "$1" | sort -u -g
 }
-# For each mu_s: the reference envelope if one is shipped (not with --fresh-dem), else the smoke data.
+rows_of() {  # CSV MU_S: its rows at that mu_s
+  awk -F, -v m="$2" 'NR==1{for(i=1;i<=NF;i++) if($i=="mu_s") c=i; next} $c==m' "$1" | wc -l
+}
+# For each mu_s: the shipped reference envelope with the most rows (not with --fresh-dem), else
+# the smoke data.
 declare -A DATA_OF
 for mu_s in $(mu_s_values "$SMOKE"); do DATA_OF[$mu_s]="$SMOKE"; done
 if [[ $FRESH == 0 ]]; then
-  for ref in data/reference/envelopes_mu*.csv; do
+  declare -A REF_ROWS
+  for ref in data/reference/earlier_protocol/envelopes_mu*.csv data/reference/envelopes_mu*.csv; do
     [[ -f "$ref" && "$ref" != *_seed* ]] || continue
-    for mu_s in $(mu_s_values "$ref"); do DATA_OF[$mu_s]="$ref"; done
+    for mu_s in $(mu_s_values "$ref"); do
+      n=$(rows_of "$ref" "$mu_s")
+      if (( n >= ${REF_ROWS[$mu_s]:-1} )); then DATA_OF[$mu_s]="$ref"; REF_ROWS[$mu_s]=$n; fi
+    done
   done
 fi
 for mu_s in $(printf '%s\n' "${!DATA_OF[@]}" | sort -g); do
   DATA="${DATA_OF[$mu_s]}"
-  rows=$(awk -F, -v m="$mu_s" 'NR==1{for(i=1;i<=NF;i++) if($i=="mu_s") c=i; next} $c==m' "$DATA" | wc -l)
+  rows=$(rows_of "$DATA" "$mu_s")
   echo
   echo "== mu_s = $mu_s: $DATA ($rows rows, fidelity $(sidecar_field "$DATA" fidelity); made by: $(sidecar_field "$DATA" command))"
+  if [[ "$DATA" == *earlier_protocol* ]]; then
+    echo "== (the earlier reference protocol: its stated errors are about 2x too small, data/reference/earlier_protocol/README.md)"
+  fi
   echo "== lode fit (least squares over all Lode angles; model selection at 3 %)"
   "$LODE" fit --data "$DATA" --mu-s "$mu_s" --tolerance 3 --rate-law auto --allow-warnings \
     --out "$OUT/model_mu_s_${mu_s}.json" --report "$OUT/report_mu_s_${mu_s}.md"

@@ -33,8 +33,14 @@ std::vector<std::string> HeaderOf(const fs::path& csv) {
 std::vector<fs::path> ShippedDatasets() {
   const fs::path root(LODE_SOURCE_DIR);
   std::vector<fs::path> out = {root / "data" / "envelopes_smoke.csv"};
-  for (const auto& e : fs::directory_iterator(root / "data" / "reference")) {
-    if (e.path().extension() == ".csv") out.push_back(e.path());
+  // Sweep work folders (DATASET.csv.work, with their time series) are not datasets.
+  for (auto it = fs::recursive_directory_iterator(root / "data" / "reference");
+       it != fs::recursive_directory_iterator(); ++it) {
+    if (it->is_directory() && it->path().extension() == ".work") {
+      it.disable_recursion_pending();
+    } else if (it->path().extension() == ".csv") {
+      out.push_back(it->path());
+    }
   }
   return out;
 }
