@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The speed/accuracy trade of the fidelity presets, measured (docs/conventions.md §7, issue 5 item 4).
+# The speed/accuracy trade of the fidelity presets, measured (docs/conventions.md §7).
 #
 # Runs the same small set of points (TXC, pure shear, TXE, simple shear at one mu_s and the
 # given I values) with `lode sweep` at each preset and at a higher-fidelity reference, then
@@ -12,6 +12,7 @@
 #
 # Defaults: presets "smoke quick", reference = quick with 4x the particles and twice the
 # averaging window ("quick" + {"particles": 4000, "window-end": 5}), mu_s 0.1, I 0.1, 2 jobs.
+# The configs are written as OUTDIR/NAME.config.json (OUTDIR/NAME.json is the sidecar of NAME.csv).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 LODE="${ROOT}/build/release/tools/lode"
@@ -35,7 +36,7 @@ mkdir -p "$OUT"
 ILIST="$(echo "$INERTIAL" | tr ' ' ',')"
 
 config() {  # name preset overrides
-  cat > "$OUT/$1.json" <<JSON
+  cat > "$OUT/$1.config.json" <<JSON
 {"name": "fidelity-$1", "mu_s": [$MU], "inertial_number": [$ILIST],
  "flows": ["txc", "pure-shear", "txe", "simple-shear"], "fidelity": "$2",
  "overrides": $3, "seeds": [1]}
@@ -52,9 +53,9 @@ NAMES="$NAMES baseline"
 for n in $NAMES; do
   echo "== $n" >&2
   if [[ -n "$DRY" ]]; then
-    "$LODE" sweep --config "$OUT/$n.json" $DRY --jobs "$JOBS" --calibrate | tail -1
+    "$LODE" sweep --config "$OUT/$n.config.json" $DRY --jobs "$JOBS" --calibrate | tail -1
   else
-    "$LODE" sweep --config "$OUT/$n.json" --out "$OUT/$n.csv" --jobs "$JOBS" --resume
+    "$LODE" sweep --config "$OUT/$n.config.json" --out "$OUT/$n.csv" --jobs "$JOBS" --resume
   fi
 done
 [[ -n "$DRY" ]] && exit 0
