@@ -18,7 +18,8 @@ fidelity_presets = _dem.fidelity_presets
 
 _FIDELITY_KNOBS = ("particles", "target_pressure", "timestep", "equilibration_strain",
                    "equilibration_time", "window_start", "window_end", "blocks",
-                   "sample_interval")
+                   "sample_interval", "target_error_mu", "target_error_theta_deg", "max_strain",
+                   "detect_start")
 
 
 def options(flow="simple-shear", inertial_number=0.1, mu_s=0.1, fidelity="smoke", **knobs):

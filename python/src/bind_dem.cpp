@@ -38,7 +38,11 @@ void BindDem(py::module_& parent) {
       .def_readwrite("window_start", &Fidelity::window_start)
       .def_readwrite("window_end", &Fidelity::window_end)
       .def_readwrite("blocks", &Fidelity::blocks)
-      .def_readwrite("sample_interval", &Fidelity::sample_interval);
+      .def_readwrite("sample_interval", &Fidelity::sample_interval)
+      .def_readwrite("target_error_mu", &Fidelity::target_error_mu)
+      .def_readwrite("target_error_theta_deg", &Fidelity::target_error_theta_deg)
+      .def_readwrite("max_strain", &Fidelity::max_strain)
+      .def_readwrite("detect_start", &Fidelity::detect_start);
   m.def("fidelity_presets", &FidelityPresetNames);
 
   py::class_<RunOptions>(m, "RunOptions",
