@@ -43,7 +43,7 @@ std::vector<lc::DatasetRow> SmallRows() {
   o.inertial_numbers = {0.01, 0.1};
   o.lode_angles_deg = {-30, 0, 30};
   return lc::MakeSyntheticDataset(
-      o, [](double I, double theta, bool) { return 0.4 + 0.5 * std::sqrt(I) - 0.2 * theta; });
+      o, [](double i, double theta, bool) { return 0.4 + 0.5 * std::sqrt(i) - 0.2 * theta; });
 }
 
 lc::DatasetSidecar Sidecar() {

@@ -33,17 +33,17 @@ std::string Lines(const lc::ParameterEstimate& e) {
 // μ = 0.3 + 0.6 I^0.5 at the given I with 0.5 % standard errors, noise N(0, se) from `seed`
 // scaled by `noise_scale` (1: errors stated truly).
 struct Points {
-  std::vector<double> I, mu, se;
+  std::vector<double> inertial_numbers, mu, se;
 };
-Points PowerLawPoints(const std::vector<double>& I, double noise_scale, unsigned seed,
-                      const cst::PowerLaw& truth = {0.3, 0.6, 0.5}) {
+Points PowerLawPoints(const std::vector<double>& inertial_numbers, double noise_scale,
+                      unsigned seed, const cst::PowerLaw& truth = {0.3, 0.6, 0.5}) {
   Points p;
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
-  for (double i : I) {
+  for (double i : inertial_numbers) {
     const double m = truth.Mu(i);
     const double se = 0.005 * m;
-    p.I.push_back(i);
+    p.inertial_numbers.push_back(i);
     p.mu.push_back(m + noise_scale * se * n(rng));
     p.se.push_back(se);
   }
@@ -72,7 +72,7 @@ TEST(Diagnostics, Chi2QuantilesMatchTables) {
 // A well-constrained fit (four decades of I, true errors) has no warning.
 TEST(Diagnostics, WellConstrainedFitHasNoWarning) {
   const auto p = PowerLawPoints(LogSpaced(1e-4, 1.0, 16), 1.0, 7);
-  const auto f = lc::FitPowerLaw(p.I, p.mu, p.se, {});
+  const auto f = lc::FitPowerLaw(p.inertial_numbers, p.mu, p.se, {});
   EXPECT_TRUE(f.estimate.warnings.empty()) << Lines(f.estimate);
   EXPECT_NE(f.estimate.solver_log.find("ceres:"), std::string::npos);
   EXPECT_NE(f.estimate.solver_log.find("nlopt:"), std::string::npos);
@@ -81,14 +81,14 @@ TEST(Diagnostics, WellConstrainedFitHasNoWarning) {
 // A narrow I range (a factor 1.5 in I): μ_c, A and α are not separately identified.
 TEST(Diagnostics, NarrowInertialRangeWarnsCorrelationAndStderr) {
   const auto p = PowerLawPoints(LogSpaced(0.02, 0.03, 6), 1.0, 3);
-  const auto f = lc::FitPowerLaw(p.I, p.mu, p.se, {});
+  const auto f = lc::FitPowerLaw(p.inertial_numbers, p.mu, p.se, {});
   EXPECT_TRUE(Has(f.estimate, FitWarningKind::kHighCorrelation)) << Lines(f.estimate);
   EXPECT_TRUE(Has(f.estimate, FitWarningKind::kLargeRelativeStderr)) << Lines(f.estimate);
   // The same thresholds, loosened past what the fit shows, give no such warning.
   lc::FitOptions loose;
   loose.correlation_limit = 1.0;
   loose.relative_stderr_limit = 1e30;
-  const auto g = lc::FitPowerLaw(p.I, p.mu, p.se, loose);
+  const auto g = lc::FitPowerLaw(p.inertial_numbers, p.mu, p.se, loose);
   EXPECT_FALSE(Has(g.estimate, FitWarningKind::kHighCorrelation)) << Lines(g.estimate);
   EXPECT_FALSE(Has(g.estimate, FitWarningKind::kLargeRelativeStderr)) << Lines(g.estimate);
 }
@@ -98,7 +98,7 @@ TEST(Diagnostics, ParameterPinnedAtBound) {
   const auto p = PowerLawPoints(LogSpaced(1e-3, 1.0, 12), 1.0, 11, {0.3, 0.6, 2.0});
   lc::FitOptions o;
   o.alpha_max = 1.0;
-  const auto f = lc::FitPowerLaw(p.I, p.mu, p.se, o);
+  const auto f = lc::FitPowerLaw(p.inertial_numbers, p.mu, p.se, o);
   EXPECT_DOUBLE_EQ(f.law.alpha, 1.0);
   ASSERT_TRUE(Has(f.estimate, FitWarningKind::kAtBound)) << Lines(f.estimate);
   bool names_alpha = false;
@@ -114,13 +114,13 @@ TEST(Diagnostics, ParameterPinnedAtBound) {
 
 // Errors overstated (noise-free data) and understated (noise 10x the stated error).
 TEST(Diagnostics, ReducedChi2FarFromOne) {
-  const auto I = LogSpaced(1e-4, 1.0, 16);
-  const auto exact = PowerLawPoints(I, 0.0, 1);
-  const auto f = lc::FitPowerLaw(exact.I, exact.mu, exact.se, {});
+  const auto inertial_numbers = LogSpaced(1e-4, 1.0, 16);
+  const auto exact = PowerLawPoints(inertial_numbers, 0.0, 1);
+  const auto f = lc::FitPowerLaw(exact.inertial_numbers, exact.mu, exact.se, {});
   EXPECT_TRUE(Has(f.estimate, FitWarningKind::kChi2TooLow)) << Lines(f.estimate);
   EXPECT_FALSE(Has(f.estimate, FitWarningKind::kChi2TooHigh));
-  const auto loud = PowerLawPoints(I, 10.0, 1);
-  const auto g = lc::FitPowerLaw(loud.I, loud.mu, loud.se, {});
+  const auto loud = PowerLawPoints(inertial_numbers, 10.0, 1);
+  const auto g = lc::FitPowerLaw(loud.inertial_numbers, loud.mu, loud.se, {});
   EXPECT_TRUE(Has(g.estimate, FitWarningKind::kChi2TooHigh)) << Lines(g.estimate);
   EXPECT_FALSE(Has(g.estimate, FitWarningKind::kChi2TooLow));
 }
@@ -130,7 +130,7 @@ TEST(Diagnostics, NotConverged) {
   lc::FitOptions o;
   o.max_iterations = 1;
   o.alpha_global_evaluations = 10;
-  const auto f = lc::FitPowerLaw(p.I, p.mu, p.se, o);
+  const auto f = lc::FitPowerLaw(p.inertial_numbers, p.mu, p.se, o);
   EXPECT_FALSE(f.estimate.converged);
   EXPECT_TRUE(Has(f.estimate, FitWarningKind::kNotConverged)) << Lines(f.estimate);
 }
@@ -172,7 +172,7 @@ TEST(Diagnostics, SelectionSkipsFitsWithWarnings) {
   lc::SyntheticDatasetOptions so;
   lc::Dataset d;
   d.path = "synthetic.csv";
-  d.rows = lc::MakeSyntheticDataset(so, [&](double I, double th, bool) { return truth.Mu(I, th); });
+  d.rows = lc::MakeSyntheticDataset(so, [&](double i, double th, bool) { return truth.Mu(i, th); });
   lc::FitOptions o;
   o.cost_evaluations = 0;
   o.models = {cst::EnvelopeKind::kDp, cst::EnvelopeKind::kWw};

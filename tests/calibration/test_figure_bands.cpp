@@ -28,8 +28,8 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-double Material(double I, double theta, bool) {
-  return (0.3 + 0.6 * std::pow(I, 0.5)) * (1 - 0.1 * (1 + std::sin(3 * theta)));
+double Material(double i, double theta, bool) {
+  return (0.3 + 0.6 * std::pow(i, 0.5)) * (1 - 0.1 * (1 + std::sin(3 * theta)));
 }
 
 // One material, four I in [0.003, 0.1], five θ_D and simple shear, with noise (seeded).
@@ -350,8 +350,8 @@ TEST(FigureBands, ModelFileBandIsTheEvalUncertainty) {
     for (const auto& bin : g.bins)
       if (bin.inertial_number_target == target)
         for (int i : bin.rows) sum += g.data.rows[static_cast<std::size_t>(i)].inertial_number, ++m;
-    const double I = sum / m;
-    check(*lines[b], [&](double x) { return std::pair{I, x * kDeg}; });
+    const double inertial = sum / m;
+    check(*lines[b], [&](double x) { return std::pair{inertial, x * kDeg}; });
     ++curves;
   }
   EXPECT_EQ(curves, 3);

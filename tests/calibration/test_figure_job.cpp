@@ -36,8 +36,8 @@ fs::path FreshDir(const std::string& name) {
   return dir;
 }
 
-double Material(double I, double theta, bool) {
-  return (0.3 + 0.6 * std::pow(I, 0.5)) * (1 - 0.1 * (1 + std::sin(3 * theta)));
+double Material(double i, double theta, bool) {
+  return (0.3 + 0.6 * std::pow(i, 0.5)) * (1 - 0.1 * (1 + std::sin(3 * theta)));
 }
 
 // Two materials (μ_s = 0.1 and 0.3), four I, five θ_D and simple shear, with a sidecar.

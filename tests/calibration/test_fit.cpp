@@ -48,19 +48,19 @@ std::vector<lc::DatasetRow> SyntheticRows(const cst::RheologyModel& truth, bool 
   o.seed = seed;
   o.replicas = replicas;
   return lc::MakeSyntheticDataset(o,
-                                  [&](double I, double theta, bool) { return truth.Mu(I, theta); });
+                                  [&](double i, double theta, bool) { return truth.Mu(i, theta); });
 }
 
 }  // namespace
 
 TEST(RateLawFit, NoiseFreeRecoveryTo1e8) {
   const cst::PowerLaw truth{0.35, 0.7, 0.6};
-  std::vector<double> I{0.001, 0.003, 0.01, 0.03, 0.1, 0.3}, mu, se;
-  for (double i : I) {
+  std::vector<double> inertial_numbers{0.001, 0.003, 0.01, 0.03, 0.1, 0.3}, mu, se;
+  for (double i : inertial_numbers) {
     mu.push_back(truth.Mu(i));
     se.push_back(0.005 * mu.back());
   }
-  const auto f = lc::FitPowerLaw(I, mu, se, {});
+  const auto f = lc::FitPowerLaw(inertial_numbers, mu, se, {});
   EXPECT_TRUE(f.estimate.converged);
   EXPECT_NEAR(f.law.mu_c / truth.mu_c, 1.0, 1e-8);
   EXPECT_NEAR(f.law.a / truth.a, 1.0, 1e-8);
@@ -82,13 +82,13 @@ TEST(RateLawFit, NeedsThreeDistinctInertialNumbers) {
 
 TEST(RateLawFit, NoisyRecoveryWithinThreeStandardErrors) {
   const cst::PowerLaw truth{0.35, 0.7, 0.6};
-  const std::vector<double> I{0.001, 0.003, 0.01, 0.03, 0.1, 0.3};
+  const std::vector<double> inertial_numbers{0.001, 0.003, 0.01, 0.03, 0.1, 0.3};
   const int trials = 40;
   int inside[3] = {0, 0, 0};
   for (int t = 0; t < trials; ++t) {
     // Noise from the synthetic generator (seeded): one pure-shear row per I.
     lc::SyntheticDatasetOptions o;
-    o.inertial_numbers = I;
+    o.inertial_numbers = inertial_numbers;
     o.lode_angles_deg = {0};
     o.simple_shear = false;
     o.noise = true;
@@ -199,7 +199,7 @@ TEST(JointRateLaw, SharedAlphaRecovered) {
   lc::SyntheticDatasetOptions o;
   o.inertial_numbers = {0.001, 0.003, 0.01, 0.03, 0.1};
   const auto rows = lc::MakeSyntheticDataset(
-      o, [&](double I, double th, bool) { return mu_c(th) + a(th) * std::pow(I, alpha); });
+      o, [&](double i, double th, bool) { return mu_c(th) + a(th) * std::pow(i, alpha); });
   lc::FitOptions fo;
   fo.models = {EnvelopeKind::kDp};
   fo.cost_evaluations = 0;

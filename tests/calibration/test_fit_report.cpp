@@ -36,9 +36,9 @@ lc::Dataset DatasetOf(std::vector<lc::DatasetRow> rows, const std::string& path 
 
 // A material whose envelope is none of the five models exactly: Psi(I) falls with I and the
 // section bulges between TXC and TXE (so every model has a visible, different misfit).
-double Material(double I, double theta) {
-  const double mu_txc = 0.32 + 0.65 * std::pow(I, 0.55);
-  const double psi = 0.86 - 0.5 * std::pow(I, 0.7);
+double Material(double i, double theta) {
+  const double mu_txc = 0.32 + 0.65 * std::pow(i, 0.55);
+  const double psi = 0.86 - 0.5 * std::pow(i, 0.7);
   const double c = (1 + std::sin(3 * theta)) / 2;  // 0 at TXC, 1 at TXE
   return mu_txc * (1 - (1 - psi) * c) * (1 + 0.03 * std::sin(kPi * c));
 }
@@ -48,7 +48,7 @@ std::vector<lc::DatasetRow> MaterialRows(bool noise = false, std::uint64_t seed 
   o.inertial_numbers = {0.003, 0.01, 0.03, 0.1};
   o.noise = noise;
   o.seed = seed;
-  return lc::MakeSyntheticDataset(o, [](double I, double th, bool) { return Material(I, th); });
+  return lc::MakeSyntheticDataset(o, [](double i, double th, bool) { return Material(i, th); });
 }
 
 lc::FitOptions FastOptions() {
@@ -212,7 +212,7 @@ TEST(ModelSelection, CheapestWithinTolerance) {
   const auto truth = cst::RheologyModel::SeparableWillamWarnke({0.35, 0.7, 0.55}, {0.3, 0.45, 0.6});
   lc::SyntheticDatasetOptions so;
   const auto rows =
-      lc::MakeSyntheticDataset(so, [&](double I, double th, bool) { return truth.Mu(I, th); });
+      lc::MakeSyntheticDataset(so, [&](double i, double th, bool) { return truth.Mu(i, th); });
   const auto d = DatasetOf(rows);
   lc::FitOptions o = FastOptions();
   // Noise-free rows: every fit's chi2 is improbably small (a chi2_too_low warning, see

@@ -44,10 +44,10 @@ std::vector<lc::DatasetRow> Rows(const cst::LodeAngleMap* map, bool noise, std::
   o.seed = seed;
   o.replicas = replicas;
   o.lode_angle_stress_stderr_deg = 0.5;
-  if (map) o.lode_angle_stress = [map](double I, double th) { return map->ThetaStress(th, I); };
+  if (map) o.lode_angle_stress = [map](double i, double th) { return map->ThetaStress(th, i); };
   const auto truth = cst::RheologyModel::Separable(cst::EnvelopeKind::kMn, {0.3, 0.6, 0.5});
   auto rows =
-      lc::MakeSyntheticDataset(o, [&](double I, double th, bool) { return truth.Mu(I, th); });
+      lc::MakeSyntheticDataset(o, [&](double i, double th, bool) { return truth.Mu(i, th); });
   int line = 2;
   for (auto& r : rows) r.source_line = line++;
   return rows;
@@ -55,10 +55,11 @@ std::vector<lc::DatasetRow> Rows(const cst::LodeAngleMap* map, bool noise, std::
 
 double MaxDifferenceDeg(const cst::LodeAngleMap& a, const cst::LodeAngleMap& b) {
   double worst = 0.0;
-  for (double I : {0.003, 0.01, 0.03, 0.1}) {
+  for (double inertial : {0.003, 0.01, 0.03, 0.1}) {
     for (int i = 0; i <= 60; ++i) {
       const double th = (-30.0 + i) * kDeg;
-      worst = std::max(worst, std::fabs(a.ThetaStress(th, I) - b.ThetaStress(th, I)) / kDeg);
+      worst = std::max(worst,
+                       std::fabs(a.ThetaStress(th, inertial) - b.ThetaStress(th, inertial)) / kDeg);
     }
   }
   return worst;

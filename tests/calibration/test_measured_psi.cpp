@@ -154,8 +154,8 @@ TEST(MeasuredPsi, FitAndReportAgreeOnTheSameDataset) {
   so.replicas = 2;
   so.noise = true;
   so.seed = 5;
-  auto rows = lc::MakeSyntheticDataset(so, [](double I, double theta, bool) {
-    return (0.3 + 0.6 * std::pow(I, 0.5)) * (1 - 0.1 * (1 + std::sin(3 * theta)));
+  auto rows = lc::MakeSyntheticDataset(so, [](double i, double theta, bool) {
+    return (0.3 + 0.6 * std::pow(i, 0.5)) * (1 - 0.1 * (1 + std::sin(3 * theta)));
   });
   bool zeroed = false;
   for (auto& r : rows) {

@@ -24,16 +24,17 @@ std::vector<double> LogSpaced(double lo, double hi, int n) {
 }
 
 struct Points {
-  std::vector<double> I, mu, se;
+  std::vector<double> inertial_numbers, mu, se;
 };
 template <class Law>
-Points Sample(const Law& law, const std::vector<double>& I, double noise, unsigned seed) {
+Points Sample(const Law& law, const std::vector<double>& inertial_numbers, double noise,
+              unsigned seed) {
   Points p;
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
-  for (double i : I) {
+  for (double i : inertial_numbers) {
     const double m = law.Mu(i);
-    p.I.push_back(i);
+    p.inertial_numbers.push_back(i);
     p.se.push_back(0.003 * m);
     p.mu.push_back(m + noise * 0.003 * m * n(rng));
   }
@@ -45,7 +46,7 @@ Points Sample(const Law& law, const std::vector<double>& I, double noise, unsign
 TEST(JopFit, NoiseFreeRecovery) {
   const cst::JopLaw truth{0.38, 0.65, 0.279};
   const auto p = Sample(truth, LogSpaced(1e-3, 3.0, 14), 0.0, 1);
-  const auto f = lc::FitJopLaw(p.I, p.mu, p.se, {});
+  const auto f = lc::FitJopLaw(p.inertial_numbers, p.mu, p.se, {});
   ASSERT_TRUE(f.ok);
   EXPECT_NEAR(f.law.mu_1 / truth.mu_1, 1.0, 1e-7);
   EXPECT_NEAR(f.law.mu_2 / truth.mu_2, 1.0, 1e-7);
@@ -59,20 +60,20 @@ TEST(JopFit, NoiseFreeRecovery) {
 // BIC makes the same choice here (both laws have 3 parameters: the criteria differ by a
 // constant and the choice is by χ²).
 TEST(RateLawChoice, CriterionPicksTheTrueLaw) {
-  const auto I = LogSpaced(1e-3, 1.0, 16);
-  const auto pj = Sample(cst::JopLaw{0.38, 0.65, 0.1}, I, 1.0, 5);
-  const auto pp = Sample(cst::PowerLaw{0.3, 0.6, 0.5}, I, 1.0, 5);
+  const auto inertial_numbers = LogSpaced(1e-3, 1.0, 16);
+  const auto pj = Sample(cst::JopLaw{0.38, 0.65, 0.1}, inertial_numbers, 1.0, 5);
+  const auto pp = Sample(cst::PowerLaw{0.3, 0.6, 0.5}, inertial_numbers, 1.0, 5);
   for (auto crit : {lc::InformationCriterion::kAic, lc::InformationCriterion::kBic}) {
     lc::FitOptions o;
     o.criterion = crit;
     o.allow_warnings = true;  // the choice rule alone
-    auto fj = lc::FitPowerLaw(pj.I, pj.mu, pj.se, o);
-    fj.jop = lc::FitJopLaw(pj.I, pj.mu, pj.se, o);
+    auto fj = lc::FitPowerLaw(pj.inertial_numbers, pj.mu, pj.se, o);
+    fj.jop = lc::FitJopLaw(pj.inertial_numbers, pj.mu, pj.se, o);
     lc::ChooseRateLaw(&fj, o);
     EXPECT_EQ(fj.chosen, cst::RateLawKind::kJop) << fj.choice;
     EXPECT_NE(fj.choice.find(std::string(lc::ToString(crit))), std::string::npos) << fj.choice;
-    auto fp = lc::FitPowerLaw(pp.I, pp.mu, pp.se, o);
-    fp.jop = lc::FitJopLaw(pp.I, pp.mu, pp.se, o);
+    auto fp = lc::FitPowerLaw(pp.inertial_numbers, pp.mu, pp.se, o);
+    fp.jop = lc::FitJopLaw(pp.inertial_numbers, pp.mu, pp.se, o);
     lc::ChooseRateLaw(&fp, o);
     EXPECT_EQ(fp.chosen, cst::RateLawKind::kPower) << fp.choice;
   }
@@ -103,9 +104,9 @@ TEST(JopFit, JointSharedI0Recovered) {
   const double i0 = 0.2;
   lc::SyntheticDatasetOptions so;
   so.inertial_numbers = {0.002, 0.01, 0.05, 0.2, 0.8};
-  auto mu_of = [&](double I, double th, bool) {
+  auto mu_of = [&](double i, double th, bool) {
     const double m1 = 0.38 + 0.1 * std::sin(3 * th), m2 = 0.65 + 0.05 * std::sin(3 * th);
-    return cst::JopLaw{m1, m2, i0}.Mu(I);
+    return cst::JopLaw{m1, m2, i0}.Mu(i);
   };
   lc::Dataset d;
   d.path = "synthetic.csv";
@@ -132,15 +133,15 @@ TEST(JopFit, JointSharedI0Recovered) {
 // fit is well-posed there (and pays in χ²).
 TEST(WellPosedConstraint, FitIsWellPosedOnTheRange) {
   const cst::PowerLaw truth{0.3, 0.2, 1.0};
-  const auto I = LogSpaced(1e-3, 0.3, 12);
-  const auto p = Sample(truth, I, 0.0, 1);
+  const auto inertial_numbers = LogSpaced(1e-3, 0.3, 12);
+  const auto p = Sample(truth, inertial_numbers, 0.0, 1);
   ASSERT_FALSE(cst::RangeCovers(lc::WellPosedRangesOf(truth), 1e-3, 0.3));
   lc::FitOptions o;
-  const auto free_fit = lc::FitPowerLaw(p.I, p.mu, p.se, o);
+  const auto free_fit = lc::FitPowerLaw(p.inertial_numbers, p.mu, p.se, o);
   EXPECT_FALSE(cst::RangeCovers(lc::WellPosedRangesOf(free_fit.law), 1e-3, 0.3));
   o.well_posed_min = 1e-3;
   o.well_posed_max = 0.3;
-  const auto held = lc::FitPowerLaw(p.I, p.mu, p.se, o);
+  const auto held = lc::FitPowerLaw(p.inertial_numbers, p.mu, p.se, o);
   const auto r = lc::WellPosedRangesOf(held.law);
   EXPECT_TRUE(cst::RangeCovers(r, 1e-3, 0.3)) << cst::FormatRanges(r);
   EXPECT_GT(held.estimate.chi2, free_fit.estimate.chi2);

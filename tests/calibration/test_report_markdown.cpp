@@ -17,8 +17,8 @@ namespace lf = lode::calibration::figures;
 
 namespace {
 
-double Material(double I, double theta, bool) {
-  return (0.3 + 0.6 * std::pow(I, 0.5)) * (1 - 0.1 * (1 + std::sin(3 * theta)));
+double Material(double i, double theta, bool) {
+  return (0.3 + 0.6 * std::pow(i, 0.5)) * (1 - 0.1 * (1 + std::sin(3 * theta)));
 }
 
 // μ_s = 0.3 with four I (fits), μ_s = 0.1 with two I (no fit: the rate law needs three).

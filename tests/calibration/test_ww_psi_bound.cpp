@@ -26,7 +26,7 @@ std::vector<lc::DatasetRow> WwRows(const cst::PowerLaw& txc, const cst::PowerLaw
   lc::SyntheticDatasetOptions o;
   o.inertial_numbers = std::move(inertial_numbers);
   o.simple_shear = false;
-  return lc::MakeSyntheticDataset(o, [&](double I, double th, bool) { return m.Mu(I, th); });
+  return lc::MakeSyntheticDataset(o, [&](double i, double th, bool) { return m.Mu(i, th); });
 }
 
 lc::FitOptions Options(lc::FitProtocol protocol) {

@@ -18,13 +18,13 @@ namespace lc = lode::constitutive;
 
 namespace {
 
-bool aligned(const void* p, std::size_t a) {
+bool Aligned(const void* p, std::size_t a) {
   return reinterpret_cast<std::uintptr_t>(p) % a == 0;
 }
 
 // The "THPeligible" field of the /proc/self/smaps mapping that holds p: 1 when the kernel may
 // back it with transparent huge pages, 0 when not, -1 when the file or field is missing.
-int thp_eligible(const void* p) {
+int ThpEligible(const void* p) {
   std::ifstream smaps("/proc/self/smaps");
   const auto addr = reinterpret_cast<std::uintptr_t>(p);
   std::string line;
@@ -44,7 +44,7 @@ int thp_eligible(const void* p) {
 
 // The selected mode of /sys/kernel/mm/transparent_hugepage/enabled ("always", "madvise",
 // "never"), or "" where there is none.
-std::string thp_mode() {
+std::string ThpMode() {
   std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string text;
   std::getline(f, text);
@@ -68,9 +68,9 @@ TEST(BatchMemory, AlignedToCacheLinesAndHugePagesAndWritable) {
     SCOPED_TRACE(bytes);
     void* p = lc::AllocateBatchMemory(bytes);
     ASSERT_NE(p, nullptr);
-    EXPECT_TRUE(aligned(p, lc::kBatchMemoryAlignment));
+    EXPECT_TRUE(Aligned(p, lc::kBatchMemoryAlignment));
     if (bytes >= lc::kHugePageBytes) {
-      EXPECT_TRUE(aligned(p, lc::kHugePageBytes));
+      EXPECT_TRUE(Aligned(p, lc::kHugePageBytes));
     }
     std::memset(p, 0xA5, bytes);  // every requested byte is usable (ASan checks the bounds)
     EXPECT_EQ(static_cast<unsigned char*>(p)[bytes - 1], 0xA5);
@@ -92,15 +92,15 @@ TEST(BatchMemory, ZeroBytesNullAndOverflowThrows) {
 TEST(BatchMemory, LargeAllocationsAreAdvisedToHugePages) {
   if (!lc::HugePagesAdvised(lc::kHugePageBytes)) GTEST_SKIP() << "no MADV_HUGEPAGE here";
   EXPECT_FALSE(lc::HugePagesAdvised(lc::kHugePageBytes - 1));
-  const std::string mode = thp_mode();
+  const std::string mode = ThpMode();
   if (mode != "madvise" && mode != "always") GTEST_SKIP() << "transparent huge pages: " << mode;
   lc::BatchVector<double> big(4 * lc::kHugePageBytes / sizeof(double), 1.0);
-  const int eligible = thp_eligible(big.data());
+  const int eligible = ThpEligible(big.data());
   if (eligible < 0) GTEST_SKIP() << "no THPeligible field in /proc/self/smaps";
   EXPECT_EQ(eligible, 1) << "mode " << mode;
   if (mode == "madvise") {  // and an ordinary allocation of the same size is not
     std::vector<char> plain(4 * lc::kHugePageBytes, 1);
-    EXPECT_EQ(thp_eligible(plain.data()), 0);
+    EXPECT_EQ(ThpEligible(plain.data()), 0);
   }
 }
 

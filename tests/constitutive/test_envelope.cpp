@@ -28,7 +28,7 @@ namespace {
 const std::array<EnvelopeKind, 5> kAll = {EnvelopeKind::kDp, EnvelopeKind::kMc, EnvelopeKind::kWw,
                                           EnvelopeKind::kMn, EnvelopeKind::kLd};
 
-double deg(double r) {
+double Deg(double r) {
   return r * 180.0 / kPi;
 }
 
@@ -36,7 +36,7 @@ double deg(double r) {
 struct CompInv {
   double i1, i2, i3;
 };
-CompInv comp_invariants(double p, double mu, double theta) {
+CompInv CompInvariants(double p, double mu, double theta) {
   const Vec3 s = lc::PrincipalDeviatoricRates(mu * p, theta);
   const Vec3 c = Vec3::Constant(p) - s;  // sigma'_i = P - s_i
   return {c.sum(), c(0) * c(1) + c(1) * c(2) + c(0) * c(2), c.prod()};
@@ -45,7 +45,7 @@ CompInv comp_invariants(double p, double mu, double theta) {
 // Convexity of the full deviatoric section r(phi) = mu(direction phi), x = sin 3 phi.
 // Returns the most negative normalised turn (>= -tol means convex).
 template <typename F>
-double min_turn(F mu_of_phi, int n = 3600) {
+double MinTurn(F mu_of_phi, int n = 3600) {
   std::vector<Eigen::Vector2d> pts(n);
   for (int i = 0; i < n; ++i) {
     const double phi = 2.0 * kPi * i / n;
@@ -62,7 +62,7 @@ double min_turn(F mu_of_phi, int n = 3600) {
   return worst;
 }
 
-double mu_of_direction(const Envelope& e, double phi) {
+double MuOfDirection(const Envelope& e, double phi) {
   const double x = std::sin(3.0 * phi);
   return e.Mu(lc::LodeAngleFromX(x));
 }
@@ -103,7 +103,7 @@ TEST(Envelope, PsiTableT1) {
     const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::kMc, row[0]);
     const Envelope mn = Envelope::FromMuTxc(EnvelopeKind::kMn, row[0]);
     const Envelope ld = Envelope::FromMuTxc(EnvelopeKind::kLd, row[0]);
-    EXPECT_NEAR(deg(std::asin(mc.SinPhi())), row[1], 0.006) << row[0];
+    EXPECT_NEAR(Deg(std::asin(mc.SinPhi())), row[1], 0.006) << row[0];
     EXPECT_NEAR(mc.Psi(), row[2], 6e-5) << row[0];
     EXPECT_NEAR(mn.Psi(), row[2], 6e-5) << row[0];
     EXPECT_NEAR(ld.Psi(), row[3], 6e-5) << row[0];
@@ -126,9 +126,9 @@ TEST(Envelope, ClosedFormsSatisfyTheDefiningCriteria) {
     const double k_ld = std::pow(3 - s, 3) / ((1 + s) * (1 - s) * (1 - s));
     for (int i = 0; i <= 20; ++i) {
       const double th = -kPiOver6 + i * (2 * kPiOver6) / 20;
-      const CompInv a = comp_invariants(1.0, mn.Mu(th), th);
+      const CompInv a = CompInvariants(1.0, mn.Mu(th), th);
       EXPECT_NEAR(a.i1 * a.i2 / a.i3 / k_mn, 1.0, 1e-12) << phi_deg << " " << th;
-      const CompInv b = comp_invariants(1.0, ld.Mu(th), th);
+      const CompInv b = CompInvariants(1.0, ld.Mu(th), th);
       EXPECT_NEAR(b.i1 * b.i1 * b.i1 / b.i3 / k_ld, 1.0, 1e-12) << phi_deg << " " << th;
       // MC: sigma'_1 - sigma'_3 = (sigma'_1 + sigma'_3) sin(phi)
       const Vec3 sd = lc::PrincipalDeviatoricRates(mc.Mu(th), th);
@@ -166,16 +166,16 @@ TEST(Envelope, Convexity) {
     const double s = std::sin(phi_deg * kPi / 180.0);
     for (const Envelope& e :
          {Envelope::MohrCoulomb(s), Envelope::MatsuokaNakai(s), Envelope::LadeDuncan(s)}) {
-      EXPECT_GT(min_turn([&](double phi) { return mu_of_direction(e, phi); }), -1e-9)
+      EXPECT_GT(MinTurn([&](double phi) { return MuOfDirection(e, phi); }), -1e-9)
           << lc::ToString(e.Kind()) << " phi=" << phi_deg;
     }
   }
   for (double psi : {0.5, 0.55, 0.7, 0.8, 0.9, 1.0, 1.3, 1.9}) {
     const Envelope e = Envelope::WillamWarnke(0.6, psi);
-    EXPECT_GT(min_turn([&](double phi) { return mu_of_direction(e, phi); }), -1e-9) << psi;
+    EXPECT_GT(MinTurn([&](double phi) { return MuOfDirection(e, phi); }), -1e-9) << psi;
   }
   // Negative control (the test can fail): WW below Psi = 1/2 is not convex.
-  EXPECT_LT(min_turn([](double phi) { return kn::WwMu(0.6, 0.4, std::sin(3 * phi)); }), -1e-6);
+  EXPECT_LT(MinTurn([](double phi) { return kn::WwMu(0.6, 0.4, std::sin(3 * phi)); }), -1e-6);
 }
 
 TEST(Envelope, DependsOnlyOnInvariants) {
@@ -185,21 +185,21 @@ TEST(Envelope, DependsOnlyOnInvariants) {
   std::uniform_real_distribution<double> u(-kPiOver6, kPiOver6);
   for (int t = 0; t < 200; ++t) {
     const double th = u(rng);
-    const Mat3 T0 = lc::testing::stress_from(2.0, 0.5, th, Mat3::Identity());
-    const Mat3 R = lc::testing::random_rotation(rng);
-    const Mat3 T1 = R * T0 * R.transpose();
-    EXPECT_NEAR(ld.YieldFunction(T0), ld.YieldFunction(T1), 1e-12);
-    EXPECT_NEAR(mc.YieldFunction(T0), mc.YieldFunction(T1), 1e-7);
+    const Mat3 t0 = lc::testing::StressFrom(2.0, 0.5, th, Mat3::Identity());
+    const Mat3 rotation = lc::testing::RandomRotation(rng);
+    const Mat3 t1 = rotation * t0 * rotation.transpose();
+    EXPECT_NEAR(ld.YieldFunction(t0), ld.YieldFunction(t1), 1e-12);
+    EXPECT_NEAR(mc.YieldFunction(t0), mc.YieldFunction(t1), 1e-7);
     // a permutation of principal values is the same state
     const Vec3 s = lc::PrincipalDeviatoricRates(1.0, th);
-    const Mat3 Tp = -2.0 * Mat3::Identity() + Mat3(Vec3(s(2), s(0), s(1)).asDiagonal());
-    const Mat3 Tq = -2.0 * Mat3::Identity() + Mat3(s.asDiagonal());
-    EXPECT_NEAR(ld.YieldFunction(Tp), ld.YieldFunction(Tq), 1e-12);
+    const Mat3 t_p = -2.0 * Mat3::Identity() + Mat3(Vec3(s(2), s(0), s(1)).asDiagonal());
+    const Mat3 t_q = -2.0 * Mat3::Identity() + Mat3(s.asDiagonal());
+    EXPECT_NEAR(ld.YieldFunction(t_p), ld.YieldFunction(t_q), 1e-12);
     // Mu(theta) = MuX(sin 3 theta)
     EXPECT_NEAR(ld.Mu(th), ld.MuX(std::sin(3 * th)), 1e-14);
   }
   // F = sigma_S - mu P: zero on the envelope
-  const Mat3 on = lc::testing::stress_from(3.0, ld.Mu(0.2), 0.2, Mat3::Identity());
+  const Mat3 on = lc::testing::StressFrom(3.0, ld.Mu(0.2), 0.2, Mat3::Identity());
   EXPECT_NEAR(ld.YieldFunction(on), 0.0, 1e-13);
 }
 
@@ -239,14 +239,14 @@ TEST(Envelope, WillamWarnkeGeometryAndLimits) {
       const double r = e.Mu(th);
       return Eigen::Vector2d(r * std::cos(th), r * std::sin(th));
     };
-    Eigen::Matrix<double, 5, 5> A;
+    Eigen::Matrix<double, 5, 5> lhs;
     Eigen::Matrix<double, 5, 1> b;
     for (int i = 0; i < 5; ++i) {
       const Eigen::Vector2d p = point(-kPiOver6 + (i + 0.5) * (2 * kPiOver6) / 5);
-      A.row(i) << p.x() * p.y(), p.y() * p.y(), p.x(), p.y(), 1.0;
+      lhs.row(i) << p.x() * p.y(), p.y() * p.y(), p.x(), p.y(), 1.0;
       b(i) = -p.x() * p.x();
     }
-    const Eigen::Matrix<double, 5, 1> q = A.fullPivLu().solve(b);
+    const Eigen::Matrix<double, 5, 1> q = lhs.fullPivLu().solve(b);
     for (int i = 0; i <= 12; ++i) {
       const Eigen::Vector2d p = point(-kPiOver6 + i * (2 * kPiOver6) / 12);
       const double res = p.x() * p.x() + q(0) * p.x() * p.y() + q(1) * p.y() * p.y() +
@@ -279,17 +279,17 @@ TEST(Envelope, WillamWarnkeGeometryAndLimits) {
 
 TEST(Envelope, LagioiaPanteghiniUnifiedForm) {
   for (double s : {0.1, 0.4, 0.8}) {
-    const double M = kn::MuTxcFromSinPhi(s);
+    const double m_txc = kn::MuTxcFromSinPhi(s);
     for (double x : {-1.0, -0.5, 0.0, 0.3, 1.0}) {
       const double a_mn = 2 * std::sqrt(3 + s * s) / (3 - s);
-      EXPECT_NEAR(kn::LagioiaPanteghiniMu(M, a_mn, kn::MnBeta(s), 0.0, x),
+      EXPECT_NEAR(kn::LagioiaPanteghiniMu(m_txc, a_mn, kn::MnBeta(s), 0.0, x),
                   Envelope::MatsuokaNakai(s).MuX(x), 1e-13);
       const double a_ld = 2 * std::sqrt((3 - s) / (9 - 7 * s));
-      EXPECT_NEAR(kn::LagioiaPanteghiniMu(M, a_ld, kn::LdBeta(s), 0.0, x),
+      EXPECT_NEAR(kn::LagioiaPanteghiniMu(m_txc, a_ld, kn::LdBeta(s), 0.0, x),
                   Envelope::LadeDuncan(s).MuX(x), 1e-13);
       const double g_mc = 1 - (6 / kPi) * std::atan(s / kSqrt3);
-      EXPECT_NEAR(kn::LagioiaPanteghiniMu(M, a_mn, 1.0, g_mc, x), Envelope::MohrCoulomb(s).MuX(x),
-                  1e-12);
+      EXPECT_NEAR(kn::LagioiaPanteghiniMu(m_txc, a_mn, 1.0, g_mc, x),
+                  Envelope::MohrCoulomb(s).MuX(x), 1e-12);
     }
     EXPECT_NEAR(kn::MnBeta(s), std::sin(3 * std::atan(s / kSqrt3)), 1e-14);
     const double k_ld = std::pow(3 - s, 3) / ((1 + s) * (1 - s) * (1 - s));
@@ -376,18 +376,18 @@ TEST(Envelope, YieldGradientMatchesFiniteDifferences) {
   double worst = 0.0;
   for (const Envelope& e : es) {
     for (int t = 0; t < 50; ++t) {
-      const Mat3 R = lc::testing::random_rotation(rng);
-      const Mat3 T = lc::testing::stress_from(1.5, 0.45, u(rng), R);
-      const lc::YieldGradient g = e.ComputeYieldGradient(T);
+      const Mat3 rotation = lc::testing::RandomRotation(rng);
+      const Mat3 stress = lc::testing::StressFrom(1.5, 0.45, u(rng), rotation);
+      const lc::YieldGradient g = e.ComputeYieldGradient(stress);
       EXPECT_FALSE(g.subgradient);
-      EXPECT_NEAR(g.value, e.YieldFunction(T), 1e-14);
+      EXPECT_NEAR(g.value, e.YieldFunction(stress), 1e-14);
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) {
           const double h = 1e-6;
-          Mat3 Tp = T, Tm = T;
-          Tp(i, j) += h;
-          Tm(i, j) -= h;
-          const double fd = (e.YieldFunction(Tp) - e.YieldFunction(Tm)) / (2 * h);
+          Mat3 t_p = stress, t_m = stress;
+          t_p(i, j) += h;
+          t_m(i, j) -= h;
+          const double fd = (e.YieldFunction(t_p) - e.YieldFunction(t_m)) / (2 * h);
           worst = std::max(worst, std::abs(fd - g.gradient(i, j)));
           EXPECT_NEAR(g.gradient(i, j), fd, 1e-7) << lc::ToString(e.Kind());
         }
@@ -400,15 +400,15 @@ TEST(Envelope, YieldGradientMatchesFiniteDifferences) {
 TEST(Envelope, YieldGradientSubgradients) {
   // MC corner: Lode term dropped: radial direction + pressure part.
   const Envelope mc = Envelope::FromMuTxc(EnvelopeKind::kMc, 0.8);
-  const Mat3 T = lc::testing::stress_from(2.0, 0.5, -kPiOver6, Mat3::Identity());
-  const lc::YieldGradient g = mc.ComputeYieldGradient(T);
+  const Mat3 stress = lc::testing::StressFrom(2.0, 0.5, -kPiOver6, Mat3::Identity());
+  const lc::YieldGradient g = mc.ComputeYieldGradient(stress);
   EXPECT_TRUE(g.subgradient);
-  const Mat3 n = lc::Deviator(T) / lc::ShearMagnitude(T);
+  const Mat3 n = lc::Deviator(stress) / lc::ShearMagnitude(stress);
   EXPECT_NEAR((g.gradient - (0.5 * n + (0.8 / 3.0) * Mat3::Identity())).norm(), 0.0, 1e-12);
   // it is the mean of the two one-sided face gradients: check against FD just off the corner
   const double eps = 1e-4;
-  const Mat3 Ta = lc::testing::stress_from(2.0, 0.5, -kPiOver6 + eps, Mat3::Identity());
-  const lc::YieldGradient ga = mc.ComputeYieldGradient(Ta);
+  const Mat3 t_a = lc::testing::StressFrom(2.0, 0.5, -kPiOver6 + eps, Mat3::Identity());
+  const lc::YieldGradient ga = mc.ComputeYieldGradient(t_a);
   EXPECT_FALSE(ga.subgradient);
   EXPECT_TRUE(ga.gradient.allFinite());
   // apex
@@ -416,11 +416,12 @@ TEST(Envelope, YieldGradientSubgradients) {
   EXPECT_TRUE(apex.subgradient);
   EXPECT_NEAR((apex.gradient - (mc.PlaneStrainMu() / 3.0) * Mat3::Identity()).norm(), 0.0, 1e-15);
   // WW Psi = 1/2 at TXC: finite subgradient, no NaN
-  const lc::YieldGradient gw = Envelope::WillamWarnke(0.8, 0.5).ComputeYieldGradient(T);
+  const lc::YieldGradient gw = Envelope::WillamWarnke(0.8, 0.5).ComputeYieldGradient(stress);
   EXPECT_TRUE(gw.gradient.allFinite());
   EXPECT_TRUE(gw.subgradient);
   // MN at exact TXC: smooth, no subgradient needed, finite
-  const lc::YieldGradient gm = Envelope::FromMuTxc(EnvelopeKind::kMn, 0.8).ComputeYieldGradient(T);
+  const lc::YieldGradient gm =
+      Envelope::FromMuTxc(EnvelopeKind::kMn, 0.8).ComputeYieldGradient(stress);
   EXPECT_FALSE(gm.subgradient);
   EXPECT_TRUE(gm.gradient.allFinite());
 }

@@ -27,7 +27,7 @@ namespace {
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const double kInf = std::numeric_limits<double>::infinity();
 
-std::vector<Envelope> extreme_envelopes() {
+std::vector<Envelope> ExtremeEnvelopes() {
   return {Envelope::FromMuTxc(EnvelopeKind::kDp, 0.5),
           Envelope::FromMuTxc(EnvelopeKind::kMc, 0.5),
           Envelope::FromMuTxc(EnvelopeKind::kMn, 0.5),
@@ -66,7 +66,7 @@ TEST(Extremes, EnvelopesAtAndBeyondTheMeridians) {
                        std::nextafter(1.0, 0.0),
                        -5.0,
                        5.0};
-  for (const Envelope& e : extreme_envelopes()) {
+  for (const Envelope& e : ExtremeEnvelopes()) {
     for (double th : thetas) {
       const double mu = e.Mu(th);
       ASSERT_TRUE(std::isfinite(mu)) << lc::ToString(e.Kind()) << " " << th;
@@ -98,16 +98,16 @@ TEST(Extremes, ExactMeridianTensorsInRandomOrientations) {
   // WW Psi = 1/2). The eigenvalue route overshot -pi/6 in 15 % of such trials and
   // the unclamped WW radicand then gave NaN (envelopes.md §3.6, §10 group 7).
   std::mt19937_64 rng(21);
-  const std::vector<Envelope> es = extreme_envelopes();
+  const std::vector<Envelope> es = ExtremeEnvelopes();
   for (int t = 0; t < 4000; ++t) {
-    const Mat3 R = lc::testing::random_rotation(rng);
+    const Mat3 rotation = lc::testing::RandomRotation(rng);
     const Vec3 v = t % 2 ? Vec3(1, 1, -2) : Vec3(2, -1, -1);
-    const Mat3 T = -3.0 * Mat3::Identity() + 0.4 * lc::testing::rotated_diag(R, v);
-    const double th = lc::LodeAngleEigen(T);
+    const Mat3 stress = -3.0 * Mat3::Identity() + 0.4 * lc::testing::RotatedDiag(rotation, v);
+    const double th = lc::LodeAngleEigen(stress);
     for (const Envelope& e : es) {
       ASSERT_TRUE(std::isfinite(e.Mu(th)));
-      ASSERT_TRUE(std::isfinite(e.YieldFunction(T)));
-      const lc::YieldGradient g = e.ComputeYieldGradient(T);
+      ASSERT_TRUE(std::isfinite(e.YieldFunction(stress)));
+      const lc::YieldGradient g = e.ComputeYieldGradient(stress);
       ASSERT_TRUE(g.gradient.allFinite()) << lc::ToString(e.Kind()) << " psi=" << e.Psi();
     }
   }
@@ -141,7 +141,8 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
   opts[3].tension_cutoff = true;
 
   const int n = 1024;
-  std::vector<double> D(9 * n), P(n), T(9 * n), C(81 * n), dP(9 * n), I(n), mu(n), th(n);
+  std::vector<double> rates(9 * n), batch_pressures(n), stresses(9 * n), tangents(81 * n),
+      dstress_dpressure(9 * n), inertial_numbers(n), mu(n), th(n);
   std::vector<PointStatus> st(n);
   std::vector<bool> bad_input(n);
   const double magnitudes[] = {0.0, 1e-300, 1e-200, 1e-12, 1e-3, 1.0, 1e150, 1e300};
@@ -172,16 +173,16 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
       }
       const double e =
           (kind / 6) % 3 == 0 ? magnitudes[(kind / 18) % 8] : std::pow(10.0, -8.0 + 8.0 * u01(rng));
-      const Mat3 R = lc::testing::random_rotation(rng);
-      Mat3 Dm = lc::testing::rotated_diag(R, lc::PrincipalDeviatoricRates(e, theta)) +
-                (e * (u01(rng) - 0.5)) * Mat3::Identity();
+      const Mat3 rotation = lc::testing::RandomRotation(rng);
+      Mat3 d_m = lc::testing::RotatedDiag(rotation, lc::PrincipalDeviatoricRates(e, theta)) +
+                 (e * (u01(rng) - 0.5)) * Mat3::Identity();
       double pr = (kind / 144) % 4 == 0 ? pressures[(kind / 576) % 8]
                                         : std::pow(10.0, -8.0 + 10.0 * u01(rng));
       bool bad = false;
       if ((kind / 4608) % 50 == 0) {  // ~2 %: NaN / Inf somewhere
         const int which = (kind / 230400) % 4;
-        if (which == 0) Dm(pick(rng) % 3, pick(rng) % 3) = kNaN;
-        if (which == 1) Dm(pick(rng) % 3, pick(rng) % 3) = -kInf;
+        if (which == 0) d_m(pick(rng) % 3, pick(rng) % 3) = kNaN;
+        if (which == 1) d_m(pick(rng) % 3, pick(rng) % 3) = -kInf;
         if (which == 2) pr = kNaN;
         if (which == 3) pr = kInf;
         bad = true;
@@ -189,31 +190,41 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
       if (!bad && pr < 0.0 && !o.tension_cutoff) bad = true;
       bad_input[p] = bad;
       for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) D[9 * p + 3 * i + j] = Dm(i, j);
-      P[p] = pr;
+        for (int j = 0; j < 3; ++j) rates[9 * p + 3 * i + j] = d_m(i, j);
+      batch_pressures[p] = pr;
     }
-    lc::BatchOutput out{T.data(), C.data(), dP.data(), I.data(), mu.data(), th.data(), st.data()};
-    law.EvaluateBatch(n, D.data(), P.data(), out);
+    lc::BatchOutput out{stresses.data(),
+                        tangents.data(),
+                        dstress_dpressure.data(),
+                        inertial_numbers.data(),
+                        mu.data(),
+                        th.data(),
+                        st.data()};
+    law.EvaluateBatch(n, rates.data(), batch_pressures.data(), out);
     for (int p = 0; p < n; ++p) {
       ++points;
-      bool finite = std::isfinite(I[p]) && std::isfinite(mu[p]) && std::isfinite(th[p]);
+      bool finite =
+          std::isfinite(inertial_numbers[p]) && std::isfinite(mu[p]) && std::isfinite(th[p]);
       for (int k = 0; k < 9; ++k)
-        finite = finite && std::isfinite(T[9 * p + k]) && std::isfinite(dP[9 * p + k]);
-      for (int k = 0; k < 81; ++k) finite = finite && std::isfinite(C[81 * p + k]);
+        finite = finite && std::isfinite(stresses[9 * p + k]) &&
+                 std::isfinite(dstress_dpressure[9 * p + k]);
+      for (int k = 0; k < 81; ++k) finite = finite && std::isfinite(tangents[81 * p + k]);
       if (!finite && nan_count++ < 3) {
-        ADD_FAILURE() << "non-finite output: batch " << batch << " point " << p << " P=" << P[p]
-                      << " D00=" << D[9 * p] << " D01=" << D[9 * p + 1]
-                      << " status=" << lc::ToString(st[p]) << " mu=" << mu[p] << " I=" << I[p]
-                      << " T00=" << T[9 * p] << " C00=" << C[81 * p] << " dP00=" << dP[9 * p];
+        ADD_FAILURE() << "non-finite output: batch " << batch << " point " << p
+                      << " P=" << batch_pressures[p] << " D00=" << rates[9 * p]
+                      << " D01=" << rates[9 * p + 1] << " status=" << lc::ToString(st[p])
+                      << " mu=" << mu[p] << " I=" << inertial_numbers[p]
+                      << " T00=" << stresses[9 * p] << " C00=" << tangents[81 * p]
+                      << " dP00=" << dstress_dpressure[9 * p];
       }
       // overflow (a finite input whose result is not representable) is only allowed for
       // absurd magnitudes: |D| or P >= 1e150, or a viscosity P/max(|D|, eps_r) >= 1e250
       double dmax = 0.0;
-      for (int k = 0; k < 9; ++k) dmax = std::max(dmax, std::abs(D[9 * p + k]));
+      for (int k = 0; k < 9; ++k) dmax = std::max(dmax, std::abs(rates[9 * p + k]));
       const double visc =
-          P[p] /
+          batch_pressures[p] /
           std::max(dmax, o.regularisation == lc::Regularisation::kNone ? 0.0 : o.reference_rate);
-      const bool huge = P[p] >= 1e150 || dmax >= 1e150 || visc >= 1e250;
+      const bool huge = batch_pressures[p] >= 1e150 || dmax >= 1e150 || visc >= 1e250;
       bool mismatch = false;
       if (st[p] == PointStatus::kOverflow) {
         ++overflows;
@@ -222,8 +233,8 @@ TEST(Extremes, RandomizedSweepHasNoNaN) {
         mismatch = lc::IsError(st[p]) != bad_input[p];
       }
       if (mismatch && mismatched++ < 3) {
-        ADD_FAILURE() << "status " << lc::ToString(st[p]) << " for P=" << P[p]
-                      << " D00=" << D[9 * p] << " D01=" << D[9 * p + 1]
+        ADD_FAILURE() << "status " << lc::ToString(st[p]) << " for P=" << batch_pressures[p]
+                      << " D00=" << rates[9 * p] << " D01=" << rates[9 * p + 1]
                       << " bad_input=" << bad_input[p];
       }
     }
@@ -243,16 +254,16 @@ TEST(Extremes, RestAndZeroPressureAcrossModels) {
       lc::TensorialOptions o;
       o.regularisation = reg;
       const lc::TensorialLaw law(m, o);
-      lc::Tangent9 C;
-      const lc::PointResult r = law.Evaluate(Mat3::Zero(), 1.0, &C);
+      lc::Tangent9 tangent;
+      const lc::PointResult r = law.Evaluate(Mat3::Zero(), 1.0, &tangent);
       EXPECT_EQ(r.status, PointStatus::kRest);
-      EXPECT_TRUE(r.stress.allFinite() && C.allFinite());
+      EXPECT_TRUE(r.stress.allFinite() && tangent.allFinite());
       EXPECT_EQ(r.inertial_number, 0.0);
       // I = 1e3 (fast flow) is fine too
       const double e = 1e3 / 1.0;  // d = rho = P = 1
-      const lc::PointResult f = law.Evaluate(lc::DeviatorFromLode(e, 0.3), 1.0, &C);
+      const lc::PointResult f = law.Evaluate(lc::DeviatorFromLode(e, 0.3), 1.0, &tangent);
       EXPECT_NEAR(f.inertial_number, 1e3, 1e-9);
-      EXPECT_TRUE(f.stress.allFinite() && C.allFinite());
+      EXPECT_TRUE(f.stress.allFinite() && tangent.allFinite());
     }
   }
 }

@@ -48,11 +48,11 @@ TEST(Invariants, ConventionTxcTxe) {
   EXPECT_NEAR(lc::LodeAngle(shear), 0.0, 1e-15);
   EXPECT_NEAR(lc::LodeAngleEigen(shear), 0.0, 1e-15);
   // simple shear velocity gradient v_x = gdot y: D = sym(L) is pure shear, eps_S = gdot/2
-  Mat3 L = Mat3::Zero();
-  L(0, 1) = 2.0;
-  const Mat3 D = 0.5 * (L + L.transpose());
-  EXPECT_NEAR(lc::ShearMagnitude(D), 1.0, 1e-15);
-  EXPECT_NEAR(lc::LodeAngle(D), 0.0, 1e-15);
+  Mat3 vel_grad = Mat3::Zero();
+  vel_grad(0, 1) = 2.0;
+  const Mat3 rate = 0.5 * (vel_grad + vel_grad.transpose());
+  EXPECT_NEAR(lc::ShearMagnitude(rate), 1.0, 1e-15);
+  EXPECT_NEAR(lc::LodeAngle(rate), 0.0, 1e-15);
 }
 
 TEST(Invariants, PrincipalDeviatoricRates) {
@@ -77,14 +77,14 @@ TEST(Invariants, RoundTripRandomOrientations) {
   std::uniform_real_distribution<double> u(-kPiOver6, kPiOver6);
   for (int t = 0; t < 2000; ++t) {
     const double th = u(rng);
-    const Mat3 R = lc::testing::random_rotation(rng);
-    const Mat3 A = lc::testing::stress_from(0.7, 0.4, th, R);
-    EXPECT_NEAR(lc::LodeAngleEigen(A), th, 2e-14);
+    const Mat3 rotation = lc::testing::RandomRotation(rng);
+    const Mat3 tensor = lc::testing::StressFrom(0.7, 0.4, th, rotation);
+    EXPECT_NEAR(lc::LodeAngleEigen(tensor), th, 2e-14);
     // invariant route: accurate to ~1e-12 away from the ends, ~sqrt(eps) at them
     const double tol = std::abs(std::abs(th) - kPiOver6) > 1e-3 ? 1e-11 : 1e-7;
-    EXPECT_NEAR(lc::LodeAngle(A), th, tol);
-    EXPECT_NEAR(lc::Pressure(A), 0.7, 1e-14);
-    EXPECT_NEAR(lc::ShearMagnitude(A), 0.28, 1e-14);
+    EXPECT_NEAR(lc::LodeAngle(tensor), th, tol);
+    EXPECT_NEAR(lc::Pressure(tensor), 0.7, 1e-14);
+    EXPECT_NEAR(lc::ShearMagnitude(tensor), 0.28, 1e-14);
   }
 }
 
@@ -94,17 +94,17 @@ TEST(Invariants, ExactTxcTxeInRandomOrientationsNeverNaN) {
   int outside_before_clamp = 0;
   for (int t = 0; t < 20000; ++t) {
     const bool txc = t % 2 == 0;
-    const Mat3 R = lc::testing::random_rotation(rng);
-    const Mat3 A = lc::testing::rotated_diag(R, txc ? Vec3(1, 1, -2) : Vec3(2, -1, -1));
-    const Mat3 s = lc::Deviator(A);
+    const Mat3 rotation = lc::testing::RandomRotation(rng);
+    const Mat3 tensor = lc::testing::RotatedDiag(rotation, txc ? Vec3(1, 1, -2) : Vec3(2, -1, -1));
+    const Mat3 s = lc::Deviator(tensor);
     const double raw =
         1.5 * kSqrt3 * s.determinant() / std::pow(0.5 * (s.array() * s.array()).sum(), 1.5);
     if (std::abs(raw) > 1.0) ++outside_before_clamp;
-    const double x = lc::Sin3theta(A);
+    const double x = lc::Sin3theta(tensor);
     ASSERT_TRUE(std::isfinite(x));
     ASSERT_LE(std::abs(x), 1.0);
-    const double th1 = lc::LodeAngle(A);
-    const double th2 = lc::LodeAngleEigen(A);
+    const double th1 = lc::LodeAngle(tensor);
+    const double th2 = lc::LodeAngleEigen(tensor);
     ASSERT_TRUE(std::isfinite(th1) && std::isfinite(th2));
     ASSERT_LE(std::abs(th1), kPiOver6);
     ASSERT_LE(std::abs(th2), kPiOver6);
@@ -117,12 +117,12 @@ TEST(Invariants, ExactTxcTxeInRandomOrientationsNeverNaN) {
 }
 
 TEST(Invariants, ScaleInvarianceAndIsotropicGuard) {
-  const Mat3 A = lc::DeviatorFromLode(1.0, 0.3) + 0.2 * Mat3::Identity();
-  const double x = lc::Sin3theta(A);
-  EXPECT_NEAR(lc::Sin3theta(1e-200 * A), x, 1e-14);
-  EXPECT_NEAR(lc::Sin3theta(1e+200 * A), x, 1e-14);
-  EXPECT_NEAR(lc::ShearMagnitude(1e-200 * A) / 1e-200, 1.0, 1e-13);
-  EXPECT_NEAR(lc::ShearMagnitude(1e+200 * A) / 1e+200, 1.0, 1e-13);
+  const Mat3 tensor = lc::DeviatorFromLode(1.0, 0.3) + 0.2 * Mat3::Identity();
+  const double x = lc::Sin3theta(tensor);
+  EXPECT_NEAR(lc::Sin3theta(1e-200 * tensor), x, 1e-14);
+  EXPECT_NEAR(lc::Sin3theta(1e+200 * tensor), x, 1e-14);
+  EXPECT_NEAR(lc::ShearMagnitude(1e-200 * tensor) / 1e-200, 1.0, 1e-13);
+  EXPECT_NEAR(lc::ShearMagnitude(1e+200 * tensor) / 1e+200, 1.0, 1e-13);
   // isotropic with round-off noise: theta must be exactly 0, no random angle
   Mat3 iso = 3.0 * Mat3::Identity();
   iso(0, 1) = iso(1, 0) = 1e-16;
@@ -134,55 +134,55 @@ TEST(Invariants, ScaleInvarianceAndIsotropicGuard) {
   EXPECT_EQ(lc::LodeAngleEigen(iso), 0.0);
   EXPECT_EQ(lc::LodeAngle(Mat3::Zero()), 0.0);
   EXPECT_EQ(lc::ShearMagnitude(Mat3::Zero()), 0.0);
-  EXPECT_FALSE(lc::ComputeLodeInvariants(A).isotropic);
+  EXPECT_FALSE(lc::ComputeLodeInvariants(tensor).isotropic);
 }
 
 TEST(Invariants, OddUnderNegation) {
   std::mt19937_64 rng(3);
   for (int t = 0; t < 100; ++t) {
-    const Mat3 R = lc::testing::random_rotation(rng);
-    const Mat3 A = lc::testing::stress_from(1.0, 0.5, 0.37 * kPiOver6, R);
-    EXPECT_NEAR(lc::LodeAngleEigen(-A), -lc::LodeAngleEigen(A), 1e-14);
+    const Mat3 rotation = lc::testing::RandomRotation(rng);
+    const Mat3 tensor = lc::testing::StressFrom(1.0, 0.5, 0.37 * kPiOver6, rotation);
+    EXPECT_NEAR(lc::LodeAngleEigen(-tensor), -lc::LodeAngleEigen(tensor), 1e-14);
   }
 }
 
 TEST(Invariants, Principal) {
   std::mt19937_64 rng(4);
   for (int t = 0; t < 200; ++t) {
-    const Mat3 R = lc::testing::random_rotation(rng);
-    const Mat3 A = lc::testing::rotated_diag(R, Vec3(-0.3, 2.0, 0.7));
-    const lc::PrincipalDecomposition p = lc::Principal(A);
+    const Mat3 rotation = lc::testing::RandomRotation(rng);
+    const Mat3 tensor = lc::testing::RotatedDiag(rotation, Vec3(-0.3, 2.0, 0.7));
+    const lc::PrincipalDecomposition p = lc::Principal(tensor);
     EXPECT_NEAR(p.values(0), 2.0, 1e-13);
     EXPECT_NEAR(p.values(1), 0.7, 1e-13);
     EXPECT_NEAR(p.values(2), -0.3, 1e-13);
     EXPECT_NEAR(p.axes.determinant(), 1.0, 1e-13);
     EXPECT_NEAR((p.axes.transpose() * p.axes - Mat3::Identity()).norm(), 0.0, 1e-13);
-    EXPECT_NEAR((p.axes * p.values.asDiagonal() * p.axes.transpose() - A).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((p.axes * p.values.asDiagonal() * p.axes.transpose() - tensor).norm(), 0.0, 1e-12);
   }
 }
 
 TEST(Invariants, PrincipalAxesAngle) {
-  const Mat3 A = Vec3(3, 1, -4).asDiagonal();
+  const Mat3 tensor = Vec3(3, 1, -4).asDiagonal();
   for (double phi : {0.0, 0.1, 0.5, 1.0}) {
-    const Mat3 Rz = Eigen::AngleAxisd(phi, Vec3::UnitZ()).toRotationMatrix();
-    EXPECT_NEAR(lc::PrincipalAxesAngle(A, Rz * A * Rz.transpose()), phi, 1e-7) << phi;
+    const Mat3 rz = Eigen::AngleAxisd(phi, Vec3::UnitZ()).toRotationMatrix();
+    EXPECT_NEAR(lc::PrincipalAxesAngle(tensor, rz * tensor * rz.transpose()), phi, 1e-7) << phi;
     // coaxial tensors with other eigenvalues: the angle depends only on the frames
-    const Mat3 B = Rz * Mat3(Vec3(5, -2, -3).asDiagonal()) * Rz.transpose();
-    EXPECT_NEAR(lc::PrincipalAxesAngle(A, B), phi, 1e-7) << phi;
+    const Mat3 b = rz * Mat3(Vec3(5, -2, -3).asDiagonal()) * rz.transpose();
+    EXPECT_NEAR(lc::PrincipalAxesAngle(tensor, b), phi, 1e-7) << phi;
   }
   // a general rotation: angle of the rotation itself
-  const Mat3 Rg = Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()).toRotationMatrix();
-  EXPECT_NEAR(lc::PrincipalAxesAngle(A, Rg * A * Rg.transpose()), 0.4, 1e-7);
+  const Mat3 rg = Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  EXPECT_NEAR(lc::PrincipalAxesAngle(tensor, rg * tensor * rg.transpose()), 0.4, 1e-7);
   // axisymmetric (TXC): rotating about the unique axis changes nothing
-  const Mat3 T = Vec3(1, 1, -2).asDiagonal();
-  const Mat3 Rz = Eigen::AngleAxisd(0.8, Vec3::UnitZ()).toRotationMatrix();
-  EXPECT_NEAR(lc::PrincipalAxesAngle(T, Rz * T * Rz.transpose()), 0.0, 1e-7);
+  const Mat3 stress = Vec3(1, 1, -2).asDiagonal();
+  const Mat3 rz = Eigen::AngleAxisd(0.8, Vec3::UnitZ()).toRotationMatrix();
+  EXPECT_NEAR(lc::PrincipalAxesAngle(stress, rz * stress * rz.transpose()), 0.0, 1e-7);
   // tilting the unique axis by phi
-  const Mat3 Rx = Eigen::AngleAxisd(0.3, Vec3::UnitX()).toRotationMatrix();
-  EXPECT_NEAR(lc::PrincipalAxesAngle(T, Rx * T * Rx.transpose()), 0.3, 1e-7);
+  const Mat3 rx = Eigen::AngleAxisd(0.3, Vec3::UnitX()).toRotationMatrix();
+  EXPECT_NEAR(lc::PrincipalAxesAngle(stress, rx * stress * rx.transpose()), 0.3, 1e-7);
   // one axisymmetric, one not: angle between unique axis and the matching axis of the other
-  EXPECT_NEAR(lc::PrincipalAxesAngle(T, Rx * A * Rx.transpose()), 0.3, 1e-7);
-  EXPECT_NEAR(lc::PrincipalAxesAngle(Rx * A * Rx.transpose(), T), 0.3, 1e-7);
+  EXPECT_NEAR(lc::PrincipalAxesAngle(stress, rx * tensor * rx.transpose()), 0.3, 1e-7);
+  EXPECT_NEAR(lc::PrincipalAxesAngle(rx * tensor * rx.transpose(), stress), 0.3, 1e-7);
   // isotropic
-  EXPECT_EQ(lc::PrincipalAxesAngle(Mat3::Identity(), A), 0.0);
+  EXPECT_EQ(lc::PrincipalAxesAngle(Mat3::Identity(), tensor), 0.0);
 }

@@ -32,11 +32,11 @@ TEST(JopModel, MuIsTheEnvelopeOfTheLaw) {
   const cst::JopLaw txc{0.38, 0.65, 0.279};
   for (const auto& m : JopModels()) {
     EXPECT_EQ(m.GetRateLawKind(), cst::RateLawKind::kJop);
-    for (double I : {0.0, 1e-4, 0.01, 0.279, 2.0, 1e3}) {
-      const auto env = m.EnvelopeAt(I);
-      EXPECT_NEAR(env.MuTxc(), txc.Mu(I), 1e-12);
+    for (double inertial : {0.0, 1e-4, 0.01, 0.279, 2.0, 1e3}) {
+      const auto env = m.EnvelopeAt(inertial);
+      EXPECT_NEAR(env.MuTxc(), txc.Mu(inertial), 1e-12);
       for (double th : {-kPi / 6, -0.2, 0.0, 0.3, kPi / 6}) {
-        EXPECT_NEAR(m.Mu(I, th), env.Mu(th), 1e-12) << I << " " << th;
+        EXPECT_NEAR(m.Mu(inertial, th), env.Mu(th), 1e-12) << inertial << " " << th;
       }
     }
     // I >> I_0: the plateau mu_2 at TXC.
@@ -46,18 +46,18 @@ TEST(JopModel, MuIsTheEnvelopeOfTheLaw) {
 }
 
 TEST(JopModel, BatchedBitForBitOnEveryIsa) {
-  std::vector<double> I, x;
+  std::vector<double> inertial_numbers, x;
   for (int i = 0; i < 37; ++i) {
-    I.push_back(i == 0 ? 0.0 : 1e-5 * std::pow(10.0, 0.17 * i));
+    inertial_numbers.push_back(i == 0 ? 0.0 : 1e-5 * std::pow(10.0, 0.17 * i));
     x.push_back(-1.0 + 2.0 * ((i * 7) % 37) / 36.0);
   }
   for (const auto& m : JopModels()) {
     for (auto isa : {cst::KernelIsa::kBaseline, cst::KernelIsa::kAvx2, cst::KernelIsa::kAvx512}) {
       if (!cst::KernelIsaSupported(isa)) continue;
-      std::vector<cst::RheologyPoint> out(I.size());
-      m.EvaluateN(I.size(), I.data(), x.data(), out.data(), isa);
-      for (size_t i = 0; i < I.size(); ++i) {
-        const auto r = m.Evaluate(I[i], x[i]);
+      std::vector<cst::RheologyPoint> out(inertial_numbers.size());
+      m.EvaluateN(inertial_numbers.size(), inertial_numbers.data(), x.data(), out.data(), isa);
+      for (size_t i = 0; i < inertial_numbers.size(); ++i) {
+        const auto r = m.Evaluate(inertial_numbers[i], x[i]);
         EXPECT_EQ(out[i].mu, r.mu);
         EXPECT_EQ(out[i].i_dmu_di, r.i_dmu_di);
         EXPECT_EQ(out[i].dmu_dx, r.dmu_dx);
@@ -71,13 +71,13 @@ TEST(JopModel, BatchedBitForBitOnEveryIsa) {
 
 TEST(JopModel, DerivativesMatchFiniteDifferences) {
   for (const auto& m : JopModels()) {
-    for (double I : {1e-4, 0.01, 0.279, 3.0}) {
+    for (double inertial : {1e-4, 0.01, 0.279, 3.0}) {
       for (double x : {-0.9, 0.0, 0.7}) {
-        const auto r = m.Evaluate(I, x);
-        const double h = 1e-6 * I;
-        const double fd = (m.MuX(I + h, x) - m.MuX(I - h, x)) / (2 * h);
-        EXPECT_NEAR(r.dmu_di, fd, 1e-6 * std::max(1.0, std::fabs(fd))) << I << " " << x;
-        EXPECT_NEAR(r.i_dmu_di, I * r.dmu_di, 1e-14);
+        const auto r = m.Evaluate(inertial, x);
+        const double h = 1e-6 * inertial;
+        const double fd = (m.MuX(inertial + h, x) - m.MuX(inertial - h, x)) / (2 * h);
+        EXPECT_NEAR(r.dmu_di, fd, 1e-6 * std::max(1.0, std::fabs(fd))) << inertial << " " << x;
+        EXPECT_NEAR(r.i_dmu_di, inertial * r.dmu_di, 1e-14);
       }
     }
     // At I = 0 the slope is finite: (mu_2 - mu_1)/I_0 through the envelope.

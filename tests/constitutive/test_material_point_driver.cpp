@@ -26,7 +26,7 @@ const std::string kDrained = std::string(LODE_SOURCE_DIR) + "/docs/examples/driv
 struct Csv {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
-  double num(std::size_t r, const std::string& name) const {
+  double Num(std::size_t r, const std::string& name) const {
     for (std::size_t c = 0; c < header.size(); ++c)
       if (header[c] == name) return std::stod(rows.at(r).at(c));
     ADD_FAILURE() << "no column " << name;
@@ -100,24 +100,24 @@ TEST(MaterialPointDriver, DrainedTriaxialReachesTheClosedFormSteadyState) {
   const Csv t = Read(o.out_csv);
   ASSERT_EQ(t.rows.size(), 600u);
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
-    ASSERT_NEAR(t.num(r, "T22"), -1e-3, 1e-14) << "step " << r + 1;
-    ASSERT_NEAR(t.num(r, "T33"), -1e-3, 1e-14) << "step " << r + 1;
-    ASSERT_EQ(t.num(r, "D11"), -2e-3);
-    ASSERT_EQ(t.num(r, "T12"), 0.0);
+    ASSERT_NEAR(t.Num(r, "T22"), -1e-3, 1e-14) << "step " << r + 1;
+    ASSERT_NEAR(t.Num(r, "T33"), -1e-3, 1e-14) << "step " << r + 1;
+    ASSERT_EQ(t.Num(r, "D11"), -2e-3);
+    ASSERT_EQ(t.Num(r, "T12"), 0.0);
   }
   const std::size_t last = t.rows.size() - 1;
   const double p_ss = SteadyPressure(lc::LoadModelFile(kModel), -2e-3, 1e-3);
-  EXPECT_NEAR(t.num(last, "P") / p_ss, 1.0, 1e-9) << "P = " << t.num(last, "P");
-  EXPECT_NEAR(t.num(last, "D22"), 1e-3, 1e-11);
-  EXPECT_NEAR(t.num(last, "D33"), 1e-3, 1e-11);
-  EXPECT_NEAR(t.num(last, "theta_sigma_rad"), -M_PI / 6, 1e-9);
+  EXPECT_NEAR(t.Num(last, "P") / p_ss, 1.0, 1e-9) << "P = " << t.Num(last, "P");
+  EXPECT_NEAR(t.Num(last, "D22"), 1e-3, 1e-11);
+  EXPECT_NEAR(t.Num(last, "D33"), 1e-3, 1e-11);
+  EXPECT_NEAR(t.Num(last, "theta_sigma_rad"), -M_PI / 6, 1e-9);
   // Axial stress of the steady state: -P (1 + 2 mu/sqrt3) = -(3 P - 2 sigma_c).
-  EXPECT_NEAR(t.num(last, "T11") / (-(3 * p_ss - 2e-3)), 1.0, 1e-9);
+  EXPECT_NEAR(t.Num(last, "T11") / (-(3 * p_ss - 2e-3)), 1.0, 1e-9);
   // The transient is real: P started at 1e-3 and rose monotonically (to the solver's tolerance
   // at the end).
-  EXPECT_GT(t.num(last, "P"), 1.2e-3);  // from --pressure 1e-3
+  EXPECT_GT(t.Num(last, "P"), 1.2e-3);  // from --pressure 1e-3
   for (std::size_t r = 1; r < t.rows.size(); ++r) {
-    ASSERT_GE(t.num(r, "P"), t.num(r - 1, "P") * (1 - 1e-10)) << "step " << r + 1;
+    ASSERT_GE(t.Num(r, "P"), t.Num(r - 1, "P") * (1 - 1e-10)) << "step " << r + 1;
   }
 }
 
@@ -132,9 +132,9 @@ TEST(MaterialPointDriver, HeldPressureAndLateralStress) {
   ASSERT_EQ(s.failed, 0) << s.first_error;
   const Csv t = Read(o.out_csv);
   const std::size_t last = t.rows.size() - 1;
-  EXPECT_NEAR(t.num(last, "mu"), std::sqrt(3.0) * (1e-3 - 0.8e-3) / 1e-3, 1e-10);
-  EXPECT_NEAR(t.num(last, "P"), 1e-3, 1e-18);
-  EXPECT_NEAR(t.num(last, "T22"), -0.8e-3, 1e-14);
+  EXPECT_NEAR(t.Num(last, "mu"), std::sqrt(3.0) * (1e-3 - 0.8e-3) / 1e-3, 1e-10);
+  EXPECT_NEAR(t.Num(last, "P"), 1e-3, 1e-18);
+  EXPECT_NEAR(t.Num(last, "T22"), -0.8e-3, 1e-14);
 }
 
 // A shear stress imposed with the normal rates: the solved shear rate gives that stress.
@@ -146,10 +146,10 @@ TEST(MaterialPointDriver, ImposedShearStress) {
   const lc::DriveSummary s = lc::DriveMaterialPoint(o);
   ASSERT_EQ(s.failed, 0) << s.first_error;
   const Csv t = Read(o.out_csv);
-  EXPECT_NEAR(t.num(4, "T12"), 0.45e-3, 1e-15);
-  EXPECT_GT(t.num(4, "D12"), 0.0);
+  EXPECT_NEAR(t.Num(4, "T12"), 0.45e-3, 1e-15);
+  EXPECT_GT(t.Num(4, "D12"), 0.0);
   // mu = |T12| / P for pure shear stress at this P; I follows from inverting the rate law.
-  EXPECT_NEAR(t.num(4, "mu"), 0.45, 1e-9);
+  EXPECT_NEAR(t.Num(4, "mu"), 0.45, 1e-9);
 }
 
 // A shear stress above what the law can carry at any rate (Mohr-Coulomb: mu < sqrt3) cannot

@@ -19,7 +19,7 @@ using lc::RheologyModel;
 
 namespace {
 
-const char* kSeparableMn = R"({
+constexpr const char* kSeparableMn = R"({
   "schema": "lode.model", "schema_version": 1,
   "conventions": "see lode --help",
   "name": "glass beads, mu_s = 0.5",
@@ -32,14 +32,14 @@ const char* kSeparableMn = R"({
 })";
 
 // Replace the first occurrence of `from` in `text` by `to` (test fixture mutation).
-std::string edit(std::string text, const std::string& from, const std::string& to) {
+std::string Edit(std::string text, const std::string& from, const std::string& to) {
   const auto pos = text.find(from);
   EXPECT_NE(pos, std::string::npos) << from;
   return text.replace(pos, from.size(), to);
 }
 
 // Parse and return the error's field path ("" if no error).
-std::string error_field(const std::string& text, std::string* what = nullptr) {
+std::string ErrorField(const std::string& text, std::string* what = nullptr) {
   try {
     lc::ParseModelJson(text);
   } catch (const ModelFileError& e) {
@@ -49,10 +49,10 @@ std::string error_field(const std::string& text, std::string* what = nullptr) {
   return "<no error>";
 }
 
-void expect_same_law(const RheologyModel& a, const RheologyModel& b) {
-  for (double I : {0.0, 1e-4, 0.01, 0.3}) {
+void ExpectSameLaw(const RheologyModel& a, const RheologyModel& b) {
+  for (double inertial : {0.0, 1e-4, 0.01, 0.3}) {
     for (double th = -kPiOver6; th <= kPiOver6 + 1e-12; th += kPiOver6 / 5) {
-      EXPECT_DOUBLE_EQ(a.Mu(I, th), b.Mu(I, th)) << I << " " << th;
+      EXPECT_DOUBLE_EQ(a.Mu(inertial, th), b.Mu(inertial, th)) << inertial << " " << th;
     }
   }
 }
@@ -108,7 +108,7 @@ TEST(ModelFile, RoundTripEveryForm) {
     const std::string text = lc::ToJson(m, R"({"made_by": "test"})");
     const MaterialModel back = lc::ParseModelJson(text);
     EXPECT_EQ(back.rheology.Form(), m.rheology.Form());
-    expect_same_law(back.rheology, m.rheology);
+    ExpectSameLaw(back.rheology, m.rheology);
     EXPECT_EQ(back.tensorial.regularisation, m.tensorial.regularisation);
     EXPECT_EQ(back.tensorial.reference_rate, m.tensorial.reference_rate);
     EXPECT_EQ(back.tensorial.lode_map, m.tensorial.lode_map);
@@ -156,88 +156,86 @@ TEST(ModelFile, LoadFromFileAndExample) {
 
 TEST(ModelFile, ErrorsNameTheField) {
   const std::string ok = kSeparableMn;
-  EXPECT_EQ(error_field(ok), "<no error>");
+  EXPECT_EQ(ErrorField(ok), "<no error>");
   std::string what;
-  EXPECT_EQ(error_field(edit(ok, "\"alpha\": 0.5", "\"alpha\": -0.5"), &what),
+  EXPECT_EQ(ErrorField(Edit(ok, "\"alpha\": 0.5", "\"alpha\": -0.5"), &what),
             "rate_law.mu_txc.alpha");
   EXPECT_EQ(what, "rate_law.mu_txc.alpha: must be > 0");
-  EXPECT_EQ(error_field(edit(ok, "\"alpha\": 0.5", "\"alpha\": \"x\"")), "rate_law.mu_txc.alpha");
-  EXPECT_EQ(error_field(edit(ok, "\"mu_c\": 0.3,", "")), "rate_law.mu_txc.mu_c");
-  EXPECT_EQ(error_field(edit(ok, "\"A\": 0.6", "\"A\": -1")), "rate_law.mu_txc.A");
-  EXPECT_EQ(error_field(edit(ok, "\"mu_c\": 0.3", "\"mu_k\": 0.3")), "rate_law.mu_txc.mu_k");
-  EXPECT_EQ(error_field(edit(ok, "\"envelope\": \"mn\"", "\"envelope\": \"mohr\"")), "envelope");
-  EXPECT_EQ(error_field(edit(ok, "\"envelope\": \"mn\",", "")), "envelope");
-  EXPECT_EQ(error_field(edit(ok, "\"envelope\": \"mn\"", "\"envelope\": \"ww\"")),
+  EXPECT_EQ(ErrorField(Edit(ok, "\"alpha\": 0.5", "\"alpha\": \"x\"")), "rate_law.mu_txc.alpha");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"mu_c\": 0.3,", "")), "rate_law.mu_txc.mu_c");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"A\": 0.6", "\"A\": -1")), "rate_law.mu_txc.A");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"mu_c\": 0.3", "\"mu_k\": 0.3")), "rate_law.mu_txc.mu_k");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"envelope\": \"mn\"", "\"envelope\": \"mohr\"")), "envelope");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"envelope\": \"mn\",", "")), "envelope");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"envelope\": \"mn\"", "\"envelope\": \"ww\"")),
             "rate_law.mu_txe");
-  EXPECT_EQ(error_field(edit(ok, "\"lode.model\"", "\"lode.dataset\"")), "schema");
-  EXPECT_EQ(error_field(edit(ok, "\"schema_version\": 1", "\"schema_version\": 4")),
+  EXPECT_EQ(ErrorField(Edit(ok, "\"lode.model\"", "\"lode.dataset\"")), "schema");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"schema_version\": 1", "\"schema_version\": 4")),
             "schema_version");
-  EXPECT_EQ(error_field(edit(ok, "\"schema_version\": 1", "\"schema_version\": 0")),
+  EXPECT_EQ(ErrorField(Edit(ok, "\"schema_version\": 1", "\"schema_version\": 0")),
             "schema_version");
-  EXPECT_EQ(error_field(edit(ok, "\"schema_version\": 1", "\"schema_version\": 1.5")),
+  EXPECT_EQ(ErrorField(Edit(ok, "\"schema_version\": 1", "\"schema_version\": 1.5")),
             "schema_version");
-  EXPECT_EQ(error_field(edit(ok, "\"conventions\": \"see lode --help\",", "")), "conventions");
-  EXPECT_EQ(error_field(edit(ok, "\"separable\"", "\"separate\"")), "rate_law.form");
-  EXPECT_EQ(error_field(edit(ok, "\"sqrt_sum\"", "\"sqrtsum\"")), "tensorial.regularisation");
-  EXPECT_EQ(error_field(edit(ok, "\"reference_rate\": 1e-9", "\"reference_rate\": -1")),
+  EXPECT_EQ(ErrorField(Edit(ok, "\"conventions\": \"see lode --help\",", "")), "conventions");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"separable\"", "\"separate\"")), "rate_law.form");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"sqrt_sum\"", "\"sqrtsum\"")), "tensorial.regularisation");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"reference_rate\": 1e-9", "\"reference_rate\": -1")),
             "tensorial.reference_rate");
-  EXPECT_EQ(error_field(edit(ok, "\"grain_diameter\": 1.0", "\"grain_diameter\": 0")),
+  EXPECT_EQ(ErrorField(Edit(ok, "\"grain_diameter\": 1.0", "\"grain_diameter\": 0")),
             "tensorial.grain_diameter");
-  EXPECT_EQ(error_field(edit(ok, "\"grain_diameter\"", "\"grain_size\"")), "tensorial.grain_size");
-  EXPECT_EQ(error_field(edit(ok, "\"length\": \"mean grain diameter\"", "\"length\": 1")),
+  EXPECT_EQ(ErrorField(Edit(ok, "\"grain_diameter\"", "\"grain_size\"")), "tensorial.grain_size");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"length\": \"mean grain diameter\"", "\"length\": 1")),
             "units.length");
-  EXPECT_EQ(error_field(
-                edit(ok, "\"provenance\": {\"dataset\": \"data/x.csv\", \"fit\": {\"rms\": 0.01}}",
-                     "\"provenance\": [1]")),
-            "provenance");
-  EXPECT_EQ(error_field(edit(ok, "\"name\"", "\"nmae\"")), "nmae");
+  EXPECT_EQ(
+      ErrorField(Edit(ok, "\"provenance\": {\"dataset\": \"data/x.csv\", \"fit\": {\"rms\": 0.01}}",
+                      "\"provenance\": [1]")),
+      "provenance");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"name\"", "\"nmae\"")), "nmae");
   // the polynomial Lode map: coefficients need lode_map polynomial; a non-monotone map is
   // refused naming the coefficients; an older file with the quadratic map still reads
   const std::string quad =
-      edit(ok, "\"tensorial\": {",
+      Edit(ok, "\"tensorial\": {",
            "\"tensorial\": {\"lode_map\": \"quadratic\", \"lode_map_kappa\": -0.3, ");
-  EXPECT_EQ(error_field(quad), "<no error>");
+  EXPECT_EQ(ErrorField(quad), "<no error>");
   EXPECT_EQ(lc::ParseModelJson(quad).tensorial.lode_map, lc::LodeMap::kQuadratic);
   // (schema version 2 introduced the polynomial map)
-  const std::string poly = edit(
-      edit(ok, "\"schema_version\": 1", "\"schema_version\": 2"), "\"tensorial\": {",
+  const std::string poly = Edit(
+      Edit(ok, "\"schema_version\": 1", "\"schema_version\": 2"), "\"tensorial\": {",
       "\"tensorial\": {\"lode_map\": \"polynomial\", \"lode_map_coefficients\": [-0.5, -0.3], ");
-  EXPECT_EQ(error_field(poly), "<no error>");
+  EXPECT_EQ(ErrorField(poly), "<no error>");
   EXPECT_EQ(lc::ParseModelJson(poly).tensorial.lode_map_polynomial.terms, 2);
-  EXPECT_EQ(error_field(edit(poly, "[-0.5, -0.3]", "[-1.2, 0.3]")),
+  EXPECT_EQ(ErrorField(Edit(poly, "[-0.5, -0.3]", "[-1.2, 0.3]")),
             "tensorial.lode_map_coefficients");
-  EXPECT_EQ(error_field(edit(poly, "[-0.5, -0.3]", "[-0.1, 0, 0, 0]")),
+  EXPECT_EQ(ErrorField(Edit(poly, "[-0.5, -0.3]", "[-0.1, 0, 0, 0]")),
             "tensorial.lode_map_coefficients");
-  EXPECT_EQ(error_field(edit(poly, "\"polynomial\"", "\"identity\"")), "tensorial.lode_map");
-  EXPECT_EQ(error_field(edit(poly, "\"lode_map_coefficients\"", "\"lode_map_log_i_coefficients\"")),
+  EXPECT_EQ(ErrorField(Edit(poly, "\"polynomial\"", "\"identity\"")), "tensorial.lode_map");
+  EXPECT_EQ(ErrorField(Edit(poly, "\"lode_map_coefficients\"", "\"lode_map_log_i_coefficients\"")),
             "tensorial.lode_map_coefficients");
   // JSON syntax errors: whole-file error with the byte offset
-  EXPECT_EQ(error_field(edit(ok, "\"units\":", "\"units\"")), "");
-  EXPECT_EQ(error_field("[1, 2]"), "");
+  EXPECT_EQ(ErrorField(Edit(ok, "\"units\":", "\"units\"")), "");
+  EXPECT_EQ(ErrorField("[1, 2]"), "");
   // per-flow-type laws name the element
   const std::string pft = R"({"schema": "lode.model", "schema_version": 1, "conventions": "c",
     "units": {}, "rate_law": {"form": "per_flow_type", "laws": [
       {"theta": -0.5235987755982988, "mu_c": 0.3, "A": 0.6, "alpha": 0.5},
       {"theta": 0.9, "mu_c": 0.3, "A": 0.6, "alpha": 0.5}]}})";
-  EXPECT_EQ(error_field(pft), "rate_law.laws[1].theta");
-  EXPECT_EQ(error_field(edit(pft, "\"alpha\": 0.5}", "\"alpha\": 0}")), "rate_law.laws[0].alpha");
-  EXPECT_EQ(error_field(edit(pft, "{\"schema\"", "{\"envelope\": \"mn\", \"schema\"")), "envelope");
+  EXPECT_EQ(ErrorField(pft), "rate_law.laws[1].theta");
+  EXPECT_EQ(ErrorField(Edit(pft, "\"alpha\": 0.5}", "\"alpha\": 0}")), "rate_law.laws[0].alpha");
+  EXPECT_EQ(ErrorField(Edit(pft, "{\"schema\"", "{\"envelope\": \"mn\", \"schema\"")), "envelope");
   // lode-dependent A: nested envelope specs
   const std::string lda = R"({"schema": "lode.model", "schema_version": 1, "conventions": "c",
     "units": {}, "rate_law": {"form": "lode_dependent_A", "alpha": 0.5,
       "mu_c": {"kind": "ww", "mu_txc": 0.3, "psi": 0.8},
       "A": {"txc": 0.6, "shape": {"kind": "mn", "mu_txc": 0.5}}}})";
-  EXPECT_EQ(error_field(lda), "<no error>");
-  EXPECT_EQ(error_field(edit(lda, "\"psi\": 0.8", "\"psi\": 0.3")), "rate_law.mu_c.psi");
-  EXPECT_EQ(error_field(edit(lda, "\"mu_txc\": 0.5", "\"mu_txc\": 1.8")),
-            "rate_law.A.shape.mu_txc");
-  EXPECT_EQ(error_field(edit(lda, "\"txc\": 0.6", "\"txc\": -0.6")), "rate_law.A.txc");
-  EXPECT_EQ(error_field(edit(lda, "\"alpha\": 0.5", "\"alpha\": 0")), "rate_law.alpha");
-  EXPECT_EQ(error_field(edit(lda, "\"kind\": \"mn\"", "\"kind\": \"nm\"")),
-            "rate_law.A.shape.kind");
+  EXPECT_EQ(ErrorField(lda), "<no error>");
+  EXPECT_EQ(ErrorField(Edit(lda, "\"psi\": 0.8", "\"psi\": 0.3")), "rate_law.mu_c.psi");
+  EXPECT_EQ(ErrorField(Edit(lda, "\"mu_txc\": 0.5", "\"mu_txc\": 1.8")), "rate_law.A.shape.mu_txc");
+  EXPECT_EQ(ErrorField(Edit(lda, "\"txc\": 0.6", "\"txc\": -0.6")), "rate_law.A.txc");
+  EXPECT_EQ(ErrorField(Edit(lda, "\"alpha\": 0.5", "\"alpha\": 0")), "rate_law.alpha");
+  EXPECT_EQ(ErrorField(Edit(lda, "\"kind\": \"mn\"", "\"kind\": \"nm\"")), "rate_law.A.shape.kind");
   // ModelFileError is what load reports; the message starts with the field path
   try {
-    lc::ParseModelJson(edit(ok, "\"alpha\": 0.5", "\"alpha\": 0"));
+    lc::ParseModelJson(Edit(ok, "\"alpha\": 0.5", "\"alpha\": 0"));
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()).rfind("rate_law.mu_txc.alpha: ", 0), 0u);
@@ -284,7 +282,7 @@ TEST(ModelFile, ReadsVersionTwoWithPolynomialLodeMap) {
   EXPECT_EQ(lc::kModelSchemaVersion, 3);
   EXPECT_NE(again.find("\"law\": \"power\""), std::string::npos);
   const MaterialModel back = lc::ParseModelJson(again);
-  expect_same_law(m.rheology, back.rheology);
+  ExpectSameLaw(m.rheology, back.rheology);
   EXPECT_EQ(back.tensorial.lode_map, lc::LodeMap::kPolynomial);
   EXPECT_EQ(back.tensorial.lode_map_polynomial.c, g.c);
   EXPECT_EQ(back.tensorial.lode_map_polynomial.c_log_i, g.c_log_i);
@@ -296,30 +294,29 @@ TEST(ModelFile, ReadsVersionTwoWithPolynomialLodeMap) {
 TEST(ModelFile, KeysNewerThanTheDeclaredVersionAreErrors) {
   const std::string v1 = kSeparableMn;
   const std::string with_law =
-      edit(v1, "{\"form\": \"separable\",", "{\"form\": \"separable\", \"law\": \"power\",");
+      Edit(v1, "{\"form\": \"separable\",", "{\"form\": \"separable\", \"law\": \"power\",");
   std::string what;
-  EXPECT_EQ(error_field(with_law, &what), "rate_law.law");
+  EXPECT_EQ(ErrorField(with_law, &what), "rate_law.law");
   EXPECT_NE(what.find("schema_version 3"), std::string::npos) << what;
-  EXPECT_EQ(error_field(edit(with_law, "\"schema_version\": 1", "\"schema_version\": 2")),
+  EXPECT_EQ(ErrorField(Edit(with_law, "\"schema_version\": 1", "\"schema_version\": 2")),
             "rate_law.law");
-  EXPECT_EQ(error_field(edit(with_law, "\"schema_version\": 1", "\"schema_version\": 3")),
+  EXPECT_EQ(ErrorField(Edit(with_law, "\"schema_version\": 1", "\"schema_version\": 3")),
             "<no error>");
 
-  const std::string cov = edit(v1, "\"provenance\":",
+  const std::string cov = Edit(v1, "\"provenance\":",
                                "\"parameter_covariance\": {\"parameters\": [\"mu_txc.mu_c\", "
                                "\"mu_txc.A\", \"mu_txc.alpha\"], \"matrix\": [[1e-4, 0, 0], "
                                "[0, 1e-4, 0], [0, 0, 1e-4]]},\n  \"provenance\":");
-  EXPECT_EQ(error_field(cov), "parameter_covariance");
-  EXPECT_EQ(error_field(edit(cov, "\"schema_version\": 1", "\"schema_version\": 2")),
+  EXPECT_EQ(ErrorField(cov), "parameter_covariance");
+  EXPECT_EQ(ErrorField(Edit(cov, "\"schema_version\": 1", "\"schema_version\": 2")),
             "parameter_covariance");
-  EXPECT_EQ(error_field(edit(cov, "\"schema_version\": 1", "\"schema_version\": 3")), "<no error>");
+  EXPECT_EQ(ErrorField(Edit(cov, "\"schema_version\": 1", "\"schema_version\": 3")), "<no error>");
 
-  const std::string poly = edit(v1, "\"reference_rate\": 1e-9",
+  const std::string poly = Edit(v1, "\"reference_rate\": 1e-9",
                                 "\"reference_rate\": 1e-9, \"lode_map\": \"polynomial\", "
                                 "\"lode_map_coefficients\": [-0.4]");
-  EXPECT_EQ(error_field(poly).rfind("tensorial.lode_map", 0), 0u) << error_field(poly);
-  EXPECT_EQ(error_field(edit(poly, "\"schema_version\": 1", "\"schema_version\": 2")),
-            "<no error>");
+  EXPECT_EQ(ErrorField(poly).rfind("tensorial.lode_map", 0), 0u) << ErrorField(poly);
+  EXPECT_EQ(ErrorField(Edit(poly, "\"schema_version\": 1", "\"schema_version\": 2")), "<no error>");
 }
 
 // Willam-Warnke Psi(0) = mu_txe(0)/mu_txc(0) must lie in [1/2, 1] (1e-9 rounding): a fit that
@@ -328,29 +325,29 @@ TEST(ModelFile, KeysNewerThanTheDeclaredVersionAreErrors) {
 TEST(ModelFile, WillamWarnkePsiZeroMustLieInItsRange) {
   const std::string mn = kSeparableMn;
   const std::string ww =
-      edit(edit(mn, "\"envelope\": \"mn\"", "\"envelope\": \"ww\""), "\"alpha\": 0.5}}",
+      Edit(Edit(mn, "\"envelope\": \"mn\"", "\"envelope\": \"ww\""), "\"alpha\": 0.5}}",
            "\"alpha\": 0.5}, \"mu_txe\": {\"mu_c\": TXE, \"A\": 0.4, "
            "\"alpha\": 0.5}}");
-  auto with_txe = [&](const std::string& mu_c) { return edit(ww, "TXE", mu_c); };
+  auto with_txe = [&](const std::string& mu_c) { return Edit(ww, "TXE", mu_c); };
   // mu_txc.mu_c = 0.3
-  EXPECT_EQ(error_field(with_txe("0.3")), "<no error>");            // Psi(0) = 1
-  EXPECT_EQ(error_field(with_txe("0.15")), "<no error>");           // 1/2
-  EXPECT_EQ(error_field(with_txe("0.30000000001")), "<no error>");  // 1 + 3e-11
+  EXPECT_EQ(ErrorField(with_txe("0.3")), "<no error>");            // Psi(0) = 1
+  EXPECT_EQ(ErrorField(with_txe("0.15")), "<no error>");           // 1/2
+  EXPECT_EQ(ErrorField(with_txe("0.30000000001")), "<no error>");  // 1 + 3e-11
   std::string what;
-  EXPECT_EQ(error_field(with_txe("0.309"), &what), "rate_law.mu_txe.mu_c");  // 1.03
+  EXPECT_EQ(ErrorField(with_txe("0.309"), &what), "rate_law.mu_txe.mu_c");  // 1.03
   EXPECT_NE(what.find("must lie in [0.5, 1] for ww"), std::string::npos) << what;
-  EXPECT_EQ(error_field(with_txe("0.3000003")), "rate_law.mu_txe.mu_c");  // 1 + 1e-6
-  EXPECT_EQ(error_field(with_txe("0.1499997")), "rate_law.mu_txe.mu_c");  // 1/2 − 1e-6
-  EXPECT_EQ(error_field(with_txe("0.14")), "rate_law.mu_txe.mu_c");
+  EXPECT_EQ(ErrorField(with_txe("0.3000003")), "rate_law.mu_txe.mu_c");  // 1 + 1e-6
+  EXPECT_EQ(ErrorField(with_txe("0.1499997")), "rate_law.mu_txe.mu_c");  // 1/2 − 1e-6
+  EXPECT_EQ(ErrorField(with_txe("0.14")), "rate_law.mu_txe.mu_c");
 
   // The Jop law: Psi(0) = mu_txe.mu_1 / mu_txc.mu_1.
   const std::string jop =
-      edit(edit(edit(ww, "\"form\": \"separable\"", "\"form\": \"separable\", \"law\": \"jop\""),
+      Edit(Edit(Edit(ww, "\"form\": \"separable\"", "\"form\": \"separable\", \"law\": \"jop\""),
                 "{\"mu_c\": 0.3, \"A\": 0.6, \"alpha\": 0.5}",
                 "{\"mu_1\": 0.3, \"mu_2\": 0.6, \"I_0\": 0.3}"),
            "{\"mu_c\": TXE, \"A\": 0.4, \"alpha\": 0.5}",
            "{\"mu_1\": TXE, \"mu_2\": 0.5, \"I_0\": 0.3}");
-  const std::string jop3 = edit(jop, "\"schema_version\": 1", "\"schema_version\": 3");
-  EXPECT_EQ(error_field(edit(jop3, "TXE", "0.27")), "<no error>");
-  EXPECT_EQ(error_field(edit(jop3, "TXE", "0.309")), "rate_law.mu_txe.mu_1");
+  const std::string jop3 = Edit(jop, "\"schema_version\": 1", "\"schema_version\": 3");
+  EXPECT_EQ(ErrorField(Edit(jop3, "TXE", "0.27")), "<no error>");
+  EXPECT_EQ(ErrorField(Edit(jop3, "TXE", "0.309")), "rate_law.mu_txe.mu_1");
 }

@@ -20,7 +20,7 @@ using lc::RheologyModel;
 
 namespace {
 
-std::vector<RheologyModel> all_models() {
+std::vector<RheologyModel> AllModels() {
   const PowerLaw c{0.3, 0.6, 0.5};
   const PowerLaw e{0.24, 0.35, 0.6};
   std::vector<RheologyModel> v;
@@ -46,12 +46,12 @@ TEST(PowerLaw, ValuesDerivativesInverse) {
   EXPECT_DOUBLE_EQ(p.Mu(-1.0), 0.3);
   EXPECT_NEAR(p.Mu(0.01), 0.3 + 0.6 * 0.1, 1e-15);
   EXPECT_NEAR(p.Mu(1e3), 0.3 + 0.6 * std::sqrt(1e3), 1e-12);
-  for (double I : {1e-6, 1e-3, 0.1, 1.0, 1e3}) {
-    const double h = 1e-6 * I;
-    const double fd = (p.Mu(I + h) - p.Mu(I - h)) / (2 * h);
-    EXPECT_NEAR(p.DmuDi(I), fd, 1e-6 * std::abs(fd));
-    EXPECT_NEAR(p.IDmuDi(I), I * p.DmuDi(I), 1e-14 * p.IDmuDi(I));
-    EXPECT_NEAR(p.InertialNumber(p.Mu(I)), I, 1e-10 * I);
+  for (double inertial : {1e-6, 1e-3, 0.1, 1.0, 1e3}) {
+    const double h = 1e-6 * inertial;
+    const double fd = (p.Mu(inertial + h) - p.Mu(inertial - h)) / (2 * h);
+    EXPECT_NEAR(p.DmuDi(inertial), fd, 1e-6 * std::abs(fd));
+    EXPECT_NEAR(p.IDmuDi(inertial), inertial * p.DmuDi(inertial), 1e-14 * p.IDmuDi(inertial));
+    EXPECT_NEAR(p.InertialNumber(p.Mu(inertial)), inertial, 1e-10 * inertial);
   }
   EXPECT_TRUE(std::isinf(p.DmuDi(0.0)));  // alpha < 1
   EXPECT_EQ(p.IDmuDi(0.0), 0.0);
@@ -86,17 +86,17 @@ TEST(RheologyModel, SeparableTableT3) {
   const RheologyModel mn = RheologyModel::Separable(EnvelopeKind::kMn, law);
   const RheologyModel ld = RheologyModel::Separable(EnvelopeKind::kLd, law);
   for (const auto& r : t3) {
-    const double I = r[0];
-    EXPECT_NEAR(mn.Mu(I, -kPiOver6), r[1], 6e-4);
-    EXPECT_NEAR(std::asin(mc.EnvelopeAt(I).SinPhi()) * 180 / kPi, r[2], 6e-3);
-    EXPECT_NEAR(mc.EnvelopeAt(I).Psi(), r[3], 6e-4);
-    EXPECT_NEAR(mn.Mu(I, kPiOver6) / mn.Mu(I, -kPiOver6), r[3], 6e-4);
-    EXPECT_NEAR(ld.Mu(I, kPiOver6) / ld.Mu(I, -kPiOver6), r[4], 6e-4);
+    const double inertial = r[0];
+    EXPECT_NEAR(mn.Mu(inertial, -kPiOver6), r[1], 6e-4);
+    EXPECT_NEAR(std::asin(mc.EnvelopeAt(inertial).SinPhi()) * 180 / kPi, r[2], 6e-3);
+    EXPECT_NEAR(mc.EnvelopeAt(inertial).Psi(), r[3], 6e-4);
+    EXPECT_NEAR(mn.Mu(inertial, kPiOver6) / mn.Mu(inertial, -kPiOver6), r[3], 6e-4);
+    EXPECT_NEAR(ld.Mu(inertial, kPiOver6) / ld.Mu(inertial, -kPiOver6), r[4], 6e-4);
     // every form agrees with the fixed-I envelope
     for (double th : {-kPiOver6, -0.3, 0.0, 0.2, kPiOver6}) {
-      EXPECT_NEAR(mn.Mu(I, th), mn.EnvelopeAt(I).Mu(th), 1e-14);
-      EXPECT_NEAR(mc.Mu(I, th), mc.EnvelopeAt(I).Mu(th), 1e-14);
-      EXPECT_NEAR(ld.Mu(I, th), ld.EnvelopeAt(I).Mu(th), 1e-14);
+      EXPECT_NEAR(mn.Mu(inertial, th), mn.EnvelopeAt(inertial).Mu(th), 1e-14);
+      EXPECT_NEAR(mc.Mu(inertial, th), mc.EnvelopeAt(inertial).Mu(th), 1e-14);
+      EXPECT_NEAR(ld.Mu(inertial, th), ld.EnvelopeAt(inertial).Mu(th), 1e-14);
     }
   }
   // the phi-based models predict a Psi falling with I
@@ -104,36 +104,36 @@ TEST(RheologyModel, SeparableTableT3) {
 }
 
 TEST(RheologyModel, PartialsMatchFiniteDifferences) {
-  for (const RheologyModel& m : all_models()) {
-    for (double I : {1e-5, 1e-3, 0.05, 0.5}) {
+  for (const RheologyModel& m : AllModels()) {
+    for (double inertial : {1e-5, 1e-3, 0.05, 0.5}) {
       for (double x : {-0.999, -0.6, 0.0, 0.4, 0.97}) {
-        const lc::RheologyPoint p = m.Evaluate(I, x);
-        const double hI = 1e-5 * I;
-        const double fdI = (m.MuX(I + hI, x) - m.MuX(I - hI, x)) / (2 * hI);
-        EXPECT_NEAR(p.dmu_di, fdI, 1e-5 * std::abs(fdI) + 1e-9)
-            << lc::ToString(m.Form()) << " " << lc::ToString(m.GetEnvelopeKind()) << " I=" << I
-            << " x=" << x;
-        EXPECT_NEAR(p.i_dmu_di, I * p.dmu_di, 1e-12);
+        const lc::RheologyPoint p = m.Evaluate(inertial, x);
+        const double h_i = 1e-5 * inertial;
+        const double fd_i = (m.MuX(inertial + h_i, x) - m.MuX(inertial - h_i, x)) / (2 * h_i);
+        EXPECT_NEAR(p.dmu_di, fd_i, 1e-5 * std::abs(fd_i) + 1e-9)
+            << lc::ToString(m.Form()) << " " << lc::ToString(m.GetEnvelopeKind())
+            << " I=" << inertial << " x=" << x;
+        EXPECT_NEAR(p.i_dmu_di, inertial * p.dmu_di, 1e-12);
         const double hx = 1e-7;
-        const double fdx = (m.MuX(I, x + hx) - m.MuX(I, x - hx)) / (2 * hx);
+        const double fdx = (m.MuX(inertial, x + hx) - m.MuX(inertial, x - hx)) / (2 * hx);
         EXPECT_NEAR(p.dmu_dx, fdx, 1e-6 * std::max(1.0, std::abs(fdx)))
-            << lc::ToString(m.Form()) << " " << lc::ToString(m.GetEnvelopeKind()) << " I=" << I
-            << " x=" << x;
+            << lc::ToString(m.Form()) << " " << lc::ToString(m.GetEnvelopeKind())
+            << " I=" << inertial << " x=" << x;
       }
     }
   }
 }
 
 TEST(RheologyModel, ExtremeInertialNumbers) {
-  for (const RheologyModel& m : all_models()) {
-    for (double I : {0.0, 1e-300, 1e-12, 1e3, 1e6}) {
+  for (const RheologyModel& m : AllModels()) {
+    for (double inertial : {0.0, 1e-300, 1e-12, 1e3, 1e6}) {
       for (double x : {-1.0, -0.5, 0.0, 1.0}) {
-        const lc::RheologyPoint p = m.Evaluate(I, x);
-        EXPECT_TRUE(std::isfinite(p.mu)) << I;
+        const lc::RheologyPoint p = m.Evaluate(inertial, x);
+        EXPECT_TRUE(std::isfinite(p.mu)) << inertial;
         EXPECT_GT(p.mu, 0.0);
-        EXPECT_TRUE(std::isfinite(p.i_dmu_di)) << I;
-        EXPECT_FALSE(std::isnan(p.dmu_di)) << lc::ToString(m.Form()) << " I=" << I;
-        EXPECT_FALSE(std::isnan(p.dmu_dx)) << lc::ToString(m.Form()) << " I=" << I;
+        EXPECT_TRUE(std::isfinite(p.i_dmu_di)) << inertial;
+        EXPECT_FALSE(std::isnan(p.dmu_di)) << lc::ToString(m.Form()) << " I=" << inertial;
+        EXPECT_FALSE(std::isnan(p.dmu_dx)) << lc::ToString(m.Form()) << " I=" << inertial;
       }
     }
   }
@@ -151,17 +151,17 @@ TEST(RheologyModel, ExtremeInertialNumbers) {
 
 TEST(RheologyModel, SeparableWillamWarnkePsiClamped) {
   const RheologyModel ww = RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.5}, {0.25, 0.3, 0.5});
-  const double I = 0.04;
+  const double inertial = 0.04;
   const double mc = 0.3 + 0.6 * 0.2, me = 0.25 + 0.3 * 0.2;
-  EXPECT_NEAR(ww.Mu(I, -kPiOver6), mc, 1e-14);
-  EXPECT_NEAR(ww.Mu(I, kPiOver6), me, 1e-14);
-  EXPECT_NEAR(ww.EnvelopeAt(I).Psi(), me / mc, 1e-14);
+  EXPECT_NEAR(ww.Mu(inertial, -kPiOver6), mc, 1e-14);
+  EXPECT_NEAR(ww.Mu(inertial, kPiOver6), me, 1e-14);
+  EXPECT_NEAR(ww.EnvelopeAt(inertial).Psi(), me / mc, 1e-14);
   // TXE law above TXC law: Psi clamped to 1 (DP), dPsi/dI = 0 there
   const RheologyModel hi = RheologyModel::SeparableWillamWarnke({0.3, 0.1, 0.5}, {0.35, 0.6, 0.5});
-  EXPECT_NEAR(hi.Mu(I, kPiOver6), hi.Mu(I, -kPiOver6), 1e-14);
+  EXPECT_NEAR(hi.Mu(inertial, kPiOver6), hi.Mu(inertial, -kPiOver6), 1e-14);
   // TXE law far below: Psi clamped to 1/2 (triangle)
   const RheologyModel lo = RheologyModel::SeparableWillamWarnke({0.3, 0.6, 0.5}, {0.05, 0.0, 0.5});
-  EXPECT_NEAR(lo.Mu(I, kPiOver6) / lo.Mu(I, -kPiOver6), 0.5, 1e-14);
+  EXPECT_NEAR(lo.Mu(inertial, kPiOver6) / lo.Mu(inertial, -kPiOver6), 0.5, 1e-14);
   EXPECT_THROW(RheologyModel::SeparableWillamWarnke({0.0, 0.6, 0.5}, {0.2, 0.3, 0.5}),
                std::invalid_argument);
   EXPECT_THROW(RheologyModel::Separable(EnvelopeKind::kWw, {0.3, 0.6, 0.5}), std::invalid_argument);
@@ -171,20 +171,20 @@ TEST(RheologyModel, PerFlowTypeInterpolation) {
   const std::vector<FlowTypeLaw> laws = {
       {kPiOver6, {0.22, 0.3, 0.6}}, {-kPiOver6, {0.3, 0.6, 0.5}}, {0.0, {0.26, 0.45, 0.55}}};
   const RheologyModel m = RheologyModel::PerFlowType(laws);  // unsorted on input
-  for (double I : {0.0, 1e-3, 0.1}) {
-    for (const auto& l : laws) EXPECT_NEAR(m.Mu(I, l.theta), l.law.Mu(I), 1e-14);
+  for (double inertial : {0.0, 1e-3, 0.1}) {
+    for (const auto& l : laws) EXPECT_NEAR(m.Mu(inertial, l.theta), l.law.Mu(inertial), 1e-14);
     // monotone node values -> monotone interpolant, no overshoot
-    double prev = m.Mu(I, -kPiOver6);
+    double prev = m.Mu(inertial, -kPiOver6);
     for (int i = 1; i <= 200; ++i) {
       const double th = -kPiOver6 + i * (2 * kPiOver6) / 200;
-      const double v = m.Mu(I, th);
-      EXPECT_LE(v, prev + 1e-15) << I << " " << th;
+      const double v = m.Mu(inertial, th);
+      EXPECT_LE(v, prev + 1e-15) << inertial << " " << th;
       prev = v;
     }
     // dmu/dtheta = 3 cos(3 theta) dmu/dx vanishes at the meridians (smooth section)
     const double h = 1e-6;
-    EXPECT_NEAR((m.Mu(I, -kPiOver6 + h) - m.Mu(I, -kPiOver6)) / h, 0.0, 1e-4);
-    EXPECT_NEAR((m.Mu(I, kPiOver6) - m.Mu(I, kPiOver6 - h)) / h, 0.0, 1e-4);
+    EXPECT_NEAR((m.Mu(inertial, -kPiOver6 + h) - m.Mu(inertial, -kPiOver6)) / h, 0.0, 1e-4);
+    EXPECT_NEAR((m.Mu(inertial, kPiOver6) - m.Mu(inertial, kPiOver6 - h)) / h, 0.0, 1e-4);
   }
   // a local extremum at the middle node is kept (slope 0 there, no overshoot above it)
   const RheologyModel bump = RheologyModel::PerFlowType(
@@ -218,10 +218,10 @@ TEST(RheologyModel, LodeDependentA) {
   const Envelope mu_c = Envelope::FromMuTxc(EnvelopeKind::kMn, 0.3);
   const Envelope shape = Envelope::WillamWarnke(1.0, 0.7);
   const RheologyModel m = RheologyModel::LodeDependentA(mu_c, 0.6, shape, 0.5);
-  const double I = 0.09;
-  EXPECT_NEAR(m.Mu(I, -kPiOver6), 0.3 + 0.6 * 0.3, 1e-14);
-  EXPECT_NEAR(m.Mu(I, kPiOver6), mu_c.MuTxe() + 0.6 * 0.7 * 0.3, 1e-14);
-  EXPECT_NEAR(m.Mu(I, 0.1), mu_c.Mu(0.1) + 0.6 * shape.Mu(0.1) * 0.3, 1e-14);
+  const double inertial = 0.09;
+  EXPECT_NEAR(m.Mu(inertial, -kPiOver6), 0.3 + 0.6 * 0.3, 1e-14);
+  EXPECT_NEAR(m.Mu(inertial, kPiOver6), mu_c.MuTxe() + 0.6 * 0.7 * 0.3, 1e-14);
+  EXPECT_NEAR(m.Mu(inertial, 0.1), mu_c.Mu(0.1) + 0.6 * shape.Mu(0.1) * 0.3, 1e-14);
   EXPECT_NEAR(m.Mu(0.0, 0.1), mu_c.Mu(0.1), 1e-15);
   EXPECT_EQ(m.ATxc(), 0.6);
   EXPECT_EQ(m.Alpha(), 0.5);
@@ -232,11 +232,11 @@ TEST(RheologyModel, LodeDependentA) {
 }
 
 TEST(RheologyModel, InverseForStressControl) {
-  for (const RheologyModel& m : all_models()) {
-    for (double I : {1e-6, 1e-3, 0.1, 2.0}) {
+  for (const RheologyModel& m : AllModels()) {
+    for (double inertial : {1e-6, 1e-3, 0.1, 2.0}) {
       for (double x : {-1.0, 0.0, 0.7}) {
-        const double mu = m.MuX(I, x);
-        EXPECT_NEAR(m.InertialNumber(mu, x), I, 1e-9 * I) << lc::ToString(m.Form());
+        const double mu = m.MuX(inertial, x);
+        EXPECT_NEAR(m.InertialNumber(mu, x), inertial, 1e-9 * inertial) << lc::ToString(m.Form());
       }
     }
     EXPECT_EQ(m.InertialNumber(0.01, 0.0), 0.0);  // below mu_c: no flow
@@ -258,20 +258,20 @@ TEST(RheologyModel, FormStrings) {
 // The batched evaluation (used by the batched tensorial API) is the scalar one, bit for bit,
 // for every form, at random (I, x), the meridians, I = 0 and beyond the x range.
 TEST(RheologyModel, EvaluateNEqualsEvaluate) {
-  std::vector<RheologyModel> models = all_models();
+  std::vector<RheologyModel> models = AllModels();
   models.push_back(RheologyModel::Separable(EnvelopeKind::kLd, {0.3, 0.6, 1.0}));   // alpha = 1
   models.push_back(RheologyModel::Separable(EnvelopeKind::kMn, {0.3, 0.6, 0.37}));  // pow
   models.push_back(RheologyModel::Separable(EnvelopeKind::kMn, {1.6, 0.6, 0.5}));   // s capped
   const std::size_t n = 77;  // more than one internal chunk, not a multiple of it
-  std::vector<double> I, x;
-  lc::testing::rate_law_states(n, &I, &x);
+  std::vector<double> inertial_numbers, x;
+  lc::testing::RateLawStates(n, &inertial_numbers, &x);
   x[3] = std::nextafter(1.0, 2.0);
   x[4] = -1.5;
   std::vector<lc::RheologyPoint> out(n);
   for (const RheologyModel& m : models) {
-    m.EvaluateN(n, I.data(), x.data(), out.data());
+    m.EvaluateN(n, inertial_numbers.data(), x.data(), out.data());
     for (std::size_t i = 0; i < n; ++i) {
-      const lc::RheologyPoint r = m.Evaluate(I[i], x[i]);
+      const lc::RheologyPoint r = m.Evaluate(inertial_numbers[i], x[i]);
       EXPECT_EQ(out[i].mu, r.mu) << i;
       EXPECT_EQ(out[i].i_dmu_di, r.i_dmu_di) << i;
       EXPECT_EQ(out[i].dmu_dx, r.dmu_dx) << i;
@@ -306,15 +306,15 @@ TEST(RheologyModel, SeparableMatchesEnvelopeOfPowerLaws) {
   cases.push_back({RheologyModel::SeparableWillamWarnke(h, he), h, he});
   for (const Case& k : cases) {
     const EnvelopeKind kind = k.model.GetEnvelopeKind();
-    for (double I : {0.0, 1e-6, 1e-3, 0.05, 0.5}) {
-      const double mt = k.txc.Mu(I);
-      const double psi = std::clamp(k.txe.Mu(I) / mt, 0.5, 1.0);
+    for (double inertial : {0.0, 1e-6, 1e-3, 0.05, 0.5}) {
+      const double mt = k.txc.Mu(inertial);
+      const double psi = std::clamp(k.txe.Mu(inertial) / mt, 0.5, 1.0);
       const Envelope env = kind == EnvelopeKind::kWw ? Envelope::FromMuTxc(kind, mt, psi)
                                                      : Envelope::FromMuTxc(kind, mt);
       for (double x : {-1.0, -0.6, 0.0, 0.4, 1.0}) {
         const double want = env.MuX(x);
-        EXPECT_NEAR(k.model.Evaluate(I, x).mu, want, 1e-13 * want)
-            << lc::ToString(kind) << " alpha " << k.txe.alpha << " I=" << I << " x=" << x;
+        EXPECT_NEAR(k.model.Evaluate(inertial, x).mu, want, 1e-13 * want)
+            << lc::ToString(kind) << " alpha " << k.txe.alpha << " I=" << inertial << " x=" << x;
       }
     }
   }

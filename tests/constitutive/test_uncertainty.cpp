@@ -23,41 +23,41 @@ cst::ParameterCovariance CovarianceFor(const cst::RheologyModel& m, double rel) 
   const int n = static_cast<int>(p.size());
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Eigen::MatrixXd A(n, n);
+  Eigen::MatrixXd factor(n, n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) A(i, j) = u(rng) + (i == j ? 1.5 : 0.0);
-  Eigen::MatrixXd S = A * A.transpose();
-  Eigen::VectorXd d = S.diagonal().cwiseSqrt();
+    for (int j = 0; j < n; ++j) factor(i, j) = u(rng) + (i == j ? 1.5 : 0.0);
+  Eigen::MatrixXd spd = factor * factor.transpose();
+  Eigen::VectorXd d = spd.diagonal().cwiseSqrt();
   cst::ParameterCovariance c;
   c.parameters = cst::SeparableParameterNames(m);
   c.matrix.resize(n * n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
-      c.matrix[i * n + j] = S(i, j) / (d(i) * d(j)) * rel * p[i] * rel * p[j];
+      c.matrix[i * n + j] = spd(i, j) / (d(i) * d(j)) * rel * p[i] * rel * p[j];
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < i; ++j) c.matrix[j * n + i] = c.matrix[i * n + j];
   return c;
 }
 
 // Sample standard deviation of μ over `samples` parameter draws from N(p, C).
-double SampledStddev(const cst::RheologyModel& m, const cst::ParameterCovariance& c, double I,
-                     double theta, int samples, std::uint64_t seed) {
+double SampledStddev(const cst::RheologyModel& m, const cst::ParameterCovariance& c,
+                     double inertial, double theta, int samples, std::uint64_t seed) {
   const auto p = cst::SeparableParameters(m);
   const int n = static_cast<int>(p.size());
-  Eigen::MatrixXd C(n, n);
+  Eigen::MatrixXd cov(n, n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) C(i, j) = c.matrix[i * n + j];
-  const Eigen::MatrixXd L = C.llt().matrixL();
+    for (int j = 0; j < n; ++j) cov(i, j) = c.matrix[i * n + j];
+  const Eigen::MatrixXd chol = cov.llt().matrixL();
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> z(0.0, 1.0);
   double s = 0, ss = 0;
   for (int k = 0; k < samples; ++k) {
     Eigen::VectorXd e(n);
     for (int i = 0; i < n; ++i) e(i) = z(rng);
-    const Eigen::VectorXd q = L * e;
+    const Eigen::VectorXd q = chol * e;
     std::vector<double> pk = p;
     for (int i = 0; i < n; ++i) pk[i] += q(i);
-    const double mu = cst::WithSeparableParameters(m, pk).Mu(I, theta);
+    const double mu = cst::WithSeparableParameters(m, pk).Mu(inertial, theta);
     s += mu;
     ss += mu * mu;
   }
@@ -71,8 +71,8 @@ double SampledStddev(const cst::RheologyModel& m, const cst::ParameterCovariance
 // error 1/sqrt(2(N − 1)) = 0.35 %; the tolerance is 5 of those (1.8 %). The parameters' relative
 // spread (1 %) keeps the second-order (non-linear) part of μ below 1e-3 of the first.
 TEST(Uncertainty, DeltaMethodMatchesSampling) {
-  const int N = 40000;
-  const double tol = 5.0 / std::sqrt(2.0 * (N - 1));
+  const int draws = 40000;
+  const double tol = 5.0 / std::sqrt(2.0 * (draws - 1));
   const std::vector<cst::RheologyModel> models{
       cst::RheologyModel::SeparableWillamWarnke({0.35, 0.7, 0.55}, {0.3, 0.45, 0.6}),
       cst::RheologyModel::Separable(cst::EnvelopeKind::kMn, cst::PowerLaw{0.3, 0.6, 0.5}),
@@ -82,13 +82,14 @@ TEST(Uncertainty, DeltaMethodMatchesSampling) {
   int k = 0;
   for (const auto& m : models) {
     const auto c = CovarianceFor(m, 0.01);
-    for (double I : {0.003, 0.05}) {
+    for (double inertial : {0.003, 0.05}) {
       for (double th : {-kPi / 6, 0.1, kPi / 6}) {
-        const auto u = cst::MuUncertainty(m, c, I, th);
-        EXPECT_DOUBLE_EQ(u.mu, m.Mu(I, th));
+        const auto u = cst::MuUncertainty(m, c, inertial, th);
+        EXPECT_DOUBLE_EQ(u.mu, m.Mu(inertial, th));
         ASSERT_GT(u.stddev, 0.0);
-        const double sampled = SampledStddev(m, c, I, th, N, 1000 + k++);
-        EXPECT_NEAR(u.stddev / sampled, 1.0, tol) << "model " << k << " I " << I << " th " << th;
+        const double sampled = SampledStddev(m, c, inertial, th, draws, 1000 + k++);
+        EXPECT_NEAR(u.stddev / sampled, 1.0, tol)
+            << "model " << k << " I " << inertial << " th " << th;
       }
     }
   }
@@ -121,8 +122,8 @@ TEST(Uncertainty, ModelFileRoundTrip) {
   EXPECT_EQ(back.rheology.GetRateLawKind(), cst::RateLawKind::kJop);
   EXPECT_EQ(back.covariance.parameters, m.covariance.parameters);
   EXPECT_EQ(back.covariance.matrix, m.covariance.matrix);
-  for (double I : {0.0, 1e-3, 0.1, 3.0}) {
-    EXPECT_EQ(back.rheology.Mu(I, 0.2), r.Mu(I, 0.2));
+  for (double inertial : {0.0, 1e-3, 0.1, 3.0}) {
+    EXPECT_EQ(back.rheology.Mu(inertial, 0.2), r.Mu(inertial, 0.2));
   }
   // A covariance that names other parameters is an error naming the field.
   std::string bad = text;

@@ -20,9 +20,9 @@ cst::JopLaw GlassBeads() {
   return {std::tan(21.0 * kPi / 180.0), std::tan(33.0 * kPi / 180.0), 0.279};
 }
 
-void Eval(const cst::JopLaw& l, double I, double* mu, double* n) {
-  *mu = l.Mu(I);
-  *n = l.IDmuDi(I);
+void Eval(const cst::JopLaw& l, double i, double* mu, double* n) {
+  *mu = l.Mu(i);
+  *n = l.IDmuDi(i);
 }
 
 }  // namespace
@@ -53,7 +53,7 @@ TEST(WellPosedness, JopGlassBeadsHandComputed) {
   EXPECT_FALSE(cst::IsWellPosed(mu, n));
 
   const auto r =
-      cst::WellPosedRanges([&](double I, double* m, double* d) { Eval(l, I, m, d); }, 1e-6, 10.0);
+      cst::WellPosedRanges([&](double i, double* m, double* d) { Eval(l, i, m, d); }, 1e-6, 10.0);
   ASSERT_EQ(r.size(), 1u);
   EXPECT_NEAR(r[0].min, 0.0194017, 1e-6);
   EXPECT_NEAR(r[0].max, 0.840272, 1e-5);
@@ -121,8 +121,8 @@ TEST(JopLaw, Extremes) {
   EXPECT_TRUE(std::isfinite(step.IDmuDi(1e-10)));
   EXPECT_LT(step.IDmuDi(1e-10), 1e-280);
   // inverse
-  for (double I : {1e-6, 1e-3, 0.1, 0.279, 3.0, 100.0}) {
-    EXPECT_NEAR(l.InertialNumber(l.Mu(I)) / I, 1.0, 1e-9) << I;
+  for (double inertial : {1e-6, 1e-3, 0.1, 0.279, 3.0, 100.0}) {
+    EXPECT_NEAR(l.InertialNumber(l.Mu(inertial)) / inertial, 1.0, 1e-9) << inertial;
   }
   EXPECT_EQ(l.InertialNumber(l.mu_1), 0.0);
   EXPECT_TRUE(std::isinf(l.InertialNumber(l.mu_2)));
@@ -136,10 +136,10 @@ TEST(JopLaw, Extremes) {
 // Analytic derivatives against central differences.
 TEST(JopLaw, DerivativesMatchFiniteDifferences) {
   const auto l = GlassBeads();
-  for (double I : {1e-5, 1e-3, 0.05, 0.279, 2.0, 50.0}) {
-    const double h = 1e-4 * std::max(I, 1e-2);  // roundoff ~1e-16 mu/(h mu') below 1e-9
-    const double fd = (l.Mu(I + h) - l.Mu(I - h)) / (2 * h);
-    EXPECT_NEAR(l.DmuDi(I) / fd, 1.0, 1e-6) << I;
-    EXPECT_NEAR(l.IDmuDi(I), I * l.DmuDi(I), 1e-15) << I;
+  for (double inertial : {1e-5, 1e-3, 0.05, 0.279, 2.0, 50.0}) {
+    const double h = 1e-4 * std::max(inertial, 1e-2);  // roundoff ~1e-16 mu/(h mu') below 1e-9
+    const double fd = (l.Mu(inertial + h) - l.Mu(inertial - h)) / (2 * h);
+    EXPECT_NEAR(l.DmuDi(inertial) / fd, 1.0, 1e-6) << inertial;
+    EXPECT_NEAR(l.IDmuDi(inertial), inertial * l.DmuDi(inertial), 1e-15) << inertial;
   }
 }

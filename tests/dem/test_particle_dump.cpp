@@ -32,7 +32,7 @@ struct Frame {
   std::vector<std::string> columns;
   std::vector<std::vector<double>> atoms;
   std::map<long long, std::size_t> row_of_id;
-  double col(long long id, const std::string& name) const {
+  double Col(long long id, const std::string& name) const {
     for (std::size_t c = 0; c < columns.size(); ++c) {
       if (columns[c] == name) return atoms.at(row_of_id.at(id)).at(c);
     }
@@ -142,16 +142,16 @@ TEST(ParticleDump, LammpsFrameInTheBoxFrameOfTheDataFile) {
   for (std::size_t i = 0; i < data.particles.Size(); ++i) {
     const long long id = data.particles.id[i];
     for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(f.col(id, std::string(1, "xyz"[k])),
+      EXPECT_NEAR(f.Col(id, std::string(1, "xyz"[k])),
                   data.particles.position[i][k] + data.origin[k], 1e-12);
-      EXPECT_NEAR(f.col(id, std::string("v") + "xyz"[k]), data.particles.velocity[i][k], 1e-14);
-      EXPECT_NEAR(f.col(id, std::string("omega") + "xyz"[k]), data.particles.spin[i][k], 1e-14);
+      EXPECT_NEAR(f.Col(id, std::string("v") + "xyz"[k]), data.particles.velocity[i][k], 1e-14);
+      EXPECT_NEAR(f.Col(id, std::string("omega") + "xyz"[k]), data.particles.spin[i][k], 1e-14);
     }
-    EXPECT_NEAR(f.col(id, "diameter"), 2 * data.particles.radius[i], 1e-15);
+    EXPECT_NEAR(f.Col(id, "diameter"), 2 * data.particles.radius[i], 1e-15);
   }
   // Forces rotated like every vector: their length is kept.
   for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d fd(f.col(p.id[i], "fx"), f.col(p.id[i], "fy"), f.col(p.id[i], "fz"));
+    const Eigen::Vector3d fd(f.Col(p.id[i], "fx"), f.Col(p.id[i], "fy"), f.Col(p.id[i], "fz"));
     EXPECT_NEAR(fd.norm(), p.force[i].norm(), 1e-15);
     EXPECT_NEAR((rot.transpose() * p.force[i] - fd).norm(), 0.0, 1e-14);
   }
@@ -203,11 +203,11 @@ TEST(ParticleDump, DemRunWritesFramesAndTheFinalState) {
   for (std::size_t i = 0; i < data.particles.Size(); ++i) {
     const long long id = data.particles.id[i];
     for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(last.col(id, std::string(1, "xyz"[k])),
+      EXPECT_NEAR(last.Col(id, std::string(1, "xyz"[k])),
                   data.particles.position[i][k] + data.origin[k], 1e-9);
-      EXPECT_NEAR(last.col(id, std::string("omega") + "xyz"[k]), data.particles.spin[i][k], 1e-12);
+      EXPECT_NEAR(last.Col(id, std::string("omega") + "xyz"[k]), data.particles.spin[i][k], 1e-12);
     }
-    EXPECT_EQ(last.col(id, "diameter"), 2 * data.particles.radius[i]);
+    EXPECT_EQ(last.Col(id, "diameter"), 2 * data.particles.radius[i]);
   }
   // Misuse is a usage error (exit 2).
   const std::string bad = std::string(LODE_EXECUTABLE) +

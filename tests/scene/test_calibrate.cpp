@@ -20,7 +20,7 @@ using lode::scene::CalibrateOptions;
 using lode::scene::ParseScene;
 using lode::scene::testing::SyntheticDem;
 
-const char* kChute = R"({"name": "chute", "material": {"mu_s": 0.3},
+constexpr const char* kChute = R"({"name": "chute", "material": {"mu_s": 0.3},
   "inertial_number": {"min": 1e-3, "max": 0.3},
   "stress_states": {"flows": ["simple-shear"]}, "tolerance_pct": 5})";
 

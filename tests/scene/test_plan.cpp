@@ -14,11 +14,11 @@ using lode::FlowType;
 using lode::scene::ParseScene;
 using lode::scene::PlanScene;
 
-const char* kChute = R"({"name": "chute", "material": {"mu_s": 0.3},
+constexpr const char* kChute = R"({"name": "chute", "material": {"mu_s": 0.3},
   "inertial_number": {"min": 1e-3, "max": 0.3},
   "stress_states": {"flows": ["simple-shear"]}, "tolerance_pct": 5})";
 
-const char* kSilo = R"({"name": "silo", "material": {"mu_s": 0.3},
+constexpr const char* kSilo = R"({"name": "silo", "material": {"mu_s": 0.3},
   "inertial_number": {"min": 1e-3, "max": 0.1},
   "stress_states": {"theta_deg": {"min": -30, "max": 30}}, "tolerance_pct": 5})";
 

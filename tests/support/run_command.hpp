@@ -19,7 +19,7 @@ struct CommandResult {
   std::string err;
 };
 
-inline std::string read_text_file(const std::filesystem::path& path) {
+inline std::string ReadTextFile(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream ss;
   ss << in.rdbuf();
@@ -27,29 +27,30 @@ inline std::string read_text_file(const std::filesystem::path& path) {
 }
 
 // Runs `command` through /bin/sh; stderr goes to a temporary file so both streams are kept.
-inline CommandResult run_command(const std::string& command) {
+inline CommandResult RunCommand(const std::string& command) {
   namespace fs = std::filesystem;
   static int counter = 0;
-  const fs::path err_path = fs::temp_directory_path() /
-                            ("lode_test_stderr_" + std::to_string(::getpid()) + "_" +
-                             std::to_string(counter++) + ".txt");
+  const fs::path err_path =
+      fs::temp_directory_path() /
+      ("lode_test_stderr_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".txt");
   CommandResult result;
   const std::string full = command + " 2>'" + err_path.string() + "'";
   FILE* pipe = ::popen(full.c_str(), "r");
   if (pipe == nullptr) return result;
   std::array<char, 4096> buffer{};
   std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    result.out.append(buffer.data(), n);
   const int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  result.err = read_text_file(err_path);
+  result.err = ReadTextFile(err_path);
   std::error_code ec;
   fs::remove(err_path, ec);
   return result;
 }
 
 // The built `lode` executable, quoted for the shell.
-inline std::string lode_command() {
+inline std::string LodeCommand() {
 #ifdef LODE_EXECUTABLE
   return std::string("'") + LODE_EXECUTABLE + "'";
 #else

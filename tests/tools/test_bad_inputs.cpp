@@ -21,9 +21,9 @@ namespace fs = std::filesystem;
 namespace {
 
 using lode::testing::CommandResult;
-using lode::testing::lode_command;
-using lode::testing::read_text_file;
-using lode::testing::run_command;
+using lode::testing::LodeCommand;
+using lode::testing::ReadTextFile;
+using lode::testing::RunCommand;
 
 const std::string kModelWW = std::string(LODE_SOURCE_DIR) + "/tests/capi/model_ww.json";
 const std::string kDataset = std::string(LODE_SOURCE_DIR) + "/data/envelopes_smoke.csv";
@@ -62,8 +62,8 @@ class BadInputs : public ::testing::Test {
   }
   // `args` of lode, with the file-size limit set to `kib` KiB (SIGXFSZ ignored).
   CommandResult RunLimited(int kib, const std::string& args) {
-    return run_command("sh -c \"trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec " +
-                       lode_command() + " " + args + "\"");
+    return RunCommand("sh -c \"trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec " +
+                      LodeCommand() + " " + args + "\"");
   }
   // Names in dir_ other than the given inputs.
   int CountEntries() const {
@@ -114,7 +114,7 @@ std::string ExportArgs(const fs::path& out) {
 TEST_F(BadInputs, LammpsExportOnAFullDiskFailsAndLeavesNothing) {
   if (!kHaveSweep) GTEST_SKIP() << kNoSweep;
   const fs::path deck = dir_ / "in.lode";
-  const auto ok = run_command(lode_command() + " " + ExportArgs(deck));
+  const auto ok = RunCommand(LodeCommand() + " " + ExportArgs(deck));
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   ASSERT_GT(fs::file_size(deck), 1024u);  // so a 1 KiB limit cuts it
   fs::remove(deck);
@@ -133,7 +133,7 @@ TEST_F(BadInputs, DemBenchOnAFullDiskFailsAndLeavesNothing) {
                            "' --steps 20 --warmup 0 --sample-every 2 --blocks 2 --out '" +
                            (dir_ / "b.json").string() + "' --series '" + (dir_ / "s.txt").string() +
                            "'";
-  const auto ok = run_command(lode_command() + " " + args + " >/dev/null");
+  const auto ok = RunCommand(LodeCommand() + " " + args + " >/dev/null");
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   ASSERT_GT(fs::file_size(dir_ / "b.json"), 1024u);
   fs::remove(dir_ / "b.json");
@@ -145,7 +145,7 @@ TEST_F(BadInputs, DemBenchOnAFullDiskFailsAndLeavesNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "b.json"));
   EXPECT_EQ(CountEntries(), 1 + (fs::exists(dir_ / "s.txt") ? 1 : 0));  // the data (+ series)
   if (fs::exists(dir_ / "s.txt")) {  // the small series file fits; it must then be whole
-    EXPECT_NE(read_text_file(dir_ / "s.txt").find("\n20 "), std::string::npos);
+    EXPECT_NE(ReadTextFile(dir_ / "s.txt").find("\n20 "), std::string::npos);
   }
 }
 
@@ -156,10 +156,10 @@ TEST_F(BadInputs, DemRunRefusesAnUnwritableOutBeforeComputing) {
   Write("a_file", "x");
   for (const fs::path& out : {dir_ / "a_folder", dir_ / "a_file" / "r.json"}) {
     // The quick preset runs for minutes: only an early refusal finishes within the timeout.
-    const auto r = run_command("timeout 60 " + lode_command() +
-                               " dem run --flow txc --inertial-number 0.1 --mu-s 0.1 "
-                               "--fidelity quick --quiet --out '" +
-                               out.string() + "'");
+    const auto r = RunCommand("timeout 60 " + LodeCommand() +
+                              " dem run --flow txc --inertial-number 0.1 --mu-s 0.1 "
+                              "--fidelity quick --quiet --out '" +
+                              out.string() + "'");
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find("--out: " + out.string()), std::string::npos) << r.err;
     ExpectCleanMessage(r);
@@ -174,7 +174,7 @@ TEST_F(BadInputs, DriveOnAFullDiskLeavesNoTruncatedOutput) {
   const fs::path out = dir_ / "out.csv";
   const std::string args = "drive --model-file '" + kModelWW + "' --path '" + p.string() +
                            "' --out '" + out.string() + "' --pressure 1";
-  const auto ok = run_command(lode_command() + " " + args);
+  const auto ok = RunCommand(LodeCommand() + " " + args);
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   ASSERT_GT(fs::file_size(out), 8192u);
   fs::remove(out);
@@ -195,8 +195,8 @@ TEST_F(BadInputs, LammpsDataClaimingMoreAtomsThanItHoldsIsRefusedBeforeAllocatin
     std::string text = LatticeData(2);
     text.replace(text.find("8 atoms"), 1, claim);
     const fs::path data = Write("claim.data", text);
-    const auto r = run_command("sh -c \"ulimit -v 1000000; exec " + lode_command() +
-                               " dem bench --lammps-data '" + data.string() + "' --steps 1\"");
+    const auto r = RunCommand("sh -c \"ulimit -v 1000000; exec " + LodeCommand() +
+                              " dem bench --lammps-data '" + data.string() + "' --steps 1\"");
     EXPECT_EQ(r.exit_code, 1) << r.err;
     EXPECT_NE(r.err.find(data.string() + ":3: header claims " + claim + " atoms"),
               std::string::npos)
@@ -207,14 +207,14 @@ TEST_F(BadInputs, LammpsDataClaimingMoreAtomsThanItHoldsIsRefusedBeforeAllocatin
 
 // Case 7: /dev/zero as an input was read up to a 2 GB cap.
 TEST_F(BadInputs, DeviceFilesAreRefusedAsInputs) {
-  auto r = run_command("timeout 60 " + lode_command() +
-                       " fit --data /dev/zero --allow-missing-sidecar --out '" +
-                       (dir_ / "m.json").string() + "'");
+  auto r = RunCommand("timeout 60 " + LodeCommand() +
+                      " fit --data /dev/zero --allow-missing-sidecar --out '" +
+                      (dir_ / "m.json").string() + "'");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("/dev/zero: is not a regular file"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
-  r = run_command("timeout 60 " + lode_command() +
-                  " eval --model-file /dev/zero --strain-rate 0,0,0,0.1,0,0 --pressure 1");
+  r = RunCommand("timeout 60 " + LodeCommand() +
+                 " eval --model-file /dev/zero --strain-rate 0,0,0,0.1,0,0 --pressure 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("/dev/zero: is not a regular file"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
@@ -223,7 +223,7 @@ TEST_F(BadInputs, DeviceFilesAreRefusedAsInputs) {
 // Case 8: a raw "stod" for a knob value that is not a number.
 TEST_F(BadInputs, KnobThatIsNotANumberIsAUsageErrorNamingTheOption) {
   if (!kHaveSweep) GTEST_SKIP() << kNoSweep;
-  const auto r = run_command(lode_command() + " " + ExportArgs(dir_ / "in.lode") + " --dt abc");
+  const auto r = RunCommand(LodeCommand() + " " + ExportArgs(dir_ / "in.lode") + " --dt abc");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--dt: 'abc' is not a number"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
@@ -232,13 +232,13 @@ TEST_F(BadInputs, KnobThatIsNotANumberIsAUsageErrorNamingTheOption) {
 
 // Case 10: nlohmann's "[json.exception.out_of_range.406]" without the file's name.
 TEST_F(BadInputs, JsonNumberOutOfRangeNamesTheFile) {
-  std::string model = read_text_file(kModelWW);
+  std::string model = ReadTextFile(kModelWW);
   const auto at = model.find("\"mu_c\": ");
   ASSERT_NE(at, std::string::npos);
   model.replace(at, 8, "\"mu_c\": 1e400, \"x\": ");
   const fs::path m = Write("model.json", model);
-  const auto r = run_command(lode_command() + " eval --model-file '" + m.string() +
-                             "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
+  const auto r = RunCommand(LodeCommand() + " eval --model-file '" + m.string() +
+                            "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find(m.string() + ": "), std::string::npos) << r.err;
   ExpectCleanMessage(r);
@@ -247,8 +247,8 @@ TEST_F(BadInputs, JsonNumberOutOfRangeNamesTheFile) {
 // Case 11: basic_filebuf::underflow for a directory given as a sweep config.
 TEST_F(BadInputs, DirectoryAsSweepConfigIsNamedAsSuch) {
   if (!kHaveSweep) GTEST_SKIP() << kNoSweep;
-  const auto r = run_command(lode_command() + " sweep --config '" + dir_.string() + "' --out '" +
-                             (dir_ / "d.csv").string() + "' --dry-run");
+  const auto r = RunCommand(LodeCommand() + " sweep --config '" + dir_.string() + "' --out '" +
+                            (dir_ / "d.csv").string() + "' --dry-run");
   EXPECT_EQ(r.exit_code, 2) << r.err;  // a usage error, as a missing file (docs/cli.md)
   EXPECT_NE(r.err.find(dir_.string() + ": is a directory"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
@@ -259,41 +259,40 @@ TEST_F(BadInputs, HugeFieldsAreCutInMessages) {
   const std::string huge(10'000'000, 'q');
   // A drive path file with a huge non-number.
   const fs::path p = Write("path.csv", "dt,L12\n0.01," + huge + "\n");
-  auto r = run_command(lode_command() + " drive --model-file '" + kModelWW + "' --path '" +
-                       p.string() + "' --out '" + (dir_ / "o.csv").string() + "'");
+  auto r = RunCommand(LodeCommand() + " drive --model-file '" + kModelWW + "' --path '" +
+                      p.string() + "' --out '" + (dir_ / "o.csv").string() + "'");
   EXPECT_EQ(r.exit_code, 1);
   ExpectCleanMessage(r);
   // A model file with a huge envelope kind.
-  std::string model = read_text_file(kModelWW);
+  std::string model = ReadTextFile(kModelWW);
   const auto at = model.find("\"ww\"");
   ASSERT_NE(at, std::string::npos);
   model.replace(at, 4, "\"" + huge + "\"");
   const fs::path m = Write("model.json", model);
-  r = run_command(lode_command() + " eval --model-file '" + m.string() +
-                  "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
+  r = RunCommand(LodeCommand() + " eval --model-file '" + m.string() +
+                 "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
   EXPECT_EQ(r.exit_code, 1);
   ExpectCleanMessage(r);
   if (!kHaveSweep) return;  // the sweep and LAMMPS parts need `lode sweep` / `lode lammps`
   // A sweep config with a huge flow name.
   const fs::path c = Write("c.json", "{\"mu_s\": 0.1, \"inertial_number\": 0.1, \"flows\": [\"" +
                                          huge + "\"], \"fidelity\": \"smoke\"}");
-  r = run_command(lode_command() + " sweep --config '" + c.string() + "' --out '" +
-                  (dir_ / "d.csv").string() + "' --dry-run");
+  r = RunCommand(LodeCommand() + " sweep --config '" + c.string() + "' --out '" +
+                 (dir_ / "d.csv").string() + "' --dry-run");
   EXPECT_NE(r.exit_code, 0);
   ExpectCleanMessage(r);
   // A LAMMPS log with a huge block value.
   const fs::path log = Write("log.lammps", "LODE_INPUT flow=txc\nLODE_BLOCK pxx=" + huge + "\n");
-  r = run_command(lode_command() + " lammps import '" + log.string() + "' --out '" +
-                  (dir_ / "i.csv").string() + "'");
+  r = RunCommand(LodeCommand() + " lammps import '" + log.string() + "' --out '" +
+                 (dir_ / "i.csv").string() + "'");
   EXPECT_EQ(r.exit_code, 1);
   ExpectCleanMessage(r);
 }
 
 // Case 14: a directory given as a dataset read as "empty file: no header row".
 TEST_F(BadInputs, DirectoryAsDatasetIsNamedAsSuch) {
-  const auto r =
-      run_command(lode_command() + " fit --data '" + dir_.string() +
-                  "' --allow-missing-sidecar --out '" + (dir_ / "m.json").string() + "'");
+  const auto r = RunCommand(LodeCommand() + " fit --data '" + dir_.string() +
+                            "' --allow-missing-sidecar --out '" + (dir_ / "m.json").string() + "'");
   EXPECT_EQ(r.exit_code, 2) << r.err;  // a usage error, as a missing file (docs/cli.md)
   EXPECT_NE(r.err.find(dir_.string() + ": is a directory"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
@@ -301,12 +300,12 @@ TEST_F(BadInputs, DirectoryAsDatasetIsNamedAsSuch) {
 
 // Case 15: D = 4.9e-324 (a subnormal double) read as "not a number".
 TEST_F(BadInputs, SubnormalStrainRateIsANumber) {
-  const auto r = run_command(lode_command() + " eval --model-file '" + kModelWW +
-                             "' --strain-rate 0,0,0,4.9e-324,0,0 --pressure 1");
+  const auto r = RunCommand(LodeCommand() + " eval --model-file '" + kModelWW +
+                            "' --strain-rate 0,0,0,4.9e-324,0,0 --pressure 1");
   EXPECT_EQ(r.err.find("not a number"), std::string::npos) << r.err;
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  const auto over = run_command(lode_command() + " eval --model-file '" + kModelWW +
-                                "' --strain-rate 0,0,0,1e400,0,0 --pressure 1");
+  const auto over = RunCommand(LodeCommand() + " eval --model-file '" + kModelWW +
+                               "' --strain-rate 0,0,0,1e400,0,0 --pressure 1");
   EXPECT_EQ(over.exit_code, 2);
   EXPECT_NE(over.err.find("--strain-rate: '1e400' is out of the range of a double"),
             std::string::npos)
@@ -315,7 +314,7 @@ TEST_F(BadInputs, SubnormalStrainRateIsANumber) {
 
 // Case 17: a WW model file with Psi = 8.7 was accepted, Psi clamped to 1 without a word.
 TEST_F(BadInputs, WillamWarnkePsiOutsideItsRangeIsRefused) {
-  std::string model = read_text_file(kModelWW);
+  std::string model = ReadTextFile(kModelWW);
   // tests/capi/model_ww.json: mu_txc.mu_c = 0.62, mu_txe.mu_c = 0.47; mu_txe.mu_c = 5.4 makes
   // Psi(0) = 8.7.
   const auto txe = model.find("\"mu_txe\"");
@@ -324,8 +323,8 @@ TEST_F(BadInputs, WillamWarnkePsiOutsideItsRangeIsRefused) {
   const auto end = model.find_first_of(",}", at);
   model.replace(at, end - at, "\"mu_c\": 5.4");
   const fs::path m = Write("model.json", model);
-  const auto r = run_command(lode_command() + " eval --model-file '" + m.string() +
-                             "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
+  const auto r = RunCommand(LodeCommand() + " eval --model-file '" + m.string() +
+                            "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find(m.string()), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("must lie in [0.5, 1] for ww"), std::string::npos) << r.err;
@@ -336,13 +335,13 @@ TEST_F(BadInputs, WillamWarnkePsiOutsideItsRangeIsRefused) {
 TEST_F(BadInputs, LammpsBoxesAndAtomsOutsideThemAreRefused) {
   if (!kHaveDem) GTEST_SKIP() << kNoDem;
   const fs::path inverted = Write("inverted.data", LatticeData(2, "2.4 0"));
-  auto r = run_command(lode_command() + " dem bench --lammps-data '" + inverted.string() +
-                       "' --steps 1");
+  auto r =
+      RunCommand(LodeCommand() + " dem bench --lammps-data '" + inverted.string() + "' --steps 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("xlo < xhi"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
   const fs::path outside = Write("outside.data", LatticeData(2, "0 1.5"));  // x = 1.8 outside
-  r = run_command(lode_command() + " dem bench --lammps-data '" + outside.string() + "' --steps 1");
+  r = RunCommand(LodeCommand() + " dem bench --lammps-data '" + outside.string() + "' --steps 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("is outside the box"), std::string::npos) << r.err;
   ExpectCleanMessage(r);
@@ -350,12 +349,12 @@ TEST_F(BadInputs, LammpsBoxesAndAtomsOutsideThemAreRefused) {
 
 // Case 19: a NUL in a dataset's header and flow=banana were accepted.
 TEST_F(BadInputs, DatasetWithNulInHeaderOrUnknownFlowIsRefused) {
-  const std::string text = read_text_file(kDataset);
+  const std::string text = ReadTextFile(kDataset);
   std::string nul = text;
   nul.insert(nul.find(",mu_s,"), std::string("\0x", 2));
   const fs::path a = Write("nul.csv", nul);
-  auto r = run_command(lode_command() + " fit --data '" + a.string() +
-                       "' --allow-missing-sidecar --out '" + (dir_ / "m.json").string() + "'");
+  auto r = RunCommand(LodeCommand() + " fit --data '" + a.string() +
+                      "' --allow-missing-sidecar --out '" + (dir_ / "m.json").string() + "'");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find(a.string() + ":1:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("control character (NUL)"), std::string::npos) << r.err;
@@ -363,8 +362,8 @@ TEST_F(BadInputs, DatasetWithNulInHeaderOrUnknownFlowIsRefused) {
   std::string banana = text;
   banana.replace(banana.find("\nlode,") + 1, 4, "banana");
   const fs::path b = Write("banana.csv", banana);
-  r = run_command(lode_command() + " fit --data '" + b.string() +
-                  "' --allow-missing-sidecar --out '" + (dir_ / "m.json").string() + "'");
+  r = RunCommand(LodeCommand() + " fit --data '" + b.string() +
+                 "' --allow-missing-sidecar --out '" + (dir_ / "m.json").string() + "'");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find(b.string() + ":2:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("unknown flow 'banana'"), std::string::npos) << r.err;
@@ -381,8 +380,8 @@ TEST_F(BadInputs, LammpsLogWithTwoInputLinesIsRefused) {
       "LODE_BLOCK block=1 pxx=1e-4 pyy=1e-4 pzz=1e-4 pxy=0 pxz=0 pyz=0 phi=0.6 "
       "coordination=4\n";
   const fs::path log = Write("log.lammps", input + block + block + input + "LODE_END\n");
-  const auto r = run_command(lode_command() + " lammps import '" + log.string() + "' --out '" +
-                             (dir_ / "i.csv").string() + "'");
+  const auto r = RunCommand(LodeCommand() + " lammps import '" + log.string() + "' --out '" +
+                            (dir_ / "i.csv").string() + "'");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find(log.string() + ":4: a second LODE_INPUT line (the first is on line 1)"),
             std::string::npos)
@@ -394,13 +393,13 @@ TEST_F(BadInputs, LammpsLogWithTwoInputLinesIsRefused) {
 // Case 22: a failed `lode plot` or `lode report` left empty folders.
 TEST_F(BadInputs, FailedPlotAndReportLeaveNoEmptyFolders) {
   const fs::path figs = dir_ / "new" / "figs";
-  auto r = run_command(lode_command() + " plot --data '" + kDataset + "' --out-dir '" +
-                       figs.string() + "' --python /nonexistent/python3");
+  auto r = RunCommand(LodeCommand() + " plot --data '" + kDataset + "' --out-dir '" +
+                      figs.string() + "' --python /nonexistent/python3");
   EXPECT_NE(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "new")) << r.err;
   const fs::path rep = dir_ / "report";
-  r = run_command(lode_command() + " report --data '" + kDataset + "' --out-dir '" + rep.string() +
-                  "' --python /nonexistent/python3");
+  r = RunCommand(LodeCommand() + " report --data '" + kDataset + "' --out-dir '" + rep.string() +
+                 "' --python /nonexistent/python3");
   EXPECT_NE(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(rep)) << r.err;
 }
@@ -415,8 +414,8 @@ TEST_F(BadInputs, SweepConfigWithAnInertialNumberOutOfRangeIsRefusedAtLoad) {
   const fs::path c = Write("c.json",
                            "{\"mu_s\": 0.1, \"inertial_number\": [0.01, 1e300], \"flows\": "
                            "[\"txc\"], \"fidelity\": \"smoke\"}");
-  const auto r = run_command(lode_command() + " sweep --config '" + c.string() + "' --out '" +
-                             (dir_ / "d.csv").string() + "' --dry-run");
+  const auto r = RunCommand(LodeCommand() + " sweep --config '" + c.string() + "' --out '" +
+                            (dir_ / "d.csv").string() + "' --dry-run");
   EXPECT_NE(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find(c.string() +
                        ": mu_s=0.1 I=1e+300 txc seed=1: --inertial-number must lie in (0, 10]"),
@@ -436,8 +435,8 @@ TEST_F(BadInputs, SweepOverrideThatIsNoDemRunOptionIsRefusedAtLoad) {
   const fs::path c = Write("c.json",
                            "{\"mu_s\": 0.1, \"inertial_number\": 0.1, \"flows\": [\"txc\"], "
                            "\"fidelity\": \"smoke\", \"overrides\": {\"partcles\": 100}}");
-  const auto r = run_command(lode_command() + " sweep --config '" + c.string() + "' --out '" +
-                             (dir_ / "d.csv").string() + "' --dry-run");
+  const auto r = RunCommand(LodeCommand() + " sweep --config '" + c.string() + "' --out '" +
+                            (dir_ / "d.csv").string() + "' --dry-run");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(c.string() + ": unknown override \"partcles\""), std::string::npos) << r.err;
   ExpectCleanMessage(r);
@@ -446,8 +445,8 @@ TEST_F(BadInputs, SweepOverrideThatIsNoDemRunOptionIsRefusedAtLoad) {
                             "{\"mu_s\": 0.1, \"inertial_number\": 0.1, \"flows\": [\"txc\"], "
                             "\"fidelity\": \"smoke\", \"overrides\": {\"particles\": 100, "
                             "\"contact-velocity\": \"full\"}}");
-  const auto g = run_command(lode_command() + " sweep --config '" + ok.string() + "' --out '" +
-                             (dir_ / "d.csv").string() + "' --dry-run --throughput 1e6");
+  const auto g = RunCommand(LodeCommand() + " sweep --config '" + ok.string() + "' --out '" +
+                            (dir_ / "d.csv").string() + "' --dry-run --throughput 1e6");
   EXPECT_EQ(g.exit_code, 0) << g.err;
 }
 
@@ -457,15 +456,15 @@ TEST_F(BadInputs, SweepWarnsAboutPointsAboveTheCostLimit) {
   const fs::path c = Write("c.json",
                            "{\"mu_s\": 0.1, \"inertial_number\": [1e-9, 0.1], \"flows\": "
                            "[\"txc\"], \"fidelity\": \"smoke\"}");
-  const std::string base = lode_command() + " sweep --config '" + c.string() + "' --out '" +
+  const std::string base = LodeCommand() + " sweep --config '" + c.string() + "' --out '" +
                            (dir_ / "d.csv").string() + "' --dry-run --throughput 1e6";
-  const auto r = run_command(base);
+  const auto r = RunCommand(base);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: point"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("(I = 1e-09) is estimated at"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("above --warn-point-hours 24"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("(I = 0.1)"), std::string::npos) << r.err;  // the cheap point is not named
-  const auto quiet = run_command(base + " --warn-point-hours 1e9");
+  const auto quiet = RunCommand(base + " --warn-point-hours 1e9");
   EXPECT_EQ(quiet.err.find("warning"), std::string::npos) << quiet.err;
 }
 

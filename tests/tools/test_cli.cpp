@@ -9,38 +9,38 @@
 
 namespace {
 
-using lode::testing::lode_command;
-using lode::testing::run_command;
+using lode::testing::LodeCommand;
+using lode::testing::RunCommand;
 
-int count_lines(const std::string& s) {
+int CountLines(const std::string& s) {
   int n = 0;
   for (char c : s) n += (c == '\n');
   return n;
 }
 
 TEST(Cli, VersionPrintsTheLibraryVersion) {
-  const auto r = run_command(lode_command() + " --version");
+  const auto r = RunCommand(LodeCommand() + " --version");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find(std::string(lode::Version())), std::string::npos) << r.out;
 }
 
 TEST(Cli, HelpListsSubcommands) {
-  const auto r = run_command(lode_command() + " --help");
+  const auto r = RunCommand(LodeCommand() + " --help");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("Subcommands"), std::string::npos) << r.out;
 }
 
 TEST(Cli, MissingSubcommandIsAUsageError) {
-  const auto r = run_command(lode_command());
+  const auto r = RunCommand(LodeCommand());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
 }
 
 TEST(Cli, UnknownOptionIsAUsageErrorNamingIt) {
-  const auto r = run_command(lode_command() + " --no-such-option");
+  const auto r = RunCommand(LodeCommand() + " --no-such-option");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--no-such-option"), std::string::npos) << r.err;
-  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
 }
 
 }  // namespace

@@ -12,12 +12,12 @@
 #include "run_command.hpp"
 
 namespace lc = lode::constitutive;
-using lode::testing::lode_command;
-using lode::testing::run_command;
+using lode::testing::LodeCommand;
+using lode::testing::RunCommand;
 
 namespace {
 
-int count_lines(const std::string& s) {
+int CountLines(const std::string& s) {
   int n = 0;
   for (char c : s) n += (c == '\n');
   return n;
@@ -29,8 +29,8 @@ const std::string kExample = std::string(LODE_SOURCE_DIR) + "/docs/examples/mode
 
 TEST(CliEnvelope, PrintsCsvMatchingTheLibrary) {
   for (const char* model : {"dp", "mc", "ww", "mn", "ld"}) {
-    const auto r = run_command(lode_command() + " envelope --envelope " + model +
-                               " --mu-txc 0.6 --psi 0.75 --theta-deg=-30,-12.5,0,30");
+    const auto r = RunCommand(LodeCommand() + " envelope --envelope " + model +
+                              " --mu-txc 0.6 --psi 0.75 --theta-deg=-30,-12.5,0,30");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::istringstream in(r.out);
     std::string line;
@@ -55,32 +55,33 @@ TEST(CliEnvelope, BadArgumentsExitTwoWithOneLine) {
         "--envelope ww --mu-txc 0.5 --psi 0.3 --theta-deg=0",
         "--envelope mn --mu-txc 1.8 --theta-deg=0", "--envelope mn --mu-txc 0.5 --theta-deg=0,x",
         "--envelope mn --mu-txc 0.5 --theta-deg=31", "--envelope mn --theta-deg=0"}) {
-    const auto r = run_command(lode_command() + " envelope " + args);
+    const auto r = RunCommand(LodeCommand() + " envelope " + args);
     EXPECT_EQ(r.exit_code, 2) << args;
-    EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_EQ(CountLines(r.err), 1) << args << ": " << r.err;
     EXPECT_TRUE(r.out.empty()) << args;
   }
 }
 
 TEST(CliEval, JsonMatchesTheLibrary) {
   const auto r =
-      run_command(lode_command() + " eval --model-file " + kExample +
-                  " --strain-rate 0.002,-0.001,-0.001,0.0005,0,0 --pressure 0.5 --tangent");
+      RunCommand(LodeCommand() + " eval --model-file " + kExample +
+                 " --strain-rate 0.002,-0.001,-0.001,0.0005,0,0 --pressure 0.5 --tangent");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const lc::MaterialModel m = lc::LoadModelFile(kExample);
-  lc::Mat3 D;
-  D << 0.002, 0.0005, 0, 0.0005, -0.001, 0, 0, 0, -0.001;
-  lc::Tangent9 C;
-  const lc::PointResult p = lc::MakeTensorialLaw(m).Evaluate(D, 0.5, &C);
+  lc::Mat3 rate;
+  rate << 0.002, 0.0005, 0, 0.0005, -0.001, 0, 0, 0, -0.001;
+  lc::Tangent9 tangent;
+  const lc::PointResult p = lc::MakeTensorialLaw(m).Evaluate(rate, 0.5, &tangent);
   ASSERT_EQ(j["stress"].size(), 9u);
   for (int i = 0; i < 9; ++i)
     EXPECT_DOUBLE_EQ(j["stress"][i].get<double>(), p.stress(i / 3, i % 3));
   ASSERT_EQ(j["tangent"].size(), 81u);
-  for (int i = 0; i < 81; ++i) EXPECT_DOUBLE_EQ(j["tangent"][i].get<double>(), C.data()[i]);
-  const lc::Mandel6 M = lc::TangentToMandel(C);
+  for (int i = 0; i < 81; ++i) EXPECT_DOUBLE_EQ(j["tangent"][i].get<double>(), tangent.data()[i]);
+  const lc::Mandel6 mandel = lc::TangentToMandel(tangent);
   ASSERT_EQ(j["tangent_mandel"].size(), 36u);
-  for (int i = 0; i < 36; ++i) EXPECT_DOUBLE_EQ(j["tangent_mandel"][i].get<double>(), M.data()[i]);
+  for (int i = 0; i < 36; ++i)
+    EXPECT_DOUBLE_EQ(j["tangent_mandel"][i].get<double>(), mandel.data()[i]);
   EXPECT_DOUBLE_EQ(j["inertial_number"].get<double>(), p.inertial_number);
   EXPECT_DOUBLE_EQ(j["mu"].get<double>(), p.mu);
   EXPECT_NEAR(j["lode_angle_rate_deg"].get<double>(), p.lode_angle_rate * 180 / lc::kPi, 1e-12);
@@ -89,8 +90,8 @@ TEST(CliEval, JsonMatchesTheLibrary) {
   EXPECT_TRUE(j.contains("conventions"));
   // the 9-component form gives the same stress; no tangent unless asked
   const auto r9 =
-      run_command(lode_command() + " eval --model-file " + kExample +
-                  " --velocity-gradient 0.002,0.001,0,0,-0.001,0,0,0,-0.001 --pressure 0.5");
+      RunCommand(LodeCommand() + " eval --model-file " + kExample +
+                 " --velocity-gradient 0.002,0.001,0,0,-0.001,0,0,0,-0.001 --pressure 0.5");
   ASSERT_EQ(r9.exit_code, 0) << r9.err;
   const auto j9 = nlohmann::json::parse(r9.out);
   for (int i = 0; i < 9; ++i)
@@ -102,23 +103,24 @@ TEST(CliEval, ModelWithALodeMapGivesTheMappedStressLodeAngle) {
   // tests/capi/model_ww_mapped.json: x_sigma = x_D + (1 - x_D^2)((-0.55 - 0.034 ln(I/0.0173))
   // - 0.28 x_D); at pure shear (x_D = 0) theta_sigma = asin(-0.55 - 0.034 ln(I/0.0173))/3.
   const std::string model = std::string(LODE_SOURCE_DIR) + "/tests/capi/model_ww_mapped.json";
-  const auto r = run_command(lode_command() + " eval --model-file " + model +
-                             " --strain-rate 0.01,0,-0.01,0,0,0 --pressure 1 --tangent");
+  const auto r = RunCommand(LodeCommand() + " eval --model-file " + model +
+                            " --strain-rate 0.01,0,-0.01,0,0,0 --pressure 1 --tangent");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  const double I = j["inertial_number"].get<double>();
-  EXPECT_NEAR(I, 0.01, 1e-15);
+  const double inertial = j["inertial_number"].get<double>();
+  EXPECT_NEAR(inertial, 0.01, 1e-15);
   EXPECT_NEAR(j["lode_angle_stress"].get<double>(),
-              std::asin(-0.55 - 0.034 * std::log(I / 0.0173)) / 3, 1e-12);
+              std::asin(-0.55 - 0.034 * std::log(inertial / 0.0173)) / 3, 1e-12);
   EXPECT_NEAR(j["lode_angle_rate"].get<double>(), 0.0, 1e-15);
   // stress and tangent are the library's (which has its own finite-difference tests)
-  lc::Mat3 D;
-  D << 0.01, 0, 0, 0, 0, 0, 0, 0, -0.01;
-  lc::Tangent9 C;
-  const lc::PointResult p = lc::MakeTensorialLaw(lc::LoadModelFile(model)).Evaluate(D, 1.0, &C);
+  lc::Mat3 rate;
+  rate << 0.01, 0, 0, 0, 0, 0, 0, 0, -0.01;
+  lc::Tangent9 tangent;
+  const lc::PointResult p =
+      lc::MakeTensorialLaw(lc::LoadModelFile(model)).Evaluate(rate, 1.0, &tangent);
   for (int i = 0; i < 9; ++i)
     EXPECT_DOUBLE_EQ(j["stress"][i].get<double>(), p.stress(i / 3, i % 3));
-  for (int i = 0; i < 81; ++i) EXPECT_DOUBLE_EQ(j["tangent"][i].get<double>(), C.data()[i]);
+  for (int i = 0; i < 81; ++i) EXPECT_DOUBLE_EQ(j["tangent"][i].get<double>(), tangent.data()[i]);
 }
 
 TEST(CliEval, BadArgumentsExitTwoWithOneLine) {
@@ -127,12 +129,12 @@ TEST(CliEval, BadArgumentsExitTwoWithOneLine) {
         "--strain-rate 1,2,3,0,0,a --pressure 1", "--pressure 1",
         "--strain-rate 1,2,3,0,0,0 --velocity-gradient 1,0,0,0,1,0,0,0,1 --pressure 1",
         "--strain-rate 1,2,3,0,0,0 --pressure nan"}) {
-    const auto r = run_command(lode_command() + " eval --model-file " + kExample + " " + args);
+    const auto r = RunCommand(LodeCommand() + " eval --model-file " + kExample + " " + args);
     EXPECT_EQ(r.exit_code, 2) << args;
-    EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_EQ(CountLines(r.err), 1) << args << ": " << r.err;
   }
-  const auto missing = run_command(
-      lode_command() + " eval --model-file /no/such.json --strain-rate 1,2,3,0,0,0 --pressure 1");
+  const auto missing = RunCommand(
+      LodeCommand() + " eval --model-file /no/such.json --strain-rate 1,2,3,0,0,0 --pressure 1");
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_EQ(count_lines(missing.err), 1) << missing.err;
+  EXPECT_EQ(CountLines(missing.err), 1) << missing.err;
 }

@@ -16,9 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using lode::testing::CommandResult;
-using lode::testing::lode_command;
-using lode::testing::read_text_file;
-using lode::testing::run_command;
+using lode::testing::LodeCommand;
+using lode::testing::ReadTextFile;
+using lode::testing::RunCommand;
 
 const std::string kSource = LODE_SOURCE_DIR;
 const std::string kModel = kSource + "/docs/examples/model_ww.json";
@@ -47,7 +47,7 @@ fs::path FreshDir(const std::string& name) {
 // cannot tell: for a subcommand that is not built, `--help` prints the top-level help and exits
 // with 0; only the subcommand's own help has its usage line.
 bool Built(const std::string& subcommand) {
-  const auto r = run_command(lode_command() + " " + subcommand + " --help");
+  const auto r = RunCommand(LodeCommand() + " " + subcommand + " --help");
   return r.exit_code == 0 && r.out.find("Usage: lode " + subcommand + " ") != std::string::npos;
 }
 
@@ -57,7 +57,7 @@ std::string Hint(const std::string& subcommand) {
 
 void ExpectUsageError(const std::string& subcommand, const std::string& args,
                       const std::string& expected_text) {
-  const CommandResult r = run_command(lode_command() + " " + subcommand + " " + args);
+  const CommandResult r = RunCommand(LodeCommand() + " " + subcommand + " " + args);
   const std::string what = "lode " + subcommand + " " + args + ": " + r.err;
   EXPECT_EQ(r.exit_code, 2) << what;
   EXPECT_EQ(CountLines(r.err), 1) << what;
@@ -145,11 +145,11 @@ TEST(CliGrammar, UsageErrorsOfEverySubcommandExitTwoNamingItsHelp) {
 }
 
 TEST(CliGrammar, AMissingSubcommandNamesTheParentsHelp) {
-  auto r = run_command(lode_command());
+  auto r = RunCommand(LodeCommand());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("(run 'lode --help')"), std::string::npos) << r.err;
   if (!Built("dem run")) return;
-  r = run_command(lode_command() + " dem");
+  r = RunCommand(LodeCommand() + " dem");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(CountLines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("(run 'lode dem --help')"), std::string::npos) << r.err;
@@ -157,8 +157,8 @@ TEST(CliGrammar, AMissingSubcommandNamesTheParentsHelp) {
 
 // A runtime failure (here: a model file that is no model) stays exit code 1, without a hint.
 TEST(CliGrammar, ARuntimeFailureExitsOneWithoutAHelpHint) {
-  const auto r = run_command(lode_command() + " eval --model-file '" + kPath +
-                             "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
+  const auto r = RunCommand(LodeCommand() + " eval --model-file '" + kPath +
+                            "' --strain-rate 0,0,0,0.1,0,0 --pressure 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_EQ(r.err.find("--help"), std::string::npos) << r.err;
 }
@@ -171,10 +171,10 @@ std::string Warning(const std::string& old_flag, const std::string& subcommand,
 
 TEST(CliGrammar, DeprecatedEvalSpellingsWorkAndWarn) {
   const std::string point = " --strain-rate 0,0,0,0.01,0,0 --pressure 1";
-  const auto now = run_command(lode_command() + " eval --model-file '" + kModel + "'" + point);
+  const auto now = RunCommand(LodeCommand() + " eval --model-file '" + kModel + "'" + point);
   ASSERT_EQ(now.exit_code, 0) << now.err;
   EXPECT_TRUE(now.err.empty()) << now.err;
-  const auto old = run_command(lode_command() + " eval --model '" + kModel + "'" + point);
+  const auto old = RunCommand(LodeCommand() + " eval --model '" + kModel + "'" + point);
   ASSERT_EQ(old.exit_code, 0) << old.err;
   EXPECT_EQ(old.err, Warning("--model", "eval", "--model-file"));
   const auto a = nlohmann::json::parse(now.out), b = nlohmann::json::parse(old.out);
@@ -182,8 +182,8 @@ TEST(CliGrammar, DeprecatedEvalSpellingsWorkAndWarn) {
 
   const std::string l = " 0.002,0.001,0,0,-0.001,0,0,0,-0.001 --pressure 0.5";
   const auto lg =
-      run_command(lode_command() + " eval --model-file '" + kModel + "' --velocity-gradient" + l);
-  const auto rate = run_command(lode_command() + " eval --model-file '" + kModel + "' --rate" + l);
+      RunCommand(LodeCommand() + " eval --model-file '" + kModel + "' --velocity-gradient" + l);
+  const auto rate = RunCommand(LodeCommand() + " eval --model-file '" + kModel + "' --rate" + l);
   ASSERT_EQ(lg.exit_code, 0) << lg.err;
   ASSERT_EQ(rate.exit_code, 0) << rate.err;
   EXPECT_EQ(rate.err, Warning("--rate", "eval", "--velocity-gradient"));
@@ -193,7 +193,7 @@ TEST(CliGrammar, DeprecatedEvalSpellingsWorkAndWarn) {
   ExpectUsageError("eval", "--model-file '" + kModel + "' --model '" + kModel + "'" + point,
                    "give only --model-file");
   // The alias keeps the new flag's checks: a missing file is still exit code 2.
-  const auto missing = run_command(lode_command() + " eval --model " + kMissing + point);
+  const auto missing = RunCommand(LodeCommand() + " eval --model " + kMissing + point);
   EXPECT_EQ(missing.exit_code, 2) << missing.err;
   EXPECT_NE(missing.err.find(kMissing + ": No such file or directory"), std::string::npos)
       << missing.err;
@@ -201,8 +201,8 @@ TEST(CliGrammar, DeprecatedEvalSpellingsWorkAndWarn) {
 
 // eval's output keys: the unambiguous names, and the previous ones for one release.
 TEST(CliGrammar, EvalOutputNamesTheStrainRateMagnitude) {
-  const auto r = run_command(lode_command() + " eval --model-file '" + kModel +
-                             "' --strain-rate 0,0,0,0.01,0,0 --pressure 1");
+  const auto r = RunCommand(LodeCommand() + " eval --model-file '" + kModel +
+                            "' --strain-rate 0,0,0,0.01,0,0 --pressure 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   // Simple shear D_xy = 0.01: ε̇_S = sqrt(J2(D)) = 0.01 (γ̇ = 0.02).
@@ -216,8 +216,8 @@ TEST(CliGrammar, EvalOutputNamesTheStrainRateMagnitude) {
 
 TEST(CliGrammar, DeprecatedEnvelopeSpellingWorksAndWarns) {
   const std::string rest = " ww --mu-txc 0.6 --psi 0.75 --theta-deg=-30,0,30";
-  const auto now = run_command(lode_command() + " envelope --envelope" + rest);
-  const auto old = run_command(lode_command() + " envelope --model" + rest);
+  const auto now = RunCommand(LodeCommand() + " envelope --envelope" + rest);
+  const auto old = RunCommand(LodeCommand() + " envelope --model" + rest);
   ASSERT_EQ(now.exit_code, 0) << now.err;
   ASSERT_EQ(old.exit_code, 0) << old.err;
   EXPECT_EQ(now.out, old.out);
@@ -227,8 +227,8 @@ TEST(CliGrammar, DeprecatedEnvelopeSpellingWorksAndWarns) {
 TEST(CliGrammar, DeprecatedDriveSpellingWorksAndWarns) {
   const fs::path dir = FreshDir("drive");
   const auto r =
-      run_command(lode_command() + " drive --model '" + kModel + "' --path '" + kPath +
-                  "' --out '" + (dir / "o.csv").string() + "' --pressure 1e-3 --bulk-modulus 0.1");
+      RunCommand(LodeCommand() + " drive --model '" + kModel + "' --path '" + kPath + "' --out '" +
+                 (dir / "o.csv").string() + "' --pressure 1e-3 --bulk-modulus 0.1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.rfind(Warning("--model", "drive", "--model-file"), 0), 0u) << r.err;
   EXPECT_TRUE(fs::exists(dir / "o.csv"));
@@ -239,12 +239,12 @@ TEST(CliGrammar, DeprecatedReportSpellingsWorkAndWarn) {
   const fs::path dir = FreshDir("report");
   const std::string csv = (dir / "d.csv").string();
   const std::string model = (dir / "m.json").string();
-  ASSERT_EQ(run_command(lode_command() + " synthetic-dataset --out '" + csv + "' --model-out '" +
-                        model + "'")
+  ASSERT_EQ(RunCommand(LodeCommand() + " synthetic-dataset --out '" + csv + "' --model-out '" +
+                       model + "'")
                 .exit_code,
             0);
-  const auto r = run_command(lode_command() + " report --data '" + csv + "' --model '" + model +
-                             "' --out '" + (dir / "rep").string() + "' --no-figures");
+  const auto r = RunCommand(LodeCommand() + " report --data '" + csv + "' --model '" + model +
+                            "' --out '" + (dir / "rep").string() + "' --no-figures");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find(Warning("--model", "report", "--model-file")), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(Warning("--out", "report", "--out-dir")), std::string::npos) << r.err;
@@ -254,10 +254,10 @@ TEST(CliGrammar, DeprecatedReportSpellingsWorkAndWarn) {
 TEST(CliGrammar, DeprecatedThroughputSpellingsWorkAndWarn) {
   if (Built("sweep")) {
     const fs::path dir = FreshDir("sweep");
-    const std::string base = lode_command() + " sweep --dry-run --config '" + kSweep + "' --out '" +
+    const std::string base = LodeCommand() + " sweep --dry-run --config '" + kSweep + "' --out '" +
                              (dir / "d.csv").string() + "'";
-    const auto now = run_command(base + " --throughput 1e6");
-    const auto old = run_command(base + " --rate 1e6");
+    const auto now = RunCommand(base + " --throughput 1e6");
+    const auto old = RunCommand(base + " --rate 1e6");
     ASSERT_EQ(now.exit_code, 0) << now.err;
     ASSERT_EQ(old.exit_code, 0) << old.err;
     EXPECT_EQ(now.out, old.out);
@@ -266,8 +266,8 @@ TEST(CliGrammar, DeprecatedThroughputSpellingsWorkAndWarn) {
   }
   if (Built("plan")) {
     const fs::path dir = FreshDir("plan");
-    const auto old = run_command(lode_command() + " plan --scene '" + kScene + "' --out '" +
-                                 (dir / "s.json").string() + "' --rate 4e6");
+    const auto old = RunCommand(LodeCommand() + " plan --scene '" + kScene + "' --out '" +
+                                (dir / "s.json").string() + "' --rate 4e6");
     ASSERT_EQ(old.exit_code, 0) << old.err;
     EXPECT_EQ(old.err, Warning("--rate", "plan", "--throughput"));
   }
@@ -286,12 +286,12 @@ TEST(CliGrammar, FitReportLabelsFlowTypesByTheirAngle) {
   if (!Built("fit")) GTEST_SKIP() << "this build has no lode fit";
   const fs::path dir = FreshDir("labels");
   const std::string csv = (dir / "d.csv").string();
-  ASSERT_EQ(run_command(lode_command() + " synthetic-dataset --out '" + csv + "'").exit_code, 0);
-  const auto r = run_command(lode_command() + " fit --data '" + csv +
-                             "' --models ww --allow-warnings --out '" + (dir / "m.json").string() +
-                             "' --report '" + (dir / "r.md").string() + "'");
+  ASSERT_EQ(RunCommand(LodeCommand() + " synthetic-dataset --out '" + csv + "'").exit_code, 0);
+  const auto r =
+      RunCommand(LodeCommand() + " fit --data '" + csv + "' --models ww --allow-warnings --out '" +
+                 (dir / "m.json").string() + "' --report '" + (dir / "r.md").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const std::string& text : {r.out, read_text_file(dir / "r.md")}) {
+  for (const std::string& text : {r.out, ReadTextFile(dir / "r.md")}) {
     EXPECT_NE(text.find("θ_D = \u221215°"), std::string::npos) << text;
     EXPECT_NE(text.find("θ_D = 0°"), std::string::npos) << text;
     EXPECT_NE(text.find("θ_D = 30°"), std::string::npos) << text;

@@ -18,26 +18,26 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using lode::testing::lode_command;
-using lode::testing::read_text_file;
-using lode::testing::run_command;
+using lode::testing::LodeCommand;
+using lode::testing::ReadTextFile;
+using lode::testing::RunCommand;
 
 const std::string kData = std::string(LODE_TEST_DATA_DIR) + "/lammps_golden/conf512.data";
 
-fs::path fresh_dir(const std::string& name) {
+fs::path FreshDir(const std::string& name) {
   const fs::path d = fs::path(LODE_TEST_BINARY_DIR) / "dem_bench_tests" / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
 }
 
-std::string bench(const std::string& args) {
-  return lode_command() + " dem bench --lammps-data '" + kData + "' " + args;
+std::string Bench(const std::string& args) {
+  return LodeCommand() + " dem bench --lammps-data '" + kData + "' " + args;
 }
 
 // Rows of the series file: step, Pi total xx yy zz xy xz yz, Pi virial (same order).
-std::vector<std::vector<double>> read_series(const fs::path& path) {
-  std::istringstream in(read_text_file(path));
+std::vector<std::vector<double>> ReadSeries(const fs::path& path) {
+  std::istringstream in(ReadTextFile(path));
   std::vector<std::vector<double>> rows;
   for (std::string line; std::getline(in, line);) {
     if (line.empty() || line[0] == '#') continue;
@@ -55,8 +55,8 @@ struct Expected {
 };
 
 // Independent re-implementation of the block method over steps [begin, end).
-Expected block_average(const std::vector<std::vector<double>>& rows, int base, double begin,
-                       double end, int blocks) {
+Expected BlockAverage(const std::vector<std::vector<double>>& rows, int base, double begin,
+                      double end, int blocks) {
   std::vector<std::vector<double>> sums(blocks, std::vector<double>(6, 0.0));
   std::vector<long> counts(blocks, 0);
   std::vector<double> total(6, 0.0);
@@ -100,24 +100,24 @@ class DemBenchAverages : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(DemBenchAverages, SecondHalfMeansAndBlockErrorsMatchTheSampleSeries) {
   ASSERT_TRUE(fs::exists(kData)) << "missing " << kData;
-  const fs::path dir = fresh_dir(GetParam());
+  const fs::path dir = FreshDir(GetParam());
   const fs::path json = dir / "bench.json", series = dir / "series.txt";
-  const auto r = run_command(bench("--steps 400 --sample-every 10 --blocks 4 --contact-velocity " +
-                                   GetParam() + " --series '" + series.string() + "' --out '" +
-                                   json.string() + "'"));
+  const auto r =
+      RunCommand(Bench("--steps 400 --sample-every 10 --blocks 4 --contact-velocity " + GetParam() +
+                       " --series '" + series.string() + "' --out '" + json.string() + "'"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto j = nlohmann::json::parse(read_text_file(json));
+  const auto j = nlohmann::json::parse(ReadTextFile(json));
   const auto& av = j.at("average");
   EXPECT_EQ(av.at("samples").get<long>(), 21);  // steps 200, 210, ..., 400
   EXPECT_EQ(av.at("filled_blocks").get<int>(), 4);
   EXPECT_EQ(av.at("step_window")[0].get<long>(), 200);
-  const auto rows = read_series(series);
+  const auto rows = ReadSeries(series);
   ASSERT_EQ(rows.size(), 40u);  // steps 10..400
   ASSERT_EQ(rows.front().size(), 13u);
   for (const auto& [part, base] : {std::pair{"total", 1}, std::pair{"virial", 7}}) {
     SCOPED_TRACE(part);
     const auto& a = av.at(part);
-    const Expected e = block_average(rows, base, 200.0, 405.0, 4);
+    const Expected e = BlockAverage(rows, base, 200.0, 405.0, 4);
     EXPECT_EQ(e.samples, 21);
     for (const char* key : {"pressure", "pressure_stderr", "mu", "mu_stderr", "shear_stress"})
       ASSERT_TRUE(std::isfinite(a.at(key).get<double>())) << key;
@@ -141,7 +141,7 @@ INSTANTIATE_TEST_SUITE_P(ContactVelocity, DemBenchAverages, ::testing::Values("p
 TEST(DemBench, AverageFromStrainSetsTheWindowStart) {
   ASSERT_TRUE(fs::exists(kData)) << "missing " << kData;
   // Strain per step 3e-4 * 0.02 = 6e-6: strain 0.0018 is step 300.
-  const auto r = run_command(bench("--steps 400 --sample-every 10 --average-from-strain 0.0018"));
+  const auto r = RunCommand(Bench("--steps 400 --sample-every 10 --average-from-strain 0.0018"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto av = nlohmann::json::parse(r.out).at("average");
   EXPECT_EQ(av.at("step_window")[0].get<long>(), 300);
@@ -151,7 +151,7 @@ TEST(DemBench, AverageFromStrainSetsTheWindowStart) {
 
 TEST(DemBench, NoAverageWithoutSampling) {
   ASSERT_TRUE(fs::exists(kData)) << "missing " << kData;
-  const auto r = run_command(bench("--steps 20"));
+  const auto r = RunCommand(Bench("--steps 20"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(nlohmann::json::parse(r.out).contains("average"));
 }
@@ -164,7 +164,7 @@ TEST(DemBench, BadAveragingAndListOptionsAreUsageErrors) {
         "--steps 20 --sample-every 5 --shear-rate 0 "
         "--average-from-strain 0",
         "--steps 20 --near-skin -0.1", "--steps 20 --near-skin 0.5"}) {
-    const auto r = run_command(bench(args));
+    const auto r = RunCommand(Bench(args));
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
   }
 }

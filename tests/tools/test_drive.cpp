@@ -18,8 +18,8 @@
 namespace {
 
 namespace fs = std::filesystem;
-using lode::testing::lode_command;
-using lode::testing::run_command;
+using lode::testing::LodeCommand;
+using lode::testing::RunCommand;
 
 const std::string kModelWW = std::string(LODE_SOURCE_DIR) + "/tests/capi/model_ww.json";
 const std::string kModelMC = std::string(LODE_SOURCE_DIR) + "/tests/capi/model_mc.json";
@@ -27,21 +27,21 @@ const std::string kModelMC = std::string(LODE_SOURCE_DIR) + "/tests/capi/model_m
 struct Table {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
-  int col(const std::string& name) const {
+  int Col(const std::string& name) const {
     for (std::size_t i = 0; i < header.size(); ++i)
       if (header[i] == name) return static_cast<int>(i);
     ADD_FAILURE() << "no column " << name;
     return 0;
   }
-  double num(std::size_t r, const std::string& name) const {
-    return std::stod(rows.at(r).at(col(name)));
+  double Num(std::size_t r, const std::string& name) const {
+    return std::stod(rows.at(r).at(Col(name)));
   }
-  const std::string& str(std::size_t r, const std::string& name) const {
-    return rows.at(r).at(col(name));
+  const std::string& Str(std::size_t r, const std::string& name) const {
+    return rows.at(r).at(Col(name));
   }
 };
 
-std::vector<std::string> split(const std::string& line) {
+std::vector<std::string> Split(const std::string& line) {
   std::vector<std::string> out;
   std::stringstream ss(line);
   std::string item;
@@ -50,13 +50,13 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
-Table read_table(const fs::path& p) {
+Table ReadTable(const fs::path& p) {
   Table t;
   std::ifstream in(p);
   std::string line;
   if (!std::getline(in, line)) return t;
-  t.header = split(line);
-  while (std::getline(in, line)) t.rows.push_back(split(line));
+  t.header = Split(line);
+  while (std::getline(in, line)) t.rows.push_back(Split(line));
   return t;
 }
 
@@ -69,22 +69,22 @@ class DriveTest : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
-  fs::path write(const std::string& name, const std::string& text) {
+  fs::path Write(const std::string& name, const std::string& text) {
     const fs::path p = dir_ / name;
     std::ofstream(p) << text;
     return p;
   }
-  lode::testing::CommandResult drive(const std::string& model, const fs::path& path,
+  lode::testing::CommandResult Drive(const std::string& model, const fs::path& path,
                                      const std::string& extra = "") {
     out_ = dir_ / "out.csv";
-    return run_command(lode_command() + " drive --model-file '" + model + "' --path '" +
-                       path.string() + "' --out '" + out_.string() + "' " + extra);
+    return RunCommand(LodeCommand() + " drive --model-file '" + model + "' --path '" +
+                      path.string() + "' --out '" + out_.string() + "' " + extra);
   }
   fs::path dir_, out_;
 };
 
 // Every numeric column of every row is finite (tangent_cond may be inf only when flagged).
-void expect_finite(const Table& t) {
+void ExpectFinite(const Table& t) {
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     ASSERT_EQ(t.rows[r].size(), t.header.size()) << "row " << r;
     for (std::size_t c = 0; c < t.header.size(); ++c) {
@@ -106,32 +106,32 @@ TEST_F(DriveTest, TxcTxeShearAndRestPathsHaveNoNaN) {
        << "0.01," << 2 * a << ",0,0,0," << -a << ",0,0,0," << -a << ",5\n"
        << "0.01,0,0.02,0,0,0,0,0,0,0,5\n"
        << "0.01,0,0,0,0,0,0,0,0,0,5\n";
-  const auto r = drive(kModelWW, write("path.csv", path.str()), "--pressure 2");
+  const auto r = Drive(kModelWW, Write("path.csv", path.str()), "--pressure 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Table t = read_table(out_);
+  const Table t = ReadTable(out_);
   ASSERT_EQ(t.rows.size(), 20u);
-  expect_finite(t);
+  ExpectFinite(t);
   // Pressure held (K = 0); theta_D of the first three segments; TXC stronger than TXE.
-  for (std::size_t i = 0; i < 20; ++i) EXPECT_DOUBLE_EQ(t.num(i, "P"), 2.0);
-  EXPECT_NEAR(t.num(0, "theta_D_rad"), -M_PI / 6, 1e-7);
-  EXPECT_NEAR(t.num(5, "theta_D_rad"), M_PI / 6, 1e-7);
-  EXPECT_NEAR(t.num(10, "theta_D_rad"), 0.0, 1e-12);
-  EXPECT_NEAR(t.num(0, "eps_S"), 0.01, 1e-15);
-  EXPECT_NEAR(t.num(10, "eps_S"), 0.01, 1e-15);
-  EXPECT_GT(t.num(0, "mu"), t.num(5, "mu"));
-  EXPECT_NEAR(t.num(0, "I"), 0.01 * std::sqrt(1.0 / 2.0), 1e-15);
+  for (std::size_t i = 0; i < 20; ++i) EXPECT_DOUBLE_EQ(t.Num(i, "P"), 2.0);
+  EXPECT_NEAR(t.Num(0, "theta_D_rad"), -M_PI / 6, 1e-7);
+  EXPECT_NEAR(t.Num(5, "theta_D_rad"), M_PI / 6, 1e-7);
+  EXPECT_NEAR(t.Num(10, "theta_D_rad"), 0.0, 1e-12);
+  EXPECT_NEAR(t.Num(0, "eps_S"), 0.01, 1e-15);
+  EXPECT_NEAR(t.Num(10, "eps_S"), 0.01, 1e-15);
+  EXPECT_GT(t.Num(0, "mu"), t.Num(5, "mu"));
+  EXPECT_NEAR(t.Num(0, "I"), 0.01 * std::sqrt(1.0 / 2.0), 1e-15);
   for (std::size_t i = 0; i < 15; ++i) {
-    EXPECT_EQ(t.str(i, "status"), "ok") << i;
-    EXPECT_TRUE(std::isfinite(t.num(i, "tangent_cond")) && t.num(i, "tangent_cond") >= 1.0);
+    EXPECT_EQ(t.Str(i, "status"), "ok") << i;
+    EXPECT_TRUE(std::isfinite(t.Num(i, "tangent_cond")) && t.Num(i, "tangent_cond") >= 1.0);
   }
   for (std::size_t i = 15; i < 20; ++i) {
-    EXPECT_EQ(t.str(i, "status"), "at_rest") << i;
-    EXPECT_NE(t.str(i, "flags").find("rest"), std::string::npos) << i;
-    EXPECT_NEAR(t.num(i, "T11"), -2.0, 1e-12);
-    EXPECT_EQ(t.num(i, "T12"), 0.0);
+    EXPECT_EQ(t.Str(i, "status"), "at_rest") << i;
+    EXPECT_NE(t.Str(i, "flags").find("rest"), std::string::npos) << i;
+    EXPECT_NEAR(t.Num(i, "T11"), -2.0, 1e-12);
+    EXPECT_EQ(t.Num(i, "T12"), 0.0);
   }
   // Simple shear carries T12 > 0 (tension positive, v_x = gamma y, gamma > 0).
-  EXPECT_GT(t.num(10, "T12"), 0.0);
+  EXPECT_GT(t.Num(10, "T12"), 0.0);
 
   // The sidecar records the command and the summary.
   std::ifstream side(out_.string() + ".json");
@@ -143,27 +143,27 @@ TEST_F(DriveTest, TxcTxeShearAndRestPathsHaveNoNaN) {
 
 TEST_F(DriveTest, StressEqualsTheLawAtEveryStep) {
   // Strain-increment form with a bulk modulus: P evolves as P - K tr(de).
-  const auto path = write("path.csv",
+  const auto path = Write("path.csv",
                           "dt,de11,de22,de33,de12,steps\n"
                           "0.02,1e-4,2e-4,-6e-4,3e-4,4\n");
-  const auto r = drive(kModelWW, path, "--pressure 1 --bulk-modulus 50");
+  const auto r = Drive(kModelWW, path, "--pressure 1 --bulk-modulus 50");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Table t = read_table(out_);
+  const Table t = ReadTable(out_);
   ASSERT_EQ(t.rows.size(), 4u);
   const auto law =
       lode::constitutive::MakeTensorialLaw(lode::constitutive::LoadModelFile(kModelWW));
-  lode::constitutive::Mat3 D;
-  D << 1e-4, 3e-4, 0, 3e-4, 2e-4, 0, 0, 0, -6e-4;
-  D /= 0.02;
+  lode::constitutive::Mat3 rate;
+  rate << 1e-4, 3e-4, 0, 3e-4, 2e-4, 0, 0, 0, -6e-4;
+  rate /= 0.02;
   double p = 1.0;
   for (std::size_t i = 0; i < 4; ++i) {
     p -= 50.0 * (1e-4 + 2e-4 - 6e-4);
-    EXPECT_NEAR(t.num(i, "P"), p, 1e-13);
-    const auto e = law.Evaluate(D, p);
-    EXPECT_NEAR(t.num(i, "T11"), e.stress(0, 0), 1e-13);
-    EXPECT_NEAR(t.num(i, "T33"), e.stress(2, 2), 1e-13);
-    EXPECT_NEAR(t.num(i, "T12"), e.stress(0, 1), 1e-13);
-    EXPECT_NEAR(t.num(i, "I"), e.inertial_number, 1e-13);
+    EXPECT_NEAR(t.Num(i, "P"), p, 1e-13);
+    const auto e = law.Evaluate(rate, p);
+    EXPECT_NEAR(t.Num(i, "T11"), e.stress(0, 0), 1e-13);
+    EXPECT_NEAR(t.Num(i, "T33"), e.stress(2, 2), 1e-13);
+    EXPECT_NEAR(t.Num(i, "T12"), e.stress(0, 1), 1e-13);
+    EXPECT_NEAR(t.Num(i, "I"), e.inertial_number, 1e-13);
   }
 }
 
@@ -171,19 +171,19 @@ TEST_F(DriveTest, ModelWithALodeMapFollowsTheMappedLaw) {
   // Pure shear at constant P through a model with the polynomial Lode map: every step's stress
   // is the law's, whose Lode angle is g(0; I) = asin(-0.55 - 0.034 ln(I/0.0173))/3.
   const std::string model = std::string(LODE_SOURCE_DIR) + "/tests/capi/model_ww_mapped.json";
-  const auto path = write("ps.csv", "dt,L11,L33,steps\n0.01,0.02,-0.02,3\n");
-  const auto r = drive(model, path, "--pressure 1");
+  const auto path = Write("ps.csv", "dt,L11,L33,steps\n0.01,0.02,-0.02,3\n");
+  const auto r = Drive(model, path, "--pressure 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Table t = read_table(out_);
+  const Table t = ReadTable(out_);
   ASSERT_EQ(t.rows.size(), 3u);
-  lode::constitutive::Mat3 T = lode::constitutive::Mat3::Zero();
+  lode::constitutive::Mat3 stress = lode::constitutive::Mat3::Zero();
   for (std::size_t i = 0; i < 3; ++i) {
-    T(0, 0) = t.num(i, "T11");
-    T(1, 1) = t.num(i, "T22");
-    T(2, 2) = t.num(i, "T33");
-    const double I = t.num(i, "I");
-    EXPECT_NEAR(lode::constitutive::LodeAngleEigen(lode::constitutive::Deviator(T)),
-                std::asin(-0.55 - 0.034 * std::log(I / 0.0173)) / 3, 1e-9);
+    stress(0, 0) = t.Num(i, "T11");
+    stress(1, 1) = t.Num(i, "T22");
+    stress(2, 2) = t.Num(i, "T33");
+    const double inertial = t.Num(i, "I");
+    EXPECT_NEAR(lode::constitutive::LodeAngleEigen(lode::constitutive::Deviator(stress)),
+                std::asin(-0.55 - 0.034 * std::log(inertial / 0.0173)) / 3, 1e-9);
   }
 }
 
@@ -195,37 +195,37 @@ TEST_F(DriveTest, FlagsMohrCoulombCornersAndSeparation) {
        << "0.01," << a << "," << a << "," << -2 * a << ",2\n"  // TXC: on an MC corner
        << "0.01,0.01,0,-0.01,2\n"                              // pure shear: a face
        << "0.01,1,1,1,1\n";                                    // strong expansion
-  const auto r = drive(kModelMC, write("path.csv", path.str()), "--bulk-modulus 100");
+  const auto r = Drive(kModelMC, Write("path.csv", path.str()), "--bulk-modulus 100");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Table t = read_table(out_);
+  const Table t = ReadTable(out_);
   ASSERT_EQ(t.rows.size(), 5u);
-  expect_finite(t);
-  EXPECT_NE(t.str(0, "flags").find("corner"), std::string::npos);
-  EXPECT_EQ(t.str(2, "flags").find("corner"), std::string::npos);
-  EXPECT_EQ(t.str(4, "status"), "separated");
-  EXPECT_LT(t.num(4, "P"), 0.0);
-  EXPECT_EQ(t.num(4, "T11"), 0.0);
+  ExpectFinite(t);
+  EXPECT_NE(t.Str(0, "flags").find("corner"), std::string::npos);
+  EXPECT_EQ(t.Str(2, "flags").find("corner"), std::string::npos);
+  EXPECT_EQ(t.Str(4, "status"), "separated");
+  EXPECT_LT(t.Num(4, "P"), 0.0);
+  EXPECT_EQ(t.Num(4, "T11"), 0.0);
 }
 
 TEST_F(DriveTest, BadInputGivesClearErrors) {
-  auto r = drive(kModelWW, write("p1.csv", "dt,L11,L22\n0.01,0.1\n"));
+  auto r = Drive(kModelWW, Write("p1.csv", "dt,L11,L22\n0.01,0.1\n"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("p1.csv:2"), std::string::npos) << r.err;
-  r = drive(kModelWW, write("p2.csv", "dt,L11,de11\n0.01,0.1,0\n"));
+  r = Drive(kModelWW, Write("p2.csv", "dt,L11,de11\n0.01,0.1,0\n"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("either"), std::string::npos) << r.err;
-  r = drive(kModelWW, write("p3.csv", "dt,L11,Lxx\n0.01,0.1,0\n"));
+  r = Drive(kModelWW, Write("p3.csv", "dt,L11,Lxx\n0.01,0.1,0\n"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("Lxx"), std::string::npos) << r.err;
-  r = drive(kModelWW, write("p4.csv", "dt,L11\n0.01,nan\n"));
+  r = Drive(kModelWW, Write("p4.csv", "dt,L11\n0.01,nan\n"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("column 2"), std::string::npos) << r.err;
-  r = drive("/nonexistent/model.json", write("p5.csv", "dt,L11\n0.01,0.1\n"));
+  r = Drive("/nonexistent/model.json", Write("p5.csv", "dt,L11\n0.01,0.1\n"));
   EXPECT_EQ(r.exit_code, 2);  // a missing input file is a usage error (docs/cli.md)
   EXPECT_NE(r.err.find("/nonexistent/model.json"), std::string::npos) << r.err;
-  r = drive(kModelWW, write("p6.csv", "dt,L11\n0.01,0.1\n"), "--pressure -1");
+  r = Drive(kModelWW, Write("p6.csv", "dt,L11\n0.01,0.1\n"), "--pressure -1");
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  r = run_command(lode_command() + " drive --model-file '" + kModelWW + "'");
+  r = RunCommand(LodeCommand() + " drive --model-file '" + kModelWW + "'");
   EXPECT_EQ(r.exit_code, 2) << r.err;
 }
 
@@ -234,17 +234,17 @@ TEST_F(DriveTest, BadInputGivesClearErrors) {
 TEST_F(DriveTest, MixedControlDrainedTriaxialExample) {
   const std::string model = std::string(LODE_SOURCE_DIR) + "/docs/examples/model_ww.json";
   const fs::path path = fs::path(LODE_SOURCE_DIR) / "docs/examples/drive_drained_txc.csv";
-  auto r = drive(model, path, "--pressure 1e-3 --bulk-modulus 0.1");
+  auto r = Drive(model, path, "--pressure 1e-3 --bulk-modulus 0.1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Table t = read_table(out_);
+  const Table t = ReadTable(out_);
   ASSERT_EQ(t.rows.size(), 600u);
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
-    ASSERT_NEAR(t.num(i, "T22"), -1e-3, 1e-14);
-    ASSERT_EQ(t.str(i, "status"), "ok");
+    ASSERT_NEAR(t.Num(i, "T22"), -1e-3, 1e-14);
+    ASSERT_EQ(t.Str(i, "status"), "ok");
   }
-  EXPECT_GT(t.num(599, "D22"), 0.0);
+  EXPECT_GT(t.Num(599, "D22"), 0.0);
   EXPECT_NE(r.err.find("mixed-control steps 600"), std::string::npos) << r.err;
-  r = drive(model, write("both.csv", "dt,L22,T22\n0.1,1e-3,-1e-3\n"));
+  r = Drive(model, Write("both.csv", "dt,L22,T22\n0.1,1e-3,-1e-3\n"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("L22 and T22"), std::string::npos) << r.err;
 }

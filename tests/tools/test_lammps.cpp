@@ -18,24 +18,24 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using lode::testing::lode_command;
-using lode::testing::read_text_file;
-using lode::testing::run_command;
+using lode::testing::LodeCommand;
+using lode::testing::ReadTextFile;
+using lode::testing::RunCommand;
 
-fs::path fresh_dir(const std::string& name) {
+fs::path FreshDir(const std::string& name) {
   const fs::path d = fs::path(LODE_TEST_BINARY_DIR) / "lammps_tests" / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
 }
 
-bool have_lmp() {
+bool HaveLmp() {
   return std::system("command -v lmp >/dev/null 2>&1") == 0;
 }
 
 // Header -> value of the first data row of a CSV without quoted fields in the used columns.
-std::map<std::string, std::string> first_row(const fs::path& csv) {
-  std::istringstream in(read_text_file(csv));
+std::map<std::string, std::string> FirstRow(const fs::path& csv) {
+  std::istringstream in(ReadTextFile(csv));
   std::string header, row;
   std::getline(in, header);
   std::getline(in, row);
@@ -63,8 +63,8 @@ std::map<std::string, std::string> first_row(const fs::path& csv) {
 }
 
 // Mean over the LODE_BLOCK lines of a log of one key.
-double block_mean(const fs::path& log, const std::string& key) {
-  std::istringstream in(read_text_file(log));
+double BlockMean(const fs::path& log, const std::string& key) {
+  std::istringstream in(ReadTextFile(log));
   double sum = 0.0;
   int n = 0;
   for (std::string line; std::getline(in, line);) {
@@ -78,7 +78,7 @@ double block_mean(const fs::path& log, const std::string& key) {
 }
 
 TEST(Lammps, ImportOfAKnownLogGivesTheBlockMeansAsTensionPositiveStress) {
-  const auto dir = fresh_dir("known_log");
+  const auto dir = FreshDir("known_log");
   // Three blocks of a compression-positive pressure tensor p = P(1 + small deviator).
   std::ofstream(dir / "log.lammps")
       << "LAMMPS (29 Sep 2021)\n"
@@ -94,10 +94,10 @@ TEST(Lammps, ImportOfAKnownLogGivesTheBlockMeansAsTensionPositiveStress) {
          " pxy=0 pxz=0 pyz=0 phi=0.6 coordination=4.4\n"
       << "LODE_END step=300\nTotal wall time: 0:00:02\n";
   const auto out = dir / "d.csv";
-  const auto r = run_command(lode_command() + " lammps import '" + (dir / "log.lammps").string() +
-                             "' --out '" + out.string() + "'");
+  const auto r = RunCommand(LodeCommand() + " lammps import '" + (dir / "log.lammps").string() +
+                            "' --out '" + out.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto row = first_row(out);
+  const auto row = FirstRow(out);
   // Mean p: xx = yy = 0.9e-4, zz = 1.2e-4 -> T = -p, P = 1.0e-4.
   EXPECT_NEAR(std::stod(row.at("stress_xx")), -0.9e-4, 1e-15);
   EXPECT_NEAR(std::stod(row.at("stress_zz")), -1.2e-4, 1e-15);
@@ -115,20 +115,20 @@ TEST(Lammps, ImportOfAKnownLogGivesTheBlockMeansAsTensionPositiveStress) {
   EXPECT_NEAR(std::stod(row.at("coordination")), 4.2, 1e-12);
   EXPECT_EQ(row.at("lammps_pressure_control"), "constant-volume");
   // The result is a dataset the reader accepts.
-  const auto st = run_command(lode_command() + " sweep status '" + out.string() + "'");
+  const auto st = RunCommand(LodeCommand() + " sweep status '" + out.string() + "'");
   EXPECT_EQ(st.exit_code, 0) << st.err;
   EXPECT_NE(st.out.find("rows 1"), std::string::npos) << st.out;
 }
 
 TEST(Lammps, ImportRejectsAnUnfinishedLogNamingIt) {
-  const auto dir = fresh_dir("unfinished");
+  const auto dir = FreshDir("unfinished");
   std::ofstream(dir / "log.cut")
       << "LODE_INPUT flow=simple-shear theta_deg=0 mu_s=0.1 inertial_number_target=0.1"
          " strain_rate=0.001 target_pressure=0.0001 seed=1 fidelity=quick point_id=x blocks=3"
          " block_steps=10 dt=0.02\n"
       << "LODE_BLOCK block=1 step=10 strain=0.1 natoms=8 pxx=1 pyy=1 pzz=1 pxy=0 pxz=0 pyz=0\n";
-  const auto r = run_command(lode_command() + " lammps import '" + (dir / "log.cut").string() +
-                             "' --out '" + (dir / "d.csv").string() + "'");
+  const auto r = RunCommand(LodeCommand() + " lammps import '" + (dir / "log.cut").string() +
+                            "' --out '" + (dir / "d.csv").string() + "'");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("log.cut"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "d.csv"));
@@ -138,7 +138,7 @@ TEST(Lammps, ImportRejectsAnUnfinishedLogNamingIt) {
 // a step, or a count that is not a whole number, is refused with the line (a fuzzing finding:
 // a missing step threw std::out_of_range from a map look-up).
 TEST(Lammps, ImportRefusesABlockWithoutAStepOrWithABadCount) {
-  const auto dir = fresh_dir("bad_counts");
+  const auto dir = FreshDir("bad_counts");
   const std::string head =
       "LODE_INPUT flow=simple-shear theta_deg=0 mu_s=0.1 inertial_number_target=0.1"
       " strain_rate=0.001 target_pressure=0.0001 seed=1 fidelity=quick point_id=x blocks=2"
@@ -153,8 +153,8 @@ TEST(Lammps, ImportRefusesABlockWithoutAStepOrWithABadCount) {
   for (const auto& [name, last] : cases) {
     const fs::path log = dir / (name + ".lammps");
     std::ofstream(log) << head << last << "LODE_END step=20\nTotal wall time: 0:00:01\n";
-    const auto r = run_command(lode_command() + " lammps import '" + log.string() + "' --out '" +
-                               (dir / (name + ".csv")).string() + "'");
+    const auto r = RunCommand(LodeCommand() + " lammps import '" + log.string() + "' --out '" +
+                              (dir / (name + ".csv")).string() + "'");
     EXPECT_EQ(r.exit_code, 1) << name << ": " << r.err;
     EXPECT_NE(r.err.find(name + ".lammps:3: block"), std::string::npos) << name << ": " << r.err;
     EXPECT_EQ(r.err.find("map::at"), std::string::npos) << r.err;
@@ -166,34 +166,34 @@ using Row = std::map<std::string, std::string>;
 
 // Runs `lmp` on the deck dir/in.lode (log to `log`), imports the log into the dataset `out`
 // and gives its first row.
-void run_deck_and_import(const fs::path& dir, const fs::path& log, const fs::path& out, Row* row) {
-  const auto run = run_command("cd '" + dir.string() + "' && lmp -in in.lode -log '" +
-                               log.string() + "' -screen none");
-  ASSERT_EQ(run.exit_code, 0) << read_text_file(log).substr(0, 4000);
-  const auto im = run_command(lode_command() + " lammps import '" + log.string() + "' --out '" +
-                              out.string() + "'");
+void RunDeckAndImport(const fs::path& dir, const fs::path& log, const fs::path& out, Row* row) {
+  const auto run = RunCommand("cd '" + dir.string() + "' && lmp -in in.lode -log '" + log.string() +
+                              "' -screen none");
+  ASSERT_EQ(run.exit_code, 0) << ReadTextFile(log).substr(0, 4000);
+  const auto im = RunCommand(LodeCommand() + " lammps import '" + log.string() + "' --out '" +
+                             out.string() + "'");
   ASSERT_EQ(im.exit_code, 0) << im.err;
-  *row = first_row(out);
+  *row = FirstRow(out);
 }
 
 TEST(Lammps, ExportedSimpleShearDeckRunsAndItsLogRoundTrips) {
-  if (!have_lmp()) GTEST_SKIP() << "lmp (Debian package lammps) not installed";
-  const auto dir = fresh_dir("shear");
+  if (!HaveLmp()) GTEST_SKIP() << "lmp (Debian package lammps) not installed";
+  const auto dir = FreshDir("shear");
   const auto deck = dir / "in.lode";
-  const auto ex = run_command(
-      lode_command() +
+  const auto ex = RunCommand(
+      LodeCommand() +
       " lammps export --flow simple-shear --inertial-number 0.1 --mu-s 0.1 "
       "--fidelity smoke --particles 64 --equilibration-strain 0.001 --window-start 0.002 "
       "--window-end 0.006 --blocks 3 --setup-steps 200 --seed 5 --out '" +
       deck.string() + "'");
   ASSERT_EQ(ex.exit_code, 0) << ex.err;
-  const std::string text = read_text_file(deck);
+  const std::string text = ReadTextFile(deck);
   EXPECT_NE(text.find("fix flow all deform 1 xy erate"), std::string::npos);
   EXPECT_NE(text.find("nph/sphere iso"), std::string::npos);
   const auto log = dir / "log.lammps";
   const auto out = dir / "d.csv";
   Row row;
-  ASSERT_NO_FATAL_FAILURE(run_deck_and_import(dir, log, out, &row));
+  ASSERT_NO_FATAL_FAILURE(RunDeckAndImport(dir, log, out, &row));
   // Inputs survive the trip, and the pressure is the log's block mean of (pxx+pyy+pzz)/3.
   EXPECT_EQ(row.at("flow"), "simple-shear");
   EXPECT_EQ(row.at("mu_s"), "0.1");
@@ -201,32 +201,32 @@ TEST(Lammps, ExportedSimpleShearDeckRunsAndItsLogRoundTrips) {
   EXPECT_EQ(row.at("seed"), "5");
   EXPECT_EQ(row.at("point_id"), "mu0.1_I0.1_ss_s5");
   EXPECT_EQ(row.at("particles"), "64");
-  const double p = (block_mean(log, "pxx") + block_mean(log, "pyy") + block_mean(log, "pzz")) / 3;
+  const double p = (BlockMean(log, "pxx") + BlockMean(log, "pyy") + BlockMean(log, "pzz")) / 3;
   EXPECT_NEAR(std::stod(row.at("pressure")), p, 1e-9 * std::fabs(p));
-  EXPECT_NEAR(std::stod(row.at("stress_xy")), -block_mean(log, "pxy"), 1e-9 * std::fabs(p));
-  EXPECT_EQ(run_command(lode_command() + " sweep status '" + out.string() + "'").exit_code, 0);
+  EXPECT_NEAR(std::stod(row.at("stress_xy")), -BlockMean(log, "pxy"), 1e-9 * std::fabs(p));
+  EXPECT_EQ(RunCommand(LodeCommand() + " sweep status '" + out.string() + "'").exit_code, 0);
 }
 
 TEST(Lammps, TriaxialDeckSaysItsStrainIsLimitedAndRuns) {
-  if (!have_lmp()) GTEST_SKIP() << "lmp (Debian package lammps) not installed";
-  const auto dir = fresh_dir("txc");
+  if (!HaveLmp()) GTEST_SKIP() << "lmp (Debian package lammps) not installed";
+  const auto dir = FreshDir("txc");
   const auto deck = dir / "in.lode";
-  const auto ex = run_command(
-      lode_command() +
+  const auto ex = RunCommand(
+      LodeCommand() +
       " lammps export --flow txc --inertial-number 0.1 --mu-s 0.1 "
       "--fidelity smoke --particles 125 --blocks 2 --setup-steps 100 --min-box-length 3.5 "
       "--out '" +
       deck.string() + "'");
   ASSERT_EQ(ex.exit_code, 0) << ex.err;
   EXPECT_NE(ex.err.find("no generalized Kraynik-Reinelt cell"), std::string::npos) << ex.err;
-  const std::string text = read_text_file(deck);
+  const std::string text = ReadTextFile(deck);
   EXPECT_NE(text.find("# WARNING: LAMMPS has no generalized Kraynik-Reinelt cell"),
             std::string::npos);
   EXPECT_NE(text.find("variable ez equal -"), std::string::npos) << "TXC must shorten z";
   const auto log = dir / "log.lammps";
   const auto out = dir / "d.csv";
   Row row;
-  ASSERT_NO_FATAL_FAILURE(run_deck_and_import(dir, log, out, &row));
+  ASSERT_NO_FATAL_FAILURE(RunDeckAndImport(dir, log, out, &row));
   EXPECT_EQ(row.at("lode_angle_rate_deg"), "-30");
   EXPECT_EQ(row.at("lammps_pressure_control"), "constant-volume");
 }

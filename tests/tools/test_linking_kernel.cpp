@@ -22,51 +22,52 @@ TEST(LinkingKernel, ArraysEqualSinglePointUpdates) {
   const std::size_t n = 150;  // more than two internal chunks, not a multiple of the block
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> L(9 * n), P0(n);
+  std::vector<double> vel_grads(9 * n), p0(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double scale = std::pow(10.0, -8.0 + 8.0 * (0.5 + 0.5 * u(rng)));
-    for (int k = 0; k < 9; ++k) L[9 * i + k] = scale * u(rng);
-    P0[i] = std::pow(10.0, 2.0 * u(rng));
+    for (int k = 0; k < 9; ++k) vel_grads[9 * i + k] = scale * u(rng);
+    p0[i] = std::pow(10.0, 2.0 * u(rng));
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  L[9 * 3 + 1] = nan;  // failed: bad rate
-  P0[4] = nan;         // failed: bad pressure
-  P0[5] = -1.0;        // separated (K = 0) or re-compressed
-  P0[6] = 0.0;
-  for (int k = 0; k < 9; ++k) L[9 * 7 + k] = 0.0;                          // at rest
-  for (int k = 0; k < 9; ++k) L[9 * 8 + k] = k % 4 == 0 ? -3.3e297 : 0.0;  // isotropic, huge
-  P0[8] = 1e300;  // at rest: the tangent overflows (P f ~ P / eps_r); with K the pressure moves
-  for (int k = 0; k < 9; ++k) L[9 * 9 + k] = (k % 4 == 0) ? -1e-3 : 0.0;  // compaction
+  vel_grads[9 * 3 + 1] = nan;  // failed: bad rate
+  p0[4] = nan;                 // failed: bad pressure
+  p0[5] = -1.0;                // separated (K = 0) or re-compressed
+  p0[6] = 0.0;
+  for (int k = 0; k < 9; ++k) vel_grads[9 * 7 + k] = 0.0;  // at rest
+  for (int k = 0; k < 9; ++k)
+    vel_grads[9 * 8 + k] = k % 4 == 0 ? -3.3e297 : 0.0;  // isotropic, huge
+  p0[8] = 1e300;  // at rest: the tangent overflows (P f ~ P / eps_r); with K the pressure moves
+  for (int k = 0; k < 9; ++k) vel_grads[9 * 9 + k] = (k % 4 == 0) ? -1e-3 : 0.0;  // compaction
   // In chunks whose other points are all ordinary (UpdateArrays' direct path): a rate entry
   // above DBL_MAX/2 on the diagonal (sym(D) overflows: failed), and point 8's law failure.
-  L[9 * 100] = 1.5e308;
-  for (int k = 0; k < 9; ++k) L[9 * 130 + k] = L[9 * 8 + k];
-  P0[130] = P0[8];
+  vel_grads[9 * 100] = 1.5e308;
+  for (int k = 0; k < 9; ++k) vel_grads[9 * 130 + k] = vel_grads[9 * 8 + k];
+  p0[130] = p0[8];
   for (const char* env : {"ww", "mc"}) {  // the C ABI test's models
     const auto model = lk::LinkedModel::FromFile(std::string(LODE_SOURCE_DIR) +
                                                  "/tests/capi/model_" + env + ".json");
-    for (double K : {0.0, 50.0}) {
+    for (double bulk : {0.0, 50.0}) {
       for (bool want_tangent : {true, false}) {
         const double dt = 0.01, tscale = 0.5;
-        std::vector<double> p(P0), stress(6 * n, -7.0), tangent(36 * n, -7.0);
+        std::vector<double> p(p0), stress(6 * n, -7.0), tangent(36 * n, -7.0);
         std::vector<int> status(n, -9);
         std::size_t first = 0;
         std::string why;
-        const std::size_t failed = model->UpdateArrays(n, L.data(), dt, K, p.data(), stress.data(),
-                                                       want_tangent ? tangent.data() : nullptr,
-                                                       tscale, status.data(), &first, &why);
+        const std::size_t failed = model->UpdateArrays(
+            n, vel_grads.data(), dt, bulk, p.data(), stress.data(),
+            want_tangent ? tangent.data() : nullptr, tscale, status.data(), &first, &why);
         std::size_t failed_single = 0;
         std::string why_single;
         for (std::size_t i = 0; i < n; ++i) {
-          const lk::Mat3 D =
-              Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&L[9 * i]);
-          const lk::PointUpdate r = model->Update(D, dt, K, P0[i], want_tangent);
-          const std::string where = std::string(env) + " K " + std::to_string(K) + " point " +
+          const lk::Mat3 rate =
+              Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&vel_grads[9 * i]);
+          const lk::PointUpdate r = model->Update(rate, dt, bulk, p0[i], want_tangent);
+          const std::string where = std::string(env) + " K " + std::to_string(bulk) + " point " +
                                     std::to_string(i) + (want_tangent ? " tangent" : "");
           ASSERT_EQ(status[i], static_cast<int>(r.status)) << where;
           if (r.status == lk::PointStatus::kFailed) {  // outputs untouched
             if (failed_single++ == 0) why_single = r.error;
-            EXPECT_EQ(std::memcmp(&p[i], &P0[i], sizeof(double)), 0) << where;
+            EXPECT_EQ(std::memcmp(&p[i], &p0[i], sizeof(double)), 0) << where;
             for (int q = 0; q < 6; ++q) EXPECT_EQ(stress[6 * i + q], -7.0) << where;
             for (int q = 0; q < 36; ++q) EXPECT_EQ(tangent[36 * i + q], -7.0) << where;
             continue;

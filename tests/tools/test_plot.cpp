@@ -15,25 +15,25 @@
 namespace {
 
 namespace fs = std::filesystem;
-using lode::testing::fresh_dir;
-using lode::testing::lode_command;
-using lode::testing::quoted;
-using lode::testing::read_text_file;
-using lode::testing::run_command;
+using lode::testing::FreshDir;
+using lode::testing::LodeCommand;
+using lode::testing::Quoted;
+using lode::testing::ReadTextFile;
+using lode::testing::RunCommand;
 using nlohmann::json;
 
 // Two μ_s, three I, TXC/shear/TXE (+ simple shear): the smallest grid every figure needs.
-fs::path make_dataset(const fs::path& dir, const std::string& extra = "") {
+fs::path MakeDataset(const fs::path& dir, const std::string& extra = "") {
   const fs::path csv = dir / "data.csv";
-  const auto r = run_command(lode_command() + " synthetic-dataset --out " + quoted(csv) +
-                             " --mu-s 0.2,0.4 --inertial-numbers 0.004,0.02,0.1 "
-                             "--lode-angles -30,-15,0,15,30 --model-out " +
-                             quoted(dir / "model.json") + " " + extra);
+  const auto r = RunCommand(LodeCommand() + " synthetic-dataset --out " + Quoted(csv) +
+                            " --mu-s 0.2,0.4 --inertial-numbers 0.004,0.02,0.1 "
+                            "--lode-angles -30,-15,0,15,30 --model-out " +
+                            Quoted(dir / "model.json") + " " + extra);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return csv;
 }
 
-const json& figure(const json& spec, const std::string& name) {
+const json& Figure(const json& spec, const std::string& name) {
   for (const auto& f : spec["figures"])
     if (f["name"] == name) return f;
   throw std::runtime_error("no figure " + name);
@@ -44,22 +44,22 @@ struct PngRun {
   fs::path dir, out;
   lode::testing::CommandResult result;
 };
-const PngRun& png_run() {
-  static const PngRun run = [] {
+const PngRun& GetPngRun() {
+  static const PngRun kRun = [] {
     PngRun r;
-    r.dir = fresh_dir("plot_png");
-    const auto csv = make_dataset(r.dir);
+    r.dir = FreshDir("plot_png");
+    const auto csv = MakeDataset(r.dir);
     r.out = r.dir / "fig";
-    r.result = run_command(lode_command() + " plot --data " + quoted(csv) + " --model-file " +
-                           quoted(r.dir / "model.json") + " --out-dir " + quoted(r.out));
+    r.result = RunCommand(LodeCommand() + " plot --data " + Quoted(csv) + " --model-file " +
+                          Quoted(r.dir / "model.json") + " --out-dir " + Quoted(r.out));
     return r;
   }();
-  return run;
+  return kRun;
 }
 
 TEST(Plot, WritesEveryFigureNonEmpty) {
-  if (!lode::testing::matplotlib_available()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
-  const auto& run = png_run();
+  if (!lode::testing::MatplotlibAvailable()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
+  const auto& run = GetPngRun();
   const auto& r = run.result;
   const auto& out = run.out;
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -68,7 +68,7 @@ TEST(Plot, WritesEveryFigureNonEmpty) {
         "mu_of_I_mus0.4", "mu_of_theta_mus0.4", "psi_of_I", "codirectionality"}) {
     const auto png = out / (stem + ".png");
     ASSERT_TRUE(fs::exists(png)) << png;
-    const std::string bytes = read_text_file(png);
+    const std::string bytes = ReadTextFile(png);
     EXPECT_GT(bytes.size(), 10000u) << png;  // a 3.4 in, 300 dpi figure, not an empty canvas
     EXPECT_EQ(bytes.substr(1, 3), "PNG") << png;
     EXPECT_NE(r.out.find(png.string()), std::string::npos) << "printed list: " << r.out;
@@ -76,25 +76,25 @@ TEST(Plot, WritesEveryFigureNonEmpty) {
 }
 
 TEST(Plot, SvgFormat) {
-  if (!lode::testing::matplotlib_available()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
-  const auto dir = fresh_dir("plot_svg");
-  const auto csv = make_dataset(dir);
-  const auto r = run_command(lode_command() + " plot --data " + quoted(csv) + " --out-dir " +
-                             quoted(dir / "fig") + " --format svg");
+  if (!lode::testing::MatplotlibAvailable()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
+  const auto dir = FreshDir("plot_svg");
+  const auto csv = MakeDataset(dir);
+  const auto r = RunCommand(LodeCommand() + " plot --data " + Quoted(csv) + " --out-dir " +
+                            Quoted(dir / "fig") + " --format svg");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string svg = read_text_file(dir / "fig" / "psi_of_I.svg");
+  const std::string svg = ReadTextFile(dir / "fig" / "psi_of_I.svg");
   EXPECT_NE(svg.find("<svg"), std::string::npos);
   // Text stays text (svg.fonttype none), so labels can be edited.
   EXPECT_NE(svg.find("<text"), std::string::npos);
   // Every 1σ band of the spec (a line's y_lo/y_hi, and the "band" legend key) is one filled
   // area (matplotlib's fill_between: one PolyCollection each) in the drawing.
-  const json spec = json::parse(read_text_file(dir / "fig" / "figures_spec.json"));
+  const json spec = json::parse(ReadTextFile(dir / "fig" / "figures_spec.json"));
   for (const std::string stem : {"mu_of_I_mus0.2", "envelope_polar_mus0.2"}) {
     int bands = 0;
-    for (const auto& s : figure(spec, stem)["series"])
+    for (const auto& s : Figure(spec, stem)["series"])
       bands += s.contains("y_lo") || s["style"] == "band";
     EXPECT_GT(bands, 1) << stem;
-    const std::string drawn = read_text_file(dir / "fig" / (stem + ".svg"));
+    const std::string drawn = ReadTextFile(dir / "fig" / (stem + ".svg"));
     int fills = 0;
     for (auto p = drawn.find("<g id=\"PolyCollection_"); p != std::string::npos;
          p = drawn.find("<g id=\"PolyCollection_", p + 1))
@@ -105,14 +105,14 @@ TEST(Plot, SvgFormat) {
 
 // The physics lives in the spec that lode writes next to the figures.
 TEST(Plot, SpecHasTheSymmetryAndPhysics) {
-  if (!lode::testing::matplotlib_available()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
-  const auto& run = png_run();
+  if (!lode::testing::MatplotlibAvailable()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
+  const auto& run = GetPngRun();
   ASSERT_EQ(run.result.exit_code, 0) << run.result.err;
-  const json spec = json::parse(read_text_file(run.out / "figures_spec.json"));
+  const json spec = json::parse(ReadTextFile(run.out / "figures_spec.json"));
 
   // envelope_polar: the measured sector lies in [0, 60°] from TXC; each curve is symmetric
   // under φ -> 120° - φ and φ -> φ + 120°; the five models fitted at TXC agree at TXC.
-  const json& polar = figure(spec, "envelope_polar_mus0.2");
+  const json& polar = Figure(spec, "envelope_polar_mus0.2");
   EXPECT_EQ(polar["kind"], "polar");
   const double third = 2 * std::numbers::pi / 3;
   int curves = 0;
@@ -149,7 +149,7 @@ TEST(Plot, SpecHasTheSymmetryAndPhysics) {
   EXPECT_GT(at_txc[5], at_txc[0]);  // rate strengthening: higher I, larger μ
 
   // codirectionality: θ_D − θ_σ of the generator, (1 + 20 √I)° cos 3θ_D (cmd_synthetic.cpp).
-  const json& codir = figure(spec, "codirectionality");
+  const json& codir = Figure(spec, "codirectionality");
   int series = 0;
   for (const auto& s : codir["series"]) {
     ++series;
@@ -169,28 +169,28 @@ TEST(Plot, SpecHasTheSymmetryAndPhysics) {
 
   // mu_of_theta: five model curves at each of the two I.
   int lines = 0;
-  for (const auto& s : figure(spec, "mu_of_theta_mus0.4")["series"]) lines += s["style"] == "line";
+  for (const auto& s : Figure(spec, "mu_of_theta_mus0.4")["series"]) lines += s["style"] == "line";
   EXPECT_EQ(lines, 10);
   // The model file (μ_s = 0.2, from its provenance) is overlaid on μ_s = 0.2 only.
   int overlays = 0;
-  for (const auto& s : figure(spec, "mu_of_theta_mus0.2")["series"])
+  for (const auto& s : Figure(spec, "mu_of_theta_mus0.2")["series"])
     overlays += s.value("ls", "") == ":" && s.value("color", "") == "0.2";
   EXPECT_EQ(overlays, 2);
 }
 
 TEST(Plot, BadFormatIsAUsageError) {
-  const auto dir = fresh_dir("plot_bad");
-  const auto csv = make_dataset(dir);
-  const auto r = run_command(lode_command() + " plot --data " + quoted(csv) + " --out-dir " +
-                             quoted(dir / "fig") + " --format bmp");
+  const auto dir = FreshDir("plot_bad");
+  const auto csv = MakeDataset(dir);
+  const auto r = RunCommand(LodeCommand() + " plot --data " + Quoted(csv) + " --out-dir " +
+                            Quoted(dir / "fig") + " --format bmp");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--format"), std::string::npos) << r.err;
 }
 
 TEST(Plot, MissingDatasetIsAUsageError) {
-  const auto dir = fresh_dir("plot_missing");
-  const auto r = run_command(lode_command() + " plot --data " + quoted(dir / "none.csv") +
-                             " --out-dir " + quoted(dir / "fig"));
+  const auto dir = FreshDir("plot_missing");
+  const auto r = RunCommand(LodeCommand() + " plot --data " + Quoted(dir / "none.csv") +
+                            " --out-dir " + Quoted(dir / "fig"));
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("none.csv"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("run 'lode plot --help'"), std::string::npos) << r.err;
@@ -199,16 +199,16 @@ TEST(Plot, MissingDatasetIsAUsageError) {
 
 TEST(Plot, MissingMatplotlibSaysHowToInstall) {
   // An interpreter without matplotlib: the message names the Debian packages.
-  const auto dir = fresh_dir("plot_nompl");
-  const auto csv = make_dataset(dir);
+  const auto dir = FreshDir("plot_nompl");
+  const auto csv = MakeDataset(dir);
   const fs::path fake = dir / "python-without-matplotlib";
   {
     std::ofstream f(fake);
     f << "#!/bin/sh\nexit 1\n";
   }
   fs::permissions(fake, fs::perms::owner_all);
-  const auto r = run_command(lode_command() + " plot --data " + quoted(csv) + " --out-dir " +
-                             quoted(dir / "fig") + " --python " + quoted(fake));
+  const auto r = RunCommand(LodeCommand() + " plot --data " + Quoted(csv) + " --out-dir " +
+                            Quoted(dir / "fig") + " --python " + Quoted(fake));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("python3-matplotlib"), std::string::npos) << r.err;
 }

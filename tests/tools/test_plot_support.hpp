@@ -15,7 +15,7 @@ namespace lode::testing {
 
 // ctest runs each test case as its own process, several at a time: the folder name carries the
 // process id so that concurrent cases never remove each other's files.
-inline std::filesystem::path fresh_dir(const std::string& name) {
+inline std::filesystem::path FreshDir(const std::string& name) {
   namespace fs = std::filesystem;
   const fs::path dir =
       fs::path(LODE_TEST_BINARY_DIR) / ("figures_" + name + "_" + std::to_string(::getpid()));
@@ -26,7 +26,7 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
 }
 
 // Built by append: GCC 12's -Wrestrict misfires on "'" + std::string&& at -O3.
-inline std::string quoted(const std::filesystem::path& p) {
+inline std::string Quoted(const std::filesystem::path& p) {
   std::string q(1, '\'');
   q.append(p.string());
   q.push_back('\'');
@@ -34,8 +34,8 @@ inline std::string quoted(const std::filesystem::path& p) {
 }
 
 // Debian's interpreter is the one `lode plot` uses by default.
-inline bool matplotlib_available() {
-  return run_command("/usr/bin/python3 -c 'import matplotlib, numpy' >/dev/null").exit_code == 0;
+inline bool MatplotlibAvailable() {
+  return RunCommand("/usr/bin/python3 -c 'import matplotlib, numpy' >/dev/null").exit_code == 0;
 }
 
 inline constexpr const char* kNoMatplotlib =

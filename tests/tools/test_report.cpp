@@ -21,11 +21,11 @@
 namespace {
 
 namespace fs = std::filesystem;
-using lode::testing::fresh_dir;
-using lode::testing::lode_command;
-using lode::testing::quoted;
-using lode::testing::read_text_file;
-using lode::testing::run_command;
+using lode::testing::FreshDir;
+using lode::testing::LodeCommand;
+using lode::testing::Quoted;
+using lode::testing::ReadTextFile;
+using lode::testing::RunCommand;
 
 constexpr double kRelTol = 1e-4;
 constexpr double kAbsTol = 1e-7;
@@ -34,16 +34,16 @@ const fs::path kGolden =
     fs::path(LODE_SOURCE_DIR) / "tests" / "tools" / "golden" / "report_tables.md";
 
 // One μ_s, four I, five θ_D + simple shear, noise N(0, se) with seed 7.
-fs::path make_dataset(const fs::path& dir) {
+fs::path MakeDataset(const fs::path& dir) {
   const fs::path csv = dir / "data.csv";
   const auto r =
-      run_command(lode_command() + " synthetic-dataset --out " + quoted(csv) +
-                  " --mu-s 0.3 --noise --seed 7 --model-out " + quoted(dir / "model.json"));
+      RunCommand(LodeCommand() + " synthetic-dataset --out " + Quoted(csv) +
+                 " --mu-s 0.3 --noise --seed 7 --model-out " + Quoted(dir / "model.json"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return csv;
 }
 
-std::string tables_of(const std::string& report) {
+std::string TablesOf(const std::string& report) {
   const std::string begin = "<!-- lode-report-tables:begin -->";
   const std::string end = "<!-- lode-report-tables:end -->";
   const auto b = report.find(begin);
@@ -57,11 +57,11 @@ struct Tokens {
   std::vector<double> numbers;
 };
 
-Tokens tokenize(const std::string& s) {
-  static const std::regex number(R"([-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?)");
+Tokens Tokenize(const std::string& s) {
+  static const std::regex kNumber(R"([-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?)");
   Tokens t;
   std::size_t last = 0;
-  for (auto it = std::sregex_iterator(s.begin(), s.end(), number); it != std::sregex_iterator();
+  for (auto it = std::sregex_iterator(s.begin(), s.end(), kNumber); it != std::sregex_iterator();
        ++it) {
     t.text.push_back(s.substr(last, static_cast<std::size_t>(it->position()) - last));
     t.numbers.push_back(std::stod(it->str()));
@@ -72,22 +72,22 @@ Tokens tokenize(const std::string& s) {
 }
 
 TEST(Report, TablesMatchGolden) {
-  const auto dir = fresh_dir("report_golden");
-  const auto csv = make_dataset(dir);
-  const auto r = run_command(lode_command() + " report --data " + quoted(csv) + " --model-file " +
-                             quoted(dir / "model.json") + " --out-dir " + quoted(dir / "report") +
-                             " --no-figures");
+  const auto dir = FreshDir("report_golden");
+  const auto csv = MakeDataset(dir);
+  const auto r = RunCommand(LodeCommand() + " report --data " + Quoted(csv) + " --model-file " +
+                            Quoted(dir / "model.json") + " --out-dir " + Quoted(dir / "report") +
+                            " --no-figures");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string tables = tables_of(read_text_file(dir / "report" / "README.md"));
+  const std::string tables = TablesOf(ReadTextFile(dir / "report" / "README.md"));
   ASSERT_FALSE(tables.empty()) << "no tables section in the report";
   if (const char* update = std::getenv("LODE_UPDATE_GOLDEN"); update != nullptr && *update == '1') {
     std::ofstream(kGolden) << tables << '\n';
     GTEST_SKIP() << "golden file rewritten: " << kGolden << " (review the diff)";
   }
   ASSERT_TRUE(fs::exists(kGolden)) << kGolden << " missing; run with LODE_UPDATE_GOLDEN=1";
-  std::string golden = read_text_file(kGolden);
+  std::string golden = ReadTextFile(kGolden);
   if (!golden.empty() && golden.back() == '\n') golden.pop_back();
-  const Tokens got = tokenize(tables), want = tokenize(golden);
+  const Tokens got = Tokenize(tables), want = Tokenize(golden);
   ASSERT_EQ(got.numbers.size(), want.numbers.size()) << "table layout changed:\n" << tables;
   for (std::size_t i = 0; i < want.text.size(); ++i)
     ASSERT_EQ(got.text[i], want.text[i]) << "text differs before number " << i;
@@ -103,13 +103,13 @@ TEST(Report, TablesMatchGolden) {
 }
 
 TEST(Report, HasProvenanceConventionsAndFigures) {
-  if (!lode::testing::matplotlib_available()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
-  const auto dir = fresh_dir("report_full");
-  const auto csv = make_dataset(dir);
-  const auto r = run_command(lode_command() + " report --data " + quoted(csv) + " --model-file " +
-                             quoted(dir / "model.json") + " --out-dir " + quoted(dir / "report"));
+  if (!lode::testing::MatplotlibAvailable()) GTEST_SKIP() << lode::testing::kNoMatplotlib;
+  const auto dir = FreshDir("report_full");
+  const auto csv = MakeDataset(dir);
+  const auto r = RunCommand(LodeCommand() + " report --data " + Quoted(csv) + " --model-file " +
+                            Quoted(dir / "model.json") + " --out-dir " + Quoted(dir / "report"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string md = read_text_file(dir / "report" / "README.md");
+  const std::string md = ReadTextFile(dir / "report" / "README.md");
   EXPECT_NE(md.find("lode synthetic-dataset"), std::string::npos);  // the sidecar's command
   EXPECT_NE(md.find("| fidelity | synthetic |"), std::string::npos);
   EXPECT_NE(md.find("**This dataset is synthetic**"), std::string::npos);
@@ -127,11 +127,11 @@ TEST(Report, HasProvenanceConventionsAndFigures) {
 }
 
 TEST(Report, MissingModelFileIsAUsageError) {
-  const auto dir = fresh_dir("report_nomodel");
-  const auto csv = make_dataset(dir);
-  const auto r = run_command(lode_command() + " report --data " + quoted(csv) + " --model-file " +
-                             quoted(dir / "absent.json") + " --out-dir " + quoted(dir / "report") +
-                             " --no-figures");
+  const auto dir = FreshDir("report_nomodel");
+  const auto csv = MakeDataset(dir);
+  const auto r = RunCommand(LodeCommand() + " report --data " + Quoted(csv) + " --model-file " +
+                            Quoted(dir / "absent.json") + " --out-dir " + Quoted(dir / "report") +
+                            " --no-figures");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_FALSE(fs::exists(dir / "report"));
   EXPECT_NE(r.err.find("absent.json"), std::string::npos) << r.err;

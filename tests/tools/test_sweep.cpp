@@ -33,7 +33,7 @@ namespace {
 
 // ---------------------------------------------------------------------------------------------
 // The fake `lode dem run`.
-std::vector<std::string> own_arguments() {
+std::vector<std::string> OwnArguments() {
   std::ifstream in("/proc/self/cmdline", std::ios::binary);
   std::vector<std::string> args;
   std::string a;
@@ -41,7 +41,7 @@ std::vector<std::string> own_arguments() {
   return args;
 }
 
-void write_atomically(const fs::path& p, const std::string& text) {
+void WriteAtomically(const fs::path& p, const std::string& text) {
   const fs::path tmp = p.string() + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary);
@@ -50,8 +50,8 @@ void write_atomically(const fs::path& p, const std::string& text) {
   fs::rename(tmp, p);
 }
 
-[[noreturn]] void fake_dem_run() {
-  const auto args = own_arguments();
+[[noreturn]] void FakeDemRun() {
+  const auto args = OwnArguments();
   std::map<std::string, std::string> opt;
   for (std::size_t k = 1; k + 1 < args.size(); ++k) {
     if (args[k].rfind("--", 0) == 0 && args[k + 1].rfind("--", 0) != 0) opt[args[k]] = args[k + 1];
@@ -90,7 +90,7 @@ void write_atomically(const fs::path& p, const std::string& text) {
   }
   for (int k = start; k < chunks; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(chunk_ms));
-    write_atomically(ckpt, std::to_string(k + 1));
+    WriteAtomically(ckpt, std::to_string(k + 1));
   }
   // A stress with mu, P and theta_sigma exactly consistent (docs/conventions.md §2).
   const double pt = 1e-4;
@@ -130,7 +130,7 @@ void write_atomically(const fs::path& p, const std::string& text) {
                       {"command", "fake dem run"},
                       {"cell", {{"min_width_ratio", 0.8}, {"reductions", 3}}}};
   if (ss) r["inertial_number_gamma"] = 2.0 * r["inertial_number"].get<double>();
-  write_atomically(opt["--out"], r.dump(2));
+  WriteAtomically(opt["--out"], r.dump(2));
   log("finish");
   std::_Exit(0);
 }
@@ -139,22 +139,22 @@ void write_atomically(const fs::path& p, const std::string& text) {
 [[maybe_unused]] const bool kIsFakeRunner = [] {
   const char* fake = std::getenv("LODE_SWEEP_FAKE");
   if (fake && std::string(fake) == "1") {
-    const auto args = own_arguments();
-    if (args.size() > 2 && args[1] == "dem" && args[2] == "run") fake_dem_run();
+    const auto args = OwnArguments();
+    if (args.size() > 2 && args[1] == "dem" && args[2] == "run") FakeDemRun();
   }
   return false;
 }();
 
 // ---------------------------------------------------------------------------------------------
-using lode::testing::lode_command;
-using lode::testing::read_text_file;
-using lode::testing::run_command;
+using lode::testing::LodeCommand;
+using lode::testing::ReadTextFile;
+using lode::testing::RunCommand;
 
-std::string self_path() {
+std::string SelfPath() {
   return fs::read_symlink("/proc/self/exe").string();
 }
 
-fs::path fresh_dir(const std::string& name) {
+fs::path FreshDir(const std::string& name) {
   const fs::path d = fs::path(LODE_TEST_BINARY_DIR) / "sweep_tests" / name;
   fs::remove_all(d);
   fs::create_directories(d);
@@ -162,31 +162,31 @@ fs::path fresh_dir(const std::string& name) {
 }
 
 // Pins every cost knob so that the expected step counts do not depend on the presets.
-const char* kPinnedOverrides =
+constexpr const char* kPinnedOverrides =
     R"("overrides": {"particles": 100, "target-pressure": 1e-4, "dt": 0.02,
                      "equilibration-strain": 0.5, "equilibration-time": 0,
                      "window-start": 1, "window-end": 3})";
 
-fs::path write_config(const fs::path& dir, const std::string& body) {
+fs::path WriteConfig(const fs::path& dir, const std::string& body) {
   const fs::path p = dir / "sweep.json";
   std::ofstream(p) << body;
   return p;
 }
 
-std::string fake_env(const fs::path& dir, int chunks = 1, int chunk_ms = 0) {
+std::string FakeEnv(const fs::path& dir, int chunks = 1, int chunk_ms = 0) {
   return "LODE_SWEEP_FAKE=1 LODE_FAKE_LOG='" + (dir / "runs.log").string() +
          "' LODE_FAKE_CHUNKS=" + std::to_string(chunks) +
          " LODE_FAKE_CHUNK_MS=" + std::to_string(chunk_ms) + " ";
 }
 
-std::string sweep_cmd(const fs::path& config, const fs::path& out, const std::string& extra = "") {
-  return lode_command() + " sweep --config '" + config.string() + "' --out '" + out.string() +
-         "' --runner '" + self_path() + "' --progress-interval 0.5 " + extra;
+std::string SweepCmd(const fs::path& config, const fs::path& out, const std::string& extra = "") {
+  return LodeCommand() + " sweep --config '" + config.string() + "' --out '" + out.string() +
+         "' --runner '" + SelfPath() + "' --progress-interval 0.5 " + extra;
 }
 
 // Minimal RFC 4180 reader for comparing datasets.
-std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
-  const std::string text = read_text_file(p);
+std::vector<std::map<std::string, std::string>> ReadCsv(const fs::path& p) {
+  const std::string text = ReadTextFile(p);
   std::vector<std::vector<std::string>> records(1);
   std::string field;
   bool quoted = false;
@@ -227,8 +227,8 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
 }
 
 // Rows equal in every column except the timing ones.
-void expect_same_dataset(const fs::path& a, const fs::path& b) {
-  const auto ra = read_csv(a), rb = read_csv(b);
+void ExpectSameDataset(const fs::path& a, const fs::path& b) {
+  const auto ra = ReadCsv(a), rb = ReadCsv(b);
   ASSERT_EQ(ra.size(), rb.size());
   const std::set<std::string> timing = {"wall_seconds", "particle_steps_per_second"};
   for (std::size_t k = 0; k < ra.size(); ++k) {
@@ -240,9 +240,9 @@ void expect_same_dataset(const fs::path& a, const fs::path& b) {
   }
 }
 
-std::map<std::string, std::string> status_of(const fs::path& dataset, const fs::path& config) {
-  const auto r = run_command(lode_command() + " sweep status '" + dataset.string() +
-                             "' --config '" + config.string() + "'");
+std::map<std::string, std::string> StatusOf(const fs::path& dataset, const fs::path& config) {
+  const auto r = RunCommand(LodeCommand() + " sweep status '" + dataset.string() + "' --config '" +
+                            config.string() + "'");
   std::map<std::string, std::string> s;
   s["exit"] = std::to_string(r.exit_code);
   s["err"] = r.err;
@@ -254,95 +254,94 @@ std::map<std::string, std::string> status_of(const fs::path& dataset, const fs::
   return s;
 }
 
-int count_lines_with(const std::string& text, const std::string& needle) {
+int CountLinesWith(const std::string& text, const std::string& needle) {
   int n = 0;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) n += line.find(needle) != std::string::npos;
   return n;
 }
 
-const char* kSixPoints = R"({"mu_s": [0.1], "inertial_number": [0.01, 0.1],
+constexpr const char* kSixPoints = R"({"mu_s": [0.1], "inertial_number": [0.01, 0.1],
   "flows": ["txc", "pure-shear", "simple-shear"], "fidelity": "smoke", )";
 
 TEST(Sweep, DryRunPrintsEveryPointWithItsCostAndTheTotal) {
-  const auto dir = fresh_dir("dry_run");
+  const auto dir = FreshDir("dry_run");
   const auto cfg =
-      write_config(dir, std::string(R"({"mu_s": [0, 0.3], "inertial_number": [0.01, 0.1],
+      WriteConfig(dir, std::string(R"({"mu_s": [0, 0.3], "inertial_number": [0.01, 0.1],
     "flows": {"theta_deg": [-30, 0, 30], "simple_shear": true}, "fidelity": "quick", )") +
-                            kPinnedOverrides + "}");
-  const auto r =
-      run_command(lode_command() + " sweep --dry-run --throughput 1e6 --jobs 2 --config '" +
-                  cfg.string() + "'");
+                           kPinnedOverrides + "}");
+  const auto r = RunCommand(
+      LodeCommand() + " sweep --dry-run --throughput 1e6 --jobs 2 --config '" + cfg.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // 2 mu_s x 2 I x 4 flows.
-  EXPECT_EQ(count_lines_with(r.out, "mu0"), 16) << r.out;
+  EXPECT_EQ(CountLinesWith(r.out, "mu0"), 16) << r.out;
   // Steps = window end / (I sqrt(P_T) dt): I = 0.1 -> 3 / (1e-3 * 0.02) = 150000, x 100
   // particles = 1.5e7 particle-steps = 15 s at 1e6/s. I = 0.01: 1.5e8, 2m30s.
   EXPECT_NE(r.out.find("mu0_I0.1_ss_s1"), std::string::npos);
-  EXPECT_EQ(count_lines_with(r.out, " 1.5e+05 "), 8) << r.out;
-  EXPECT_EQ(count_lines_with(r.out, " 1.5e+07 15s"), 8) << r.out;
-  EXPECT_EQ(count_lines_with(r.out, " 1.5e+08 2m30s"), 8) << r.out;
+  EXPECT_EQ(CountLinesWith(r.out, " 1.5e+05 "), 8) << r.out;
+  EXPECT_EQ(CountLinesWith(r.out, " 1.5e+07 15s"), 8) << r.out;
+  EXPECT_EQ(CountLinesWith(r.out, " 1.5e+08 2m30s"), 8) << r.out;
   // Total 8 x (1.5e7 + 1.5e8) = 1.32e9 p-steps = 22 min of run time, 11 min on 2 jobs.
   EXPECT_NE(r.out.find("1.32e+09 particle-steps, 22m00s of run time"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("wall ~11m00s with --jobs 2"), std::string::npos) << r.out;
 }
 
 TEST(Sweep, BadConfigIsAOneLineUsageError) {
-  const auto dir = fresh_dir("bad_config");
-  const auto cfg = write_config(dir, R"({"mu_s": [0.1], "inertial_number": [0.1],
+  const auto dir = FreshDir("bad_config");
+  const auto cfg = WriteConfig(dir, R"({"mu_s": [0.1], "inertial_number": [0.1],
     "flows": ["txc"], "fidelty": "smoke"})");
-  const auto r = run_command(lode_command() + " sweep --dry-run --config '" + cfg.string() + "'");
+  const auto r = RunCommand(LodeCommand() + " sweep --dry-run --config '" + cfg.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("unknown key \"fidelty\""), std::string::npos) << r.err;
-  EXPECT_EQ(count_lines_with(r.err, "lode"), 1) << r.err;
-  const auto cfg2 = write_config(dir, R"({"mu_s": [0.1], "inertial_number": [0.1],
+  EXPECT_EQ(CountLinesWith(r.err, "lode"), 1) << r.err;
+  const auto cfg2 = WriteConfig(dir, R"({"mu_s": [0.1], "inertial_number": [0.1],
     "flows": ["txc"], "fidelity": "no-such-preset"})");
-  const auto r2 = run_command(lode_command() + " sweep --dry-run --config '" + cfg2.string() + "'");
+  const auto r2 = RunCommand(LodeCommand() + " sweep --dry-run --config '" + cfg2.string() + "'");
   EXPECT_EQ(r2.exit_code, 2);
   EXPECT_NE(r2.err.find("unknown fidelity preset"), std::string::npos) << r2.err;
 }
 
 TEST(Sweep, RunsEveryPointOnceIntoAValidSortedDataset) {
-  const auto dir = fresh_dir("run_all");
-  const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [7]})");
+  const auto dir = FreshDir("run_all");
+  const auto cfg = WriteConfig(dir, std::string(kSixPoints) + R"("seeds": [7]})");
   const auto out = dir / "d.csv";
-  const auto r = run_command(fake_env(dir) + sweep_cmd(cfg, out, "--jobs 2"));
+  const auto r = RunCommand(FakeEnv(dir) + SweepCmd(cfg, out, "--jobs 2"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  auto st = status_of(out, cfg);
+  auto st = StatusOf(out, cfg);
   EXPECT_EQ(st["exit"], "0") << st["err"];
   EXPECT_EQ(st["rows"], "6");
   EXPECT_EQ(st["failed"], "0");
   EXPECT_EQ(st["pending"], "0");
-  const std::string runs = read_text_file(dir / "runs.log");
-  EXPECT_EQ(count_lines_with(runs, " start 0"), 6) << runs;
-  EXPECT_EQ(count_lines_with(runs, " finish"), 6) << runs;
+  const std::string runs = ReadTextFile(dir / "runs.log");
+  EXPECT_EQ(CountLinesWith(runs, " start 0"), 6) << runs;
+  EXPECT_EQ(CountLinesWith(runs, " finish"), 6) << runs;
   // Canonical order: I ascending, then TXC, pure shear, simple shear.
-  const auto rows = read_csv(out);
+  const auto rows = ReadCsv(out);
   ASSERT_EQ(rows.size(), 6u);
   EXPECT_EQ(rows[0].at("point_id"), "mu0.1_I0.01_lode-30_s7");
   EXPECT_EQ(rows[2].at("flow"), "simple-shear");
   EXPECT_EQ(rows[5].at("point_id"), "mu0.1_I0.1_ss_s7");
   // Nested record scalars become extra columns.
   EXPECT_EQ(rows[0].at("cell_reductions"), "3");
-  const auto sidecar = nlohmann::json::parse(read_text_file(dir / "d.json"));
+  const auto sidecar = nlohmann::json::parse(ReadTextFile(dir / "d.json"));
   EXPECT_EQ(sidecar.at("fidelity"), "smoke");
   EXPECT_NE(sidecar.at("command").get<std::string>().find("lode sweep"), std::string::npos);
   // A second run without --resume refuses to touch the dataset; with --resume it has nothing
   // to do and computes nothing.
-  EXPECT_EQ(run_command(fake_env(dir) + sweep_cmd(cfg, out)).exit_code, 2);
-  const auto again = run_command(fake_env(dir) + sweep_cmd(cfg, out, "--resume"));
+  EXPECT_EQ(RunCommand(FakeEnv(dir) + SweepCmd(cfg, out)).exit_code, 2);
+  const auto again = RunCommand(FakeEnv(dir) + SweepCmd(cfg, out, "--resume"));
   EXPECT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_EQ(count_lines_with(read_text_file(dir / "runs.log"), " start"), 6);
+  EXPECT_EQ(CountLinesWith(ReadTextFile(dir / "runs.log"), " start"), 6);
 }
 
 // With one job, the points start in the queue order: the default starts the costliest
 // (I = 0.01) first, cheapest-first the I = 0.1 points; an unknown order is a usage error.
 TEST(Sweep, QueueOrderDecidesWhichPointsStartFirst) {
   const auto first_started = [](const fs::path& dir, const std::string& extra) {
-    const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [3]})");
-    const auto r = run_command(fake_env(dir) + sweep_cmd(cfg, dir / "d.csv", "--jobs 1 " + extra));
+    const auto cfg = WriteConfig(dir, std::string(kSixPoints) + R"("seeds": [3]})");
+    const auto r = RunCommand(FakeEnv(dir) + SweepCmd(cfg, dir / "d.csv", "--jobs 1 " + extra));
     EXPECT_EQ(r.exit_code, 0) << r.err;
-    std::istringstream runs(read_text_file(dir / "runs.log"));
+    std::istringstream runs(ReadTextFile(dir / "runs.log"));
     std::vector<std::string> started;
     for (std::string line; std::getline(runs, line);) {
       if (line.find(" start 0") != std::string::npos) started.push_back(line);
@@ -350,46 +349,46 @@ TEST(Sweep, QueueOrderDecidesWhichPointsStartFirst) {
     EXPECT_EQ(started.size(), 6u);
     return started;
   };
-  const auto longest = first_started(fresh_dir("order_default"), "");
-  const auto cheapest = first_started(fresh_dir("order_cheapest"), "--order cheapest-first");
+  const auto longest = first_started(FreshDir("order_default"), "");
+  const auto cheapest = first_started(FreshDir("order_cheapest"), "--order cheapest-first");
   ASSERT_EQ(longest.size(), 6u);
   ASSERT_EQ(cheapest.size(), 6u);
   for (int k = 0; k < 3; ++k) {
     EXPECT_NE(longest[k].find("/0.01/"), std::string::npos) << longest[k];
     EXPECT_NE(cheapest[k].find("/0.1/"), std::string::npos) << cheapest[k];
   }
-  const auto dir = fresh_dir("order_bad");
-  const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [3]})");
-  const auto bad = run_command(fake_env(dir) + sweep_cmd(cfg, dir / "d.csv", "--order random"));
+  const auto dir = FreshDir("order_bad");
+  const auto cfg = WriteConfig(dir, std::string(kSixPoints) + R"("seeds": [3]})");
+  const auto bad = RunCommand(FakeEnv(dir) + SweepCmd(cfg, dir / "d.csv", "--order random"));
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
 }
 
 TEST(Sweep, AFailedPointIsRecordedAndTheSweepGoesOn) {
-  const auto dir = fresh_dir("failed");
-  const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [1]})");
+  const auto dir = FreshDir("failed");
+  const auto cfg = WriteConfig(dir, std::string(kSixPoints) + R"("seeds": [1]})");
   const auto out = dir / "d.csv";
   const auto r =
-      run_command("LODE_FAKE_FAIL_THETA=-30 " + fake_env(dir) + sweep_cmd(cfg, out, "--jobs 2"));
+      RunCommand("LODE_FAKE_FAIL_THETA=-30 " + FakeEnv(dir) + SweepCmd(cfg, out, "--jobs 2"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("2 point(s) failed"), std::string::npos) << r.err;
-  auto st = status_of(out, cfg);
+  auto st = StatusOf(out, cfg);
   EXPECT_EQ(st["exit"], "0") << st["err"];
   EXPECT_EQ(st["rows"], "4");
   EXPECT_EQ(st["failed"], "2");
   EXPECT_EQ(st["pending"], "2");
-  const std::string csv = read_text_file(out);
+  const std::string csv = ReadTextFile(out);
   EXPECT_NE(csv.find("blow-up at step 42"), std::string::npos) << csv;
   // --resume retries the failed points only; the failed rows are replaced.
-  const auto r2 = run_command(fake_env(dir) + sweep_cmd(cfg, out, "--resume"));
+  const auto r2 = RunCommand(FakeEnv(dir) + SweepCmd(cfg, out, "--resume"));
   EXPECT_EQ(r2.exit_code, 0) << r2.err;
-  st = status_of(out, cfg);
+  st = StatusOf(out, cfg);
   EXPECT_EQ(st["rows"], "6");
   EXPECT_EQ(st["failed"], "0");
-  EXPECT_EQ(count_lines_with(read_text_file(dir / "runs.log"), " finish"), 6);
+  EXPECT_EQ(CountLinesWith(ReadTextFile(dir / "runs.log"), " finish"), 6);
 }
 
 // Starts a command in the background (exec'ed by sh, so the pid is the command's own).
-pid_t start_background(const std::string& command, const fs::path& err) {
+pid_t StartBackground(const std::string& command, const fs::path& err) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     const std::string full = "exec env " + command + " 2>'" + err.string() + "' >/dev/null";
@@ -400,40 +399,40 @@ pid_t start_background(const std::string& command, const fs::path& err) {
 }
 
 TEST(Sweep, SigkillLeavesAValidDatasetAndResumeCompletesWithoutRecomputing) {
-  const auto dir = fresh_dir("kill");
-  const auto cfg = write_config(dir, R"({"mu_s": [0.1], "inertial_number": [0.01, 0.1],
+  const auto dir = FreshDir("kill");
+  const auto cfg = WriteConfig(dir, R"({"mu_s": [0.1], "inertial_number": [0.01, 0.1],
     "flows": ["txc", "txe"], "fidelity": "smoke", "checkpoint_every": 1000})");
   const auto out = dir / "d.csv";
   // 4 points, one at a time, each 20 chunks of 40 ms with a checkpoint after each chunk.
   const pid_t pid =
-      start_background(fake_env(dir, 20, 40) + sweep_cmd(cfg, out, "--jobs 1"), dir / "err1.txt");
+      StartBackground(FakeEnv(dir, 20, 40) + SweepCmd(cfg, out, "--jobs 1"), dir / "err1.txt");
   ASSERT_GT(pid, 0);
   // Kill once the first point is in the dataset and the second is half-way.
   bool ready = false;
   for (int k = 0; k < 300 && !ready; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    const std::string runs = fs::exists(dir / "runs.log") ? read_text_file(dir / "runs.log") : "";
-    if (count_lines_with(runs, " finish") < 1 || count_lines_with(runs, " start") < 2) continue;
+    const std::string runs = fs::exists(dir / "runs.log") ? ReadTextFile(dir / "runs.log") : "";
+    if (CountLinesWith(runs, " finish") < 1 || CountLinesWith(runs, " start") < 2) continue;
     for (const auto& e : fs::directory_iterator(dir / "d.csv.work")) {
       const auto ck = e.path() / "checkpoint.bin";
-      if (fs::exists(ck) && std::stoi(read_text_file(ck)) >= 8) ready = true;
+      if (fs::exists(ck) && std::stoi(ReadTextFile(ck)) >= 8) ready = true;
     }
   }
-  ASSERT_TRUE(ready) << read_text_file(dir / "err1.txt");
+  ASSERT_TRUE(ready) << ReadTextFile(dir / "err1.txt");
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   int status = 0;
   ::waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status));
 
   // The dataset is valid and holds exactly the finished points.
-  auto st = status_of(out, cfg);
+  auto st = StatusOf(out, cfg);
   ASSERT_EQ(st["exit"], "0") << st["err"];
   const int rows_after_kill = std::stoi(st["rows"]);
   EXPECT_GE(rows_after_kill, 1);
   EXPECT_LE(rows_after_kill, 2);
   // The running point died with the sweep (no orphan writing into its checkpoint).
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  std::string runs = read_text_file(dir / "runs.log");
+  std::string runs = ReadTextFile(dir / "runs.log");
   std::istringstream in(runs);
   for (std::string line; std::getline(in, line);) {
     const auto at = line.find(" pid ");
@@ -442,20 +441,20 @@ TEST(Sweep, SigkillLeavesAValidDatasetAndResumeCompletesWithoutRecomputing) {
     // Dead or a zombie (its new parent may not have reaped it yet), not running.
     const fs::path stat = fs::path("/proc") / child / "stat";
     if (!fs::exists(stat)) continue;
-    const std::string text = read_text_file(stat);
+    const std::string text = ReadTextFile(stat);
     const auto close = text.rfind(')');
     ASSERT_NE(close, std::string::npos);
     EXPECT_EQ(text.substr(close + 2, 1), "Z") << "runner " << child << " outlived the sweep";
   }
 
-  const auto r = run_command(fake_env(dir, 20, 40) + sweep_cmd(cfg, out, "--resume --jobs 2"));
+  const auto r = RunCommand(FakeEnv(dir, 20, 40) + SweepCmd(cfg, out, "--resume --jobs 2"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  st = status_of(out, cfg);
+  st = StatusOf(out, cfg);
   EXPECT_EQ(st["rows"], "4");
   EXPECT_EQ(st["pending"], "0");
-  runs = read_text_file(dir / "runs.log");
+  runs = ReadTextFile(dir / "runs.log");
   // Every point finished exactly once, and the interrupted one continued from its checkpoint.
-  EXPECT_EQ(count_lines_with(runs, " finish"), 4) << runs;
+  EXPECT_EQ(CountLinesWith(runs, " finish"), 4) << runs;
   int resumed = 0;
   std::istringstream in2(runs);
   for (std::string line; std::getline(in2, line);) {
@@ -466,61 +465,60 @@ TEST(Sweep, SigkillLeavesAValidDatasetAndResumeCompletesWithoutRecomputing) {
 }
 
 TEST(Sweep, ShardsMergedEqualTheSerialSweep) {
-  const auto dir = fresh_dir("shards");
-  const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [1, 2]})");
-  ASSERT_EQ(run_command(fake_env(dir) + sweep_cmd(cfg, dir / "serial.csv")).exit_code, 0);
+  const auto dir = FreshDir("shards");
+  const auto cfg = WriteConfig(dir, std::string(kSixPoints) + R"("seeds": [1, 2]})");
+  ASSERT_EQ(RunCommand(FakeEnv(dir) + SweepCmd(cfg, dir / "serial.csv")).exit_code, 0);
   const std::vector<std::string> shards = {"0/3", "1/3", "2/3"};
   const std::vector<std::string> files = {"s0.csv", "s1.csv", "s2.csv"};
   for (std::size_t s = 0; s < shards.size(); ++s) {
-    const auto r =
-        run_command(fake_env(dir) + sweep_cmd(cfg, dir / files[s], "--shard " + shards[s]));
+    const auto r = RunCommand(FakeEnv(dir) + SweepCmd(cfg, dir / files[s], "--shard " + shards[s]));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_EQ(read_csv(dir / files[s]).size(), 4u);
+    EXPECT_EQ(ReadCsv(dir / files[s]).size(), 4u);
   }
-  const auto m = run_command(lode_command() + " sweep merge --out '" + (dir / "m.csv").string() +
-                             "' '" + (dir / "s2.csv").string() + "' '" + (dir / "s0.csv").string() +
-                             "' '" + (dir / "s1.csv").string() + "'");
+  const auto m = RunCommand(LodeCommand() + " sweep merge --out '" + (dir / "m.csv").string() +
+                            "' '" + (dir / "s2.csv").string() + "' '" + (dir / "s0.csv").string() +
+                            "' '" + (dir / "s1.csv").string() + "'");
   ASSERT_EQ(m.exit_code, 0) << m.err;
-  expect_same_dataset(dir / "serial.csv", dir / "m.csv");
-  EXPECT_EQ(status_of(dir / "m.csv", cfg)["pending"], "0");
+  ExpectSameDataset(dir / "serial.csv", dir / "m.csv");
+  EXPECT_EQ(StatusOf(dir / "m.csv", cfg)["pending"], "0");
 }
 
 TEST(Sweep, MpiSweepOnTwoRanksEqualsTheSerialOne) {
   if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not found";
-  const auto dir = fresh_dir("mpi");
-  const auto cfg = write_config(dir, std::string(kSixPoints) + R"("seeds": [3]})");
-  ASSERT_EQ(run_command(fake_env(dir) + sweep_cmd(cfg, dir / "serial.csv")).exit_code, 0);
+  const auto dir = FreshDir("mpi");
+  const auto cfg = WriteConfig(dir, std::string(kSixPoints) + R"("seeds": [3]})");
+  ASSERT_EQ(RunCommand(FakeEnv(dir) + SweepCmd(cfg, dir / "serial.csv")).exit_code, 0);
   const std::string mpirun =
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
       "OMPI_MCA_rmaps_base_oversubscribe=1 "
       "mpirun --allow-run-as-root --oversubscribe -np 2 ";
   const auto r =
-      run_command(fake_env(dir) + mpirun + sweep_cmd(cfg, dir / "mpi.csv", "--mpi --jobs 1"));
+      RunCommand(FakeEnv(dir) + mpirun + SweepCmd(cfg, dir / "mpi.csv", "--mpi --jobs 1"));
   if (r.err.find("built without MPI") != std::string::npos) GTEST_SKIP() << r.err;
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  expect_same_dataset(dir / "serial.csv", dir / "mpi.csv");
+  ExpectSameDataset(dir / "serial.csv", dir / "mpi.csv");
   // Both ranks ran points (the log records pids; rank 0 and rank 1 children differ anyway, so
   // check the dataset's points were shared: every point exactly once).
-  EXPECT_EQ(count_lines_with(read_text_file(dir / "runs.log"), " finish"), 12);
+  EXPECT_EQ(CountLinesWith(ReadTextFile(dir / "runs.log"), " finish"), 12);
 }
 
 // The real thing: a few `smoke` points through `lode dem run`.
 TEST(Sweep, RealSmokeSweepThroughLodeDemRun) {
-  const auto help = run_command(lode_command() + " dem run --help");
+  const auto help = RunCommand(LodeCommand() + " dem run --help");
   if (help.exit_code != 0 || help.out.find("--inertial-number") == std::string::npos) {
     GTEST_SKIP() << "`lode dem run` is not in this build";
   }
-  const auto dir = fresh_dir("real_smoke");
-  const auto cfg = write_config(dir, R"({"mu_s": [0.1], "inertial_number": [0.1],
+  const auto dir = FreshDir("real_smoke");
+  const auto cfg = WriteConfig(dir, R"({"mu_s": [0.1], "inertial_number": [0.1],
     "flows": ["txc", "simple-shear"], "fidelity": "smoke", "seeds": [1]})");
   const auto out = dir / "d.csv";
-  const auto r = run_command(lode_command() + " sweep --jobs 2 --config '" + cfg.string() +
-                             "' --out '" + out.string() + "'");
+  const auto r = RunCommand(LodeCommand() + " sweep --jobs 2 --config '" + cfg.string() +
+                            "' --out '" + out.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  auto st = status_of(out, cfg);
+  auto st = StatusOf(out, cfg);
   EXPECT_EQ(st["exit"], "0") << st["err"];
   EXPECT_EQ(st["rows"], "2");
-  const auto rows = read_csv(out);
+  const auto rows = ReadCsv(out);
   ASSERT_EQ(rows.size(), 2u);
   for (const auto& row : rows) {
     const double mu = std::stod(row.at("mu"));

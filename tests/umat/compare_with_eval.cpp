@@ -16,7 +16,7 @@
 
 namespace {
 
-std::vector<std::string> split(const std::string& line, char sep) {
+std::vector<std::string> Split(const std::string& line, char sep) {
   std::vector<std::string> out;
   std::stringstream ss(line);
   std::string item;
@@ -28,7 +28,7 @@ std::vector<std::string> split(const std::string& line, char sep) {
   return out;
 }
 
-std::string quote(const std::string& s) {
+std::string Quote(const std::string& s) {
   return "'" + s + "'";
 }
 
@@ -46,27 +46,27 @@ int main(int argc, char** argv) {
   }
   std::string line;
   std::getline(in, line);  // header
-  const std::vector<std::string> header = split(line, ',');
+  const std::vector<std::string> header = Split(line, ',');
   if (header.size() != 20 || header[4] != "D11" || header[13] != "P" || header[14] != "S11") {
     std::fprintf(stderr, "unexpected header: %s\n", line.c_str());
     return 1;
   }
   // Abaqus order 11, 22, 33, 12, 13, 23 -> row-major index.
-  const int kRowMajor[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+  constexpr int kRowMajor[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
   int rows = 0, failures = 0;
   double worst = 0.0;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
-    const std::vector<std::string> f = split(line, ',');
+    const std::vector<std::string> f = Split(line, ',');
     if (f.size() != 20) {
       std::fprintf(stderr, "bad row: %s\n", line.c_str());
       return 1;
     }
     std::string rate;
     for (int k = 0; k < 9; ++k) rate += (k ? "," : "") + f[4 + k];
-    const std::string cmd = std::string("'") + argv[2] + "' eval --model-file " + quote(argv[3]) +
-                            " --velocity-gradient " + quote(rate) + " --pressure " + f[13];
-    const lode::testing::CommandResult r = lode::testing::run_command(cmd);
+    const std::string cmd = std::string("'") + argv[2] + "' eval --model-file " + Quote(argv[3]) +
+                            " --velocity-gradient " + Quote(rate) + " --pressure " + f[13];
+    const lode::testing::CommandResult r = lode::testing::RunCommand(cmd);
     if (r.exit_code != 0) {
       std::fprintf(stderr, "FAIL `%s` exited %d: %s\n", cmd.c_str(), r.exit_code, r.err.c_str());
       ++failures;

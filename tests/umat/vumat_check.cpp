@@ -31,7 +31,7 @@ extern "C" void vumat_(const int* nblock, const int* ndir, const int* nshr, cons
 namespace {
 
 int failures = 0;
-void check(bool ok, const std::string& what) {
+void Check(bool ok, const std::string& what) {
   if (!ok) {
     std::printf("FAIL %s\n", what.c_str());
     ++failures;
@@ -60,11 +60,11 @@ struct Call {
     e_in_new.assign(n, -99.0);
     e_inel_new.assign(n, -99.0);
   }
-  int ncomp() const { return ndir + nshr; }
-  double& de(int k, int c) { return strain[k + nblock * c]; }
-  double& so(int k, int c) { return stress_old[k + nblock * c]; }
-  double sn(int k, int c) const { return stress_new[k + nblock * c]; }
-  void run() {
+  int Ncomp() const { return ndir + nshr; }
+  double& De(int k, int c) { return strain[k + nblock * c]; }
+  double& So(int k, int c) { return stress_old[k + nblock * c]; }
+  double Sn(int k, int c) const { return stress_new[k + nblock * c]; }
+  void Run() {
     const int nfieldv = 0, nprops = static_cast<int>(props.size());
     const char cmname[] = "LODE";
     const std::vector<double> unused(static_cast<std::size_t>(nblock) * 9, 0.0);
@@ -78,83 +78,83 @@ struct Call {
 };
 
 // Random strain increments (tensor shears) and a compressive old stress.
-void fill(Call* c, std::mt19937_64& rng) {
+void Fill(Call* c, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int k = 0; k < c->nblock; ++k) {
     const double scale = 1e-4 * std::pow(10.0, 2.0 * u(rng));
-    for (int q = 0; q < c->ncomp(); ++q) c->de(k, q) = scale * u(rng);
+    for (int q = 0; q < c->Ncomp(); ++q) c->De(k, q) = scale * u(rng);
     const double p = 1.0 + 0.5 * u(rng);
-    for (int q = 0; q < c->ncomp(); ++q) c->so(k, q) = (q < 3 ? -p : 0.0) + 0.05 * u(rng);
+    for (int q = 0; q < c->Ncomp(); ++q) c->So(k, q) = (q < 3 ? -p : 0.0) + 0.05 * u(rng);
   }
 }
 
 // The energies the VUMAT must write (midpoint rule, per unit mass).
-void expect_energies(const Call& c, int k, const std::string& where) {
+void ExpectEnergies(const Call& c, int k, const std::string& where) {
   double w = 0.0;
-  for (int q = 0; q < c.ncomp(); ++q) {
-    w += (q < 3 ? 0.5 : 1.0) * (c.stress_old[k + c.nblock * q] + c.sn(k, q)) *
+  for (int q = 0; q < c.Ncomp(); ++q) {
+    w += (q < 3 ? 0.5 : 1.0) * (c.stress_old[k + c.nblock * q] + c.Sn(k, q)) *
          c.strain[k + c.nblock * q];
   }
   const double tr = c.strain[k] + c.strain[k + c.nblock] + c.strain[k + 2 * c.nblock];
   const double p_old =
       -(c.stress_old[k] + c.stress_old[k + c.nblock] + c.stress_old[k + 2 * c.nblock]) / 3.0;
-  const double p_new = -(c.sn(k, 0) + c.sn(k, 1) + c.sn(k, 2)) / 3.0;
+  const double p_new = -(c.Sn(k, 0) + c.Sn(k, 1) + c.Sn(k, 2)) / 3.0;
   const double w_dev = w + 0.5 * (p_old + p_new) * tr;
   const double tol = 1e-12 * (std::abs(w) + std::abs(w_dev)) + 1e-300;
-  check(std::abs(c.e_in_new[k] - (c.e_in_old[k] + w / c.density[k])) <= tol,
+  Check(std::abs(c.e_in_new[k] - (c.e_in_old[k] + w / c.density[k])) <= tol,
         where + ": internal energy");
-  check(std::abs(c.e_inel_new[k] - (c.e_inel_old[k] + w_dev / c.density[k])) <= tol,
+  Check(std::abs(c.e_inel_new[k] - (c.e_inel_old[k] + w_dev / c.density[k])) <= tol,
         where + ": inelastic energy");
 }
 
-void expect_kept(const Call& c, int k, const std::string& where) {
-  for (int q = 0; q < c.ncomp(); ++q) {
-    check(c.sn(k, q) == c.stress_old[k + c.nblock * q], where + ": old stress kept");
+void ExpectKept(const Call& c, int k, const std::string& where) {
+  for (int q = 0; q < c.Ncomp(); ++q) {
+    Check(c.Sn(k, q) == c.stress_old[k + c.nblock * q], where + ": old stress kept");
   }
-  check(c.e_in_new[k] == c.e_in_old[k] && c.e_inel_new[k] == c.e_inel_old[k],
+  Check(c.e_in_new[k] == c.e_in_old[k] && c.e_inel_new[k] == c.e_inel_old[k],
         where + ": energies kept");
 }
 
 // Law steps in 3D (nshr 3) and plane strain (nshr 1) against Update, bit for bit, with a NaN
 // point that must keep its old stress.
-void law_steps(const lode::linking::LinkedModel& model, int nshr, std::mt19937_64& rng) {
+void LawSteps(const lode::linking::LinkedModel& model, int nshr, std::mt19937_64& rng) {
   Call c(300, nshr);  // more than two of the VUMAT's internal chunks
-  fill(&c, rng);
-  c.de(7, 0) = std::numeric_limits<double>::quiet_NaN();
-  c.run();
+  Fill(&c, rng);
+  c.De(7, 0) = std::numeric_limits<double>::quiet_NaN();
+  c.Run();
   const std::string tag = "nshr " + std::to_string(nshr);
   int compared = 0;
   for (int k = 0; k < c.nblock; ++k) {
     const std::string where = tag + " point " + std::to_string(k);
-    lode::linking::Mat3 D = lode::linking::Mat3::Zero();
-    for (int q = 0; q < c.ncomp(); ++q) {
-      D(kI[q], kJ[q]) = c.de(k, q) / c.dt;
-      D(kJ[q], kI[q]) = c.de(k, q) / c.dt;
+    lode::linking::Mat3 rate = lode::linking::Mat3::Zero();
+    for (int q = 0; q < c.Ncomp(); ++q) {
+      rate(kI[q], kJ[q]) = c.De(k, q) / c.dt;
+      rate(kJ[q], kI[q]) = c.De(k, q) / c.dt;
     }
-    const double p0 = -(c.so(k, 0) + c.so(k, 1) + c.so(k, 2)) / 3.0;
-    const lode::linking::PointUpdate r = model.Update(D, c.dt, c.props[2], p0, false);
+    const double p0 = -(c.So(k, 0) + c.So(k, 1) + c.So(k, 2)) / 3.0;
+    const lode::linking::PointUpdate r = model.Update(rate, c.dt, c.props[2], p0, false);
     if (r.status == lode::linking::PointStatus::kFailed) {
-      check(k == 7, where + ": unexpected failure " + r.error);
-      expect_kept(c, k, where);
-      check(c.state_new[k] == -1.0, where + ": status -1");
+      Check(k == 7, where + ": unexpected failure " + r.error);
+      ExpectKept(c, k, where);
+      Check(c.state_new[k] == -1.0, where + ": status -1");
       continue;
     }
     // Direct components bit for bit; shears within 2 ulp (the array update returns Mandel
     // shears, sqrt2 sigma_ij, which the VUMAT scales back by 1/sqrt2).
-    for (int q = 0; q < c.ncomp(); ++q) {
+    for (int q = 0; q < c.Ncomp(); ++q) {
       const double want = r.stress(kI[q], kJ[q]);
       const bool same = q < 3
                             ? std::memcmp(&want, &c.stress_new[k + c.nblock * q], sizeof want) == 0
-                            : std::abs(c.sn(k, q) - want) <= 4.5e-16 * std::abs(want);
-      check(same, where + " component " + std::to_string(q) + ": " + std::to_string(c.sn(k, q)) +
+                            : std::abs(c.Sn(k, q) - want) <= 4.5e-16 * std::abs(want);
+      Check(same, where + " component " + std::to_string(q) + ": " + std::to_string(c.Sn(k, q)) +
                       " vs Update " + std::to_string(want));
     }
-    check(c.state_new[k] == static_cast<int>(r.status), where + ": status");
-    check(c.state_new[k + c.nblock] == r.pressure, where + ": P_{n+1}");
-    expect_energies(c, k, where);
+    Check(c.state_new[k] == static_cast<int>(r.status), where + ": status");
+    Check(c.state_new[k + c.nblock] == r.pressure, where + ": P_{n+1}");
+    ExpectEnergies(c, k, where);
     ++compared;
   }
-  check(compared == c.nblock - 1, tag + ": every point but the NaN one compared");
+  Check(compared == c.nblock - 1, tag + ": every point but the NaN one compared");
 }
 
 }  // namespace
@@ -166,44 +166,45 @@ int main(int argc, char** argv) {
   }
   const auto model = lode::linking::LinkedModel::FromFile(argv[1]);
   std::mt19937_64 rng(5);
-  law_steps(*model, 3, rng);
-  law_steps(*model, 1, rng);
+  LawSteps(*model, 3, rng);
+  LawSteps(*model, 1, rng);
 
   {  // the data check: elastic, G = 0.6 K by default and PROPS(6) when given
     for (double g : {0.0, 7.0}) {
       Call c(5, 3);
-      fill(&c, rng);
+      Fill(&c, rng);
       c.step_time = c.total_time = 0.0;
       if (g > 0.0) c.props = {1.0, 0.0, 50.0, 0.0, 0.0, g};
-      c.run();
-      const double K = 50.0, G = g > 0.0 ? g : 0.6 * K;
+      c.Run();
+      const double bulk = 50.0, shear = g > 0.0 ? g : 0.6 * bulk;
       for (int k = 0; k < c.nblock; ++k) {
-        const double tr = c.de(k, 0) + c.de(k, 1) + c.de(k, 2);
+        const double tr = c.De(k, 0) + c.De(k, 1) + c.De(k, 2);
         for (int q = 0; q < 6; ++q) {
-          const double want = c.so(k, q) + (q < 3 ? K * tr + 2.0 * G * (c.de(k, q) - tr / 3.0)
-                                                  : 2.0 * G * c.de(k, q));
-          check(std::abs(c.sn(k, q) - want) <= 1e-14 * (1.0 + std::abs(want)),
-                "data check G " + std::to_string(G) + " point " + std::to_string(k));
+          const double want =
+              c.So(k, q) + (q < 3 ? bulk * tr + 2.0 * shear * (c.De(k, q) - tr / 3.0)
+                                  : 2.0 * shear * c.De(k, q));
+          Check(std::abs(c.Sn(k, q) - want) <= 1e-14 * (1.0 + std::abs(want)),
+                "data check G " + std::to_string(shear) + " point " + std::to_string(k));
         }
-        expect_energies(c, k, "data check");
+        ExpectEnergies(c, k, "data check");
       }
     }
   }
   {  // annealing: the old stress
     Call c(4, 3);
-    fill(&c, rng);
+    Fill(&c, rng);
     c.lanneal = 1;
-    c.run();
-    for (int k = 0; k < c.nblock; ++k) expect_kept(c, k, "lanneal");
+    c.Run();
+    for (int k = 0; k < c.nblock; ++k) ExpectKept(c, k, "lanneal");
   }
   {  // bad PROPS: the old stress and status -1 (reported once on stderr)
     Call c(4, 3);
-    fill(&c, rng);
+    Fill(&c, rng);
     c.props = {2.0, 0.0, 50.0};
-    c.run();
+    c.Run();
     for (int k = 0; k < c.nblock; ++k) {
-      expect_kept(c, k, "bad PROPS");
-      check(c.state_new[k] == -1.0, "bad PROPS: status -1");
+      ExpectKept(c, k, "bad PROPS");
+      Check(c.state_new[k] == -1.0, "bad PROPS: status -1");
     }
   }
   if (failures > 0) {
