@@ -56,7 +56,7 @@ QUERY=$(command -v clang-query-14 || command -v clang-query || true)
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 
-# Translation units of the project itself (not generated files, not third-party code).
+# C and C++ translation units of the project itself (not generated files, not third-party code).
 /usr/bin/python3 - "$DB" "$ROOT" "$MODULE" > "$OUT/files" <<'PY'
 import json, os, sys
 db, root, only = sys.argv[1], sys.argv[2], sys.argv[3]
@@ -70,6 +70,8 @@ for e in json.load(open(db)):
         continue
     if only and rel.split("/")[0] != only:
         continue
+    if os.path.splitext(f)[1] not in (".c", ".cc", ".cpp", ".cxx"):
+        continue  # Fortran sources of the ABI tests: not C or C++, clang-tidy cannot parse them
     if f not in seen:
         seen.add(f)
         print(f)

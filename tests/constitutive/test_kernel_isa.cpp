@@ -380,7 +380,7 @@ TEST(KernelIsa, InvariantsScaleExactlyByPowersOfTwo) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const std::size_t n = 40;
-  std::vector<double> rates(9 * n), P(n, 1.0);
+  std::vector<double> rates(9 * n), pressures(n, 1.0);
   for (std::size_t p = 0; p < n; ++p) {
     for (int k = 0; k < 9; ++k) rates[9 * p + k] = u(rng);
     rates[9 * p + (p % 3) * 4] = 1.0 + 0.9 * (0.5 + 0.5 * u(rng));  // largest entry in [1, 1.9]
@@ -400,7 +400,7 @@ TEST(KernelIsa, InvariantsScaleExactlyByPowersOfTwo) {
       out.stress = stresses.data();
       out.shear_rate = e->data();
       out.lode_angle_rate = th->data();
-      law.EvaluateBatch(n, d_j.data(), P.data(), out, isa);
+      law.EvaluateBatch(n, d_j.data(), pressures.data(), out, isa);
     };
     std::vector<double> e0, th0;
     run_scaled(0, &e0, &th0);

@@ -5,8 +5,9 @@
 if(NOT CMAKE_EXPORT_COMPILE_COMMANDS)
   return()
 endif()
-# The modules at zero whose translation units this build has: a module's library target, or
-# for bench (added after tests/) the option that builds it.
+# The modules at zero whose translation units this build has: a module's library target, for
+# tests (this directory is part of it) always, and for bench (added after tests/) the option
+# that builds it.
 set(_naming_modules)
 foreach(_entry IN ITEMS constitutive:lode_constitutive dem:lode_dem calibration:lode_calibration
                        sweep:lode_sweep scene:lode_scene tools:lode python:lode_python)
@@ -17,6 +18,7 @@ foreach(_entry IN ITEMS constitutive:lode_constitutive dem:lode_dem calibration:
     list(APPEND _naming_modules ${_module})
   endif()
 endforeach()
+list(APPEND _naming_modules tests)
 if(LODE_BUILD_BENCH)
   list(APPEND _naming_modules bench)
 endif()
