@@ -205,6 +205,32 @@ TEST(DemRunCli, KilledAndResumedTargetedRunGivesTheSameRecord) {
       "targeted");
 }
 
+// The same with the window from the floor (the targeted and reference presets' rule).
+TEST(DemRunCli, KilledAndResumedFloorWindowRunGivesTheSameRecord) {
+  ExpectKilledAndResumedRunGivesTheSameRecord({"dem",
+                                               "run",
+                                               "--flow",
+                                               "txe",
+                                               "--inertial-number",
+                                               "0.1",
+                                               "--mu-s",
+                                               "0.2",
+                                               "--fidelity",
+                                               "smoke",
+                                               "--window-end",
+                                               "0.6",
+                                               "--target-error-mu",
+                                               "0.003",
+                                               "--max-strain",
+                                               "0.9",
+                                               "--detect-start",
+                                               "false",
+                                               "--seed",
+                                               "9",
+                                               "--quiet"},
+                                              "floor");
+}
+
 nlohmann::json RunRecord(const std::vector<std::string>& extra, const std::string& out) {
   std::vector<std::string> a = {"dem",   "run",     "--mu-s", "0.1", "--fidelity",
                                 "smoke", "--quiet", "--out",  out};
