@@ -3,7 +3,7 @@
 (bench/seed_scatter.sh, docs/accuracy.md).
 
     /usr/bin/python3 bench/seed_scatter.py [--mu-s M] [--fidelity NAME] [--window A:B]
-                                           A.csv [B.csv ...]
+                                           [--split A:B:C] A.csv [B.csv ...]
 
 Rows of the datasets with status ok (and the given mu_s and fidelity) are grouped by (flow,
 theta_D, I target); a group needs two or more seeds. Per group: the inverse-variance mean, the
@@ -19,6 +19,11 @@ inefficiency of the row values (Geyer's initial monotone sequence, as lode's run
 dem/include/lode/dem/equilibration.hpp). The series is found as a sweep leaves it,
 DATASET.csv.work/POINT_ID/record.series.csv. This separates what the averaging window does
 from what the detected start does.
+
+--split A:B:C compares, within each run, the windows [A, B] and [B, C] of its series (C may be
+"end"), each as --window computes it: the mean over the runs of z^2 = (mu_1 - mu_2)^2 /
+(se_1^2 + se_2^2) is 1 when the errors are right (below 1 when the windows are correlated), and
+larger when g misses correlation on windows that short.
 """
 import argparse
 import csv
@@ -84,8 +89,30 @@ def main():
     ap.add_argument("--mu-s", type=float)
     ap.add_argument("--fidelity")
     ap.add_argument("--window", help="A:B, re-average each run over eps_S in [A, B] (B: end)")
+    ap.add_argument("--split", help="A:B:C, within-run test of the windows [A, B] and [B, C]")
     ap.add_argument("datasets", nargs="+")
     a = ap.parse_args()
+    if a.split:
+        lo, mid, hi = a.split.split(":")
+        lo, mid, hi = float(lo), float(mid), float("inf") if hi == "end" else float(hi)
+        z2 = []
+        for path in a.datasets:
+            with open(path, newline="") as f:
+                for r in csv.DictReader(f):
+                    if r.get("status", "ok") not in ("", "ok"):
+                        continue
+                    if a.mu_s is not None and abs(float(r["mu_s"]) - a.mu_s) > 1e-12:
+                        continue
+                    m1, e1, _, _ = window_values(path, r, lo, mid)
+                    m2, e2, _, _ = window_values(path, r, mid, hi)
+                    z2.append((m1 - m2) ** 2 / (e1 * e1 + e2 * e2))
+        if not z2:
+            print("No runs.")
+            return 1
+        print("Windows %g-%g against %g-%s within %d runs: mean z² = %.2f (1 if the errors are "
+              "right)." % (lo, mid, mid, "end" if hi == float("inf") else "%g" % hi, len(z2),
+                           sum(z2) / len(z2)))
+        return 0
     window = None
     if a.window:
         lo, hi = a.window.split(":")
