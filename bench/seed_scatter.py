@@ -67,7 +67,7 @@ def window_values(dataset, row, start, end):
     if keep.sum() < 8:
         raise SystemExit("%s: fewer than 8 series rows in the window %g-%g" % (path, start, end))
 
-    def mean_and_error(x):
+    def error_of_mean(x):
         x = x[keep]
         return math.sqrt(np.var(x, ddof=1) * inefficiency(x) / len(x))
 
@@ -80,8 +80,29 @@ def window_values(dataset, row, start, end):
     j3 = np.linalg.det(dev)
     sin3 = max(-1.0, min(1.0, 1.5 * math.sqrt(3.0) * j3 / j2 ** 1.5)) if j2 > 0 else 0.0
     theta = math.degrees(math.asin(sin3) / 3.0)
-    return (math.sqrt(j2) / pressure, mean_and_error(col["mu"]), theta,
-            mean_and_error(col["theta_sigma_deg"]))
+    return (math.sqrt(j2) / pressure, error_of_mean(col["mu"]), theta,
+            error_of_mean(col["theta_sigma_deg"]))
+
+
+def strain_bounds(text):
+    """"A:B" or "A:B:C" as floats; a last bound "end" is infinity."""
+    parts = text.split(":")
+    return [float("inf") if i == len(parts) - 1 and v == "end" else float(v)
+            for i, v in enumerate(parts)]
+
+
+def selected_rows(datasets, mu_s, fidelity):
+    """(dataset path, row) of every ok row at the given mu_s and fidelity (None: any)."""
+    for path in datasets:
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                if r.get("status", "ok") not in ("", "ok"):
+                    continue
+                if mu_s is not None and abs(float(r["mu_s"]) - mu_s) > 1e-12:
+                    continue
+                if fidelity and r.get("fidelity") != fidelity:
+                    continue
+                yield path, r
 
 
 def main():
@@ -93,19 +114,12 @@ def main():
     ap.add_argument("datasets", nargs="+")
     a = ap.parse_args()
     if a.split:
-        lo, mid, hi = a.split.split(":")
-        lo, mid, hi = float(lo), float(mid), float("inf") if hi == "end" else float(hi)
+        lo, mid, hi = strain_bounds(a.split)
         z2 = []
-        for path in a.datasets:
-            with open(path, newline="") as f:
-                for r in csv.DictReader(f):
-                    if r.get("status", "ok") not in ("", "ok"):
-                        continue
-                    if a.mu_s is not None and abs(float(r["mu_s"]) - a.mu_s) > 1e-12:
-                        continue
-                    m1, e1, _, _ = window_values(path, r, lo, mid)
-                    m2, e2, _, _ = window_values(path, r, mid, hi)
-                    z2.append((m1 - m2) ** 2 / (e1 * e1 + e2 * e2))
+        for path, r in selected_rows(a.datasets, a.mu_s, a.fidelity):
+            m1, e1, _, _ = window_values(path, r, lo, mid)
+            m2, e2, _, _ = window_values(path, r, mid, hi)
+            z2.append((m1 - m2) ** 2 / (e1 * e1 + e2 * e2))
         if not z2:
             print("No runs.")
             return 1
@@ -113,28 +127,17 @@ def main():
               "right)." % (lo, mid, mid, "end" if hi == float("inf") else "%g" % hi, len(z2),
                            sum(z2) / len(z2)))
         return 0
-    window = None
-    if a.window:
-        lo, hi = a.window.split(":")
-        window = (float(lo), float("inf") if hi == "end" else float(hi))
+    window = strain_bounds(a.window) if a.window else None
     groups = {}
-    for path in a.datasets:
-        with open(path, newline="") as f:
-            for r in csv.DictReader(f):
-                if r.get("status", "ok") not in ("", "ok"):
-                    continue
-                if a.mu_s is not None and abs(float(r["mu_s"]) - a.mu_s) > 1e-12:
-                    continue
-                if a.fidelity and r.get("fidelity") != a.fidelity:
-                    continue
-                shear = r["flow"] == "simple-shear"
-                key = (1 if shear else 0, float(r["lode_angle_rate_deg"]),
-                       float(r["inertial_number_target"]))
-                if window:
-                    mu, mu_err, theta, theta_err = window_values(path, r, *window)
-                    r = dict(r, mu=mu, mu_stderr=mu_err, lode_angle_stress_deg=theta,
-                             lode_angle_stress_stderr_deg=theta_err)
-                groups.setdefault(key, {})[int(r["seed"])] = r  # one row per seed
+    for path, r in selected_rows(a.datasets, a.mu_s, a.fidelity):
+        shear = r["flow"] == "simple-shear"
+        key = (1 if shear else 0, float(r["lode_angle_rate_deg"]),
+               float(r["inertial_number_target"]))
+        if window:
+            mu, mu_err, theta, theta_err = window_values(path, r, *window)
+            r = dict(r, mu=mu, mu_stderr=mu_err, lode_angle_stress_deg=theta,
+                     lode_angle_stress_stderr_deg=theta_err)
+        groups.setdefault(key, {})[int(r["seed"])] = r  # one row per seed
     print("| flow | I | seeds | μ (weighted mean) | sample sd of μ | rms stated σ | χ²/dof (μ) "
           "| χ²/dof (θ_σ) |")
     print("|---|---|---|---|---|---|---|---|")
