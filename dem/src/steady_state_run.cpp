@@ -288,29 +288,35 @@ void SteadyStateRun::Average() {
   }
 }
 
-std::optional<SteadyStateRun::DetectedErrors> SteadyStateRun::Detect() const {
+std::optional<SteadyStateRun::DetectedErrors> SteadyStateRun::Detect(bool report_detection) const {
   DetectedErrors d;
   d.first_row = series_.FirstRowAtOrAfter(ps_.equilibration_end_strain);
   const std::vector<double> mu = series_.Mu();
   if (mu.size() < d.first_row + 4) return std::nullopt;
   const std::vector<double> theta = series_.LodeAngle();
-  const EquilibrationResult detected = DetectEquilibration(mu, d.first_row);
-  d.detected_row = detected.start;
-  d.detected_mu_stderr = detected.standard_error;
-  d.detected_theta_stderr = WindowStatistics(theta, detected.start).standard_error;
-  EquilibrationResult used = detected;
-  if (o_.fidelity.Targeted() && !o_.fidelity.detect_start) {
+  const bool from_floor = o_.fidelity.Targeted() && !o_.fidelity.detect_start;
+  std::optional<EquilibrationResult> detected;
+  if (!from_floor || report_detection) {
+    detected = DetectEquilibration(mu, d.first_row);
+    d.detected_row = detected->start;
+    d.detected_mu_stderr = detected->standard_error;
+    d.detected_theta_stderr = WindowStatistics(theta, detected->start).standard_error;
+  }
+  EquilibrationResult used;
+  if (from_floor) {
     // The protocol's floor (the effective window start) instead of the detected start.
     const std::size_t floor_row = series_.FirstRowAtOrAfter(ps_.window_start);
     if (mu.size() < floor_row + 4) return std::nullopt;
     used = WindowStatistics(mu, floor_row);
+  } else {
+    used = *detected;
   }
   d.start_row = used.start;
   d.g = used.inefficiency;
   d.effective_samples = used.effective_samples;
   d.mu = used.mean;
   d.mu_stderr = used.standard_error;
-  d.theta_stderr = used.start == detected.start
+  d.theta_stderr = detected && used.start == detected->start
                        ? d.detected_theta_stderr
                        : WindowStatistics(theta, used.start).standard_error;
   return d;
@@ -327,7 +333,7 @@ void SteadyStateRun::CheckTargets() {
     ps_.next_check_step =
         step + std::max<std::int64_t>(
                    1, static_cast<std::int64_t>(std::ceil(kTargetCheckStrain * steps_per_strain_)));
-    if (const auto d = Detect()) {
+    if (const auto d = Detect(/*report_detection=*/false)) {
       const bool mu_met =
           !(f.target_error_mu > 0.0) || d->mu_stderr <= f.target_error_mu * std::abs(d->mu);
       const bool theta_met =

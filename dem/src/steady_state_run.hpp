@@ -100,7 +100,9 @@ class SteadyStateRun {
     std::size_t detected_row = 0;      // start detected from the μ series
     double detected_mu_stderr = 0.0, detected_theta_stderr = 0.0;  // on the detected window
   };
-  std::optional<DetectedErrors> Detect() const;
+  // report_detection false (the stopping rule) skips the detection where the window starts at
+  // the floor: only the summary reports it then.
+  std::optional<DetectedErrors> Detect(bool report_detection = true) const;
 
   const RunOptions& o_;
   const ProgressCallback& progress_;
